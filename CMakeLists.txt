@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.25)
+project(rfgrasp VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 23)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(RFGRASP_WERROR "Treat compiler warnings as errors" OFF)
+option(RFGRASP_ASAN "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RFGRASP_TSAN "Build with ThreadSanitizer" OFF)
+option(RFGRASP_BUILD_TESTS "Build unit and integration tests" ON)
+option(RFGRASP_BUILD_BENCHMARKS "Build Google Benchmark targets" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(RfgraspOptions)
+include(RfgraspTargets)
+
+if(RFGRASP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+if(RFGRASP_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Where the repository's data lives, for tools and tests that load configs.
+set(RFGRASP_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+# One library per folder, listed in dependency order. A folder joins the build once it has a
+# CMakeLists.txt, so work on a new library can land folder by folder.
+set(RFGRASP_FOLDERS
+    core/common core/geometry core/robot core/hw core/config core/rf core/mapping core/belief
+    core/vision core/engine
+    sim
+    plugins/sdk plugins/planner_rf_gbsp plugins/planner_gbsp plugins/grasp_rf_dqn
+    plugins/grasp_color_dqn
+    api daemon clients
+    tools/rfgrasp-robot tools/rfgrasp-sim tools/rfgrasp-bench tools/rfgrasp-train
+    tests)
+foreach(folder IN LISTS RFGRASP_FOLDERS)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/CMakeLists.txt)
+    add_subdirectory(${folder})
+  endif()
+endforeach()

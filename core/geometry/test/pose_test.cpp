@@ -1,0 +1,54 @@
+#include "core/geometry/pose.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace rfgrasp::geometry {
+namespace {
+
+TEST(PoseTest, WrapAngleStaysInHalfOpenInterval) {
+  EXPECT_DOUBLE_EQ(wrapAngle(0.0), 0.0);
+  EXPECT_DOUBLE_EQ(wrapAngle(kPi), kPi);
+  EXPECT_DOUBLE_EQ(wrapAngle(-kPi), kPi);
+  EXPECT_NEAR(wrapAngle(3.0 * kPi / 2.0), -kPi / 2.0, 1e-15);
+  EXPECT_NEAR(wrapAngle(-5.0 * kPi / 2.0), -kPi / 2.0, 1e-14);
+}
+
+TEST(PoseTest, RpyMatchesUrdfConvention) {
+  // URDF: roll about X first, then pitch about fixed Y, then yaw about fixed Z.
+  const Mat3 R = rotationFromRpy({kPi / 2.0, 0.0, 0.0});
+  EXPECT_TRUE(R.isApprox((Mat3() << 1, 0, 0, 0, 0, -1, 0, 1, 0).finished(), 1e-15));
+  const Mat3 Y = rotationFromRpy({0.0, 0.0, kPi / 2.0});
+  EXPECT_TRUE((Y * Vec3::UnitX()).isApprox(Vec3::UnitY(), 1e-15));
+}
+
+TEST(PoseTest, RpyRoundTripOverRandomRotations) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-kPi, kPi);
+  std::uniform_real_distribution<double> up(-kPi / 2 + 1e-3, kPi / 2 - 1e-3);
+  for (int i = 0; i < 1000; ++i) {
+    const Vec3 rpy(u(rng), up(rng), u(rng));
+    const Mat3 R = rotationFromRpy(rpy);
+    EXPECT_LT(rotationDistance(R, rotationFromRpy(rpyFromRotation(R))), 1e-12);
+  }
+}
+
+TEST(PoseTest, PoseErrorMeasuresTranslationAndAngle) {
+  const Pose A = poseFromXyzRpy({0, 0, 0}, {0, 0, 0});
+  const Pose B = poseFromXyzRpy({0.3, 0.4, 0}, {0, 0, 0.25});
+  const PoseError e = poseError(A, B);
+  EXPECT_NEAR(e.translation_m, 0.5, 1e-15);
+  EXPECT_NEAR(e.rotation_rad, 0.25, 1e-15);
+}
+
+TEST(PoseTest, AabbContainment) {
+  const Aabb box{{0, 0, 0}, {1, 2, 3}};
+  EXPECT_TRUE(box.valid());
+  EXPECT_TRUE(box.contains({0.5, 1.0, 2.9}));
+  EXPECT_FALSE(box.contains({0.5, 2.1, 1.0}));
+  EXPECT_FALSE((Aabb{{0, 0, 0}, {0, 1, 1}}.valid()));
+}
+
+}  // namespace
+}  // namespace rfgrasp::geometry
