@@ -35,7 +35,7 @@ set(RFGRASP_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(RFGRASP_FOLDERS
     core/common core/geometry core/robot core/hw core/config core/rf core/mapping core/belief
     core/vision core/engine
-    sim
+    sim/rf sim/scene sim/render sim/world sim/drivers
     plugins/sdk plugins/planner_rf_gbsp plugins/planner_gbsp plugins/grasp_rf_dqn
     plugins/grasp_color_dqn
     api daemon clients
