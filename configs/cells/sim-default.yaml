@@ -1,0 +1,54 @@
+# The simulated cell: what rfgraspd runs when no other config is given.
+# Paths are relative to this file. Units: metres, radians, seconds, hertz.
+cell:
+  name: sim-default
+  hardware: sim            # sim | real
+
+robot:
+  urdf: ../robots/ur5e_cell.urdf
+  base_pose: {xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}
+  # UR5e: the controller's default joint acceleration limit is about 8 rad/s^2 (460 deg/s^2).
+  acceleration_limits_rad_s2: [8.0, 8.0, 8.0, 8.0, 8.0, 8.0]
+  # Facing the table (+x), the camera 0.5 m above it looking straight down at x = 0.72 m.
+  home_q_rad: [3.14159, -1.2, 1.0, -1.37, -1.57, 0.0]
+
+camera:
+  intrinsics:                # RealSense D415 colour stream at 640x480
+    width_px: 640
+    height_px: 480
+    fx_px: 615.0
+    fy_px: 615.0
+    cx_px: 320.0
+    cy_px: 240.0
+    depth_min_m: 0.16
+    depth_max_m: 3.0
+  frame_timeout_s: 1.0
+  # hand_eye: {xyz: [0.0, -0.08, 0.03], rpy: [...]}   # calibrated flange->optical; default: URDF
+
+rf:
+  # Four antennas around the table, 16 cm below the robot base, facing the table centre
+  # (the paper's set-up). Omit `antennas` to use exactly this default.
+  channels: {first_hz: 902.75e6, spacing_hz: 500.0e3, count: 50}
+  read_cycle_s: 0.5
+
+workspace:
+  min_W: [0.25, -0.6, 0.0]
+  max_W: [1.05, 0.6, 0.4]
+  table_height_m: 0.0
+
+plugins:
+  dir: ../../build/plugins   # where the plugin shared objects are built
+  planner:
+    name: planner_rf_gbsp
+    params: {horizon: 5}
+  grasp_policy:
+    name: grasp_rf_dqn
+    params: {}
+
+api:
+  listen: 127.0.0.1:8080
+  unix_socket: ""
+
+sim:
+  scenario: ""               # empty: a generated scene (seeded)
+  seed: 1

@@ -1,0 +1,211 @@
+#include "core/config/cell_config.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/config/yaml_reader.hpp"
+
+namespace rfgrasp::config {
+
+const char* toString(HardwareKind kind) {
+  return kind == HardwareKind::kSimulated ? "sim" : "real";
+}
+
+namespace {
+
+JointVector jointVector(MapReader& r, const std::string& key, const JointVector& fallback) {
+  const auto v = r.numbers(key, {fallback.data(), fallback.data() + kArmDof}, kArmDof);
+  return Eigen::Map<const JointVector>(v.data());
+}
+
+// The paper's reader: four antennas around the table, 16 cm below the robot base, facing up
+// and inward. Ports 1-4 at the table's corners.
+std::vector<AntennaConfig> defaultAntennas() {
+  std::vector<AntennaConfig> out;
+  const double z = -0.16;
+  const std::array<geometry::Vec3, 4> at = {
+      geometry::Vec3(0.2, -0.65, z), geometry::Vec3(1.1, -0.65, z),
+      geometry::Vec3(1.1, 0.65, z), geometry::Vec3(0.2, 0.65, z)};
+  const geometry::Vec3 centre(0.65, 0.0, 0.0);
+  for (int i = 0; i < 4; ++i) {
+    // Boresight (+z of the antenna) from the antenna toward the table centre.
+    const geometry::Vec3 zA = (centre - at[i]).normalized();
+    const geometry::Vec3 xA = geometry::Vec3::UnitZ().cross(zA).normalized();
+    geometry::Pose T = geometry::Pose::Identity();
+    T.linear().col(0) = xA;
+    T.linear().col(1) = zA.cross(xA);
+    T.linear().col(2) = zA;
+    T.translation() = at[i];
+    out.push_back({i + 1, T});
+  }
+  return out;
+}
+
+std::string stringOfNode(const YAML::Node& n) {
+  if (!n.IsDefined() || n.IsNull()) return "{}";
+  YAML::Emitter e;
+  e << YAML::Flow << n;
+  return e.c_str();
+}
+
+}  // namespace
+
+Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::string& source_name,
+                                     const std::string& base_dir) {
+  auto doc = parseYaml(yaml_text, source_name);
+  if (!doc) return std::unexpected(doc.error());
+
+  CellConfig cfg;
+  cfg.source_path = source_name;
+  cfg.rf.antennas = defaultAntennas();
+  ErrorSink sink(source_name);
+  MapReader root(sink, *doc, "");
+
+  {
+    MapReader cell = root.child("cell");
+    cfg.name = cell.string("name", cfg.name);
+    cfg.hardware = cell.choice("hardware", "sim", {"sim", "real"}) == "real"
+                       ? HardwareKind::kReal
+                       : HardwareKind::kSimulated;
+    cell.finish();
+  }
+  {
+    MapReader robot = root.child("robot");
+    RobotConfig& r = cfg.robot;
+    r.urdf_path = resolvePath(base_dir, robot.string("urdf", "../robots/ur5e_cell.urdf"));
+    r.base_link = robot.string("base_link", r.base_link);
+    r.flange_link = robot.string("flange_link", r.flange_link);
+    r.tcp_link = robot.string("tcp_link", r.tcp_link);
+    r.camera_link = robot.string("camera_link", r.camera_link);
+    r.T_W_B = robot.pose("base_pose", r.T_W_B);
+    r.acceleration_limits_rad_s2 =
+        jointVector(robot, "acceleration_limits_rad_s2", r.acceleration_limits_rad_s2);
+    if ((r.acceleration_limits_rad_s2.array() <= 0.0).any()) {
+      robot.report("acceleration_limits_rad_s2", "expected 6 positive numbers");
+    }
+    r.home_q_rad = jointVector(robot, "home_q_rad", r.home_q_rad);
+    robot.finish();
+    if (!sink.error && !std::filesystem::exists(r.urdf_path)) {
+      robot.report("urdf", fmt::format("no such file '{}'", r.urdf_path));
+    }
+  }
+  {
+    MapReader camera = root.child("camera");
+    CameraConfig& c = cfg.camera;
+    MapReader in = camera.child("intrinsics");
+    auto& k = c.intrinsics;
+    k.width_px = in.integer("width_px", k.width_px, positive());
+    k.height_px = in.integer("height_px", k.height_px, positive());
+    k.fx_px = in.number("fx_px", k.fx_px, positive());
+    k.fy_px = in.number("fy_px", k.fy_px, positive());
+    k.cx_px = in.number("cx_px", k.width_px / 2.0, inRange(0.0, k.width_px));
+    k.cy_px = in.number("cy_px", k.height_px / 2.0, inRange(0.0, k.height_px));
+    k.depth_min_m = in.number("depth_min_m", k.depth_min_m, nonNegative());
+    k.depth_max_m = in.number("depth_max_m", k.depth_max_m, positive());
+    if (k.depth_max_m <= k.depth_min_m) {
+      in.report("depth_max_m", fmt::format("expected a range above depth_min_m ({} m)",
+                                           k.depth_min_m));
+    }
+    in.finish();
+    if (camera.has("hand_eye")) c.T_F_C = camera.pose("hand_eye", geometry::Pose::Identity());
+    else camera.raw("hand_eye");
+    c.frame_timeout_s = camera.number("frame_timeout_s", c.frame_timeout_s, positive());
+    camera.finish();
+  }
+  {
+    MapReader rf = root.child("rf");
+    RfConfig& r = cfg.rf;
+    auto antennas = rf.sequence("antennas");
+    if (!antennas.empty()) {
+      r.antennas.clear();
+      for (const auto& [path, node] : antennas) {
+        MapReader a(sink, node, path);
+        AntennaConfig ac;
+        ac.port = a.integer("port", static_cast<int>(r.antennas.size()) + 1, inRange(1, 64));
+        ac.T_W_A = a.pose("pose", geometry::Pose::Identity());
+        a.finish();
+        for (const auto& other : r.antennas) {
+          if (other.port == ac.port) a.report("port", fmt::format("port {} is used twice", ac.port));
+        }
+        r.antennas.push_back(ac);
+      }
+    }
+    MapReader ch = rf.child("channels");
+    r.first_channel_hz = ch.number("first_hz", r.first_channel_hz, inRange(840e6, 960e6));
+    r.channel_spacing_hz = ch.number("spacing_hz", r.channel_spacing_hz, positive());
+    r.channel_count = ch.integer("count", r.channel_count, inRange(1, 100));
+    ch.finish();
+    r.read_cycle_s = rf.number("read_cycle_s", r.read_cycle_s, positive());
+    if (rf.has("reference_tag")) {
+      MapReader ref = rf.child("reference_tag");
+      r.reference_tag_epc = ref.string("epc", "");
+      if (r.reference_tag_epc->size() != 24) {
+        ref.report("epc", "expected a 96-bit EPC as 24 hexadecimal characters");
+      }
+      r.reference_tag_p_W = ref.vec3("p_W", r.reference_tag_p_W);
+      ref.finish();
+    } else {
+      rf.raw("reference_tag");
+    }
+    r.catalog_path = resolvePath(base_dir, rf.string("catalog", ""));
+    rf.finish();
+    if (r.antennas.size() < 3) {
+      rf.report("antennas", fmt::format("3-D localization needs at least 3 antennas, got {}",
+                                        r.antennas.size()));
+    }
+  }
+  {
+    MapReader ws = root.child("workspace");
+    auto& b = cfg.workspace.bounds_W;
+    b.min = ws.vec3("min_W", b.min);
+    b.max = ws.vec3("max_W", b.max);
+    if (!b.valid()) ws.report("max_W", "expected every coordinate above min_W's");
+    cfg.workspace.table_height_m = ws.number("table_height_m", cfg.workspace.table_height_m);
+    ws.finish();
+  }
+  {
+    MapReader pl = root.child("plugins");
+    cfg.plugins.dir = resolvePath(base_dir, pl.string("dir", ""));
+    for (auto [key, slot] : {std::pair{"planner", &cfg.plugins.planner},
+                             std::pair{"grasp_policy", &cfg.plugins.grasp_policy}}) {
+      MapReader s = pl.child(key);
+      slot->name = s.string("name", slot->name);
+      if (slot->name.empty()) s.report("name", "expected a plugin name");
+      slot->params_yaml = stringOfNode(s.raw("params"));
+      s.finish();
+    }
+    pl.finish();
+  }
+  {
+    MapReader api = root.child("api");
+    cfg.api.listen = api.string("listen", cfg.api.listen);
+    if (cfg.api.listen.rfind(':') == std::string::npos) {
+      api.report("listen", fmt::format("expected HOST:PORT, got '{}'", cfg.api.listen));
+    }
+    cfg.api.unix_socket = api.string("unix_socket", cfg.api.unix_socket);
+    api.finish();
+  }
+  {
+    MapReader sim = root.child("sim");
+    cfg.scenario_path = resolvePath(base_dir, sim.string("scenario", ""));
+    cfg.sim_seed = static_cast<std::uint64_t>(sim.integer("seed", 1, nonNegative()));
+    sim.finish();
+  }
+  root.finish();
+  if (sink.error) return std::unexpected(*sink.error);
+  return cfg;
+}
+
+Expected<CellConfig> loadCellConfig(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return fail(ErrorCode::kNotFound, fmt::format("{}: cannot open the cell config", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  return parseCellConfig(ss.str(), path, dir.empty() ? "." : dir);
+}
+
+}  // namespace rfgrasp::config

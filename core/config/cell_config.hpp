@@ -1,0 +1,98 @@
+#pragma once
+// The cell configuration: one YAML file per cell (configs/cells/*.yaml) loaded into plain structs
+// with defaults and validated once. Every error names the file, the key and what is expected.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/common/error.hpp"
+#include "core/geometry/joints.hpp"
+#include "core/geometry/pose.hpp"
+#include "core/hw/types.hpp"
+
+namespace rfgrasp::config {
+
+enum class HardwareKind { kSimulated, kReal };
+
+struct RobotConfig {
+  std::string urdf_path;  ///< resolved against the config file's folder
+  std::string base_link = "base_link";
+  std::string flange_link = "tool0";
+  std::string tcp_link = "tcp";
+  std::string camera_link = "camera_color_optical_frame";
+  geometry::Pose T_W_B = geometry::Pose::Identity();  ///< arm base in the world
+  JointVector acceleration_limits_rad_s2 = JointVector::Constant(8.0);
+  JointVector home_q_rad = JointVector::Zero();  ///< where tasks start and end
+};
+
+struct CameraConfig {
+  hw::CameraIntrinsics intrinsics;
+  /// Calibrated flange-to-optical-frame transform; empty = the URDF's camera frame.
+  std::optional<geometry::Pose> T_F_C;
+  double frame_timeout_s = 1.0;
+};
+
+struct AntennaConfig {
+  int port = 0;
+  geometry::Pose T_W_A = geometry::Pose::Identity();
+};
+
+struct RfConfig {
+  std::vector<AntennaConfig> antennas;
+  double first_channel_hz = 902.75e6;
+  double channel_spacing_hz = 500e3;
+  int channel_count = 50;
+  double read_cycle_s = 0.5;
+  /// A tag at a known place, used to calibrate per-antenna phase offsets.
+  std::optional<std::string> reference_tag_epc;
+  geometry::Vec3 reference_tag_p_W = geometry::Vec3::Zero();
+  /// EPC/GTIN class catalog file (resolved against the config's folder); empty = none.
+  std::string catalog_path;
+};
+
+struct WorkspaceConfig {
+  geometry::Aabb bounds_W{{0.25, -0.6, 0.0}, {1.05, 0.6, 0.4}};  ///< above the table
+  double table_height_m = 0.0;
+};
+
+struct PluginSlotConfig {
+  std::string name;         ///< e.g. "planner_rf_gbsp"; the file is <dir>/lib<name>.so
+  std::string params_yaml;  ///< the slot's `params` mapping, as YAML text for the plugin
+};
+
+struct PluginsConfig {
+  std::string dir;  ///< resolved against the config's folder; may be overridden at start-up
+  PluginSlotConfig planner{"planner_rf_gbsp", "{}"};
+  PluginSlotConfig grasp_policy{"grasp_rf_dqn", "{}"};
+};
+
+struct ApiConfig {
+  std::string listen = "127.0.0.1:8080";
+  std::string unix_socket;  ///< empty = none
+};
+
+struct CellConfig {
+  std::string source_path;  ///< the file this was loaded from
+  std::string name = "cell";
+  HardwareKind hardware = HardwareKind::kSimulated;
+  RobotConfig robot;
+  CameraConfig camera;
+  RfConfig rf;
+  WorkspaceConfig workspace;
+  PluginsConfig plugins;
+  ApiConfig api;
+  std::string scenario_path;  ///< simulated cell only: the scene to load (empty = default)
+  std::uint64_t sim_seed = 1;
+};
+
+/// Loads and validates a cell config file. Relative paths inside are resolved against the
+/// file's folder.
+Expected<CellConfig> loadCellConfig(const std::string& path);
+/// Same from YAML text; `source_name` names it in errors and `base_dir` resolves paths.
+Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::string& source_name,
+                                     const std::string& base_dir);
+
+const char* toString(HardwareKind kind);
+
+}  // namespace rfgrasp::config

@@ -1,0 +1,106 @@
+#include "core/config/cell_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace rfgrasp::config {
+namespace {
+
+const std::string kBase = std::string(RFGRASP_SOURCE_DIR) + "/configs/cells";
+
+Expected<CellConfig> parse(const std::string& yaml) {
+  return parseCellConfig(yaml, "test.yaml", kBase);
+}
+
+std::string errorOf(const std::string& yaml) {
+  auto r = parse(yaml);
+  return r ? std::string("(no error)") : r.error().message;
+}
+
+TEST(CellConfigTest, SimDefaultLoads) {
+  auto cfg = loadCellConfig(kBase + "/sim-default.yaml");
+  ASSERT_TRUE(cfg) << cfg.error().message;
+  EXPECT_EQ(cfg->name, "sim-default");
+  EXPECT_EQ(cfg->hardware, HardwareKind::kSimulated);
+  EXPECT_EQ(cfg->camera.intrinsics.width_px, 640);
+  EXPECT_DOUBLE_EQ(cfg->camera.intrinsics.fx_px, 615.0);
+  EXPECT_EQ(cfg->rf.antennas.size(), 4u);
+  EXPECT_EQ(cfg->rf.channel_count, 50);
+  EXPECT_NEAR(cfg->rf.first_channel_hz + 49 * cfg->rf.channel_spacing_hz, 927.25e6, 1.0);
+  EXPECT_EQ(cfg->plugins.planner.name, "planner_rf_gbsp");
+  EXPECT_NE(cfg->plugins.planner.params_yaml.find("horizon"), std::string::npos);
+  EXPECT_EQ(cfg->api.listen, "127.0.0.1:8080");
+  EXPECT_TRUE(cfg->robot.urdf_path.ends_with("configs/robots/ur5e_cell.urdf"));
+  EXPECT_NEAR(cfg->robot.home_q_rad[1], -1.2, 1e-12);
+}
+
+TEST(CellConfigTest, EmptyFileTakesDefaults) {
+  auto cfg = parse("");
+  ASSERT_TRUE(cfg) << cfg.error().message;
+  EXPECT_EQ(cfg->camera.intrinsics.height_px, 480);
+  ASSERT_EQ(cfg->rf.antennas.size(), 4u);
+  // Default antennas sit 16 cm below the base and look at the table centre.
+  for (const auto& a : cfg->rf.antennas) {
+    EXPECT_NEAR(a.T_W_A.translation().z(), -0.16, 1e-12);
+    const geometry::Vec3 to_centre =
+        (geometry::Vec3(0.65, 0, 0) - a.T_W_A.translation()).normalized();
+    EXPECT_NEAR(a.T_W_A.linear().col(2).dot(to_centre), 1.0, 1e-12);
+  }
+}
+
+TEST(CellConfigTest, AntennaPosesFromConfig) {
+  auto cfg = parse(R"(
+rf:
+  antennas:
+    - {port: 1, pose: {xyz: [0, 0, -0.1], rpy: [0, 0, 0]}}
+    - {port: 2, pose: {xyz: [1, 0, -0.1], rpy: [0, 0, 0]}}
+    - {port: 3, pose: {xyz: [1, 1, -0.1], rpy: [0, 0, 1.0]}}
+)");
+  ASSERT_TRUE(cfg) << cfg.error().message;
+  ASSERT_EQ(cfg->rf.antennas.size(), 3u);
+  EXPECT_EQ(cfg->rf.antennas[2].port, 3);
+  EXPECT_NEAR(cfg->rf.antennas[2].T_W_A.translation().y(), 1.0, 1e-12);
+}
+
+TEST(CellConfigTest, ErrorsNameFileKeyAndExpectation) {
+  EXPECT_EQ(errorOf("camera: {intrinsics: {fx_px: -3}}"),
+            "test.yaml: camera.intrinsics.fx_px: expected a positive number, got '-3'");
+  EXPECT_EQ(errorOf("camera: {intrinsics: {width_px: wide}}"),
+            "test.yaml: camera.intrinsics.width_px: expected a whole number, got 'wide'");
+  EXPECT_EQ(errorOf("cell: {hardware: robot}"),
+            "test.yaml: cell.hardware: expected one of sim, real, got 'robot'");
+  EXPECT_EQ(errorOf("robot: {home_q_rad: [0, 1, 2]}"),
+            "test.yaml: robot.home_q_rad: expected a list of 6 numbers, got 3 entries");
+  EXPECT_EQ(errorOf("api: {listen: 8080}"),
+            "test.yaml: api.listen: expected HOST:PORT, got '8080'");
+  EXPECT_EQ(errorOf("robot: {urdf: missing.urdf}"),
+            "test.yaml: robot.urdf: no such file '" + kBase + "/missing.urdf'");
+  EXPECT_EQ(errorOf("workspace: {min_W: [0, 0, 0], max_W: [1, -1, 1]}"),
+            "test.yaml: workspace.max_W: expected every coordinate above min_W's");
+  EXPECT_EQ(errorOf("rf: {antennas: [{port: 1}, {port: 1}, {port: 2}]}"),
+            "test.yaml: rf.antennas[1].port: port 1 is used twice");
+  EXPECT_EQ(errorOf("rf: {antennas: [{port: 1}, {port: 2}]}"),
+            "test.yaml: rf.antennas: 3-D localization needs at least 3 antennas, got 2");
+  EXPECT_EQ(errorOf("camera: 5"), "test.yaml: camera: expected a mapping of keys, got 5");
+}
+
+TEST(CellConfigTest, UnknownKeyIsAnError) {
+  const std::string e = errorOf("camera: {intrinsic: {fx_px: 600}}");
+  EXPECT_NE(e.find("test.yaml: camera.intrinsic: unknown key"), std::string::npos) << e;
+  EXPECT_NE(e.find("intrinsics"), std::string::npos) << e;  // lists the known keys
+}
+
+TEST(CellConfigTest, SyntaxErrorNamesLine) {
+  const std::string e = errorOf("camera:\n  intrinsics: [1, 2\n");
+  EXPECT_NE(e.find("test.yaml: line"), std::string::npos) << e;
+}
+
+TEST(CellConfigTest, MissingFileIsNotFound) {
+  auto r = loadCellConfig("no/such/cell.yaml");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::kNotFound);
+}
+
+}  // namespace
+}  // namespace rfgrasp::config
