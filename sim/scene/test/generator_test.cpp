@@ -1,0 +1,174 @@
+#include "sim/scene/generator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "sim/scene/nominal_camera.hpp"
+#include "sim/scene/scenario_yaml.hpp"
+#include "sim/scene/visibility.hpp"
+
+#ifdef RFGRASP_HAVE_ROBOT_MODEL
+#include "core/robot/robot_model.hpp"
+#endif
+
+namespace rfgrasp::sim {
+namespace {
+
+TEST(Sgtin96Test, MatchesTheGs1Example) {
+  // GS1 Tag Data Standard example: urn:epc:id:sgtin:0614141.812345.6789, filter 3.
+  EXPECT_EQ(sgtin96EpcHex(614141, 812345, 6789, 3), "3074257BF7194E4000001A85");
+  EXPECT_EQ(sgtin96EpcHex(614141, 812345, 6790, 3), "3074257BF7194E4000001A86");
+}
+
+TEST(NominalCameraTest, DefaultPoseLooksDownAtTheTable) {
+  const Pose T_W_C = nominalCameraPose(defaultInitialQ());
+  const Vec3 o = T_W_C.translation();
+  const Vec3 z = T_W_C.linear().col(2);
+  EXPECT_GT(o.z(), 0.5);
+  EXPECT_LT(o.z(), 0.7);
+  ASSERT_LT(z.z(), -0.8);  // mostly downward
+  const Vec3 hit = o - o.z() / z.z() * z;
+  EXPECT_NEAR(hit.x(), 0.65, 0.05);
+  EXPECT_NEAR(hit.y(), 0.0, 0.05);
+}
+
+#ifdef RFGRASP_HAVE_ROBOT_MODEL
+TEST(NominalCameraTest, AgreesWithTheUrdf) {
+  auto model = robot::RobotModel::loadFile(std::string(RFGRASP_SOURCE_DIR) +
+                                           "/configs/robots/ur5e_cell.urdf");
+  ASSERT_TRUE(model) << model.error().message;
+  JointVector q = defaultInitialQ();
+  for (int k = 0; k < 4; ++k) {
+    q[0] += 0.05 * k;
+    q[3] -= 0.03 * k;
+    const auto err = geometry::poseError(model->cameraPose(q), nominalCameraPose(q));
+    EXPECT_LT(err.translation_m, 1e-6);
+    EXPECT_LT(err.rotation_rad, 1e-6);
+  }
+}
+#endif
+
+TEST(GeneratorTest, DeterministicPerSeed) {
+  GeneratorOptions opt;
+  opt.num_occluders = 3;
+  opt.seed = 42;
+  auto a = generateScenario(opt);
+  auto b = generateScenario(opt);
+  ASSERT_TRUE(a) << a.error().message;
+  ASSERT_TRUE(b);
+  EXPECT_EQ(toYaml(*a), toYaml(*b));
+  opt.seed = 43;
+  auto c = generateScenario(opt);
+  ASSERT_TRUE(c);
+  EXPECT_NE(toYaml(*a), toYaml(*c));
+}
+
+TEST(GeneratorTest, RejectsImpossibleOptions) {
+  GeneratorOptions opt;
+  opt.num_occluders = 6;
+  auto r = generateScenario(opt);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument);
+  opt.num_occluders = 1;
+  opt.initial_q[0] = 0.0;  // the arm faces away from the table
+  r = generateScenario(opt);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("does not look at the table"), std::string::npos);
+}
+
+// Every object rests on the table or on something, and no two objects' boxes overlap.
+void expectPlausible(const Scene& s) {
+  for (std::size_t i = 0; i < s.objects.size(); ++i) {
+    const auto a = worldBounds(s.objects[i].shape, s.objects[i].T_W_O);
+    EXPECT_GE(a.min.z(), -1e-9) << s.objects[i].name;
+    for (std::size_t j = i + 1; j < s.objects.size(); ++j) {
+      const auto b = worldBounds(s.objects[j].shape, s.objects[j].T_W_O);
+      const bool overlap = (a.min.array() < b.max.array() - 1e-6).all() &&
+                           (b.min.array() < a.max.array() - 1e-6).all();
+      EXPECT_FALSE(overlap) << s.name << ": " << s.objects[i].name << " and " << s.objects[j].name;
+    }
+  }
+}
+
+TEST(GeneratorTest, PaperSettingsHideTheTarget) {
+  for (int m = 0; m <= 5; ++m) {
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      GeneratorOptions opt;
+      opt.num_occluders = m;
+      opt.seed = seed;
+      auto s = generateScenario(opt);
+      ASSERT_TRUE(s) << "M=" << m << " seed " << seed << ": " << s.error().message;
+      EXPECT_EQ(static_cast<int>(s->occluders.size()), m);
+      EXPECT_EQ(static_cast<int>(s->objects.size()), paperObjectCount(m));
+      ASSERT_EQ(s->targets, std::vector<std::string>{"target"});
+      expectPlausible(*s);
+      if (m == 0 && paperObjectCount(m) == 1) continue;
+      const Pose T_W_C = nominalCameraPose(s->initial_q);
+      const auto v = estimateVisibility(*s, 0, T_W_C, opt.intrinsics);
+      EXPECT_GT(v.visible, 0) << s->name;            // partly in sight
+      EXPECT_LT(v.fraction(), 0.86) << s->name;      // and partly hidden
+    }
+  }
+}
+
+TEST(GeneratorTest, FullOcclusionHidesTheWholeTarget) {
+  GeneratorOptions opt;
+  opt.num_occluders = 2;
+  opt.occlusion = TargetOcclusion::kFull;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    opt.seed = seed;
+    auto s = generateScenario(opt);
+    ASSERT_TRUE(s) << s.error().message;
+    const auto v = estimateVisibility(*s, 0, nominalCameraPose(s->initial_q), opt.intrinsics);
+    EXPECT_EQ(v.visible, 0);
+  }
+}
+
+TEST(GeneratorTest, GeneralizedTasks) {
+  GeneratorOptions opt;
+  opt.seed = 5;
+  opt.kind = ScenarioKind::kCover;
+  auto cover = generateScenario(opt);
+  ASSERT_TRUE(cover) << cover.error().message;
+  EXPECT_GE(cover->objects.size(), 21u);  // the target and 20+ distractors
+  ASSERT_EQ(cover->covers.size(), 1u);
+  expectPlausible(*cover);
+  EXPECT_EQ(estimateVisibility(*cover, 0, nominalCameraPose(cover->initial_q), opt.intrinsics).visible, 0);
+
+  opt.kind = ScenarioKind::kTwoBoxes;
+  auto boxes = generateScenario(opt);
+  ASSERT_TRUE(boxes) << boxes.error().message;
+  ASSERT_EQ(boxes->occluders.size(), 2u);
+  EXPECT_EQ(boxes->objects.size(), 10u);
+  EXPECT_EQ(boxes->covers.size(), 1u);
+  expectPlausible(*boxes);
+
+  opt.kind = ScenarioKind::kSort;
+  opt.num_occluders = 1;
+  auto sort = generateScenario(opt);
+  ASSERT_TRUE(sort) << sort.error().message;
+  EXPECT_EQ(sort->task, TaskKind::kSort);
+  ASSERT_EQ(sort->targets.size(), 3u);
+  ASSERT_FALSE(sort->place_bins.empty());
+  expectPlausible(*sort);
+  // One class: the same GTIN (header, filter, partition, company, item) and different serials.
+  std::set<std::string> gtin_parts, epcs;
+  for (const std::string& name : sort->targets) {
+    const Object* o = sort->findObject(name);
+    ASSERT_NE(o, nullptr);
+    ASSERT_TRUE(o->tag);
+    // The first 58 bits (header .. item reference) span 14.5 hex digits; compare 14 digits
+    // plus the top two bits of the 15th.
+    const std::string& epc = o->tag->epc_hex;
+    const int nibble = std::stoi(epc.substr(14, 1), nullptr, 16);
+    gtin_parts.insert(epc.substr(0, 14) + std::to_string(nibble >> 2));
+    epcs.insert(epc);
+    EXPECT_EQ(o->shape, sort->findObject(sort->targets[0])->shape);
+  }
+  EXPECT_EQ(gtin_parts.size(), 1u);
+  EXPECT_EQ(epcs.size(), 3u);
+}
+
+}  // namespace
+}  // namespace rfgrasp::sim
