@@ -105,38 +105,39 @@
   </joint>
   <link name="tool0"/>
 
-  <!-- Robotiq 2F-85-sized gripper: 85 mm stroke, fingertips 0.155 m from the flange. -->
+  <!-- Robotiq 2F-85-sized gripper: 85 mm stroke, 5 cm finger pads below a 9 cm body, fingertips
+       0.155 m from the flange. -->
   <joint name="gripper_mount_joint" type="fixed">
     <parent link="tool0"/><child link="gripper_base"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
   </joint>
   <link name="gripper_base">
-    <visual><origin xyz="0 0 0.055"/><geometry><box size="0.085 0.07 0.11"/></geometry><material name="black"/></visual>
-    <collision><origin xyz="0 0 0.055"/><geometry><box size="0.09 0.075 0.11"/></geometry></collision>
-    <inertial><origin xyz="0 0 0.055"/><mass value="0.925"/><inertia ixx="0.0011" ixy="0" ixz="0" iyy="0.0011" iyz="0" izz="0.0008"/></inertial>
+    <visual><origin xyz="0 0 0.045"/><geometry><box size="0.085 0.07 0.09"/></geometry><material name="black"/></visual>
+    <collision><origin xyz="0 0 0.045"/><geometry><box size="0.09 0.075 0.09"/></geometry></collision>
+    <inertial><origin xyz="0 0 0.045"/><mass value="0.925"/><inertia ixx="0.0011" ixy="0" ixz="0" iyy="0.0011" iyz="0" izz="0.0008"/></inertial>
   </link>
   <!-- Fingers close along the gripper's y axis; each joint's position is its travel (0 = open). -->
   <joint name="finger_left_joint" type="prismatic">
     <parent link="gripper_base"/><child link="finger_left"/>
-    <origin xyz="0 0.0425 0.135" rpy="0 0 0"/>
+    <origin xyz="0 0.0425 0.13" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
     <limit lower="0" upper="0.0425" velocity="0.15" effort="235"/>
   </joint>
   <link name="finger_left">
-    <visual><origin xyz="0 0.005 0"/><geometry><box size="0.022 0.01 0.04"/></geometry><material name="ur_grey"/></visual>
-    <collision><origin xyz="0 0.005 0"/><geometry><box size="0.022 0.01 0.04"/></geometry></collision>
+    <visual><origin xyz="0 0.005 0"/><geometry><box size="0.022 0.01 0.05"/></geometry><material name="ur_grey"/></visual>
+    <collision><origin xyz="0 0.005 0"/><geometry><box size="0.022 0.01 0.05"/></geometry></collision>
     <inertial><mass value="0.05"/><inertia ixx="0.00001" ixy="0" ixz="0" iyy="0.00001" iyz="0" izz="0.00001"/></inertial>
   </link>
   <joint name="finger_right_joint" type="prismatic">
     <parent link="gripper_base"/><child link="finger_right"/>
-    <origin xyz="0 -0.0425 0.135" rpy="0 0 0"/>
+    <origin xyz="0 -0.0425 0.13" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="0" upper="0.0425" velocity="0.15" effort="235"/>
     <mimic joint="finger_left_joint" multiplier="1" offset="0"/>
   </joint>
   <link name="finger_right">
-    <visual><origin xyz="0 -0.005 0"/><geometry><box size="0.022 0.01 0.04"/></geometry><material name="ur_grey"/></visual>
-    <collision><origin xyz="0 -0.005 0"/><geometry><box size="0.022 0.01 0.04"/></geometry></collision>
+    <visual><origin xyz="0 -0.005 0"/><geometry><box size="0.022 0.01 0.05"/></geometry><material name="ur_grey"/></visual>
+    <collision><origin xyz="0 -0.005 0"/><geometry><box size="0.022 0.01 0.05"/></geometry></collision>
     <inertial><mass value="0.05"/><inertia ixx="0.00001" ixy="0" ixz="0" iyy="0.00001" iyz="0" izz="0.00001"/></inertial>
   </link>
   <!-- Tool centre point: between the fingertips, z along the approach direction. -->

@@ -67,20 +67,27 @@ Expected<std::vector<std::pair<Vec3, double>>> coverShape(const urdf::Geometry& 
       return out;
     }
     case urdf::Geometry::BOX: {
+      // A grid of equal cells, each covered by the sphere through its corners. The cell edge is
+      // half the smallest side (tight at the faces) but at least a sixth of the longest side
+      // (bounded count).
       const auto& b = static_cast<const urdf::Box&>(g);
-      Vec3 dim(b.dim.x, b.dim.y, b.dim.z);
-      int axis = 0;
-      dim.maxCoeff(&axis);
-      const int u = (axis + 1) % 3;
-      const int v = (axis + 2) % 3;
-      const double half_diag = 0.5 * std::hypot(dim[u], dim[v]);
-      const int n = std::max(1, static_cast<int>(std::ceil(dim[axis] / (2.0 * half_diag))));
-      const double s = dim[axis] / n;
-      const double radius = std::sqrt(half_diag * half_diag + 0.25 * s * s);
-      for (int k = 0; k < n; ++k) {
-        Vec3 c = Vec3::Zero();
-        c[axis] = -0.5 * dim[axis] + s * (k + 0.5);
-        out.emplace_back(c, radius);
+      const Vec3 dim(b.dim.x, b.dim.y, b.dim.z);
+      const double cell = std::max(0.5 * dim.minCoeff(), dim.maxCoeff() / 6.0);
+      Eigen::Vector3i n;
+      Vec3 step;
+      for (int a = 0; a < 3; ++a) {
+        n[a] = std::max(1, static_cast<int>(std::ceil(dim[a] / cell - 1e-9)));
+        step[a] = dim[a] / n[a];
+      }
+      const double radius = 0.5 * step.norm();
+      for (int i = 0; i < n.x(); ++i) {
+        for (int j = 0; j < n.y(); ++j) {
+          for (int k = 0; k < n.z(); ++k) {
+            const Vec3 c = -0.5 * dim + Vec3((i + 0.5) * step.x(), (j + 0.5) * step.y(),
+                                             (k + 0.5) * step.z());
+            out.emplace_back(c, radius);
+          }
+        }
       }
       return out;
     }
@@ -400,7 +407,7 @@ std::vector<PlacedSphere> RobotModel::placedSpheres(const JointVector& q) const 
   std::vector<PlacedSphere> out;
   out.reserve(impl_->spheres.size());
   for (const auto& s : impl_->spheres) {
-    out.push_back({s.link, impl_->T_W_B * (frames[s.chain_index] * s.center_L), s.radius_m});
+    out.push_back({s.link, impl_->T_W_B * (frames[s.chain_index] * s.center_J), s.radius_m});
   }
   return out;
 }

@@ -29,8 +29,10 @@ struct ChainSpec {
 /// A sphere fixed to a link, for conservative clearance queries.
 struct CollisionSphere {
   std::string link;
-  int chain_index = -1;  ///< 0 = base, k = after joint k (k = 1..6), 7 = beyond the flange
-  geometry::Vec3 center_L = geometry::Vec3::Zero();  ///< in the link's frame
+  int chain_index = -1;  ///< 0 = base frame, k = frame after joint k (tool links: 6)
+  /// Centre in the frame of the chain joint the link hangs from (chain_index), so that
+  /// placing it needs one chain frame, not a per-link transform.
+  geometry::Vec3 center_J = geometry::Vec3::Zero();
   double radius_m = 0.0;
 };
 

@@ -193,9 +193,33 @@ TEST(CollisionSphereCoverTest, CylinderIsCovered) {
     const Vec3 p(r * std::cos(a), r * std::sin(a), z(rng));
     bool inside = false;
     for (const auto& s : model->collisionSpheres()) {
-      inside = inside || (s.center_L - p).norm() <= s.radius_m + 1e-12;
+      inside = inside || (s.center_J - p).norm() <= s.radius_m + 1e-12;
     }
     EXPECT_TRUE(inside) << p.transpose();
+  }
+}
+
+// Box covers too: every point of the gripper body's box lies in one of its spheres, and no
+// sphere reaches more than 1.5 cm beyond the box (the fingers must still reach past it).
+TEST_F(RobotModelTest, BoxIsCoveredTightly) {
+  const Vec3 half(0.045, 0.0375, 0.045);  // gripper_base collision box, centred 4.5 cm below F
+  const Vec3 centre(0, 0, 0.045);
+  std::vector<CollisionSphere> spheres;
+  for (const auto& s : model_.collisionSpheres()) {
+    if (s.link == "gripper_base") spheres.push_back(s);
+  }
+  ASSERT_FALSE(spheres.empty());
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 2000; ++i) {
+    const Vec3 p_F = centre + Vec3(u(rng), u(rng), u(rng)).cwiseProduct(half);
+    bool inside = false;
+    for (const auto& s : spheres) inside = inside || (s.center_J - p_F).norm() <= s.radius_m;
+    EXPECT_TRUE(inside) << p_F.transpose();
+  }
+  for (const auto& s : spheres) {
+    const Vec3 reach = (s.center_J - centre).cwiseAbs() + Vec3::Constant(s.radius_m) - half;
+    EXPECT_LT(reach.maxCoeff(), 0.015);
   }
 }
 

@@ -1,0 +1,268 @@
+#include "sim/world/world.hpp"
+
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "core/hw/trajectory.hpp"
+
+namespace rfgrasp::sim {
+namespace {
+
+using geometry::kPi;
+
+robot::RobotModel cellRobot() {
+  auto m = robot::RobotModel::loadFile(std::string(RFGRASP_SOURCE_DIR) +
+                                       "/configs/robots/ur5e_cell.urdf");
+  RFGRASP_CHECK(m.has_value(), "cell URDF loads");
+  return std::move(*m);
+}
+
+JointVector homeQ() {
+  JointVector q;
+  q << kPi, -1.2, 1.0, -1.37, -1.57, 0.0;
+  return q;
+}
+
+Object block(const std::string& name, const Vec3& size, const Vec3& center, double mass = 0.1) {
+  Object o;
+  o.name = name;
+  o.shape = Box{size};
+  o.T_W_O = geometry::poseFromXyzRpy(center, {0, 0, 0});
+  o.mass_kg = mass;
+  o.color = Rgb{0.2, 0.7, 0.2};
+  return o;
+}
+
+// A top-down grasp pose: tcp z pointing down, fingers closing along world y.
+Pose topDown(const Vec3& p) {
+  return geometry::poseFromXyzRpy(p, {kPi, 0.0, 0.0});
+}
+
+class WorldTest : public ::testing::Test {
+ protected:
+  std::unique_ptr<World> make(Scene scene) {
+    scene.name = "test";
+    scene.initial_q = homeQ();
+    // A valid scene names a tagged target; tag the first object unless the test did.
+    if (scene.targets.empty()) {
+      if (scene.objects.empty()) {
+        scene.objects.push_back(block("far", Vec3(0.04, 0.04, 0.04), {0.95, 0.5, 0.02}));
+      }
+      if (!scene.objects[0].tag) {
+        scene.objects[0].tag = RfidTag{"3034257BF7194E4000000001", Vec3::Zero()};
+      }
+      scene.targets.push_back(scene.objects[0].name);
+    }
+    auto w = World::create(scene, robot_);
+    EXPECT_TRUE(w) << (w ? "" : w.error().message);
+    return w ? std::move(*w) : nullptr;
+  }
+
+  // Moves the tcp along a straight line to `target` (IK at each waypoint, near the last).
+  hw::ExecutionResult moveTo(World& w, const Pose& target, int steps = 10) {
+    const Pose start = robot_.tcpPose(w.armState().q);
+    hw::JointTrajectory traj;
+    JointVector q = w.armState().q;
+    traj.points.push_back({q, 0.0});
+    double t = 0.0;
+    for (int k = 1; k <= steps; ++k) {
+      const double s = static_cast<double>(k) / steps;
+      Pose T = Pose::Identity();
+      T.translation() = (1 - s) * start.translation() + s * target.translation();
+      T.linear() = Eigen::Quaterniond(start.linear())
+                       .slerp(s, Eigen::Quaterniond(target.linear()))
+                       .toRotationMatrix();
+      auto next = robot_.inverseKinematicsNearest(T, q);
+      EXPECT_TRUE(next) << (next ? "" : next.error().message);
+      if (!next) return {};
+      const double dt = std::max(0.05, ((*next - q).cwiseAbs().array() /
+                                        (0.3 * robot_.limits().velocity_rad_s.array()))
+                                           .maxCoeff());
+      t += dt;
+      traj.points.push_back({*next, t});
+      q = *next;
+    }
+    auto r = w.followTrajectory(traj, nullptr);
+    EXPECT_TRUE(r) << (r ? "" : r.error().message);
+    return r ? *r : hw::ExecutionResult{};
+  }
+
+  // Approach from 15 cm above, descend to `grasp_z` (tcp height), close, lift to 25 cm.
+  GripperResult graspAt(World& w, const Vec3& p_xy, double grasp_z, bool* faulted = nullptr) {
+    moveTo(w, topDown({p_xy.x(), p_xy.y(), grasp_z + 0.15}));
+    const auto down = moveTo(w, topDown({p_xy.x(), p_xy.y(), grasp_z}));
+    if (down.status == hw::ExecutionResult::Status::kFaulted) {
+      if (faulted != nullptr) *faulted = true;
+      return {};
+    }
+    GripperResult g = w.closeGripper(40.0, 0.1);
+    moveTo(w, topDown({p_xy.x(), p_xy.y(), 0.25}));
+    return g;
+  }
+
+  robot::RobotModel robot_ = cellRobot();
+};
+
+TEST_F(WorldTest, LoneBlockIsGraspedAndLifted) {
+  Scene s;
+  s.objects.push_back(block("block", Vec3(0.05, 0.05, 0.05), {0.6, 0.0, 0.025}));
+  auto w = make(s);
+  ASSERT_TRUE(w);
+  const double z0 = w->objectPose("block")->translation().z();
+  EXPECT_NEAR(z0, 0.025, 2e-3);
+  const GripperResult g = graspAt(*w, {0.6, 0.0, 0}, 0.02);
+  ASSERT_TRUE(g.held_group.has_value());
+  EXPECT_EQ(*g.held_group, "block");
+  EXPECT_TRUE(g.state.object_detected);
+  EXPECT_NEAR(g.state.width_m, 0.05, 4e-3);
+  EXPECT_GT(w->objectPose("block")->translation().z(), z0 + 0.15);
+  // Opening drops it back onto the table.
+  w->openGripper(0.1);
+  EXPECT_FALSE(w->heldGroup().has_value());
+  EXPECT_LT(w->objectPose("block")->translation().z(), 0.06);
+}
+
+TEST_F(WorldTest, BlockUnderAWidePlateIsNotGrasped) {
+  Scene s;
+  s.objects.push_back(block("block", Vec3(0.05, 0.05, 0.05), {0.6, 0.0, 0.025}));
+  s.objects.push_back(block("plate", Vec3(0.11, 0.11, 0.03), {0.6, 0.0, 0.066}, 0.3));
+  auto w = make(s);
+  ASSERT_TRUE(w);
+  bool faulted = false;
+  const GripperResult g = graspAt(*w, {0.6, 0.0, 0}, 0.02, &faulted);
+  EXPECT_FALSE(g.held_group.has_value() && *g.held_group == "block");
+  EXPECT_LT(w->objectPose("block")->translation().z(), 0.05);
+}
+
+TEST_F(WorldTest, TooWideObjectIsNotGrasped) {
+  Scene s;
+  s.objects.push_back(block("crate", Vec3(0.11, 0.11, 0.08), {0.6, 0.0, 0.04}, 0.4));
+  auto w = make(s);
+  ASSERT_TRUE(w);
+  bool faulted = false;
+  const GripperResult g = graspAt(*w, {0.6, 0.0, 0}, 0.04, &faulted);
+  EXPECT_FALSE(g.held_group.has_value());
+  EXPECT_LT(w->objectPose("crate")->translation().z(), 0.06);
+}
+
+TEST_F(WorldTest, CoverIsLiftedBeforeWhatLiesUnderIt) {
+  Scene s;
+  s.objects.push_back(block("block", Vec3(0.04, 0.04, 0.04), {0.6, 0.0, 0.02}));
+  Cover c;
+  c.name = "sheet";
+  c.center_x_m = 0.6;
+  c.center_y_m = 0.0;
+  c.size_x_m = 0.24;
+  c.size_y_m = 0.24;
+  s.covers.push_back(c);
+  auto w = make(s);
+  ASSERT_TRUE(w);
+  const GripperResult g = graspAt(*w, {0.6, 0.0, 0}, 0.025);
+  ASSERT_TRUE(g.held_group.has_value());
+  EXPECT_EQ(*g.held_group, "sheet");
+  // The block stays on the table, now uncovered.
+  EXPECT_LT(w->objectPose("block")->translation().z(), 0.03);
+  double lowest_tile = 1.0;
+  for (const auto& b : w->bodies()) {
+    if (b.group == "sheet") lowest_tile = std::min(lowest_tile, b.T_W_B.translation().z());
+  }
+  EXPECT_GT(lowest_tile, 0.08);
+}
+
+TEST_F(WorldTest, SettledPileIsStable) {
+  Scene s;
+  s.objects.push_back(block("a", Vec3(0.08, 0.08, 0.04), {0.6, 0.0, 0.02}, 0.3));
+  s.objects.push_back(block("b", Vec3(0.06, 0.06, 0.04), {0.6, 0.0, 0.06}, 0.2));
+  s.objects.push_back(block("c", Vec3(0.04, 0.04, 0.04), {0.61, 0.0, 0.10}, 0.1));
+  auto w = make(s);
+  ASSERT_TRUE(w);
+  std::map<std::string, Vec3> before;
+  for (const char* n : {"a", "b", "c"}) before[n] = w->objectPose(n)->translation();
+  w->step(480);  // 2 s
+  for (const char* n : {"a", "b", "c"}) {
+    EXPECT_LT((w->objectPose(n)->translation() - before[n]).norm(), 1e-3) << n;
+  }
+  EXPECT_NEAR(before["c"].z(), 0.10, 3e-3);
+}
+
+TEST_F(WorldTest, DrivingIntoTheTableIsAProtectiveStop) {
+  Scene s;
+  auto w = make(s);
+  ASSERT_TRUE(w);
+  moveTo(*w, topDown({0.6, 0.0, 0.15}));
+  const auto r = moveTo(*w, topDown({0.6, 0.0, -0.05}));
+  EXPECT_EQ(r.status, hw::ExecutionResult::Status::kFaulted);
+  EXPECT_EQ(r.fault.kind, hw::FaultKind::kProtectiveStop);
+  EXPECT_NE(r.fault.message.find("table"), std::string::npos) << r.fault.message;
+  EXPECT_TRUE(w->armFault().active());
+  // A faulted arm refuses motion until the fault is cleared.
+  const JointVector q = w->armState().q;
+  auto refused = w->followTrajectory(hw::JointTrajectory{{{q, 0.0}, {q, 1.0}}}, nullptr);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, ErrorCode::kFailedPrecondition);
+}
+
+TEST_F(WorldTest, TrajectoriesOutsideLimitsAreRefusedWithoutMotion) {
+  Scene s;
+  auto w = make(s);
+  ASSERT_TRUE(w);
+  const JointVector q0 = w->armState().q;
+  JointVector q1 = q0;
+  q1[0] += 1.0;
+  auto r = w->followTrajectory(hw::JointTrajectory{{{q0, 0.0}, {q1, 0.05}}}, nullptr);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("rad/s"), std::string::npos);
+  EXPECT_TRUE(w->armState().q.isApprox(q0));
+}
+
+TEST_F(WorldTest, ArmRespectsAccelerationLimits) {
+  Scene s;
+  auto w = make(s);
+  ASSERT_TRUE(w);
+  const JointVector q0 = w->armState().q;
+  JointVector q1 = q0;
+  q1[0] += 0.5;
+  // A step in velocity at the limit: the arm must ramp up at <= a_max.
+  const double t = 0.5 / robot_.limits().velocity_rad_s[0];
+  const double t0 = w->time_s();
+  auto r = w->followTrajectory(hw::JointTrajectory{{{q0, 0.0}, {q1, t}}}, nullptr);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, hw::ExecutionResult::Status::kCompleted);
+  EXPECT_TRUE(w->armState().q.isApprox(q1, 1e-9));
+  // With a = 8 rad/s^2 and v = pi rad/s the move takes longer than the reference.
+  EXPECT_GT(w->time_s() - t0, t + 0.9 * robot_.limits().velocity_rad_s[0] / 8.0);
+}
+
+TEST_F(WorldTest, DeterministicForTheSameScene) {
+  Scene s;
+  s.objects.push_back(block("a", Vec3(0.05, 0.05, 0.05), {0.6, 0.0, 0.03}));
+  s.objects.push_back(block("b", Vec3(0.04, 0.04, 0.04), {0.6, 0.12, 0.09}));  // dropped
+  auto w1 = make(s);
+  auto w2 = make(s);
+  ASSERT_TRUE(w1 && w2);
+  ASSERT_EQ(graspAt(*w1, {0.6, 0.0, 0}, 0.02).held_group.value_or(""), "a");
+  ASSERT_EQ(graspAt(*w2, {0.6, 0.0, 0}, 0.02).held_group.value_or(""), "a");
+  w1->openGripper(0.1);
+  w2->openGripper(0.1);
+  for (const char* n : {"a", "b"}) {
+    EXPECT_TRUE(w1->objectPose(n)->isApprox(*w2->objectPose(n), 1e-12)) << n;
+  }
+}
+
+TEST_F(WorldTest, TagsFollowTheirObjects) {
+  Scene s;
+  Object o = block("tagged", Vec3(0.05, 0.05, 0.05), {0.6, 0.0, 0.025});
+  o.tag = RfidTag{"3034257BF7194E4000001A85", Vec3(0, 0, 0.025)};
+  s.objects.push_back(o);
+  s.targets.push_back("tagged");
+  auto w = make(s);
+  ASSERT_TRUE(w);
+  ASSERT_EQ(w->tags().size(), 1u);
+  EXPECT_NEAR(w->tags()[0].p_W.z(), 0.05, 2e-3);
+  graspAt(*w, {0.6, 0.0, 0}, 0.02);
+  EXPECT_GT(w->tags()[0].p_W.z(), 0.2);
+}
+
+}  // namespace
+}  // namespace rfgrasp::sim

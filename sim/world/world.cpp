@@ -1,0 +1,653 @@
+#include "sim/world/world.hpp"
+
+#include <btBulletDynamicsCommon.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "core/hw/trajectory.hpp"
+
+namespace rfgrasp::sim {
+
+const char* toString(BodyKind kind) {
+  switch (kind) {
+    case BodyKind::kTable: return "table";
+    case BodyKind::kObject: return "object";
+    case BodyKind::kOccluder: return "occluder";
+    case BodyKind::kCoverTile: return "cover";
+    case BodyKind::kBin: return "bin";
+    case BodyKind::kArmLink: return "arm";
+    case BodyKind::kFinger: return "finger";
+  }
+  return "unknown";
+}
+
+namespace {
+
+constexpr double kMargin = 0.0005;  // Bullet's default 4 cm margin would swallow 3 cm objects
+constexpr int kArmGroup = 1 << 6;
+
+btVector3 toBt(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+Vec3 fromBt(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+
+btTransform toBt(const Pose& T) {
+  const Eigen::Quaterniond q(T.linear());
+  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), toBt(T.translation()));
+}
+Pose fromBt(const btTransform& t) {
+  const btQuaternion q = t.getRotation();
+  Pose T = Pose::Identity();
+  T.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix();
+  T.translation() = fromBt(t.getOrigin());
+  return T;
+}
+
+std::unique_ptr<btCollisionShape> makeShape(const Shape& shape) {
+  std::unique_ptr<btCollisionShape> s;
+  if (const auto* b = std::get_if<Box>(&shape)) {
+    s = std::make_unique<btBoxShape>(toBt(0.5 * b->size_m));
+  } else if (const auto* c = std::get_if<Cylinder>(&shape)) {
+    s = std::make_unique<btCylinderShapeZ>(btVector3(c->radius_m, c->radius_m, 0.5 * c->height_m));
+  } else if (const auto* sp = std::get_if<Sphere>(&shape)) {
+    s = std::make_unique<btSphereShape>(sp->radius_m);
+  } else {
+    const auto& cap = std::get<Capsule>(shape);
+    s = std::make_unique<btCapsuleShapeZ>(cap.radius_m, cap.length_m);
+  }
+  if (!std::holds_alternative<Sphere>(shape)) s->setMargin(kMargin);
+  return s;
+}
+
+double frictionOf(Material m) {
+  switch (m) {
+    case Material::kMetal: return 0.4;
+    case Material::kPlastic: return 0.5;
+    case Material::kCardboard: return 0.6;
+    case Material::kPaper: return 0.5;
+    case Material::kCloth: return 0.8;
+  }
+  return 0.5;
+}
+
+}  // namespace
+
+struct World::Impl {
+  struct Body {
+    std::string name;
+    std::string group;
+    BodyKind kind = BodyKind::kObject;
+    Material material = Material::kPlastic;
+    Rgb color;
+    // Render shapes in the body frame (one for primitives, several for compounds).
+    std::vector<std::pair<Pose, Shape>> parts;
+    std::unique_ptr<btCollisionShape> shape;
+    std::vector<std::unique_ptr<btCollisionShape>> child_shapes;
+    std::unique_ptr<btDefaultMotionState> motion;
+    std::unique_ptr<btRigidBody> rb;
+    double mass_kg = 0.0;
+    bool movable = false;
+    bool held = false;
+    Pose T_E_B = Pose::Identity();  // pose relative to the tcp while held
+    std::optional<RfidTag> tag;
+  };
+
+  Scene scene;
+  robot::RobotModel robot;
+  WorldOptions options;
+
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  std::unique_ptr<btDiscreteDynamicsWorld> world;
+
+  std::vector<std::unique_ptr<Body>> bodies;
+  std::vector<int> arm_bodies;     // one per collision sphere, same order as placedSpheres
+  std::vector<std::size_t> arm_sphere_index;  // into RobotModel::placedSpheres()
+  int finger_left = -1, finger_right = -1;
+  Pose T_E_fingerL = Pose::Identity(), T_E_fingerR = Pose::Identity();  // open, pad centres
+  Vec3 dir_L_E = Vec3::Zero(), dir_R_E = Vec3::Zero();  // closing directions in the tcp frame
+
+  double time_s = 0.0;
+  hw::JointState arm;
+  hw::Fault fault;
+  double travel_left = 0.0, travel_right = 0.0;
+  std::optional<std::string> held_group;
+
+  Impl(const Scene& s, const robot::RobotModel& r, const WorldOptions& o)
+      : scene(s), robot(r), options(o) {
+    world = std::make_unique<btDiscreteDynamicsWorld>(&dispatcher, &broadphase, &solver, &config);
+    world->setGravity(btVector3(0, 0, -options.gravity_m_s2));
+    world->getSolverInfo().m_numIterations = options.solver_iterations;
+  }
+
+  ~Impl() {
+    for (auto& b : bodies) {
+      if (b->rb) world->removeRigidBody(b->rb.get());
+    }
+  }
+
+  int addBody(std::unique_ptr<Body> body, const Pose& T_W_B, double mass, int group = 0,
+              int mask = 0) {
+    btVector3 inertia(0, 0, 0);
+    if (mass > 0.0) body->shape->calculateLocalInertia(mass, inertia);
+    body->motion = std::make_unique<btDefaultMotionState>(toBt(T_W_B));
+    btRigidBody::btRigidBodyConstructionInfo info(mass, body->motion.get(), body->shape.get(),
+                                                  inertia);
+    info.m_friction = frictionOf(body->material);
+    info.m_restitution = 0.0;
+    info.m_rollingFriction = 0.0005;
+    info.m_spinningFriction = 0.0005;
+    info.m_linearDamping = 0.05;
+    info.m_angularDamping = 0.1;
+    body->rb = std::make_unique<btRigidBody>(info);
+    body->mass_kg = mass;
+    body->movable = mass > 0.0;
+    body->rb->setUserIndex(static_cast<int>(bodies.size()));
+    body->rb->setSleepingThresholds(0.005, 0.02);
+    if (group != 0) {
+      world->addRigidBody(body->rb.get(), group, mask);
+    } else {
+      world->addRigidBody(body->rb.get());
+    }
+    bodies.push_back(std::move(body));
+    return static_cast<int>(bodies.size()) - 1;
+  }
+
+  int addPrimitive(const std::string& name, const std::string& group, BodyKind kind,
+                   const Shape& shape, const Pose& T_W_B, double mass, const Rgb& color,
+                   Material material) {
+    auto b = std::make_unique<Body>();
+    b->name = name;
+    b->group = group;
+    b->kind = kind;
+    b->material = material;
+    b->color = color;
+    b->parts.emplace_back(Pose::Identity(), shape);
+    b->shape = makeShape(shape);
+    return addBody(std::move(b), T_W_B, mass);
+  }
+
+  void addOccluder(const Occluder& o, BodyKind kind) {
+    const auto parts = occluderParts(o);
+    if (o.fixed) {
+      int i = 0;
+      for (const auto& p : parts) {
+        addPrimitive(fmt::format("{}/{}", o.name, i++), o.name, kind, Box{p.size_m},
+                     o.T_W_O * p.T_O_P, 0.0, o.color, o.material);
+      }
+      return;
+    }
+    auto b = std::make_unique<Body>();
+    b->name = o.name;
+    b->group = o.name;
+    b->kind = kind;
+    b->material = o.material;
+    b->color = o.color;
+    auto compound = std::make_unique<btCompoundShape>();
+    for (const auto& p : parts) {
+      auto child = makeShape(Box{p.size_m});
+      compound->addChildShape(toBt(p.T_O_P), child.get());
+      b->parts.emplace_back(p.T_O_P, Box{p.size_m});
+      b->child_shapes.push_back(std::move(child));
+    }
+    b->shape = std::move(compound);
+    addBody(std::move(b), o.T_W_O, o.mass_kg);
+  }
+
+  void makeKinematic(Body& b, bool kinematic) {
+    world->removeRigidBody(b.rb.get());
+    if (kinematic) {
+      b.rb->setMassProps(0.0, btVector3(0, 0, 0));
+      b.rb->setCollisionFlags(b.rb->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+      b.rb->setActivationState(DISABLE_DEACTIVATION);
+      b.rb->setLinearVelocity(btVector3(0, 0, 0));
+      b.rb->setAngularVelocity(btVector3(0, 0, 0));
+      world->addRigidBody(b.rb.get(), kArmGroup, btBroadphaseProxy::AllFilter);
+    } else {
+      btVector3 inertia(0, 0, 0);
+      b.shape->calculateLocalInertia(b.mass_kg, inertia);
+      b.rb->setMassProps(b.mass_kg, inertia);
+      b.rb->setCollisionFlags(b.rb->getCollisionFlags() & ~btCollisionObject::CF_KINEMATIC_OBJECT);
+      b.rb->forceActivationState(ACTIVE_TAG);
+      b.rb->setLinearVelocity(btVector3(0, 0, 0));
+      b.rb->setAngularVelocity(btVector3(0, 0, 0));
+      b.rb->updateInertiaTensor();
+      world->addRigidBody(b.rb.get());
+    }
+  }
+
+  void setKinematicPose(Body& b, const Pose& T_W_B) {
+    const btTransform t = toBt(T_W_B);
+    b.motion->setWorldTransform(t);
+    b.rb->setWorldTransform(t);
+  }
+
+  Pose bodyPose(const Body& b) const {
+    btTransform t;
+    b.motion->getWorldTransform(t);
+    return fromBt(t);
+  }
+
+  Pose fingerPose(bool left) const {
+    const Pose T_W_E = robot.tcpPose(arm.q);
+    const double travel = left ? travel_left : travel_right;
+    const Vec3 dir = left ? dir_L_E : dir_R_E;
+    Pose T = (left ? T_E_fingerL : T_E_fingerR);
+    T.translation() += travel * dir;
+    return T_W_E * T;
+  }
+
+  // Moves the arm's kinematic bodies (spheres, fingers, held bodies) to the current state.
+  void placeArm() {
+    const auto spheres = robot.placedSpheres(arm.q);
+    for (std::size_t i = 0; i < arm_bodies.size(); ++i) {
+      Pose T = Pose::Identity();
+      T.translation() = spheres[arm_sphere_index[i]].center_W;
+      setKinematicPose(*bodies[arm_bodies[i]], T);
+    }
+    setKinematicPose(*bodies[finger_left], fingerPose(true));
+    setKinematicPose(*bodies[finger_right], fingerPose(false));
+    const Pose T_W_E = robot.tcpPose(arm.q);
+    for (auto& b : bodies) {
+      if (b->held) setKinematicPose(*b, T_W_E * b->T_E_B);
+    }
+  }
+
+  void stepPhysics() {
+    world->stepSimulation(options.timestep_s, 1, options.timestep_s);
+    time_s += options.timestep_s;
+  }
+
+  bool isArm(int i) const {
+    const auto k = bodies[i]->kind;
+    return k == BodyKind::kArmLink || k == BodyKind::kFinger || bodies[i]->held;
+  }
+
+  // A protective stop when the arm presses into fixed geometry or pushes a movable body too
+  // hard; empty when all is well.
+  std::optional<hw::Fault> armCollision() const {
+    const int n = dispatcher.getNumManifolds();
+    for (int m = 0; m < n; ++m) {
+      const btPersistentManifold* man =
+          const_cast<btCollisionDispatcher&>(dispatcher).getManifoldByIndexInternal(m);
+      const int a = man->getBody0()->getUserIndex();
+      const int b = man->getBody1()->getUserIndex();
+      if (a < 0 || b < 0) continue;
+      const bool arm_a = isArm(a), arm_b = isArm(b);
+      if (arm_a == arm_b) continue;  // arm-arm or world-world
+      const Body& arm_body = *bodies[arm_a ? a : b];
+      const Body& other = *bodies[arm_a ? b : a];
+      if (held_group && other.group == *held_group) continue;
+      double impulse = 0.0, deepest = 0.0;
+      for (int c = 0; c < man->getNumContacts(); ++c) {
+        const auto& pt = man->getContactPoint(c);
+        impulse += pt.getAppliedImpulse();
+        deepest = std::min(deepest, static_cast<double>(pt.getDistance()));
+      }
+      const bool fixed = !other.movable;
+      if ((fixed && -deepest > options.fault_penetration_m) ||
+          (!fixed && impulse / options.timestep_s > options.protective_stop_force_n)) {
+        return hw::Fault{hw::FaultKind::kProtectiveStop,
+                         fmt::format("protective stop: {} '{}' collided with {} '{}'",
+                                     toString(arm_body.kind), arm_body.name,
+                                     toString(other.kind), other.name)};
+      }
+    }
+    return std::nullopt;
+  }
+
+  // Movable bodies touching a finger (within the contact tolerance).
+  std::set<int> fingerContacts(int finger) const {
+    std::set<int> out;
+    const int n = dispatcher.getNumManifolds();
+    for (int m = 0; m < n; ++m) {
+      const btPersistentManifold* man =
+          const_cast<btCollisionDispatcher&>(dispatcher).getManifoldByIndexInternal(m);
+      const int a = man->getBody0()->getUserIndex();
+      const int b = man->getBody1()->getUserIndex();
+      if (a != finger && b != finger) continue;
+      const int other = a == finger ? b : a;
+      if (other < 0 || isArm(other) || !bodies[other]->movable) continue;
+      for (int c = 0; c < man->getNumContacts(); ++c) {
+        if (man->getContactPoint(c).getDistance() < options.contact_tolerance_m) {
+          out.insert(other);
+          break;
+        }
+      }
+    }
+    return out;
+  }
+
+  double maxSpeed() const {
+    double v = 0.0;
+    for (const auto& b : bodies) {
+      if (!b->movable || b->held || !b->rb->isActive()) continue;
+      v = std::max({v, static_cast<double>(b->rb->getLinearVelocity().length()),
+                    0.05 * b->rb->getAngularVelocity().length()});
+    }
+    return v;
+  }
+
+  double settle(double max_time_s) {
+    const double start = time_s;
+    int quiet = 0;
+    while (time_s - start < max_time_s) {
+      stepPhysics();
+      quiet = maxSpeed() < 2e-3 ? quiet + 1 : 0;
+      if (quiet >= 24) break;  // 0.1 s at rest
+    }
+    return time_s - start;
+  }
+
+  void release() {
+    if (!held_group) return;
+    for (auto& b : bodies) {
+      if (b->held) {
+        b->held = false;
+        makeKinematic(*b, false);
+      }
+    }
+    held_group.reset();
+  }
+
+  void weld(const std::string& group) {
+    const Pose T_W_E = robot.tcpPose(arm.q);
+    for (auto& b : bodies) {
+      if (b->group != group || !b->movable) continue;
+      b->T_E_B = T_W_E.inverse() * bodyPose(*b);
+      b->held = true;
+      makeKinematic(*b, true);
+    }
+    held_group = group;
+  }
+
+  hw::GripperState gripperState() const {
+    hw::GripperState s;
+    s.width_m = std::max(0.0, 2.0 * options.finger_max_travel_m - travel_left - travel_right);
+    s.object_detected = held_group.has_value() ||
+                        (travel_left < options.finger_max_travel_m - 1e-6 &&
+                         travel_right < options.finger_max_travel_m - 1e-6 &&
+                         (travel_left > 0.0 || travel_right > 0.0));
+    return s;
+  }
+};
+
+World::World(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+World::~World() = default;
+
+Expected<std::unique_ptr<World>> World::create(const Scene& scene,
+                                               const robot::RobotModel& robot,
+                                               const WorldOptions& options) {
+  if (auto ok = validateScene(scene); !ok) return std::unexpected(ok.error());
+  if (auto ok = robot.checkLimits(scene.initial_q); !ok) {
+    return std::unexpected(ok.error().withContext("scene initial_q"));
+  }
+  auto impl = std::make_unique<Impl>(scene, robot, options);
+  Impl& w = *impl;
+
+  // Table (its top is z = 0) and the floor.
+  const Table& t = scene.table;
+  w.addPrimitive("table", "table", BodyKind::kTable,
+                 Box{Vec3(t.x_max_m - t.x_min_m, t.y_max_m - t.y_min_m, t.thickness_m)},
+                 geometry::poseFromXyzRpy({t.centerX(), t.centerY(), -0.5 * t.thickness_m},
+                                          {0, 0, 0}),
+                 0.0, t.color, Material::kPlastic);
+  w.addPrimitive("floor", "floor", BodyKind::kTable, Box{Vec3(6.0, 6.0, 0.1)},
+                 geometry::poseFromXyzRpy({0, 0, t.floor_z_m - 0.05}, {0, 0, 0}), 0.0,
+                 t.floor_color, Material::kPlastic);
+
+  for (const auto& o : scene.occluders) w.addOccluder(o, BodyKind::kOccluder);
+  for (const auto& o : scene.place_bins) w.addOccluder(o, BodyKind::kBin);
+  for (const auto& obj : scene.objects) {
+    const int i = w.addPrimitive(obj.name, obj.name, BodyKind::kObject, obj.shape, obj.T_W_O,
+                                 obj.mass_kg, obj.color, Material::kPlastic);
+    w.bodies[i]->tag = obj.tag;
+  }
+  Scene draped = scene;
+  drapeCovers(draped);
+  for (const auto& cover : draped.covers) {
+    const auto cells = coverCells(cover);
+    const double cell_mass = cover.mass_kg / std::max<std::size_t>(1, cells.size());
+    int i = 0;
+    for (const auto& c : cells) {
+      w.addPrimitive(fmt::format("{}/{}", cover.name, i++), cover.name, BodyKind::kCoverTile,
+                     Box{c.size_m}, c.T_W_P, cell_mass, cover.color, cover.material);
+    }
+  }
+
+  // The arm: a kinematic sphere per collision sphere (fingers apart), then the finger pads.
+  w.arm.q = scene.initial_q;
+  const auto& spheres = robot.collisionSpheres();
+  for (std::size_t k = 0; k < spheres.size(); ++k) {
+    const auto& s = spheres[k];
+    if (s.link == options.finger_left_link || s.link == options.finger_right_link) continue;
+    auto b = std::make_unique<Impl::Body>();
+    b->name = s.link;
+    b->group = "arm";
+    b->kind = BodyKind::kArmLink;
+    b->color = Rgb{0.7, 0.7, 0.72};
+    b->parts.emplace_back(Pose::Identity(), Sphere{s.radius_m});
+    b->shape = makeShape(Sphere{s.radius_m});
+    const int i = w.addBody(std::move(b), Pose::Identity(), 0.0, kArmGroup,
+                            btBroadphaseProxy::AllFilter);
+    w.arm_bodies.push_back(i);
+    w.arm_sphere_index.push_back(k);
+  }
+  for (bool left : {true, false}) {
+    const std::string& link = left ? options.finger_left_link : options.finger_right_link;
+    auto T_W_F = robot.linkPose(scene.initial_q, link);
+    if (!T_W_F) return std::unexpected(T_W_F.error().withContext("gripper finger"));
+    const Pose T_E_F = robot.tcpPose(scene.initial_q).inverse() * *T_W_F;
+    // The finger closes toward the tcp's axis; its pad sits on its outer side.
+    const double side = T_E_F.translation().y() >= 0.0 ? 1.0 : -1.0;
+    Pose T_E_pad = T_E_F;
+    T_E_pad.translation().y() += side * 0.5 * options.finger_size_m.y();
+    T_E_pad.linear().setIdentity();
+    (left ? w.T_E_fingerL : w.T_E_fingerR) = T_E_pad;
+    (left ? w.dir_L_E : w.dir_R_E) = Vec3(0, -side, 0);
+    auto b = std::make_unique<Impl::Body>();
+    b->name = link;
+    b->group = "arm";
+    b->kind = BodyKind::kFinger;
+    b->material = Material::kPlastic;
+    b->color = Rgb{0.75, 0.75, 0.75};
+    b->parts.emplace_back(Pose::Identity(), Box{options.finger_size_m});
+    b->shape = makeShape(Box{options.finger_size_m});
+    const int i = w.addBody(std::move(b), Pose::Identity(), 0.0, kArmGroup,
+                            btBroadphaseProxy::AllFilter);
+    (left ? w.finger_left : w.finger_right) = i;
+  }
+  for (int i : w.arm_bodies) {
+    auto& rb = *w.bodies[i]->rb;
+    rb.setCollisionFlags(rb.getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+    rb.setActivationState(DISABLE_DEACTIVATION);
+  }
+  for (int i : {w.finger_left, w.finger_right}) {
+    auto& rb = *w.bodies[i]->rb;
+    rb.setCollisionFlags(rb.getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+    rb.setActivationState(DISABLE_DEACTIVATION);
+  }
+  w.placeArm();
+  w.settle(options.settle_time_s);
+  return std::unique_ptr<World>(new World(std::move(impl)));
+}
+
+double World::time_s() const { return impl_->time_s; }
+
+void World::step(int steps) {
+  for (int i = 0; i < steps; ++i) impl_->stepPhysics();
+}
+
+double World::settle(double max_time_s) { return impl_->settle(max_time_s); }
+
+hw::JointState World::armState() const {
+  hw::JointState s = impl_->arm;
+  s.stamp_s = impl_->time_s;
+  return s;
+}
+
+hw::Fault World::armFault() const { return impl_->fault; }
+void World::clearArmFault() { impl_->fault = hw::Fault{}; }
+void World::emergencyStop(const std::string& reason) {
+  impl_->arm.qd.setZero();
+  impl_->fault = hw::Fault{hw::FaultKind::kEmergencyStop, reason};
+}
+
+Expected<hw::ExecutionResult> World::followTrajectory(const hw::JointTrajectory& trajectory,
+                                                      const std::atomic<bool>* cancel) {
+  Impl& w = *impl_;
+  if (w.fault.active()) {
+    return fail(ErrorCode::kFailedPrecondition,
+                fmt::format("arm is in fault ({}); reset it before moving", w.fault.message));
+  }
+  const JointLimits& limits = w.robot.limits();
+  if (auto ok = hw::checkTrajectory(trajectory, limits); !ok) return std::unexpected(ok.error());
+  if ((trajectory.points.front().q - w.arm.q).cwiseAbs().maxCoeff() > 1e-3) {
+    return fail(ErrorCode::kInvalidArgument,
+                "trajectory does not start at the arm's current joint state (within 1e-3 rad)");
+  }
+  // Joint-space tracking with the arm's velocity and acceleration limits: the commanded speed
+  // toward the reference is capped so that the arm can always brake in time (v <= sqrt(2 a d)).
+  const double dt = w.options.timestep_s;
+  const double duration = hw::trajectoryDuration(trajectory);
+  const JointVector goal = trajectory.points.back().q;
+  hw::ExecutionResult result;
+  double t = 0.0;
+  bool stopping = false;
+  const double settle_limit = duration + 3.0;
+  while (true) {
+    if (!stopping && cancel != nullptr && cancel->load()) stopping = true;
+    const JointVector ref =
+        stopping ? w.arm.q : hw::sampleTrajectory(trajectory, std::min(t + dt, duration));
+    JointVector v_cmd;
+    for (int j = 0; j < kArmDof; ++j) {
+      const double a = limits.acceleration_rad_s2[j];
+      const double err = ref[j] - w.arm.q[j];
+      double v = stopping ? 0.0 : err / dt;
+      const double brake = std::sqrt(2.0 * a * std::abs(goal[j] - w.arm.q[j]));
+      if (!stopping) v = std::clamp(v, -brake - 1e-9, brake + 1e-9);
+      v = std::clamp(v, -limits.velocity_rad_s[j], limits.velocity_rad_s[j]);
+      v = std::clamp(v, w.arm.qd[j] - a * dt, w.arm.qd[j] + a * dt);
+      v_cmd[j] = v;
+    }
+    w.arm.qd = v_cmd;
+    w.arm.q += v_cmd * dt;
+    w.placeArm();
+    w.stepPhysics();
+    t += dt;
+    if (auto f = w.armCollision()) {
+      w.arm.qd.setZero();
+      w.fault = *f;
+      result.status = hw::ExecutionResult::Status::kFaulted;
+      result.fault = *f;
+      break;
+    }
+    const bool at_rest = w.arm.qd.cwiseAbs().maxCoeff() < 1e-6;
+    if (stopping && at_rest) {
+      result.status = hw::ExecutionResult::Status::kCanceled;
+      break;
+    }
+    if (!stopping && t >= duration && (goal - w.arm.q).cwiseAbs().maxCoeff() < 1e-5 &&
+        w.arm.qd.cwiseAbs().maxCoeff() < 1e-3) {
+      w.arm.q = goal;
+      w.arm.qd.setZero();
+      w.placeArm();
+      break;
+    }
+    if (t > settle_limit) {
+      // Cannot happen with a validated trajectory; a bug, not an input problem.
+      RFGRASP_CHECK(false, "arm tracking did not converge");
+    }
+  }
+  result.final_state = armState();
+  return result;
+}
+
+GripperResult World::closeGripper(double force_n, double speed_m_s) {
+  Impl& w = *impl_;
+  (void)force_n;  // stall force is not modelled: a finger stops at first contact
+  const double step_travel = std::max(1e-4, speed_m_s * w.options.timestep_s);
+  bool left_stopped = false, right_stopped = false;
+  std::set<int> touched_left, touched_right;
+  while (!(left_stopped && right_stopped)) {
+    if (!left_stopped) w.travel_left = std::min(w.options.finger_max_travel_m, w.travel_left + step_travel);
+    if (!right_stopped) w.travel_right = std::min(w.options.finger_max_travel_m, w.travel_right + step_travel);
+    w.placeArm();
+    w.stepPhysics();
+    if (!left_stopped) {
+      touched_left = w.fingerContacts(w.finger_left);
+      left_stopped = !touched_left.empty() || w.travel_left >= w.options.finger_max_travel_m;
+    }
+    if (!right_stopped) {
+      touched_right = w.fingerContacts(w.finger_right);
+      right_stopped = !touched_right.empty() || w.travel_right >= w.options.finger_max_travel_m;
+    }
+  }
+  GripperResult r;
+  std::set<std::string> groups_left, groups_right;
+  for (int i : touched_left) groups_left.insert(w.bodies[i]->group);
+  for (int i : touched_right) groups_right.insert(w.bodies[i]->group);
+  for (const auto& g : groups_left) {
+    if (groups_right.contains(g)) {
+      w.weld(g);
+      r.held_group = g;
+      break;
+    }
+  }
+  r.state = w.gripperState();
+  return r;
+}
+
+GripperResult World::openGripper(double speed_m_s) {
+  Impl& w = *impl_;
+  w.release();
+  const double step_travel = std::max(1e-4, speed_m_s * w.options.timestep_s);
+  while (w.travel_left > 0.0 || w.travel_right > 0.0) {
+    w.travel_left = std::max(0.0, w.travel_left - step_travel);
+    w.travel_right = std::max(0.0, w.travel_right - step_travel);
+    w.placeArm();
+    w.stepPhysics();
+  }
+  w.settle(w.options.settle_time_s);
+  GripperResult r;
+  r.state = w.gripperState();
+  return r;
+}
+
+hw::GripperState World::gripperState() const { return impl_->gripperState(); }
+std::optional<std::string> World::heldGroup() const { return impl_->held_group; }
+
+std::vector<BodyState> World::bodies() const {
+  std::vector<BodyState> out;
+  for (const auto& b : impl_->bodies) {
+    const Pose T = impl_->bodyPose(*b);
+    for (const auto& [T_B_P, shape] : b->parts) {
+      out.push_back({b->name, b->group, b->kind, shape, T * T_B_P, b->color, b->material});
+    }
+  }
+  return out;
+}
+
+std::vector<TagState> World::tags() const {
+  std::vector<TagState> out;
+  for (const auto& b : impl_->bodies) {
+    if (b->tag) out.push_back({b->tag->epc_hex, b->name, impl_->bodyPose(*b) * b->tag->p_O});
+  }
+  return out;
+}
+
+Expected<Pose> World::objectPose(const std::string& name) const {
+  for (const auto& b : impl_->bodies) {
+    if (b->name == name && b->kind == BodyKind::kObject) return impl_->bodyPose(*b);
+  }
+  return fail(ErrorCode::kNotFound, fmt::format("no object '{}' in the world", name));
+}
+
+const robot::RobotModel& World::robot() const { return impl_->robot; }
+const Scene& World::scene() const { return impl_->scene; }
+
+}  // namespace rfgrasp::sim
