@@ -498,7 +498,8 @@ void World::emergencyStop(const std::string& reason) {
 }
 
 Expected<hw::ExecutionResult> World::followTrajectory(const hw::JointTrajectory& trajectory,
-                                                      const std::atomic<bool>* cancel) {
+                                                      const std::atomic<bool>* cancel,
+                                                      const std::atomic<bool>* halt) {
   Impl& w = *impl_;
   if (w.fault.active()) {
     return fail(ErrorCode::kFailedPrecondition,
@@ -520,6 +521,11 @@ Expected<hw::ExecutionResult> World::followTrajectory(const hw::JointTrajectory&
   bool stopping = false;
   const double settle_limit = duration + 3.0;
   while (true) {
+    if (halt != nullptr && halt->load()) {
+      w.arm.qd.setZero();
+      result.status = hw::ExecutionResult::Status::kCanceled;
+      break;
+    }
     if (!stopping && cancel != nullptr && cancel->load()) stopping = true;
     const JointVector ref =
         stopping ? w.arm.q : hw::sampleTrajectory(trajectory, std::min(t + dt, duration));
@@ -635,7 +641,11 @@ std::vector<BodyState> World::bodies() const {
 std::vector<TagState> World::tags() const {
   std::vector<TagState> out;
   for (const auto& b : impl_->bodies) {
-    if (b->tag) out.push_back({b->tag->epc_hex, b->name, impl_->bodyPose(*b) * b->tag->p_O});
+    if (!b->tag) continue;
+    const Pose T_W_O = impl_->bodyPose(*b);
+    Pose T_W_T = T_W_O;
+    T_W_T.translation() = T_W_O * b->tag->p_O;
+    out.push_back({b->tag->epc_hex, b->name, T_W_T.translation(), T_W_T});
   }
   return out;
 }

@@ -65,6 +65,7 @@ struct TagState {
   std::string epc_hex;
   std::string object;
   Vec3 p_W = Vec3::Zero();
+  Pose T_W_T = Pose::Identity();  ///< the tag's frame: its object's orientation at p_W
 };
 
 struct GripperResult {
@@ -91,9 +92,12 @@ class World {
 
   [[nodiscard]] hw::JointState armState() const;
   /// Follows a trajectory (validated against the limits first; a bad one is an error and the
-  /// arm does not move). Physics runs throughout; a collision ends it with kFaulted.
+  /// arm does not move). Physics runs throughout; a collision ends it with kFaulted. `cancel`
+  /// brakes at the acceleration limits (kCanceled once at rest); `halt` stops the joints at
+  /// once, as a category-0 stop does (kCanceled).
   Expected<hw::ExecutionResult> followTrajectory(const hw::JointTrajectory& trajectory,
-                                                 const std::atomic<bool>* cancel);
+                                                 const std::atomic<bool>* cancel,
+                                                 const std::atomic<bool>* halt = nullptr);
   [[nodiscard]] hw::Fault armFault() const;
   void clearArmFault();
   /// Raises an emergency stop: motion ends at once, the arm stays faulted until cleared.
