@@ -5,6 +5,8 @@ set(CMAKE_CXX_STANDARD 23)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Core libraries are static and linked into plugin shared objects too.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
@@ -27,6 +29,12 @@ if(RFGRASP_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
+execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                OUTPUT_VARIABLE RFGRASP_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT RFGRASP_GIT_COMMIT)
+  set(RFGRASP_GIT_COMMIT "nogit")
+endif()
+
 # Where the repository's data lives, for tools and tests that load configs.
 set(RFGRASP_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
@@ -36,7 +44,7 @@ set(RFGRASP_FOLDERS
     core/common core/geometry core/robot core/hw core/config core/rf core/mapping core/belief
     core/vision core/engine
     sim/rf sim/scene sim/render sim/world sim/drivers
-    plugins/sdk plugins/planner_rf_gbsp plugins/planner_gbsp plugins/grasp_rf_dqn
+    plugins/sdk plugins/loader plugins/planner_rf_gbsp plugins/planner_gbsp plugins/grasp_rf_dqn
     plugins/grasp_color_dqn
     api daemon clients
     tools/rfgrasp-robot tools/rfgrasp-sim tools/rfgrasp-bench tools/rfgrasp-train

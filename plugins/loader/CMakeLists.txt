@@ -1,0 +1,25 @@
+# Loading plugins (dlopen from private copies, ABI checks) and hot-swappable plugin slots;
+# shared by the daemon and the bench tool.
+add_library(rfgrasp_plugin_loader plugin_library.cpp)
+target_link_libraries(rfgrasp_plugin_loader PUBLIC rfgrasp::plugin_sdk ${CMAKE_DL_LIBS}
+                                            PRIVATE rfgrasp_build_flags)
+add_library(rfgrasp::plugin_loader ALIAS rfgrasp_plugin_loader)
+
+# Test plugins: a minimal planner (v1 and v2), one whose self-test fails, and one built for
+# another ABI version.
+rfgrasp_add_plugin(test_planner_v1 SOURCES test/test_planner.cpp LIBS rfgrasp::config)
+target_compile_definitions(test_planner_v1 PRIVATE TEST_PLANNER_VERSION="1.0.0")
+rfgrasp_add_plugin(test_planner_v2 SOURCES test/test_planner.cpp LIBS rfgrasp::config)
+target_compile_definitions(test_planner_v2 PRIVATE TEST_PLANNER_VERSION="2.0.0")
+rfgrasp_add_plugin(test_planner_bad_selftest SOURCES test/test_planner.cpp LIBS rfgrasp::config)
+target_compile_definitions(test_planner_bad_selftest PRIVATE TEST_PLANNER_VERSION="9.9.9"
+                                                             TEST_PLANNER_FAIL_SELF_TEST=1)
+rfgrasp_add_plugin(test_plugin_wrong_abi SOURCES test/wrong_abi.cpp)
+
+rfgrasp_test(plugin_loader_test SOURCES test/plugin_loader_test.cpp LIBS rfgrasp::plugin_loader)
+if(TARGET plugin_loader_test)
+  add_dependencies(plugin_loader_test test_planner_v1 test_planner_v2 test_planner_bad_selftest
+                   test_plugin_wrong_abi)
+  target_compile_definitions(plugin_loader_test PRIVATE
+    RFGRASP_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
+endif()

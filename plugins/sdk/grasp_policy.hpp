@@ -1,0 +1,52 @@
+#pragma once
+// The GraspPolicy plugin interface: choose one grasp from heightmaps of the workspace (paper
+// §V). Pure: the policy never commands hardware; the engine executes and verifies the grasp.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "core/belief/world_snapshot.hpp"
+#include "core/common/error.hpp"
+#include "core/robot/robot_model.hpp"
+#include "core/vision/heightmap.hpp"
+
+namespace rfgrasp::plugin {
+
+struct GraspContext {
+  std::shared_ptr<const robot::RobotModel> robot;
+  std::string data_dir;  ///< where the policy's weights live (plugin-relative paths resolve here)
+  std::uint64_t seed = 0;
+};
+
+struct GraspRequest {
+  const vision::Heightmaps* maps = nullptr;
+  belief::TagBelief tag;  ///< the RF target (RF policies use it)
+  /// The target's colour (linear RGB in [0, 1]) for colour-attention baselines.
+  std::optional<geometry::Vec3> target_color;
+  double gripper_max_width_m = 0.085;
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+/// A top-down grasp: the tcp at p_W with its closing direction at yaw_rad about world z.
+struct GraspDecision {
+  geometry::Vec3 p_W = geometry::Vec3::Zero();
+  double yaw_rad = 0.0;
+  double q_value = 0.0;  ///< the policy's value of this action
+  int rotation_index = 0;
+  int row = 0, col = 0;  ///< heightmap pixel
+};
+
+class GraspPolicy {
+ public:
+  virtual ~GraspPolicy() = default;
+  virtual Expected<void> configure(const GraspContext& context,
+                                   const std::string& params_yaml) = 0;
+  /// kInvalidArgument for a request it cannot use (no heightmaps, no target).
+  virtual Expected<GraspDecision> decide(const GraspRequest& request) = 0;
+  virtual Expected<void> selfTest() = 0;
+};
+
+}  // namespace rfgrasp::plugin
