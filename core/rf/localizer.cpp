@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <functional>
 #include <numbers>
 
 #include "core/rf/epc.hpp"
@@ -38,6 +39,7 @@ struct Group {
   Complex z;        // sum of exp(j*phase)
   double n = 0.0;   // number of reads
   double phase = 0.0;  // arg(z)
+  double correction = 0.0;  // modelled multipath phase at the current estimate, rad
 };
 
 struct Read {
@@ -45,6 +47,72 @@ struct Read {
   int antenna = 0;
   double k = 0.0;
   double phase = 0.0;
+  int group = 0;
+};
+
+// Image-source multipath: the phase that reflected paths add to the round trip of antenna a,
+//   m = -2 arg(1 - Gamma * sum_e r_e exp(-j k/2 excess_e)),
+// r_e the echo's field amplitude relative to the direct path (antenna pattern, spreading) and
+// excess_e its extra one-way length. The tag's own pattern is taken as equal in both directions
+// (exact for a tag lying parallel to the table).
+class MultipathModel {
+ public:
+  struct Echo {
+    double excess_m = 0.0;
+    double ratio = 0.0;
+  };
+
+  MultipathModel(std::vector<geometry::Pose> antennas, const LocalizerConfig& c)
+      : antennas_(std::move(antennas)),
+        reflectors_(c.reflectors),
+        exponent_(c.antenna_pattern_exponent),
+        back_(std::pow(10.0, -c.antenna_front_to_back_db / 10.0)) {}
+
+  [[nodiscard]] bool empty() const { return reflectors_.empty(); }
+
+  [[nodiscard]] std::vector<Echo> echoes(int antenna, const Vec3& T) const {
+    std::vector<Echo> out;
+    const auto& pose = antennas_[static_cast<std::size_t>(antenna)];
+    const Vec3 A = pose.translation();
+    const Vec3 z = pose.linear().col(2);
+    const Vec3 AT = T - A;
+    const double d = AT.norm();
+    if (d < 1e-9) return out;
+    const double g_direct = gain(z.dot(AT / d));
+    for (const auto& r : reflectors_) {
+      const Vec3 n = r.normal_W.normalized();
+      const double sA = n.dot(A - r.point_W);
+      const double sT = n.dot(T - r.point_W);
+      if (sA <= 0.0 || sT <= 0.0) continue;
+      const Vec3 image = A - 2.0 * sA * n;
+      const Vec3 IT = T - image;
+      const double denom = n.dot(IT);
+      if (std::abs(denom) < 1e-12) continue;
+      const Vec3 S = image + (n.dot(r.point_W - image) / denom) * IT;
+      if (r.bounds_W.valid() && !r.bounds_W.contains(S)) continue;
+      const double dr = IT.norm();
+      const double g_refl = gain(z.dot((S - A).normalized()));
+      out.push_back({dr - d, std::sqrt(g_refl / g_direct) * d / dr});
+    }
+    return out;
+  }
+
+  static double phase(const std::vector<Echo>& echoes, double k, double gamma) {
+    if (echoes.empty() || gamma == 0.0) return 0.0;
+    Complex s(1.0, 0.0);
+    for (const auto& e : echoes) s -= gamma * std::polar(e.ratio, -0.5 * k * e.excess_m);
+    return -2.0 * std::arg(s);
+  }
+
+ private:
+  [[nodiscard]] double gain(double cos_off) const {
+    return cos_off > 0.0 ? std::max(std::pow(cos_off, exponent_), back_) : back_;
+  }
+
+  std::vector<geometry::Pose> antennas_;
+  std::vector<ReflectorPlane> reflectors_;
+  double exponent_ = 3.0;
+  double back_ = 0.03;
 };
 
 // R(d) = sum_g z_g exp(-j k_g d) over one antenna's groups, tabulated on a fine range grid. The
@@ -110,12 +178,11 @@ struct Candidate {
 class Problem {
  public:
   Problem(std::vector<Group> groups, std::vector<Read> reads, int n_offsets,
-          std::vector<Vec3> antennas, bool coherent)
+          std::vector<Vec3> antennas)
       : groups_(std::move(groups)),
         reads_(std::move(reads)),
         n_offsets_(n_offsets),
-        antennas_(std::move(antennas)),
-        coherent_(coherent) {}
+        antennas_(std::move(antennas)) {}
 
   [[nodiscard]] int offsets() const { return n_offsets_; }
   [[nodiscard]] const std::vector<Group>& groups() const { return groups_; }
@@ -125,7 +192,8 @@ class Problem {
     std::vector<Complex> per_offset(static_cast<std::size_t>(n_offsets_), Complex{});
     for (const auto& g : groups_) {
       const double d = (p - antennas_[static_cast<std::size_t>(g.antenna)]).norm();
-      per_offset[static_cast<std::size_t>(g.offset)] += g.z * std::polar(1.0, -g.k * d);
+      per_offset[static_cast<std::size_t>(g.offset)] +=
+          g.z * std::polar(1.0, -(g.k * d + g.correction));
     }
     double s = 0.0;
     for (const auto& c : per_offset) s += std::abs(c);
@@ -136,7 +204,8 @@ class Problem {
     std::vector<Complex> per_offset(static_cast<std::size_t>(n_offsets_), Complex{});
     for (const auto& g : groups_) {
       const double d = (p - antennas_[static_cast<std::size_t>(g.antenna)]).norm();
-      per_offset[static_cast<std::size_t>(g.offset)] += g.z * std::polar(1.0, -g.k * d);
+      per_offset[static_cast<std::size_t>(g.offset)] +=
+          g.z * std::polar(1.0, -(g.k * d + g.correction));
     }
     Eigen::VectorXd th(n_offsets_);
     for (int o = 0; o < n_offsets_; ++o) th[o] = std::arg(per_offset[static_cast<std::size_t>(o)]);
@@ -207,12 +276,27 @@ class Problem {
     return c;
   }
 
+  // Sets each group's multipath phase for a tag at p.
+  void setCorrections(const MultipathModel& model, const Vec3& p, double gamma) {
+    std::vector<std::vector<MultipathModel::Echo>> per_antenna(antennas_.size());
+    std::vector<bool> done(antennas_.size(), false);
+    for (auto& g : groups_) {
+      const auto a = static_cast<std::size_t>(g.antenna);
+      if (!done[a]) {
+        per_antenna[a] = model.echoes(g.antenna, p);
+        done[a] = true;
+      }
+      g.correction = MultipathModel::phase(per_antenna[a], g.k, gamma);
+    }
+  }
+
   // Per-read residual variance at a solution (noise plus model error).
   [[nodiscard]] double readVariance(const Vec3& p, const Eigen::VectorXd& th) const {
     double s = 0.0;
     for (const auto& r : reads_) {
       const double d = (p - antennas_[static_cast<std::size_t>(r.antenna)]).norm();
-      const double e = wrapPi(r.phase - r.k * d - th[r.offset]);
+      const double e = wrapPi(r.phase - r.k * d -
+                              groups_[static_cast<std::size_t>(r.group)].correction - th[r.offset]);
       s += e * e;
     }
     const double dof = std::max(1.0, static_cast<double>(reads_.size()) - 3.0 - n_offsets_);
@@ -238,14 +322,13 @@ class Problem {
  private:
   [[nodiscard]] double residual(const Group& g, const Vec3& p, const Eigen::VectorXd& th) const {
     const double d = (p - antennas_[static_cast<std::size_t>(g.antenna)]).norm();
-    return wrapPi(g.phase - g.k * d - th[g.offset]);
+    return wrapPi(g.phase - g.k * d - g.correction - th[g.offset]);
   }
 
   std::vector<Group> groups_;
   std::vector<Read> reads_;
   int n_offsets_ = 1;
   std::vector<Vec3> antennas_;
-  bool coherent_ = true;
 };
 
 double distanceToBox(const Vec3& a, const geometry::Aabb& box) {
@@ -263,33 +346,311 @@ double farthestCorner(const Vec3& a, const geometry::Aabb& box) {
   return best;
 }
 
+struct ActiveAntenna {
+  Vec3 position;
+  RangeTable table;
+};
+
+struct Grid {
+  Vec3 origin = Vec3::Zero();
+  double step = 0.01;
+  int nx = 1, ny = 1, nz = 1;
+  static Grid over(const geometry::Aabb& box, double step) {
+    Grid g;
+    g.origin = box.min;
+    g.step = step;
+    g.nx = static_cast<int>(std::floor((box.max.x() - box.min.x()) / step)) + 1;
+    g.ny = static_cast<int>(std::floor((box.max.y() - box.min.y()) / step)) + 1;
+    g.nz = static_cast<int>(std::floor((box.max.z() - box.min.z()) / step)) + 1;
+    return g;
+  }
+  [[nodiscard]] Vec3 point(int ix, int iy, int iz) const {
+    return origin + Vec3(ix, iy, iz) * step;
+  }
+};
+
+// Hologram on a grid, coherent (one offset shared by all antennas: |sum_a R_a|) or not (one
+// offset per antenna: sum_a |R_a|); returns the highest local maxima (26-neighbourhood) whose
+// value is at least `min_fraction` of the best, best first. Points outside `mask` are skipped.
+std::vector<Vec3> gridMaxima(const std::vector<ActiveAntenna>& active, const Grid& g,
+                             bool coherent, const std::function<bool(const Vec3&)>& mask,
+                             std::size_t keep, double min_fraction) {
+  const std::size_t na = active.size();
+  const auto nx = static_cast<std::size_t>(g.nx), ny = static_cast<std::size_t>(g.ny),
+             nz = static_cast<std::size_t>(g.nz);
+  std::vector<double> dx2(na * nx), dy2(na * ny), dz2(na * nz);
+  for (std::size_t a = 0; a < na; ++a) {
+    const Vec3& A = active[a].position;
+    for (std::size_t i = 0; i < nx; ++i) dx2[a * nx + i] = std::pow(g.origin.x() + i * g.step - A.x(), 2);
+    for (std::size_t i = 0; i < ny; ++i) dy2[a * ny + i] = std::pow(g.origin.y() + i * g.step - A.y(), 2);
+    for (std::size_t i = 0; i < nz; ++i) dz2[a * nz + i] = std::pow(g.origin.z() + i * g.step - A.z(), 2);
+  }
+  std::vector<float> grid(nx * ny * nz, -1.0f);
+  float best = -1.0f;
+  for (std::size_t iz = 0; iz < nz; ++iz) {
+    for (std::size_t iy = 0; iy < ny; ++iy) {
+      float* row = &grid[(iz * ny + iy) * nx];
+      for (std::size_t ix = 0; ix < nx; ++ix) {
+        if (mask && !mask(g.point(static_cast<int>(ix), static_cast<int>(iy),
+                                  static_cast<int>(iz)))) {
+          continue;
+        }
+        Complex sum{};
+        double mag = 0.0;
+        for (std::size_t a = 0; a < na; ++a) {
+          const double d = std::sqrt(dx2[a * nx + ix] + dy2[a * ny + iy] + dz2[a * nz + iz]);
+          const Complex v = active[a].table.at(d);
+          if (coherent) {
+            sum += v;
+          } else {
+            mag += std::abs(v);
+          }
+        }
+        row[ix] = static_cast<float>(coherent ? std::abs(sum) : mag);
+        best = std::max(best, row[ix]);
+      }
+    }
+  }
+  const auto at = [&](std::size_t x, std::size_t y, std::size_t z) {
+    return grid[(z * ny + y) * nx + x];
+  };
+  const float threshold = static_cast<float>(min_fraction) * best;
+  std::vector<std::pair<float, std::size_t>> maxima;
+  for (std::size_t iz = 0; iz < nz; ++iz) {
+    for (std::size_t iy = 0; iy < ny; ++iy) {
+      for (std::size_t ix = 0; ix < nx; ++ix) {
+        const float v = at(ix, iy, iz);
+        if (v < 0.0f || v < threshold) continue;
+        bool is_max = true;
+        for (int dz = -1; dz <= 1 && is_max; ++dz) {
+          for (int dy = -1; dy <= 1 && is_max; ++dy) {
+            for (int dx = -1; dx <= 1; ++dx) {
+              const auto x = static_cast<std::ptrdiff_t>(ix) + dx;
+              const auto y = static_cast<std::ptrdiff_t>(iy) + dy;
+              const auto z = static_cast<std::ptrdiff_t>(iz) + dz;
+              if ((dx | dy | dz) == 0 || x < 0 || y < 0 || z < 0 ||
+                  x >= static_cast<std::ptrdiff_t>(nx) || y >= static_cast<std::ptrdiff_t>(ny) ||
+                  z >= static_cast<std::ptrdiff_t>(nz)) {
+                continue;
+              }
+              if (at(static_cast<std::size_t>(x), static_cast<std::size_t>(y),
+                     static_cast<std::size_t>(z)) > v) {
+                is_max = false;
+                break;
+              }
+            }
+          }
+        }
+        if (is_max) maxima.push_back({v, (iz * ny + iy) * nx + ix});
+      }
+    }
+  }
+  const std::size_t n = std::min(keep, maxima.size());
+  std::partial_sort(maxima.begin(), maxima.begin() + static_cast<std::ptrdiff_t>(n), maxima.end(),
+                    [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<Vec3> out;
+  for (std::size_t m = 0; m < n; ++m) {
+    const std::size_t idx = maxima[m].second;
+    out.push_back(g.point(static_cast<int>(idx % nx), static_cast<int>((idx / nx) % ny),
+                          static_cast<int>(idx / (nx * ny))));
+  }
+  return out;
+}
+
+struct RefineSettings {
+  double huber = 0.35;
+  int iterations = 20;
+  double merge_m = 0.005;
+};
+
+// Refines each seed; drops results that left the search volume (keeping the seed) and
+// duplicates; best (highest exact hologram) first.
+std::vector<Candidate> refineAll(const Problem& problem, const std::vector<Vec3>& seeds,
+                                 const geometry::Aabb& box, double margin,
+                                 const RefineSettings& rs) {
+  const geometry::Aabb allowed{box.min - Vec3::Constant(margin), box.max + Vec3::Constant(margin)};
+  std::vector<Candidate> out;
+  for (const auto& p0 : seeds) {
+    Candidate c = problem.refine(p0, rs.huber, rs.iterations);
+    if (!allowed.contains(c.p) || !std::isfinite(c.score)) {
+      c.p = p0;
+      c.offsets = problem.bestOffsets(p0);
+      c.score = problem.score(p0);
+    }
+    const bool duplicate = std::any_of(out.begin(), out.end(), [&](const Candidate& o) {
+      return (o.p - c.p).norm() < rs.merge_m;
+    });
+    if (!duplicate) out.push_back(std::move(c));
+  }
+  std::sort(out.begin(), out.end(),
+            [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+  return out;
+}
+
+struct Solution {
+  Candidate best;
+  Mat3 information_p = Mat3::Identity();  // of p with offsets marginalised, prior included
+  Mat3 Sigma_p = Mat3::Identity();        // inverse information widened by competing lobes
+  double sigma2 = 1.0;                    // per-read phase residual variance
+  double ambiguity = 0.0;
+};
+
+Solution summarize(const Problem& problem, const std::vector<Candidate>& candidates,
+                   const Mat3& prior) {
+  RFGRASP_CHECK(!candidates.empty(), "a search always yields a candidate");
+  Solution s;
+  s.best = candidates.front();
+  s.sigma2 = problem.readVariance(s.best.p, s.best.offsets);
+  Eigen::MatrixXd info = problem.information(s.best.p, s.sigma2);
+  const auto n = info.rows();
+  Eigen::MatrixXd A = info.bottomRightCorner(n - 3, n - 3);
+  A.diagonal().array() += 1e-9;
+  const Mat3 marginal = info.topLeftCorner<3, 3>() -
+                        info.topRightCorner(3, n - 3) *
+                            A.ldlt().solve(info.bottomLeftCorner(n - 3, 3));
+  s.information_p = 0.5 * (marginal + marginal.transpose()) + prior;
+  Mat3 Sigma = s.information_p.inverse();
+  // Competing maxima, weighted by the likelihood ratio exp(kappa * (score_j - score_best)).
+  const double kappa = 1.0 / s.sigma2;
+  double total = 0.0;
+  std::vector<double> w(candidates.size());
+  for (std::size_t j = 0; j < candidates.size(); ++j) {
+    w[j] = std::exp(std::max(-700.0, kappa * (candidates[j].score - s.best.score)));
+    total += w[j];
+  }
+  for (std::size_t j = 1; j < candidates.size(); ++j) {
+    const Vec3 dp = candidates[j].p - s.best.p;
+    Sigma += (w[j] / total) * dp * dp.transpose();
+  }
+  s.ambiguity = 1.0 - w[0] / total;
+  s.Sigma_p = 0.5 * (Sigma + Sigma.transpose());
+  return s;
+}
+
 }  // namespace
 
+std::vector<ReflectorPlane> defaultTableReflector() {
+  ReflectorPlane table;
+  table.point_W = Vec3::Zero();
+  table.normal_W = Vec3::UnitZ();
+  table.bounds_W = {{0.25, -0.6, -0.001}, {1.05, 0.6, 0.001}};
+  return {table};
+}
+
 Expected<AntennaCalibration> calibrateAntennas(std::span<const hw::TagRead> reads,
-                                               const hw::Epc& reference_epc,
-                                               const Vec3& p_W_ref,
+                                               const hw::Epc& reference_epc, const Vec3& p_W_ref,
                                                std::span<const hw::AntennaInfo> antennas,
                                                int min_reads_per_antenna) {
-  AntennaCalibration cal;
-  for (const auto& a : antennas) {
-    Complex sum{};
+  LocalizerConfig no_multipath;
+  no_multipath.reflectors.clear();
+  const ReferenceTag ref{reference_epc, p_W_ref};
+  return calibrateAntennas(reads, std::span<const ReferenceTag>(&ref, 1), antennas, no_multipath,
+                           min_reads_per_antenna);
+}
+
+Expected<AntennaCalibration> calibrateAntennas(std::span<const hw::TagRead> reads,
+                                               std::span<const ReferenceTag> references,
+                                               std::span<const hw::AntennaInfo> antennas,
+                                               const LocalizerConfig& model_config,
+                                               int min_reads_per_antenna) {
+  if (references.empty()) {
+    return fail(ErrorCode::kInvalidArgument, "calibration: no reference tags given");
+  }
+  // Each usable read: antenna, reference, wave number, phase minus the direct path's phase,
+  // and the echoes of its geometry.
+  std::vector<geometry::Pose> poses;
+  for (const auto& a : antennas) poses.push_back(a.T_W_A);
+  const MultipathModel model(poses, model_config);
+  struct Obs {
+    std::size_t antenna;
+    std::size_t ref;
+    double k;
+    double phase;
+  };
+  std::vector<Obs> obs;
+  std::vector<std::vector<std::vector<MultipathModel::Echo>>> echoes(
+      antennas.size(), std::vector<std::vector<MultipathModel::Echo>>(references.size()));
+  for (std::size_t a = 0; a < antennas.size(); ++a) {
     int n = 0;
-    const double d = (p_W_ref - a.T_W_A.translation()).norm();
-    for (const auto& r : reads) {
-      if (r.epc != reference_epc || r.antenna != a.port) continue;
-      sum += std::polar(1.0, r.phase_rad - roundTripWaveNumber(r.frequency_hz) * d);
-      ++n;
+    for (std::size_t j = 0; j < references.size(); ++j) {
+      echoes[a][j] = model.echoes(static_cast<int>(a), references[j].p_W);
+      const double d = (references[j].p_W - antennas[a].T_W_A.translation()).norm();
+      for (const auto& r : reads) {
+        if (r.epc != references[j].epc || r.antenna != antennas[a].port) continue;
+        const double k = roundTripWaveNumber(r.frequency_hz);
+        obs.push_back({a, j, k, r.phase_rad - k * d});
+        ++n;
+      }
     }
     if (n < min_reads_per_antenna) {
       return fail(ErrorCode::kFailedPrecondition,
-                  fmt::format("calibration: antenna {} read the reference tag {} {} times; "
-                              "need at least {} (is the reference tag in view of it?)",
-                              a.port, toHex(reference_epc), n, min_reads_per_antenna));
+                  fmt::format("calibration: antenna {} read the reference tags {} times; "
+                              "need at least {} (are they in view of it?)",
+                              antennas[a].port, n, min_reads_per_antenna));
     }
-    cal.phase_offset_rad[a.port] = std::arg(sum);
   }
+  // For a coefficient gamma: alternate circular means for the antenna offsets psi_a and the
+  // references' own offsets theta_j (theta_0 = 0); returns the coherence sum cos(residual).
+  std::vector<double> psi(antennas.size(), 0.0), theta(references.size(), 0.0);
+  auto fit = [&](double gamma) {
+    std::vector<double> m(obs.size());
+    for (std::size_t i = 0; i < obs.size(); ++i) {
+      m[i] = MultipathModel::phase(echoes[obs[i].antenna][obs[i].ref], obs[i].k, gamma);
+    }
+    std::fill(theta.begin(), theta.end(), 0.0);
+    for (int it = 0; it < 6; ++it) {
+      std::vector<Complex> sp(antennas.size()), st(references.size());
+      for (std::size_t i = 0; i < obs.size(); ++i) {
+        sp[obs[i].antenna] += std::polar(1.0, obs[i].phase - m[i] - theta[obs[i].ref]);
+      }
+      for (std::size_t a = 0; a < psi.size(); ++a) psi[a] = std::arg(sp[a]);
+      for (std::size_t i = 0; i < obs.size(); ++i) {
+        st[obs[i].ref] += std::polar(1.0, obs[i].phase - m[i] - psi[obs[i].antenna]);
+      }
+      for (std::size_t j = 1; j < theta.size(); ++j) theta[j] = std::arg(st[j]);
+    }
+    double coherence = 0.0;
+    for (std::size_t i = 0; i < obs.size(); ++i) {
+      coherence += std::cos(obs[i].phase - m[i] - psi[obs[i].antenna] - theta[obs[i].ref]);
+    }
+    return coherence;
+  };
+  double best_gamma = 0.0;
+  double best = fit(0.0);
+  if (!model.empty()) {
+    for (double g = 0.02; g <= 0.9 + 1e-9; g += 0.02) {
+      const double c = fit(g);
+      if (c > best + 1e-9) {
+        best = c;
+        best_gamma = g;
+      }
+    }
+    const double lo = std::max(0.0, best_gamma - 0.02);
+    const double hi = best_gamma + 0.02;
+    for (double g = lo; g <= hi + 1e-9; g += 0.002) {
+      const double c = fit(g);
+      if (c > best + 1e-9) {
+        best = c;
+        best_gamma = g;
+      }
+    }
+  }
+  fit(best_gamma);
+  AntennaCalibration cal;
+  cal.reflection_coefficient = best_gamma;
+  for (std::size_t a = 0; a < antennas.size(); ++a) cal.phase_offset_rad[antennas[a].port] = psi[a];
   return cal;
 }
+
+namespace {
+Expected<TagEstimate> finish(TagEstimate est, const Solution& s, double floor_m) {
+  est.p_W = s.best.p;
+  est.Sigma_p = s.Sigma_p + Mat3::Identity() * floor_m * floor_m;
+  est.phase_rms_rad = std::sqrt(s.sigma2);
+  est.ambiguity = s.ambiguity;
+  return est;
+}
+}  // namespace
 
 Localizer::Localizer(std::vector<hw::AntennaInfo> antennas, LocalizerConfig config)
     : antennas_(std::move(antennas)), config_(config), offsets_rad_(antennas_.size(), 0.0) {}
@@ -309,16 +670,20 @@ Expected<Localizer> Localizer::create(std::vector<hw::AntennaInfo> antennas,
     return fail(ErrorCode::kInvalidArgument,
                 "localizer: search_volume_W must have min < max on every axis");
   }
-  if (!(config.grid_step_m > 0.0) || config.candidates < 1 || config.max_iterations < 0 ||
-      !(config.huber_rad > 0.0) || config.covariance_floor_m < 0.0) {
+  if (!(config.coarse_grid_step_m > 0.0) || !(config.fine_grid_step_m > 0.0) ||
+      config.coarse_candidates < 1 || config.lobe_candidates < 1 || config.max_iterations < 0 ||
+      !(config.huber_rad > 0.0) || config.covariance_floor_m < 0.0 ||
+      !(config.region_sigmas > 0.0) || !(config.max_region_half_m > 0.0)) {
     return fail(ErrorCode::kInvalidArgument,
-                "localizer: grid_step_m and huber_rad must be > 0, candidates >= 1, "
-                "max_iterations and covariance_floor_m >= 0");
+                "localizer: grid steps, huber_rad, region_sigmas and max_region_half_m must be "
+                "> 0, candidate counts >= 1, max_iterations and covariance_floor_m >= 0");
   }
   const Vec3 extent = config.search_volume_W.max - config.search_volume_W.min;
-  if ((extent / config.grid_step_m).prod() > 2.0e7) {
+  const double fine_points =
+      std::pow(2.0 * config.max_region_half_m / config.fine_grid_step_m + 1.0, 3);
+  if ((extent / config.coarse_grid_step_m).prod() > 2.0e7 || fine_points > 2.0e7) {
     return fail(ErrorCode::kInvalidArgument,
-                "localizer: search volume / grid_step_m gives more than 2e7 grid points");
+                "localizer: the grids would have more than 2e7 points; use larger steps");
   }
   return Localizer(std::move(antennas), config);
 }
@@ -334,7 +699,12 @@ Expected<void> Localizer::setCalibration(AntennaCalibration calibration) {
     }
     offsets[i] = it->second;
   }
+  if (!(calibration.reflection_coefficient >= 0.0 && calibration.reflection_coefficient <= 1.0)) {
+    return fail(ErrorCode::kInvalidArgument,
+                "calibration: reflection_coefficient must be in [0, 1]");
+  }
   offsets_rad_ = std::move(offsets);
+  reflection_coefficient_ = calibration.reflection_coefficient;
   calibrated_ = true;
   return {};
 }
@@ -357,7 +727,6 @@ Expected<TagEstimate> Localizer::localize(std::span<const hw::TagRead> reads) co
   std::vector<Read> per_read;
   per_read.reserve(reads.size());
   std::vector<int> antenna_offset(antennas_.size(), -1);
-  int n_offsets = coherent ? 1 : 0;
   std::vector<double> freqs;
   for (const auto& r : reads) {
     if (r.epc != est.epc) {
@@ -380,20 +749,20 @@ Expected<TagEstimate> Localizer::localize(std::span<const hw::TagRead> reads) co
                               r.antenna));
     }
     if (antenna_offset[static_cast<std::size_t>(ai)] < 0) {
-      antenna_offset[static_cast<std::size_t>(ai)] = coherent ? 0 : n_offsets++;
+      antenna_offset[static_cast<std::size_t>(ai)] = 0;  // seen; stage 2 shares offset 0
     }
     est.first_seen_s = std::min(est.first_seen_s, r.stamp_s);
     est.last_seen_s = std::max(est.last_seen_s, r.stamp_s);
     const double phase = r.phase_rad - offsets_rad_[static_cast<std::size_t>(ai)];
     const double k = roundTripWaveNumber(r.frequency_hz);
-    per_read.push_back({antenna_offset[static_cast<std::size_t>(ai)], ai, k, phase});
     auto it = std::find_if(groups.begin(), groups.end(), [&](const Group& g) {
       return g.antenna == ai && std::abs(g.k - k) < 1e-6 * k;
     });
     if (it == groups.end()) {
-      groups.push_back({ai, antenna_offset[static_cast<std::size_t>(ai)], k, Complex{}, 0.0, 0.0});
+      groups.push_back({ai, 0, k, Complex{}, 0.0, 0.0, 0.0});
       it = groups.end() - 1;
     }
+    per_read.push_back({0, ai, k, phase, static_cast<int>(it - groups.begin())});
     it->z += std::polar(1.0, phase);
     it->n += 1.0;
     if (std::none_of(freqs.begin(), freqs.end(),
@@ -410,147 +779,102 @@ Expected<TagEstimate> Localizer::localize(std::span<const hw::TagRead> reads) co
   std::vector<Vec3> positions;
   for (const auto& a : antennas_) positions.push_back(a.T_W_A.translation());
   const geometry::Aabb& box = config_.search_volume_W;
-  const double step = config_.grid_step_m;
 
-  // Hologram on the grid: coherent sum over antennas (one shared offset) or sum of magnitudes
-  // (one offset per antenna).
-  struct Active {
-    int antenna;
-    int offset;
-    RangeTable table;
-  };
-  std::vector<Active> active;
+  // Range profiles per antenna that has reads.
+  std::vector<ActiveAntenna> active;
+  std::vector<int> slot_of(antennas_.size(), -1);
   for (std::size_t ai = 0; ai < antennas_.size(); ++ai) {
     if (antenna_offset[ai] < 0) continue;
     std::vector<Group> mine;
     for (const auto& g : groups) {
       if (g.antenna == static_cast<int>(ai)) mine.push_back(g);
     }
-    active.push_back({static_cast<int>(ai), antenna_offset[ai],
-                      RangeTable(mine, distanceToBox(positions[ai], box) - 2 * step,
-                                 farthestCorner(positions[ai], box) + 2 * step)});
+    slot_of[ai] = static_cast<int>(active.size());
+    active.push_back({positions[ai],
+                      RangeTable(mine, distanceToBox(positions[ai], box) - 0.05,
+                                 farthestCorner(positions[ai], box) + 0.05)});
   }
-  const int nx = static_cast<int>(std::floor((box.max.x() - box.min.x()) / step)) + 1;
-  const int ny = static_cast<int>(std::floor((box.max.y() - box.min.y()) / step)) + 1;
-  const int nz = static_cast<int>(std::floor((box.max.z() - box.min.z()) / step)) + 1;
-  const std::size_t na = active.size();
-  std::vector<double> dx2(na * static_cast<std::size_t>(nx)), dy2(na * static_cast<std::size_t>(ny)),
-      dz2(na * static_cast<std::size_t>(nz));
-  for (std::size_t a = 0; a < na; ++a) {
-    const Vec3& A = positions[static_cast<std::size_t>(active[a].antenna)];
-    for (int i = 0; i < nx; ++i) dx2[a * nx + i] = std::pow(box.min.x() + i * step - A.x(), 2);
-    for (int i = 0; i < ny; ++i) dy2[a * ny + i] = std::pow(box.min.y() + i * step - A.y(), 2);
-    for (int i = 0; i < nz; ++i) dz2[a * nz + i] = std::pow(box.min.z() + i * step - A.z(), 2);
-  }
-  std::vector<float> grid(static_cast<std::size_t>(nx) * ny * nz);
-  for (int iz = 0; iz < nz; ++iz) {
-    for (int iy = 0; iy < ny; ++iy) {
-      float* row = &grid[(static_cast<std::size_t>(iz) * ny + iy) * nx];
-      for (int ix = 0; ix < nx; ++ix) {
-        Complex sum{};
-        double mag = 0.0;
-        for (std::size_t a = 0; a < na; ++a) {
-          const double d = std::sqrt(dx2[a * nx + ix] + dy2[a * ny + iy] + dz2[a * nz + iz]);
-          const Complex v = active[a].table.at(d);
-          if (coherent) {
-            sum += v;
-          } else {
-            mag += std::abs(v);
-          }
-        }
-        row[ix] = static_cast<float>(coherent ? std::abs(sum) : mag);
-      }
-    }
-  }
-  // Local maxima over the 26-neighbourhood, best first.
-  std::vector<std::pair<float, std::size_t>> maxima;
-  auto at = [&](int x, int y, int z) {
-    return grid[(static_cast<std::size_t>(z) * ny + y) * nx + x];
-  };
-  for (int iz = 0; iz < nz; ++iz) {
-    for (int iy = 0; iy < ny; ++iy) {
-      for (int ix = 0; ix < nx; ++ix) {
-        const float v = at(ix, iy, iz);
-        bool is_max = true;
-        for (int dz = -1; dz <= 1 && is_max; ++dz) {
-          for (int dy = -1; dy <= 1 && is_max; ++dy) {
-            for (int dx = -1; dx <= 1; ++dx) {
-              const int x = ix + dx, y = iy + dy, z = iz + dz;
-              if ((dx | dy | dz) == 0 || x < 0 || y < 0 || z < 0 || x >= nx || y >= ny ||
-                  z >= nz) {
-                continue;
-              }
-              if (at(x, y, z) > v) {
-                is_max = false;
-                break;
-              }
-            }
-          }
-        }
-        if (is_max) maxima.push_back({v, (static_cast<std::size_t>(iz) * ny + iy) * nx + ix});
-      }
-    }
-  }
-  const std::size_t keep = std::min<std::size_t>(maxima.size(),
-                                                 static_cast<std::size_t>(config_.candidates));
-  std::partial_sort(maxima.begin(), maxima.begin() + static_cast<std::ptrdiff_t>(keep),
-                    maxima.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-
-  Problem problem(std::move(groups), std::move(per_read), n_offsets, positions, coherent);
-  geometry::Aabb allowed{box.min - Vec3::Constant(step), box.max + Vec3::Constant(step)};
-  std::vector<Candidate> refined;
-  for (std::size_t m = 0; m < keep; ++m) {
-    const std::size_t idx = maxima[m].second;
-    const int ix = static_cast<int>(idx % nx);
-    const int iy = static_cast<int>((idx / nx) % ny);
-    const int iz = static_cast<int>(idx / (static_cast<std::size_t>(nx) * ny));
-    const Vec3 p0 = box.min + Vec3(ix, iy, iz) * step;
-    Candidate c = problem.refine(p0, config_.huber_rad, config_.max_iterations);
-    if (!allowed.contains(c.p)) {
-      c.p = p0;  // the refinement left the search volume: keep the grid point
-      c.offsets = problem.bestOffsets(p0);
-      c.score = problem.score(p0);
-    }
-    const bool duplicate = std::any_of(refined.begin(), refined.end(), [&](const Candidate& o) {
-      return (o.p - c.p).norm() < config_.merge_distance_m;
-    });
-    if (!duplicate) refined.push_back(std::move(c));
-  }
-  RFGRASP_CHECK(!refined.empty(), "the grid always has a maximum");
-  std::sort(refined.begin(), refined.end(),
-            [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
-  const Candidate& best = refined.front();
-
-  // Covariance: inverse Fisher information at the best candidate (offsets marginalised),
-  // with a weak prior the size of the search volume so unobservable directions stay bounded.
-  const double sigma2 = problem.readVariance(best.p, best.offsets);
-  est.phase_rms_rad = std::sqrt(sigma2);
-  Eigen::MatrixXd info = problem.information(best.p, sigma2);
+  // Stage 1: one offset per antenna.
+  std::vector<Group> inc_groups = groups;
+  for (auto& g : inc_groups) g.offset = slot_of[static_cast<std::size_t>(g.antenna)];
+  std::vector<Read> inc_reads = per_read;
+  for (auto& r : inc_reads) r.offset = slot_of[static_cast<std::size_t>(r.antenna)];
+  const Problem incoherent(std::move(inc_groups), std::move(inc_reads),
+                           static_cast<int>(active.size()), positions);
   const Vec3 extent = box.max - box.min;
-  for (int i = 0; i < 3; ++i) info(i, i) += 12.0 / (extent[i] * extent[i]);
-  for (int i = 3; i < info.rows(); ++i) info(i, i) += 1e-6;
-  const Eigen::MatrixXd cov_full = info.ldlt().solve(Eigen::MatrixXd::Identity(info.rows(),
-                                                                               info.cols()));
-  Mat3 Sigma = cov_full.topLeftCorner<3, 3>();
-  Sigma = 0.5 * (Sigma + Sigma.transpose()).eval();
+  const Mat3 prior = Vec3(12.0 / (extent.x() * extent.x()), 12.0 / (extent.y() * extent.y()),
+                          12.0 / (extent.z() * extent.z()))
+                         .asDiagonal();
+  const Grid coarse = Grid::over(box, config_.coarse_grid_step_m);
+  const auto seeds1 = gridMaxima(active, coarse, false, nullptr,
+                                 static_cast<std::size_t>(config_.coarse_candidates), 0.0);
+  const RefineSettings rs{config_.huber_rad, config_.max_iterations, config_.merge_distance_m};
+  const auto stage1 = refineAll(incoherent, seeds1, box, coarse.step, rs);
+  const Solution s1 = summarize(incoherent, stage1, prior);
+  if (!coherent) return finish(est, s1, config_.covariance_floor_m);
 
-  // Competing maxima: weights from the likelihood ratio exp(kappa * (score_j - score_best)).
-  const double kappa = 1.0 / sigma2;
-  double total = 0.0;
-  std::vector<double> w(refined.size());
-  for (std::size_t j = 0; j < refined.size(); ++j) {
-    w[j] = std::exp(std::max(-700.0, kappa * (refined[j].score - best.score)));
-    total += w[j];
+  // Stage 2: one offset per tag, lobes inside the stage-1 ellipsoid.
+  const Problem coh(groups, per_read, 1, positions);
+  const Mat3 info1 = s1.information_p;
+  Vec3 half;
+  const Mat3 cov1 = info1.inverse();
+  for (int i = 0; i < 3; ++i) {
+    half[i] = std::min(config_.max_region_half_m,
+                       config_.region_sigmas * std::sqrt(std::max(cov1(i, i), 0.0)) + 0.02);
   }
-  for (std::size_t j = 1; j < refined.size(); ++j) {
-    const Vec3 dp = refined[j].p - best.p;
-    Sigma += (w[j] / total) * dp * dp.transpose();
+  geometry::Aabb region{(s1.best.p - half).cwiseMax(box.min), (s1.best.p + half).cwiseMin(box.max)};
+  if (!region.valid()) region = box;
+  const double chi2_max = config_.region_sigmas * config_.region_sigmas;
+  const Vec3 centre = s1.best.p;
+  const auto inside = [&](const Vec3& p) {
+    const Vec3 d = p - centre;
+    return d.dot(info1 * d) <= chi2_max;
+  };
+  const Grid fine = Grid::over(region, config_.fine_grid_step_m);
+  auto seeds2 = gridMaxima(active, fine, true, inside,
+                           static_cast<std::size_t>(config_.lobe_candidates), 0.7);
+  if (seeds2.empty()) seeds2.push_back(s1.best.p);
+  auto stage2 = refineAll(coh, seeds2, box, fine.step, rs);
+
+  // Final refinement of the best lobes with the calibrated multipath model: the correction is
+  // evaluated at the current estimate and held during each Levenberg-Marquardt pass.
+  if (reflection_coefficient_ > 0.0 && !config_.reflectors.empty()) {
+    std::vector<geometry::Pose> poses;
+    for (const auto& a : antennas_) poses.push_back(a.T_W_A);
+    const MultipathModel model(poses, config_);
+    stage2.resize(std::min<std::size_t>(stage2.size(),
+                                        static_cast<std::size_t>(config_.multipath_candidates)));
+    std::vector<Candidate> corrected;
+    Problem best_problem = coh;
+    double best_score = -1.0;
+    for (const auto& c0 : stage2) {
+      Problem prob = coh;
+      Candidate c = c0;
+      for (int outer = 0; outer < 4; ++outer) {
+        prob.setCorrections(model, c.p, reflection_coefficient_);
+        const Candidate next = prob.refine(c.p, config_.huber_rad, config_.max_iterations);
+        const bool settled = (next.p - c.p).norm() < 1e-5;
+        if (geometry::Aabb{box.min - Vec3::Constant(fine.step),
+                           box.max + Vec3::Constant(fine.step)}
+                .contains(next.p)) {
+          c = next;
+        }
+        if (settled) break;
+      }
+      prob.setCorrections(model, c.p, reflection_coefficient_);
+      c.offsets = prob.bestOffsets(c.p);
+      c.score = prob.score(c.p);
+      if (c.score > best_score) {
+        best_score = c.score;
+        best_problem = prob;
+      }
+      corrected.push_back(std::move(c));
+    }
+    std::sort(corrected.begin(), corrected.end(),
+              [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+    return finish(est, summarize(best_problem, corrected, prior), config_.covariance_floor_m);
   }
-  est.ambiguity = 1.0 - w[0] / total;
-  Sigma += Mat3::Identity() * config_.covariance_floor_m * config_.covariance_floor_m;
-  est.p_W = best.p;
-  est.Sigma_p = Sigma;
-  return est;
+  return finish(est, summarize(coh, stage2, prior), config_.covariance_floor_m);
 }
 
 std::vector<TagEstimate> Localizer::localizeAll(std::span<const hw::TagRead> reads) const {

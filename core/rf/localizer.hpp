@@ -9,10 +9,17 @@
 // Within one antenna the slope of the phase across frequency gives the range (coarse: the
 // 25 MHz band resolves a few cm); across antennas the carrier phase differences give range
 // differences at sub-millimetre precision but modulo half a wavelength. The localizer
-// combines both: a hologram (the likelihood with theta marginalised by its maximum) on a grid
-// over the search volume, then Levenberg-Marquardt on wrapped phase residuals from the best
-// local maxima, and a covariance from the inverse Gauss-Newton Hessian scaled by the residual
-// variance, widened by competing maxima (wavelength ambiguity) and bounded by the search volume.
+// combines both in two stages:
+//  1. ranging: the hologram with one free offset per antenna (sum over antennas of each
+//     antenna's range-profile magnitude) is smooth; a coarse grid over the search volume and
+//     Levenberg-Marquardt give a position good to a few cm and its information matrix;
+//  2. carrier phase (calibrated antennas): the coherent hologram (one free offset per tag) has
+//     lobes half a wavelength apart whose peak heights differ only through the slope
+//     information. Every lobe inside the stage-1 confidence ellipsoid is found on a fine grid and
+//     refined by Levenberg-Marquardt on the wrapped phase residuals; the highest wins.
+// The covariance is the inverse Gauss-Newton information scaled by the residual variance, widened
+// by the competing lobes weighted by their likelihood ratio (wavelength ambiguity), and bounded
+// by a prior the size of the search volume (one antenna constrains only its range).
 //
 // Nothing here knows where a tag really is; it sees reads, antenna poses and a calibration.
 
@@ -38,23 +45,54 @@ enum class OffsetModel {
   kPerTagAntenna,
 };
 
+/// A flat surface near the antennas that reflects (the table top): installation geometry, like
+/// the antenna poses. Its reflection coefficient is calibrated, not configured.
+struct ReflectorPlane {
+  geometry::Vec3 point_W = geometry::Vec3::Zero();
+  geometry::Vec3 normal_W = geometry::Vec3::UnitZ();
+  geometry::Aabb bounds_W;  ///< where the surface is; invalid = unbounded
+};
+
+/// The table of the default cell: top at z = 0, x in [0.25, 1.05], y in [-0.6, 0.6].
+std::vector<ReflectorPlane> defaultTableReflector();
+
 struct LocalizerConfig {
   /// Where tags can be (the table and the space above it, up to what the gripper can lift).
   /// Estimates are restricted to it; it also excludes the mirror images below the table.
   geometry::Aabb search_volume_W{{0.20, -0.65, -0.02}, {1.10, 0.65, 0.60}};
-  double grid_step_m = 0.02;           ///< hologram grid spacing (main lobes are ~3-5 cm wide)
-  int candidates = 8;                  ///< grid local maxima refined by Levenberg-Marquardt
+  double coarse_grid_step_m = 0.04;  ///< stage-1 grid over the whole search volume
+  int coarse_candidates = 6;         ///< stage-1 local maxima refined
+  double fine_grid_step_m = 0.01;    ///< stage-2 grid (coherent lobes are ~3-5 cm wide)
+  double region_sigmas = 5.0;        ///< stage-2 region: this many stage-1 sigmas around it
+  double max_region_half_m = 0.25;   ///< cap on the stage-2 region's half-size per axis
+  int lobe_candidates = 48;          ///< stage-2 local maxima refined, highest first
   int max_iterations = 20;             ///< per candidate
   double huber_rad = 0.35;             ///< robust loss threshold on a channel's mean residual
   double covariance_floor_m = 0.003;   ///< added in quadrature to each axis (model error)
   double merge_distance_m = 0.005;     ///< refined candidates closer than this are one
   OffsetModel offset_model = OffsetModel::kCalibratedAntennas;
+
+  // Multipath model (image source): each reflector adds a path whose phase error is removed in
+  // the final refinement, with the coefficient from the calibration. Antenna pattern from the
+  // antenna's datasheet: power gain ~ cos^n of the off-boresight angle, floored at the back lobe.
+  std::vector<ReflectorPlane> reflectors = defaultTableReflector();
+  double antenna_pattern_exponent = 3.0;
+  double antenna_front_to_back_db = 15.0;
+  int multipath_candidates = 6;  ///< best lobes re-refined with the multipath correction
 };
 
 /// Per-antenna phase offsets psi_a (rad) by antenna port; a common constant may remain in all
 /// of them (it is absorbed by each tag's own offset).
 struct AntennaCalibration {
   std::map<int, double> phase_offset_rad;
+  /// Field reflection coefficient of the configured reflectors (0 = ignore multipath).
+  double reflection_coefficient = 0.0;
+};
+
+/// A tag at a known position used for calibration.
+struct ReferenceTag {
+  hw::Epc epc{};
+  geometry::Vec3 p_W = geometry::Vec3::Zero();
 };
 
 /// A tag's located position and its uncertainty.
@@ -71,13 +109,24 @@ struct TagEstimate {
   double ambiguity = 0.0;      ///< probability that another local maximum is the true one
 };
 
-/// Estimates per-antenna offsets from reads of a reference tag at a known position p_W_ref.
-/// Fails (kFailedPrecondition) when an antenna has fewer than `min_reads_per_antenna` reads,
+/// Estimates per-antenna offsets from reads of a reference tag at a known position p_W_ref
+/// (no multipath coefficient: it needs references at several heights). Fails
+/// (kFailedPrecondition) when an antenna has fewer than `min_reads_per_antenna` reads of it,
 /// naming the antenna.
 Expected<AntennaCalibration> calibrateAntennas(std::span<const hw::TagRead> reads,
                                                const hw::Epc& reference_epc,
                                                const geometry::Vec3& p_W_ref,
                                                std::span<const hw::AntennaInfo> antennas,
+                                               int min_reads_per_antenna = 10);
+
+/// Estimates per-antenna offsets and the reflectors' coefficient (as `model` describes them)
+/// jointly from reference tags at known positions; with references at different heights above
+/// a reflector the coefficient is observable (a tag lying on the reflector sees none of it).
+/// Each antenna needs `min_reads_per_antenna` reads summed over the references.
+Expected<AntennaCalibration> calibrateAntennas(std::span<const hw::TagRead> reads,
+                                               std::span<const ReferenceTag> references,
+                                               std::span<const hw::AntennaInfo> antennas,
+                                               const LocalizerConfig& model,
                                                int min_reads_per_antenna = 10);
 
 class Localizer {
@@ -107,6 +156,7 @@ class Localizer {
   std::vector<hw::AntennaInfo> antennas_;
   LocalizerConfig config_;
   std::vector<double> offsets_rad_;  // per antenna index, from the calibration
+  double reflection_coefficient_ = 0.0;
   bool calibrated_ = false;
 };
 

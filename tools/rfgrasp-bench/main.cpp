@@ -1,0 +1,14 @@
+// rfgrasp-bench: the project's evaluation tool. Each subcommand lives in its own file and
+// registers itself here.
+#include <CLI/CLI.hpp>
+
+#include "tools/rfgrasp-bench/rf_bench.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"rfgrasp-bench: evaluation of rfgrasp components and the paper's experiments"};
+  app.require_subcommand(1);
+  int exit_code = 0;
+  rfgrasp::bench::addRfCommand(app, exit_code);
+  CLI11_PARSE(app, argc, argv);
+  return exit_code;
+}

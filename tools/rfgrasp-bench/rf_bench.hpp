@@ -1,0 +1,29 @@
+#pragma once
+// `rfgrasp-bench rf`: RF localization accuracy, speed and in-hand verification over seeded
+// random tag placements on the simulated table (open, under a cloth cover, inside a cardboard
+// box, in piles among occluders), against the uncalibrated per-antenna-ranging baseline.
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <string>
+
+#include "core/common/error.hpp"
+
+namespace rfgrasp::bench {
+
+struct RfBenchOptions {
+  int trials = 100;
+  std::uint64_t seed = 1;
+  bool json = false;
+  std::string channel_file;   ///< empty: the default simulated channel
+  double window_s = 2.0;      ///< read window per localization
+  double verify_cycle_s = 1.0;  ///< read cycle per step of the in-hand verification lift
+};
+
+/// Runs the benchmark and returns the report as JSON text (pretty or compact).
+Expected<std::string> runRfBench(const RfBenchOptions& options);
+
+/// Registers the `rf` subcommand; its callback sets `exit_code`.
+void addRfCommand(CLI::App& app, int& exit_code);
+
+}  // namespace rfgrasp::bench
