@@ -62,17 +62,22 @@ class MultipathModel {
     double ratio = 0.0;
   };
 
-  MultipathModel(std::vector<geometry::Pose> antennas, const LocalizerConfig& c)
+  /// `antennas[v]` is the world pose of (virtual) antenna v; `frames[v]` the world pose of the
+  /// frame the tag's position is given in for that antenna's reads (identity: world).
+  MultipathModel(std::vector<geometry::Pose> antennas, std::vector<geometry::Pose> frames,
+                 const LocalizerConfig& c)
       : antennas_(std::move(antennas)),
+        frames_(std::move(frames)),
         reflectors_(c.reflectors),
         exponent_(c.antenna_pattern_exponent),
         back_(std::pow(10.0, -c.antenna_front_to_back_db / 10.0)) {}
 
   [[nodiscard]] bool empty() const { return reflectors_.empty(); }
 
-  [[nodiscard]] std::vector<Echo> echoes(int antenna, const Vec3& T) const {
+  [[nodiscard]] std::vector<Echo> echoes(int antenna, const Vec3& p_F) const {
     std::vector<Echo> out;
     const auto& pose = antennas_[static_cast<std::size_t>(antenna)];
+    const Vec3 T = frames_[static_cast<std::size_t>(antenna)] * p_F;
     const Vec3 A = pose.translation();
     const Vec3 z = pose.linear().col(2);
     const Vec3 AT = T - A;
@@ -110,6 +115,7 @@ class MultipathModel {
   }
 
   std::vector<geometry::Pose> antennas_;
+  std::vector<geometry::Pose> frames_;
   std::vector<ReflectorPlane> reflectors_;
   double exponent_ = 3.0;
   double back_ = 0.03;
@@ -560,7 +566,8 @@ Expected<AntennaCalibration> calibrateAntennas(std::span<const hw::TagRead> read
   // and the echoes of its geometry.
   std::vector<geometry::Pose> poses;
   for (const auto& a : antennas) poses.push_back(a.T_W_A);
-  const MultipathModel model(poses, model_config);
+  const MultipathModel model(poses, std::vector<geometry::Pose>(poses.size(), geometry::Pose::Identity()),
+                             model_config);
   struct Obs {
     std::size_t antenna;
     std::size_t ref;
@@ -642,15 +649,6 @@ Expected<AntennaCalibration> calibrateAntennas(std::span<const hw::TagRead> read
   return cal;
 }
 
-namespace {
-Expected<TagEstimate> finish(TagEstimate est, const Solution& s, double floor_m) {
-  est.p_W = s.best.p;
-  est.Sigma_p = s.Sigma_p + Mat3::Identity() * floor_m * floor_m;
-  est.phase_rms_rad = std::sqrt(s.sigma2);
-  est.ambiguity = s.ambiguity;
-  return est;
-}
-}  // namespace
 
 Localizer::Localizer(std::vector<hw::AntennaInfo> antennas, LocalizerConfig config)
     : antennas_(std::move(antennas)), config_(config), offsets_rad_(antennas_.size(), 0.0) {}
@@ -709,30 +707,194 @@ Expected<void> Localizer::setCalibration(AntennaCalibration calibration) {
   return {};
 }
 
-Expected<TagEstimate> Localizer::localize(std::span<const hw::TagRead> reads) const {
-  if (reads.empty()) return fail(ErrorCode::kNotFound, "tag not seen: no reads");
-  const bool coherent = config_.offset_model == OffsetModel::kCalibratedAntennas;
-  if (coherent && !calibrated_) {
-    return fail(ErrorCode::kFailedPrecondition,
-                "localizer: the calibrated-antennas model needs a calibration (calibrate with a "
-                "reference tag first, or use OffsetModel::kPerTagAntenna)");
-  }
+namespace {
+
+// An antenna as the solver sees it: where it is relative to the frame the tag is fixed in. For
+// a tag at rest that frame is the world; for a tag held by the gripper it is the tcp frame of
+// the cycle the reads come from, so each (cycle, antenna) is its own virtual antenna.
+struct VirtualAntenna {
+  Vec3 position_F = Vec3::Zero();
+  geometry::Pose T_W_A = geometry::Pose::Identity();
+  geometry::Pose T_W_F = geometry::Pose::Identity();
+  double phase_offset_rad = 0.0;
+};
+
+struct SolveResult {
+  TagEstimate estimate;
+  double score = 0.0;   // hologram value at the estimate (log-likelihood / kappa)
+  double sigma2 = 1.0;  // per-read phase residual variance there
+};
+
+SolveResult solveTag(std::span<const hw::TagRead> reads, std::span<const int> vindex,
+                     const std::vector<VirtualAntenna>& va, const geometry::Aabb& box,
+                     const LocalizerConfig& config, double gamma, bool coherent) {
   TagEstimate est;
   est.epc = reads.front().epc;
   est.first_seen_s = reads.front().stamp_s;
   est.last_seen_s = reads.front().stamp_s;
 
-  // Group reads by (antenna, channel).
+  // Group reads by (virtual antenna, channel).
   std::vector<Group> groups;
   std::vector<Read> per_read;
   per_read.reserve(reads.size());
-  std::vector<int> antenna_offset(antennas_.size(), -1);
+  std::vector<bool> seen(va.size(), false);
   std::vector<double> freqs;
+  std::vector<int> ports;
+  for (std::size_t i = 0; i < reads.size(); ++i) {
+    const auto& r = reads[i];
+    const int v = vindex[i];
+    seen[static_cast<std::size_t>(v)] = true;
+    if (std::find(ports.begin(), ports.end(), r.antenna) == ports.end()) ports.push_back(r.antenna);
+    est.first_seen_s = std::min(est.first_seen_s, r.stamp_s);
+    est.last_seen_s = std::max(est.last_seen_s, r.stamp_s);
+    const double phase = r.phase_rad - va[static_cast<std::size_t>(v)].phase_offset_rad;
+    const double k = roundTripWaveNumber(r.frequency_hz);
+    auto it = std::find_if(groups.begin(), groups.end(), [&](const Group& g) {
+      return g.antenna == v && std::abs(g.k - k) < 1e-6 * k;
+    });
+    if (it == groups.end()) {
+      groups.push_back({v, 0, k, Complex{}, 0.0, 0.0, 0.0});
+      it = groups.end() - 1;
+    }
+    per_read.push_back({0, v, k, phase, static_cast<int>(it - groups.begin())});
+    it->z += std::polar(1.0, phase);
+    it->n += 1.0;
+    if (std::none_of(freqs.begin(), freqs.end(),
+                     [&](double f) { return std::abs(f - r.frequency_hz) < 1.0; })) {
+      freqs.push_back(r.frequency_hz);
+    }
+  }
+  for (auto& g : groups) g.phase = std::arg(g.z);
+  est.read_count = static_cast<int>(reads.size());
+  est.channel_count = static_cast<int>(freqs.size());
+  est.antenna_count = static_cast<int>(ports.size());
+
+  std::vector<Vec3> positions;
+  for (const auto& a : va) positions.push_back(a.position_F);
+
+  // Range profiles per virtual antenna that has reads.
+  std::vector<ActiveAntenna> active;
+  std::vector<int> slot_of(va.size(), -1);
+  for (std::size_t v = 0; v < va.size(); ++v) {
+    if (!seen[v]) continue;
+    std::vector<Group> mine;
+    for (const auto& g : groups) {
+      if (g.antenna == static_cast<int>(v)) mine.push_back(g);
+    }
+    slot_of[v] = static_cast<int>(active.size());
+    active.push_back({positions[v], RangeTable(mine, distanceToBox(positions[v], box) - 0.05,
+                                               farthestCorner(positions[v], box) + 0.05)});
+  }
+  // Stage 1: one offset per (virtual) antenna.
+  std::vector<Group> inc_groups = groups;
+  for (auto& g : inc_groups) g.offset = slot_of[static_cast<std::size_t>(g.antenna)];
+  std::vector<Read> inc_reads = per_read;
+  for (auto& r : inc_reads) r.offset = slot_of[static_cast<std::size_t>(r.antenna)];
+  const Problem incoherent(std::move(inc_groups), std::move(inc_reads),
+                           static_cast<int>(active.size()), positions);
+  const Vec3 extent = box.max - box.min;
+  const Mat3 prior = Vec3(12.0 / (extent.x() * extent.x()), 12.0 / (extent.y() * extent.y()),
+                          12.0 / (extent.z() * extent.z()))
+                         .asDiagonal();
+  const RefineSettings rs{config.huber_rad, config.max_iterations, config.merge_distance_m};
+  const Grid coarse = Grid::over(box, std::min(config.coarse_grid_step_m, extent.minCoeff() / 2));
+  const auto seeds1 = gridMaxima(active, coarse, false, nullptr,
+                                 static_cast<std::size_t>(config.coarse_candidates), 0.0);
+  const auto stage1 = refineAll(incoherent, seeds1, box, coarse.step, rs);
+  const Solution s1 = summarize(incoherent, stage1, prior);
+  auto done = [&](const Solution& s) {
+    SolveResult out;
+    est.p_W = s.best.p;
+    est.Sigma_p =
+        s.Sigma_p + Mat3::Identity() * config.covariance_floor_m * config.covariance_floor_m;
+    est.phase_rms_rad = std::sqrt(s.sigma2);
+    est.ambiguity = s.ambiguity;
+    out.estimate = est;
+    out.score = s.best.score;
+    out.sigma2 = s.sigma2;
+    return out;
+  };
+  if (!coherent) return done(s1);
+
+  // Stage 2: one offset per tag, every lobe inside the stage-1 ellipsoid.
+  const Problem coh(groups, per_read, 1, positions);
+  const Mat3 info1 = s1.information_p;
+  const Mat3 cov1 = info1.inverse();
+  Vec3 half;
+  for (int i = 0; i < 3; ++i) {
+    half[i] = std::min(config.max_region_half_m,
+                       config.region_sigmas * std::sqrt(std::max(cov1(i, i), 0.0)) + 0.02);
+  }
+  geometry::Aabb region{(s1.best.p - half).cwiseMax(box.min), (s1.best.p + half).cwiseMin(box.max)};
+  if (!region.valid()) region = box;
+  const double chi2_max = config.region_sigmas * config.region_sigmas;
+  const Vec3 centre = s1.best.p;
+  const auto inside = [&](const Vec3& p) {
+    const Vec3 d = p - centre;
+    return d.dot(info1 * d) <= chi2_max;
+  };
+  const Grid fine = Grid::over(region, config.fine_grid_step_m);
+  auto seeds2 = gridMaxima(active, fine, true, inside,
+                           static_cast<std::size_t>(config.lobe_candidates), 0.7);
+  if (seeds2.empty()) seeds2.push_back(s1.best.p);
+  auto stage2 = refineAll(coh, seeds2, box, fine.step, rs);
+  if (!(gamma > 0.0) || config.reflectors.empty()) return done(summarize(coh, stage2, prior));
+
+  // Final refinement of the best lobes with the calibrated multipath model: the correction is
+  // evaluated at the current estimate and held during each Levenberg-Marquardt pass.
+  std::vector<geometry::Pose> poses, frames;
+  for (const auto& a : va) {
+    poses.push_back(a.T_W_A);
+    frames.push_back(a.T_W_F);
+  }
+  const MultipathModel model(poses, frames, config);
+  const geometry::Aabb allowed{box.min - Vec3::Constant(fine.step),
+                               box.max + Vec3::Constant(fine.step)};
+  stage2.resize(std::min<std::size_t>(stage2.size(),
+                                      static_cast<std::size_t>(config.multipath_candidates)));
+  std::vector<Candidate> corrected;
+  Problem best_problem = coh;
+  double best_score = -1.0;
+  for (const auto& c0 : stage2) {
+    Problem prob = coh;
+    Candidate c = c0;
+    for (int outer = 0; outer < 4; ++outer) {
+      prob.setCorrections(model, c.p, gamma);
+      const Candidate next = prob.refine(c.p, config.huber_rad, config.max_iterations);
+      const bool settled = (next.p - c.p).norm() < 1e-5;
+      if (allowed.contains(next.p)) c = next;
+      if (settled) break;
+    }
+    prob.setCorrections(model, c.p, gamma);
+    c.offsets = prob.bestOffsets(c.p);
+    c.score = prob.score(c.p);
+    if (c.score > best_score) {
+      best_score = c.score;
+      best_problem = prob;
+    }
+    corrected.push_back(std::move(c));
+  }
+  std::sort(corrected.begin(), corrected.end(),
+            [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+  return done(summarize(best_problem, corrected, prior));
+}
+
+}  // namespace
+
+Expected<std::vector<int>> Localizer::antennaIndices(std::span<const hw::TagRead> reads) const {
+  if (reads.empty()) return fail(ErrorCode::kNotFound, "tag not seen: no reads");
+  if (config_.offset_model == OffsetModel::kCalibratedAntennas && !calibrated_) {
+    return fail(ErrorCode::kFailedPrecondition,
+                "localizer: the calibrated-antennas model needs a calibration (calibrate with a "
+                "reference tag first, or use OffsetModel::kPerTagAntenna)");
+  }
+  std::vector<int> index;
+  index.reserve(reads.size());
   for (const auto& r : reads) {
-    if (r.epc != est.epc) {
+    if (r.epc != reads.front().epc) {
       return fail(ErrorCode::kInvalidArgument,
                   fmt::format("localize: reads of {} and {} mixed; pass one tag's reads",
-                              toHex(est.epc), toHex(r.epc)));
+                              toHex(reads.front().epc), toHex(r.epc)));
     }
     if (!std::isfinite(r.phase_rad) || !std::isfinite(r.frequency_hz) || r.frequency_hz <= 0.0) {
       return fail(ErrorCode::kInvalidArgument,
@@ -748,133 +910,91 @@ Expected<TagEstimate> Localizer::localize(std::span<const hw::TagRead> reads) co
                               "not know",
                               r.antenna));
     }
-    if (antenna_offset[static_cast<std::size_t>(ai)] < 0) {
-      antenna_offset[static_cast<std::size_t>(ai)] = 0;  // seen; stage 2 shares offset 0
+    index.push_back(ai);
+  }
+  return index;
+}
+
+Expected<TagEstimate> Localizer::localize(std::span<const hw::TagRead> reads) const {
+  auto index = antennaIndices(reads);
+  if (!index) return std::unexpected(index.error());
+  std::vector<VirtualAntenna> va;
+  for (std::size_t i = 0; i < antennas_.size(); ++i) {
+    va.push_back({antennas_[i].T_W_A.translation(), antennas_[i].T_W_A, geometry::Pose::Identity(),
+                  offsets_rad_[i]});
+  }
+  return solveTag(reads, *index, va, config_.search_volume_W, config_, reflection_coefficient_,
+                  config_.offset_model == OffsetModel::kCalibratedAntennas)
+      .estimate;
+}
+
+Expected<GraspVerification> Localizer::verifyHeld(std::span<const HeldCycle> cycles,
+                                                  const GraspVerificationConfig& vc) const {
+  if (config_.offset_model != OffsetModel::kCalibratedAntennas || !calibrated_) {
+    return fail(ErrorCode::kFailedPrecondition,
+                "verifyHeld needs the calibrated-antennas model with a calibration");
+  }
+  if (!vc.hold_volume_E.valid()) {
+    return fail(ErrorCode::kInvalidArgument, "verifyHeld: hold_volume_E must have min < max");
+  }
+  GraspVerification out;
+  std::vector<hw::TagRead> all;
+  std::vector<int> held_index, world_index;
+  std::vector<VirtualAntenna> held_va, world_va;
+  for (std::size_t i = 0; i < antennas_.size(); ++i) {
+    world_va.push_back({antennas_[i].T_W_A.translation(), antennas_[i].T_W_A,
+                        geometry::Pose::Identity(), offsets_rad_[i]});
+  }
+  for (std::size_t c = 0; c < cycles.size(); ++c) {
+    const auto& cyc = cycles[c];
+    if (cyc.reads.empty()) continue;
+    if (!all.empty() && cyc.reads.front().epc != all.front().epc) {
+      return fail(ErrorCode::kInvalidArgument, "verifyHeld: cycles hold reads of different tags");
     }
-    est.first_seen_s = std::min(est.first_seen_s, r.stamp_s);
-    est.last_seen_s = std::max(est.last_seen_s, r.stamp_s);
-    const double phase = r.phase_rad - offsets_rad_[static_cast<std::size_t>(ai)];
-    const double k = roundTripWaveNumber(r.frequency_hz);
-    auto it = std::find_if(groups.begin(), groups.end(), [&](const Group& g) {
-      return g.antenna == ai && std::abs(g.k - k) < 1e-6 * k;
-    });
-    if (it == groups.end()) {
-      groups.push_back({ai, 0, k, Complex{}, 0.0, 0.0, 0.0});
-      it = groups.end() - 1;
+    auto index = antennaIndices(cyc.reads);
+    if (!index) return std::unexpected(index.error());
+    const geometry::Pose T_E_W = cyc.T_W_E.inverse();
+    const int base = static_cast<int>(held_va.size());
+    for (std::size_t i = 0; i < antennas_.size(); ++i) {
+      held_va.push_back({T_E_W * antennas_[i].T_W_A.translation(), antennas_[i].T_W_A, cyc.T_W_E,
+                         offsets_rad_[i]});
     }
-    per_read.push_back({0, ai, k, phase, static_cast<int>(it - groups.begin())});
-    it->z += std::polar(1.0, phase);
-    it->n += 1.0;
-    if (std::none_of(freqs.begin(), freqs.end(),
-                     [&](double f) { return std::abs(f - r.frequency_hz) < 1.0; })) {
-      freqs.push_back(r.frequency_hz);
+    for (std::size_t r = 0; r < cyc.reads.size(); ++r) {
+      all.push_back(cyc.reads[r]);
+      world_index.push_back((*index)[r]);
+      held_index.push_back(base + (*index)[r]);
+    }
+    ++out.cycles;
+  }
+  if (all.empty()) return fail(ErrorCode::kNotFound, "tag not seen: no reads in any cycle");
+  double travel = 0.0;
+  for (const auto& a : cycles) {
+    for (const auto& b : cycles) {
+      if (a.reads.empty() || b.reads.empty()) continue;
+      travel = std::max(travel, (a.T_W_E.translation() - b.T_W_E.translation()).norm());
     }
   }
-  for (auto& g : groups) g.phase = std::arg(g.z);
-  est.read_count = static_cast<int>(reads.size());
-  est.channel_count = static_cast<int>(freqs.size());
-  est.antenna_count = static_cast<int>(
-      std::count_if(antenna_offset.begin(), antenna_offset.end(), [](int o) { return o >= 0; }));
-
-  std::vector<Vec3> positions;
-  for (const auto& a : antennas_) positions.push_back(a.T_W_A.translation());
-  const geometry::Aabb& box = config_.search_volume_W;
-
-  // Range profiles per antenna that has reads.
-  std::vector<ActiveAntenna> active;
-  std::vector<int> slot_of(antennas_.size(), -1);
-  for (std::size_t ai = 0; ai < antennas_.size(); ++ai) {
-    if (antenna_offset[ai] < 0) continue;
-    std::vector<Group> mine;
-    for (const auto& g : groups) {
-      if (g.antenna == static_cast<int>(ai)) mine.push_back(g);
-    }
-    slot_of[ai] = static_cast<int>(active.size());
-    active.push_back({positions[ai],
-                      RangeTable(mine, distanceToBox(positions[ai], box) - 0.05,
-                                 farthestCorner(positions[ai], box) + 0.05)});
+  out.travel_m = travel;
+  const SolveResult held = solveTag(all, held_index, held_va, vc.hold_volume_E, config_,
+                                    reflection_coefficient_, true);
+  const SolveResult rest = solveTag(all, world_index, world_va, config_.search_volume_W, config_,
+                                    reflection_coefficient_, true);
+  out.held_p_E = held.estimate.p_W;
+  out.held_Sigma_E = held.estimate.Sigma_p;
+  out.resting = rest.estimate;
+  const double sigma2 = std::min(held.sigma2, rest.sigma2);
+  out.log_likelihood_ratio = (held.score - rest.score) / sigma2;
+  if (out.cycles < 2 || travel < vc.min_travel_m) {
+    out.reason = fmt::format("inconclusive: {} cycles with reads over {:.3f} m of end-effector "
+                             "travel; need 2 cycles and {:.3f} m",
+                             out.cycles, travel, vc.min_travel_m);
+    return out;
   }
-  // Stage 1: one offset per antenna.
-  std::vector<Group> inc_groups = groups;
-  for (auto& g : inc_groups) g.offset = slot_of[static_cast<std::size_t>(g.antenna)];
-  std::vector<Read> inc_reads = per_read;
-  for (auto& r : inc_reads) r.offset = slot_of[static_cast<std::size_t>(r.antenna)];
-  const Problem incoherent(std::move(inc_groups), std::move(inc_reads),
-                           static_cast<int>(active.size()), positions);
-  const Vec3 extent = box.max - box.min;
-  const Mat3 prior = Vec3(12.0 / (extent.x() * extent.x()), 12.0 / (extent.y() * extent.y()),
-                          12.0 / (extent.z() * extent.z()))
-                         .asDiagonal();
-  const Grid coarse = Grid::over(box, config_.coarse_grid_step_m);
-  const auto seeds1 = gridMaxima(active, coarse, false, nullptr,
-                                 static_cast<std::size_t>(config_.coarse_candidates), 0.0);
-  const RefineSettings rs{config_.huber_rad, config_.max_iterations, config_.merge_distance_m};
-  const auto stage1 = refineAll(incoherent, seeds1, box, coarse.step, rs);
-  const Solution s1 = summarize(incoherent, stage1, prior);
-  if (!coherent) return finish(est, s1, config_.covariance_floor_m);
-
-  // Stage 2: one offset per tag, lobes inside the stage-1 ellipsoid.
-  const Problem coh(groups, per_read, 1, positions);
-  const Mat3 info1 = s1.information_p;
-  Vec3 half;
-  const Mat3 cov1 = info1.inverse();
-  for (int i = 0; i < 3; ++i) {
-    half[i] = std::min(config_.max_region_half_m,
-                       config_.region_sigmas * std::sqrt(std::max(cov1(i, i), 0.0)) + 0.02);
-  }
-  geometry::Aabb region{(s1.best.p - half).cwiseMax(box.min), (s1.best.p + half).cwiseMin(box.max)};
-  if (!region.valid()) region = box;
-  const double chi2_max = config_.region_sigmas * config_.region_sigmas;
-  const Vec3 centre = s1.best.p;
-  const auto inside = [&](const Vec3& p) {
-    const Vec3 d = p - centre;
-    return d.dot(info1 * d) <= chi2_max;
-  };
-  const Grid fine = Grid::over(region, config_.fine_grid_step_m);
-  auto seeds2 = gridMaxima(active, fine, true, inside,
-                           static_cast<std::size_t>(config_.lobe_candidates), 0.7);
-  if (seeds2.empty()) seeds2.push_back(s1.best.p);
-  auto stage2 = refineAll(coh, seeds2, box, fine.step, rs);
-
-  // Final refinement of the best lobes with the calibrated multipath model: the correction is
-  // evaluated at the current estimate and held during each Levenberg-Marquardt pass.
-  if (reflection_coefficient_ > 0.0 && !config_.reflectors.empty()) {
-    std::vector<geometry::Pose> poses;
-    for (const auto& a : antennas_) poses.push_back(a.T_W_A);
-    const MultipathModel model(poses, config_);
-    stage2.resize(std::min<std::size_t>(stage2.size(),
-                                        static_cast<std::size_t>(config_.multipath_candidates)));
-    std::vector<Candidate> corrected;
-    Problem best_problem = coh;
-    double best_score = -1.0;
-    for (const auto& c0 : stage2) {
-      Problem prob = coh;
-      Candidate c = c0;
-      for (int outer = 0; outer < 4; ++outer) {
-        prob.setCorrections(model, c.p, reflection_coefficient_);
-        const Candidate next = prob.refine(c.p, config_.huber_rad, config_.max_iterations);
-        const bool settled = (next.p - c.p).norm() < 1e-5;
-        if (geometry::Aabb{box.min - Vec3::Constant(fine.step),
-                           box.max + Vec3::Constant(fine.step)}
-                .contains(next.p)) {
-          c = next;
-        }
-        if (settled) break;
-      }
-      prob.setCorrections(model, c.p, reflection_coefficient_);
-      c.offsets = prob.bestOffsets(c.p);
-      c.score = prob.score(c.p);
-      if (c.score > best_score) {
-        best_score = c.score;
-        best_problem = prob;
-      }
-      corrected.push_back(std::move(c));
-    }
-    std::sort(corrected.begin(), corrected.end(),
-              [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
-    return finish(est, summarize(best_problem, corrected, prior), config_.covariance_floor_m);
-  }
-  return finish(est, summarize(coh, stage2, prior), config_.covariance_floor_m);
+  out.in_hand = out.log_likelihood_ratio > vc.min_log_likelihood_ratio;
+  out.reason = fmt::format("log-likelihood ratio held/at rest {:.1f} ({} {:.1f})",
+                           out.log_likelihood_ratio, out.in_hand ? ">" : "<=",
+                           vc.min_log_likelihood_ratio);
+  return out;
 }
 
 std::vector<TagEstimate> Localizer::localizeAll(std::span<const hw::TagRead> reads) const {

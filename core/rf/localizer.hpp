@@ -24,6 +24,7 @@
 // Nothing here knows where a tag really is; it sees reads, antenna poses and a calibration.
 
 #include <map>
+#include <string>
 #include <span>
 #include <vector>
 
@@ -129,6 +130,35 @@ Expected<AntennaCalibration> calibrateAntennas(std::span<const hw::TagRead> read
                                                const LocalizerConfig& model,
                                                int min_reads_per_antenna = 10);
 
+/// The reads of one read cycle during a grasp verification, with the tool centre point's pose
+/// during that cycle.
+struct HeldCycle {
+  std::vector<hw::TagRead> reads;
+  geometry::Pose T_W_E = geometry::Pose::Identity();
+};
+
+struct GraspVerificationConfig {
+  /// Where a held tag can be in the tcp frame E (on the item between the fingers).
+  geometry::Aabb hold_volume_E{{-0.06, -0.06, -0.08}, {0.06, 0.06, 0.04}};
+  /// Log-likelihood ratio (held vs at rest) above which the tag is in hand.
+  double min_log_likelihood_ratio = 10.0;
+  /// End-effector travel between cycles below which the hypotheses cannot be told apart.
+  double min_travel_m = 0.03;
+};
+
+/// Result of a generalized likelihood-ratio test between "the tag is fixed in the gripper" and
+/// "the tag is at rest in the world", each fitted to all cycles' reads.
+struct GraspVerification {
+  bool in_hand = false;
+  double log_likelihood_ratio = 0.0;  ///< > 0 favours held
+  int cycles = 0;                     ///< cycles with reads
+  double travel_m = 0.0;              ///< largest tcp displacement between those cycles
+  geometry::Vec3 held_p_E = geometry::Vec3::Zero();  ///< best position in the tcp frame
+  geometry::Mat3 held_Sigma_E = geometry::Mat3::Identity();
+  TagEstimate resting;                ///< best fit as a tag at rest, world frame
+  std::string reason;
+};
+
 class Localizer {
  public:
   /// Fails when the antenna list is empty, has duplicate ports, or the config is invalid.
@@ -144,6 +174,13 @@ class Localizer {
   /// non-finite values, kFailedPrecondition when calibration is required but missing.
   [[nodiscard]] Expected<TagEstimate> localize(std::span<const hw::TagRead> reads) const;
 
+  /// Verifies a grasp from RF alone: fits the tag as fixed in the tcp frame (one position in E
+  /// for all cycles) and as at rest in the world, and compares the likelihoods. Needs cycles at
+  /// different tcp poses (e.g. during the lift); fails like localize() for bad reads.
+  [[nodiscard]] Expected<GraspVerification> verifyHeld(std::span<const HeldCycle> cycles,
+                                                       const GraspVerificationConfig& config = {})
+      const;
+
   /// Groups reads by EPC and locates each tag; tags that fail are left out.
   [[nodiscard]] std::vector<TagEstimate> localizeAll(std::span<const hw::TagRead> reads) const;
 
@@ -152,6 +189,7 @@ class Localizer {
 
  private:
   Localizer(std::vector<hw::AntennaInfo> antennas, LocalizerConfig config);
+  Expected<std::vector<int>> antennaIndices(std::span<const hw::TagRead> reads) const;
 
   std::vector<hw::AntennaInfo> antennas_;
   LocalizerConfig config_;

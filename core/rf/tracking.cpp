@@ -59,21 +59,34 @@ const TagTrack* Tracker::find(const hw::Epc& epc) const {
   return it == tracks_.end() ? nullptr : &it->second;
 }
 
-InHandResult inHand(std::span<const TrackPoint> obs, std::span<const geometry::Pose> T_W_E,
+InHandResult inHand(std::span<const TrackPoint> all_obs, std::span<const geometry::Pose> all_T_W_E,
                     const InHandConfig& config) {
   InHandResult res;
-  if (obs.size() != T_W_E.size()) {
-    res.reason = fmt::format("{} observations but {} end-effector poses", obs.size(),
-                             T_W_E.size());
+  if (all_obs.size() != all_T_W_E.size()) {
+    res.reason = fmt::format("{} observations but {} end-effector poses", all_obs.size(),
+                             all_T_W_E.size());
     return res;
+  }
+  std::vector<TrackPoint> obs;
+  std::vector<geometry::Pose> T_W_E;
+  for (std::size_t i = 0; i < all_obs.size(); ++i) {
+    const double sigma = std::sqrt(std::max(0.0, all_obs[i].Sigma_p.eigenvalues().real().maxCoeff()));
+    if (!(sigma <= config.max_sigma_m)) {
+      ++res.uninformative;
+      continue;
+    }
+    obs.push_back(all_obs[i]);
+    T_W_E.push_back(all_T_W_E[i]);
   }
   res.cycles = static_cast<int>(obs.size());
   if (res.cycles < config.min_cycles) {
-    res.reason = fmt::format("{} cycles with an estimate; need {}", res.cycles,
-                             config.min_cycles);
+    res.reason = fmt::format("inconclusive: {} cycles with a certain enough estimate; need {}",
+                             res.cycles, config.min_cycles);
     return res;
   }
   // The tag in the tcp frame per cycle, and its precision-weighted mean.
+  const double hold2 = config.hold_sigma_m * config.hold_sigma_m;
+  const double slip2 = config.slip_sigma_m * config.slip_sigma_m;
   std::vector<Vec3> rho(obs.size());
   std::vector<Mat3> S(obs.size());
   Mat3 info_sum = Mat3::Zero();
@@ -83,8 +96,7 @@ InHandResult inHand(std::span<const TrackPoint> obs, std::span<const geometry::P
     const Mat3 R = T_W_E[i].linear();
     rho[i] = R.transpose() * (obs[i].p_W - T_W_E[i].translation());
     S[i] = R.transpose() * obs[i].Sigma_p * R;
-    const Mat3 Si = (S[i] + Mat3::Identity() * config.slip_sigma_m * config.slip_sigma_m)
-                        .inverse();
+    const Mat3 Si = (S[i] + Mat3::Identity() * slip2).inverse();
     info_sum += Si;
     weighted += Si * rho[i];
     max_sigma = std::max(max_sigma, std::sqrt(obs[i].Sigma_p.eigenvalues().real().maxCoeff()));
@@ -96,9 +108,8 @@ InHandResult inHand(std::span<const TrackPoint> obs, std::span<const geometry::P
       max_travel = std::max(max_travel, (T_W_E[i].translation() - T_W_E[j].translation()).norm());
     }
   }
-  res.motion_informative = max_travel > config.informative_motion_sigmas * max_sigma;
-  const double hold2 = config.hold_sigma_m * config.hold_sigma_m;
-  const double slip2 = config.slip_sigma_m * config.slip_sigma_m;
+  res.motion_informative =
+      max_travel > config.informative_motion_sigmas * std::max(max_sigma, config.slip_sigma_m);
   for (std::size_t i = 0; i < obs.size(); ++i) {
     const double prox = chi2(rho[i], S[i] + Mat3::Identity() * hold2);
     const double cons = chi2(rho[i] - rho_mean, S[i] + Mat3::Identity() * slip2);
@@ -106,7 +117,14 @@ InHandResult inHand(std::span<const TrackPoint> obs, std::span<const geometry::P
     res.max_consistency_chi2 = std::max(res.max_consistency_chi2, cons);
     if (prox <= config.gate_chi2 && cons <= config.gate_chi2) ++res.passed;
   }
-  res.in_hand = res.passed >= config.min_pass_fraction * res.cycles;
+  const bool follows = res.passed >= config.min_pass_fraction * res.cycles;
+  if (follows && config.require_motion && !res.motion_informative) {
+    res.reason = fmt::format("inconclusive: the end-effector moved {:.3f} m, too little to tell "
+                             "a held tag from one beside the fingers",
+                             max_travel);
+    return res;
+  }
+  res.in_hand = follows;
   res.reason = res.in_hand
                    ? fmt::format("tag followed the end-effector in {}/{} cycles", res.passed,
                                  res.cycles)

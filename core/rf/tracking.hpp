@@ -75,8 +75,14 @@ struct InHandConfig {
   double slip_sigma_m = 0.004;
   /// Chi-square gate (3 dof) per cycle for both tests; 11.34 is the 99 % quantile.
   double gate_chi2 = 11.34;
-  int min_cycles = 2;                ///< cycles with an estimate needed to decide at all
-  double min_pass_fraction = 0.75;   ///< cycles that must pass both tests
+  int min_cycles = 2;                ///< informative cycles needed to decide at all
+  double min_pass_fraction = 0.6;    ///< informative cycles that must pass both tests
+  /// A cycle whose estimate is less certain than this (largest standard deviation) carries no
+  /// evidence either way: with a wide covariance every test would pass.
+  double max_sigma_m = 0.03;
+  /// Decide "in hand" only when the end-effector moved enough between cycles to tell a held
+  /// tag from one left lying next to the fingers.
+  bool require_motion = true;
   /// End-effector travel, in units of the localization standard deviation, above which the
   /// consistency test can tell a held tag from one left behind.
   double informative_motion_sigmas = 4.0;
@@ -84,7 +90,8 @@ struct InHandConfig {
 
 struct InHandResult {
   bool in_hand = false;
-  int cycles = 0;         ///< cycles compared
+  int cycles = 0;         ///< informative cycles compared
+  int uninformative = 0;  ///< cycles left out because their estimate was too uncertain
   int passed = 0;         ///< cycles that passed both tests
   double max_proximity_chi2 = 0.0;
   double max_consistency_chi2 = 0.0;
@@ -98,7 +105,8 @@ struct InHandResult {
 /// Decides whether the tag follows the end-effector. `observations[i]` is the tag's estimate of
 /// cycle i and `T_W_E[i]` the tool centre point's pose during that cycle (same length). Two
 /// tests per cycle: the tag is near the tcp (within hold_sigma_m and its own uncertainty), and
-/// its position in the tcp frame agrees with the other cycles' (within slip_sigma_m).
+/// its position in the tcp frame agrees with the other cycles' (within slip_sigma_m). The answer
+/// is false (with the reason) when the evidence is insufficient.
 InHandResult inHand(std::span<const TrackPoint> observations,
                     std::span<const geometry::Pose> T_W_E, const InHandConfig& config = {});
 

@@ -157,8 +157,9 @@ Timed timedLocalize(const rf::Localizer& loc, const std::vector<hw::TagRead>& re
 
 Expected<std::string> runRfBench(const RfBenchOptions& opt) {
   if (opt.trials < 1) return fail(ErrorCode::kInvalidArgument, "--trials must be >= 1");
-  if (!(opt.window_s > 0.0) || !(opt.verify_cycle_s > 0.0)) {
-    return fail(ErrorCode::kInvalidArgument, "--window and --verify-cycle must be > 0");
+  if (!(opt.cycle_s > 0.0) || !(opt.verify_cycle_s > 0.0) || !(opt.max_window_s >= opt.cycle_s)) {
+    return fail(ErrorCode::kInvalidArgument,
+                "--cycle and --verify-cycle must be > 0 and --max-window >= --cycle");
   }
   sim::RfChannelConfig cfg = sim::RfChannelConfig::defaults();
   if (!opt.channel_file.empty()) {
@@ -198,10 +199,12 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
   if (!baseline) return std::unexpected(baseline.error());
 
   std::mt19937_64 rng(opt.seed * 0x9E3779B97F4A7C15ull + 17);
-  std::vector<double> err, err_occluded, times, base_err, base_times, reads_per_tag;
+  std::vector<double> err, err_occluded, times, base_err, base_times, reads_per_tag, windows;
   std::array<std::vector<double>, 4> err_scene;
   int not_seen = 0, base_not_seen = 0, consistent = 0;
-  int hand_total = 0, hand_correct = 0, false_pos = 0, false_neg = 0, hand_uninformative = 0;
+  int hand_total = 0, hand_correct = 0, false_pos = 0, false_neg = 0, hand_inconclusive = 0;
+  int track_correct = 0;
+  std::vector<double> verify_times, llr_held, llr_beside;
   rf::InHandConfig hand_cfg;
 
   for (int i = 0; i < opt.trials; ++i) {
@@ -211,9 +214,16 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
     tags.insert(tags.end(), trial.others.begin(), trial.others.end());
     channel->setTags(tags);
     channel->setOccluders(trial.occluders);
-    auto reads = channel->readCycle(opt.window_s);
-    if (!reads) return std::unexpected(reads.error());
-    const auto mine = readsOf(*reads, trial.target.epc);
+    std::vector<hw::TagRead> mine;
+    double window = 0.0;
+    while (window + 1e-9 < opt.max_window_s && static_cast<int>(mine.size()) < opt.min_reads) {
+      auto reads = channel->readCycle(opt.cycle_s);
+      if (!reads) return std::unexpected(reads.error());
+      const auto more = readsOf(*reads, trial.target.epc);
+      mine.insert(mine.end(), more.begin(), more.end());
+      window += opt.cycle_s;
+    }
+    windows.push_back(window);
     reads_per_tag.push_back(static_cast<double>(mine.size()));
     const Vec3 truth = trial.target.T_W_T.translation();
 
@@ -249,6 +259,7 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
       const Mat3 R_tag = randomTagRotation(rng);
       std::vector<rf::TrackPoint> obs;
       std::vector<Pose> tcp_poses;
+      std::vector<rf::HeldCycle> cycles;
       for (double lift : {0.0, 0.06, 0.12}) {
         const Pose T_W_E = poseAt(tcp0 + Vec3(0, 0, lift), R_E);
         const SimTag tag{trial.target.epc,
@@ -259,21 +270,30 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
               Material::kMetal}});
         auto cyc = channel->readCycle(opt.verify_cycle_s);
         if (!cyc) return std::unexpected(cyc.error());
-        auto est = localizer->localize(readsOf(*cyc, tag.epc));
+        cycles.push_back({readsOf(*cyc, tag.epc), T_W_E});
+        auto est = localizer->localize(cycles.back().reads);
         if (!est) continue;
         obs.push_back({est->last_seen_s, est->p_W, est->Sigma_p});
         tcp_poses.push_back(T_W_E);
       }
-      const auto verdict = rf::inHand(obs, tcp_poses, hand_cfg);
       ++hand_total;
-      if (!verdict.motion_informative) ++hand_uninformative;
-      if (verdict.in_hand == held) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto glrt = localizer->verifyHeld(cycles);
+      verify_times.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+              .count());
+      const bool decided = glrt.has_value() && glrt->in_hand;
+      if (glrt.has_value()) (held ? llr_held : llr_beside).push_back(glrt->log_likelihood_ratio);
+      if (glrt.has_value() && glrt->reason.starts_with("inconclusive")) ++hand_inconclusive;
+      if (decided == held) {
         ++hand_correct;
       } else if (held) {
         ++false_neg;
       } else {
         ++false_pos;
       }
+      const auto track_test = rf::inHand(obs, tcp_poses, hand_cfg);
+      if (track_test.in_hand == held) ++track_correct;
     }
   }
 
@@ -283,7 +303,8 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
   j["trials"] = opt.trials;
   j["seed"] = opt.seed;
   j["channel"] = opt.channel_file.empty() ? "default" : opt.channel_file;
-  j["window_s"] = opt.window_s;
+  j["median_window_s"] = number(percentile(windows, 0.5));
+  j["p90_window_s"] = number(percentile(windows, 0.9));
   j["calibrated_reflection_coefficient"] = cal->reflection_coefficient;
   j["median_reads_per_tag"] = number(percentile(reads_per_tag, 0.5));
   j["not_seen"] = not_seen;
@@ -306,7 +327,15 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
   j["in_hand_decisions"] = hand_total;
   j["in_hand_false_positives"] = false_pos;
   j["in_hand_false_negatives"] = false_neg;
-  j["in_hand_uninformative_motion"] = hand_uninformative;
+  j["in_hand_inconclusive"] = hand_inconclusive;
+  j["in_hand_method"] = "likelihood ratio of held vs at rest over the lift's read cycles";
+  j["in_hand_llr_held_p10"] = number(percentile(llr_held, 0.1));
+  j["in_hand_llr_held_min"] = number(percentile(llr_held, 0.0));
+  j["in_hand_llr_beside_p90"] = number(percentile(llr_beside, 0.9));
+  j["in_hand_llr_beside_max"] = number(percentile(llr_beside, 1.0));
+  j["in_hand_median_time_ms"] = number(percentile(verify_times, 0.5));
+  // The per-cycle Mahalanobis test on tracked estimates (rf::inHand), for comparison.
+  j["in_hand_track_test_accuracy"] = static_cast<double>(track_correct) / hand_total;
   j["baseline"] = {{"name", "uncalibrated: one unknown phase per tag and antenna, ranging from "
                             "the phase slope across channels"},
                    {"median_error_m", number(base_median)},
@@ -327,7 +356,9 @@ void addRfCommand(CLI::App& app, int& exit_code) {
   cmd->add_flag("--json", opt->json, "print one compact JSON object");
   cmd->add_option("--channel", opt->channel_file, "YAML file of RF channel parameters")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--window", opt->window_s, "read window per localization, s");
+  cmd->add_option("--cycle", opt->cycle_s, "read cycle while accumulating a tag's reads, s");
+  cmd->add_option("--min-reads", opt->min_reads, "reads of the target to collect before locating");
+  cmd->add_option("--max-window", opt->max_window_s, "longest read window per localization, s");
   cmd->add_option("--verify-cycle", opt->verify_cycle_s,
                   "read cycle per lift step of the in-hand verification, s");
   cmd->callback([opt, &exit_code]() {

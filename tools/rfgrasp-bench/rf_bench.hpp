@@ -16,7 +16,11 @@ struct RfBenchOptions {
   std::uint64_t seed = 1;
   bool json = false;
   std::string channel_file;   ///< empty: the default simulated channel
-  double window_s = 2.0;      ///< read window per localization
+  /// Reads accumulate in cycles of `cycle_s` until the target has `min_reads` reads or
+  /// `max_window_s` have passed (a reader keeps inventorying until it has enough data).
+  double cycle_s = 1.0;
+  int min_reads = 1200;
+  double max_window_s = 8.0;
   double verify_cycle_s = 1.0;  ///< read cycle per step of the in-hand verification lift
 };
 
