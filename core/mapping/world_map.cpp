@@ -2,7 +2,7 @@
 // visibility and the distance field. OctoMap and dynamicEDT3D headers stay in this file.
 #include "core/mapping/world_map.hpp"
 
-#include <dynamicEDT3D/dynamicEDTOctomap.h>
+#include <dynamicEDT3D/dynamicEDT3D.h>
 #include <fmt/format.h>
 #include <octomap/OcTree.h>
 
@@ -117,14 +117,22 @@ struct WorldMap::Impl {
   geometry::Aabb map_box;          // the grid's extent in the world
   octomap::OcTreeKey key_min;      // key of grid voxel (0, 0, 0)
   std::unique_ptr<octomap::OcTree> tree;
-  std::unique_ptr<DynamicEDTOctomap> edt;
+  float clamp_min_log = 0.0f, clamp_max_log = 0.0f;
+
+  // Distance field over the map grid grown by edt_pad voxels on every side, fed with the
+  // voxels whose occupancy changed since its last update.
+  std::unique_ptr<DynamicEDT3D> edt;
   GridInfo edt_grid;
-  bool edt_dirty = false;
+  int edt_pad = 0;
+  std::vector<std::uint8_t> edt_occupied;  // over the map grid: what the EDT holds now
+  std::vector<int> edt_changes;            // map voxels whose state changed since then
+  std::vector<std::uint8_t> edt_change_mark;
 
   // Dense mirror over the grid (x fastest).
   std::vector<std::uint8_t> state;   // VoxelState
+  std::vector<float> log_odds;       // the tree's value where state != unknown
   std::vector<std::uint8_t> flags;   // kShadowed
-  std::vector<std::uint32_t> free_stamp, hit_stamp, pass_stamp;
+  std::vector<std::uint32_t> hit_stamp;
   std::uint32_t stamp = 0;
   std::vector<int> free_list, hit_list;
 
@@ -184,12 +192,13 @@ struct WorldMap::Impl {
 
     const std::size_t n = static_cast<std::size_t>(grid.size.prod());
     state.assign(n, static_cast<std::uint8_t>(VoxelState::kUnknown));
+    log_odds.assign(n, 0.0f);
     flags.assign(n, 0);
-    free_stamp.assign(n, 0);
     hit_stamp.assign(n, 0);
-    pass_stamp.assign(n, 0);
     stamp = 0;
     frames = 0;
+    clamp_min_log = static_cast<float>(octomap::logodds(config.clamp_min));
+    clamp_max_log = static_cast<float>(octomap::logodds(config.clamp_max));
 
     // Region voxels: centres inside the workspace, above the table, under the height bound.
     const double top = config.region_max_height_m.value_or(config.workspace_W.max.z());
@@ -204,23 +213,39 @@ struct WorldMap::Impl {
 
     // Distance field over the map box grown by the clamp distance, so that outside it every
     // distance is at least the clamp.
-    const double grow = config.clearance_max_distance_m;
-    const Vec3 elo = map_box.min - Vec3::Constant(grow) + Vec3::Constant(0.5 * h);
-    const Vec3 ehi = map_box.max + Vec3::Constant(grow) - Vec3::Constant(0.5 * h);
-    const octomap::point3d pelo(elo.x(), elo.y(), elo.z()), pehi(ehi.x(), ehi.y(), ehi.z());
-    edt = std::make_unique<DynamicEDTOctomap>(static_cast<float>(config.clearance_max_distance_m),
-                                              tree.get(), pelo, pehi,
-                                              config.clearance_unknown_as_occupied);
-    const octomap::OcTreeKey ekmin = tree->coordToKey(pelo), ekmax = tree->coordToKey(pehi);
-    const octomap::point3d e0 = tree->keyToCoord(ekmin);
+    edt_pad = static_cast<int>(std::ceil(config.clearance_max_distance_m / h));
     edt_grid.voxel_size_m = h;
-    edt_grid.origin_W = Vec3(e0.x(), e0.y(), e0.z()) - Vec3::Constant(0.5 * h);
-    for (int a = 0; a < 3; ++a) edt_grid.size[a] = ekmax[a] - ekmin[a] + 1;
-    edt_dirty = true;
+    edt_grid.origin_W = grid.origin_W - Vec3::Constant(edt_pad * h);
+    edt_grid.size = grid.size + Eigen::Vector3i::Constant(2 * edt_pad);
+    const int max_cells = static_cast<int>(config.clearance_max_distance_m / h) + 1;
+    edt = std::make_unique<DynamicEDT3D>(max_cells * max_cells);
+    edt->initializeEmpty(edt_grid.size.x(), edt_grid.size.y(), edt_grid.size.z(), true);
+    edt_occupied.assign(n, 0);
+    edt_change_mark.assign(n, 0);
+    edt_changes.clear();
+    if (config.clearance_unknown_as_occupied) {
+      // Every voxel starts unknown, hence an obstacle.
+      for (std::size_t m = 0; m < n; ++m) {
+        edt_change_mark[m] = 1;
+        edt_changes.push_back(static_cast<int>(m));
+      }
+    }
   }
 
   IntegrationStats integrate(const hw::RgbdFrame& frame, const geometry::Pose& T_W_C);
-  int markShadows(const hw::RgbdFrame& frame, const geometry::Pose& T_W_C, double max_range);
+  void setState(std::size_t n, const octomap::OcTreeNode* node) {
+    const auto s_new = static_cast<std::uint8_t>(tree->isNodeOccupied(node) ? VoxelState::kOccupied
+                                                                            : VoxelState::kFree);
+    log_odds[n] = node->getLogOdds();
+    if (s_new != state[n]) {
+      state[n] = s_new;
+      if (edt_change_mark[n] == 0) {
+        edt_change_mark[n] = 1;
+        edt_changes.push_back(static_cast<int>(n));
+      }
+    }
+  }
+  void updateDistanceField();
 };
 
 IntegrationStats WorldMap::Impl::integrate(const hw::RgbdFrame& frame,
@@ -230,31 +255,18 @@ IntegrationStats WorldMap::Impl::integrate(const hw::RgbdFrame& frame,
   const double h = grid.voxel_size_m;
   const double max_range = std::min(config.max_range_m, in.depth_max_m);
   const double min_depth = std::max(in.depth_min_m, 1e-6);
+  const int stride = config.pixel_stride;
   ++stamp;
   if (stamp == 0) {  // wrapped: clear the stamps once every 4 billion frames
-    std::fill(free_stamp.begin(), free_stamp.end(), 0);
     std::fill(hit_stamp.begin(), hit_stamp.end(), 0);
-    std::fill(pass_stamp.begin(), pass_stamp.end(), 0);
     stamp = 1;
   }
   free_list.clear();
   hit_list.clear();
 
-  const geometry::Mat3 R = T_W_C.linear();
-  const Vec3 origin_W = T_W_C.translation();
-  const Eigen::Vector3d a = gridCoord(origin_W);
-  // Direction of pixel (u, v) in grid units per metre of depth: R (x, y, 1) / h.
-  const geometry::Mat3 Rg = R / h;
-  const int stride = config.pixel_stride;
-
-  auto markFree = [&](const Eigen::Vector3i& c) {
-    const std::size_t n = flat(c);
-    if (free_stamp[n] != stamp) {
-      free_stamp[n] = stamp;
-      free_list.push_back(static_cast<int>(n));
-    }
-  };
-
+  // 1. End points: the voxel of every valid pixel's surface point, once per frame.
+  const geometry::Mat3 Rg = T_W_C.linear() / h;
+  const Eigen::Vector3d a = gridCoord(T_W_C.translation());
   for (int v = 0; v < in.height_px; v += stride) {
     const double y = (v - in.cy_px) / in.fy_px;
     const float* row = frame.depth_m.data() + static_cast<std::size_t>(v) * in.width_px;
@@ -265,119 +277,116 @@ IntegrationStats WorldMap::Impl::integrate(const hw::RgbdFrame& frame,
         continue;
       }
       const double x = (u - in.cx_px) / in.fx_px;
-      const double ray_scale = std::sqrt(x * x + y * y + 1.0);  // range per metre of depth
-      double depth = d;
-      bool hit = true;
-      if (d * ray_scale > max_range) {
-        depth = max_range / ray_scale;
-        hit = false;
+      if (d * std::sqrt(x * x + y * y + 1.0) > max_range) {
         ++stats.pixels_max_range;
-      } else {
-        ++stats.pixels_used;
+        continue;
       }
-      const Eigen::Vector3d b = a + Rg * (Eigen::Vector3d(x, y, 1.0) * depth);
-      if (hit) {
-        // End voxel inside the grid: one ray per end voxel, cast to its centre.
-        bool inside = true;
-        Eigen::Vector3i e;
-        for (int ax = 0; ax < 3; ++ax) {
-          const double f = std::floor(b[ax]);
-          if (!(f >= 0.0 && f < grid.size[ax])) {
-            inside = false;
-            break;
-          }
-          e[ax] = static_cast<int>(f);
-        }
-        if (inside) {
-          const std::size_t ne = flat(e);
-          if (hit_stamp[ne] == stamp) continue;
-          hit_stamp[ne] = stamp;
-          hit_list.push_back(static_cast<int>(ne));
-          ++stats.rays_cast;
-          // The first pixel's own ray stands for the voxel's (a ray to the voxel's centre,
-          // OctoMap's discretize, would cut up to half a voxel into the shadow beside it).
-          double t0, t1;
-          if (!detail::clipToGrid(a, b, grid.size, t0, t1)) continue;
-          detail::traverseGrid(a, b, grid.size, t0, t1,
-                               [&](const Eigen::Vector3i& c, double) {
-                                 if (c == e) return false;
-                                 markFree(c);
-                                 return true;
-                               });
-          continue;
-        }
-      }
-      // A ray that ends outside the grid or at the range limit: free space along its part
-      // inside the grid, one ray per last voxel.
-      double t0, t1;
-      if (!detail::clipToGrid(a, b, grid.size, t0, t1)) continue;
-      const Eigen::Vector3i last = detail::cellOf(a + (b - a) * t1, grid.size);
-      const std::size_t nl = flat(last);
-      if (pass_stamp[nl] == stamp) continue;
-      pass_stamp[nl] = stamp;
-      ++stats.rays_cast;
-      detail::traverseGrid(a, b, grid.size, t0, t1, [&](const Eigen::Vector3i& c, double) {
-        markFree(c);
-        return true;
-      });
+      ++stats.pixels_used;
+      const Eigen::Vector3d b = a + Rg * Eigen::Vector3d(x * d, y * d, d);
+      const Eigen::Vector3d f = b.array().floor();
+      if (!(f.x() >= 0 && f.y() >= 0 && f.z() >= 0 && f.x() < grid.size.x() &&
+            f.y() < grid.size.y() && f.z() < grid.size.z()))
+        continue;
+      const std::size_t n = flat(static_cast<int>(f.x()), static_cast<int>(f.y()),
+                                 static_cast<int>(f.z()));
+      if (hit_stamp[n] == stamp) continue;
+      hit_stamp[n] = stamp;
+      hit_list.push_back(static_cast<int>(n));
     }
   }
+  stats.endpoint_voxels = static_cast<int>(hit_list.size());
 
-  // Apply: free voxels first (those also hit in this frame stay occupied), then hits.
+  // 2. Free space and shadows, projectively: each voxel centre is looked up in the depth image
+  //    along its own pixel ray. In front of the measured surface by more than half a voxel (or
+  //    within the range limit of a max-range pixel): free. Behind it by more than half a voxel
+  //    diagonal: shadowed (region voxels only). Blocks of 8^3 keep the tree updates local.
+  const geometry::Pose T_C_W = T_W_C.inverse(Eigen::Isometry);
+  const Vec3 step_x = T_C_W.linear().col(0) * h;
+  const double free_margin = 0.5 * h;
+  const double shadow_margin = 0.5 * std::sqrt(3.0) * h;
+  const int W = in.width_px, H = in.height_px;
+  auto pixelDepth = [&](double uf, double vf, double& scale) -> double {
+    long ui = std::lround(uf), vi = std::lround(vf);
+    if (stride > 1) {
+      ui = std::lround(uf / stride) * stride;
+      vi = std::lround(vf / stride) * stride;
+    }
+    if (ui < 0 || vi < 0 || ui >= W || vi >= H) return -1.0;
+    const double d = frame.depth_m[static_cast<std::size_t>(vi) * W + ui];
+    if (!(d >= min_depth) || !std::isfinite(d)) return -1.0;
+    const double x = (ui - in.cx_px) / in.fx_px, y = (vi - in.cy_px) / in.fy_px;
+    scale = std::sqrt(x * x + y * y + 1.0);
+    return d;
+  };
+  constexpr int kBlock = 8;
+  for (int bk = 0; bk < grid.size.z(); bk += kBlock)
+    for (int bj = 0; bj < grid.size.y(); bj += kBlock)
+      for (int bi = 0; bi < grid.size.x(); bi += kBlock)
+        for (int k = bk; k < std::min(bk + kBlock, grid.size.z()); ++k)
+          for (int j = bj; j < std::min(bj + kBlock, grid.size.y()); ++j) {
+            Vec3 p_C = T_C_W * grid.center(bi, j, k);
+            std::size_t n = flat(bi, j, k);
+            const int i_end = std::min(bi + kBlock, grid.size.x());
+            const bool region_row = k >= region_lo.z() && k <= region_hi.z() &&
+                                    j >= region_lo.y() && j <= region_hi.y();
+            for (int i = bi; i < i_end; ++i, ++n, p_C += step_x) {
+              const double z = p_C.z();
+              if (z <= min_depth) continue;
+              double scale = 1.0;
+              const double d = pixelDepth(in.fx_px * p_C.x() / z + in.cx_px,
+                                          in.fy_px * p_C.y() / z + in.cy_px, scale);
+              if (d < 0.0) continue;
+              bool free = false;
+              if (d * scale > max_range) {
+                free = p_C.norm() < max_range - free_margin;
+              } else if (z < d - free_margin) {
+                free = true;
+              } else if (z > d + shadow_margin && region_row && i >= region_lo.x() &&
+                         i <= region_hi.x() && (flags[n] & kShadowed) == 0) {
+                flags[n] |= kShadowed;
+                ++stats.voxels_shadowed_new;
+              }
+              if (free && hit_stamp[n] != stamp) free_list.push_back(static_cast<int>(n));
+            }
+          }
+  stats.free_voxels = static_cast<int>(free_list.size());
+
+  // 3. Apply to the tree, skipping voxels already clamped in the update's direction (the
+  //    tree would not change them either).
   for (int n : free_list) {
-    if (hit_stamp[n] == stamp) continue;
-    const octomap::OcTreeNode* node = tree->updateNode(keyOf(unflat(n)), false, true);
-    state[n] = static_cast<std::uint8_t>(tree->isNodeOccupied(node) ? VoxelState::kOccupied
-                                                                    : VoxelState::kFree);
-    ++stats.free_updates;
+    if (state[n] != static_cast<std::uint8_t>(VoxelState::kUnknown) &&
+        log_odds[n] <= clamp_min_log)
+      continue;
+    setState(n, tree->updateNode(keyOf(unflat(n)), false, true));
+    ++stats.tree_updates;
   }
   for (int n : hit_list) {
-    const octomap::OcTreeNode* node = tree->updateNode(keyOf(unflat(n)), true, true);
-    state[n] = static_cast<std::uint8_t>(tree->isNodeOccupied(node) ? VoxelState::kOccupied
-                                                                    : VoxelState::kFree);
-    ++stats.occupied_updates;
+    if (state[n] != static_cast<std::uint8_t>(VoxelState::kUnknown) &&
+        log_odds[n] >= clamp_max_log)
+      continue;
+    setState(n, tree->updateNode(keyOf(unflat(n)), true, true));
+    ++stats.tree_updates;
   }
-  stats.voxels_shadowed_new = markShadows(frame, T_W_C, max_range);
   ++frames;
-  edt_dirty = true;
   return stats;
 }
 
-int WorldMap::Impl::markShadows(const hw::RgbdFrame& frame, const geometry::Pose& T_W_C,
-                                double max_range) {
-  // A region voxel is shadowed when its centre projects onto a pixel whose surface (a valid
-  // depth within the range limit) is more than half a voxel diagonal nearer than the centre.
-  const auto& in = frame.intrinsics;
-  const double h = grid.voxel_size_m;
-  const double margin = 0.5 * std::sqrt(3.0) * h;
-  const double min_depth = std::max(in.depth_min_m, 1e-6);
-  const geometry::Pose T_C_W = T_W_C.inverse(Eigen::Isometry);
-  const geometry::Mat3 Rt = T_C_W.linear();
-  const Vec3 step_x = Rt.col(0) * h;
-  int added = 0;
-  for (int k = region_lo.z(); k <= region_hi.z(); ++k) {
-    for (int j = region_lo.y(); j <= region_hi.y(); ++j) {
-      Vec3 p_C = T_C_W * grid.center(region_lo.x(), j, k);
-      std::size_t n = flat(region_lo.x(), j, k);
-      for (int i = region_lo.x(); i <= region_hi.x(); ++i, ++n, p_C += step_x) {
-        const double z = p_C.z();
-        if (z <= min_depth) continue;
-        if ((flags[n] & kShadowed) != 0) continue;
-        const double uf = in.fx_px * p_C.x() / z + in.cx_px;
-        const double vf = in.fy_px * p_C.y() / z + in.cy_px;
-        const long ui = std::lround(uf), vi = std::lround(vf);
-        if (ui < 0 || vi < 0 || ui >= in.width_px || vi >= in.height_px) continue;
-        const double d = frame.depth_m[static_cast<std::size_t>(vi) * in.width_px + ui];
-        if (!(d >= min_depth) || !std::isfinite(d)) continue;
-        if (z <= d + margin) continue;
-        const double x = (ui - in.cx_px) / in.fx_px, y = (vi - in.cy_px) / in.fy_px;
-        if (d * std::sqrt(x * x + y * y + 1.0) > max_range) continue;  // a clearing ray
-        flags[n] |= kShadowed;
-        ++added;
-      }
-    }
+void WorldMap::Impl::updateDistanceField() {
+  for (int n : edt_changes) {
+    edt_change_mark[n] = 0;
+    const auto s = static_cast<VoxelState>(state[n]);
+    const std::uint8_t occ =
+        s == VoxelState::kOccupied ||
+        (config.clearance_unknown_as_occupied && s == VoxelState::kUnknown);
+    if (occ == edt_occupied[n]) continue;
+    edt_occupied[n] = occ;
+    const Eigen::Vector3i c = unflat(static_cast<std::size_t>(n)) +
+                              Eigen::Vector3i::Constant(edt_pad);
+    if (occ != 0) edt->occupyCell(c.x(), c.y(), c.z());
+    else edt->clearCell(c.x(), c.y(), c.z());
   }
-  return added;
+  edt_changes.clear();
+  edt->update(true);
 }
 
 Expected<WorldMap> WorldMap::create(const MapConfig& config) {
@@ -399,10 +408,7 @@ Expected<IntegrationStats> WorldMap::integrate(const hw::RgbdFrame& frame,
   return impl_->integrate(frame, T_W_C);
 }
 
-void WorldMap::reset() {
-  impl_->edt.reset();
-  impl_->init();
-}
+void WorldMap::reset() { impl_->init(); }
 
 VoxelState WorldMap::state(const Vec3& p_W) const {
   Eigen::Vector3i c;
@@ -567,28 +573,24 @@ double WorldMap::visibleFraction(const Vec3& p_W, const Vec3& box_size_m) const 
 
 std::shared_ptr<const belief::ClearanceQuery> WorldMap::clearance() {
   Impl& m = *impl_;
-  if (m.edt_dirty) {
-    m.edt->update(true);
-    m.edt_dirty = false;
-  }
+  m.updateDistanceField();
   const GridInfo& g = m.edt_grid;
-  const double h = g.voxel_size_m;
   std::vector<detail::FrozenDistanceField::Cell> cells(static_cast<std::size_t>(g.size.prod()));
+  const double h = g.voxel_size_m;
+  const float max_d = static_cast<float>(m.config.clearance_max_distance_m);
   std::size_t n = 0;
   for (int k = 0; k < g.size.z(); ++k)
     for (int j = 0; j < g.size.y(); ++j)
       for (int i = 0; i < g.size.x(); ++i, ++n) {
-        const Vec3 c = g.center(i, j, k);
-        float dist = 0.0f;
-        octomap::point3d obstacle(std::nanf(""), 0.0f, 0.0f);
-        m.edt->getDistanceAndClosestObstacle_unsafe(octomap::point3d(c.x(), c.y(), c.z()), dist,
-                                                    obstacle);
         auto& cell = cells[n];
-        cell.distance_m = dist;
-        if (std::isnan(obstacle.x()) || dist >= m.edt->getMaxDist()) continue;
-        for (int a = 0; a < 3; ++a)
-          cell.obstacle[a] =
-              static_cast<std::int16_t>(std::floor((obstacle(a) - g.origin_W[a]) / h));
+        const float dist = static_cast<float>(m.edt->getDistance(i, j, k) * h);
+        cell.distance_m = std::min(dist, max_d);
+        if (dist >= max_d) continue;
+        const IntPoint3D o = m.edt->getClosestObstacle(i, j, k);
+        if (o.x == DynamicEDT3D::invalidObstData) continue;
+        cell.obstacle[0] = static_cast<std::int16_t>(o.x);
+        cell.obstacle[1] = static_cast<std::int16_t>(o.y);
+        cell.obstacle[2] = static_cast<std::int16_t>(o.z);
       }
   return std::make_shared<detail::FrozenDistanceField>(g, std::move(cells),
                                                        m.config.clearance_max_distance_m,

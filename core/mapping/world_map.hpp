@@ -5,14 +5,18 @@
 // frontiers, the visible fraction around the tag (paper Eq. 2) and a distance field for
 // clearance (dynamicEDT3D). OctoMap, dynamicEDT3D and PCL stay inside the .cpp files.
 //
-// Integration. Every valid depth pixel becomes a ray from the camera centre. Rays are clipped
-// to the map box (the workspace grown by `margin_m`), de-duplicated by the voxel they end in
-// (one ray per end voxel per frame: the first pixel's ray that ends there), traversed voxel by voxel
-// (3-D DDA) into this frame's free set, and the free and occupied sets are each applied to the
-// tree once per voxel (occupied wins within a frame). Pixels with depth 0, NaN or below the
-// camera's minimum are not used at all; pixels beyond the range limit clear free space up to
-// the limit and mark nothing occupied. A voxel of the map box is then known (free or occupied)
-// or unknown, and the map keeps a dense mirror of these states for fast region extraction.
+// Integration (one frame, pose T_W_C). Surface voxels: the voxel of every valid pixel's 3-D
+// point, each once per frame, updated occupied. Free voxels: every voxel of the map box (the
+// workspace grown by `margin_m`) whose centre, projected into the depth image, lies more than
+// half a voxel in front of the depth its pixel measured (or, for a pixel beyond the range
+// limit, closer than the limit): the voxels the pixel rays crossed, found by projection rather
+// than by casting rays (the cure for insertPointCloud's cost: a voxel is visited once, not once
+// per ray). Surface voxels win over free ones within a frame. Each voxel is applied to the
+// OctoMap tree once per frame with OctoMap's sensor model, skipping voxels already clamped in
+// that direction. Pixels with depth 0, NaN or below the camera's minimum are not used at all;
+// pixels beyond the range limit clear free space up to the limit and mark nothing occupied.
+// A dense mirror of the voxel states (and log-odds) backs the region, visibility and distance
+// queries.
 //
 // Occluded regions. A workspace voxel is *shadowed* once some frame saw a surface in front of
 // it: its centre projects into that frame's image onto a valid pixel whose depth is more than
@@ -82,13 +86,13 @@ struct GridInfo {
 
 /// What one integrate() call did.
 struct IntegrationStats {
-  int pixels_used = 0;         ///< pixels with a usable depth (after the stride)
-  int pixels_invalid = 0;      ///< depth 0, NaN or below the minimum
-  int pixels_max_range = 0;    ///< beyond the range limit (free space only)
-  int rays_cast = 0;           ///< unique rays after de-duplication by end voxel
-  int free_updates = 0;        ///< voxels updated as free
-  int occupied_updates = 0;    ///< voxels updated as occupied
-  int voxels_shadowed_new = 0; ///< workspace voxels first found behind a surface by this frame
+  int pixels_used = 0;          ///< pixels with a surface within range (after the stride)
+  int pixels_invalid = 0;       ///< depth 0, NaN or below the minimum
+  int pixels_max_range = 0;     ///< beyond the range limit (free space only)
+  int endpoint_voxels = 0;      ///< distinct voxels holding surface points (updated occupied)
+  int free_voxels = 0;          ///< voxels observed free by this frame
+  int tree_updates = 0;         ///< OctoMap node updates (clamped voxels are skipped)
+  int voxels_shadowed_new = 0;  ///< workspace voxels first found behind a surface by this frame
 };
 
 struct RegionOptions {

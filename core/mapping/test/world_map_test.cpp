@@ -41,8 +41,9 @@ TEST_F(WorldMapTest, SingleViewMatchesGroundTruth) {
   const auto frame = testing::renderDepth(scene, intrinsics_, T);
   auto stats = map().integrate(frame);
   ASSERT_TRUE(stats.has_value()) << stats.error().message;
-  EXPECT_GT(stats->rays_cast, 1000);
-  EXPECT_LT(stats->rays_cast, stats->pixels_used);  // de-duplicated by end voxel
+  EXPECT_GT(stats->endpoint_voxels, 1000);
+  EXPECT_GT(stats->free_voxels, 10000);
+  EXPECT_LT(stats->endpoint_voxels, stats->pixels_used);  // one update per voxel
   // The top rows look past the table's far edge: nothing there, depth 0.
   EXPECT_GT(stats->pixels_invalid, 0);
   EXPECT_EQ(stats->pixels_used + stats->pixels_invalid + stats->pixels_max_range, 640 * 480);
@@ -104,7 +105,7 @@ TEST_F(WorldMapTest, InvalidPixelsChangeNothing) {
   auto stats = map().integrate(frame);
   ASSERT_TRUE(stats.has_value());
   EXPECT_EQ(stats->pixels_invalid, intrinsics_.width_px * intrinsics_.height_px);
-  EXPECT_EQ(stats->rays_cast, 0);
+  EXPECT_EQ(stats->endpoint_voxels + stats->free_voxels, 0);
   EXPECT_EQ(map().counts().free + map().counts().occupied, 0);
 }
 
@@ -119,7 +120,7 @@ TEST_F(WorldMapTest, MaxRangePixelsClearFreeSpaceOnly) {
   auto stats = map().integrate(frame);
   ASSERT_TRUE(stats.has_value());
   EXPECT_EQ(stats->pixels_max_range, intrinsics_.width_px * intrinsics_.height_px);
-  EXPECT_EQ(stats->occupied_updates, 0);
+  EXPECT_EQ(stats->endpoint_voxels, 0);
   EXPECT_EQ(map().counts().occupied, 0);
   EXPECT_EQ(map().state(Vec3(0.8, 0.0, 0.2)), VoxelState::kFree);
   EXPECT_EQ(map().state(Vec3(1.04, 0.0, 0.2)), VoxelState::kFree);  // 0.77 m < 1.5 m
