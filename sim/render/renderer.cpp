@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <thread>
+#include <type_traits>
 
 namespace rfgrasp::sim {
 
@@ -80,11 +81,38 @@ std::uint64_t splitmix64(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-// A standard normal sample from one 64-bit hash (Box-Muller).
-float gaussian(std::uint64_t h) {
-  const double u1 = (static_cast<double>(h >> 32) + 1.0) / 4294967296.0;  // (0, 1]
-  const double u2 = static_cast<double>(h & 0xFFFFFFFFull) / 4294967296.0;
-  return static_cast<float>(std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * geometry::kPi * u2));
+// The standard normal's inverse CDF at 4097 evenly spaced probabilities in [0.5/4096,
+// 1 - 0.5/4096], so that a lookup with linear interpolation draws a normal sample from a hash
+// in a few nanoseconds (Box-Muller cost a third of the frame). Tails are cut at +-3.5 sigma,
+// which lowers the variance by 0.2%.
+class NormalTable {
+ public:
+  NormalTable() {
+    for (std::size_t i = 0; i < kSize + 1; ++i) {
+      const double p = (static_cast<double>(i) + 0.5) / (kSize + 1);
+      double lo = -10.0, hi = 10.0;  // bisection on Phi(x) = p
+      for (int it = 0; it < 80; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
+      }
+      table_[i] = static_cast<float>(0.5 * (lo + hi));
+    }
+  }
+  // Uses the low 32 bits of h: 12 for the cell, 20 for the position within it.
+  [[nodiscard]] float sample(std::uint64_t h) const {
+    const auto cell = static_cast<std::size_t>((h >> 20) & (kSize - 1));
+    const float frac = static_cast<float>(h & 0xFFFFF) * (1.0f / 1048576.0f);
+    return table_[cell] + frac * (table_[cell + 1] - table_[cell]);
+  }
+
+ private:
+  static constexpr std::size_t kSize = 4096;
+  std::array<float, kSize + 1> table_{};
+};
+
+const NormalTable& normalTable() {
+  static const NormalTable table;
+  return table;
 }
 
 // Unit-variance triangular noise for channel k (0..2) from one hash (two 10-bit uniforms each).
@@ -93,6 +121,32 @@ float triangular(std::uint64_t h, int k) {
   const auto b = static_cast<float>((h >> (20 * k + 10)) & 0x3FF) / 1023.0f;
   return (a + b - 1.0f) * 2.4494897f;  // sqrt(6)
 }
+
+// Ray packets of 8 or 16 rays (Embree picks AVX2 / AVX-512 code as the CPU allows).
+template <int P>
+struct Packet;
+template <>
+struct Packet<8> {
+  using RayHit = RTCRayHit8;
+  using Ray = RTCRay8;
+  static void intersect(const int* valid, RTCScene scene, RTCIntersectContext* ctx, RayHit* rh) {
+    rtcIntersect8(valid, scene, ctx, rh);
+  }
+  static void occluded(const int* valid, RTCScene scene, RTCIntersectContext* ctx, Ray* ray) {
+    rtcOccluded8(valid, scene, ctx, ray);
+  }
+};
+template <>
+struct Packet<16> {
+  using RayHit = RTCRayHit16;
+  using Ray = RTCRay16;
+  static void intersect(const int* valid, RTCScene scene, RTCIntersectContext* ctx, RayHit* rh) {
+    rtcIntersect16(valid, scene, ctx, rh);
+  }
+  static void occluded(const int* valid, RTCScene scene, RTCIntersectContext* ctx, Ray* ray) {
+    rtcOccluded16(valid, scene, ctx, ray);
+  }
+};
 
 struct InstInfo {
   std::array<float, 3> albedo{};
@@ -125,6 +179,7 @@ struct Renderer::Impl {
   std::array<std::vector<Slot>, 2> layers;
   std::vector<InstInfo> info;  // by instance id
   std::unique_ptr<tbb::task_arena> arena;
+  int packet = 16;
   std::array<std::uint8_t, 4096> gamma_lut{};
   // Scratch buffers reused across frames.
   std::vector<float> z_true;
@@ -284,7 +339,11 @@ Expected<Renderer> Renderer::create(const RendererConfig& config) {
   if (config.num_threads < 0) {
     return fail(ErrorCode::kInvalidArgument, fmt::format("num_threads must be >= 0, got {}", config.num_threads));
   }
+  if (config.packet_size != 8 && config.packet_size != 16) {
+    return fail(ErrorCode::kInvalidArgument, fmt::format("packet_size must be 8 or 16, got {}", config.packet_size));
+  }
   auto impl = std::make_unique<Impl>();
+  impl->packet = config.packet_size;
   impl->device = rtcNewDevice(nullptr);
   if (impl->device == nullptr) {
     return fail(ErrorCode::kInternal,
@@ -314,7 +373,6 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
                                std::mt19937_64& rng, std::vector<std::int32_t>* labels_out,
                                Lighting* lighting_used) {
   RFGRASP_CHECK(K.width_px > 0 && K.height_px > 0 && K.fx_px > 0 && K.fy_px > 0, "intrinsics must be positive");
-  RFGRASP_CHECK(K.width_px % 8 == 0, "image width must be a multiple of 8 (ray packets)");
   Impl& im = *impl_;
   if (im.dirty) {
     rtcCommitScene(im.top);
@@ -354,22 +412,23 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
   const InstInfo* info = im.info.data();
   RTCScene scene = im.top;
 
-  auto traceRows = [&](const tbb::blocked_range<int>& rows) {
+  auto traceRows = [&]<int kPacket>(const tbb::blocked_range<int>& rows, std::integral_constant<int, kPacket>) {
+    using P = Packet<kPacket>;
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    alignas(32) int valid[8];
-    alignas(32) RTCRayHit8 rh;
-    alignas(32) RTCRay8 shadow;
-    alignas(32) int shadow_valid[8];
-    std::array<Eigen::Vector3f, 8> normal;
+    alignas(64) int valid[kPacket];
+    alignas(64) typename P::RayHit rh;
+    alignas(64) typename P::Ray shadow;
+    alignas(64) int shadow_valid[kPacket];
     for (int v = rows.begin(); v != rows.end(); ++v) {
       const float yc = (static_cast<float>(v) - static_cast<float>(K.cy_px)) / static_cast<float>(K.fy_px);
-      for (int u0 = 0; u0 < W; u0 += 8) {
-        for (int k = 0; k < 8; ++k) {
+      for (int u0 = 0; u0 < W; u0 += kPacket) {
+        const int lanes = std::min(kPacket, W - u0);
+        for (int k = 0; k < kPacket; ++k) {
           const float xc = (static_cast<float>(u0 + k) - static_cast<float>(K.cx_px)) / static_cast<float>(K.fx_px);
           const Eigen::Vector3f d = R_WC * Eigen::Vector3f(xc, yc, 1.0f);  // |d_C.z| = 1: t is z-depth
-          valid[k] = -1;
+          valid[k] = k < lanes ? -1 : 0;
           rh.ray.org_x[k] = o_W.x();
           rh.ray.org_y[k] = o_W.y();
           rh.ray.org_z[k] = o_W.z();
@@ -385,10 +444,24 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
           rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
           rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
         }
-        rtcIntersect8(valid, scene, &ctx, &rh);
+        P::intersect(valid, scene, &ctx, &rh);
         bool any_shadow = false;
-        for (int k = 0; k < 8; ++k) {
+        for (int k = 0; k < kPacket; ++k) {
+          // Inactive lanes still hold finite values: Embree's packet code may read them.
           shadow_valid[k] = 0;
+          shadow.org_x[k] = o_W.x();
+          shadow.org_y[k] = o_W.y();
+          shadow.org_z[k] = o_W.z();
+          shadow.dir_x[k] = L.x();
+          shadow.dir_y[k] = L.y();
+          shadow.dir_z[k] = L.z();
+          shadow.tnear[k] = 0.0f;
+          shadow.tfar[k] = 0.0f;
+          shadow.time[k] = 0.0f;
+          shadow.mask[k] = 0xFFFFFFFFu;
+          shadow.id[k] = 0;
+          shadow.flags[k] = 0;
+          if (k >= lanes) continue;
           const std::size_t px = static_cast<std::size_t>(v) * W + static_cast<std::size_t>(u0 + k);
           const unsigned inst = rh.hit.instID[0][k];
           if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID || inst == RTC_INVALID_GEOMETRY_ID) {
@@ -406,7 +479,6 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
           n.normalize();
           const Eigen::Vector3f d(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
           if (n.dot(d) > 0.0f) n = -n;  // thin walls are seen from both sides
-          normal[static_cast<std::size_t>(k)] = n;
           const float lambert = std::max(0.0f, n.dot(L));
           for (int c = 0; c < 3; ++c) {
             im.linear_rgb[px][static_cast<std::size_t>(c)] = in.albedo[static_cast<std::size_t>(c)] * tint[static_cast<std::size_t>(c)] * (ambient + intensity * lambert);
@@ -432,8 +504,9 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
         if (!any_shadow) continue;
         RTCIntersectContext sctx;
         rtcInitIntersectContext(&sctx);
-        rtcOccluded8(shadow_valid, scene, &sctx, &shadow);
-        for (int k = 0; k < 8; ++k) {
+        // (No coherent flag here: Embree 3.13's coherent occlusion path hung on these packets.)
+        P::occluded(shadow_valid, scene, &sctx, &shadow);
+        for (int k = 0; k < kPacket; ++k) {
           if (shadow_valid[k] != -1 || shadow.tfar[k] >= 0.0f) continue;
           const std::size_t px = static_cast<std::size_t>(v) * W + static_cast<std::size_t>(u0 + k);
           const InstInfo& in = info[rh.hit.instID[0][k]];
@@ -457,6 +530,7 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
   const auto noise_c = static_cast<float>(options.depth_noise_c_per_m);
   const auto color_sigma = static_cast<float>(options.color_noise_levels);
 
+  const NormalTable& normal = normalTable();
   auto finishRows = [&](const tbb::blocked_range<int>& rows) {
     for (int v = rows.begin(); v != rows.end(); ++v) {
       for (int u = 0; u < W; ++u) {
@@ -488,14 +562,20 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
           if (edge) continue;
         }
         float zn = z;
-        if (options.depth_noise && noise_c > 0.0f) zn += noise_c * z * z * gaussian(splitmix64(h));
+        if (options.depth_noise && noise_c > 0.0f) zn += noise_c * z * z * normal.sample(splitmix64(h));
         frame.depth_m[px] = zn > 0.0f ? zn : 0.0f;
       }
     }
   };
 
   im.arena->execute([&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, H, 8), traceRows);
+    tbb::parallel_for(tbb::blocked_range<int>(0, H, 8), [&](const tbb::blocked_range<int>& rows) {
+      if (im.packet == 16) {
+        traceRows(rows, std::integral_constant<int, 16>{});
+      } else {
+        traceRows(rows, std::integral_constant<int, 8>{});
+      }
+    });
     tbb::parallel_for(tbb::blocked_range<int>(0, H, 8), finishRows);
   });
   if (labels_out != nullptr) *labels_out = im.label_buf;

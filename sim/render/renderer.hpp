@@ -84,7 +84,8 @@ struct UpdateStats {
 };
 
 struct RendererConfig {
-  int num_threads = 0;  ///< render threads; 0 = all hardware threads
+  int num_threads = 0;   ///< render threads; 0 = all hardware threads
+  int packet_size = 16;  ///< rays per Embree packet: 8 or 16
 };
 
 /// A camera pose and intrinsics.

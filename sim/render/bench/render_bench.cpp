@@ -1,6 +1,7 @@
 // Frame time of a 640x480 RGB-D render of a generated M = 5, N = 15 scene from the initial
-// camera: all threads with every sensor effect on (the target is <= 30 ms on the 2-core
-// machine), against a single-threaded baseline and a noise/shadow-free frame, in one run.
+// camera: all threads, 16-ray packets, every sensor effect on (the target is <= 30 ms on the
+// 2-core machine), against baselines measured in the same run: one thread, 8-ray packets, no
+// sensor effects (noise, edges, shadows, lighting), and moving every object before each frame.
 
 #include <benchmark/benchmark.h>
 
@@ -33,8 +34,8 @@ const Fixture& fixture() {
   return f;
 }
 
-void renderLoop(benchmark::State& state, int threads, const RenderOptions& opt) {
-  auto r = Renderer::create(RendererConfig{threads});
+void renderLoop(benchmark::State& state, int threads, const RenderOptions& opt, int packet = 16) {
+  auto r = Renderer::create(RendererConfig{threads, packet});
   RFGRASP_CHECK(r.has_value(), "renderer creation failed");
   const auto prims = scenePrimitives(fixture().scene);
   r->setScene(prims);
@@ -49,6 +50,7 @@ void renderLoop(benchmark::State& state, int threads, const RenderOptions& opt) 
 
 void BM_RenderFull(benchmark::State& state) { renderLoop(state, 0, RenderOptions{}); }
 void BM_RenderSingleThread(benchmark::State& state) { renderLoop(state, 1, RenderOptions{}); }
+void BM_RenderPackets8(benchmark::State& state) { renderLoop(state, 0, RenderOptions{}, 8); }
 void BM_RenderNoEffects(benchmark::State& state) {
   RenderOptions opt;
   opt.depth_noise = false;
@@ -81,6 +83,7 @@ void BM_MoveAndRender(benchmark::State& state) {
 
 BENCHMARK(BM_RenderFull)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_RenderSingleThread)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_RenderPackets8)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_RenderNoEffects)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_MoveAndRender)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
