@@ -1,0 +1,2 @@
+# Integration and end-to-end tests, plugin conformance, fuzz targets.
+add_subdirectory(plugins)
