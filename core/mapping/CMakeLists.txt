@@ -33,6 +33,7 @@ target_link_libraries(rfgrasp_mapping_testing PUBLIC rfgrasp::hw PRIVATE rfgrasp
 rfgrasp_test(mapping_test
              SOURCES test/world_map_test.cpp test/regions_test.cpp test/clearance_test.cpp
                      test/synthetic_scene_test.cpp
+                     test/clustering_test.cpp
              LIBS rfgrasp::mapping rfgrasp_mapping_testing)
 
 add_subdirectory(bench)

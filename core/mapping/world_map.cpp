@@ -11,6 +11,7 @@
 #include <map>
 #include <utility>
 
+#include "core/belief/observation_model.hpp"
 #include "core/mapping/clustering.hpp"
 #include "core/mapping/frozen_queries.hpp"
 #include "core/mapping/voxel_traversal.hpp"
@@ -135,6 +136,9 @@ struct WorldMap::Impl {
   std::vector<std::uint32_t> hit_stamp;
   std::uint32_t stamp = 0;
   std::vector<int> free_list, hit_list;
+  // Range per metre of depth of every pixel, sqrt(x^2 + y^2 + 1), for `scale_for`.
+  std::vector<float> range_scale;
+  hw::CameraIntrinsics scale_for{0, 0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
 
   // Voxels whose centres are in the workspace, above the table and below the height bound.
   Eigen::Vector3i region_lo = Eigen::Vector3i::Zero(), region_hi = Eigen::Vector3i::Zero();
@@ -263,6 +267,18 @@ IntegrationStats WorldMap::Impl::integrate(const hw::RgbdFrame& frame,
   }
   free_list.clear();
   hit_list.clear();
+  if (scale_for.width_px != in.width_px || scale_for.height_px != in.height_px ||
+      scale_for.fx_px != in.fx_px || scale_for.fy_px != in.fy_px ||
+      scale_for.cx_px != in.cx_px || scale_for.cy_px != in.cy_px) {
+    range_scale.resize(static_cast<std::size_t>(in.width_px) * in.height_px);
+    for (int v = 0; v < in.height_px; ++v)
+      for (int u = 0; u < in.width_px; ++u) {
+        const double x = (u - in.cx_px) / in.fx_px, y = (v - in.cy_px) / in.fy_px;
+        range_scale[static_cast<std::size_t>(v) * in.width_px + u] =
+            static_cast<float>(std::sqrt(x * x + y * y + 1.0));
+      }
+    scale_for = in;
+  }
 
   // 1. End points: the voxel of every valid pixel's surface point, once per frame.
   const geometry::Mat3 Rg = T_W_C.linear() / h;
@@ -277,7 +293,7 @@ IntegrationStats WorldMap::Impl::integrate(const hw::RgbdFrame& frame,
         continue;
       }
       const double x = (u - in.cx_px) / in.fx_px;
-      if (d * std::sqrt(x * x + y * y + 1.0) > max_range) {
+      if (d * range_scale[static_cast<std::size_t>(v) * in.width_px + u] > max_range) {
         ++stats.pixels_max_range;
         continue;
       }
@@ -312,16 +328,24 @@ IntegrationStats WorldMap::Impl::integrate(const hw::RgbdFrame& frame,
       vi = std::lround(vf / stride) * stride;
     }
     if (ui < 0 || vi < 0 || ui >= W || vi >= H) return -1.0;
-    const double d = frame.depth_m[static_cast<std::size_t>(vi) * W + ui];
+    const std::size_t p = static_cast<std::size_t>(vi) * W + ui;
+    const double d = frame.depth_m[p];
     if (!(d >= min_depth) || !std::isfinite(d)) return -1.0;
-    const double x = (ui - in.cx_px) / in.fx_px, y = (vi - in.cy_px) / in.fy_px;
-    scale = std::sqrt(x * x + y * y + 1.0);
+    scale = range_scale[p];
     return d;
   };
+  // Blocks entirely outside the view (a half-space of the frustum, with the block's bounding
+  // sphere) are skipped.
+  const auto view = belief::Frustum::fromIntrinsics(in, max_range);  // none: cull nothing
   constexpr int kBlock = 8;
+  const double block_radius = 0.5 * std::sqrt(3.0) * kBlock * h;
   for (int bk = 0; bk < grid.size.z(); bk += kBlock)
     for (int bj = 0; bj < grid.size.y(); bj += kBlock)
-      for (int bi = 0; bi < grid.size.x(); bi += kBlock)
+      for (int bi = 0; bi < grid.size.x(); bi += kBlock) {
+        const Vec3 block_center_C =
+            T_C_W * (grid.origin_W + (Eigen::Vector3d(bi, bj, bk).array() + 0.5 * kBlock).matrix() * h);
+        if (view && belief::frustumSignedDistance<double>(*view, block_center_C) > block_radius)
+          continue;
         for (int k = bk; k < std::min(bk + kBlock, grid.size.z()); ++k)
           for (int j = bj; j < std::min(bj + kBlock, grid.size.y()); ++j) {
             Vec3 p_C = T_C_W * grid.center(bi, j, k);
@@ -349,6 +373,7 @@ IntegrationStats WorldMap::Impl::integrate(const hw::RgbdFrame& frame,
               if (free && hit_stamp[n] != stamp) free_list.push_back(static_cast<int>(n));
             }
           }
+      }
   stats.free_voxels = static_cast<int>(free_list.size());
 
   // 3. Apply to the tree, skipping voxels already clamped in the update's direction (the
@@ -463,7 +488,9 @@ RegionSet WorldMap::extractRegions(const RegionOptions& options,
   out.occluded_voxels = static_cast<int>(points.size());
 
   const auto clusters =
-      detail::euclideanClusters(points, options.cluster_tolerance_voxels * h, 1);
+      options.method == ClusterMethod::kPclEuclidean
+          ? detail::euclideanClusters(points, options.cluster_tolerance_voxels * h, 1)
+          : detail::voxelClusters(cells, m.grid.size, options.cluster_tolerance_voxels, 1);
   out.clusters = static_cast<int>(clusters.size());
 
   // The tag's cluster: the one with a voxel centre nearest p_W, within the tolerance.

@@ -23,8 +23,9 @@
 // half a voxel diagonal shorter than the centre's. Occluded voxels are the voxels of the
 // workspace, with centres above the table and below `region_max_height_m`, that are unknown and
 // shadowed, i.e. unknown space behind observed surfaces (object interiors included), as opposed
-// to space no camera has looked at. They are clustered by PCL Euclidean clustering (tolerance
-// 1.5 voxels: face, edge and corner neighbours) and each cluster of at least
+// to space no camera has looked at. They are clustered by Euclidean clustering (tolerance
+// 1.5 voxels: face and edge neighbours; PCL's EuclideanClusterExtraction or the equivalent
+// union-find over the grid, see ClusterMethod) and each cluster of at least
 // `min_region_voxels` is fitted with a Gaussian (mean and covariance of the voxel centres, plus
 // each voxel's own spread h²/12 per axis).
 
@@ -95,7 +96,14 @@ struct IntegrationStats {
   int voxels_shadowed_new = 0;  ///< workspace voxels first found behind a surface by this frame
 };
 
+/// How occluded voxels are clustered; both give the same clusters (tested).
+enum class ClusterMethod {
+  kVoxelGrid,     ///< union-find over the voxel grid's neighbours within the tolerance (fast)
+  kPclEuclidean,  ///< PCL EuclideanClusterExtraction on the voxel centres (kd-tree)
+};
+
 struct RegionOptions {
+  ClusterMethod method = ClusterMethod::kVoxelGrid;
   int min_region_voxels = 30;      ///< smaller clusters are dropped (speckle at view edges)
   int max_regions = 16;            ///< the largest are kept (region 1 always)
   double cluster_tolerance_voxels = 1.5;

@@ -113,6 +113,20 @@ TEST_F(BoxShadowTest, RegionOneFallsBackToTheTagPrior) {
   EXPECT_GT(rs.regions[1].voxel_count, 1000);
 }
 
+TEST_F(BoxShadowTest, PclAndVoxelGridClusteringAgree) {
+  integrateSideView();  // two views: a less regular occluded set
+  RegionOptions grid, pcl;
+  pcl.method = ClusterMethod::kPclEuclidean;
+  const RegionSet a = map_->extractRegions(grid, test::kTag, tag_Sigma_);
+  const RegionSet b = map_->extractRegions(pcl, test::kTag, tag_Sigma_);
+  EXPECT_EQ(a.clusters, b.clusters);
+  ASSERT_EQ(a.regions.size(), b.regions.size());
+  for (std::size_t i = 0; i < a.regions.size(); ++i) {
+    EXPECT_EQ(a.regions[i].voxel_count, b.regions[i].voxel_count);
+    EXPECT_LT((a.regions[i].mean_W - b.regions[i].mean_W).norm(), 1e-9);
+  }
+}
+
 TEST_F(BoxShadowTest, WithoutATagRegionsAreSortedBySize) {
   const RegionSet rs = map_->extractRegions({});
   ASSERT_FALSE(rs.regions.empty());
