@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <random>
 #include <vector>
 
@@ -16,6 +17,12 @@ using geometry::Vec3;
 using Clock = std::chrono::steady_clock;
 
 namespace {
+
+double cpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
+}
 
 double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -123,36 +130,50 @@ Expected<MappingBenchResult> runMappingBench(const MappingBenchOptions& o) {
   r.pixels_per_frame = o.camera.width_px * o.camera.height_px;
 
   // Integration (sequence) and region extraction after each frame.
-  std::vector<double> integrate_ms, regions_ms;
+  std::vector<double> integrate_ms, integrate_cpu, regions_ms, regions_cpu, regions_pcl;
   RegionSet last;
+  RegionOptions pcl;
+  pcl.method = ClusterMethod::kPclEuclidean;
   for (const auto& f : frames) {
     const auto t0 = Clock::now();
+    const double c0 = cpuMs();
     auto stats = map.integrate(f);
+    integrate_cpu.push_back(cpuMs() - c0);
     integrate_ms.push_back(msSince(t0));
     if (!stats) return std::unexpected(stats.error().withContext("mapping bench"));
     for (int k = 0; k < o.region_repeats; ++k) {
       const auto t1 = Clock::now();
+      const double c1 = cpuMs();
       last = map.extractRegions({}, tag, geometry::Mat3::Identity() * 1e-4);
+      regions_cpu.push_back(cpuMs() - c1);
       regions_ms.push_back(msSince(t1));
     }
+    const auto t2 = Clock::now();
+    (void)map.extractRegions(pcl, tag, geometry::Mat3::Identity() * 1e-4);
+    regions_pcl.push_back(msSince(t2));
   }
   r.integrate_ms_median = median(integrate_ms);
+  r.integrate_cpu_ms_median = median(integrate_cpu);
   r.integrate_ms_max = *std::max_element(integrate_ms.begin(), integrate_ms.end());
   r.regions_ms_median = median(regions_ms);
+  r.regions_cpu_ms_median = median(regions_cpu);
+  r.regions_pcl_ms_median = median(regions_pcl);
   r.regions = static_cast<int>(last.regions.size());
   r.occluded_voxels = last.occluded_voxels;
   r.frontiers = static_cast<int>(last.frontiers_W.size());
 
   // Baselines: plain OctoMap on the same frames, accumulating in one tree like the map.
   {
-    std::vector<double> plain_ms, disc_ms;
+    std::vector<double> plain_ms, disc_ms, plain_cpu;
     auto plain = baselineTree(o.map), disc = baselineTree(o.map);
     for (int i = 0; i < std::min(o.baseline_frames, o.frames); ++i) {
       const auto cloud = toCloud(frames[i], max_range);
       const Vec3 e = poses[i].translation();
       const octomap::point3d origin(e.x(), e.y(), e.z());
       auto t0 = Clock::now();
+      const double c0 = cpuMs();
       plain->insertPointCloud(cloud, origin, max_range, false, false);
+      plain_cpu.push_back(cpuMs() - c0);
       plain_ms.push_back(msSince(t0));
       t0 = Clock::now();
       disc->insertPointCloud(cloud, origin, max_range, false, true);
@@ -160,6 +181,9 @@ Expected<MappingBenchResult> runMappingBench(const MappingBenchOptions& o) {
     }
     r.baseline_plain_ms_median = median(plain_ms);
     r.baseline_discretize_ms_median = median(disc_ms);
+    r.baseline_plain_cpu_ms_median = median(plain_cpu);
+    if (r.integrate_cpu_ms_median > 0.0)
+      r.cpu_speedup_vs_plain = r.baseline_plain_cpu_ms_median / r.integrate_cpu_ms_median;
     if (r.integrate_ms_median > 0.0) {
       r.speedup_vs_plain = r.baseline_plain_ms_median / r.integrate_ms_median;
       r.speedup_vs_discretize = r.baseline_discretize_ms_median / r.integrate_ms_median;
@@ -260,16 +284,21 @@ Expected<MappingBenchResult> runMappingBench(const MappingBenchOptions& o) {
 std::string toJson(const MappingBenchResult& r) {
   return fmt::format(
       "{{\"frames\": {}, \"pixels_per_frame\": {}, \"integrate_ms_median\": {:.3f}, "
-      "\"integrate_ms_max\": {:.3f}, \"baseline_plain_ms_median\": {:.3f}, "
+      "\"integrate_ms_max\": {:.3f}, \"integrate_cpu_ms_median\": {:.3f}, "
+      "\"baseline_plain_ms_median\": {:.3f}, \"baseline_plain_cpu_ms_median\": {:.3f}, "
       "\"baseline_discretize_ms_median\": {:.3f}, \"speedup_vs_plain\": {:.2f}, "
-      "\"speedup_vs_discretize\": {:.2f}, \"octomap_agreement\": {:.4f}, "
-      "\"regions_ms_median\": {:.3f}, \"regions\": {}, \"occluded_voxels\": {}, "
+      "\"speedup_vs_discretize\": {:.2f}, \"cpu_speedup_vs_plain\": {:.2f}, "
+      "\"octomap_agreement\": {:.4f}, \"regions_ms_median\": {:.3f}, "
+      "\"regions_cpu_ms_median\": {:.3f}, \"regions_pcl_ms_median\": {:.3f}, "
+      "\"regions\": {}, \"occluded_voxels\": {}, "
       "\"frontiers\": {}, \"classification_accuracy\": {:.4f}, "
       "\"classification_accuracy_min\": {:.4f}, \"classified_voxels\": {}, "
       "\"ambiguous_voxels\": {}, \"clearance_update_ms\": {:.3f}, \"edt_query_ns\": {:.1f}}}",
       r.frames, r.pixels_per_frame, r.integrate_ms_median, r.integrate_ms_max,
-      r.baseline_plain_ms_median, r.baseline_discretize_ms_median, r.speedup_vs_plain,
-      r.speedup_vs_discretize, r.octomap_agreement, r.regions_ms_median, r.regions,
+      r.integrate_cpu_ms_median, r.baseline_plain_ms_median, r.baseline_plain_cpu_ms_median,
+      r.baseline_discretize_ms_median, r.speedup_vs_plain, r.speedup_vs_discretize,
+      r.cpu_speedup_vs_plain, r.octomap_agreement, r.regions_ms_median,
+      r.regions_cpu_ms_median, r.regions_pcl_ms_median, r.regions,
       r.occluded_voxels, r.frontiers, r.classification_accuracy, r.classification_accuracy_min,
       r.classified_voxels, r.ambiguous_voxels, r.clearance_update_ms, r.edt_query_ns);
 }
@@ -281,16 +310,25 @@ std::string toText(const MappingBenchResult& r) {
   };
   line("frames", fmt::format("{}", r.frames), "640x480 unless configured");
   line("integrate_ms_median", fmt::format("{:.2f}", r.integrate_ms_median), "target <= 50");
-  line("integrate_ms_max", fmt::format("{:.2f}", r.integrate_ms_max), "");
+  line("integrate_ms_max", fmt::format("{:.2f}", r.integrate_ms_max), "first frame allocates");
+  line("integrate_cpu_ms_median", fmt::format("{:.2f}", r.integrate_cpu_ms_median),
+       "thread CPU time");
   line("baseline_plain_ms_median", fmt::format("{:.2f}", r.baseline_plain_ms_median),
        "OctoMap insertPointCloud, same frames");
   line("baseline_discretize_ms_median", fmt::format("{:.2f}", r.baseline_discretize_ms_median),
        "same, discretize=true");
+  line("baseline_plain_cpu_ms_median", fmt::format("{:.2f}", r.baseline_plain_cpu_ms_median),
+       "thread CPU time");
   line("speedup_vs_plain", fmt::format("{:.1f}x", r.speedup_vs_plain), "");
+  line("cpu_speedup_vs_plain", fmt::format("{:.1f}x", r.cpu_speedup_vs_plain), "");
   line("speedup_vs_discretize", fmt::format("{:.1f}x", r.speedup_vs_discretize), "");
   line("octomap_agreement", fmt::format("{:.4f}", r.octomap_agreement),
        "same state as plain OctoMap (frame 1, workspace)");
   line("regions_ms_median", fmt::format("{:.2f}", r.regions_ms_median), "target <= 50");
+  line("regions_cpu_ms_median", fmt::format("{:.2f}", r.regions_cpu_ms_median),
+       "thread CPU time");
+  line("regions_pcl_ms_median", fmt::format("{:.2f}", r.regions_pcl_ms_median),
+       "same with PCL EuclideanClusterExtraction");
   line("regions / occluded voxels", fmt::format("{} / {}", r.regions, r.occluded_voxels), "");
   line("frontiers", fmt::format("{}", r.frontiers), "");
   line("classification_accuracy", fmt::format("{:.4f}", r.classification_accuracy),

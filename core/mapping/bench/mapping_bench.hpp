@@ -32,12 +32,17 @@ struct MappingBenchResult {
   int pixels_per_frame = 0;
   double integrate_ms_median = 0.0;  ///< this library's integration of one full frame
   double integrate_ms_max = 0.0;
+  double integrate_cpu_ms_median = 0.0;  ///< thread CPU time (stable on a shared machine)
   double baseline_plain_ms_median = 0.0;       ///< OctoMap insertPointCloud, full frame
   double baseline_discretize_ms_median = 0.0;  ///< same with discretize = true
+  double baseline_plain_cpu_ms_median = 0.0;
   double speedup_vs_plain = 0.0;               ///< baseline_plain / integrate (median)
   double speedup_vs_discretize = 0.0;
+  double cpu_speedup_vs_plain = 0.0;  ///< the same ratio in thread CPU time
   double octomap_agreement = 0.0;  ///< same state as plain OctoMap, over voxels either knows
   double regions_ms_median = 0.0;  ///< extraction + clustering + fitting + frontiers
+  double regions_cpu_ms_median = 0.0;
+  double regions_pcl_ms_median = 0.0;  ///< same with PCL EuclideanClusterExtraction
   int regions = 0;                 ///< after the last frame
   int occluded_voxels = 0;
   int frontiers = 0;
