@@ -183,7 +183,6 @@ struct Renderer::Impl {
   std::array<std::uint8_t, 4096> gamma_lut{};
   // Scratch buffers reused across frames.
   std::vector<float> z_true;
-  std::vector<std::array<float, 3>> linear_rgb;
   std::vector<std::int32_t> label_buf;
 
   ~Impl() {
@@ -397,9 +396,9 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
 
   const int W = K.width_px, H = K.height_px;
   const std::size_t N = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
-  im.z_true.assign(N, 0.0f);
-  im.linear_rgb.resize(N);
-  im.label_buf.assign(N, labels::kNothing);
+  // Every pixel is written by the trace pass.
+  im.z_true.resize(N);
+  im.label_buf.resize(N);
 
   const Eigen::Matrix3f R_WC = T_W_C.linear().cast<float>();
   const Eigen::Vector3f o_W = T_W_C.translation().cast<float>();
@@ -408,7 +407,29 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
                                      static_cast<float>(light.tint.b)};
   const auto ambient = static_cast<float>(light.ambient);
   const auto intensity = static_cast<float>(light.intensity);
+  hw::RgbdFrame frame;
+  frame.intrinsics = K;
+  frame.T_W_C = T_W_C;
+  frame.rgb.resize(N * 3);
+  frame.depth_m.assign(N, 0.0f);
   const std::array<float, 3> background = {0.05f, 0.05f, 0.06f};
+  const auto color_sigma = static_cast<float>(options.color_noise_levels);
+  const float lut_scale = static_cast<float>(im.gamma_lut.size() - 1);
+  // Gamma-encodes a linear colour into pixel px, with sensor noise.
+  auto writeColor = [&](std::size_t px, const std::array<float, 3>& lin) {
+    std::uint8_t* out = &frame.rgb[3 * px];
+    const std::uint64_t h = color_sigma > 0.0f ? splitmix64(frame_seed ^ (px * 0xD1B54A32D192ED03ull)) : 0;
+    for (int c = 0; c < 3; ++c) {
+      const float x = std::clamp(lin[static_cast<std::size_t>(c)], 0.0f, 1.0f);
+      const std::uint8_t level = im.gamma_lut[static_cast<std::size_t>(x * lut_scale + 0.5f)];
+      if (color_sigma > 0.0f) {
+        const float noisy = std::clamp(static_cast<float>(level) + color_sigma * triangular(h, c), 0.0f, 255.0f);
+        out[c] = static_cast<std::uint8_t>(noisy + 0.5f);
+      } else {
+        out[c] = level;
+      }
+    }
+  };
   const InstInfo* info = im.info.data();
   RTCScene scene = im.top;
 
@@ -421,13 +442,17 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
     alignas(64) typename P::RayHit rh;
     alignas(64) typename P::Ray shadow;
     alignas(64) int shadow_valid[kPacket];
+    std::array<std::array<float, 3>, kPacket> lin{};
+    // d_C = ((u - cx) / fx, (v - cy) / fy, 1): with d_C.z = 1 the hit distance t is z-depth.
+    const Eigen::Vector3f du = R_WC.col(0) / static_cast<float>(K.fx_px);
     for (int v = rows.begin(); v != rows.end(); ++v) {
       const float yc = (static_cast<float>(v) - static_cast<float>(K.cy_px)) / static_cast<float>(K.fy_px);
+      const Eigen::Vector3f d_row =
+          R_WC * Eigen::Vector3f(-static_cast<float>(K.cx_px / K.fx_px), yc, 1.0f);
       for (int u0 = 0; u0 < W; u0 += kPacket) {
         const int lanes = std::min(kPacket, W - u0);
         for (int k = 0; k < kPacket; ++k) {
-          const float xc = (static_cast<float>(u0 + k) - static_cast<float>(K.cx_px)) / static_cast<float>(K.fx_px);
-          const Eigen::Vector3f d = R_WC * Eigen::Vector3f(xc, yc, 1.0f);  // |d_C.z| = 1: t is z-depth
+          const Eigen::Vector3f d = d_row + static_cast<float>(u0 + k) * du;
           valid[k] = k < lanes ? -1 : 0;
           rh.ray.org_x[k] = o_W.x();
           rh.ray.org_y[k] = o_W.y();
@@ -465,7 +490,9 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
           const std::size_t px = static_cast<std::size_t>(v) * W + static_cast<std::size_t>(u0 + k);
           const unsigned inst = rh.hit.instID[0][k];
           if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID || inst == RTC_INVALID_GEOMETRY_ID) {
-            im.linear_rgb[px] = background;
+            lin[static_cast<std::size_t>(k)] = background;
+            im.z_true[px] = 0.0f;
+            im.label_buf[px] = labels::kNothing;
             continue;
           }
           const InstInfo& in = info[inst];
@@ -481,7 +508,7 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
           if (n.dot(d) > 0.0f) n = -n;  // thin walls are seen from both sides
           const float lambert = std::max(0.0f, n.dot(L));
           for (int c = 0; c < 3; ++c) {
-            im.linear_rgb[px][static_cast<std::size_t>(c)] = in.albedo[static_cast<std::size_t>(c)] * tint[static_cast<std::size_t>(c)] * (ambient + intensity * lambert);
+            lin[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)] = in.albedo[static_cast<std::size_t>(c)] * tint[static_cast<std::size_t>(c)] * (ambient + intensity * lambert);
           }
           if (options.shadows && lambert > 0.0f) {
             const Eigen::Vector3f p = o_W + t * d + 2e-4f * n;
@@ -501,68 +528,57 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
             any_shadow = true;
           }
         }
-        if (!any_shadow) continue;
-        RTCIntersectContext sctx;
-        rtcInitIntersectContext(&sctx);
-        // (No coherent flag here: Embree 3.13's coherent occlusion path hung on these packets.)
-        P::occluded(shadow_valid, scene, &sctx, &shadow);
-        for (int k = 0; k < kPacket; ++k) {
-          if (shadow_valid[k] != -1 || shadow.tfar[k] >= 0.0f) continue;
-          const std::size_t px = static_cast<std::size_t>(v) * W + static_cast<std::size_t>(u0 + k);
-          const InstInfo& in = info[rh.hit.instID[0][k]];
-          for (int c = 0; c < 3; ++c) {
-            im.linear_rgb[px][static_cast<std::size_t>(c)] = in.albedo[static_cast<std::size_t>(c)] * tint[static_cast<std::size_t>(c)] * ambient;
+        if (any_shadow) {
+          RTCIntersectContext sctx;
+          rtcInitIntersectContext(&sctx);
+          // (No coherent flag here: Embree 3.13's coherent occlusion path hung on these packets.)
+          P::occluded(shadow_valid, scene, &sctx, &shadow);
+          for (int k = 0; k < kPacket; ++k) {
+            if (shadow_valid[k] != -1 || shadow.tfar[k] >= 0.0f) continue;
+            const InstInfo& in = info[rh.hit.instID[0][k]];
+            for (int c = 0; c < 3; ++c) {
+              lin[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)] = in.albedo[static_cast<std::size_t>(c)] * tint[static_cast<std::size_t>(c)] * ambient;
+            }
           }
         }
+        const std::size_t px0 = static_cast<std::size_t>(v) * W + static_cast<std::size_t>(u0);
+        for (int k = 0; k < lanes; ++k) writeColor(px0 + static_cast<std::size_t>(k), lin[static_cast<std::size_t>(k)]);
       }
     }
   };
 
-  hw::RgbdFrame frame;
-  frame.intrinsics = K;
-  frame.T_W_C = T_W_C;
-  frame.rgb.resize(N * 3);
-  frame.depth_m.assign(N, 0.0f);
   const auto zmin = static_cast<float>(K.depth_min_m);
   const auto zmax = static_cast<float>(K.depth_max_m);
   const auto jump = static_cast<float>(options.edge_jump_m);
   const int band = std::max(1, options.edge_width_px);
   const auto noise_c = static_cast<float>(options.depth_noise_c_per_m);
-  const auto color_sigma = static_cast<float>(options.color_noise_levels);
 
   const NormalTable& normal = normalTable();
   auto finishRows = [&](const tbb::blocked_range<int>& rows) {
     for (int v = rows.begin(); v != rows.end(); ++v) {
+      const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
       for (int u = 0; u < W; ++u) {
-        const std::size_t px = static_cast<std::size_t>(v) * W + static_cast<std::size_t>(u);
-        const std::uint64_t h = splitmix64(frame_seed ^ (static_cast<std::uint64_t>(px) * 0xD1B54A32D192ED03ull));
-        // Colour: gamma-encoded, with sensor noise.
-        for (int c = 0; c < 3; ++c) {
-          const float lin = std::clamp(im.linear_rgb[px][static_cast<std::size_t>(c)], 0.0f, 1.0f);
-          float level = static_cast<float>(im.gamma_lut[static_cast<std::size_t>(lin * (im.gamma_lut.size() - 1) + 0.5f)]);
-          if (color_sigma > 0.0f) level += color_sigma * triangular(h, c);
-          frame.rgb[3 * px + static_cast<std::size_t>(c)] = static_cast<std::uint8_t>(std::clamp(std::lround(level), 0L, 255L));
-        }
+        const std::size_t px = row + static_cast<std::size_t>(u);
         // Depth.
         const float z = im.z_true[px];
         if (z <= 0.0f || z < zmin || z > zmax) continue;
         if (options.invalidate_edges) {
+          // This pixel lies on the far side of a discontinuity when a neighbour within `band`
+          // pixels (left, right, up, down) is nearer by more than `jump`.
+          const float limit = z - jump;
           bool edge = false;
           for (int s = 1; s <= band && !edge; ++s) {
-            const std::array<std::pair<int, int>, 4> nb = {{{u - s, v}, {u + s, v}, {u, v - s}, {u, v + s}}};
-            for (const auto& [x, y] : nb) {
-              if (x < 0 || y < 0 || x >= W || y >= H) continue;
-              const float zq = im.z_true[static_cast<std::size_t>(y) * W + static_cast<std::size_t>(x)];
-              if (zq > 0.0f && z - zq > jump) {  // this pixel lies on the far side of an edge
-                edge = true;
-                break;
-              }
-            }
+            const float left = u - s >= 0 ? im.z_true[px - static_cast<std::size_t>(s)] : 0.0f;
+            const float right = u + s < W ? im.z_true[px + static_cast<std::size_t>(s)] : 0.0f;
+            const float up = v - s >= 0 ? im.z_true[px - static_cast<std::size_t>(s) * W] : 0.0f;
+            const float down = v + s < H ? im.z_true[px + static_cast<std::size_t>(s) * W] : 0.0f;
+            edge = (left > 0.0f && left < limit) || (right > 0.0f && right < limit) ||
+                   (up > 0.0f && up < limit) || (down > 0.0f && down < limit);
           }
           if (edge) continue;
         }
         float zn = z;
-        if (options.depth_noise && noise_c > 0.0f) zn += noise_c * z * z * normal.sample(splitmix64(h));
+        if (options.depth_noise && noise_c > 0.0f) zn += noise_c * z * z * normal.sample(splitmix64(~frame_seed ^ (px * 0x9E3779B97F4A7C15ull)));
         frame.depth_m[px] = zn > 0.0f ? zn : 0.0f;
       }
     }
