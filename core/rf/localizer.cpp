@@ -605,7 +605,8 @@ Expected<AntennaCalibration> calibrateAntennas(std::span<const hw::TagRead> read
       m[i] = MultipathModel::phase(echoes[obs[i].antenna][obs[i].ref], obs[i].k, gamma);
     }
     std::fill(theta.begin(), theta.end(), 0.0);
-    for (int it = 0; it < 6; ++it) {
+    for (int it = 0; it < 200; ++it) {
+      const std::vector<double> previous = theta;
       std::vector<Complex> sp(antennas.size()), st(references.size());
       for (std::size_t i = 0; i < obs.size(); ++i) {
         sp[obs[i].antenna] += std::polar(1.0, obs[i].phase - m[i] - theta[obs[i].ref]);
@@ -614,7 +615,12 @@ Expected<AntennaCalibration> calibrateAntennas(std::span<const hw::TagRead> read
       for (std::size_t i = 0; i < obs.size(); ++i) {
         st[obs[i].ref] += std::polar(1.0, obs[i].phase - m[i] - psi[obs[i].antenna]);
       }
-      for (std::size_t j = 1; j < theta.size(); ++j) theta[j] = std::arg(st[j]);
+      double change = 0.0;
+      for (std::size_t j = 1; j < theta.size(); ++j) {
+        theta[j] = std::arg(st[j]);
+        change = std::max(change, std::abs(wrapPi(theta[j] - previous[j])));
+      }
+      if (change < 1e-12) break;
     }
     double coherence = 0.0;
     for (std::size_t i = 0; i < obs.size(); ++i) {
@@ -814,7 +820,15 @@ SolveResult solveTag(std::span<const hw::TagRead> reads, std::span<const int> vi
     out.sigma2 = s.sigma2;
     return out;
   };
-  if (!coherent) return done(s1);
+  // Fewer than three antennas leave a sphere or a circle of equally good positions, which no
+  // Gaussian around one of them describes: say that only the search volume bounds the tag.
+  const auto under_determined = [&](Solution s) {
+    if (ports.size() < 3) {
+      s.Sigma_p += prior.inverse();
+    }
+    return s;
+  };
+  if (!coherent) return done(under_determined(s1));
 
   // Stage 2: one offset per tag, every lobe inside the stage-1 ellipsoid.
   const Problem coh(groups, per_read, 1, positions);
@@ -838,7 +852,9 @@ SolveResult solveTag(std::span<const hw::TagRead> reads, std::span<const int> vi
                            static_cast<std::size_t>(config.lobe_candidates), 0.7);
   if (seeds2.empty()) seeds2.push_back(s1.best.p);
   auto stage2 = refineAll(coh, seeds2, box, fine.step, rs);
-  if (!(gamma > 0.0) || config.reflectors.empty()) return done(summarize(coh, stage2, prior));
+  if (!(gamma > 0.0) || config.reflectors.empty()) {
+    return done(under_determined(summarize(coh, stage2, prior)));
+  }
 
   // Final refinement of the best lobes with the calibrated multipath model: the correction is
   // evaluated at the current estimate and held during each Levenberg-Marquardt pass.
@@ -876,7 +892,7 @@ SolveResult solveTag(std::span<const hw::TagRead> reads, std::span<const int> vi
   }
   std::sort(corrected.begin(), corrected.end(),
             [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
-  return done(summarize(best_problem, corrected, prior));
+  return done(under_determined(summarize(best_problem, corrected, prior)));
 }
 
 }  // namespace

@@ -19,7 +19,7 @@ TEST(CatalogTest, ClassifiesByGtinThenByPattern) {
 classes:
   - {name: mug, gtin: "00614141123452"}
   - {name: anything_sgtin, epc_pattern: "30*"}
-  - {name: impinj_monza, epc_pattern: "E280116?6000*"}
+  - {name: impinj_monza, epc_pattern: "E28011?06000*"}
   - {name: exact, epc_pattern: "E2801160600002054CC2096F"}
 )",
                                "catalog.yaml");

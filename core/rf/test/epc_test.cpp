@@ -84,8 +84,9 @@ TEST(EpcTest, NonSgtinAndInvalidFieldsAreRejected) {
   ASSERT_FALSE(r7.has_value());
   EXPECT_NE(r7.error().message.find("partition 7"), std::string::npos) << r7.error().message;
 
-  // Partition 6: 20-bit company prefix of 6 digits; 0xFFFFF = 1048575 does not fit.
-  auto big = parseEpcHex("3038FFFFF000000000000001");
+  // Partition 6: 20-bit company prefix of 6 digits (bits 14..33); all ones = 1048575 does not
+  // fit.
+  auto big = parseEpcHex("303BFFFFC000000000000001");
   auto rb = decodeSgtin96(*big);
   ASSERT_FALSE(rb.has_value());
   EXPECT_NE(rb.error().message.find("company prefix value 1048575 does not fit the 6 digits"),

@@ -1,24 +1,58 @@
+#include "core/rf/inventory.hpp"
+
 #include <gtest/gtest.h>
-#include <complex>
-#include <numbers>
-#include "core/rf/localizer.hpp"
-#include "core/rf/epc.hpp"
-#include "sim/rf/rf_channel.hpp"
-using namespace rfgrasp;
+
+#include "core/rf/test/rf_test_cell.hpp"
+
+namespace rfgrasp::rf {
+namespace {
+
 using geometry::Vec3;
-TEST(Dbg, Score) {
-  auto c = sim::RfChannelConfig::defaults();
-  c.phase_noise_rad = 0; c.rssi_noise_db = 0; c.noise_floor_dbm = -400; c.reflectors.clear();
-  auto ch = sim::RfChannel::create(c);
-  auto epc = *rf::encodeSgtin96(*rf::sgtinFromGtin("00614141123452", 7, 2));
-  geometry::Pose T = geometry::Pose::Identity(); Vec3 p(0.6,0.1,0.05); T.translation()=p;
-  ch->setTags({{epc, T, 0.0}});
-  auto reads = *ch->readCycle(2.0);
-  auto score = [&](const Vec3& q){ std::complex<double> s{}; for (auto& r: reads){ auto& a = c.antennas[r.antenna-1]; double d=(q-a.T_W_A.translation()).norm(); double k=4*std::numbers::pi*r.frequency_hz/rf::kSpeedOfLight_m_s; s+=std::polar(1.0, r.phase_rad - a.phase_offset_rad - k*d);} return std::abs(s);};
-  printf("N=%zu truth=%f est=%f\n", reads.size(), score(p), score(Vec3(0.67591498592971211, 0.050087453811146369,   0.2445471941616639)));
-  auto loc = *rf::Localizer::create(ch->antennas());
-  rf::AntennaCalibration cal; for (auto& a: c.antennas) cal.phase_offset_rad[a.port]=a.phase_offset_rad;
-  ASSERT_TRUE(loc.setCalibration(cal));
-  auto e = loc.localize(reads);
-  printf("est %f %f %f score %f amb %f rms %f\n", e->p_W.x(), e->p_W.y(), e->p_W.z(), score(e->p_W), e->ambiguity, e->phase_rms_rad);
+using testing::poseAt;
+
+TEST(InventoryTest, ListsEveryTagSeenWithPositionCountsAndClass) {
+  testing::SimCell cell(sim::RfChannelConfig::defaults());
+  const hw::Epc mug = *encodeSgtin96(*sgtinFromGtin("00614141123452", 7, 11));
+  const hw::Epc box = *encodeSgtin96(*sgtinFromGtin("10614141000019", 7, 12));
+  const hw::Epc shielded = *encodeSgtin96(*sgtinFromGtin("10614141000019", 7, 13));
+  const Vec3 p_mug(0.5, 0.2, 0.03), p_box(0.9, -0.3, 0.06);
+  cell.channel->setTags({{mug, poseAt(p_mug), std::nullopt},
+                         {box, poseAt(p_box), std::nullopt},
+                         {shielded, poseAt({0.7, 0.4, 0.02}), std::nullopt}});
+  cell.channel->setOccluders(
+      {{poseAt({0.7, 0.4, 0.05}), {0.06, 0.06, 0.06}, sim::Material::kMetal}});
+  auto reads = cell.channel->readCycle(6.0);
+  ASSERT_TRUE(reads.has_value());
+
+  ClassCatalog catalog;
+  ASSERT_TRUE(catalog.add({"mug", "00614141123452", ""}).has_value());
+  const Inventory inv = takeInventory(*reads, *cell.localizer, &catalog);
+  ASSERT_EQ(inv.items.size(), 2u);
+  EXPECT_EQ(inv.find(shielded), nullptr);
+  const InventoryItem* m = inv.find(mug);
+  const InventoryItem* b = inv.find(box);
+  ASSERT_NE(m, nullptr);
+  ASSERT_NE(b, nullptr);
+  EXPECT_EQ(m->class_name, "mug");
+  EXPECT_EQ(b->class_name, std::nullopt);
+  ASSERT_TRUE(m->estimate.has_value());
+  ASSERT_TRUE(b->estimate.has_value());
+  EXPECT_LT((m->estimate->p_W - p_mug).norm(), 0.01);
+  EXPECT_LT((b->estimate->p_W - p_box).norm(), 0.01);
+  EXPECT_EQ(m->read_count + b->read_count, static_cast<int>(reads->size()));
+  EXPECT_EQ(m->antenna_count, 4);
+  EXPECT_LE(m->first_seen_s, m->last_seen_s);
+  EXPECT_GE(m->first_seen_s, inv.window_start_s);
+  EXPECT_LE(m->last_seen_s, inv.window_end_s);
+  EXPECT_GT(m->peak_rssi_dbm, -84.0);
 }
+
+TEST(InventoryTest, EmptyWindowIsAnEmptyInventory) {
+  testing::SimCell cell(testing::quietChannel());
+  const Inventory inv = takeInventory({}, *cell.localizer);
+  EXPECT_TRUE(inv.items.empty());
+  EXPECT_EQ(inv.find(testing::epcOf(1)), nullptr);
+}
+
+}  // namespace
+}  // namespace rfgrasp::rf
