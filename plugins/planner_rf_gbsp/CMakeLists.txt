@@ -15,3 +15,10 @@ add_library(rfgrasp::gbsp_core ALIAS rfgrasp_gbsp_core)
 rfgrasp_add_plugin(planner_rf_gbsp SOURCES rf_gbsp_planner.cpp LIBS rfgrasp::gbsp_core)
 
 rfgrasp_test(gbsp_core_test SOURCES test/gbsp_core_test.cpp LIBS rfgrasp::gbsp_core)
+
+rfgrasp_benchmark(planner_bench SOURCES bench/planner_bench.cpp
+                  LIBS rfgrasp::gbsp_core rfgrasp::plugin_loader)
+if(TARGET planner_bench)
+  add_dependencies(planner_bench planner_rf_gbsp planner_gbsp)
+  target_compile_definitions(planner_bench PRIVATE RFGRASP_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
+endif()
