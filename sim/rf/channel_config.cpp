@@ -317,9 +317,13 @@ Expected<RfChannelConfig> parseRfChannelConfig(std::string_view yaml_text,
       r.normal_W.normalize();
       if (has_bounds) {
         r.bounds_W = {bmin, bmax};
-        // A flat surface's bounds may be flat along its normal; pad them by a millimetre.
-        r.bounds_W.min -= Vec3::Constant(0.001);
-        r.bounds_W.max += Vec3::Constant(0.001);
+        // A flat surface's bounds are flat along its normal; pad such axes by a millimetre.
+        for (int ax = 0; ax < 3; ++ax) {
+          if (r.bounds_W.min[ax] == r.bounds_W.max[ax]) {
+            r.bounds_W.min[ax] -= 0.001;
+            r.bounds_W.max[ax] += 0.001;
+          }
+        }
         if (!r.bounds_W.valid()) {
           return std::unexpected(rd.error(k, "bounds_min must be <= bounds_max on every axis"));
         }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -141,16 +142,26 @@ double percentile(std::vector<double> v, double q) {
 
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
+// CPU time of this thread: what one core spends, whatever else the machine is running.
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
 struct Timed {
   Expected<rf::TagEstimate> estimate;
-  double ms = 0.0;
+  double ms = 0.0;      // wall clock
+  double cpu_ms = 0.0;  // thread CPU time
 };
 
 Timed timedLocalize(const rf::Localizer& loc, const std::vector<hw::TagRead>& reads) {
+  const double c0 = threadCpuMs();
   const auto t0 = std::chrono::steady_clock::now();
   auto e = loc.localize(reads);
   const auto t1 = std::chrono::steady_clock::now();
-  return {std::move(e), std::chrono::duration<double, std::milli>(t1 - t0).count()};
+  const double c1 = threadCpuMs();
+  return {std::move(e), std::chrono::duration<double, std::milli>(t1 - t0).count(), c1 - c0};
 }
 
 }  // namespace
@@ -199,7 +210,7 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
   if (!baseline) return std::unexpected(baseline.error());
 
   std::mt19937_64 rng(opt.seed * 0x9E3779B97F4A7C15ull + 17);
-  std::vector<double> err, err_occluded, times, base_err, base_times, reads_per_tag, windows;
+  std::vector<double> err, err_occluded, times, cpu_times, base_err, base_times, reads_per_tag, windows;
   std::array<std::vector<double>, 4> err_scene;
   int not_seen = 0, base_not_seen = 0, consistent = 0;
   int hand_total = 0, hand_correct = 0, false_pos = 0, false_neg = 0, hand_inconclusive = 0;
@@ -232,6 +243,7 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
       const Vec3 e = ours.estimate->p_W - truth;
       err.push_back(e.norm());
       times.push_back(ours.ms);
+      cpu_times.push_back(ours.cpu_ms);
       err_scene[static_cast<std::size_t>(trial.scene)].push_back(e.norm());
       if (trial.scene != Scene::kOpen) err_occluded.push_back(e.norm());
       if (e.dot(ours.estimate->Sigma_p.ldlt().solve(e)) <= 11.34) ++consistent;
@@ -314,6 +326,8 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
   j["occluded_median_error_m"] = number(percentile(err_occluded, 0.5));
   j["median_time_ms"] = number(percentile(times, 0.5));
   j["p90_time_ms"] = number(percentile(times, 0.9));
+  j["median_cpu_time_ms"] = number(percentile(cpu_times, 0.5));
+  j["p90_cpu_time_ms"] = number(percentile(cpu_times, 0.9));
   j["covariance_consistency"] =
       err.empty() ? nlohmann::json() : nlohmann::json(static_cast<double>(consistent) / err.size());
   nlohmann::json scenes;

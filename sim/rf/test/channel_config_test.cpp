@@ -129,3 +129,30 @@ TEST(ChannelConfigTest, MaterialNames) {
 
 }  // namespace
 }  // namespace rfgrasp::sim
+
+namespace rfgrasp::sim {
+namespace {
+
+// The shipped example files parse; the written-out defaults equal the built-in ones.
+TEST(ChannelConfigTest, ShippedConfigsLoad) {
+  const std::string dir = std::string(RFGRASP_SOURCE_DIR) + "/sim/rf/configs/";
+  auto written = loadRfChannelConfig(dir + "default_channel.yaml");
+  ASSERT_TRUE(written.has_value()) << written.error().message;
+  const auto builtin = RfChannelConfig::defaults();
+  ASSERT_EQ(written->antennas.size(), builtin.antennas.size());
+  for (std::size_t i = 0; i < builtin.antennas.size(); ++i) {
+    EXPECT_TRUE(written->antennas[i].T_W_A.isApprox(builtin.antennas[i].T_W_A, 1e-12));
+    EXPECT_EQ(written->antennas[i].phase_offset_rad, builtin.antennas[i].phase_offset_rad);
+  }
+  ASSERT_EQ(written->reflectors.size(), 1u);
+  EXPECT_TRUE(written->reflectors[0].bounds_W.min.isApprox(builtin.reflectors[0].bounds_W.min));
+  EXPECT_TRUE(written->reflectors[0].bounds_W.max.isApprox(builtin.reflectors[0].bounds_W.max));
+  EXPECT_EQ(written->read_rate_hz, builtin.read_rate_hz);
+  EXPECT_EQ(written->cloth.attenuation_db, builtin.cloth.attenuation_db);
+  auto coplanar = loadRfChannelConfig(dir + "coplanar_antennas.yaml");
+  ASSERT_TRUE(coplanar.has_value()) << coplanar.error().message;
+  for (const auto& a : coplanar->antennas) EXPECT_DOUBLE_EQ(a.T_W_A.translation().z(), -0.16);
+}
+
+}  // namespace
+}  // namespace rfgrasp::sim
