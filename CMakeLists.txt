@@ -21,6 +21,12 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RfgraspOptions)
 include(RfgraspTargets)
 
+# Dependencies many folders use; found once here so their imported targets are visible everywhere.
+find_package(fmt REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+
 if(RFGRASP_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

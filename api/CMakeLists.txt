@@ -1,0 +1,18 @@
+# The wire: JSON codecs, auth, REST routing (transport-free) and the Beast HTTP/SSE server.
+# openapi.yaml is the contract; the server also serves it at /v1/openapi.yaml.
+find_package(nlohmann_json REQUIRED)
+find_package(Boost 1.74 REQUIRED COMPONENTS system)
+find_package(Threads REQUIRED)
+
+add_library(rfgrasp_api_codecs codecs.cpp)
+target_link_libraries(rfgrasp_api_codecs PUBLIC rfgrasp::engine_types nlohmann_json::nlohmann_json
+                                         PRIVATE rfgrasp_build_flags)
+add_library(rfgrasp::api_codecs ALIAS rfgrasp_api_codecs)
+
+add_library(rfgrasp_api router.cpp auth.cpp http_server.cpp)
+target_link_libraries(rfgrasp_api PUBLIC rfgrasp::api_codecs rfgrasp::config
+                                  PRIVATE Boost::system Threads::Threads rfgrasp_build_flags)
+add_library(rfgrasp::api ALIAS rfgrasp_api)
+
+rfgrasp_test(api_test SOURCES test/codecs_test.cpp test/router_test.cpp test/auth_test.cpp
+             LIBS rfgrasp::api)

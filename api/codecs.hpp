@@ -1,0 +1,36 @@
+#pragma once
+// JSON codecs of the API's resources (nlohmann-json). Parsing a client's request validates it:
+// an error names the field and what it must be.
+
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+
+#include "api/model.hpp"
+#include "core/common/error.hpp"
+
+namespace rfgrasp::api {
+
+/// A task request body: {"kind": "retrieve", "epc": "...", "bin": "...", "priority": 0, ...}.
+Expected<engine::TaskSpec> parseTaskRequest(const std::string& body);
+
+nlohmann::json toJson(const engine::TaskSpec& spec);
+Expected<engine::TaskSpec> taskSpecFromJson(const nlohmann::json& j);
+nlohmann::json toJson(const engine::TaskReport& report);
+Expected<engine::TaskReport> taskReportFromJson(const nlohmann::json& j);
+nlohmann::json toJson(const TaskRecord& task);
+nlohmann::json toJson(const EventRecord& event);
+nlohmann::json toJson(const CellStatus& cell);
+nlohmann::json toJson(const PluginStatus& plugin);
+nlohmann::json toJson(const SwapView& swap);
+nlohmann::json toJson(const engine::InventoryEntry& tag);
+
+/// An RFC 7807 problem document: {"type", "title", "status", "detail"}.
+std::string problemJson(int status, const std::string& title, const std::string& detail);
+
+/// HTTP status for an error code (400, 404, 409, 422, 503, 500, ...).
+int httpStatus(ErrorCode code);
+
+/// Current UTC time in RFC 3339 with milliseconds.
+std::string nowRfc3339();
+
+}  // namespace rfgrasp::api

@@ -1,0 +1,7 @@
+# Mechanical search: task types (shared with the daemon and the API) and the engine that runs
+# localize -> servo -> grasp -> verify -> place on the core/hw interfaces.
+add_library(rfgrasp_engine_types task.cpp)
+target_link_libraries(rfgrasp_engine_types PUBLIC rfgrasp::geometry PRIVATE rfgrasp_build_flags)
+add_library(rfgrasp::engine_types ALIAS rfgrasp_engine_types)
+
+rfgrasp_test(engine_types_test SOURCES test/task_test.cpp LIBS rfgrasp::engine_types)

@@ -1,0 +1,212 @@
+#include "daemon/task_service.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "daemon/test/fakes.hpp"
+
+namespace rfgrasp::daemon {
+namespace {
+
+using engine::TaskState;
+
+engine::TaskSpec retrieve(const std::string& epc_suffix, int priority = 0) {
+  engine::TaskSpec s;
+  s.epc_hex = "3034257BF7194E400000000" + epc_suffix;
+  s.priority = priority;
+  return s;
+}
+
+class TaskServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("rfgrasp-svc-" + std::string(::testing::UnitTest::GetInstance()
+                                             ->current_test_info()->name()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    open();
+  }
+  void TearDown() override {
+    service_.reset();
+    journal_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+  void open() {
+    journal_ = std::move(*Journal::open((dir_ / "journal.db").string()));
+    service_ = std::make_unique<TaskService>(*journal_, runner_, cell_, plugins_,
+                                             TaskServiceOptions{"test-cell", "sim"});
+    ASSERT_TRUE(service_->start());
+  }
+  api::TaskRecord waitFinal(const std::string& id) {
+    for (int i = 0; i < 500; ++i) {
+      auto t = service_->task(id);
+      if (t && engine::isFinal(t->state)) return *t;
+      service_->waitIdle(0.02);
+    }
+    return *service_->task(id);
+  }
+  std::filesystem::path dir_;
+  testing::ScriptedRunner runner_;
+  testing::FakeCell cell_;
+  testing::FakePlugins plugins_;
+  std::unique_ptr<Journal> journal_;
+  std::unique_ptr<TaskService> service_;
+};
+
+TEST_F(TaskServiceTest, RunsATaskToSuccessAndJournalsIt) {
+  runner_.setHold(false);
+  auto r = service_->submit(retrieve("1"), std::nullopt, "fp");
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_TRUE(r->created);
+  const auto done = waitFinal(r->task.id);
+  EXPECT_EQ(done.state, TaskState::kSucceeded);
+  EXPECT_DOUBLE_EQ(done.report.traveled_m, 1.25);
+  EXPECT_FALSE(done.started_at.empty());
+  EXPECT_FALSE(done.finished_at.empty());
+  auto events = service_->eventsAfter(0);
+  ASSERT_TRUE(events);
+  std::vector<std::string> types;
+  for (const auto& e : *events) types.push_back(e.type);
+  const std::vector<std::string> expected = {"task.created", "task.started", "task.phase",
+                                             "task.grasp_attempt", "task.finished"};
+  EXPECT_EQ(types, expected);
+  for (std::size_t i = 1; i < events->size(); ++i) EXPECT_GT((*events)[i].id, (*events)[i - 1].id);
+  EXPECT_NE(service_->metrics().find("rfgrasp_tasks_finished_total{state=\"succeeded\"} 1"),
+            std::string::npos);
+}
+
+TEST_F(TaskServiceTest, HigherPriorityRunsFirstOneAtATime) {
+  auto a = service_->submit(retrieve("1"), std::nullopt, "a");
+  ASSERT_TRUE(runner_.waitStarted(1));
+  auto low = service_->submit(retrieve("2", 0), std::nullopt, "b");
+  auto high = service_->submit(retrieve("3", 9), std::nullopt, "c");
+  EXPECT_EQ(service_->cell()->mode, api::CellMode::kBusy);
+  EXPECT_EQ(service_->cell()->queued_tasks, 2);
+  runner_.setHold(false);
+  waitFinal(low->task.id);
+  const auto runs = runner_.runs();
+  ASSERT_EQ(runs.size(), 3u);
+  EXPECT_EQ(runs[0].epc_hex, a->task.spec.epc_hex);
+  EXPECT_EQ(runs[1].epc_hex, high->task.spec.epc_hex);
+  EXPECT_EQ(runs[2].epc_hex, low->task.spec.epc_hex);
+}
+
+TEST_F(TaskServiceTest, CancelQueuedRunningAndFinished) {
+  auto running = service_->submit(retrieve("1"), std::nullopt, "a");
+  ASSERT_TRUE(runner_.waitStarted(1));
+  auto queued = service_->submit(retrieve("2"), std::nullopt, "b");
+  auto c1 = service_->cancel(queued->task.id);
+  ASSERT_TRUE(c1);
+  EXPECT_EQ(c1->state, TaskState::kCanceled);
+  auto c2 = service_->cancel(running->task.id);
+  ASSERT_TRUE(c2);
+  EXPECT_TRUE(c2->cancel_requested);
+  EXPECT_EQ(waitFinal(running->task.id).state, TaskState::kCanceled);
+  auto again = service_->cancel(running->task.id);
+  ASSERT_FALSE(again);
+  EXPECT_EQ(again.error().code, ErrorCode::kFailedPrecondition);
+  EXPECT_EQ(again.error().message,
+            "task " + running->task.id + " already canceled; there is nothing to cancel");
+  EXPECT_EQ(service_->cancel("t-999").error().code, ErrorCode::kNotFound);
+}
+
+TEST_F(TaskServiceTest, IdempotencyKeys) {
+  runner_.setHold(false);
+  auto a = service_->submit(retrieve("1"), std::string("wms-42"), "fp-1");
+  auto b = service_->submit(retrieve("1"), std::string("wms-42"), "fp-1");
+  ASSERT_TRUE(a && b);
+  EXPECT_TRUE(a->created);
+  EXPECT_FALSE(b->created);
+  EXPECT_EQ(a->task.id, b->task.id);
+  auto c = service_->submit(retrieve("2"), std::string("wms-42"), "fp-2");
+  ASSERT_FALSE(c);
+  EXPECT_NE(c.error().message.find("already used for task " + a->task.id), std::string::npos);
+}
+
+TEST_F(TaskServiceTest, ShutdownInterruptsTheRunningTaskAndRestartRequeues) {
+  auto r = service_->submit(retrieve("1"), std::nullopt, "a");
+  ASSERT_TRUE(runner_.waitStarted(1));
+  service_->shutdown("SIGTERM");
+  auto t = service_->task(r->task.id);
+  EXPECT_EQ(t->state, TaskState::kInterrupted);
+  EXPECT_EQ(t->report.failure_reason, "SIGTERM");
+  EXPECT_FALSE(service_->submit(retrieve("2"), std::nullopt, "b"));  // not taking tasks
+  // A new daemon on the same journal sees it and can run it again.
+  service_.reset();
+  runner_.setHold(false);
+  open();
+  auto back = service_->task(r->task.id);
+  EXPECT_EQ(back->state, TaskState::kInterrupted);
+  auto again = service_->requeue(r->task.id);
+  ASSERT_TRUE(again) << again.error().message;
+  EXPECT_NE(again->id, r->task.id);
+  EXPECT_EQ(waitFinal(again->id).state, TaskState::kSucceeded);
+  auto bad = service_->requeue(again->id);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("only interrupted, failed or canceled"), std::string::npos);
+}
+
+TEST_F(TaskServiceTest, EmergencyStopHaltsAndBlocksUntilReset) {
+  auto r = service_->submit(retrieve("1"), std::nullopt, "a");
+  ASSERT_TRUE(runner_.waitStarted(1));
+  auto s = service_->emergencyStop("operator pressed e-stop");
+  ASSERT_TRUE(s);
+  EXPECT_EQ(cell_.estops, 1);
+  const auto t = waitFinal(r->task.id);
+  EXPECT_EQ(t.state, TaskState::kFailed);
+  EXPECT_EQ(t.report.failure_reason, "emergency stop: operator pressed e-stop");
+  EXPECT_EQ(service_->cell()->mode, api::CellMode::kEmergencyStop);
+  // Queued work waits while the cell is stopped.
+  runner_.setHold(false);
+  auto queued = service_->submit(retrieve("2"), std::nullopt, "b");
+  service_->waitIdle(0.3);
+  EXPECT_EQ(service_->task(queued->task.id)->state, TaskState::kQueued);
+  cell_.latched = true;
+  auto refused = service_->reset();
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().message, "e-stop button still pressed");
+  cell_.latched = false;
+  ASSERT_TRUE(service_->reset());
+  EXPECT_EQ(waitFinal(queued->task.id).state, TaskState::kSucceeded);
+}
+
+TEST_F(TaskServiceTest, HardwareFaultPutsTheCellInFault) {
+  runner_.setHold(false);
+  runner_.next.state = TaskState::kFailed;
+  runner_.next.failure_reason = "camera delivered no frame";
+  runner_.next.cell_fault = "camera delivered no frame";
+  auto r = service_->submit(retrieve("1"), std::nullopt, "a");
+  EXPECT_EQ(waitFinal(r->task.id).state, TaskState::kFailed);
+  auto cell = service_->cell();
+  EXPECT_EQ(cell->mode, api::CellMode::kFault);
+  EXPECT_EQ(cell->fault, "camera delivered no frame");
+  runner_.next = engine::TaskReport{};
+  runner_.next.state = TaskState::kSucceeded;
+  auto queued = service_->submit(retrieve("2"), std::nullopt, "b");
+  service_->waitIdle(0.3);
+  EXPECT_EQ(service_->task(queued->task.id)->state, TaskState::kQueued);
+  ASSERT_TRUE(service_->reset());
+  EXPECT_EQ(waitFinal(queued->task.id).state, TaskState::kSucceeded);
+}
+
+TEST_F(TaskServiceTest, SubscribersGetEveryEventInOrder) {
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<std::int64_t> ids;
+  auto sub = service_->subscribe([&](const api::EventRecord& e) {
+    std::lock_guard lock(m);
+    ids.push_back(e.id);
+    cv.notify_all();
+  });
+  runner_.setHold(false);
+  ASSERT_TRUE(service_->submit(retrieve("1"), std::nullopt, "a"));
+  std::unique_lock lock(m);
+  EXPECT_TRUE(cv.wait_for(lock, std::chrono::seconds(10), [&] { return ids.size() >= 5; }));
+  EXPECT_EQ(ids.size(), 5u);
+  for (std::size_t i = 1; i < ids.size(); ++i) EXPECT_EQ(ids[i], ids[i - 1] + 1);
+}
+
+}  // namespace
+}  // namespace rfgrasp::daemon
