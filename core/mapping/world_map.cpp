@@ -210,7 +210,8 @@ struct WorldMap::Impl {
     rlo.z() = std::max(rlo.z(), config.table_height_m);
     rhi.z() = std::min(rhi.z(), top);
     for (int a = 0; a < 3; ++a) {
-      region_lo[a] = std::max(0, static_cast<int>(std::ceil((rlo[a] - grid.origin_W[a]) / h - 0.5)));
+      region_lo[a] =
+          std::max(0, static_cast<int>(std::ceil((rlo[a] - grid.origin_W[a]) / h - 0.5)));
       region_hi[a] = std::min(grid.size[a] - 1,
                               static_cast<int>(std::floor((rhi[a] - grid.origin_W[a]) / h - 0.5)));
     }
@@ -313,12 +314,13 @@ IntegrationStats WorldMap::Impl::integrate(const hw::RgbdFrame& frame,
   stats.endpoint_voxels = static_cast<int>(hit_list.size());
 
   // 2. Free space and shadows, projectively: each voxel centre is looked up in the depth image
-  //    along its own pixel ray. In front of the measured surface by more than half a voxel (or
-  //    within the range limit of a max-range pixel): free. Behind it by more than half a voxel
-  //    diagonal: shadowed (region voxels only). Blocks of 8^3 keep the tree updates local.
+  //    along its own pixel ray. In front of the measured surface (or within the range limit of
+  //    a max-range pixel): free, as a ray to that surface would have crossed it. Behind it by
+  //    more than half a voxel diagonal: shadowed (region voxels only). Blocks of 8^3 keep the
+  //    tree updates local.
   const geometry::Pose T_C_W = T_W_C.inverse(Eigen::Isometry);
   const Vec3 step_x = T_C_W.linear().col(0) * h;
-  const double free_margin = 0.5 * h;
+  const double free_margin = 0.0;
   const double shadow_margin = 0.5 * std::sqrt(3.0) * h;
   const int W = in.width_px, H = in.height_px;
   auto pixelDepth = [&](double uf, double vf, double& scale) -> double {
@@ -342,8 +344,9 @@ IntegrationStats WorldMap::Impl::integrate(const hw::RgbdFrame& frame,
   for (int bk = 0; bk < grid.size.z(); bk += kBlock)
     for (int bj = 0; bj < grid.size.y(); bj += kBlock)
       for (int bi = 0; bi < grid.size.x(); bi += kBlock) {
+        const Vec3 block_origin = Eigen::Vector3d(bi, bj, bk) * h;
         const Vec3 block_center_C =
-            T_C_W * (grid.origin_W + (Eigen::Vector3d(bi, bj, bk).array() + 0.5 * kBlock).matrix() * h);
+            T_C_W * (grid.origin_W + block_origin + Vec3::Constant(0.5 * kBlock * h));
         if (view && belief::frustumSignedDistance<double>(*view, block_center_C) > block_radius)
           continue;
         for (int k = bk; k < std::min(bk + kBlock, grid.size.z()); ++k)

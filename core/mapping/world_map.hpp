@@ -7,9 +7,9 @@
 //
 // Integration (one frame, pose T_W_C). Surface voxels: the voxel of every valid pixel's 3-D
 // point, each once per frame, updated occupied. Free voxels: every voxel of the map box (the
-// workspace grown by `margin_m`) whose centre, projected into the depth image, lies more than
-// half a voxel in front of the depth its pixel measured (or, for a pixel beyond the range
-// limit, closer than the limit): the voxels the pixel rays crossed, found by projection rather
+// workspace grown by `margin_m`) whose centre, projected into the depth image, lies in front
+// of the depth its pixel measured (or, for a pixel beyond the range limit, closer than the
+// limit): the voxels the pixel rays crossed, found by projection rather
 // than by casting rays (the cure for insertPointCloud's cost: a voxel is visited once, not once
 // per ray). Surface voxels win over free ones within a frame. Each voxel is applied to the
 // OctoMap tree once per frame with OctoMap's sensor model, skipping voxels already clamped in

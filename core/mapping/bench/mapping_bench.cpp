@@ -208,6 +208,7 @@ Expected<MappingBenchResult> runMappingBench(const MappingBenchOptions& o) {
             const VoxelState t = n == nullptr ? VoxelState::kUnknown
                                  : ref->isNodeOccupied(n) ? VoxelState::kOccupied
                                                           : VoxelState::kFree;
+            ++r.octomap_confusion[static_cast<int>(s)][static_cast<int>(t)];
             if (s == VoxelState::kUnknown && t == VoxelState::kUnknown) continue;
             ++either;
             same += s == t;
@@ -259,8 +260,14 @@ Expected<MappingBenchResult> runMappingBench(const MappingBenchOptions& o) {
   // Distance field: update + frozen copy, then queries with gradients.
   {
     const auto t0 = Clock::now();
-    const auto clearance = map.clearance();
+    auto clearance = map.clearance();
     r.clearance_update_ms = msSince(t0);
+    // The engine's case: one more frame, then a snapshot (the first view again, re-observed).
+    if (auto s = map.integrate(frames[0]); !s)
+      return std::unexpected(s.error().withContext("mapping bench"));
+    const auto t2 = Clock::now();
+    clearance = map.clearance();
+    r.clearance_incremental_ms = msSince(t2);
     std::mt19937_64 rng(o.seed + 7);
     const auto& ws = o.map.workspace_W;
     std::uniform_real_distribution<double> ux(ws.min.x(), ws.max.x()), uy(ws.min.y(), ws.max.y()),
@@ -293,14 +300,16 @@ std::string toJson(const MappingBenchResult& r) {
       "\"regions\": {}, \"occluded_voxels\": {}, "
       "\"frontiers\": {}, \"classification_accuracy\": {:.4f}, "
       "\"classification_accuracy_min\": {:.4f}, \"classified_voxels\": {}, "
-      "\"ambiguous_voxels\": {}, \"clearance_update_ms\": {:.3f}, \"edt_query_ns\": {:.1f}}}",
+      "\"ambiguous_voxels\": {}, \"clearance_update_ms\": {:.3f}, "
+      "\"clearance_incremental_ms\": {:.3f}, \"edt_query_ns\": {:.1f}}}",
       r.frames, r.pixels_per_frame, r.integrate_ms_median, r.integrate_ms_max,
       r.integrate_cpu_ms_median, r.baseline_plain_ms_median, r.baseline_plain_cpu_ms_median,
       r.baseline_discretize_ms_median, r.speedup_vs_plain, r.speedup_vs_discretize,
       r.cpu_speedup_vs_plain, r.octomap_agreement, r.regions_ms_median,
       r.regions_cpu_ms_median, r.regions_pcl_ms_median, r.regions,
       r.occluded_voxels, r.frontiers, r.classification_accuracy, r.classification_accuracy_min,
-      r.classified_voxels, r.ambiguous_voxels, r.clearance_update_ms, r.edt_query_ns);
+      r.classified_voxels, r.ambiguous_voxels, r.clearance_update_ms,
+      r.clearance_incremental_ms, r.edt_query_ns);
 }
 
 std::string toText(const MappingBenchResult& r) {
@@ -324,6 +333,13 @@ std::string toText(const MappingBenchResult& r) {
   line("speedup_vs_discretize", fmt::format("{:.1f}x", r.speedup_vs_discretize), "");
   line("octomap_agreement", fmt::format("{:.4f}", r.octomap_agreement),
        "same state as plain OctoMap (frame 1, workspace)");
+  const auto& c = r.octomap_confusion;
+  line("  ours free / octomap unknown", fmt::format("{}", c[1][0]), "");
+  line("  ours unknown / octomap free", fmt::format("{}", c[0][1]), "");
+  line("  ours free / octomap occupied", fmt::format("{}", c[1][2]), "");
+  line("  ours occupied / octomap free", fmt::format("{}", c[2][1]), "");
+  line("  ours occ / octomap unknown", fmt::format("{}", c[2][0]), "");
+  line("  ours unknown / octomap occ", fmt::format("{}", c[0][2]), "");
   line("regions_ms_median", fmt::format("{:.2f}", r.regions_ms_median), "target <= 50");
   line("regions_cpu_ms_median", fmt::format("{:.2f}", r.regions_cpu_ms_median),
        "thread CPU time");
@@ -338,6 +354,8 @@ std::string toText(const MappingBenchResult& r) {
        fmt::format("{} / {}", r.classified_voxels, r.ambiguous_voxels), "");
   line("clearance_update_ms", fmt::format("{:.2f}", r.clearance_update_ms),
        "EDT update + frozen copy");
+  line("clearance_incremental_ms", fmt::format("{:.2f}", r.clearance_incremental_ms),
+       "after one more frame");
   line("edt_query_ns", fmt::format("{:.1f}", r.edt_query_ns), "distance + gradient");
   return s;
 }

@@ -40,6 +40,9 @@ struct MappingBenchResult {
   double speedup_vs_discretize = 0.0;
   double cpu_speedup_vs_plain = 0.0;  ///< the same ratio in thread CPU time
   double octomap_agreement = 0.0;  ///< same state as plain OctoMap, over voxels either knows
+  /// Voxel counts by [this map's state][plain OctoMap's state], VoxelState order
+  /// (unknown, free, occupied), over the workspace after frame 1.
+  std::int64_t octomap_confusion[3][3] = {};
   double regions_ms_median = 0.0;  ///< extraction + clustering + fitting + frontiers
   double regions_cpu_ms_median = 0.0;
   double regions_pcl_ms_median = 0.0;  ///< same with PCL EuclideanClusterExtraction
@@ -51,6 +54,7 @@ struct MappingBenchResult {
   std::int64_t classified_voxels = 0;        ///< decidable voxels in view, all frames
   std::int64_t ambiguous_voxels = 0;         ///< within half a voxel diagonal of a surface
   double clearance_update_ms = 0.0;          ///< EDT update + frozen copy, after all frames
+  double clearance_incremental_ms = 0.0;     ///< same after one more frame (the engine's case)
   double edt_query_ns = 0.0;                 ///< distance + gradient, frozen field
 };
 

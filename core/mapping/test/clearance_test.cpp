@@ -73,7 +73,8 @@ TEST_F(ClearanceTest, ClampsFarFromEverything) {
   EXPECT_DOUBLE_EQ(clearance_->distance(Vec3(3.0, 3.0, 3.0), &g), clearance_->maxDistance());
   EXPECT_DOUBLE_EQ(clearance_->maxDistance(), 0.15);
   // Inside an occupied voxel: 0.
-  EXPECT_NEAR(clearance_->distance(Vec3(scene_.boxes[0].min.x() + 0.001, 0.005, 0.155)), 0.0, 1e-12);
+  const Vec3 in_face(scene_.boxes[0].min.x() + 0.001, 0.005, 0.155);
+  EXPECT_NEAR(clearance_->distance(in_face), 0.0, 1e-12);
 }
 
 TEST_F(ClearanceTest, FrozenCopyIgnoresLaterFrames) {

@@ -139,7 +139,8 @@ TEST_F(WorldMapTest, PixelStrideDownsamples) {
 }
 
 TEST_F(WorldMapTest, ResetForgetsEverything) {
-  ASSERT_TRUE(map().integrate(testing::renderDepth(test::boxScene(), intrinsics_, test::frontPose())));
+  ASSERT_TRUE(
+      map().integrate(testing::renderDepth(test::boxScene(), intrinsics_, test::frontPose())));
   EXPECT_GT(map().counts().free, 0);
   map().reset();
   EXPECT_EQ(map().counts().free + map().counts().occupied, 0);

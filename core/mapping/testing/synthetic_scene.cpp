@@ -58,7 +58,8 @@ bool SyntheticScene::voxelTouchesSurface(const Vec3& c, double h) const {
       lo.y() <= table_area_W.max.y())
     return true;
   for (const auto& b : boxes) {
-    const bool overlaps = (hi.array() >= b.min.array()).all() && (lo.array() <= b.max.array()).all();
+    const bool overlaps =
+        (hi.array() >= b.min.array()).all() && (lo.array() <= b.max.array()).all();
     const bool inside = (lo.array() > b.min.array()).all() && (hi.array() < b.max.array()).all();
     if (overlaps && !inside) return true;
   }
