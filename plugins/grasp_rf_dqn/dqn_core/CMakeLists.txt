@@ -1,0 +1,15 @@
+# The DQN grasping core shared by grasp_rf_dqn, grasp_color_dqn and rfgrasp-train: the Q-network
+# (libtorch, confined to q_network.cpp) and the policy around it (attention, crop, decision).
+find_package(Torch REQUIRED)
+add_library(rfgrasp_dqn_core STATIC q_network.cpp dqn_policy.cpp)
+target_link_libraries(rfgrasp_dqn_core PUBLIC rfgrasp::vision rfgrasp::plugin_sdk rfgrasp::common
+                                       PRIVATE rfgrasp::config ${TORCH_LIBRARIES}
+                                               rfgrasp_build_flags)
+# Torch's headers warn under -Wshadow/-Wpedantic; they are not ours to fix.
+target_include_directories(rfgrasp_dqn_core SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+set_source_files_properties(q_network.cpp PROPERTIES COMPILE_OPTIONS
+                            "-Wno-shadow;-Wno-pedantic;-Wno-unused-parameter")
+add_library(rfgrasp::dqn_core ALIAS rfgrasp_dqn_core)
+
+rfgrasp_test(dqn_core_test SOURCES test/q_network_test.cpp test/dqn_policy_test.cpp
+             LIBS rfgrasp::dqn_core)

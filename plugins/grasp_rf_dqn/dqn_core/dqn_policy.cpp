@@ -1,0 +1,268 @@
+#include "plugins/grasp_rf_dqn/dqn_core/dqn_policy.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "core/config/yaml_reader.hpp"
+#include "core/vision/projection.hpp"
+
+namespace rfgrasp::dqn {
+
+namespace {
+constexpr float kColorMean[3] = {0.485f, 0.456f, 0.406f};
+constexpr float kColorStd[3] = {0.229f, 0.224f, 0.225f};
+constexpr float kDepthMean_m = 0.01f;
+constexpr float kDepthStd_m = 0.03f;
+constexpr float kMaxHeight_m = 0.3f;
+}  // namespace
+
+QInput makeInput(const vision::Heightmaps& crop, const std::vector<float>& kernel,
+                 const std::vector<std::uint8_t>& mask, bool mask_inputs) {
+  QInput in;
+  in.size_px = crop.width_px;
+  const std::size_t n = static_cast<std::size_t>(crop.width_px) * crop.height_px;
+  RFGRASP_CHECK(crop.width_px == crop.height_px && kernel.size() == n && mask.size() == n,
+                "a square crop with kernel and mask of its size");
+  in.color.assign(3 * n, 0.0f);
+  in.depth.assign(n, 0.0f);
+  in.kernel = kernel;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (mask_inputs && !mask[i]) continue;  // zero: the normalised mean
+    for (int k = 0; k < 3; ++k) {
+      in.color[k * n + i] = (crop.rgb[3 * i + k] / 255.0f - kColorMean[k]) / kColorStd[k];
+    }
+    const float h = std::clamp(crop.height_m[i], 0.0f, kMaxHeight_m);
+    in.depth[i] = (h - kDepthMean_m) / kDepthStd_m;
+  }
+  return in;
+}
+
+Expected<PreparedState> prepareState(const vision::Heightmaps& maps, const Focus& focus,
+                                     const PolicyParams& params) {
+  if (maps.empty() || maps.height_m.size() != static_cast<std::size_t>(maps.width_px) *
+                                                  maps.height_px) {
+    return fail(ErrorCode::kInvalidArgument, "the grasp request's heightmaps are empty");
+  }
+  if (params.crop_px < 16 || params.crop_px % 8 != 0) {
+    return fail(ErrorCode::kInvalidArgument,
+                fmt::format("crop_px must be a multiple of 8, at least 16; got {}",
+                            params.crop_px));
+  }
+  PreparedState s;
+  s.crop = vision::cropHeightmaps(maps, focus.center_W, params.crop_px);
+  const std::size_t n = static_cast<std::size_t>(params.crop_px) * params.crop_px;
+  std::vector<float> kernel;
+  if (focus.attend) {
+    s.mask = vision::squareMask(s.crop, focus.center_W, params.mask_side_m);
+    kernel = vision::gaussianKernel(s.crop, focus.center_W, focus.Sigma, params.sigma_floor_m);
+  } else {
+    s.mask.assign(n, 1);
+    kernel.assign(n, 1.0f);
+  }
+  // Never grasp outside the heightmaps given.
+  for (int r = 0; r < s.crop.height_px; ++r) {
+    for (int c = 0; c < s.crop.width_px; ++c) {
+      const geometry::Vec3 q = s.crop.pixelCenter_W(r, c) - maps.origin_W;
+      if (q.x() < 0 || q.y() < 0 || q.x() >= maps.width_px * maps.resolution_m ||
+          q.y() >= maps.height_px * maps.resolution_m) {
+        s.mask[s.crop.index(r, c)] = 0;
+      }
+    }
+  }
+  s.input = makeInput(s.crop, kernel, s.mask, params.mask_inputs && focus.attend);
+  return s;
+}
+
+Expected<Focus> focusFor(AttentionKind kind, const plugin::GraspRequest& request,
+                         const PolicyParams& params) {
+  if (request.maps == nullptr || request.maps->empty()) {
+    return fail(ErrorCode::kInvalidArgument, "the grasp request carries no heightmaps");
+  }
+  Focus f;
+  if (kind == AttentionKind::kRf) {
+    if (!request.tag.seen || !request.tag.p_W.allFinite()) {
+      return fail(ErrorCode::kInvalidArgument,
+                  "grasp_rf_dqn needs the target's RF location (request.tag.seen is false)");
+    }
+    f.center_W = request.tag.p_W;
+    f.Sigma = request.tag.Sigma_p;
+    return f;
+  }
+  if (!request.target_color) {
+    return fail(ErrorCode::kInvalidArgument,
+                "grasp_color_dqn needs the target's colour (request.target_color is empty)");
+  }
+  const vision::ColorAttention a =
+      vision::colorAttention(*request.maps, *request.target_color, params.color);
+  if (a.found) {
+    f.center_W = a.centroid_W;
+    f.Sigma = a.Sigma;
+  } else {
+    const auto& m = *request.maps;
+    f.center_W = m.origin_W + geometry::Vec3(0.5 * m.width_px * m.resolution_m,
+                                             0.5 * m.height_px * m.resolution_m, 0.0);
+    f.attend = false;
+  }
+  return f;
+}
+
+Action bestAction(const QMaps& maps, const std::vector<std::uint8_t>& mask) {
+  Action best;
+  best.q = -std::numeric_limits<float>::infinity();
+  const int S = maps.size_px;
+  for (int rot = 0; rot < kRotations; ++rot) {
+    for (int r = 0; r < S; ++r) {
+      for (int c = 0; c < S; ++c) {
+        if (!mask[static_cast<std::size_t>(r) * S + c]) continue;
+        const float q = maps.at(rot, r, c);
+        if (q > best.q) best = Action{rot, r, c, q};
+      }
+    }
+  }
+  return best;
+}
+
+float maxQ(const QMaps& maps, const std::vector<std::uint8_t>& mask) {
+  const Action a = bestAction(maps, mask);
+  return std::isfinite(a.q) ? a.q : 0.0f;
+}
+
+plugin::GraspDecision toDecision(const PreparedState& state, const Action& action,
+                                 const PolicyParams& params) {
+  const auto& m = state.crop;
+  float top = 0.0f;
+  for (int dr = -1; dr <= 1; ++dr) {
+    for (int dc = -1; dc <= 1; ++dc) {
+      const int r = std::clamp(action.row + dr, 0, m.height_px - 1);
+      const int c = std::clamp(action.col + dc, 0, m.width_px - 1);
+      top = std::max(top, m.height_m[m.index(r, c)]);
+    }
+  }
+  plugin::GraspDecision d;
+  d.p_W = m.pixelCenter_W(action.row, action.col);
+  d.p_W.z() = m.origin_W.z() + std::max(static_cast<double>(top) - params.grasp_depth_m,
+                                        params.min_tcp_z_m);
+  d.yaw_rad = rotationAngle(action.rotation);
+  d.q_value = action.q;
+  d.rotation_index = action.rotation;
+  d.row = action.row;
+  d.col = action.col;
+  return d;
+}
+
+vision::Heightmaps cannedBlockMaps(const geometry::Vec3& block_center_W,
+                                   const geometry::Vec3& block_size_m) {
+  vision::Heightmaps m;
+  m.origin_W = geometry::Vec3(0.35, -0.3, 0.0);
+  m.width_px = 300;
+  m.height_px = 300;
+  const std::size_t n = 300 * 300;
+  m.height_m.assign(n, 0.0f);
+  m.rgb.assign(3 * n, 110);
+  m.known.assign(n, 1);
+  const auto green = vision::encodeLinearRgb(geometry::Vec3(0.1, 0.6, 0.15));
+  for (int r = 0; r < m.height_px; ++r) {
+    for (int c = 0; c < m.width_px; ++c) {
+      const geometry::Vec3 q = m.pixelCenter_W(r, c) - block_center_W;
+      if (std::abs(q.x()) < 0.5 * block_size_m.x() && std::abs(q.y()) < 0.5 * block_size_m.y()) {
+        const std::size_t i = m.index(r, c);
+        m.height_m[i] = static_cast<float>(block_size_m.z());
+        for (int k = 0; k < 3; ++k) m.rgb[3 * i + k] = green[k];
+      }
+    }
+  }
+  return m;
+}
+
+DqnGraspPolicy::DqnGraspPolicy(AttentionKind kind, std::string default_weights)
+    : kind_(kind), default_weights_(std::move(default_weights)) {}
+DqnGraspPolicy::~DqnGraspPolicy() = default;
+
+Expected<void> DqnGraspPolicy::configure(const plugin::GraspContext& context,
+                                         const std::string& params_yaml) {
+  auto doc = config::parseYaml(params_yaml.empty() ? "{}" : params_yaml, "params");
+  if (!doc) return std::unexpected(doc.error());
+  config::ErrorSink sink("params");
+  config::MapReader r(sink, *doc, "");
+  PolicyParams p;
+  const std::string weights = r.string("weights", default_weights_);
+  p.crop_px = r.integer("crop_px", p.crop_px, config::inRange(16, 1024));
+  p.mask_side_m = r.number("mask_side_m", p.mask_side_m, config::inRange(0.01, 1.0));
+  p.sigma_floor_m = r.number("sigma_floor_m", p.sigma_floor_m, config::inRange(0.001, 0.5));
+  p.mask_inputs = r.boolean("mask_inputs", p.mask_inputs);
+  p.grasp_depth_m = r.number("grasp_depth_m", p.grasp_depth_m, config::inRange(0.0, 0.1));
+  p.min_tcp_z_m = r.number("min_tcp_z_m", p.min_tcp_z_m, config::inRange(0.0, 0.2));
+  p.threads = r.integer("threads", p.threads, config::inRange(1, 64));
+  p.color.min_pixels = r.integer("color_min_pixels", p.color.min_pixels, config::inRange(1, 1e6));
+  p.color.max_chroma_distance = r.number("color_max_chroma_distance",
+                                         p.color.max_chroma_distance, config::inRange(0.0, 1.0));
+  r.finish();
+  if (sink.error) return std::unexpected(*sink.error);
+  if (p.crop_px % 8 != 0) {
+    return fail(ErrorCode::kInvalidArgument,
+                fmt::format("params: crop_px: must be a multiple of 8, got {}", p.crop_px));
+  }
+  std::filesystem::path path(weights);
+  if (path.is_relative() && !context.data_dir.empty()) path = std::filesystem::path(context.data_dir) / path;
+  QNetwork::setThreads(p.threads);
+  auto net = QNetwork::load(path.string());
+  if (!net) return std::unexpected(net.error().withContext("params: weights"));
+  net_ = std::move(*net);
+  params_ = p;
+  return {};
+}
+
+Expected<plugin::GraspDecision> DqnGraspPolicy::decide(const plugin::GraspRequest& request) {
+  if (!net_) return fail(ErrorCode::kFailedPrecondition, "the grasp policy is not configured");
+  auto focus = focusFor(kind_, request, params_);
+  if (!focus) return std::unexpected(focus.error());
+  auto state = prepareState(*request.maps, *focus, params_);
+  if (!state) return std::unexpected(state.error());
+  if (request.cancel != nullptr && request.cancel->load()) {
+    return fail(ErrorCode::kFailedPrecondition, "grasp decision canceled");
+  }
+  auto q = net_->predict(state->input);
+  if (!q) return std::unexpected(q.error());
+  const Action a = bestAction(*q, state->mask);
+  if (!std::isfinite(a.q)) {
+    return fail(ErrorCode::kInvalidArgument,
+                "no pixel of the heightmaps lies inside the attention mask");
+  }
+  return toDecision(*state, a, params_);
+}
+
+Expected<void> DqnGraspPolicy::selfTest() {
+  if (!net_) return fail(ErrorCode::kFailedPrecondition, "self-test before configure");
+  // One 4 x 4 x 4 cm green block; the RF location 2 cm off its centre with a 2 cm spread, so
+  // the network (not the kernel alone) has to find the block.
+  const geometry::Vec3 block(0.62, 0.03, 0.02);
+  const geometry::Vec3 size(0.04, 0.04, 0.04);
+  const vision::Heightmaps maps = cannedBlockMaps(block, size);
+  plugin::GraspRequest req;
+  req.maps = &maps;
+  req.tag.seen = true;
+  req.tag.p_W = block + geometry::Vec3(0.02, 0.0, 0.0);
+  req.tag.Sigma_p = geometry::Mat3::Identity() * 0.02 * 0.02;
+  req.target_color = geometry::Vec3(0.1, 0.6, 0.15);
+  auto d = decide(req);
+  if (!d) return std::unexpected(d.error().withContext("self-test"));
+  const geometry::Vec3 e = d->p_W - block;
+  if (std::abs(e.x()) > 0.5 * size.x() || std::abs(e.y()) > 0.5 * size.y()) {
+    return fail(ErrorCode::kInternal,
+                fmt::format("self-test: the grasp at ({:.3f}, {:.3f}) misses the block at "
+                            "({:.3f}, {:.3f}) (wrong or untrained weights?)",
+                            d->p_W.x(), d->p_W.y(), block.x(), block.y()));
+  }
+  if (d->p_W.z() < params_.min_tcp_z_m - 1e-9 || d->p_W.z() > size.z()) {
+    return fail(ErrorCode::kInternal,
+                fmt::format("self-test: grasp height {:.3f} m is not within the block",
+                            d->p_W.z()));
+  }
+  return {};
+}
+
+}  // namespace rfgrasp::dqn

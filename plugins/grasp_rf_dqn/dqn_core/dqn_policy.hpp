@@ -1,0 +1,108 @@
+#pragma once
+// The grasp policy around the Q-network (no libtorch here): attention (RF or colour), the crop
+// the network reads, the choice of the best pixel and rotation, and the GraspPolicy plugin class
+// both grasp plugins export. Shared by grasp_rf_dqn, grasp_color_dqn and rfgrasp-train.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/common/error.hpp"
+#include "core/vision/attention.hpp"
+#include "core/vision/heightmap.hpp"
+#include "plugins/grasp_rf_dqn/dqn_core/q_network.hpp"
+#include "plugins/sdk/grasp_policy.hpp"
+
+namespace rfgrasp::dqn {
+
+enum class AttentionKind {
+  kRf,     ///< RF-Grasp: mask and kernel at the tag's location, spread from its covariance
+  kColor,  ///< Yang et al.: mask and kernel at the target colour's pixels when seen
+};
+
+struct PolicyParams {
+  int crop_px = 224;             ///< network input: 0.448 m at 2 mm (VPG's workspace)
+  double mask_side_m = 0.11;     ///< the RF binary mask's square (§V-B footnote 5)
+  double sigma_floor_m = 0.01;   ///< smallest kernel spread
+  bool mask_inputs = true;       ///< zero the input outside the mask (the paper's crop)
+  double grasp_depth_m = 0.02;   ///< tcp this far below the surface at the chosen pixel
+  double min_tcp_z_m = 0.018;    ///< never lower (fingers would hit the table)
+  int threads = 2;
+  vision::ColorAttentionOptions color;
+};
+
+/// Where the policy attends: the crop's centre and the kernel's covariance.
+struct Focus {
+  geometry::Vec3 center_W = geometry::Vec3::Zero();
+  geometry::Mat3 Sigma = geometry::Mat3::Identity();
+  bool attend = true;  ///< false: no target information (mask and kernel all ones)
+};
+
+/// A state ready for the network: the crop, its mask and the network's input.
+struct PreparedState {
+  vision::Heightmaps crop;
+  std::vector<std::uint8_t> mask;  ///< where grasps may be chosen
+  QInput input;
+};
+
+/// Normalisation of the network's inputs (VPG's: ImageNet colour statistics; depth about
+/// 1 cm +- 3 cm).
+QInput makeInput(const vision::Heightmaps& crop, const std::vector<float>& kernel,
+                 const std::vector<std::uint8_t>& mask, bool mask_inputs);
+
+/// Crops maps around the focus and builds mask, kernel and input.
+Expected<PreparedState> prepareState(const vision::Heightmaps& maps, const Focus& focus,
+                                     const PolicyParams& params);
+
+/// The focus for a request: RF needs a seen tag (kInvalidArgument otherwise); colour uses the
+/// target colour's pixels when seen, else no attention around the heightmap's centre.
+Expected<Focus> focusFor(AttentionKind kind, const plugin::GraspRequest& request,
+                         const PolicyParams& params);
+
+struct Action {
+  int rotation = 0, row = 0, col = 0;
+  float q = 0.0f;
+};
+
+/// The best pixel and rotation within the mask.
+Action bestAction(const QMaps& maps, const std::vector<std::uint8_t>& mask);
+/// max Q over the mask (the future value of a state).
+float maxQ(const QMaps& maps, const std::vector<std::uint8_t>& mask);
+
+/// The grasp an action stands for: pixel centre in x, y; z below the highest point of the
+/// pixel's 3 x 3 neighbourhood by grasp_depth_m (at least min_tcp_z_m above the table); yaw of
+/// the rotation.
+plugin::GraspDecision toDecision(const PreparedState& state, const Action& action,
+                                 const PolicyParams& params);
+
+/// A canned problem: a flat table heightmap (0.6 x 0.6 m at 2 mm) with one block at
+/// `block_center_W` of `block_size_m`, green on grey.
+vision::Heightmaps cannedBlockMaps(const geometry::Vec3& block_center_W,
+                                   const geometry::Vec3& block_size_m);
+
+/// The GraspPolicy both plugins export, differing only in their attention.
+/// Parameters (YAML mapping, all optional): weights (path; relative paths resolve in
+/// GraspContext::data_dir; default "<plugin name>.pt"), crop_px, mask_side_m, sigma_floor_m,
+/// mask_inputs, grasp_depth_m, min_tcp_z_m, threads, color_min_pixels,
+/// color_max_chroma_distance.
+class DqnGraspPolicy : public plugin::GraspPolicy {
+ public:
+  DqnGraspPolicy(AttentionKind kind, std::string default_weights);
+  ~DqnGraspPolicy() override;
+
+  Expected<void> configure(const plugin::GraspContext& context,
+                           const std::string& params_yaml) override;
+  Expected<plugin::GraspDecision> decide(const plugin::GraspRequest& request) override;
+  Expected<void> selfTest() override;
+
+  [[nodiscard]] const PolicyParams& params() const { return params_; }
+
+ private:
+  AttentionKind kind_;
+  std::string default_weights_;
+  PolicyParams params_;
+  std::optional<QNetwork> net_;
+};
+
+}  // namespace rfgrasp::dqn

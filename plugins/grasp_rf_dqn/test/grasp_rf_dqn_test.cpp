@@ -1,0 +1,105 @@
+// Both DQN grasp plugins loaded as plugins: descriptors, weights errors, the self-test with the
+// shipped weights, and decide() on a canned scene (its time is printed, not asserted).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+
+#include "plugins/grasp_rf_dqn/dqn_core/dqn_policy.hpp"
+#include "plugins/loader/plugin_library.hpp"
+
+namespace rfgrasp::plugin {
+namespace {
+
+using geometry::Vec3;
+
+std::string pluginPath(const std::string& name) {
+  return std::string(RFGRASP_TEST_PLUGIN_DIR) + "/lib" + name + ".so";
+}
+
+class GraspPluginTest : public ::testing::TestWithParam<std::string> {
+ protected:
+  std::shared_ptr<GraspPolicy> make() {
+    auto lib = PluginLibrary::open(pluginPath(GetParam()), RFGRASP_PLUGIN_GRASP_POLICY);
+    EXPECT_TRUE(lib) << (lib ? "" : lib.error().message);
+    if (!lib) return nullptr;
+    EXPECT_EQ((*lib)->info().name, GetParam());
+    EXPECT_EQ((*lib)->info().version, "1.0.0");
+    auto p = (*lib)->createGraspPolicy();
+    EXPECT_TRUE(p);
+    return p ? *p : nullptr;
+  }
+  GraspContext shippedWeights() {
+    GraspContext c;
+    c.data_dir = RFGRASP_WEIGHTS_DIR;
+    return c;
+  }
+  // The colour baseline has no weights of its own yet: it reads the RF policy's (same shape).
+  std::string params() const {
+    return GetParam() == "grasp_color_dqn" ? "weights: grasp_rf_dqn.pt\n" : "";
+  }
+};
+
+TEST_P(GraspPluginTest, MissingWeightsAreAClearError) {
+  auto p = make();
+  ASSERT_TRUE(p);
+  GraspContext c;
+  c.data_dir = (std::filesystem::temp_directory_path() / "rfgrasp_nothing_here").string();
+  auto r = p->configure(c, "");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::kNotFound);
+  EXPECT_NE(r.error().message.find(GetParam() + ".pt"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("weights"), std::string::npos);
+}
+
+TEST_P(GraspPluginTest, ShippedWeightsPassTheSelfTest) {
+  auto p = make();
+  ASSERT_TRUE(p);
+  auto r = p->configure(shippedWeights(), params());
+  ASSERT_TRUE(r) << r.error().message;
+  auto st = p->selfTest();
+  EXPECT_TRUE(st) << st.error().message;
+}
+
+TEST_P(GraspPluginTest, DecidesOnACannedBlock) {
+  auto p = make();
+  ASSERT_TRUE(p);
+  ASSERT_TRUE(p->configure(shippedWeights(), params() + "threads: 2\n"));
+  const Vec3 block(0.7, -0.05, 0.025);
+  const auto maps = dqn::cannedBlockMaps(block, Vec3(0.05, 0.05, 0.05));
+  GraspRequest req;
+  req.maps = &maps;
+  req.tag.seen = true;
+  req.tag.p_W = block;
+  req.tag.Sigma_p = geometry::Mat3::Identity() * 1e-4;
+  req.target_color = Vec3(0.1, 0.6, 0.15);
+  std::vector<double> ms;
+  Expected<GraspDecision> d = fail(ErrorCode::kInternal, "not run");
+  for (int i = 0; i < 5; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    d = p->decide(req);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                     .count());
+    ASSERT_TRUE(d) << d.error().message;
+  }
+  std::sort(ms.begin(), ms.end());
+  std::printf("%s decide() over 16 rotations at 224 px, 2 threads: median %.1f ms\n",
+              GetParam().c_str(), ms[2]);
+  EXPECT_LT(std::abs(d->p_W.x() - block.x()), 0.025 + 0.002);
+  EXPECT_LT(std::abs(d->p_W.y() - block.y()), 0.025 + 0.002);
+  EXPECT_GE(d->rotation_index, 0);
+  EXPECT_LT(d->rotation_index, 16);
+  // A request without what the policy attends to is refused.
+  GraspRequest bare;
+  bare.maps = &maps;
+  auto refused = p->decide(bare);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+}
+
+INSTANTIATE_TEST_SUITE_P(Plugins, GraspPluginTest,
+                         ::testing::Values(std::string("grasp_rf_dqn"),
+                                           std::string("grasp_color_dqn")));
+
+}  // namespace
+}  // namespace rfgrasp::plugin

@@ -1,0 +1,98 @@
+#include "tools/rfgrasp-train/evaluate.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+
+#include "sim/scene/generator.hpp"
+
+namespace rfgrasp::train {
+
+using geometry::Vec3;
+
+Expected<EvalResult> evaluate(const EvalConfig& config,
+                              std::shared_ptr<const robot::RobotModel> robot,
+                              const std::function<void(const std::string&)>& log) {
+  auto net = config.untrained ? dqn::QNetwork::create(config.trainer.seed)
+                              : dqn::QNetwork::load(config.weights);
+  if (!net) return std::unexpected(net.error());
+  const TrainerConfig& tc = config.trainer;
+  std::mt19937_64 rng(config.first_seed);
+  EvalResult res;
+  std::vector<double> times_ms;
+  int attempts_total = 0;
+  for (std::uint64_t seed = config.first_seed; res.episodes < config.episodes &&
+                                               seed < config.first_seed + 10 * config.episodes;
+       ++seed) {
+    Expected<sim::Scene> scene = fail(ErrorCode::kInternal, "no scene");
+    if (tc.scene_factory) {
+      scene = tc.scene_factory(seed);
+    } else {
+      sim::GeneratorOptions g;
+      g.kind = sim::ScenarioKind::kOcclusion;
+      std::mt19937_64 pick(seed);
+      g.num_occluders = std::uniform_int_distribution<int>(tc.min_occluders, tc.max_occluders)(pick);
+      g.num_objects = std::uniform_int_distribution<int>(tc.min_objects, tc.max_objects)(pick);
+      g.seed = seed;
+      scene = sim::generateScenario(g);
+    }
+    if (!scene) continue;
+    auto cell = SimGraspCell::create(std::move(*scene), robot, tc.cell, seed);
+    if (!cell) continue;
+    ++res.episodes;
+    int attempts = 0;
+    bool got = false;
+    while (attempts < config.max_attempts && !(*cell)->ended()) {
+      const auto p = (*cell)->targetPosition();
+      if (!p) break;
+      std::normal_distribution<double> noise(0.0, tc.rf_sigma_m);
+      const Vec3 p_rf = *p + Vec3(noise(rng), noise(rng), 0.0);
+      auto maps = (*cell)->observe(p_rf);
+      if (!maps) return std::unexpected(maps.error());
+      plugin::GraspRequest req;
+      req.maps = &*maps;
+      req.tag.seen = true;
+      req.tag.p_W = p_rf;
+      req.tag.Sigma_p = geometry::Mat3::Identity() * tc.rf_sigma_m * tc.rf_sigma_m;
+      if (const sim::Object* t = (*cell)->scene().findObject((*cell)->scene().targets.front())) {
+        req.target_color = Vec3(t->color.r, t->color.g, t->color.b);
+      }
+      auto focus = dqn::focusFor(tc.attention, req, tc.policy);
+      if (!focus) return std::unexpected(focus.error());
+      auto state = dqn::prepareState(*maps, *focus, tc.policy);
+      if (!state) return std::unexpected(state.error());
+      const auto t0 = std::chrono::steady_clock::now();
+      auto q = net->predict(state->input);
+      times_ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      if (!q) return std::unexpected(q.error());
+      const auto d = dqn::toDecision(*state, dqn::bestAction(*q, state->mask), tc.policy);
+      auto out = (*cell)->execute(d);
+      if (!out) return std::unexpected(out.error());
+      ++attempts;
+      ++res.grasps;
+      if (out->held) ++res.successful_grasps;
+      if (out->target) got = true;
+      if (log) {
+        log(fmt::format("seed {} attempt {}: {} (q {:+.3f}, yaw {:.0f} deg){}", seed, attempts,
+                        out->target ? "target" : (out->held ? "other: " + *out->held : "nothing"),
+                        d.q_value, d.yaw_rad * 180 / M_PI,
+                        out->note.empty() ? "" : " [" + out->note + "]"));
+      }
+    }
+    if (got) ++res.targets;
+    attempts_total += attempts;
+  }
+  if (res.episodes == 0) return fail(ErrorCode::kInternal, "no evaluation scene could be built");
+  res.grasp_efficiency = res.grasps ? static_cast<double>(res.successful_grasps) / res.grasps : 0;
+  res.target_success_rate = static_cast<double>(res.targets) / res.episodes;
+  res.attempts_mean = static_cast<double>(attempts_total) / res.episodes;
+  if (!times_ms.empty()) {
+    std::nth_element(times_ms.begin(), times_ms.begin() + times_ms.size() / 2, times_ms.end());
+    res.inference_ms_median = times_ms[times_ms.size() / 2];
+  }
+  return res;
+}
+
+}  // namespace rfgrasp::train

@@ -1,0 +1,190 @@
+#include "tools/rfgrasp-train/sim_grasp_cell.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/vision/projection.hpp"
+
+namespace rfgrasp::train {
+
+using geometry::Pose;
+using geometry::Vec3;
+
+double graspReward(bool held_something, bool held_target, const Vec3& p_target_W, const Vec3& g_W,
+                   double rho_m) {
+  if (held_target) return 1.0;
+  if (!held_something) return 0.0;
+  const double d = (p_target_W - g_W).norm();
+  return d <= rho_m ? 1.0 : rho_m / d;
+}
+
+Expected<std::unique_ptr<SimGraspCell>> SimGraspCell::create(
+    sim::Scene scene, std::shared_ptr<const robot::RobotModel> robot, const CellOptions& options,
+    std::uint64_t seed) {
+  if (scene.targets.empty()) {
+    return fail(ErrorCode::kInvalidArgument, "a training scene needs a target");
+  }
+  std::unique_ptr<SimGraspCell> cell(new SimGraspCell());
+  cell->target_ = scene.targets.front();
+  cell->scene_ = std::move(scene);
+  cell->robot_ = std::move(robot);
+  cell->options_ = options;
+  cell->rng_.seed(seed);
+  sim::RendererConfig rc;
+  rc.num_threads = 1;
+  auto r = sim::Renderer::create(rc);
+  if (!r) return std::unexpected(r.error());
+  cell->renderer_ = std::make_unique<sim::Renderer>(std::move(*r));
+  auto w = sim::World::create(cell->scene_, *cell->robot_);
+  if (!w) return std::unexpected(w.error());
+  cell->world_ = std::move(*w);
+  return cell;
+}
+
+SimGraspCell::~SimGraspCell() = default;
+
+std::optional<Vec3> SimGraspCell::targetPosition() const {
+  if (target_removed_) return std::nullopt;
+  auto p = world_->objectPose(target_);
+  if (!p) return std::nullopt;
+  return p->translation();
+}
+
+Expected<vision::Heightmaps> SimGraspCell::observe(const Vec3& center_W) {
+  std::vector<sim::RenderPrimitive> prims;
+  for (const sim::BodyState& b : world_->bodies()) {
+    if (b.kind == sim::BodyKind::kArmLink || b.kind == sim::BodyKind::kFinger) continue;
+    prims.push_back({b.shape, b.T_W_B, b.color, static_cast<std::int32_t>(prims.size())});
+  }
+  renderer_->setScene(prims);
+  Pose T_W_C = Pose::Identity();
+  geometry::Mat3 R;
+  R.col(0) = -Vec3::UnitY();
+  R.col(1) = -Vec3::UnitX();
+  R.col(2) = -Vec3::UnitZ();
+  T_W_C.linear() = R;
+  T_W_C.translation() = Vec3(center_W.x(), center_W.y(), options_.camera_height_m);
+  hw::CameraIntrinsics K;  // D415 colour-aligned depth, 640 x 480
+  sim::RenderOptions ro;
+  ro.depth_noise = options_.render_noise;
+  ro.lighting_variation = options_.render_noise;
+  ro.color_noise_levels = options_.render_noise ? 2.0 : 0.0;
+  hw::RgbdFrame frame = renderer_->render(T_W_C, K, ro, rng_);
+  frame.T_W_C = T_W_C;
+  const auto spec = vision::HeightmapSpec::square(center_W, options_.heightmap_px);
+  return vision::buildHeightmaps(std::span(&frame, 1), spec);
+}
+
+Expected<bool> SimGraspCell::moveTo(const Pose& target) {
+  const Pose start = robot_->tcpPose(world_->armState().q);
+  hw::JointTrajectory traj;
+  JointVector q = world_->armState().q;
+  traj.points.push_back({q, 0.0});
+  double t = 0.0;
+  constexpr int kSteps = 8;
+  for (int k = 1; k <= kSteps; ++k) {
+    const double s = static_cast<double>(k) / kSteps;
+    Pose T = Pose::Identity();
+    T.translation() = (1 - s) * start.translation() + s * target.translation();
+    T.linear() = Eigen::Quaterniond(start.linear())
+                     .slerp(s, Eigen::Quaterniond(target.linear()))
+                     .toRotationMatrix();
+    auto next = robot_->inverseKinematicsNearest(T, q);
+    if (!next) return false;
+    const double dt = std::max(0.05, ((*next - q).cwiseAbs().array() /
+                                      (options_.speed_fraction *
+                                       robot_->limits().velocity_rad_s.array()))
+                                         .maxCoeff());
+    t += dt;
+    traj.points.push_back({*next, t});
+    q = *next;
+  }
+  auto r = world_->followTrajectory(traj, nullptr);
+  if (!r) return false;
+  return r->status == hw::ExecutionResult::Status::kCompleted;
+}
+
+namespace {
+// Tcp z down; fingers close along the tcp's y axis, turned to the decision's yaw.
+Pose topDown(const Vec3& p, double yaw) {
+  Pose T = Pose::Identity();
+  T.linear() = (Eigen::AngleAxisd(yaw - M_PI / 2, Vec3::UnitZ()) *
+                Eigen::AngleAxisd(M_PI, Vec3::UnitX()))
+                   .toRotationMatrix();
+  T.translation() = p;
+  return T;
+}
+}  // namespace
+
+Expected<GraspOutcome> SimGraspCell::execute(const plugin::GraspDecision& grasp) {
+  GraspOutcome out;
+  const auto p_target = targetPosition();
+  // The gripper is symmetric: of yaw and yaw + pi take the one nearer the wrist's current turn.
+  const JointVector q0 = world_->armState().q;
+  double yaw = grasp.yaw_rad;
+  {
+    const Vec3 above = grasp.p_W + Vec3(0, 0, options_.approach_height_m);
+    auto a = robot_->inverseKinematicsNearest(topDown(above, yaw), q0);
+    auto b = robot_->inverseKinematicsNearest(topDown(above, yaw + M_PI), q0);
+    if (b && (!a || (*b - q0).norm() < (*a - q0).norm())) yaw += M_PI;
+  }
+  const Vec3 above = grasp.p_W + Vec3(0, 0, options_.approach_height_m);
+  bool ok = moveTo(topDown(above, yaw)).value_or(false);
+  if (ok) ok = moveTo(topDown(grasp.p_W, yaw)).value_or(false);
+  if (!ok) {
+    out.faulted = true;
+    out.note = world_->armFault().active() ? world_->armFault().message : "unreachable";
+  } else {
+    world_->closeGripper(options_.gripper_force_n, 0.1);
+    const Vec3 lift(grasp.p_W.x(), grasp.p_W.y(), options_.lift_height_m);
+    if (!moveTo(topDown(lift, yaw)).value_or(false)) out.note = "lift stopped";
+    out.held = world_->heldGroup();
+  }
+  out.target = out.held && *out.held == target_;
+  out.reward = graspReward(out.held.has_value(), out.target, p_target.value_or(grasp.p_W),
+                           grasp.p_W);
+  if (auto r = rebuild(out.held); !r) return std::unexpected(r.error());
+  return out;
+}
+
+Expected<void> SimGraspCell::rebuild(const std::optional<std::string>& remove) {
+  sim::Scene next = scene_;
+  next.objects.clear();
+  for (const sim::Object& o : scene_.objects) {
+    if (remove && o.name == *remove) continue;
+    sim::Object moved = o;
+    if (auto p = world_->objectPose(o.name)) moved.T_W_O = *p;
+    // Settled bodies sink a fraction of a millimetre into what they rest on; a new world wants
+    // them above the table top.
+    const double low = sim::worldBounds(moved.shape, moved.T_W_O).min.z();
+    if (low < 0.0005) moved.T_W_O.translation().z() += 0.0005 - low;
+    // Items pushed off the table are gone.
+    const Vec3 c = moved.T_W_O.translation();
+    if (c.z() < -0.02 || c.x() < next.table.x_min_m || c.x() > next.table.x_max_m ||
+        c.y() < next.table.y_min_m || c.y() > next.table.y_max_m) {
+      if (o.name == target_) target_removed_ = true;
+      continue;
+    }
+    next.objects.push_back(moved);
+  }
+  if (remove && *remove == target_) target_removed_ = true;
+  next.covers.clear();
+  if (target_removed_ || next.objects.empty()) {
+    scene_ = std::move(next);
+    return {};
+  }
+  auto w = sim::World::create(next, *robot_);
+  if (!w) {
+    // The disturbed pile cannot be rebuilt as a valid scene: this episode ends here.
+    broken_ = true;
+    scene_ = std::move(next);
+    return {};
+  }
+  world_ = std::move(*w);
+  scene_ = std::move(next);
+  return {};
+}
+
+}  // namespace rfgrasp::train
