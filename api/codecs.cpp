@@ -143,6 +143,7 @@ json toJson(const engine::TaskReport& r) {
   json inventory = json::array();
   for (const auto& t : r.inventory) inventory.push_back(toJson(t));
   json j{{"traveled_m", r.traveled_m},         {"exploration_m", r.exploration_m},
+         {"traveled_until_grasp_m", r.traveled_until_grasp_m},
          {"grasp_attempts", r.grasp_attempts}, {"grasp_successes", r.grasp_successes},
          {"phases", phases},                   {"items", items},
          {"inventory", inventory}};
@@ -155,6 +156,7 @@ Expected<engine::TaskReport> taskReportFromJson(const json& j) {
   try {
     r.traveled_m = j.value("traveled_m", 0.0);
     r.exploration_m = j.value("exploration_m", 0.0);
+    r.traveled_until_grasp_m = j.value("traveled_until_grasp_m", 0.0);
     r.grasp_attempts = j.value("grasp_attempts", 0);
     r.grasp_successes = j.value("grasp_successes", 0);
     r.failure_reason = j.value("failure_reason", std::string());

@@ -76,6 +76,9 @@ struct TaskReport {
   TaskState state = TaskState::kQueued;
   std::string failure_reason;  ///< set when failed, canceled or interrupted
   double traveled_m = 0.0;     ///< end-effector path length while running
+  /// End-effector path length until the (first) target was grasped and verified: the paper's
+  /// metric. Equal to traveled_m when no target was grasped.
+  double traveled_until_grasp_m = 0.0;
   double exploration_m = 0.0;  ///< of which while exploring (servoing)
   int grasp_attempts = 0;
   int grasp_successes = 0;

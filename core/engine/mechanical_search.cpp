@@ -1,0 +1,785 @@
+#include "core/engine/mechanical_search.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <set>
+
+#include "core/hw/trajectory.hpp"
+#include "core/mapping/snapshot.hpp"
+#include "core/rf/epc.hpp"
+#include "core/rf/inventory.hpp"
+#include "core/vision/projection.hpp"
+
+namespace rfgrasp::engine {
+
+using geometry::kPi;
+using geometry::Pose;
+using geometry::Vec3;
+
+namespace {
+
+// Why a task stops before its end.
+struct Halt {
+  TaskState state = TaskState::kFailed;
+  std::string reason;
+  bool cell_fault = false;
+};
+
+Halt faultHalt(const std::string& what, const Error& e) {
+  return Halt{TaskState::kFailed, fmt::format("{}: {}", what, e.message), true};
+}
+
+std::string jsonEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '"' || c == '\\') out.push_back('\\');
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out.push_back(c);
+  }
+  return out;
+}
+
+Pose topDownPose(const Vec3& p_W, double yaw_rad) {
+  Pose T = Pose::Identity();
+  T.linear() = (Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ()) * Eigen::AngleAxisd(kPi, Vec3::UnitX()))
+                   .toRotationMatrix();
+  T.translation() = p_W;
+  return T;
+}
+
+}  // namespace
+
+int MechanicalSearch::countColorPixels(const hw::RgbdFrame& frame, const Vec3& linear_rgb,
+                                       double tolerance) {
+  // Compare in normalised chromaticity plus brightness, so that lighting changes of intensity
+  // matter less than hue (the baseline still suffers from colour casts, as in the paper).
+  auto toLinear = [](std::uint8_t v) {
+    const double c = v / 255.0;
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+  };
+  const double target_sum = linear_rgb.sum();
+  if (target_sum <= 0.0) return 0;
+  const Vec3 target_chroma = linear_rgb / target_sum;
+  int count = 0;
+  const std::size_t n = frame.rgb.size() / 3;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 c(toLinear(frame.rgb[3 * i]), toLinear(frame.rgb[3 * i + 1]),
+                 toLinear(frame.rgb[3 * i + 2]));
+    const double sum = c.sum();
+    if (sum < 0.05) continue;  // too dark to tell
+    if ((c / sum - target_chroma).norm() < tolerance) ++count;
+  }
+  return count;
+}
+
+MechanicalSearch::MechanicalSearch(Devices devices, std::shared_ptr<const robot::RobotModel> robot,
+                                   rf::Localizer localizer, rf::ClassCatalog catalog,
+                                   EngineConfig config, PlannerProvider planner,
+                                   GraspPolicyProvider grasp_policy)
+    : dev_(devices),
+      robot_(std::move(robot)),
+      localizer_(std::move(localizer)),
+      catalog_(std::move(catalog)),
+      config_(std::move(config)),
+      planner_(std::move(planner)),
+      grasp_policy_(std::move(grasp_policy)) {}
+
+// The state of one task run.
+struct MechanicalSearch::Run {
+  MechanicalSearch& e;
+  const TaskSpec& spec;
+  TaskObserver& obs;
+  const std::atomic<bool>& cancel;
+  TaskReport report;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  Phase phase = Phase::kQueued;
+  bool exploring = false;
+  bool target_grasped = false;
+
+  Run(MechanicalSearch& engine, const TaskSpec& s, TaskObserver& o, const std::atomic<bool>& c)
+      : e(engine), spec(s), obs(o), cancel(c) {}
+
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+  void enter(Phase p) {
+    if (p == phase) return;
+    const double now = elapsed();
+    if (!report.phases.empty()) report.phases.back().end_s = now;
+    report.phases.push_back({p, now, now});
+    phase = p;
+    obs.onPhase(p);
+  }
+
+  void event(const std::string& type, const std::string& json) { obs.onEvent(type, json); }
+
+  std::optional<Halt> checkCancel() const {
+    if (cancel.load()) return Halt{TaskState::kCanceled, "canceled by request", false};
+    return std::nullopt;
+  }
+
+  // --- motion -----------------------------------------------------------------------------
+  Expected<JointVector> currentQ() {
+    auto s = e.dev_.arm.jointState();
+    if (!s) return std::unexpected(s.error());
+    return s->q;
+  }
+
+  double pathLength(const hw::JointTrajectory& traj) const {
+    double len = 0.0;
+    Vec3 prev = e.robot_->tcpPose(traj.points.front().q).translation();
+    for (std::size_t i = 1; i < traj.points.size(); ++i) {
+      for (int k = 1; k <= 4; ++k) {
+        const JointVector q = traj.points[i - 1].q + (traj.points[i].q - traj.points[i - 1].q) * (k / 4.0);
+        const Vec3 p = e.robot_->tcpPose(q).translation();
+        len += (p - prev).norm();
+        prev = p;
+      }
+    }
+    return len;
+  }
+
+  // Executes a trajectory; a fault ends the task (cell fault) unless `tolerate_contact`, in
+  // which case a protective stop is reset and reported as `contact` (a blocked grasp approach).
+  std::optional<Halt> execute(const hw::JointTrajectory& traj, bool tolerate_contact = false,
+                              bool* contact = nullptr) {
+    if (auto h = checkCancel()) return h;
+    auto r = e.dev_.arm.execute(traj, &cancel);
+    if (!r) return faultHalt("arm refused a motion", r.error());
+    // Distance actually travelled: up to where the arm stopped.
+    hw::JointTrajectory done = traj;
+    if (r->status != hw::ExecutionResult::Status::kCompleted) {
+      // Truncate to the final state (approximation: the path to the nearest waypoint).
+      std::size_t best = 0;
+      double best_d = 1e9;
+      for (std::size_t i = 0; i < traj.points.size(); ++i) {
+        const double d = (traj.points[i].q - r->final_state.q).norm();
+        if (d < best_d) {
+          best_d = d;
+          best = i;
+        }
+      }
+      done.points.resize(best + 1);
+      done.points.push_back({r->final_state.q, done.points.back().time_from_start_s + 1.0});
+    }
+    if (done.points.size() >= 2) {
+      const double len = pathLength(done);
+      report.traveled_m += len;
+      if (exploring) report.exploration_m += len;
+      if (!target_grasped) report.traveled_until_grasp_m = report.traveled_m;
+    }
+    switch (r->status) {
+      case hw::ExecutionResult::Status::kCompleted: return std::nullopt;
+      case hw::ExecutionResult::Status::kCanceled:
+        return Halt{TaskState::kCanceled, "canceled by request; the arm stopped", false};
+      case hw::ExecutionResult::Status::kFaulted:
+        if (tolerate_contact && r->fault.kind == hw::FaultKind::kProtectiveStop) {
+          if (auto reset = e.dev_.arm.resetFault(); !reset) {
+            return faultHalt("arm fault could not be cleared", reset.error());
+          }
+          if (contact != nullptr) *contact = true;
+          return std::nullopt;
+        }
+        return Halt{TaskState::kFailed, "arm fault: " + r->fault.message, true};
+    }
+    return std::nullopt;
+  }
+
+  std::optional<Halt> moveJoints(const JointVector& goal) {
+    auto q = currentQ();
+    if (!q) return faultHalt("arm did not report its joint state", q.error());
+    if ((goal - *q).cwiseAbs().maxCoeff() < 1e-6) return std::nullopt;
+    return execute(hw::timeParameterize(*q, goal, e.robot_->limits(), e.config_.velocity_fraction, 30));
+  }
+
+  // A straight line of the tcp to `target` (IK at each waypoint, nearest to the previous).
+  std::optional<Halt> moveLinear(const Pose& target, bool tolerate_contact = false,
+                                 bool* contact = nullptr, int steps = 12) {
+    auto q = currentQ();
+    if (!q) return faultHalt("arm did not report its joint state", q.error());
+    const Pose start = e.robot_->tcpPose(*q);
+    hw::JointTrajectory traj;
+    traj.points.push_back({*q, 0.0});
+    JointVector prev = *q;
+    double t = 0.0;
+    const auto& lim = e.robot_->limits();
+    for (int k = 1; k <= steps; ++k) {
+      const double s = static_cast<double>(k) / steps;
+      Pose T = Pose::Identity();
+      T.translation() = (1 - s) * start.translation() + s * target.translation();
+      T.linear() = Eigen::Quaterniond(start.linear()).slerp(s, Eigen::Quaterniond(target.linear()))
+                       .toRotationMatrix();
+      auto next = e.robot_->inverseKinematicsNearest(T, prev);
+      if (!next) {
+        return Halt{TaskState::kFailed,
+                    fmt::format("cannot reach [{:.3f} {:.3f} {:.3f}]: {}", T.translation().x(),
+                                T.translation().y(), T.translation().z(), next.error().message),
+                    false};
+      }
+      const double dt = std::max(
+          0.04, ((*next - prev).cwiseAbs().array() /
+                 (e.config_.velocity_fraction * lim.velocity_rad_s.array())).maxCoeff());
+      t += dt;
+      traj.points.push_back({*next, t});
+      prev = *next;
+    }
+    return execute(traj, tolerate_contact, contact);
+  }
+
+  // Joint-space move to a pose (used for big moves: to pre-grasp, to the bin).
+  std::optional<Halt> moveTo(const Pose& target) {
+    auto q = currentQ();
+    if (!q) return faultHalt("arm did not report its joint state", q.error());
+    auto goal = e.robot_->inverseKinematicsNearest(target, *q);
+    if (!goal) {
+      return Halt{TaskState::kFailed,
+                  fmt::format("cannot reach [{:.3f} {:.3f} {:.3f}]: {}", target.translation().x(),
+                              target.translation().y(), target.translation().z(),
+                              goal.error().message),
+                  false};
+    }
+    return moveJoints(*goal);
+  }
+
+  // --- perception ---------------------------------------------------------------------------
+  Expected<std::vector<hw::TagRead>> read(double duration_s) {
+    auto reads = e.dev_.reader.readCycle(duration_s);
+    if (!reads) return std::unexpected(reads.error());
+    return reads;
+  }
+
+  std::optional<Halt> calibrateIfNeeded() {
+    if (e.localizer_.calibrated() || !e.config_.reference_tag) return std::nullopt;
+    auto reads = read(2.0);
+    if (!reads) return faultHalt("RF reader without reads", reads.error());
+    const auto antennas = e.dev_.reader.antennas();
+    std::vector<rf::ReferenceTag> refs{*e.config_.reference_tag};
+    auto cal = rf::calibrateAntennas(*reads, refs, antennas, e.localizer_.config());
+    if (!cal) return faultHalt("RF calibration with the reference tag failed", cal.error());
+    if (auto ok = e.localizer_.setCalibration(*cal); !ok) {
+      return faultHalt("RF calibration rejected", ok.error());
+    }
+    event("rf_calibrated", fmt::format("{{\"antennas\": {}}}", cal->phase_offset_rad.size()));
+    return std::nullopt;
+  }
+
+  Expected<rf::TagEstimate> localize(const hw::Epc& epc) {
+    Error last{ErrorCode::kNotFound, "no reads"};
+    for (int attempt = 0; attempt < e.config_.localize_attempts; ++attempt) {
+      auto reads = read(e.config_.read_cycle_s);
+      if (!reads) return std::unexpected(reads.error());
+      std::vector<hw::TagRead> mine;
+      for (const auto& r : *reads) {
+        if (r.epc == epc) mine.push_back(r);
+      }
+      if (mine.empty()) continue;
+      auto est = e.localizer_.localize(mine);
+      if (est) return est;
+      last = est.error();
+    }
+    return std::unexpected(last);
+  }
+
+  belief::TagBelief belief(const rf::TagEstimate& t) const {
+    return belief::TagBelief{true, t.p_W, t.Sigma_p};
+  }
+
+  // --- one target ---------------------------------------------------------------------------
+  struct Attempt {
+    bool placed = false;
+    int attempts = 0;
+    std::string reason;
+    std::optional<Halt> halt;
+  };
+
+  // Explores and grasps until `target` (or, for sort, any of `also`) is in hand and placed.
+  Attempt retrieveOne(const hw::Epc& target, const std::vector<hw::Epc>& also,
+                      const std::function<std::optional<Halt>(const hw::Epc&)>& place,
+                      std::set<std::string>& placed_epcs) {
+    Attempt out;
+    auto planner = e.planner_ ? e.planner_() : nullptr;
+    auto policy = e.grasp_policy_ ? e.grasp_policy_() : nullptr;
+    if (!planner || !policy) {
+      out.halt = Halt{TaskState::kFailed, "a plugin slot is empty; load a planner and a grasp "
+                                          "policy (GET /v1/plugins)",
+                      false};
+      return out;
+    }
+    enter(Phase::kLocalizing);
+    auto est = localize(target);
+    if (!est) {
+      if (est.error().code == ErrorCode::kUnavailable) {
+        out.halt = faultHalt("RF reader without reads", est.error());
+      } else {
+        out.halt = Halt{TaskState::kFailed,
+                        fmt::format("tag {} is not seen by the reader ({}); is it in the cell?",
+                                    rf::toHex(target), est.error().message),
+                        false};
+      }
+      return out;
+    }
+    event("tag_located", fmt::format("{{\"epc\": \"{}\", \"p_W\": [{:.4f}, {:.4f}, {:.4f}], "
+                                     "\"sigma_m\": {:.4f}}}",
+                                     rf::toHex(target), est->p_W.x(), est->p_W.y(), est->p_W.z(),
+                                     std::sqrt(est->Sigma_p.trace() / 3.0)));
+    if (auto h = moveJoints(e.config_.home_q)) {
+      out.halt = h;
+      return out;
+    }
+
+    auto map = mapping::WorldMap::create(e.config_.map);
+    if (!map) {
+      out.halt = Halt{TaskState::kFailed, "world map: " + map.error().message, false};
+      return out;
+    }
+    int episode_step = 0;
+    while (out.attempts < spec.max_grasp_attempts) {
+      // Exploration (RF-visual servoing) until the planner's stop test fires.
+      enter(Phase::kExploring);
+      exploring = true;
+      std::vector<hw::RgbdFrame> frames;
+      int stuck = 0;
+      for (int step = 0; step < e.config_.max_servo_steps; ++step) {
+        if (auto h = checkCancel()) {
+          out.halt = h;
+          return out;
+        }
+        auto frame = e.dev_.camera.capture();
+        if (!frame) {
+          out.halt = faultHalt("camera without frames", frame.error());
+          return out;
+        }
+        auto q = currentQ();
+        if (!q) {
+          out.halt = faultHalt("arm did not report its joint state", q.error());
+          return out;
+        }
+        const Pose T_W_C = e.robot_->cameraPose(*q);
+        if (auto ok = map->integrate(*frame, T_W_C); !ok) {
+          out.halt = Halt{TaskState::kFailed, "map integration: " + ok.error().message, false};
+          return out;
+        }
+        frame->T_W_C = T_W_C;  // from the joint state at capture, whatever the driver set
+        frames.push_back(*frame);
+        if (frames.size() > 4) frames.erase(frames.begin());
+        if (step > 0 && step % 4 == 0) {
+          if (auto again = localize(target)) est = again;
+        }
+        mapping::SnapshotInputs in;
+        in.q = *q;
+        in.T_W_C = T_W_C;
+        in.intrinsics = frame->intrinsics;
+        in.tag = belief(*est);
+        auto snap = mapping::makeWorldSnapshot(*map, in);
+        if (!snap) {
+          out.halt = Halt{TaskState::kFailed, "world snapshot: " + snap.error().message, false};
+          return out;
+        }
+        plugin::PlanRequest req;
+        req.snapshot = &*snap;
+        req.episode_step = episode_step++;
+        req.explored_m = report.exploration_m;
+        req.cancel = &cancel;
+        if (e.config_.target_color) {
+          req.target_color_pixels =
+              countColorPixels(*frame, *e.config_.target_color, e.config_.target_color_tolerance);
+        }
+        const plugin::PlanResult plan = planner->plan(req);
+        event("planner_step",
+              fmt::format("{{\"step\": {}, \"outcome\": \"{}\", \"termination\": \"{}\", "
+                          "\"cost\": {:.6g}, \"solve_s\": {:.3f}, \"visible_fraction\": {:.3f}}}",
+                          step, plugin::toString(plan.outcome),
+                          plugin::toString(plan.termination), plan.cost, plan.solve_time_s,
+                          snap->tag_visible_fraction));
+        if (plan.outcome == plugin::PlanOutcome::kTerminated) break;
+        if (plan.outcome == plugin::PlanOutcome::kCanceled) {
+          out.halt = Halt{TaskState::kCanceled, "canceled by request", false};
+          return out;
+        }
+        if (plan.waypoints.empty()) {
+          if (++stuck >= 3) break;  // the planner cannot improve: grasp from here (declutter)
+          continue;
+        }
+        stuck = 0;
+        hw::JointTrajectory traj;
+        traj.points.push_back({*q, 0.0});
+        for (std::size_t i = 0; i < plan.waypoints.size(); ++i) {
+          traj.points.push_back({plan.waypoints[i], (i + 1) * e.config_.step_duration_s});
+        }
+        if (auto h = execute(traj)) {
+          out.halt = h;
+          return out;
+        }
+        if (report.exploration_m > spec.max_exploration_m) {
+          out.halt = Halt{TaskState::kFailed,
+                          fmt::format("exploration limit reached: {:.2f} m travelled (limit "
+                                      "{:.2f} m) without a verified grasp",
+                                      report.exploration_m, spec.max_exploration_m),
+                          false};
+          return out;
+        }
+      }
+      exploring = false;
+
+      // Grasping: heightmaps from the latest frames, the policy picks one grasp.
+      enter(Phase::kGrasping);
+      {
+        auto frame = e.dev_.camera.capture();
+        if (!frame) {
+          out.halt = faultHalt("camera without frames", frame.error());
+          return out;
+        }
+        auto q = currentQ();
+        if (!q) {
+          out.halt = faultHalt("arm did not report its joint state", q.error());
+          return out;
+        }
+        frame->T_W_C = e.robot_->cameraPose(*q);
+        frames.push_back(*frame);
+      }
+      auto maps = vision::buildHeightmaps(frames, vision::HeightmapSpec::tableWorkspace());
+      if (!maps) {
+        out.halt = Halt{TaskState::kFailed, "heightmaps: " + maps.error().message, false};
+        return out;
+      }
+      plugin::GraspRequest greq;
+      greq.maps = &*maps;
+      greq.tag = belief(*est);
+      greq.target_color = e.config_.target_color;
+      greq.gripper_max_width_m = e.dev_.gripper.maxWidth_m();
+      greq.cancel = &cancel;
+      auto decision = policy->decide(greq);
+      if (!decision) {
+        out.halt = Halt{TaskState::kFailed, "grasp policy: " + decision.error().message, false};
+        return out;
+      }
+      ++out.attempts;
+      ++report.grasp_attempts;
+      Vec3 p = decision->p_W;
+      p.z() = std::max(p.z(), e.config_.table_height_m + 0.008);
+      event("grasp_attempt",
+            fmt::format("{{\"attempt\": {}, \"p_W\": [{:.4f}, {:.4f}, {:.4f}], \"yaw\": {:.3f}, "
+                        "\"q_value\": {:.4f}}}",
+                        out.attempts, p.x(), p.y(), p.z(), decision->yaw_rad, decision->q_value));
+      auto result = graspAt(p, decision->yaw_rad);
+      if (result.halt) {
+        out.halt = result.halt;
+        return out;
+      }
+      if (result.note.empty()) {
+        // Verify by RF which tag (if any) rose with the gripper.
+        enter(Phase::kVerifying);
+        std::optional<hw::Epc> held;
+        std::vector<hw::Epc> candidates{target};
+        for (const auto& a : also) {
+          if (!placed_epcs.contains(rf::toHex(a))) candidates.push_back(a);
+        }
+        for (const auto& c : candidates) {
+          std::vector<rf::HeldCycle> cycles;
+          for (const auto& hc : result.cycles) {
+            rf::HeldCycle mine{{}, hc.T_W_E};
+            for (const auto& r : hc.reads) {
+              if (r.epc == c) mine.reads.push_back(r);
+            }
+            if (!mine.reads.empty()) cycles.push_back(std::move(mine));
+          }
+          if (cycles.size() < 2) continue;
+          auto v = e.localizer_.verifyHeld(cycles, e.config_.verification);
+          if (v && v->in_hand) {
+            held = c;
+            break;
+          }
+        }
+        if (held) {
+          ++report.grasp_successes;
+          if (*held == target) {
+            target_grasped = true;
+            report.traveled_until_grasp_m = report.traveled_m;
+          }
+          event("grasp_success", fmt::format("{{\"epc\": \"{}\", \"attempt\": {}}}",
+                                             rf::toHex(*held), out.attempts));
+          enter(Phase::kPlacing);
+          if (auto h = place(*held)) {
+            out.halt = h;
+            return out;
+          }
+          placed_epcs.insert(rf::toHex(*held));
+          if (*held == target) {
+            out.placed = true;
+            return out;
+          }
+          // Another item of the sort: placed too; the target is still to be found.
+        } else {
+          // Something else came up: put it aside, never into the target bin.
+          event("grasped_other", fmt::format("{{\"attempt\": {}}}", out.attempts));
+          enter(Phase::kPlacing);
+          if (auto h = setAside()) {
+            out.halt = h;
+            return out;
+          }
+        }
+      } else {
+        event("grasp_failed", fmt::format("{{\"attempt\": {}, \"why\": \"{}\"}}", out.attempts,
+                                          jsonEscape(result.note)));
+      }
+      if (auto h = moveJoints(e.config_.home_q)) {
+        out.halt = h;
+        return out;
+      }
+      // The scene changed: map afresh and re-localize (the target may have moved).
+      map->reset();
+      enter(Phase::kLocalizing);
+      if (auto again = localize(target)) est = again;
+    }
+    out.reason = fmt::format("grasp limit reached: {} attempts without a verified grasp of {}",
+                             out.attempts, rf::toHex(target));
+    return out;
+  }
+
+  struct GraspResult {
+    std::optional<Halt> halt;
+    std::string note;  ///< non-empty: nothing held (why)
+    std::vector<rf::HeldCycle> cycles;
+  };
+
+  // Approach from above, descend, close, lift with RF read cycles for verification.
+  GraspResult graspAt(const Vec3& p, double yaw) {
+    GraspResult g;
+    auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
+    if (!opened) {
+      g.halt = faultHalt("gripper fault", opened.error());
+      return g;
+    }
+    const Vec3 above = p + Vec3(0, 0, e.config_.approach_height_m);
+    if (auto h = moveTo(topDownPose(above, yaw))) {
+      if (h->cell_fault || h->state == TaskState::kCanceled) {
+        g.halt = h;
+      } else {
+        g.note = h->reason;  // unreachable grasp: a failed attempt, not the end of the task
+      }
+      return g;
+    }
+    bool contact = false;
+    if (auto h = moveLinear(topDownPose(p, yaw), true, &contact)) {
+      g.halt = h;
+      return g;
+    }
+    if (contact) {
+      g.note = "the fingers hit something on the way down";
+      if (auto h = moveLinear(topDownPose(above, yaw))) g.halt = h;
+      return g;
+    }
+    auto closed = e.dev_.gripper.close(e.config_.grip_force_n, e.config_.grip_speed_m_s);
+    if (!closed) {
+      g.halt = faultHalt("gripper fault", closed.error());
+      return g;
+    }
+    // Lift in stages, reading at each so that the tag's motion can be compared with the tcp's.
+    const int n = std::max(2, e.config_.verification_cycles);
+    const double z0 = p.z();
+    const double z1 = std::max(e.config_.lift_height_m, z0 + 0.1);
+    for (int k = 0; k <= n; ++k) {
+      if (k > 0) {
+        const double z = z0 + (z1 - z0) * k / n;
+        if (auto h = moveLinear(topDownPose(Vec3(p.x(), p.y(), z), yaw), false, nullptr, 4)) {
+          g.halt = h;
+          return g;
+        }
+      }
+      auto reads = read(e.config_.verification_cycle_s);
+      if (!reads) {
+        g.halt = faultHalt("RF reader without reads", reads.error());
+        return g;
+      }
+      auto q = currentQ();
+      if (!q) {
+        g.halt = faultHalt("arm did not report its joint state", q.error());
+        return g;
+      }
+      g.cycles.push_back({*reads, e.robot_->tcpPose(*q)});
+    }
+    auto state = e.dev_.gripper.state();
+    if (!state) {
+      g.halt = faultHalt("gripper fault", state.error());
+      return g;
+    }
+    if (!state->object_detected) g.note = "the gripper closed on nothing";
+    return g;
+  }
+
+  std::optional<Halt> dropAt(const Vec3& p) {
+    if (auto h = moveTo(topDownPose(p, 0.0))) return h;
+    auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
+    if (!opened) return faultHalt("gripper fault", opened.error());
+    return std::nullopt;
+  }
+
+  std::optional<Halt> setAside() {
+    const Vec3 p = e.config_.set_aside_p_W + Vec3(0, 0, e.config_.approach_height_m + 0.05);
+    return dropAt(p);
+  }
+
+  std::optional<Halt> placeInBin(const std::string& bin_name) {
+    const std::string name = bin_name.empty() ? e.config_.default_bin : bin_name;
+    auto it = e.config_.bins.find(name);
+    if (it == e.config_.bins.end()) {
+      return Halt{TaskState::kFailed,
+                  name.empty() ? "no bin given and the cell has no default bin"
+                               : fmt::format("no bin '{}' in this cell", name),
+                  false};
+    }
+    return dropAt(it->second);
+  }
+
+  std::optional<Halt> placeAt(const Vec3& p) {
+    if (auto h = moveTo(topDownPose(p + Vec3(0, 0, e.config_.approach_height_m), 0.0))) return h;
+    if (auto h = moveLinear(topDownPose(p, 0.0))) return h;
+    auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
+    if (!opened) return faultHalt("gripper fault", opened.error());
+    return moveLinear(topDownPose(p + Vec3(0, 0, e.config_.approach_height_m), 0.0));
+  }
+
+  // --- task kinds ---------------------------------------------------------------------------
+  std::optional<Halt> retrieve() {
+    auto epc = rf::parseEpcHex(spec.epc_hex);
+    if (!epc) return Halt{TaskState::kFailed, "epc: " + epc.error().message, false};
+    if (spec.place_p_W && !e.config_.workspace_W.contains(*spec.place_p_W + Vec3(0, 0, 1e-3))) {
+      return Halt{TaskState::kFailed, "place_position is outside the cell's workspace", false};
+    }
+    if (!spec.place_p_W) {
+      const std::string name = spec.bin.empty() ? e.config_.default_bin : spec.bin;
+      if (!e.config_.bins.contains(name)) {
+        return Halt{TaskState::kFailed,
+                    name.empty() ? "no bin given and the cell has no default bin"
+                                 : fmt::format("no bin '{}' in this cell", name),
+                    false};
+      }
+    }
+    std::set<std::string> placed;
+    auto place = [&](const hw::Epc&) {
+      return spec.place_p_W ? placeAt(*spec.place_p_W) : placeInBin(spec.bin);
+    };
+    Attempt a = retrieveOne(*epc, {}, place, placed);
+    report.items.push_back({spec.epc_hex, a.placed, a.attempts, a.placed ? "" : a.reason});
+    if (a.halt) return a.halt;
+    if (!a.placed) return Halt{TaskState::kFailed, a.reason, false};
+    return moveJoints(e.config_.home_q);
+  }
+
+  std::optional<Halt> sort() {
+    if (!e.config_.bins.contains(spec.bin.empty() ? e.config_.default_bin : spec.bin)) {
+      return Halt{TaskState::kFailed, fmt::format("no bin '{}' in this cell", spec.bin), false};
+    }
+    enter(Phase::kLocalizing);
+    auto reads = read(e.config_.read_cycle_s * 2);
+    if (!reads) return faultHalt("RF reader without reads", reads.error());
+    const rf::Inventory inv = rf::takeInventory(*reads, e.localizer_, &e.catalog_);
+    std::vector<hw::Epc> targets;
+    for (const auto& item : inv.items) {
+      if (item.class_name && *item.class_name == spec.class_name) targets.push_back(item.epc);
+    }
+    if (targets.empty()) {
+      return Halt{TaskState::kFailed,
+                  fmt::format("no tag of class '{}' is seen in the cell", spec.class_name), false};
+    }
+    event("sort_targets", fmt::format("{{\"count\": {}}}", targets.size()));
+    std::set<std::string> placed;
+    auto place = [&](const hw::Epc&) { return placeInBin(spec.bin); };
+    std::vector<std::string> missing;
+    for (const auto& t : targets) {
+      const std::string hex = rf::toHex(t);
+      if (placed.contains(hex)) {
+        report.items.push_back({hex, true, 0, ""});
+        continue;
+      }
+      Attempt a = retrieveOne(t, targets, place, placed);
+      report.items.push_back({hex, a.placed, a.attempts, a.placed ? "" : a.reason});
+      if (a.halt) return a.halt;
+      if (!a.placed) missing.push_back(hex);
+      if (auto h = moveJoints(e.config_.home_q)) return h;
+    }
+    // Items placed along the way while retrieving another are reported as placed.
+    for (auto& item : report.items) {
+      if (placed.contains(item.epc_hex)) {
+        item.placed = true;
+        item.failure_reason.clear();
+      }
+    }
+    std::erase_if(missing, [&](const std::string& m) { return placed.contains(m); });
+    if (!missing.empty()) {
+      return Halt{TaskState::kFailed,
+                  fmt::format("{} of {} items of class '{}' could not be placed", missing.size(),
+                              targets.size(), spec.class_name),
+                  false};
+    }
+    return std::nullopt;
+  }
+
+  std::optional<Halt> inventory() {
+    enter(Phase::kLocalizing);
+    auto reads = read(e.config_.read_cycle_s * 2);
+    if (!reads) return faultHalt("RF reader without reads", reads.error());
+    const rf::Inventory inv = rf::takeInventory(*reads, e.localizer_, &e.catalog_);
+    for (const auto& item : inv.items) {
+      InventoryEntry en;
+      en.epc_hex = rf::toHex(item.epc);
+      en.class_name = item.class_name.value_or("");
+      en.read_count = item.read_count;
+      en.last_seen_s = item.last_seen_s;
+      if (item.estimate) {
+        en.p_W = item.estimate->p_W;
+        en.Sigma_p = item.estimate->Sigma_p;
+      } else {
+        en.Sigma_p = geometry::Mat3::Identity();  // seen but not located: 1 m std-dev
+      }
+      report.inventory.push_back(en);
+    }
+    event("inventory", fmt::format("{{\"tags\": {}}}", report.inventory.size()));
+    return std::nullopt;
+  }
+};
+
+TaskReport MechanicalSearch::run(const TaskSpec& spec, TaskObserver& observer,
+                                 const std::atomic<bool>& cancel) {
+  Run r(*this, spec, observer, cancel);
+  std::optional<Halt> halt;
+  if (auto ok = validate(spec); !ok) {
+    halt = Halt{TaskState::kFailed, ok.error().message, false};
+  } else if (dev_.arm.fault().active()) {
+    halt = Halt{TaskState::kFailed, "the arm is in fault (" + dev_.arm.fault().message +
+                                        "); reset the cell first",
+                true};
+  } else {
+    r.enter(Phase::kLocalizing);
+    halt = r.calibrateIfNeeded();
+    if (!halt) {
+      switch (spec.kind) {
+        case TaskKind::kRetrieve: halt = r.retrieve(); break;
+        case TaskKind::kSort: halt = r.sort(); break;
+        case TaskKind::kInventory: halt = r.inventory(); break;
+      }
+    }
+  }
+  if (!r.report.phases.empty()) r.report.phases.back().end_s = r.elapsed();
+  if (halt) {
+    r.report.state = halt->state;
+    r.report.failure_reason = halt->reason;
+    if (halt->cell_fault) r.report.cell_fault = halt->reason;
+    if (halt->state == TaskState::kCanceled && !halt->cell_fault) {
+      // Leave the arm still and the gripper as it is; the operator decides what is next.
+      dev_.arm.stop();
+    }
+  } else {
+    r.report.state = TaskState::kSucceeded;
+  }
+  if (!r.target_grasped) r.report.traveled_until_grasp_m = r.report.traveled_m;
+  return r.report;
+}
+
+}  // namespace rfgrasp::engine

@@ -1,0 +1,98 @@
+#pragma once
+// Mechanical search (paper Fig. 3) on the core/hw interfaces: localize the tag by RF → servo the
+// arm with the planner plugin until it stops (Eq. 2) → grasp with the grasp policy → verify with
+// RF that the tag moves with the gripper → place in the bin; a failed grasp, or a grasp of
+// another item (set aside, never into the target bin), leads to another attempt, up to the
+// task's limits (10 grasps, 5 m of exploration by default) after which the task fails with a
+// reason. The engine is the only thing that commands hardware; planners and policies are pure
+// functions of what it gives them.
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "core/engine/task.hpp"
+#include "core/hw/interfaces.hpp"
+#include "core/mapping/world_map.hpp"
+#include "core/rf/catalog.hpp"
+#include "core/rf/localizer.hpp"
+#include "core/robot/robot_model.hpp"
+#include "plugins/sdk/grasp_policy.hpp"
+#include "plugins/sdk/planner.hpp"
+
+namespace rfgrasp::engine {
+
+struct Devices {
+  hw::Arm& arm;
+  hw::Gripper& gripper;
+  hw::Camera& camera;
+  hw::RfReader& reader;
+};
+
+struct EngineConfig {
+  JointVector home_q = JointVector::Zero();
+  geometry::Aabb workspace_W{{0.25, -0.6, 0.0}, {1.05, 0.6, 0.4}};
+  double table_height_m = 0.0;
+  mapping::MapConfig map;
+
+  // RF.
+  double read_cycle_s = 0.5;
+  int localize_attempts = 3;  ///< read cycles before a tag counts as not in the cell
+  /// The reference tag that calibrates the antennas at the first task (installation data).
+  std::optional<rf::ReferenceTag> reference_tag;
+  rf::GraspVerificationConfig verification;
+  int verification_cycles = 3;   ///< read cycles during the lift
+  double verification_cycle_s = 0.3;
+
+  // Motion.
+  double velocity_fraction = 0.5;  ///< of the joint velocity limits for point-to-point moves
+  double step_duration_s = 0.5;    ///< per planner waypoint
+  int max_servo_steps = 40;        ///< replans per exploration before grasping anyway
+  double approach_height_m = 0.12; ///< pre-grasp height above the grasp point
+  double lift_height_m = 0.25;     ///< tcp height after a grasp
+  double grasp_depth_m = 0.02;     ///< how far below the top surface the fingertips close
+  double grip_force_n = 60.0;
+  double grip_speed_m_s = 0.1;
+
+  // Places.
+  std::map<std::string, geometry::Vec3> bins;  ///< name -> drop point (tcp) above the bin
+  std::string default_bin;
+  geometry::Vec3 set_aside_p_W = geometry::Vec3(0.35, -0.5, 0.0);  ///< where other items go
+
+  /// Colour-attention baselines only: the target's colour (linear RGB) and how close a pixel's
+  /// colour must be to count (the planner stops on the count; the policy attends to it).
+  std::optional<geometry::Vec3> target_color;
+  double target_color_tolerance = 0.12;
+};
+
+/// Instances for one call each; the plugin slots' acquire() (so a hot swap drains).
+using PlannerProvider = std::function<std::shared_ptr<plugin::Planner>()>;
+using GraspPolicyProvider = std::function<std::shared_ptr<plugin::GraspPolicy>()>;
+
+class MechanicalSearch final : public TaskRunner {
+ public:
+  MechanicalSearch(Devices devices, std::shared_ptr<const robot::RobotModel> robot,
+                   rf::Localizer localizer, rf::ClassCatalog catalog, EngineConfig config,
+                   PlannerProvider planner, GraspPolicyProvider grasp_policy);
+
+  TaskReport run(const TaskSpec& spec, TaskObserver& observer,
+                 const std::atomic<bool>& cancel) override;
+
+  /// Camera pixels (in one frame) whose colour is within tolerance of `linear_rgb`.
+  static int countColorPixels(const hw::RgbdFrame& frame, const geometry::Vec3& linear_rgb,
+                              double tolerance);
+
+ private:
+  struct Run;
+  Devices dev_;
+  std::shared_ptr<const robot::RobotModel> robot_;
+  rf::Localizer localizer_;
+  rf::ClassCatalog catalog_;
+  EngineConfig config_;
+  PlannerProvider planner_;
+  GraspPolicyProvider grasp_policy_;
+};
+
+}  // namespace rfgrasp::engine
