@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace rfgrasp::belief {
 
@@ -49,26 +50,72 @@ Expected<void> ObservationModel::validate() const {
   return {};
 }
 
-double visibilitySignedDistance(const Frustum& frustum, const geometry::Pose& T_W_C,
-                                const geometry::Vec3& x_W, const OcclusionQuery* occlusion) {
-  const geometry::Vec3 x_C = toCamera(T_W_C, x_W);
-  double r_hit = OcclusionQuery::kNoHit;
-  const double range = x_C.norm();
-  if (occlusion != nullptr && range > 1e-9) {
-    const geometry::Vec3 origin_W = T_W_C.translation();
-    const geometry::Vec3 dir_W = (x_W - origin_W) / range;
-    // Search just past the point: an occupied voxel beyond x does not hide it, and one met
-    // before it does; past the far plane the frustum term dominates anyway.
-    r_hit = occlusion->firstOccupiedRange(origin_W, dir_W, std::min(range, frustum.far_m));
+namespace {
+
+/// Range of the first occupied voxel between eye and p (kNoHit when p is in plain view).
+double blockedAt(const geometry::Vec3& eye, const geometry::Vec3& p, const OcclusionQuery& q) {
+  const geometry::Vec3 d = p - eye;
+  const double r = d.norm();
+  if (r < 1e-9) return OcclusionQuery::kNoHit;
+  return q.firstOccupiedRange(eye, d / r, r);
+}
+
+}  // namespace
+
+double shadowSignedDistance(const geometry::Vec3& eye, const geometry::Vec3& x,
+                            const OcclusionQuery* occlusion, const ShadowSearch& search) {
+  constexpr double kNone = -std::numeric_limits<double>::infinity();
+  if (occlusion == nullptr) return kNone;
+  const geometry::Vec3 ray = x - eye;
+  const double range = ray.norm();
+  if (range < 1e-9) return kNone;
+  const double r_hit = blockedAt(eye, x, *occlusion);
+  const bool shadowed = std::isfinite(r_hit);
+  if (!search.enabled) return shadowed ? range - r_hit : kNone;
+  // Offsets across the ray, on a doubling ladder up to the cap, then bisection.
+  const double cap = shadowed ? std::min(range - r_hit, search.max_offset_m) : search.max_offset_m;
+  const geometry::Vec3 n = ray / range;
+  const geometry::Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  double best = cap;
+  for (int k = 0; k < search.directions; ++k) {
+    const double phi = 2.0 * geometry::kPi * k / search.directions;
+    const geometry::Vec3 e = std::cos(phi) * e1 + std::sin(phi) * e2;
+    double lo = 0.0;
+    for (double s = std::min(0.005, best); s <= best + 1e-12; s = std::min(2.0 * s, best)) {
+      const bool changes = std::isfinite(blockedAt(eye, x + s * e, *occlusion)) != shadowed;
+      if (changes) {
+        double hi = s;
+        for (int b = 0; b < search.bisections; ++b) {
+          const double mid = 0.5 * (lo + hi);
+          if (std::isfinite(blockedAt(eye, x + mid * e, *occlusion)) != shadowed) hi = mid;
+          else lo = mid;
+        }
+        best = std::min(best, hi);
+        break;
+      }
+      lo = s;
+      if (s >= best) break;
+    }
   }
-  return truncatedSignedDistance<double>(frustum, x_C, r_hit);
+  return shadowed ? best : -best;
+}
+
+double visibilitySignedDistance(const Frustum& frustum, const geometry::Pose& T_W_C,
+                                const geometry::Vec3& x_W, const OcclusionQuery* occlusion,
+                                const ShadowSearch& search) {
+  const geometry::Vec3 x_C = toCamera(T_W_C, x_W);
+  const double sd_f = frustumSignedDistance<double>(frustum, x_C);
+  // Outside the frustum by more than the search reaches, occluders cannot change the answer.
+  if (occlusion == nullptr || (search.enabled && sd_f > search.max_offset_m)) return sd_f;
+  return std::max(sd_f, shadowSignedDistance(T_W_C.translation(), x_W, occlusion, search));
 }
 
 RegionObservation observeRegion(const GaussianRegion& region, const geometry::Pose& T_W_C,
                                 const Frustum& frustum, const ObservationModel& model,
                                 const OcclusionQuery* occlusion) {
   RegionObservation out;
-  out.signed_distance_m = visibilitySignedDistance(frustum, T_W_C, region.mean_W, occlusion);
+  out.signed_distance_m =
+      visibilitySignedDistance(frustum, T_W_C, region.mean_W, occlusion, model.shadow);
   out.delta = visibilityGate(out.signed_distance_m, model.sigmoid_slope_per_m);
   out.Sigma = ekfCovarianceUpdate<double>(region.Sigma, out.delta, model);
   return out;

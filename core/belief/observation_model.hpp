@@ -9,8 +9,16 @@
 //   frustum part   sd_F(x_C) = max_i ( n_i · x_C − b_i )               over the six half-spaces
 //                  left/right/top/bottom side planes through the optical centre (unit outward
 //                  normals n_i, b_i = 0), near (−z + near) and far (z − far);
-//   occluder part  sd_O(x_C) = ‖x_C‖ − r_hit,  r_hit = range along the ray from the camera to
-//                  x^m of the first occupied voxel (OcclusionQuery), −∞ when there is none;
+//   occluder part  sd_O: how far x^m lies inside the occluders' shadow (> 0) or outside it
+//                  (< 0). With r_hit the range of the first occupied voxel on the ray from the
+//                  camera to x^m (OcclusionQuery), a shadowed point gets
+//                  sd_O = min(‖x_C‖ − r_hit, s⁺), s⁺ the smallest sideways offset of x^m (searched
+//                  in 8 directions across the ray, refined by bisection) that leaves the shadow;
+//                  an unshadowed point gets sd_O = −min(s⁻, s_max), s⁻ the smallest offset that
+//                  enters one. So sd_O is continuous across the shadow's boundary, and the
+//                  planner's cost has a gradient that leads the camera around an occluder (the
+//                  distance to Kahn's truncated frustum, approximated with ray queries). With the
+//                  search off, sd_O = ‖x_C‖ − r_hit behind an occluder and −∞ elsewhere;
 //   signed dist.   sd = max(sd_F, sd_O)          (< 0 inside the visible volume, > 0 outside);
 //   gate           δ = 1 − sigmoid(a · sd) = 1 / (1 + exp(a · sd))      (δ → 1 visible, → 0 not);
 //   EKF step       Σ⁻ = Σ + Q,  K = Σ⁻ (Σ⁻ + R)⁻¹,  Σ⁺ = Σ⁻ − δ K Σ⁻.
@@ -51,11 +59,20 @@ struct Frustum {
                                           double far_cap_m = 1.5);
 };
 
+/// The sideways search of sd_O (see the model above).
+struct ShadowSearch {
+  bool enabled = true;
+  double max_offset_m = 0.10;  ///< s_max: offsets searched up to this (δ saturates beyond)
+  int directions = 8;          ///< across the ray, evenly spaced
+  int bisections = 5;          ///< refinement of the first offset that changes the answer
+};
+
 /// Parameters of the observation model above.
 struct ObservationModel {
   double sigma_obs_m = 0.02;            ///< σ_obs: R = σ_obs² I for a fully visible region
   double sigmoid_slope_per_m = 100.0;   ///< a, in 1/m: δ = 0.12 at 2 cm outside, 0.88 at 2 cm in
   double process_noise_m2 = 0.0;        ///< Q = q I, added before each update (0: static world)
+  ShadowSearch shadow;
 
   [[nodiscard]] Expected<void> validate() const;
 };
@@ -125,10 +142,16 @@ inline geometry::Vec3 toCamera(const geometry::Pose& T_W_C, const geometry::Vec3
   return T_W_C.inverse(Eigen::Isometry) * x_W;
 }
 
-/// sd of a world point for a camera pose, asking `occlusion` (may be null: no occluders) for
-/// r_hit along the ray from the camera centre toward x_W, up to the frustum's far plane.
+/// sd_O of x_W seen from the camera centre `eye_W` (−∞ when `occlusion` is null, or when the
+/// search is off and nothing blocks the ray).
+double shadowSignedDistance(const geometry::Vec3& eye_W, const geometry::Vec3& x_W,
+                            const OcclusionQuery* occlusion, const ShadowSearch& search);
+
+/// sd = max(sd_F, sd_O) of a world point for a camera pose; `occlusion` may be null (no
+/// occluders).
 double visibilitySignedDistance(const Frustum& frustum, const geometry::Pose& T_W_C,
-                                const geometry::Vec3& x_W, const OcclusionQuery* occlusion);
+                                const geometry::Vec3& x_W, const OcclusionQuery* occlusion,
+                                const ShadowSearch& search = {});
 
 /// One observation of a region from T_W_C: the gate δ and the updated covariance.
 struct RegionObservation {

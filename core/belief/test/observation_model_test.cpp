@@ -4,6 +4,7 @@
 #include <unsupported/Eigen/AutoDiff>
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace rfgrasp::belief {
@@ -37,6 +38,30 @@ class WallOcclusion final : public OcclusionQuery {
 
  private:
   double wall_x_;
+};
+
+// Occluder: one solid axis-aligned box.
+class BoxOcclusion final : public OcclusionQuery {
+ public:
+  BoxOcclusion(const Vec3& lo, const Vec3& hi) : lo_(lo), hi_(hi) {}
+  double firstOccupiedRange(const Vec3& o, const Vec3& d, double max_range_m) const override {
+    double t0 = 0.0, t1 = max_range_m;
+    for (int i = 0; i < 3; ++i) {
+      if (std::abs(d[i]) < 1e-15) {
+        if (o[i] < lo_[i] || o[i] > hi_[i]) return kNoHit;
+        continue;
+      }
+      double a = (lo_[i] - o[i]) / d[i], b = (hi_[i] - o[i]) / d[i];
+      if (a > b) std::swap(a, b);
+      t0 = std::max(t0, a);
+      t1 = std::min(t1, b);
+      if (t0 > t1) return kNoHit;
+    }
+    return t0;
+  }
+
+ private:
+  Vec3 lo_, hi_;
 };
 
 Frustum defaultFrustum() {
@@ -142,7 +167,11 @@ TEST(ObserveRegionTest, ShrinksOnlyWhenInView) {
   // In the frustum but behind a wall at x = 0.6: truncated by the occluder.
   const WallOcclusion wall(0.6);
   const auto occluded = observeRegion(region, T_front, f, model, &wall);
-  EXPECT_NEAR(occluded.signed_distance_m, 0.2, 1e-9);  // 0.6 m to the point, wall at 0.4 m
+  // An endless wall: no sideways way out, so sd_O is the search cap (0.2 m behind the wall).
+  EXPECT_NEAR(occluded.signed_distance_m, model.shadow.max_offset_m, 1e-9);
+  belief::ObservationModel no_search = model;
+  no_search.shadow.enabled = false;
+  EXPECT_NEAR(observeRegion(region, T_front, f, no_search, &wall).signed_distance_m, 0.2, 1e-9);
   EXPECT_GT(occluded.Sigma.trace(), 0.999 * before);
 
   // A wall beyond the point does not hide it.
@@ -153,6 +182,33 @@ TEST(ObserveRegionTest, ShrinksOnlyWhenInView) {
   const auto updated = observeRegions(regions, T_front, f, model, &wall);
   ASSERT_EQ(updated.size(), 2u);
   EXPECT_EQ(updated[0].mean_W, region.mean_W);
+}
+
+TEST(ShadowTest, SignedDistanceIsContinuousAcrossTheShadowEdge) {
+  // Eye at the origin looking along +x; a box occluder x in [0.5, 0.6], y in [-0.1, 0.1] (all
+  // z); points at x = 1.0 behind it. The shadow edge at x = 1.0 is at y = 0.1 * 1.0 / 0.5 = 0.2.
+  const BoxOcclusion box(Vec3(0.5, -0.1, -10.0), Vec3(0.6, 0.1, 10.0));
+  const Vec3 eye(0.0, 0.0, 0.0);
+  const ShadowSearch search;
+  // Deep inside: capped at the search limit; just inside: small and positive; just outside:
+  // small and negative; far outside: −cap.
+  EXPECT_NEAR(shadowSignedDistance(eye, Vec3(1.0, 0.0, 0.0), &box, search), 0.1, 1e-9);
+  const double in = shadowSignedDistance(eye, Vec3(1.0, 0.19, 0.0), &box, search);
+  const double out = shadowSignedDistance(eye, Vec3(1.0, 0.21, 0.0), &box, search);
+  EXPECT_GT(in, 0.0);
+  EXPECT_LT(in, 0.012);
+  EXPECT_LT(out, 0.0);
+  EXPECT_GT(out, -0.012);
+  EXPECT_NEAR(shadowSignedDistance(eye, Vec3(1.0, 0.5, 0.0), &box, search), -0.1, 1e-9);
+  // Monotone across the edge, along y.
+  double previous = 1.0;
+  for (double y = 0.10; y <= 0.30; y += 0.01) {
+    const double sd = shadowSignedDistance(eye, Vec3(1.0, y, 0.0), &box, search);
+    EXPECT_LE(sd, previous + 1e-3) << y;
+    previous = sd;
+  }
+  EXPECT_EQ(shadowSignedDistance(eye, Vec3(1.0, 0.0, 0.0), nullptr, search),
+            -std::numeric_limits<double>::infinity());
 }
 
 TEST(ObserveRegionTest, AutoDiffGradientMatchesFiniteDifference) {

@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "core/belief/observation_model.hpp"
 #include "core/mapping/testing/synthetic_scene.hpp"
 
 namespace rfgrasp::mapping::bench {
@@ -285,6 +286,28 @@ Expected<MappingBenchResult> runMappingBench(const MappingBenchOptions& o) {
                      o.edt_queries;
     if (sink == -1.0) r.edt_query_ns += 0.0;  // keeps the loop observable
   }
+
+  // The planner's inner call: observing every region from each viewpoint (occlusion query).
+  {
+    const auto occlusion = map.occlusion();
+    const auto frustum = belief::Frustum::fromIntrinsics(o.camera, max_range);
+    if (!frustum) return std::unexpected(frustum.error().withContext("mapping bench"));
+    const belief::ObservationModel model;
+    const auto regions = map.extractRegions({}, tag, geometry::Mat3::Identity() * 1e-4).regions;
+    double sink = 0.0;
+    int calls = 0;
+    const auto t0 = Clock::now();
+    for (int rep = 0; rep < 20; ++rep)
+      for (const auto& pose : poses)
+        for (const auto& region : regions) {
+          sink += belief::observeRegion(region, pose, *frustum, model, occlusion.get()).delta;
+          ++calls;
+        }
+    r.observe_region_us =
+        calls == 0 ? 0.0
+                   : std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / calls;
+    if (sink == -1.0) r.observe_region_us += 0.0;
+  }
   return r;
 }
 
@@ -301,7 +324,8 @@ std::string toJson(const MappingBenchResult& r) {
       "\"frontiers\": {}, \"classification_accuracy\": {:.4f}, "
       "\"classification_accuracy_min\": {:.4f}, \"classified_voxels\": {}, "
       "\"ambiguous_voxels\": {}, \"clearance_update_ms\": {:.3f}, "
-      "\"clearance_incremental_ms\": {:.3f}, \"edt_query_ns\": {:.1f}}}",
+      "\"clearance_incremental_ms\": {:.3f}, \"edt_query_ns\": {:.1f}, "
+      "\"observe_region_us\": {:.2f}}}",
       r.frames, r.pixels_per_frame, r.integrate_ms_median, r.integrate_ms_max,
       r.integrate_cpu_ms_median, r.baseline_plain_ms_median, r.baseline_plain_cpu_ms_median,
       r.baseline_discretize_ms_median, r.speedup_vs_plain, r.speedup_vs_discretize,
@@ -309,7 +333,7 @@ std::string toJson(const MappingBenchResult& r) {
       r.regions_cpu_ms_median, r.regions_pcl_ms_median, r.regions,
       r.occluded_voxels, r.frontiers, r.classification_accuracy, r.classification_accuracy_min,
       r.classified_voxels, r.ambiguous_voxels, r.clearance_update_ms,
-      r.clearance_incremental_ms, r.edt_query_ns);
+      r.clearance_incremental_ms, r.edt_query_ns, r.observe_region_us);
 }
 
 std::string toText(const MappingBenchResult& r) {
@@ -357,6 +381,8 @@ std::string toText(const MappingBenchResult& r) {
   line("clearance_incremental_ms", fmt::format("{:.2f}", r.clearance_incremental_ms),
        "after one more frame");
   line("edt_query_ns", fmt::format("{:.1f}", r.edt_query_ns), "distance + gradient");
+  line("observe_region_us", fmt::format("{:.2f}", r.observe_region_us),
+       "EKF step incl. shadow search");
   return s;
 }
 

@@ -56,6 +56,7 @@ struct MappingBenchResult {
   double clearance_update_ms = 0.0;          ///< EDT update + frozen copy, after all frames
   double clearance_incremental_ms = 0.0;     ///< same after one more frame (the engine's case)
   double edt_query_ns = 0.0;                 ///< distance + gradient, frozen field
+  double observe_region_us = 0.0;  ///< one EKF observation of a region (sd with shadow search)
 };
 
 Expected<MappingBenchResult> runMappingBench(const MappingBenchOptions& options);
