@@ -477,8 +477,8 @@ class Builder {
     c.mass_kg = 0.04 + 0.2 * c.size_x_m * c.size_y_m;
     c.material = chance(0.7) ? Material::kPaper : Material::kCloth;
     c.color = c.material == Material::kPaper ? Rgb{0.92, 0.91, 0.88} : Rgb{0.55, 0.57, 0.62};
-    c.cells_x = std::clamp(static_cast<int>(std::ceil(c.size_x_m / 0.025)), 4, 24);
-    c.cells_y = std::clamp(static_cast<int>(std::ceil(c.size_y_m / 0.025)), 4, 24);
+    c.cells_x = std::clamp(static_cast<int>(std::ceil(c.size_x_m / 0.02)), 4, 32);
+    c.cells_y = std::clamp(static_cast<int>(std::ceil(c.size_y_m / 0.02)), 4, 32);
     scene_.covers.push_back(c);
     drapeCovers(scene_);
   }
@@ -619,8 +619,8 @@ std::optional<Scene> attemptTwoBoxes(Builder& b, const Vec2& focus, int n) {
   c.mass_kg = 0.06;
   c.material = Material::kPaper;
   c.color = {0.92, 0.91, 0.88};
-  c.cells_x = std::clamp(static_cast<int>(std::ceil(c.size_x_m / 0.025)), 4, 24);
-  c.cells_y = std::clamp(static_cast<int>(std::ceil(c.size_y_m / 0.025)), 4, 24);
+  c.cells_x = std::clamp(static_cast<int>(std::ceil(c.size_x_m / 0.02)), 4, 32);
+  c.cells_y = std::clamp(static_cast<int>(std::ceil(c.size_y_m / 0.02)), 4, 32);
   b.scene().covers.push_back(c);
   drapeCovers(b.scene());
   if (!b.occlusionHolds(*target, TargetOcclusion::kFull, 0.0)) return std::nullopt;

@@ -332,13 +332,33 @@ void drapeCovers(Scene& scene) {
     c.cell_bottom_z_m.assign(static_cast<std::size_t>(c.cells_x * c.cells_y), 0.0);
     const auto flat = coverCells(c);
     constexpr double kShrink_m = 0.001;  // cells touching a neighbour's side do not rest on it
+    // Only what lies under the sheet holds it up.
+    geometry::Aabb sheet{Vec3::Constant(1e9), Vec3::Constant(-1e9)};
+    for (const CoverCell& cell : flat) {
+      const geometry::Aabb b = worldBounds(Box{cell.size_m}, cell.T_W_P);
+      sheet.min = sheet.min.cwiseMin(b.min);
+      sheet.max = sheet.max.cwiseMax(b.max);
+    }
+    std::vector<geometry::Aabb> under;
+    for (const geometry::Aabb& s : supports) {
+      if (s.min.x() < sheet.max.x() && s.max.x() > sheet.min.x() && s.min.y() < sheet.max.y() &&
+          s.max.y() > sheet.min.y()) {
+        under.push_back(s);
+      }
+    }
     for (std::size_t i = 0; i < flat.size(); ++i) {
       geometry::Aabb cb = worldBounds(Box{flat[i].size_m}, flat[i].T_W_P);
       double z = 0.0;
-      for (const geometry::Aabb& s : supports) {
-        const bool overlap = cb.min.x() + kShrink_m < s.max.x() && cb.max.x() - kShrink_m > s.min.x() &&
-                             cb.min.y() + kShrink_m < s.max.y() && cb.max.y() - kShrink_m > s.min.y();
-        if (overlap) z = std::max(z, s.max.z());
+      for (const geometry::Aabb& s : under) {
+        // Horizontal gap between the cell's footprint and the support's (0 when they overlap);
+        // the sheet falls off a support's top at kCoverDrapeSlope, like cloth over a pile.
+        const double gx = std::max({0.0, s.min.x() - (cb.max.x() - kShrink_m), (cb.min.x() + kShrink_m) - s.max.x()});
+        const double gy = std::max({0.0, s.min.y() - (cb.max.y() - kShrink_m), (cb.min.y() + kShrink_m) - s.max.y()});
+        const double gap = std::hypot(gx, gy);
+        const bool overlap = gx == 0.0 && gy == 0.0 && cb.min.x() + kShrink_m < s.max.x() &&
+                             cb.max.x() - kShrink_m > s.min.x() && cb.min.y() + kShrink_m < s.max.y() &&
+                             cb.max.y() - kShrink_m > s.min.y();
+        z = std::max(z, overlap ? s.max.z() : s.max.z() - kCoverDrapeSlope * gap);
       }
       c.cell_bottom_z_m[i] = z;
     }

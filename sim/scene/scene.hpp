@@ -222,8 +222,14 @@ struct SceneLimits {
 /// Checks every entry; the error names the entry (e.g. "objects[3].size") and what is wrong.
 Expected<void> validateScene(const Scene& scene);
 
-/// Fills every cover's cell heights: each cell rests on the highest top (world bounds) of the
-/// objects, occluders and bins under its footprint, or on the table.
+/// How steeply a draped cover falls off the edge of what it lies on (height per horizontal
+/// distance); cloth and paper sheets over a pile sag at roughly this slope.
+inline constexpr double kCoverDrapeSlope = 0.8;
+
+/// Fills every cover's cell heights. Each cell rests on the highest top (world bounds) of the
+/// objects, occluders and bins under its footprint, or hangs from a nearby one at
+/// kCoverDrapeSlope, or lies on the table; so cells never enter what lies beneath them and
+/// neighbouring cells differ by at most about kCoverDrapeSlope times the cell size.
 void drapeCovers(Scene& scene);
 
 }  // namespace rfgrasp::sim
