@@ -128,6 +128,9 @@ struct WorldMap::Impl {
   std::vector<std::uint8_t> edt_occupied;  // over the map grid: what the EDT holds now
   std::vector<int> edt_changes;            // map voxels whose state changed since then
   std::vector<std::uint8_t> edt_change_mark;
+  // The last frozen queries, handed out again while nothing has changed.
+  std::shared_ptr<const belief::ClearanceQuery> last_clearance;
+  std::shared_ptr<const belief::OcclusionQuery> last_occlusion;
 
   // Dense mirror over the grid (x fastest).
   std::vector<std::uint8_t> state;   // VoxelState
@@ -225,6 +228,8 @@ struct WorldMap::Impl {
     const int max_cells = static_cast<int>(config.clearance_max_distance_m / h) + 1;
     edt = std::make_unique<DynamicEDT3D>(max_cells * max_cells);
     edt->initializeEmpty(edt_grid.size.x(), edt_grid.size.y(), edt_grid.size.z(), true);
+    last_clearance.reset();
+    last_occlusion.reset();
     edt_occupied.assign(n, 0);
     edt_change_mark.assign(n, 0);
     edt_changes.clear();
@@ -396,6 +401,8 @@ IntegrationStats WorldMap::Impl::integrate(const hw::RgbdFrame& frame,
     ++stats.tree_updates;
   }
   ++frames;
+  last_occlusion.reset();
+  if (!edt_changes.empty()) last_clearance.reset();
   return stats;
 }
 
@@ -603,6 +610,7 @@ double WorldMap::visibleFraction(const Vec3& p_W, const Vec3& box_size_m) const 
 
 std::shared_ptr<const belief::ClearanceQuery> WorldMap::clearance() {
   Impl& m = *impl_;
+  if (m.last_clearance && m.edt_changes.empty()) return m.last_clearance;
   m.updateDistanceField();
   const GridInfo& g = m.edt_grid;
   std::vector<detail::FrozenDistanceField::Cell> cells(static_cast<std::size_t>(g.size.prod()));
@@ -622,17 +630,19 @@ std::shared_ptr<const belief::ClearanceQuery> WorldMap::clearance() {
         cell.obstacle[1] = static_cast<std::int16_t>(o.y);
         cell.obstacle[2] = static_cast<std::int16_t>(o.z);
       }
-  return std::make_shared<detail::FrozenDistanceField>(g, std::move(cells),
-                                                       m.config.clearance_max_distance_m,
-                                                       m.map_box);
+  m.last_clearance = std::make_shared<detail::FrozenDistanceField>(
+      g, std::move(cells), m.config.clearance_max_distance_m, m.map_box);
+  return m.last_clearance;
 }
 
 std::shared_ptr<const belief::OcclusionQuery> WorldMap::occlusion() const {
-  const Impl& m = *impl_;
+  Impl& m = *impl_;
+  if (m.last_occlusion) return m.last_occlusion;
   std::vector<std::uint8_t> occupied(m.state.size());
   for (std::size_t n = 0; n < m.state.size(); ++n)
     occupied[n] = m.state[n] == static_cast<std::uint8_t>(VoxelState::kOccupied) ? 1 : 0;
-  return std::make_shared<detail::FrozenOccupancy>(m.grid, std::move(occupied));
+  m.last_occlusion = std::make_shared<detail::FrozenOccupancy>(m.grid, std::move(occupied));
+  return m.last_occlusion;
 }
 
 }  // namespace rfgrasp::mapping

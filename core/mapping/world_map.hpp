@@ -166,9 +166,10 @@ class WorldMap {
 
   /// A frozen copy of the distance field as of now (updating it first): distances to the
   /// nearest occupied voxel over the map box grown by clearance_max_distance_m. Unaffected by
-  /// later integrations.
+  /// later integrations. While no voxel's occupancy has changed, the same copy is returned.
   [[nodiscard]] std::shared_ptr<const belief::ClearanceQuery> clearance();
-  /// A frozen copy of the occupied voxels for ray queries (belief::OcclusionQuery).
+  /// A frozen copy of the occupied voxels for ray queries (belief::OcclusionQuery); the same
+  /// copy until the next integration. (Not safe to call concurrently with integrate().)
   [[nodiscard]] std::shared_ptr<const belief::OcclusionQuery> occlusion() const;
 
   /// Voxel counts by state over the map box (for diagnostics and benchmarks).

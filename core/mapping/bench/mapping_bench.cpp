@@ -263,8 +263,12 @@ Expected<MappingBenchResult> runMappingBench(const MappingBenchOptions& o) {
     const auto t0 = Clock::now();
     auto clearance = map.clearance();
     r.clearance_update_ms = msSince(t0);
-    // The engine's case: one more frame, then a snapshot (the first view again, re-observed).
-    if (auto s = map.integrate(frames[0]); !s)
+    // The engine's case: one more frame from a new viewpoint, then a snapshot.
+    const geometry::Pose extra = testing::lookAt(Vec3(0.55, 0.12, o.map.table_height_m + 0.68),
+                                                 Vec3(0.70, -0.05, o.map.table_height_m));
+    if (auto s = map.integrate(testing::renderDepth(scene, o.camera, extra, o.noise_sigma_m,
+                                                    o.seed * 1000 + 999));
+        !s)
       return std::unexpected(s.error().withContext("mapping bench"));
     const auto t2 = Clock::now();
     clearance = map.clearance();

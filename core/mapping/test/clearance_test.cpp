@@ -77,6 +77,15 @@ TEST_F(ClearanceTest, ClampsFarFromEverything) {
   EXPECT_NEAR(clearance_->distance(in_face), 0.0, 1e-12);
 }
 
+TEST_F(ClearanceTest, SameCopyWhileNothingChanged) {
+  EXPECT_EQ(map_->clearance().get(), clearance_.get());
+  const auto occ = map_->occlusion();
+  EXPECT_EQ(map_->occlusion().get(), occ.get());
+  ASSERT_TRUE(map_->integrate(testing::renderDepth(scene_, intrinsics_, test::sidePose())));
+  EXPECT_NE(map_->clearance().get(), clearance_.get());
+  EXPECT_NE(map_->occlusion().get(), occ.get());
+}
+
 TEST_F(ClearanceTest, FrozenCopyIgnoresLaterFrames) {
   const Vec3 p(0.70, 0.0, 0.10);  // behind the box: unknown, so far from what was seen
   const double before = clearance_->distance(p);
