@@ -2,7 +2,7 @@
 # channel hopping, link budget and phase/RSSI noise; parameters loadable from YAML.
 find_package(yaml-cpp REQUIRED)
 add_library(rfgrasp_sim_rf channel_config.cpp rf_channel.cpp)
-target_link_libraries(rfgrasp_sim_rf PUBLIC rfgrasp::hw rfgrasp::rf
+target_link_libraries(rfgrasp_sim_rf PUBLIC rfgrasp::hw rfgrasp::rf rfgrasp::sim_scene
                                      PRIVATE yaml-cpp rfgrasp_build_flags)
 add_library(rfgrasp::sim_rf ALIAS rfgrasp_sim_rf)
 

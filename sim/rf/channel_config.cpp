@@ -13,31 +13,13 @@ namespace rfgrasp::sim {
 
 using geometry::Vec3;
 
-std::string_view toString(Material m) {
-  switch (m) {
-    case Material::kCardboard: return "cardboard";
-    case Material::kCloth: return "cloth";
-    case Material::kPlastic: return "plastic";
-    case Material::kMetal: return "metal";
-  }
-  return "unknown";
-}
-
-Expected<Material> materialFromString(std::string_view name) {
-  for (auto m : {Material::kCardboard, Material::kCloth, Material::kPlastic, Material::kMetal}) {
-    if (toString(m) == name) return m;
-  }
-  return fail(ErrorCode::kInvalidArgument,
-              fmt::format("unknown material '{}'; expected cardboard, cloth, plastic or metal",
-                          name));
-}
-
 const MaterialRf& RfChannelConfig::material(Material m) const {
   switch (m) {
     case Material::kCardboard: return cardboard;
     case Material::kCloth: return cloth;
     case Material::kPlastic: return plastic;
     case Material::kMetal: return metal;
+    case Material::kPaper: return paper;
   }
   return metal;
 }
@@ -122,7 +104,8 @@ Expected<void> validate(const RfChannelConfig& c) {
                                            r.name));
     }
   }
-  for (auto m : {Material::kCardboard, Material::kCloth, Material::kPlastic, Material::kMetal}) {
+  for (auto m : {Material::kCardboard, Material::kCloth, Material::kPlastic, Material::kMetal,
+                 Material::kPaper}) {
     const auto& p = c.material(m);
     if (!(p.attenuation_db >= 0.0) || !(p.excess_path_m >= 0.0)) {
       return bad(fmt::format("materials.{}", toString(m)),

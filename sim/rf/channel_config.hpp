@@ -17,14 +17,12 @@
 
 #include "core/common/error.hpp"
 #include "core/geometry/pose.hpp"
+#include "sim/scene/scene.hpp"
 
 namespace rfgrasp::sim {
 
-/// What an occluder is made of, for its effect on the RF path.
-enum class Material { kCardboard, kCloth, kPlastic, kMetal };
-
-std::string_view toString(Material m);
-Expected<Material> materialFromString(std::string_view name);
+// What an occluder is made of (sim::Material, shared with the scene and the physics) decides
+// its effect on the RF path.
 
 /// Effect of one crossing of an occluder's surface on the one-way path.
 struct MaterialRf {
@@ -83,6 +81,7 @@ struct RfChannelConfig {
   MaterialRf cardboard{0.5, 0.0015};
   MaterialRf cloth{1.0, 0.0005};
   MaterialRf plastic{0.3, 0.001};
+  MaterialRf paper{0.3, 0.0005};
   MaterialRf metal{40.0, 0.0};
 
   std::uint64_t seed = 1;

@@ -34,7 +34,7 @@ std::uint64_t splitmix64(std::uint64_t x) {
 
 }  // namespace
 
-int surfaceCrossings(const Occluder& box, const Vec3& a_W, const Vec3& b_W) {
+int surfaceCrossings(const RfOccluder& box, const Vec3& a_W, const Vec3& b_W) {
   const geometry::Pose T_O_W = box.T_W_O.inverse();
   const Vec3 a = T_O_W * a_W;
   const Vec3 d = T_O_W * b_W - a;

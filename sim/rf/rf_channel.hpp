@@ -33,14 +33,14 @@ struct SimTag {
 };
 
 /// An oriented box that RF passes through with the material's loss and delay per crossing.
-struct Occluder {
+struct RfOccluder {
   geometry::Pose T_W_O = geometry::Pose::Identity();
   geometry::Vec3 half_extents_m = geometry::Vec3::Constant(0.05);
   Material material = Material::kCardboard;
 };
 
 /// How many times the segment a-b crosses the surface of the box (0, 1 or 2).
-int surfaceCrossings(const Occluder& box, const geometry::Vec3& a_W, const geometry::Vec3& b_W);
+int surfaceCrossings(const RfOccluder& box, const geometry::Vec3& a_W, const geometry::Vec3& b_W);
 
 /// The noise-free link between one antenna and one tag on one channel.
 struct Link {
@@ -74,10 +74,10 @@ class RfChannel final : public hw::RfReader {
   Expected<void> setTagPose(const hw::Epc& epc, const geometry::Pose& T_W_T);
   /// Removes a tag; kNotFound for an unknown EPC.
   Expected<void> removeTag(const hw::Epc& epc);
-  void setOccluders(std::vector<Occluder> occluders) { occluders_ = std::move(occluders); }
+  void setOccluders(std::vector<RfOccluder> occluders) { occluders_ = std::move(occluders); }
 
   [[nodiscard]] const std::vector<SimTag>& tags() const { return tags_; }
-  [[nodiscard]] const std::vector<Occluder>& occluders() const { return occluders_; }
+  [[nodiscard]] const std::vector<RfOccluder>& occluders() const { return occluders_; }
   [[nodiscard]] const RfChannelConfig& config() const { return config_; }
   [[nodiscard]] hw::Timestamp now_s() const { return now_s_; }
 
@@ -92,7 +92,7 @@ class RfChannel final : public hw::RfReader {
 
   RfChannelConfig config_;
   std::vector<SimTag> tags_;
-  std::vector<Occluder> occluders_;
+  std::vector<RfOccluder> occluders_;
   std::vector<int> hop_sequence_;
   std::mt19937_64 rng_;
   hw::Timestamp now_s_ = 0.0;

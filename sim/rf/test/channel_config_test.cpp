@@ -122,9 +122,8 @@ TEST(ChannelConfigTest, LoadsAFileAndNamesItInErrors) {
 
 TEST(ChannelConfigTest, MaterialNames) {
   EXPECT_EQ(*materialFromString("metal"), Material::kMetal);
-  auto bad = materialFromString("wood");
-  ASSERT_FALSE(bad.has_value());
-  EXPECT_NE(bad.error().message.find("'wood'"), std::string::npos);
+  EXPECT_EQ(*materialFromString("paper"), Material::kPaper);
+  EXPECT_FALSE(materialFromString("wood").has_value());
 }
 
 }  // namespace

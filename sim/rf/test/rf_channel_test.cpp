@@ -107,7 +107,7 @@ TEST_F(RfChannelTest, MetalBoxDropsAllReadsCardboardOnlyAttenuates) {
   const Vec3 p(0.6, -0.1, 0.03);
   ch->setTags({tag(1, p)});
   const Link open = ch->link(1, ch->tags()[0], 910e6);
-  Occluder box{at({0.6, -0.1, 0.05}), {0.1, 0.1, 0.06}, Material::kCardboard};
+  RfOccluder box{at({0.6, -0.1, 0.05}), {0.1, 0.1, 0.06}, Material::kCardboard};
   ch->setOccluders({box});
   const Link cardboard = ch->link(1, ch->tags()[0], 910e6);
   // One wall between tag and antenna: 0.5 dB each way, 1 dB round trip.
@@ -224,7 +224,7 @@ TEST_F(RfChannelTest, InvalidConfigIsRefused) {
 }
 
 TEST(SurfaceCrossingsTest, CountsWallsOfAnOrientedBox) {
-  Occluder box{geometry::poseFromXyzRpy({1.0, 0.0, 0.0}, {0.0, 0.0, std::numbers::pi / 4}),
+  RfOccluder box{geometry::poseFromXyzRpy({1.0, 0.0, 0.0}, {0.0, 0.0, std::numbers::pi / 4}),
                {0.1, 0.1, 0.1}, Material::kCloth};
   EXPECT_EQ(surfaceCrossings(box, {0.0, 0.0, 0.0}, {2.0, 0.0, 0.0}), 2);  // through
   EXPECT_EQ(surfaceCrossings(box, {1.0, 0.0, 0.0}, {2.0, 0.0, 0.0}), 1);  // from inside

@@ -1,0 +1,95 @@
+#pragma once
+// The simulated cell behind the hardware interfaces: one physics world (sim/world), one
+// renderer (sim/render) and one RF channel (sim/rf), seen through hw::Arm, hw::Gripper,
+// hw::Camera and hw::RfReader exactly as the real drivers are. Nothing above core/hw can tell
+// which it has.
+//
+// Thread safety: every device call locks the cell, so the engine's thread and the daemon's
+// request threads may call in parallel; Arm::stop() does not wait for the lock (it halts a
+// motion in progress at once).
+
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/common/error.hpp"
+#include "core/config/cell_config.hpp"
+#include "core/hw/interfaces.hpp"
+#include "core/robot/robot_model.hpp"
+#include "sim/render/renderer.hpp"
+#include "sim/rf/channel_config.hpp"
+#include "sim/rf/rf_channel.hpp"
+#include "sim/scene/scene.hpp"
+#include "sim/world/world.hpp"
+
+namespace rfgrasp::sim {
+
+struct SimCellOptions {
+  WorldOptions world;
+  RenderOptions render;
+  RfChannelConfig rf = RfChannelConfig::defaults();
+  hw::CameraIntrinsics intrinsics;
+  std::uint64_t seed = 1;
+  /// A fixed tag at a known place that calibrates the reader's antennas (EPC hex, p_W).
+  std::optional<std::pair<std::string, Vec3>> reference_tag;
+  /// Robotiq 2F-85 ranges; commands outside them are refused with the range in the message.
+  double gripper_min_force_n = 20.0, gripper_max_force_n = 235.0;
+  double gripper_min_speed_m_s = 0.02, gripper_max_speed_m_s = 0.15;
+};
+
+/// The cell's options from its config: camera intrinsics, RF antenna poses and channel plan.
+SimCellOptions simCellOptions(const config::CellConfig& cell);
+
+/// Ground truth of the simulated cell, for benchmarks and tests only (perception never sees it).
+struct GroundTruth {
+  std::vector<TagState> tags;
+  std::optional<std::string> held_group;
+  std::vector<BodyState> bodies;
+};
+
+class SimCell {
+ public:
+  static Expected<std::unique_ptr<SimCell>> create(const Scene& scene,
+                                                   const robot::RobotModel& robot,
+                                                   const SimCellOptions& options);
+  ~SimCell();
+  SimCell(const SimCell&) = delete;
+  SimCell& operator=(const SimCell&) = delete;
+
+  hw::Arm& arm();
+  hw::Gripper& gripper();
+  hw::Camera& camera();
+  hw::RfReader& rfReader();
+
+  // Fault injection: what a real cell can suffer, so that the layers above can be tested.
+  void setCameraFailed(bool failed);
+  void setReaderFailed(bool failed);
+  void setGripperFault(std::optional<std::string> message);
+
+  [[nodiscard]] GroundTruth groundTruth() const;
+  /// A view of the whole table from above (for operators and the sim tool), without noise.
+  hw::RgbdFrame renderTopDown(int width_px = 960);
+  [[nodiscard]] const Scene& scene() const;
+
+ private:
+  struct State;
+  class SimArm;
+  class SimGripper;
+  class SimCamera;
+  class SimRfReader;
+  explicit SimCell(std::unique_ptr<State> state);
+  std::unique_ptr<State> state_;
+};
+
+/// The renderer's primitives for the physics world's current state: everything but the arm's
+/// collision spheres (the camera sits among them); the fingers are drawn. Labels follow
+/// sim/render's `labels` (objects by their scene index; fingers from labels::kExtraBase).
+std::vector<RenderPrimitive> worldPrimitives(const World& world);
+
+/// The RF channel's occluders for the world's current state: each occluder and bin as one shell
+/// (its outer box), each cover as one shell around its tiles.
+std::vector<RfOccluder> worldRfOccluders(const World& world);
+
+}  // namespace rfgrasp::sim

@@ -1,0 +1,126 @@
+#include "sim/drivers/sim_cell.hpp"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "core/hw/trajectory.hpp"
+
+namespace rfgrasp::sim {
+namespace {
+
+using geometry::kPi;
+
+class SimCellTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto m = robot::RobotModel::loadFile(std::string(RFGRASP_SOURCE_DIR) +
+                                         "/configs/robots/ur5e_cell.urdf");
+    ASSERT_TRUE(m);
+    robot_.emplace(std::move(*m));
+    Object o;
+    o.name = "target";
+    o.shape = Box{Vec3(0.05, 0.05, 0.05)};
+    o.T_W_O = geometry::poseFromXyzRpy({0.7, 0.1, 0.025}, {0, 0, 0});
+    o.color = Rgb{0.1, 0.8, 0.1};
+    o.tag = RfidTag{"3034257BF7194E4000000001", Vec3(0, 0, 0.025)};
+    scene_.objects.push_back(o);
+    scene_.targets.push_back("target");
+    scene_.name = "sim-cell-test";
+    scene_.initial_q << kPi, -1.2, 1.0, -1.37, -1.57, 0.0;
+    auto cell = SimCell::create(scene_, *robot_, options_);
+    ASSERT_TRUE(cell) << cell.error().message;
+    cell_ = std::move(*cell);
+  }
+  std::optional<robot::RobotModel> robot_;
+  Scene scene_;
+  SimCellOptions options_;
+  std::unique_ptr<SimCell> cell_;
+};
+
+TEST_F(SimCellTest, CameraRendersTheTableFromTheWrist) {
+  auto frame = cell_->camera().capture();
+  ASSERT_TRUE(frame) << frame.error().message;
+  EXPECT_EQ(frame->intrinsics.width_px, 640);
+  ASSERT_EQ(frame->depth_m.size(), 640u * 480u);
+  // The camera looks straight down from about 0.5 m: the centre pixel sees the table.
+  const float centre = frame->depth_m[240 * 640 + 320];
+  EXPECT_GT(centre, 0.4f);
+  EXPECT_LT(centre, 0.6f);
+  EXPECT_TRUE(frame->T_W_C.isApprox(robot_->cameraPose(cell_->arm().jointState()->q)));
+}
+
+TEST_F(SimCellTest, ReaderReadsTheTagOnEveryAntenna) {
+  auto reads = cell_->rfReader().readCycle(1.0);
+  ASSERT_TRUE(reads) << reads.error().message;
+  ASSERT_FALSE(reads->empty());
+  std::set<int> ports;
+  for (const auto& r : *reads) {
+    ports.insert(r.antenna);
+    EXPECT_GE(r.frequency_hz, 902e6);
+    EXPECT_LE(r.frequency_hz, 928e6);
+  }
+  EXPECT_EQ(ports.size(), cell_->rfReader().antennas().size());
+}
+
+TEST_F(SimCellTest, InjectedFaultsAreErrorsThatSayWhat) {
+  cell_->setCameraFailed(true);
+  auto f = cell_->camera().capture();
+  ASSERT_FALSE(f);
+  EXPECT_EQ(f.error().code, ErrorCode::kUnavailable);
+  cell_->setReaderFailed(true);
+  auto r = cell_->rfReader().readCycle(0.5);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::kUnavailable);
+  cell_->setGripperFault("finger obstructed");
+  auto g = cell_->gripper().close(40.0, 0.1);
+  ASSERT_FALSE(g);
+  EXPECT_NE(g.error().message.find("finger obstructed"), std::string::npos);
+}
+
+TEST_F(SimCellTest, GripperRefusesCommandsOutsideItsRange) {
+  auto g = cell_->gripper().close(500.0, 0.1);
+  ASSERT_FALSE(g);
+  EXPECT_NE(g.error().message.find("[20, 235] N"), std::string::npos) << g.error().message;
+}
+
+TEST_F(SimCellTest, ArmMovesThroughTheInterfaceAndStopHaltsIt) {
+  hw::Arm& arm = cell_->arm();
+  const JointVector q0 = arm.jointState()->q;
+  JointVector q1 = q0;
+  q1[0] += 0.3;
+  auto r = arm.execute(hw::timeParameterize(q0, q1, robot_->limits()), nullptr);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(r->status, hw::ExecutionResult::Status::kCompleted);
+  EXPECT_TRUE(arm.jointState()->q.isApprox(q1, 1e-9));
+}
+
+TEST_F(SimCellTest, HeldTagMovesWithTheGripperInTheRfChannel) {
+  // Grasp the target from above and lift it: its ground-truth tag rises with the gripper.
+  const auto& robot = *robot_;
+  hw::Arm& arm = cell_->arm();
+  auto moveTo = [&](const Vec3& p) {
+    const JointVector q = arm.jointState()->q;
+    auto goal = robot.inverseKinematicsNearest(geometry::poseFromXyzRpy(p, {kPi, 0, 0}), q);
+    ASSERT_TRUE(goal) << goal.error().message;
+    auto r = arm.execute(hw::timeParameterize(q, *goal, robot.limits(), 0.3, 40), nullptr);
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, hw::ExecutionResult::Status::kCompleted) << r->fault.message;
+  };
+  moveTo({0.7, 0.1, 0.15});
+  moveTo({0.7, 0.1, 0.02});
+  auto g = cell_->gripper().close(40.0, 0.1);
+  ASSERT_TRUE(g);
+  EXPECT_TRUE(g->object_detected);
+  moveTo({0.7, 0.1, 0.25});
+  const auto truth = cell_->groundTruth();
+  ASSERT_EQ(truth.held_group.value_or(""), "target");
+  ASSERT_EQ(truth.tags.size(), 1u);
+  EXPECT_GT(truth.tags[0].p_W.z(), 0.2);
+  auto reads = cell_->rfReader().readCycle(0.5);
+  ASSERT_TRUE(reads);
+  EXPECT_FALSE(reads->empty());
+}
+
+}  // namespace
+}  // namespace rfgrasp::sim
