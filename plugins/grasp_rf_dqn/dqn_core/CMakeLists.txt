@@ -13,3 +13,9 @@ add_library(rfgrasp::dqn_core ALIAS rfgrasp_dqn_core)
 
 rfgrasp_test(dqn_core_test SOURCES test/q_network_test.cpp test/dqn_policy_test.cpp
              LIBS rfgrasp::dqn_core)
+if(TARGET dqn_core_test)
+  # q_network_test writes a weights file of the wrong shape with libtorch itself.
+  target_include_directories(dqn_core_test SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+  target_link_libraries(dqn_core_test PRIVATE ${TORCH_LIBRARIES})
+  target_compile_options(dqn_core_test PRIVATE -Wno-shadow -Wno-pedantic -Wno-unused-parameter)
+endif()

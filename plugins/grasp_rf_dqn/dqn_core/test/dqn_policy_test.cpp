@@ -59,7 +59,9 @@ TEST(DqnPolicyTest, PreparedStateMasksTheElevenCentimetreSquare) {
   EXPECT_TRUE(s->input.valid());
   int inside = 0;
   for (auto m : s->mask) inside += m;
-  EXPECT_EQ(inside, 55 * 55);
+  // The focus lies on a pixel corner: 28 centres each side within 5.5 cm (55 px when the focus
+  // is on a pixel centre, see attention_test).
+  EXPECT_EQ(inside, 56 * 56);
   // Outside the mask the input is the normalised mean (0); inside it shows the block.
   EXPECT_EQ(s->input.depth[s->crop.index(0, 0)], 0.0f);
   EXPECT_NEAR(s->input.depth[s->crop.index(112, 112)], (0.04 - 0.01) / 0.03, 1e-5);

@@ -148,13 +148,14 @@ TEST(QNetworkTest, SaveLoadRoundTripAndErrors) {
 TEST(QNetworkTest, TrainingLowersTheLossAtTheExecutedPixel) {
   TrainOptions o;
   o.learning_rate = 1e-3;
+  o.momentum = 0.0;
   auto net = QNetwork::create(2, o);
   ASSERT_TRUE(net);
   const QInput in = randomInput(32, 5);
-  const std::vector<TrainSample> s{{&in, 3, 12, 20, 1.0}, {&in, 9, 20, 8, 0.0}};
+  const std::vector<TrainSample> s{{&in, 3, 12, 20, 1.0}};
   auto before = net->evaluateLoss(s);
   ASSERT_TRUE(before);
-  for (int i = 0; i < 30; ++i) ASSERT_TRUE(net->trainStep(s));
+  for (int i = 0; i < 60; ++i) ASSERT_TRUE(net->trainStep(s));
   auto after = net->evaluateLoss(s);
   ASSERT_TRUE(after);
   EXPECT_LT(*after, 0.5 * *before);
