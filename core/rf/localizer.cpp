@@ -677,7 +677,8 @@ Expected<Localizer> Localizer::create(std::vector<hw::AntennaInfo> antennas,
   if (!(config.coarse_grid_step_m > 0.0) || !(config.fine_grid_step_m > 0.0) ||
       config.coarse_candidates < 1 || config.lobe_candidates < 1 || config.max_iterations < 0 ||
       !(config.huber_rad > 0.0) || config.covariance_floor_m < 0.0 ||
-      !(config.region_sigmas > 0.0) || !(config.max_region_half_m > 0.0)) {
+      !(config.region_sigmas > 0.0) || !(config.max_region_half_m > 0.0) ||
+      !(config.fallback_grid_step_m > 0.0)) {
     return fail(ErrorCode::kInvalidArgument,
                 "localizer: grid steps, huber_rad, region_sigmas and max_region_half_m must be "
                 "> 0, candidate counts >= 1, max_iterations and covariance_floor_m >= 0");
@@ -685,7 +686,8 @@ Expected<Localizer> Localizer::create(std::vector<hw::AntennaInfo> antennas,
   const Vec3 extent = config.search_volume_W.max - config.search_volume_W.min;
   const double fine_points =
       std::pow(2.0 * config.max_region_half_m / config.fine_grid_step_m + 1.0, 3);
-  if ((extent / config.coarse_grid_step_m).prod() > 2.0e7 || fine_points > 2.0e7) {
+  if ((extent / config.coarse_grid_step_m).prod() > 2.0e7 || fine_points > 2.0e7 ||
+      (extent / config.fallback_grid_step_m).prod() > 2.0e7) {
     return fail(ErrorCode::kInvalidArgument,
                 "localizer: the grids would have more than 2e7 points; use larger steps");
   }
@@ -847,52 +849,60 @@ SolveResult solveTag(std::span<const hw::TagRead> reads, std::span<const int> vi
     const Vec3 d = p - centre;
     return d.dot(info1 * d) <= chi2_max;
   };
-  const Grid fine = Grid::over(region, config.fine_grid_step_m);
-  auto seeds2 = gridMaxima(active, fine, true, inside,
-                           static_cast<std::size_t>(config.lobe_candidates), 0.7);
-  if (seeds2.empty()) seeds2.push_back(s1.best.p);
-  auto stage2 = refineAll(coh, seeds2, box, fine.step, rs);
-  if (!(gamma > 0.0) || config.reflectors.empty()) {
-    return done(under_determined(summarize(coh, stage2, prior)));
-  }
-
-  // Final refinement of the best lobes with the calibrated multipath model: the correction is
-  // evaluated at the current estimate and held during each Levenberg-Marquardt pass.
-  std::vector<geometry::Pose> poses, frames;
-  for (const auto& a : va) {
-    poses.push_back(a.T_W_A);
-    frames.push_back(a.T_W_F);
-  }
-  const MultipathModel model(poses, frames, config);
-  const geometry::Aabb allowed{box.min - Vec3::Constant(fine.step),
-                               box.max + Vec3::Constant(fine.step)};
-  stage2.resize(std::min<std::size_t>(stage2.size(),
-                                      static_cast<std::size_t>(config.multipath_candidates)));
-  std::vector<Candidate> corrected;
-  Problem best_problem = coh;
-  double best_score = -1.0;
-  for (const auto& c0 : stage2) {
-    Problem prob = coh;
-    Candidate c = c0;
-    for (int outer = 0; outer < 4; ++outer) {
+  // Lobes on a grid over `area` (inside `mask` when given), refined, then the best few again
+  // with the calibrated multipath model: the correction is evaluated at the current estimate
+  // and held during each Levenberg-Marquardt pass.
+  const auto searchLobes = [&](const geometry::Aabb& area, double step,
+                               const std::function<bool(const Vec3&)>& mask) {
+    const Grid fine = Grid::over(area, step);
+    auto seeds2 = gridMaxima(active, fine, true, mask,
+                             static_cast<std::size_t>(config.lobe_candidates), 0.7);
+    if (seeds2.empty()) seeds2.push_back(s1.best.p);
+    auto stage2 = refineAll(coh, seeds2, box, fine.step, rs);
+    if (!(gamma > 0.0) || config.reflectors.empty()) return summarize(coh, stage2, prior);
+    std::vector<geometry::Pose> poses, frames;
+    for (const auto& a : va) {
+      poses.push_back(a.T_W_A);
+      frames.push_back(a.T_W_F);
+    }
+    const MultipathModel model(poses, frames, config);
+    const geometry::Aabb allowed{box.min - Vec3::Constant(fine.step),
+                                 box.max + Vec3::Constant(fine.step)};
+    stage2.resize(std::min<std::size_t>(stage2.size(),
+                                        static_cast<std::size_t>(config.multipath_candidates)));
+    std::vector<Candidate> corrected;
+    Problem best_problem = coh;
+    double best_score = -1.0;
+    for (const auto& c0 : stage2) {
+      Problem prob = coh;
+      Candidate c = c0;
+      for (int outer = 0; outer < 4; ++outer) {
+        prob.setCorrections(model, c.p, gamma);
+        const Candidate next = prob.refine(c.p, config.huber_rad, config.max_iterations);
+        const bool settled = (next.p - c.p).norm() < 1e-5;
+        if (allowed.contains(next.p)) c = next;
+        if (settled) break;
+      }
       prob.setCorrections(model, c.p, gamma);
-      const Candidate next = prob.refine(c.p, config.huber_rad, config.max_iterations);
-      const bool settled = (next.p - c.p).norm() < 1e-5;
-      if (allowed.contains(next.p)) c = next;
-      if (settled) break;
+      c.offsets = prob.bestOffsets(c.p);
+      c.score = prob.score(c.p);
+      if (c.score > best_score) {
+        best_score = c.score;
+        best_problem = prob;
+      }
+      corrected.push_back(std::move(c));
     }
-    prob.setCorrections(model, c.p, gamma);
-    c.offsets = prob.bestOffsets(c.p);
-    c.score = prob.score(c.p);
-    if (c.score > best_score) {
-      best_score = c.score;
-      best_problem = prob;
-    }
-    corrected.push_back(std::move(c));
+    std::sort(corrected.begin(), corrected.end(),
+              [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+    return summarize(best_problem, corrected, prior);
+  };
+  Solution s2 = searchLobes(region, config.fine_grid_step_m, inside);
+  const double n_reads = static_cast<double>(reads.size());
+  if (s2.best.score < config.fallback_coherence * n_reads) {
+    Solution wide = searchLobes(box, config.fallback_grid_step_m, nullptr);
+    if (wide.best.score > s2.best.score) s2 = std::move(wide);
   }
-  std::sort(corrected.begin(), corrected.end(),
-            [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
-  return done(under_determined(summarize(best_problem, corrected, prior)));
+  return done(under_determined(s2));
 }
 
 }  // namespace
@@ -997,6 +1007,9 @@ Expected<GraspVerification> Localizer::verifyHeld(std::span<const HeldCycle> cyc
                                     reflection_coefficient_, true);
   out.held_p_E = held.estimate.p_W;
   out.held_Sigma_E = held.estimate.Sigma_p;
+  out.held_ambiguity = held.estimate.ambiguity;
+  out.held_coherence = held.score / static_cast<double>(all.size());
+  out.resting_coherence = rest.score / static_cast<double>(all.size());
   out.resting = rest.estimate;
   const double sigma2 = std::min(held.sigma2, rest.sigma2);
   out.log_likelihood_ratio = (held.score - rest.score) / sigma2;
@@ -1006,7 +1019,23 @@ Expected<GraspVerification> Localizer::verifyHeld(std::span<const HeldCycle> cyc
                              out.cycles, travel, vc.min_travel_m);
     return out;
   }
-  out.in_hand = out.log_likelihood_ratio > vc.min_log_likelihood_ratio;
+  if (std::max(out.held_coherence, out.resting_coherence) < vc.min_coherence) {
+    out.reason = fmt::format("inconclusive: neither fit explains the reads (phase coherence held "
+                             "{:.3f}, at rest {:.3f}; need {:.3f})",
+                             out.held_coherence, out.resting_coherence, vc.min_coherence);
+    return out;
+  }
+  // A held fit pinned to the hold volume's surface wants the tag outside the gripper.
+  const Vec3 margin = (out.held_p_E - vc.hold_volume_E.min)
+                          .cwiseMin(vc.hold_volume_E.max - out.held_p_E);
+  if (margin.minCoeff() < 0.002) {
+    out.reason = fmt::format("not held: the best fit in the tcp frame ({:.3f}, {:.3f}, {:.3f}) m "
+                             "lies on the edge of the hold volume",
+                             out.held_p_E.x(), out.held_p_E.y(), out.held_p_E.z());
+    return out;
+  }
+  out.in_hand = out.log_likelihood_ratio > vc.min_log_likelihood_ratio &&
+                out.held_coherence >= vc.min_coherence;
   out.reason = fmt::format("log-likelihood ratio held/at rest {:.1f} ({} {:.1f})",
                            out.log_likelihood_ratio, out.in_hand ? ">" : "<=",
                            vc.min_log_likelihood_ratio);

@@ -80,6 +80,12 @@ struct LocalizerConfig {
   double antenna_pattern_exponent = 3.0;
   double antenna_front_to_back_db = 15.0;
   int multipath_candidates = 6;  ///< best lobes re-refined with the multipath correction
+
+  /// When the best fit's phase coherence |mean exp(j residual)| stays below this, the stage-1
+  /// region probably missed the tag: stage 2 is repeated over the whole search volume on a grid
+  /// of `fallback_grid_step_m` (slower, rare).
+  double fallback_coherence = 0.95;
+  double fallback_grid_step_m = 0.015;
 };
 
 /// Per-antenna phase offsets psi_a (rad) by antenna port; a common constant may remain in all
@@ -142,6 +148,10 @@ struct GraspVerificationConfig {
   geometry::Aabb hold_volume_E{{-0.06, -0.06, -0.08}, {0.06, 0.06, 0.04}};
   /// Log-likelihood ratio (held vs at rest) above which the tag is in hand.
   double min_log_likelihood_ratio = 10.0;
+  /// Optional goodness-of-fit gate: when neither fit reaches this phase coherence the answer is
+  /// inconclusive. Off by default: weak replies through the metal gripper carry more phase noise,
+  /// so a correct held fit can sit as low as a failed one (0.85-0.93 in the bench).
+  double min_coherence = 0.0;
   /// End-effector travel between cycles below which the hypotheses cannot be told apart.
   double min_travel_m = 0.03;
 };
@@ -155,6 +165,11 @@ struct GraspVerification {
   double travel_m = 0.0;              ///< largest tcp displacement between those cycles
   geometry::Vec3 held_p_E = geometry::Vec3::Zero();  ///< best position in the tcp frame
   geometry::Mat3 held_Sigma_E = geometry::Mat3::Identity();
+  double held_ambiguity = 0.0;        ///< lobe ambiguity of the held fit
+  /// Phase coherence |mean of exp(j residual)| of each fit, 1 for a perfect one; a fit whose
+  /// coherence is far below the noise level explains the reads poorly.
+  double held_coherence = 0.0;
+  double resting_coherence = 0.0;
   TagEstimate resting;                ///< best fit as a tag at rest, world frame
   std::string reason;
 };
