@@ -98,6 +98,8 @@ struct View {
 /// `margin_m` on each side; image up = +x (away from the arm), image right = -y.
 View topDownView(const Table& table, int width_px = 960, double margin_m = 0.1);
 
+/// Not thread-safe: one thread at a time calls setScene/setExtras/render (render itself uses
+/// RendererConfig::num_threads threads inside).
 class Renderer {
  public:
   static Expected<Renderer> create(const RendererConfig& config = {});
