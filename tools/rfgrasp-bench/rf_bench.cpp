@@ -23,7 +23,7 @@ using geometry::Mat3;
 using geometry::Pose;
 using geometry::Vec3;
 using sim::Material;
-using sim::Occluder;
+using sim::RfOccluder;
 using sim::SimTag;
 
 constexpr double kPi = std::numbers::pi;
@@ -65,7 +65,7 @@ struct Trial {
   Scene scene = Scene::kOpen;
   SimTag target;
   std::vector<SimTag> others;
-  std::vector<Occluder> occluders;
+  std::vector<RfOccluder> occluders;
 };
 
 Trial makeTrial(std::mt19937_64& rng, int index) {
@@ -83,7 +83,7 @@ Trial makeTrial(std::mt19937_64& rng, int index) {
     const Vec3 centre(c.x() + uniform(rng, -0.4, 0.4) * (half.x() - 0.01),
                       c.y() + uniform(rng, -0.4, 0.4) * (half.y() - 0.01), top / 2.0);
     const Mat3 R = Eigen::AngleAxisd(uniform(rng, -kPi, kPi), Vec3::UnitZ()).toRotationMatrix();
-    return Occluder{poseAt(centre, R), half, m};
+    return RfOccluder{poseAt(centre, R), half, m};
   };
   switch (t.scene) {
     case Scene::kOpen:
