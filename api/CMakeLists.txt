@@ -9,7 +9,12 @@ target_link_libraries(rfgrasp_api_codecs PUBLIC rfgrasp::engine_types nlohmann_j
                                          PRIVATE rfgrasp_build_flags)
 add_library(rfgrasp::api_codecs ALIAS rfgrasp_api_codecs)
 
-add_library(rfgrasp_api router.cpp auth.cpp http_server.cpp)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/openapi.yaml RFGRASP_OPENAPI_TEXT)
+configure_file(openapi_text.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/openapi_text.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS openapi.yaml)
+
+add_library(rfgrasp_api router.cpp auth.cpp http_server.cpp
+                        ${CMAKE_CURRENT_BINARY_DIR}/openapi_text.cpp)
 target_link_libraries(rfgrasp_api PUBLIC rfgrasp::api_codecs rfgrasp::config
                                   PRIVATE Boost::system Threads::Threads rfgrasp_build_flags)
 add_library(rfgrasp::api ALIAS rfgrasp_api)

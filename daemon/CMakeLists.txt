@@ -7,5 +7,24 @@ target_link_libraries(rfgrasp_daemon_core PUBLIC rfgrasp::api_codecs rfgrasp::ap
                                           PRIVATE SQLite::SQLite3 spdlog::spdlog rfgrasp_build_flags)
 add_library(rfgrasp::daemon_core ALIAS rfgrasp_daemon_core)
 
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+find_package(CLI11 REQUIRED)
+
+add_library(rfgrasp_daemon plugin_host.cpp cell.cpp daemon.cpp)
+target_link_libraries(rfgrasp_daemon
+  PUBLIC rfgrasp::daemon_core rfgrasp::engine rfgrasp::plugin_loader rfgrasp::sim_drivers
+  PRIVATE rfgrasp::api PkgConfig::SYSTEMD spdlog::spdlog rfgrasp_build_flags)
+
+add_executable(rfgraspd main.cpp)
+target_link_libraries(rfgraspd PRIVATE rfgrasp_daemon CLI11::CLI11 rfgrasp_build_flags)
+target_compile_definitions(rfgraspd PRIVATE RFGRASP_SOURCE_DIR="${RFGRASP_SOURCE_DIR}")
+# The plugins the default cell loads are built with the daemon.
+foreach(p planner_rf_gbsp grasp_rf_dqn planner_gbsp grasp_color_dqn)
+  if(TARGET ${p})
+    add_dependencies(rfgraspd ${p})
+  endif()
+endforeach()
+
 rfgrasp_test(daemon_test SOURCES test/journal_test.cpp test/task_service_test.cpp
              LIBS rfgrasp::daemon_core)

@@ -26,10 +26,17 @@ camera:
   # hand_eye: {xyz: [0.0, -0.08, 0.03], rpy: [...]}   # calibrated flange->optical; default: URDF
 
 rf:
-  # Four antennas around the table, 16 cm below the robot base, facing the table centre
-  # (the paper's set-up). Omit `antennas` to use exactly this default.
+  # Four antennas around the table facing its centre: ports 1 and 4 16 cm below the robot base
+  # (the paper's height), ports 2 and 3 on 25 cm masts (so that tag heights are observable).
+  # Omit `antennas` to use exactly this default; list {port, pose: {xyz, rpy}} to override.
   channels: {first_hz: 902.75e6, spacing_hz: 500.0e3, count: 50}
   read_cycle_s: 0.5
+  # Tags at known places (one on the table, two on posts) read at start-up calibrate the
+  # antennas' phase offsets and the table's reflection; the simulated installer then removes them.
+  reference_tags:
+    - {epc: "E28011700000020000000001", p_W: [0.30, -0.55, 0.0]}
+    - {epc: "E28011700000020000000002", p_W: [0.95, 0.45, 0.12]}
+    - {epc: "E28011700000020000000003", p_W: [0.55, 0.15, 0.22]}
 
 workspace:
   min_W: [0.25, -0.6, 0.0]
@@ -38,6 +45,7 @@ workspace:
 
 plugins:
   dir: ../../build/plugins   # where the plugin shared objects are built
+  data_dir: ../../plugins/grasp_rf_dqn/weights   # the grasp policies' trained weights
   planner:
     name: planner_rf_gbsp
     params: {horizon: 5}
@@ -52,3 +60,4 @@ api:
 sim:
   scenario: ""               # empty: a generated scene (seeded)
   seed: 1
+  occluders: 2               # generated scene: large occluders (0..5)

@@ -21,15 +21,15 @@ JointVector jointVector(MapReader& r, const std::string& key, const JointVector&
   return Eigen::Map<const JointVector>(v.data());
 }
 
-// The paper's reader: four antennas around the table, 16 cm below the robot base, facing up
-// and inward. Ports 1-4 at the table's corners.
+// Four antennas around the table facing its centre: two 16 cm below the robot base (the paper's
+// height) and two on 25 cm masts on the other diagonal. Four antennas in one plane cannot tell a
+// tag's height from its unknown phase offset (see sim/rf/README.md: ~3.7 cm vs ~1.3 mm in z).
 std::vector<AntennaConfig> defaultAntennas() {
   std::vector<AntennaConfig> out;
-  const double z = -0.16;
   const std::array<geometry::Vec3, 4> at = {
-      geometry::Vec3(0.2, -0.65, z), geometry::Vec3(1.1, -0.65, z),
-      geometry::Vec3(1.1, 0.65, z), geometry::Vec3(0.2, 0.65, z)};
-  const geometry::Vec3 centre(0.65, 0.0, 0.0);
+      geometry::Vec3(0.15, -0.70, -0.16), geometry::Vec3(0.15, 0.70, 0.25),
+      geometry::Vec3(1.15, -0.70, 0.25), geometry::Vec3(1.15, 0.70, -0.16)};
+  const geometry::Vec3 centre(0.65, 0.0, 0.05);
   for (int i = 0; i < 4; ++i) {
     // Boresight (+z of the antenna) from the antenna toward the table centre.
     const geometry::Vec3 zA = (centre - at[i]).normalized();
@@ -139,16 +139,16 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
     r.channel_count = ch.integer("count", r.channel_count, inRange(1, 100));
     ch.finish();
     r.read_cycle_s = rf.number("read_cycle_s", r.read_cycle_s, positive());
-    if (rf.has("reference_tag")) {
-      MapReader ref = rf.child("reference_tag");
-      r.reference_tag_epc = ref.string("epc", "");
-      if (r.reference_tag_epc->size() != 24) {
+    for (const auto& [path, node] : rf.sequence("reference_tags")) {
+      MapReader ref(sink, node, path);
+      RfConfig::ReferenceTag t;
+      t.epc_hex = ref.string("epc", "");
+      if (t.epc_hex.size() != 24) {
         ref.report("epc", "expected a 96-bit EPC as 24 hexadecimal characters");
       }
-      r.reference_tag_p_W = ref.vec3("p_W", r.reference_tag_p_W);
+      t.p_W = ref.vec3("p_W", t.p_W);
       ref.finish();
-    } else {
-      rf.raw("reference_tag");
+      r.reference_tags.push_back(t);
     }
     r.catalog_path = resolvePath(base_dir, rf.string("catalog", ""));
     rf.finish();
@@ -169,6 +169,7 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
   {
     MapReader pl = root.child("plugins");
     cfg.plugins.dir = resolvePath(base_dir, pl.string("dir", ""));
+    cfg.plugins.data_dir = resolvePath(base_dir, pl.string("data_dir", ""));
     for (auto [key, slot] : {std::pair{"planner", &cfg.plugins.planner},
                              std::pair{"grasp_policy", &cfg.plugins.grasp_policy}}) {
       MapReader s = pl.child(key);
@@ -192,6 +193,7 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
     MapReader sim = root.child("sim");
     cfg.scenario_path = resolvePath(base_dir, sim.string("scenario", ""));
     cfg.sim_seed = static_cast<std::uint64_t>(sim.integer("seed", 1, nonNegative()));
+    cfg.sim_occluders = sim.integer("occluders", cfg.sim_occluders, inRange(0, 5));
     sim.finish();
   }
   root.finish();

@@ -44,9 +44,13 @@ struct RfConfig {
   double channel_spacing_hz = 500e3;
   int channel_count = 50;
   double read_cycle_s = 0.5;
-  /// A tag at a known place, used to calibrate per-antenna phase offsets.
-  std::optional<std::string> reference_tag_epc;
-  geometry::Vec3 reference_tag_p_W = geometry::Vec3::Zero();
+  /// Tags at known places, read at start-up to calibrate the antennas' phase offsets and the
+  /// table's reflection (references at several heights make the reflection observable).
+  struct ReferenceTag {
+    std::string epc_hex;
+    geometry::Vec3 p_W = geometry::Vec3::Zero();
+  };
+  std::vector<ReferenceTag> reference_tags;
   /// EPC/GTIN class catalog file (resolved against the config's folder); empty = none.
   std::string catalog_path;
 };
@@ -63,6 +67,7 @@ struct PluginSlotConfig {
 
 struct PluginsConfig {
   std::string dir;  ///< resolved against the config's folder; may be overridden at start-up
+  std::string data_dir;  ///< where grasp policies find their weights (resolved likewise)
   PluginSlotConfig planner{"planner_rf_gbsp", "{}"};
   PluginSlotConfig grasp_policy{"grasp_rf_dqn", "{}"};
 };
@@ -82,7 +87,8 @@ struct CellConfig {
   WorkspaceConfig workspace;
   PluginsConfig plugins;
   ApiConfig api;
-  std::string scenario_path;  ///< simulated cell only: the scene to load (empty = default)
+  std::string scenario_path;  ///< simulated cell only: the scene to load (empty = generated)
+  int sim_occluders = 2;      ///< generated scene: M large occluders (0..5)
   std::uint64_t sim_seed = 1;
 };
 

@@ -77,6 +77,16 @@ int MechanicalSearch::countColorPixels(const hw::RgbdFrame& frame, const Vec3& l
   return count;
 }
 
+Expected<void> calibrateRf(hw::RfReader& reader, std::span<const rf::ReferenceTag> references,
+                           rf::Localizer& localizer, double read_s) {
+  auto reads = reader.readCycle(read_s);
+  if (!reads) return std::unexpected(reads.error().withContext("RF calibration"));
+  const auto antennas = reader.antennas();
+  auto cal = rf::calibrateAntennas(*reads, references, antennas, localizer.config());
+  if (!cal) return std::unexpected(cal.error().withContext("RF calibration"));
+  return localizer.setCalibration(*cal);
+}
+
 MechanicalSearch::MechanicalSearch(Devices devices, std::shared_ptr<const robot::RobotModel> robot,
                                    rf::Localizer localizer, rf::ClassCatalog catalog,
                                    EngineConfig config, PlannerProvider planner,
@@ -254,36 +264,24 @@ struct MechanicalSearch::Run {
     return reads;
   }
 
-  std::optional<Halt> calibrateIfNeeded() {
-    if (e.localizer_.calibrated() || !e.config_.reference_tag) return std::nullopt;
-    auto reads = read(2.0);
-    if (!reads) return faultHalt("RF reader without reads", reads.error());
-    const auto antennas = e.dev_.reader.antennas();
-    std::vector<rf::ReferenceTag> refs{*e.config_.reference_tag};
-    auto cal = rf::calibrateAntennas(*reads, refs, antennas, e.localizer_.config());
-    if (!cal) return faultHalt("RF calibration with the reference tag failed", cal.error());
-    if (auto ok = e.localizer_.setCalibration(*cal); !ok) {
-      return faultHalt("RF calibration rejected", ok.error());
-    }
-    event("rf_calibrated", fmt::format("{{\"antennas\": {}}}", cal->phase_offset_rad.size()));
-    return std::nullopt;
-  }
-
+  // Gathers reads of `epc` in cycles until there are enough (or the window ends), then locates.
   Expected<rf::TagEstimate> localize(const hw::Epc& epc) {
-    Error last{ErrorCode::kNotFound, "no reads"};
-    for (int attempt = 0; attempt < e.config_.localize_attempts; ++attempt) {
+    std::vector<hw::TagRead> mine;
+    for (double t = 0.0; t < e.config_.localize_window_s &&
+                         static_cast<int>(mine.size()) < e.config_.localize_min_reads;
+         t += e.config_.read_cycle_s) {
       auto reads = read(e.config_.read_cycle_s);
       if (!reads) return std::unexpected(reads.error());
-      std::vector<hw::TagRead> mine;
       for (const auto& r : *reads) {
         if (r.epc == epc) mine.push_back(r);
       }
-      if (mine.empty()) continue;
-      auto est = e.localizer_.localize(mine);
-      if (est) return est;
-      last = est.error();
+      if (cancel.load()) break;
     }
-    return std::unexpected(last);
+    if (mine.empty()) {
+      return fail(ErrorCode::kNotFound,
+                  fmt::format("no reads in {:.0f} s", e.config_.localize_window_s));
+    }
+    return e.localizer_.localize(mine);
   }
 
   belief::TagBelief belief(const rf::TagEstimate& t) const {
@@ -580,13 +578,12 @@ struct MechanicalSearch::Run {
       g.halt = faultHalt("gripper fault", closed.error());
       return g;
     }
-    // Lift in stages, reading at each so that the tag's motion can be compared with the tcp's.
+    // Lift in steps, reading at each so that the tag's motion can be compared with the tcp's.
     const int n = std::max(2, e.config_.verification_cycles);
     const double z0 = p.z();
-    const double z1 = std::max(e.config_.lift_height_m, z0 + 0.1);
-    for (int k = 0; k <= n; ++k) {
+    for (int k = 0; k < n; ++k) {
       if (k > 0) {
-        const double z = z0 + (z1 - z0) * k / n;
+        const double z = z0 + e.config_.verification_step_m * k;
         if (auto h = moveLinear(topDownPose(Vec3(p.x(), p.y(), z), yaw), false, nullptr, 4)) {
           g.halt = h;
           return g;
@@ -603,6 +600,11 @@ struct MechanicalSearch::Run {
         return g;
       }
       g.cycles.push_back({*reads, e.robot_->tcpPose(*q)});
+    }
+    const double z1 = std::max(e.config_.lift_height_m, z0 + e.config_.verification_step_m * n);
+    if (auto h = moveLinear(topDownPose(Vec3(p.x(), p.y(), z1), yaw), false, nullptr, 6)) {
+      g.halt = h;
+      return g;
     }
     auto state = e.dev_.gripper.state();
     if (!state) {
@@ -677,7 +679,7 @@ struct MechanicalSearch::Run {
       return Halt{TaskState::kFailed, fmt::format("no bin '{}' in this cell", spec.bin), false};
     }
     enter(Phase::kLocalizing);
-    auto reads = read(e.config_.read_cycle_s * 2);
+    auto reads = read(e.config_.localize_window_s / 2);
     if (!reads) return faultHalt("RF reader without reads", reads.error());
     const rf::Inventory inv = rf::takeInventory(*reads, e.localizer_, &e.catalog_);
     std::vector<hw::Epc> targets;
@@ -723,7 +725,7 @@ struct MechanicalSearch::Run {
 
   std::optional<Halt> inventory() {
     enter(Phase::kLocalizing);
-    auto reads = read(e.config_.read_cycle_s * 2);
+    auto reads = read(e.config_.localize_window_s / 2);
     if (!reads) return faultHalt("RF reader without reads", reads.error());
     const rf::Inventory inv = rf::takeInventory(*reads, e.localizer_, &e.catalog_);
     for (const auto& item : inv.items) {
@@ -757,13 +759,10 @@ TaskReport MechanicalSearch::run(const TaskSpec& spec, TaskObserver& observer,
                 true};
   } else {
     r.enter(Phase::kLocalizing);
-    halt = r.calibrateIfNeeded();
-    if (!halt) {
-      switch (spec.kind) {
-        case TaskKind::kRetrieve: halt = r.retrieve(); break;
-        case TaskKind::kSort: halt = r.sort(); break;
-        case TaskKind::kInventory: halt = r.inventory(); break;
-      }
+    switch (spec.kind) {
+      case TaskKind::kRetrieve: halt = r.retrieve(); break;
+      case TaskKind::kSort: halt = r.sort(); break;
+      case TaskKind::kInventory: halt = r.inventory(); break;
     }
   }
   if (!r.report.phases.empty()) r.report.phases.back().end_s = r.elapsed();

@@ -37,14 +37,15 @@ struct EngineConfig {
   double table_height_m = 0.0;
   mapping::MapConfig map;
 
-  // RF.
-  double read_cycle_s = 0.5;
-  int localize_attempts = 3;  ///< read cycles before a tag counts as not in the cell
-  /// The reference tag that calibrates the antennas at the first task (installation data).
-  std::optional<rf::ReferenceTag> reference_tag;
+  // RF. The band is narrow, so a centimetre fix needs about a thousand reads of the tag: reads
+  // are gathered in cycles until there are enough, within a window.
+  double read_cycle_s = 1.0;
+  int localize_min_reads = 1200;
+  double localize_window_s = 8.0;  ///< no reads of the tag within it: not in the cell
   rf::GraspVerificationConfig verification;
-  int verification_cycles = 3;   ///< read cycles during the lift
-  double verification_cycle_s = 0.3;
+  int verification_cycles = 3;        ///< read cycles during the lift (at 0, 6, 12 cm)
+  double verification_step_m = 0.06;
+  double verification_cycle_s = 1.0;
 
   // Motion.
   double velocity_fraction = 0.5;  ///< of the joint velocity limits for point-to-point moves
@@ -70,6 +71,11 @@ struct EngineConfig {
 /// Instances for one call each; the plugin slots' acquire() (so a hot swap drains).
 using PlannerProvider = std::function<std::shared_ptr<plugin::Planner>()>;
 using GraspPolicyProvider = std::function<std::shared_ptr<plugin::GraspPolicy>()>;
+
+/// Calibrates the localizer's antennas from reference tags at known places (an installation
+/// step: read for `read_s`, fit the offsets and the reflection). Errors name what failed.
+Expected<void> calibrateRf(hw::RfReader& reader, std::span<const rf::ReferenceTag> references,
+                           rf::Localizer& localizer, double read_s = 6.0);
 
 class MechanicalSearch final : public TaskRunner {
  public:

@@ -19,9 +19,7 @@ SimCellOptions simCellOptions(const config::CellConfig& cell) {
   o.rf.first_channel_hz = cell.rf.first_channel_hz;
   o.rf.channel_spacing_hz = cell.rf.channel_spacing_hz;
   o.rf.channel_count = cell.rf.channel_count;
-  if (cell.rf.reference_tag_epc) {
-    o.reference_tag = std::pair{*cell.rf.reference_tag_epc, cell.rf.reference_tag_p_W};
-  }
+  for (const auto& r : cell.rf.reference_tags) o.reference_tags.emplace_back(r.epc_hex, r.p_W);
   o.rf.antennas.clear();
   for (const auto& a : cell.rf.antennas) {
     SimAntenna sa;
@@ -296,13 +294,12 @@ Expected<std::unique_ptr<SimCell>> SimCell::create(const Scene& scene,
   auto channel = RfChannel::create(options.rf);
   if (!channel) return std::unexpected(channel.error());
   state->rf.emplace(std::move(*channel));
-  if (options.reference_tag) {
-    auto epc = rf::parseEpcHex(options.reference_tag->first);
+  for (const auto& [hex, p_W] : options.reference_tags) {
+    auto epc = rf::parseEpcHex(hex);
     if (!epc) return std::unexpected(epc.error().withContext("reference tag"));
     SimTag ref;
     ref.epc = *epc;
-    ref.T_W_T = Pose::Identity();
-    ref.T_W_T.translation() = options.reference_tag->second;
+    ref.T_W_T = geometry::poseFromXyzRpy(p_W, {0.0, 0.0, geometry::kPi / 4});
     state->rf->setTag(ref);
   }
   if (auto ok = state->syncRf(); !ok) return std::unexpected(ok.error().withContext("scene tags"));
@@ -329,6 +326,13 @@ void SimCell::setReaderFailed(bool failed) {
 void SimCell::setGripperFault(std::optional<std::string> message) {
   std::lock_guard lock(state_->mutex);
   state_->gripper_fault = std::move(message);
+}
+
+void SimCell::removeReferenceTags() {
+  std::lock_guard lock(state_->mutex);
+  for (const auto& [hex, p_W] : state_->options.reference_tags) {
+    if (auto epc = rf::parseEpcHex(hex)) (void)state_->rf->removeTag(*epc);
+  }
 }
 
 GroundTruth SimCell::groundTruth() const {

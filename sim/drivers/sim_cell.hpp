@@ -32,8 +32,9 @@ struct SimCellOptions {
   RfChannelConfig rf = RfChannelConfig::defaults();
   hw::CameraIntrinsics intrinsics;
   std::uint64_t seed = 1;
-  /// A fixed tag at a known place that calibrates the reader's antennas (EPC hex, p_W).
-  std::optional<std::pair<std::string, Vec3>> reference_tag;
+  /// Fixed tags at known places that calibrate the reader's antennas (EPC hex, p_W); they are
+  /// in the RF channel only (posts an installer sets up) until removeReferenceTags().
+  std::vector<std::pair<std::string, Vec3>> reference_tags;
   /// Robotiq 2F-85 ranges; commands outside them are refused with the range in the message.
   double gripper_min_force_n = 20.0, gripper_max_force_n = 235.0;
   double gripper_min_speed_m_s = 0.02, gripper_max_speed_m_s = 0.15;
@@ -67,6 +68,9 @@ class SimCell {
   void setCameraFailed(bool failed);
   void setReaderFailed(bool failed);
   void setGripperFault(std::optional<std::string> message);
+
+  /// The installer takes the calibration posts away.
+  void removeReferenceTags();
 
   [[nodiscard]] GroundTruth groundTruth() const;
   /// A view of the whole table from above (for operators and the sim tool), without noise.

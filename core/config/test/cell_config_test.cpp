@@ -33,6 +33,8 @@ TEST(CellConfigTest, SimDefaultLoads) {
   EXPECT_EQ(cfg->api.listen, "127.0.0.1:8080");
   EXPECT_TRUE(cfg->robot.urdf_path.ends_with("configs/robots/ur5e_cell.urdf"));
   EXPECT_NEAR(cfg->robot.home_q_rad[1], -1.2, 1e-12);
+  ASSERT_EQ(cfg->rf.reference_tags.size(), 3u);
+  EXPECT_NEAR(cfg->rf.reference_tags[2].p_W.z(), 0.22, 1e-12);
 }
 
 TEST(CellConfigTest, EmptyFileTakesDefaults) {
@@ -40,11 +42,12 @@ TEST(CellConfigTest, EmptyFileTakesDefaults) {
   ASSERT_TRUE(cfg) << cfg.error().message;
   EXPECT_EQ(cfg->camera.intrinsics.height_px, 480);
   ASSERT_EQ(cfg->rf.antennas.size(), 4u);
-  // Default antennas sit 16 cm below the base and look at the table centre.
+  // Default antennas: ports 1 and 4 sit 16 cm below the base, 2 and 3 on 25 cm masts; all look
+  // at the table centre.
   for (const auto& a : cfg->rf.antennas) {
-    EXPECT_NEAR(a.T_W_A.translation().z(), -0.16, 1e-12);
+    EXPECT_NEAR(a.T_W_A.translation().z(), (a.port == 1 || a.port == 4) ? -0.16 : 0.25, 1e-12);
     const geometry::Vec3 to_centre =
-        (geometry::Vec3(0.65, 0, 0) - a.T_W_A.translation()).normalized();
+        (geometry::Vec3(0.65, 0, 0.05) - a.T_W_A.translation()).normalized();
     EXPECT_NEAR(a.T_W_A.linear().col(2).dot(to_centre), 1.0, 1e-12);
   }
 }

@@ -1,0 +1,204 @@
+openapi: 3.0.3
+info:
+  title: rfgraspd API
+  version: 1.0.0
+  description: >
+    One robot cell (UR5e, 2F-85, wrist D415, fixed RFID reader) that finds and retrieves
+    RFID-tagged items, also when they are hidden. Tasks are queued by priority and run one at a
+    time; their states and events are journaled and survive a restart. Errors are
+    application/problem+json (RFC 7807). With an auth file, send `Authorization: Bearer <token>`;
+    roles: viewer (read), operator (tasks, cancel, e-stop, reset), admin (plugin reloads).
+servers:
+  - url: http://127.0.0.1:8080
+security:
+  - bearer: []
+paths:
+  /v1/tasks:
+    post:
+      summary: Queue a task
+      parameters:
+        - in: header
+          name: Idempotency-Key
+          schema: {type: string, maxLength: 200}
+          description: Repeating a request with the same key returns the first task (200);
+            the same key with a different request is refused (409).
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/TaskRequest'}
+            examples:
+              retrieve: {value: {kind: retrieve, epc: "3034257BF7194E4000000001", bin: bin-0}}
+              sort: {value: {kind: sort, class: soap, bin: bin-0}}
+              inventory: {value: {kind: inventory}}
+      responses:
+        '201': {description: Queued, content: {application/json: {schema: {$ref: '#/components/schemas/Task'}}}}
+        '200': {description: The task of an earlier request with this Idempotency-Key}
+        '400': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Problem'}
+    get:
+      summary: List tasks, newest first
+      parameters:
+        - {in: query, name: state, schema: {$ref: '#/components/schemas/TaskState'}}
+        - {in: query, name: limit, schema: {type: integer, minimum: 1, maximum: 1000, default: 100}}
+      responses:
+        '200':
+          description: Tasks
+          content:
+            application/json:
+              schema: {type: object, properties: {tasks: {type: array, items: {$ref: '#/components/schemas/Task'}}}}
+  /v1/tasks/{id}:
+    get:
+      summary: One task with its report
+      parameters: [{$ref: '#/components/parameters/TaskId'}]
+      responses:
+        '200': {description: The task, content: {application/json: {schema: {$ref: '#/components/schemas/Task'}}}}
+        '404': {$ref: '#/components/responses/Problem'}
+  /v1/tasks/{id}/cancel:
+    post:
+      summary: Cancel a queued or running task
+      description: A queued task is canceled at once; a running one stops the arm safely and ends
+        as canceled. A finished task answers 409 naming its state.
+      parameters: [{$ref: '#/components/parameters/TaskId'}]
+      responses:
+        '200': {description: Canceled or cancel requested}
+        '404': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
+  /v1/tasks/{id}/requeue:
+    post:
+      summary: Queue an interrupted, failed or canceled task again (as a new task)
+      parameters: [{$ref: '#/components/parameters/TaskId'}]
+      responses:
+        '201': {description: The new task}
+        '409': {$ref: '#/components/responses/Problem'}
+  /v1/events:
+    get:
+      summary: Server-sent events
+      description: >
+        text/event-stream. Every (re)subscription first gets an `event: snapshot` (cell state and
+        unfinished tasks, and the newest event id), then the events after Last-Event-ID when that
+        header is sent, then live events. Events carry monotonic `id:` lines; types include
+        task.created, task.started, task.phase, task.grasp_attempt, task.grasp_success,
+        task.finished, cell.estop, cell.fault, cell.reset, plugin.swapped, plugin.reload_failed.
+      parameters:
+        - {in: header, name: Last-Event-ID, schema: {type: integer}}
+      responses:
+        '200': {description: The stream, content: {text/event-stream: {}}}
+  /v1/tags:
+    get:
+      summary: The tags of the latest inventory task
+      responses:
+        '200': {description: Tags with position and covariance}
+        '404': {$ref: '#/components/responses/Problem'}
+  /v1/cell:
+    get:
+      summary: The cell's state
+      responses:
+        '200': {description: Cell, content: {application/json: {schema: {$ref: '#/components/schemas/Cell'}}}}
+  /v1/cell/estop:
+    post:
+      summary: Emergency stop (motion stops at once; the cell stays stopped until reset)
+      requestBody:
+        content:
+          application/json:
+            schema: {type: object, properties: {reason: {type: string}}}
+      responses:
+        '200': {description: Cell}
+  /v1/cell/reset:
+    post:
+      summary: Clear a fault or e-stop (fails while its cause persists)
+      responses:
+        '200': {description: Cell}
+        '409': {$ref: '#/components/responses/Problem'}
+  /v1/plugins:
+    get:
+      summary: Loaded plugins per slot and the record of every swap
+      responses:
+        '200': {description: Plugins and swaps}
+  /v1/plugins/{slot}/reload:
+    post:
+      summary: Hot-reload a slot (planner | grasp_policy)
+      description: ABI check, configure, self-test, atomic swap, drain, unload. A failure keeps the
+        old plugin and says at which stage and why.
+      parameters:
+        - {in: path, name: slot, required: true, schema: {type: string, enum: [planner, grasp_policy]}}
+      requestBody:
+        content:
+          application/json:
+            schema: {type: object, properties: {path: {type: string, description: "a plugin .so; default: the configured file"}}}
+      responses:
+        '200': {description: The loaded plugin}
+        '404': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+  /healthz:
+    get: {summary: Liveness, security: [], responses: {'200': {description: Live}, '503': {description: Shutting down}}}
+  /readyz:
+    get: {summary: Readiness (cell up, both plugin slots loaded), security: [], responses: {'200': {description: Ready}, '503': {description: Not ready, with the reason}}}
+  /metrics:
+    get: {summary: Prometheus metrics, security: [], responses: {'200': {description: Text exposition format 0.0.4}}}
+components:
+  securitySchemes:
+    bearer: {type: http, scheme: bearer}
+  parameters:
+    TaskId: {in: path, name: id, required: true, schema: {type: string, example: t-1}}
+  responses:
+    Problem:
+      description: An RFC 7807 problem
+      content:
+        application/problem+json:
+          schema:
+            type: object
+            properties: {type: {type: string}, title: {type: string}, status: {type: integer}, detail: {type: string}}
+  schemas:
+    TaskState: {type: string, enum: [queued, running, succeeded, failed, canceled, interrupted]}
+    Phase: {type: string, enum: [queued, localizing, exploring, grasping, verifying, placing, done]}
+    TaskRequest:
+      type: object
+      required: [kind]
+      additionalProperties: false
+      properties:
+        kind: {type: string, enum: [retrieve, sort, inventory]}
+        epc: {type: string, pattern: '^[0-9A-Fa-f]{24}$', description: retrieve - the tag's 96-bit EPC}
+        class: {type: string, description: sort - the item class from the EPC catalog}
+        bin: {type: string, description: retrieve/sort - the place bin; default the cell's}
+        place_position: {type: array, items: {type: number}, minItems: 3, maxItems: 3, description: retrieve - place here (m, world) instead of a bin}
+        priority: {type: integer, default: 0, description: higher runs first}
+        max_grasp_attempts: {type: integer, default: 10}
+        max_exploration_m: {type: number, default: 5.0}
+    Task:
+      type: object
+      properties:
+        id: {type: string}
+        kind: {type: string}
+        state: {$ref: '#/components/schemas/TaskState'}
+        phase: {$ref: '#/components/schemas/Phase'}
+        spec: {$ref: '#/components/schemas/TaskRequest'}
+        created_at: {type: string, format: date-time}
+        started_at: {type: string, format: date-time}
+        finished_at: {type: string, format: date-time}
+        failure_reason: {type: string}
+        cancel_requested: {type: boolean}
+        report:
+          type: object
+          properties:
+            traveled_m: {type: number}
+            traveled_until_grasp_m: {type: number}
+            exploration_m: {type: number}
+            grasp_attempts: {type: integer}
+            grasp_successes: {type: integer}
+            phases: {type: array, items: {type: object}}
+            items: {type: array, items: {type: object}}
+            inventory: {type: array, items: {type: object}}
+    Cell:
+      type: object
+      properties:
+        name: {type: string}
+        hardware: {type: string, enum: [sim, real]}
+        mode: {type: string, enum: [idle, busy, fault, estop]}
+        fault: {type: string}
+        q_rad: {type: array, items: {type: number}}
+        gripper: {type: object}
+        running_task: {type: string}
+        queued_tasks: {type: integer}

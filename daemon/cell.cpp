@@ -1,0 +1,148 @@
+#include "daemon/cell.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "core/rf/epc.hpp"
+#include "sim/scene/generator.hpp"
+#include "sim/scene/scenario_yaml.hpp"
+
+namespace rfgrasp::daemon {
+
+namespace {
+
+// CellControl over the hardware interfaces.
+class HardwareControl final : public CellControl {
+ public:
+  HardwareControl(hw::Arm& arm, hw::Gripper& gripper) : arm_(arm), gripper_(gripper) {}
+  api::CellStatus status() override {
+    api::CellStatus s;
+    if (auto js = arm_.jointState()) s.q_rad.assign(js->q.data(), js->q.data() + kArmDof);
+    if (auto g = gripper_.state()) {
+      s.gripper_width_m = g->width_m;
+      s.gripper_object_detected = g->object_detected;
+    }
+    return s;
+  }
+  void emergencyStop() override { arm_.stop(); }
+  Expected<void> reset() override { return arm_.resetFault(); }
+
+ private:
+  hw::Arm& arm_;
+  hw::Gripper& gripper_;
+};
+
+}  // namespace
+
+Expected<std::shared_ptr<const robot::RobotModel>> loadRobot(const config::CellConfig& cfg) {
+  robot::ChainSpec spec{cfg.robot.base_link, cfg.robot.flange_link, cfg.robot.tcp_link,
+                        cfg.robot.camera_link};
+  auto model = robot::RobotModel::loadFile(cfg.robot.urdf_path, spec);
+  if (!model) return std::unexpected(model.error());
+  model->setBasePose(cfg.robot.T_W_B);
+  model->setAccelerationLimits(cfg.robot.acceleration_limits_rad_s2);
+  if (cfg.camera.T_F_C) model->setHandEye(*cfg.camera.T_F_C);
+  if (auto ok = model->checkLimits(cfg.robot.home_q_rad); !ok) {
+    return std::unexpected(ok.error().withContext(cfg.source_path + ": robot.home_q_rad"));
+  }
+  return std::make_shared<const robot::RobotModel>(std::move(*model));
+}
+
+Expected<sim::Scene> simScene(const config::CellConfig& cfg, const robot::RobotModel& robot) {
+  if (!cfg.scenario_path.empty()) {
+    auto scene = sim::loadScenarioFile(cfg.scenario_path);
+    if (!scene) return std::unexpected(scene.error());
+    return scene;
+  }
+  sim::GeneratorOptions g;
+  g.kind = sim::ScenarioKind::kOcclusion;
+  g.num_occluders = cfg.sim_occluders;
+  g.seed = cfg.sim_seed;
+  g.initial_q = cfg.robot.home_q_rad;
+  g.initial_q_jitter_rad = 0.0;
+  g.intrinsics = cfg.camera.intrinsics;
+  g.camera_pose = [&robot](const JointVector& q) { return robot.cameraPose(q); };
+  return sim::generateScenario(g);
+}
+
+engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scene* scene) {
+  engine::EngineConfig e;
+  e.home_q = cfg.robot.home_q_rad;
+  e.workspace_W = cfg.workspace.bounds_W;
+  e.table_height_m = cfg.workspace.table_height_m;
+  e.map.workspace_W = cfg.workspace.bounds_W;
+  e.map.table_height_m = cfg.workspace.table_height_m;
+  e.read_cycle_s = cfg.rf.read_cycle_s;
+  if (scene != nullptr) {
+    for (const auto& bin : scene->place_bins) {
+      // Drop point: above the bin's centre, clear of its rim.
+      e.bins[bin.name] = bin.T_W_O * geometry::Vec3(0, 0, bin.size_m.z() + 0.12);
+      if (e.default_bin.empty()) e.default_bin = bin.name;
+    }
+  }
+  // Set aside other items at the table's far corner, away from the bins.
+  e.set_aside_p_W = geometry::Vec3(cfg.workspace.bounds_W.min.x() + 0.1,
+                                   cfg.workspace.bounds_W.max.y() - 0.1,
+                                   cfg.workspace.table_height_m);
+  return e;
+}
+
+Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
+                                          std::shared_ptr<const robot::RobotModel> robot,
+                                          PluginHost& plugins) {
+  if (cfg.hardware == config::HardwareKind::kReal) {
+    return fail(ErrorCode::kFailedPrecondition,
+                fmt::format("{}: cell.hardware is 'real', but this build has no drivers for the "
+                            "UR5e, 2F-85, D415 or the RFID reader; use 'sim'",
+                            cfg.source_path));
+  }
+  auto cell = std::make_unique<Cell>();
+  cell->config = cfg;
+  cell->robot = robot;
+  auto scene = simScene(cfg, *robot);
+  if (!scene) return std::unexpected(scene.error());
+  sim::SimCellOptions opts = sim::simCellOptions(cfg);
+  auto sim = sim::SimCell::create(*scene, *robot, opts);
+  if (!sim) return std::unexpected(sim.error());
+  cell->sim = std::move(*sim);
+  spdlog::info("simulated cell: scene '{}' with {} objects, {} occluders, {} covers, {} bins",
+               scene->name, scene->objects.size(), scene->occluders.size(), scene->covers.size(),
+               scene->place_bins.size());
+
+  rf::LocalizerConfig lc;
+  lc.offset_model = cfg.rf.reference_tags.empty() ? rf::OffsetModel::kPerTagAntenna
+                                                  : rf::OffsetModel::kCalibratedAntennas;
+  auto localizer = rf::Localizer::create(cell->sim->rfReader().antennas(), lc);
+  if (!localizer) return std::unexpected(localizer.error().withContext("RF localizer"));
+  if (!cfg.rf.reference_tags.empty()) {
+    // Installation: read the reference tags, calibrate, and take the posts away.
+    std::vector<rf::ReferenceTag> refs;
+    for (const auto& r : cfg.rf.reference_tags) {
+      auto epc = rf::parseEpcHex(r.epc_hex);
+      if (!epc) return std::unexpected(epc.error().withContext(cfg.source_path + ": rf.reference_tags"));
+      refs.push_back({*epc, r.p_W});
+    }
+    if (auto ok = engine::calibrateRf(cell->sim->rfReader(), refs, *localizer); !ok) {
+      return std::unexpected(ok.error());
+    }
+    cell->sim->removeReferenceTags();
+    spdlog::info("RF antennas calibrated from {} reference tags", refs.size());
+  }
+  rf::ClassCatalog catalog;
+  if (!cfg.rf.catalog_path.empty()) {
+    auto c = rf::loadClassCatalog(cfg.rf.catalog_path);
+    if (!c) return std::unexpected(c.error());
+    catalog = std::move(*c);
+  }
+  hw::Arm& arm = cell->sim->arm();
+  hw::Gripper& gripper = cell->sim->gripper();
+  cell->control = std::make_unique<HardwareControl>(arm, gripper);
+  engine::Devices dev{arm, gripper, cell->sim->camera(), cell->sim->rfReader()};
+  cell->engine = std::make_unique<engine::MechanicalSearch>(
+      dev, robot, std::move(*localizer), std::move(catalog),
+      engineConfig(cfg, &cell->sim->scene()), [&plugins] { return plugins.planner(); },
+      [&plugins] { return plugins.graspPolicy(); });
+  return cell;
+}
+
+}  // namespace rfgrasp::daemon

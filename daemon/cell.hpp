@@ -1,0 +1,39 @@
+#pragma once
+// The composition root's cell: from a cell config, the robot model, the hardware (the simulated
+// cell unless real hardware is configured), the localizer and catalog, and the engine, wired to
+// the plugin host's slots. The only place that knows which hardware it has.
+
+#include <memory>
+
+#include "core/config/cell_config.hpp"
+#include "core/engine/mechanical_search.hpp"
+#include "daemon/plugin_host.hpp"
+#include "daemon/task_service.hpp"
+#include "sim/drivers/sim_cell.hpp"
+
+namespace rfgrasp::daemon {
+
+struct Cell {
+  config::CellConfig config;
+  std::shared_ptr<const robot::RobotModel> robot;
+  std::unique_ptr<sim::SimCell> sim;  ///< the simulated cell (empty with real hardware)
+  std::unique_ptr<CellControl> control;
+  std::unique_ptr<engine::MechanicalSearch> engine;
+};
+
+/// Loads the robot model of a cell config (base pose, hand-eye, acceleration limits applied).
+Expected<std::shared_ptr<const robot::RobotModel>> loadRobot(const config::CellConfig& cfg);
+
+/// The scene of a simulated cell: the config's scenario file, or a generated one (seeded).
+Expected<sim::Scene> simScene(const config::CellConfig& cfg, const robot::RobotModel& robot);
+
+/// Builds the cell. Real hardware is refused with a message: this build ships no drivers for
+/// it (see the README).
+Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
+                                          std::shared_ptr<const robot::RobotModel> robot,
+                                          PluginHost& plugins);
+
+/// The engine's settings for a cell (bins from the scene when simulated).
+engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scene* scene);
+
+}  // namespace rfgrasp::daemon

@@ -1,0 +1,156 @@
+#include "daemon/daemon.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <systemd/sd-daemon.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <thread>
+
+#include "api/codecs.hpp"
+#include "api/http_server.hpp"
+#include "api/openapi_text.hpp"
+#include "daemon/cell.hpp"
+#include "daemon/journal.hpp"
+#include "daemon/task_service.hpp"
+
+namespace rfgrasp::daemon {
+
+int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
+  auto cfg = config::loadCellConfig(o.config_path);
+  if (!cfg) {
+    spdlog::critical("{}", cfg.error().message);
+    return 2;
+  }
+  if (!o.listen.empty()) cfg->api.listen = o.listen;
+  if (!o.unix_socket.empty()) cfg->api.unix_socket = o.unix_socket;
+  if (!o.plugin_dir.empty()) cfg->plugins.dir = o.plugin_dir;
+
+  std::error_code ec;
+  std::filesystem::create_directories(o.data_dir, ec);
+  if (ec) {
+    spdlog::critical("cannot create the data folder '{}': {}", o.data_dir, ec.message());
+    return 2;
+  }
+  auto journal = Journal::open((std::filesystem::path(o.data_dir) / "journal.db").string());
+  if (!journal) {
+    spdlog::critical("{}", journal.error().message);
+    return 2;
+  }
+  auto robot = loadRobot(*cfg);
+  if (!robot) {
+    spdlog::critical("{}", robot.error().message);
+    return 2;
+  }
+  auto auth = o.auth_file.empty() ? Expected<api::Authorizer>(api::Authorizer::open())
+                                  : api::Authorizer::fromFile(o.auth_file);
+  if (!auth) {
+    spdlog::critical("{}", auth.error().message);
+    return 2;
+  }
+  if (!auth->enabled()) {
+    spdlog::warn("no --auth token file: the API is open to every local caller (admin role)");
+  }
+
+  PluginHostOptions po;
+  po.plugin_dir = cfg->plugins.dir;
+  po.planner_name = cfg->plugins.planner.name;
+  po.planner_params_yaml = cfg->plugins.planner.params_yaml;
+  po.grasp_name = cfg->plugins.grasp_policy.name;
+  po.grasp_params_yaml = cfg->plugins.grasp_policy.params_yaml;
+  po.grasp_data_dir = cfg->plugins.data_dir;
+  po.copy_dir = (std::filesystem::path(o.data_dir) / "plugin-copies").string();
+  po.seed = cfg->sim_seed;
+  Journal& j = **journal;
+  PluginHost plugins(*robot, po, [&j](const plugin::SwapRecord& r) {
+    api::SwapView v;
+    v.slot = r.slot;
+    v.path = r.path;
+    v.from_version = r.from ? r.from->name + " " + r.from->version : "";
+    v.to_version = r.to ? r.to->name + " " + r.to->version : "";
+    v.ok = r.ok;
+    v.stage = r.stage;
+    v.message = r.message;
+    v.at = api::nowRfc3339();
+    if (auto ok = j.recordSwap(v); !ok) spdlog::error("{}", ok.error().message);
+  });
+  if (auto ok = plugins.loadConfigured(); !ok) {
+    // Serve anyway: the slot can be fixed by a reload; /readyz says what is missing.
+    spdlog::error("{}", ok.error().message);
+  }
+
+  auto cell = buildCell(*cfg, *robot, plugins);
+  if (!cell) {
+    spdlog::critical("{}", cell.error().message);
+    return 2;
+  }
+  TaskService service(j, *(*cell)->engine, *(*cell)->control, plugins,
+                      TaskServiceOptions{cfg->name, config::toString(cfg->hardware)});
+  if (auto ok = service.start(); !ok) {
+    spdlog::critical("{}", ok.error().message);
+    return 1;
+  }
+  api::Router router(service, *auth, std::string(api::kOpenApiYaml));
+  api::ServerOptions so;
+  so.listen = cfg->api.listen;
+  so.unix_socket = cfg->api.unix_socket;
+  auto server = api::HttpServer::start(router, so);
+  if (!server) {
+    spdlog::critical("{}", server.error().message);
+    service.shutdown("could not start the HTTP server");
+    return 2;
+  }
+  if (auto ok = plugins.startWatching([&service](const std::string& slot,
+                                                 const Expected<api::PluginStatus>& r) {
+        if (r) {
+          service.publish("plugin.swapped", "",
+                          fmt::format("{{\"slot\": \"{}\", \"version\": \"{}\", \"trigger\": "
+                                      "\"file\"}}",
+                                      slot, r->version));
+        } else {
+          service.publish("plugin.reload_failed", "",
+                          fmt::format("{{\"slot\": \"{}\", \"trigger\": \"file\"}}", slot));
+        }
+      });
+      !ok) {
+    spdlog::warn("plugin hot reload by file is off: {}", ok.error().message);
+  }
+  spdlog::info("rfgraspd serving cell '{}' ({}) on http://{}{}", cfg->name,
+               config::toString(cfg->hardware),
+               cfg->api.listen.substr(0, cfg->api.listen.rfind(':') + 1) +
+                   std::to_string((*server)->port()),
+               cfg->api.unix_socket.empty() ? "" : " and unix:" + cfg->api.unix_socket);
+  sd_notify(0, "READY=1");
+
+  // systemd watchdog: ping at half the configured interval while the service is live.
+  std::atomic<bool> running{true};
+  std::thread watchdog;
+  std::uint64_t usec = 0;
+  if (sd_watchdog_enabled(0, &usec) > 0 && usec > 0) {
+    watchdog = std::thread([&] {
+      while (running) {
+        if (service.live()) sd_notify(0, "WATCHDOG=1");
+        std::this_thread::sleep_for(std::chrono::microseconds(usec / 2));
+      }
+    });
+  }
+
+  int sig = 0;
+  sigwait(&signals, &sig);
+  spdlog::info("received {}; draining", sig == SIGTERM ? "SIGTERM" : "SIGINT");
+  sd_notify(0, "STOPPING=1");
+  service.shutdown(fmt::format("the daemon received {} while this task was running",
+                               sig == SIGTERM ? "SIGTERM" : "SIGINT"));
+  (*server)->stop();
+  plugins.stopWatching();
+  running = false;
+  if (watchdog.joinable()) watchdog.join();
+  spdlog::info("rfgraspd stopped");
+  return 0;
+}
+
+}  // namespace rfgrasp::daemon

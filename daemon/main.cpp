@@ -1,0 +1,31 @@
+// rfgraspd: the cell daemon. Thin: parse flags, compose, serve, drain on SIGTERM.
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "daemon/daemon.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"rfgraspd: RF-visual mechanical search on one robot cell, over a REST/SSE API"};
+  rfgrasp::daemon::DaemonOptions o;
+  o.config_path = std::string(RFGRASP_SOURCE_DIR) + "/configs/cells/sim-default.yaml";
+  app.add_option("--config", o.config_path, "cell config YAML")->capture_default_str();
+  app.add_option("--listen", o.listen, "HOST:PORT to serve on (overrides the config)");
+  app.add_option("--unix", o.unix_socket, "also serve on this Unix socket");
+  app.add_option("--data-dir", o.data_dir, "journal and state folder")->capture_default_str();
+  app.add_option("--plugin-dir", o.plugin_dir, "plugin folder (overrides the config)");
+  app.add_option("--auth", o.auth_file, "bearer token file (YAML); without it the API is open");
+  CLI11_PARSE(app, argc, argv);
+
+  // SIGTERM / SIGINT are handled by a dedicated thread inside the daemon (sigwait), so block
+  // them here before any thread starts.
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  return rfgrasp::daemon::runDaemon(o, set);
+}
