@@ -11,3 +11,9 @@ if(TARGET grasp_rf_dqn_test)
     RFGRASP_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins"
     RFGRASP_WEIGHTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/weights")
 endif()
+
+rfgrasp_benchmark(grasp_decide_bench SOURCES bench/decide_bench.cpp LIBS rfgrasp::dqn_core)
+if(TARGET grasp_decide_bench)
+  target_compile_definitions(grasp_decide_bench PRIVATE
+    RFGRASP_WEIGHTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/weights")
+endif()

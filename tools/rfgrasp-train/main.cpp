@@ -2,7 +2,10 @@
 //
 //   rfgrasp-train --iterations 400 --seed 7 --out train-out [--color] [--resume]
 //                 [--checkpoint-every 25] [--init WEIGHTS] [--threads 1] [--lr 1e-4]
-//                 [--crop-px 224] [--max-objects 8] [--max-occluders 1] [--robot URDF]
+//                 [--crop-px 224] [--min-objects 3] [--max-objects 8] [--max-occluders 1]
+//                 [--optimizer sgd|adam] [--curriculum ITERS] [--easy-max-objects 4]
+//                 [--replay-batch 1] [--eps-start 0.5] [--eps-end 0.1] [--eps-decay 0.995]
+//                 [--max-attempts 5] [--robot URDF]
 //   rfgrasp-train --evaluate WEIGHTS --episodes 20 --seed 9000 [--color]
 //
 // Writes OUT/network.pt (the weights), OUT/curve.csv, OUT/curve.png and a checkpoint in
@@ -32,7 +35,10 @@ int usage(const std::string& why) {
   std::cerr << "rfgrasp-train: " << why
             << "\nusage: rfgrasp-train --iterations N --seed S --out DIR [--color] [--resume]\n"
                "       [--checkpoint-every K] [--init WEIGHTS] [--threads T] [--lr LR]\n"
-               "       [--crop-px P] [--max-objects N] [--max-occluders M] [--robot URDF]\n"
+               "       [--crop-px P] [--min-objects N] [--max-objects N] [--max-occluders M]\n"
+               "       [--optimizer sgd|adam] [--curriculum ITERS] [--easy-max-objects N]\n"
+               "       [--replay-batch K] [--eps-start E] [--eps-end E] [--eps-decay D]\n"
+               "       [--max-attempts A] [--robot URDF]\n"
                "       rfgrasp-train --evaluate WEIGHTS --episodes E --seed S [--color]\n";
   return 2;
 }
@@ -72,7 +78,21 @@ int main(int argc, char** argv) {
   cfg.policy.crop_px = static_cast<int>(num("crop-px", 224));
   cfg.max_objects = static_cast<int>(num("max-objects", cfg.max_objects));
   cfg.max_occluders = static_cast<int>(num("max-occluders", cfg.max_occluders));
+  cfg.min_objects = static_cast<int>(num("min-objects", cfg.min_objects));
   cfg.sgd.learning_rate = num("lr", cfg.sgd.learning_rate);
+  if (opt.count("optimizer")) {
+    if (opt["optimizer"] != "sgd" && opt["optimizer"] != "adam") {
+      return usage("--optimizer is sgd or adam");
+    }
+    cfg.sgd.adam = opt["optimizer"] == "adam";
+  }
+  cfg.curriculum_iterations = static_cast<int>(num("curriculum", cfg.curriculum_iterations));
+  cfg.easy_max_objects = static_cast<int>(num("easy-max-objects", cfg.easy_max_objects));
+  cfg.replay_batch = static_cast<int>(num("replay-batch", cfg.replay_batch));
+  cfg.epsilon_start = num("eps-start", cfg.epsilon_start);
+  cfg.epsilon_end = num("eps-end", cfg.epsilon_end);
+  cfg.epsilon_decay = num("eps-decay", cfg.epsilon_decay);
+  cfg.max_attempts = static_cast<int>(num("max-attempts", cfg.max_attempts));
 
   if (opt.count("evaluate")) {
     train::EvalConfig ec;

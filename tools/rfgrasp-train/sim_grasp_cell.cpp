@@ -106,17 +106,13 @@ Expected<bool> SimGraspCell::moveTo(const Pose& target) {
   return r->status == hw::ExecutionResult::Status::kCompleted;
 }
 
-namespace {
-// Tcp z down; fingers close along the tcp's y axis, turned to the decision's yaw.
-Pose topDown(const Vec3& p, double yaw) {
+Pose topDownPose(const Vec3& p_W, double yaw_rad) {
   Pose T = Pose::Identity();
-  T.linear() = (Eigen::AngleAxisd(yaw - M_PI / 2, Vec3::UnitZ()) *
-                Eigen::AngleAxisd(M_PI, Vec3::UnitX()))
+  T.linear() = (Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ()) * Eigen::AngleAxisd(M_PI, Vec3::UnitX()))
                    .toRotationMatrix();
-  T.translation() = p;
+  T.translation() = p_W;
   return T;
 }
-}  // namespace
 
 Expected<GraspOutcome> SimGraspCell::execute(const plugin::GraspDecision& grasp) {
   GraspOutcome out;
@@ -126,20 +122,20 @@ Expected<GraspOutcome> SimGraspCell::execute(const plugin::GraspDecision& grasp)
   double yaw = grasp.yaw_rad;
   {
     const Vec3 above = grasp.p_W + Vec3(0, 0, options_.approach_height_m);
-    auto a = robot_->inverseKinematicsNearest(topDown(above, yaw), q0);
-    auto b = robot_->inverseKinematicsNearest(topDown(above, yaw + M_PI), q0);
+    auto a = robot_->inverseKinematicsNearest(topDownPose(above, yaw), q0);
+    auto b = robot_->inverseKinematicsNearest(topDownPose(above, yaw + M_PI), q0);
     if (b && (!a || (*b - q0).norm() < (*a - q0).norm())) yaw += M_PI;
   }
   const Vec3 above = grasp.p_W + Vec3(0, 0, options_.approach_height_m);
-  bool ok = moveTo(topDown(above, yaw)).value_or(false);
-  if (ok) ok = moveTo(topDown(grasp.p_W, yaw)).value_or(false);
+  bool ok = moveTo(topDownPose(above, yaw)).value_or(false);
+  if (ok) ok = moveTo(topDownPose(grasp.p_W, yaw)).value_or(false);
   if (!ok) {
     out.faulted = true;
     out.note = world_->armFault().active() ? world_->armFault().message : "unreachable";
   } else {
     world_->closeGripper(options_.gripper_force_n, 0.1);
     const Vec3 lift(grasp.p_W.x(), grasp.p_W.y(), options_.lift_height_m);
-    if (!moveTo(topDown(lift, yaw)).value_or(false)) out.note = "lift stopped";
+    if (!moveTo(topDownPose(lift, yaw)).value_or(false)) out.note = "lift stopped";
     out.held = world_->heldGroup();
   }
   out.target = out.held && *out.held == target_;

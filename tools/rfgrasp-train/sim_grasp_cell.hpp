@@ -42,6 +42,11 @@ struct GraspOutcome {
 double graspReward(bool held_something, bool held_target, const geometry::Vec3& p_target_W,
                    const geometry::Vec3& g_W, double rho_m = 0.007);
 
+/// The top-down grasp pose of a GraspDecision, exactly as the engine executes it
+/// (core/engine/mechanical_search.cpp): tcp z pointing down (Rx(pi)), then yaw about world z;
+/// the fingers close along the tcp's y axis, so yaw 0 closes them along world +-y.
+geometry::Pose topDownPose(const geometry::Vec3& p_W, double yaw_rad);
+
 class SimGraspCell {
  public:
   static Expected<std::unique_ptr<SimGraspCell>> create(sim::Scene scene,

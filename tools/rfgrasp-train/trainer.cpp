@@ -63,10 +63,15 @@ Expected<void> Trainer::newEpisode() {
     } else {
       sim::GeneratorOptions g;
       g.kind = sim::ScenarioKind::kOcclusion;
+      const bool easy = iteration_ < config_.curriculum_iterations;
       g.num_occluders =
-          std::uniform_int_distribution<int>(config_.min_occluders, config_.max_occluders)(rng_);
-      g.num_objects =
-          std::uniform_int_distribution<int>(config_.min_objects, config_.max_objects)(rng_);
+          easy ? 0
+               : std::uniform_int_distribution<int>(config_.min_occluders,
+                                                    config_.max_occluders)(rng_);
+      g.num_objects = easy ? std::uniform_int_distribution<int>(config_.easy_min_objects,
+                                                                config_.easy_max_objects)(rng_)
+                           : std::uniform_int_distribution<int>(config_.min_objects,
+                                                                config_.max_objects)(rng_);
       g.occlusion = sim::TargetOcclusion::kPartial;
       g.seed = scene_seed;
       scene = sim::generateScenario(g);
@@ -197,22 +202,43 @@ Expected<CurveRow> Trainer::step() {
   }
   e.label = label;
 
-  std::vector<double> q_before;
-  auto loss = net_->trainStep({{&executed_input, action.rotation, action.row, action.col, label}},
-                              &q_before);
-  if (!loss) return std::unexpected(loss.error());
-  row.loss = *loss;
-  e.surprise = std::abs(q_before.front() - label);
+  // One step on the executed sample and replay_batch replayed ones (paper: one replay per
+  // grasp; more per step make each simulated grasp count for more).
   replay_.push_back(std::move(e));
-
-  if (auto idx = pickReplay(replay_.size() - 1)) {
-    Experience& r = replay_[*idx];
-    const dqn::QInput in = inputOf(r);
-    std::vector<double> qr;
-    auto rl = net_->trainStep({{&in, r.action.rotation, r.action.row, r.action.col, r.label}}, &qr);
-    if (!rl) return std::unexpected(rl.error());
-    row.replay_loss = *rl;
-    r.surprise = std::abs(qr.front() - r.label);
+  const std::size_t executed = replay_.size() - 1;
+  std::vector<std::size_t> picked{executed};
+  for (int k = 0; k < config_.replay_batch; ++k) {
+    if (auto idx = pickReplay(executed)) {
+      if (std::find(picked.begin(), picked.end(), *idx) == picked.end()) picked.push_back(*idx);
+    }
+  }
+  std::vector<dqn::QInput> inputs;
+  inputs.reserve(picked.size());
+  inputs.push_back(executed_input);
+  for (std::size_t k = 1; k < picked.size(); ++k) inputs.push_back(inputOf(replay_[picked[k]]));
+  std::vector<dqn::TrainSample> samples;
+  for (std::size_t k = 0; k < picked.size(); ++k) {
+    const Experience& x = replay_[picked[k]];
+    samples.push_back({&inputs[k], x.action.rotation, x.action.row, x.action.col, x.label});
+  }
+  std::vector<double> q_before;
+  auto loss = net_->trainStep(samples, &q_before);
+  if (!loss) return std::unexpected(loss.error());
+  for (std::size_t k = 0; k < picked.size(); ++k) {
+    Experience& x = replay_[picked[k]];
+    x.surprise = std::abs(q_before[k] - x.label);
+  }
+  const auto huber = [](double d) {
+    d = std::abs(d);
+    return d < 1.0 ? 0.5 * d * d : d - 0.5;
+  };
+  row.loss = huber(q_before.front() - label);
+  if (picked.size() > 1) {
+    double rl = 0.0;
+    for (std::size_t k = 1; k < picked.size(); ++k) {
+      rl += huber(q_before[k] - replay_[picked[k]].label);
+    }
+    row.replay_loss = rl / static_cast<double>(picked.size() - 1);
   }
 
   if (terminal || current_->attempts >= config_.max_attempts) current_.reset();

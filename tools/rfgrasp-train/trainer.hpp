@@ -43,6 +43,12 @@ struct TrainerConfig {
   double rf_sigma_m = 0.01;      ///< simulated RF localization error (per axis, x and y)
   int min_occluders = 0, max_occluders = 1;
   int min_objects = 3, max_objects = 8;
+  /// Curriculum: the first curriculum_iterations iterations draw easy scenes (no occluders,
+  /// easy_min_objects..easy_max_objects objects); 0 disables it.
+  int curriculum_iterations = 0;
+  int easy_min_objects = 1, easy_max_objects = 4;
+  /// Replayed experiences trained with each executed grasp (in the same step).
+  int replay_batch = 1;
   std::uint64_t max_scene_seed = 9000;  ///< scene seeds are drawn in [0, max_scene_seed)
   int success_window = 50;
   int checkpoint_every = 25;

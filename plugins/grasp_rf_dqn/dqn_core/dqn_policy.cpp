@@ -146,7 +146,7 @@ plugin::GraspDecision toDecision(const PreparedState& state, const Action& actio
   d.p_W = m.pixelCenter_W(action.row, action.col);
   d.p_W.z() = m.origin_W.z() + std::max(static_cast<double>(top) - params.grasp_depth_m,
                                         params.min_tcp_z_m);
-  d.yaw_rad = rotationAngle(action.rotation);
+  d.yaw_rad = graspYaw(action.rotation);
   d.q_value = action.q;
   d.rotation_index = action.rotation;
   d.row = action.row;

@@ -13,6 +13,7 @@ namespace nn = torch::nn;
 namespace F = torch::nn::functional;
 
 double rotationAngle(int i) { return M_PI * static_cast<double>(i) / kRotations; }
+double graspYaw(int i) { return rotationAngle(i) - M_PI / 2; }
 
 bool QInput::valid() const {
   const std::size_t n = static_cast<std::size_t>(size_px) * size_px;
@@ -22,7 +23,7 @@ bool QInput::valid() const {
 
 namespace {
 
-constexpr std::int64_t kFormatVersion = 1;
+constexpr std::int64_t kFormatVersion = 2;  // 2: half-resolution trunk (16-24-32-32, 32)
 
 nn::Conv2d conv(int in, int out, int k, int stride, int dilation = 1) {
   return nn::Conv2d(nn::Conv2dOptions(in, out, k)
@@ -31,22 +32,23 @@ nn::Conv2d conv(int in, int out, int k, int stride, int dilation = 1) {
                         .dilation(dilation));
 }
 
+// Trunk of one stream, reading the half-resolution input (4 mm per pixel for the default
+// 224 px crop): 1/8 of the crop's resolution at the output, receptive field 27 px of the
+// half-resolution input (about 11 cm, the mask's side).
 struct TrunkImpl : nn::Module {
   explicit TrunkImpl(int in) {
     c1 = register_module("c1", conv(in, 16, 3, 2));
-    c2 = register_module("c2", conv(16, 32, 3, 2));
-    c3 = register_module("c3", conv(32, 32, 3, 1));
-    c4 = register_module("c4", conv(32, 48, 3, 2));
-    c5 = register_module("c5", conv(48, 48, 3, 1, 2));
+    c2 = register_module("c2", conv(16, 24, 3, 1));
+    c3 = register_module("c3", conv(24, 32, 3, 2));
+    c4 = register_module("c4", conv(32, 32, 3, 1, 2));
   }
   torch::Tensor forward(torch::Tensor x) {
     x = torch::relu(c1(x));
     x = torch::relu(c2(x));
     x = torch::relu(c3(x));
-    x = torch::relu(c4(x));
-    return torch::relu(c5(x));
+    return torch::relu(c4(x));
   }
-  nn::Conv2d c1{nullptr}, c2{nullptr}, c3{nullptr}, c4{nullptr}, c5{nullptr};
+  nn::Conv2d c1{nullptr}, c2{nullptr}, c3{nullptr}, c4{nullptr};
 };
 TORCH_MODULE(Trunk);
 
@@ -54,17 +56,13 @@ struct NetImpl : nn::Module {
   NetImpl() {
     color = register_module("color", Trunk(3));
     depth = register_module("depth", Trunk(3));
-    h1 = register_module("h1", conv(96, 64, 1, 1));
-    h2 = register_module("h2", conv(64, 1, 1, 1));
+    h1 = register_module("h1", conv(64, 32, 1, 1));
+    h2 = register_module("h2", conv(32, 1, 1, 1));
   }
-  /// color, depth: [N, 3, S, S] -> [N, 1, S, S]
+  /// color, depth: [N, 3, S/2, S/2] (already rotated, half resolution) -> [N, 1, S/8, S/8]
   torch::Tensor forward(const torch::Tensor& c, const torch::Tensor& d) {
     auto f = torch::cat({color(c), depth(d)}, 1);
-    f = h2(torch::relu(h1(f)));
-    return F::interpolate(f, F::InterpolateFuncOptions()
-                                 .size(std::vector<std::int64_t>{c.size(2), c.size(3)})
-                                 .mode(torch::kBilinear)
-                                 .align_corners(false));
+    return h2(torch::relu(h1(f)));
   }
   Trunk color{nullptr}, depth{nullptr};
   nn::Conv2d h1{nullptr}, h2{nullptr};
@@ -105,47 +103,71 @@ std::string flatKey(const std::string& name) {
 }  // namespace
 
 struct QNetwork::Impl {
-  Net net;
-  std::unique_ptr<torch::optim::SGD> optimizer;
+  Net net{nullptr};
+  std::unique_ptr<torch::optim::Optimizer> optimizer;
   TrainOptions train;
 
   void makeOptimizer() {
-    optimizer = std::make_unique<torch::optim::SGD>(
-        net->parameters(), torch::optim::SGDOptions(train.learning_rate)
-                               .momentum(train.momentum)
-                               .weight_decay(train.weight_decay));
+    if (train.adam) {
+      optimizer = std::make_unique<torch::optim::Adam>(
+          net->parameters(),
+          torch::optim::AdamOptions(train.learning_rate).weight_decay(train.weight_decay));
+    } else {
+      optimizer = std::make_unique<torch::optim::SGD>(
+          net->parameters(), torch::optim::SGDOptions(train.learning_rate)
+                                 .momentum(train.momentum)
+                                 .weight_decay(train.weight_decay));
+    }
   }
 
   struct Inputs {
-    torch::Tensor color, depth, kernel;  // [1,3,S,S], [1,3,S,S], [1,1,S,S]
+    torch::Tensor color, depth;  // [1,3,S/2,S/2] each (2 x 2 averaged)
+    torch::Tensor kernel;        // [1,1,S,S]
   };
   static Inputs tensors(const QInput& in) {
     const std::int64_t S = in.size_px;
     Inputs t;
-    t.color = torch::from_blob(const_cast<float*>(in.color.data()), {1, 3, S, S}).clone();
-    auto d = torch::from_blob(const_cast<float*>(in.depth.data()), {1, 1, S, S});
+    const auto c = torch::from_blob(const_cast<float*>(in.color.data()), {1, 3, S, S});
+    const auto d = torch::from_blob(const_cast<float*>(in.depth.data()), {1, 1, S, S});
     t.kernel = torch::from_blob(const_cast<float*>(in.kernel.data()), {1, 1, S, S}).clone();
-    t.depth = torch::cat({d, d, t.kernel}, 1);
+    // The trunk reads the crop at half resolution (4 mm for the default 2 mm heightmaps): four
+    // times fewer pixels per rotation, the receptive field in metres unchanged.
+    t.color = F::avg_pool2d(c, F::AvgPool2dFuncOptions(2));
+    t.depth = F::avg_pool2d(torch::cat({d, d, t.kernel}, 1), F::AvgPool2dFuncOptions(2));
     return t;
   }
 
-  /// Q-maps of the given rotations of one input, kernel applied: [R, 1, S, S].
-  torch::Tensor forward(const Inputs& in, const std::vector<double>& angles) {
+  /// Q-maps of the given rotations of one input, kernel applied: [R, 1, S, S]. All rotations go
+  /// through the trunks as one batch.
+  torch::Tensor forward(const Inputs& in, const std::vector<double>& angles,
+                        bool apply_kernel = true) {
     const std::int64_t R = static_cast<std::int64_t>(angles.size());
-    const std::int64_t S = in.color.size(2);
-    const auto g_in = rotationGrid(angles, S, +1.0);
-    const auto c = sample(in.color.expand({R, 3, S, S}), g_in);
-    const auto d = sample(in.depth.expand({R, 3, S, S}), g_in);
-    const auto q_rot = net->forward(c, d);
-    const auto q = sample(q_rot, rotationGrid(angles, S, -1.0));
-    return q * in.kernel;
+    const std::int64_t H = in.color.size(2);  // S / 2
+    const std::int64_t S = in.kernel.size(2);
+    const auto g_in = rotationGrid(angles, H, +1.0);
+    const auto c = sample(in.color.expand({R, 3, H, H}), g_in);
+    const auto d = sample(in.depth.expand({R, 3, H, H}), g_in);
+    const auto q_low = net->forward(c, d);
+    const auto q_rot = F::interpolate(q_low, F::InterpolateFuncOptions()
+                                                 .size(std::vector<std::int64_t>{S, S})
+                                                 .mode(torch::kBilinear)
+                                                 .align_corners(false));
+    // Q in (0, 1) (rewards are in [0, 1]) before the kernel: with a signed Q the product with
+    // the kernel would make far-off pixels (kernel ~ 0, Q ~ 0) beat every negative Q near the
+    // RF location, the opposite of attention.
+    const auto q = torch::sigmoid(sample(q_rot, rotationGrid(angles, S, -1.0)));
+    return apply_kernel ? q * in.kernel : q;
   }
 
   torch::Tensor samplesLoss(const std::vector<TrainSample>& samples, std::vector<double>* q_out) {
     std::vector<torch::Tensor> losses;
     for (const TrainSample& s : samples) {
       const Inputs in = tensors(*s.input);
-      const auto q = forward(in, {rotationAngle(s.rotation)});
+      // The loss is on the network's Q before the kernel: multiplied in, a grasp a few sigma
+      // from the RF location (kernel ~ 0) would teach nothing however it went, and its large
+      // |Q - y| would keep it at the top of the prioritized replay. The kernel still weighs the
+      // choice of action (predict) and is an input of the depth stream.
+      const auto q = forward(in, {rotationAngle(s.rotation)}, /*apply_kernel=*/false);
       const auto qp = q.index({0, 0, s.row, s.col});
       if (q_out != nullptr) q_out->push_back(qp.item<double>());
       const auto target = torch::full({}, static_cast<float>(s.label));
@@ -166,7 +188,21 @@ Expected<QNetwork> QNetwork::create(std::uint64_t seed, const TrainOptions& trai
   try {
     torch::manual_seed(seed);
     auto impl = std::make_unique<Impl>();
-    impl->net = Net();
+    impl->net = Net(std::make_shared<NetImpl>());
+    // He (Kaiming) initialisation for ReLU networks, as VPG does: libtorch's default conv
+    // init (kaiming_uniform with a = sqrt(5)) shrinks the signal's variance about threefold per
+    // layer, so a fresh network's Q hardly depends on its input or its early weights and
+    // training from scratch barely moves it.
+    {
+      torch::NoGradGuard no_grad;
+      for (auto& p : impl->net->named_parameters()) {
+        if (p.key().ends_with("weight")) {
+          torch::nn::init::kaiming_uniform_(p.value(), 0.0, torch::kFanIn, torch::kReLU);
+        } else {
+          p.value().zero_();
+        }
+      }
+    }
     impl->train = train;
     impl->makeOptimizer();
     return QNetwork(std::move(impl));
@@ -243,7 +279,9 @@ Expected<void> QNetwork::save(const std::string& path) const {
 
 Expected<void> QNetwork::saveOptimizer(const std::string& path) const {
   try {
-    torch::save(*impl_->optimizer, path);
+    torch::serialize::OutputArchive archive;
+    impl_->optimizer->save(archive);
+    archive.save_to(path);
     return {};
   } catch (const std::exception& e) {
     return fail(ErrorCode::kIo, fmt::format("writing optimizer state '{}': {}", path, e.what()));
@@ -252,7 +290,9 @@ Expected<void> QNetwork::saveOptimizer(const std::string& path) const {
 
 Expected<void> QNetwork::loadOptimizer(const std::string& path) {
   try {
-    torch::load(*impl_->optimizer, path);
+    torch::serialize::InputArchive archive;
+    archive.load_from(path);
+    impl_->optimizer->load(archive);
     return {};
   } catch (const std::exception& e) {
     return fail(ErrorCode::kInvalidArgument,
@@ -268,6 +308,7 @@ Expected<QMaps> QNetwork::predict(const QInput& input) const {
                             input.size_px));
   }
   try {
+    c10::InferenceMode inference;
     torch::NoGradGuard no_grad;
     std::vector<double> angles;
     for (int i = 0; i < kRotations; ++i) angles.push_back(rotationAngle(i));

@@ -10,15 +10,20 @@
 // back to the input's size and rotated back. The attention kernel is multiplied into that map
 // (the paper's "multiplied by DQN's last layer").
 //
+// The crop is averaged 2 x 2 first (4 mm per pixel for the default 224 px crop at 2 mm): the
+// trunks read 112 x 112, all rotations as one batch.
 // Trunk (one per stream; DenseNet-121 is the paper's, sized down for CPU and trained from
 // scratch here since no pretrained weights can be downloaded):
-//   conv3x3/2 (16) - conv3x3/2 (32) - conv3x3 (32) - conv3x3/2 (48) - conv3x3 dilation 2 (48),
-//   each followed by ReLU: 1/8 resolution, receptive field about 12 cm at 2 mm per pixel.
-// Head: concat (96) - conv1x1 (64) - ReLU - conv1x1 (1) - bilinear x8.
+//   conv3x3/2 (16) - conv3x3 (24) - conv3x3/2 (32) - conv3x3 dilation 2 (32), each followed by
+//   ReLU: 1/8 of the crop's resolution, receptive field 27 half-resolution pixels (about 11 cm).
+// Head: concat (64) - conv1x1 (32) - ReLU - conv1x1 (1) - bilinear x8, rotated back, sigmoid
+// (Q in (0, 1), like the rewards), times the kernel.
 //
 // Rotation convention: in rotated copy i the gripper closes along the image's column axis;
 // back in the heightmap that is the direction at yaw rotationAngle(i) from world +x (columns
-// run along +x and rows along +y, see heightmap.hpp).
+// run along +x and rows along +y, see heightmap.hpp). The GraspDecision's yaw_rad is the tcp's
+// yaw (the engine's pose Rz(yaw) * Rx(pi), fingers closing along the tcp's y axis), so the
+// decision for rotation i has yaw_rad = rotationAngle(i) - pi/2: see graspYaw().
 
 #include <cstdint>
 #include <memory>
@@ -33,6 +38,9 @@ constexpr int kRotations = 16;
 
 /// Yaw of the gripper's closing direction for rotation i, radians in [0, pi).
 double rotationAngle(int i);
+/// The tcp yaw that closes the fingers along rotation i (rotationAngle(i) - pi/2, in
+/// [-pi/2, pi/2)): top-down tcp pose Rz(yaw) * Rx(pi) with the fingers closing along its y.
+double graspYaw(int i);
 
 /// One state as the network reads it; channels are size_px x size_px, row-major.
 struct QInput {
@@ -57,6 +65,7 @@ struct TrainOptions {
   double learning_rate = 1e-4;  ///< the paper's SGD settings
   double momentum = 0.9;
   double weight_decay = 2e-5;
+  bool adam = false;            ///< Adam (lr, weight_decay; no momentum) instead of SGD
 };
 
 /// One training sample: the executed action of a state and its label (the Q-learning target).
@@ -86,8 +95,9 @@ class QNetwork {
 
   /// Q-maps of all kRotations rotations of the input (no gradients).
   Expected<QMaps> predict(const QInput& input) const;
-  /// One SGD step on the Huber loss between the samples' labels and the network's Q at their
-  /// executed pixels (gradients flow through those pixels only). Returns the mean loss before
+  /// One SGD (or Adam) step on the Huber loss between the samples' labels and the network's Q
+  /// at their executed pixels, before the kernel is multiplied in (gradients flow through those
+  /// pixels only). Returns the mean loss before
   /// the step; `q_before` receives each sample's Q before the step when not null.
   Expected<double> trainStep(const std::vector<TrainSample>& samples,
                              std::vector<double>* q_before = nullptr);

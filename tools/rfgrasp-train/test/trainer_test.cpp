@@ -59,6 +59,52 @@ TrainerConfig tinyConfig(const std::string& dir) {
   return c;
 }
 
+// The trainer executes a decision exactly as the engine does: tcp Rz(yaw) * Rx(pi), fingers
+// closing along the tcp's y axis; and the policy's rotation i closes them along rotationAngle(i)
+// from world +x. A bar 3 cm wide along x and 12 cm long along y (longer than the 85 mm stroke)
+// is only grasped with the fingers closing along x.
+TEST(SimGraspCellTest, DecisionYawFollowsTheEngineConvention) {
+  const geometry::Pose T = topDownPose(Vec3(0.6, 0.0, 0.02), 0.3);
+  const geometry::Mat3 expect = (Eigen::AngleAxisd(0.3, Vec3::UnitZ()) *
+                                 Eigen::AngleAxisd(M_PI, Vec3::UnitX()))
+                                    .toRotationMatrix();
+  EXPECT_TRUE(T.linear().isApprox(expect, 1e-12));
+  const geometry::Mat3 R0 = topDownPose(Vec3::Zero(), 0.0).linear();
+  EXPECT_NEAR(R0.col(2).z(), -1.0, 1e-12);            // tcp z down
+  EXPECT_NEAR(std::abs(R0.col(1).y()), 1.0, 1e-12);   // yaw 0: fingers close along world y
+  for (int i : {0, 5, 8}) {
+    const geometry::Mat3 Ri = topDownPose(Vec3::Zero(), dqn::graspYaw(i)).linear();
+    const Vec3 closing(std::cos(dqn::rotationAngle(i)), std::sin(dqn::rotationAngle(i)), 0.0);
+    EXPECT_NEAR(std::abs(Ri.col(1).dot(closing)), 1.0, 1e-12) << "rotation " << i;
+  }
+
+  auto robot = cellRobot();
+  ASSERT_TRUE(robot);
+  const auto bar_scene = [] {
+    sim::Scene s = tinyScene();
+    s.objects.resize(1);
+    s.objects[0].shape = sim::Box{Vec3(0.03, 0.12, 0.05)};
+    return s;
+  };
+  const auto held = [&](double yaw) -> std::optional<std::string> {
+    CellOptions o;
+    o.render_noise = false;
+    auto cell = SimGraspCell::create(bar_scene(), robot, o, 1);
+    EXPECT_TRUE(cell) << (cell ? "" : cell.error().message);
+    if (!cell) return std::nullopt;
+    plugin::GraspDecision d;
+    d.p_W = Vec3(0.6, 0.0, 0.02);
+    d.yaw_rad = yaw;
+    auto out = (*cell)->execute(d);
+    EXPECT_TRUE(out) << (out ? "" : out.error().message);
+    return out ? out->held : std::nullopt;
+  };
+  EXPECT_EQ(held(M_PI / 2).value_or("nothing"), "target");       // tcp y along world x
+  EXPECT_EQ(held(dqn::graspYaw(0)).value_or("nothing"), "target");  // rotation 0: along x
+  EXPECT_FALSE(held(0.0).has_value());                           // along y: too long
+  EXPECT_FALSE(held(dqn::graspYaw(8)).has_value());
+}
+
 TEST(GraspRewardTest, PaperReward) {
   const Vec3 p(0.6, 0.0, 0.02);
   EXPECT_EQ(graspReward(true, true, p, p + Vec3(0.1, 0, 0)), 1.0);

@@ -92,7 +92,8 @@ TEST(DqnPolicyTest, BestActionStaysInTheMaskAndMapsToAGrasp) {
   const auto d = toDecision(*s, a, p);
   EXPECT_TRUE(d.p_W.head<2>().isApprox(s->crop.pixelCenter_W(30, 34).head<2>()));
   EXPECT_NEAR(d.p_W.z(), 0.04 - p.grasp_depth_m, 1e-6);  // on the block
-  EXPECT_NEAR(d.yaw_rad, rotationAngle(7), 1e-12);
+  EXPECT_NEAR(d.yaw_rad, graspYaw(7), 1e-12);
+  EXPECT_NEAR(d.yaw_rad, rotationAngle(7) - M_PI / 2, 1e-12);  // tcp yaw, fingers along its y
   // On bare table the tcp stays min_tcp_z_m up.
   const auto d2 = toDecision(*s, Action{0, 2, 2, 0.0f}, p);
   EXPECT_NEAR(d2.p_W.z(), p.min_tcp_z_m, 1e-9);

@@ -131,7 +131,7 @@ TEST(QNetworkTest, SaveLoadRoundTripAndErrors) {
   const std::string wrong = tmpPath("wrong_shape.pt");
   {
     torch::serialize::OutputArchive ar;
-    ar.write("rfgrasp_format", torch::tensor({std::int64_t{1}, std::int64_t{kRotations}}));
+    ar.write("rfgrasp_format", torch::tensor({std::int64_t{2}, std::int64_t{kRotations}}));
     ar.write("p_color_c1_weight", torch::zeros({8, 3, 3, 3}));
     ar.save_to(wrong);
   }
@@ -147,7 +147,7 @@ TEST(QNetworkTest, SaveLoadRoundTripAndErrors) {
 
 TEST(QNetworkTest, TrainingLowersTheLossAtTheExecutedPixel) {
   TrainOptions o;
-  o.learning_rate = 1e-3;
+  o.learning_rate = 1e-2;
   o.momentum = 0.0;
   auto net = QNetwork::create(2, o);
   ASSERT_TRUE(net);
@@ -155,7 +155,14 @@ TEST(QNetworkTest, TrainingLowersTheLossAtTheExecutedPixel) {
   const std::vector<TrainSample> s{{&in, 3, 12, 20, 1.0}};
   auto before = net->evaluateLoss(s);
   ASSERT_TRUE(before);
-  for (int i = 0; i < 60; ++i) ASSERT_TRUE(net->trainStep(s));
+  auto q0 = net->predict(in);
+  ASSERT_TRUE(q0);
+  std::vector<double> q_seen;
+  for (int i = 0; i < 60; ++i) ASSERT_TRUE(net->trainStep(s, &q_seen));
+  // q_seen holds each step's Q before it: it starts at predict()'s value and climbs to the label.
+  ASSERT_EQ(q_seen.size(), 60u);
+  EXPECT_NEAR(q_seen.front(), q0->at(3, 12, 20), 1e-5);
+  EXPECT_GT(q_seen.back(), q_seen.front());
   auto after = net->evaluateLoss(s);
   ASSERT_TRUE(after);
   EXPECT_LT(*after, 0.5 * *before);
