@@ -14,14 +14,18 @@ configure: deps
 build: configure
 	cmake --build $(BUILD_DIR) -j$(JOBS)
 
+DATA_DIR ?= $(BUILD_DIR)/rfgraspd-data
+
 run: build
 	$(BUILD_DIR)/tools/rfgrasp-robot/rfgrasp-robot --config configs/cells/sim-default.yaml
+	$(BUILD_DIR)/daemon/rfgraspd --config configs/cells/sim-default.yaml --data-dir $(DATA_DIR)
 
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j$(JOBS)
 
 bench: build
 	$(BUILD_DIR)/core/robot/robot_bench
+	$(BUILD_DIR)/tools/rfgrasp-bench/rfgrasp-bench rf --trials 100 --seed 1
 
 clean:
 	rm -rf $(BUILD_DIR)

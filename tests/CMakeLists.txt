@@ -1,2 +1,3 @@
 # Integration and end-to-end tests, plugin conformance, fuzz targets.
 add_subdirectory(plugins)
+add_subdirectory(e2e)

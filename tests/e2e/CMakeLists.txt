@@ -1,0 +1,10 @@
+# End-to-end: start rfgraspd on the simulated cell and talk to it over HTTP like a client.
+find_package(Boost 1.74 REQUIRED COMPONENTS system)
+find_package(nlohmann_json REQUIRED)
+rfgrasp_test(daemon_e2e_test SOURCES daemon_e2e_test.cpp
+             LIBS rfgrasp::http_client Boost::system nlohmann_json::nlohmann_json Eigen3::Eigen)
+if(TARGET daemon_e2e_test)
+  add_dependencies(daemon_e2e_test rfgraspd planner_rf_gbsp grasp_rf_dqn test_plugin_wrong_abi)
+  target_compile_definitions(daemon_e2e_test PRIVATE RFGRASPD_PATH="$<TARGET_FILE:rfgraspd>"
+                                                     RFGRASP_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
+endif()

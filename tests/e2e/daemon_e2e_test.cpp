@@ -1,0 +1,303 @@
+// End to end: start rfgraspd on the simulated cell and talk to it over HTTP as a client would.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Core>
+#include <boost/asio.hpp>
+#include <chrono>
+#include <filesystem>
+#include <fcntl.h>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "clients/http_client.hpp"
+
+extern char** environ;
+
+namespace rfgrasp::e2e {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+constexpr const char* kTargetEpc = "3034257BF400B7800000002A";  // open-block.yaml's target
+constexpr const char* kCanEpc = "3034257BF400C3400000002B";
+
+int freePort() {
+  boost::asio::io_context io;
+  boost::asio::ip::tcp::acceptor a(io, {boost::asio::ip::make_address("127.0.0.1"), 0});
+  return a.local_endpoint().port();
+}
+
+class Daemon {
+ public:
+  Daemon(const fs::path& dir, int port) : dir_(dir), port_(port) {
+    const std::string src = RFGRASP_SOURCE_DIR;
+    std::ofstream cfg(dir / "cell.yaml");
+    cfg << "cell: {name: e2e, hardware: sim}\n"
+        << "robot: {urdf: " << src << "/configs/robots/ur5e_cell.urdf, home_q_rad: [3.14159, -1.2, 1.0, -1.37, -1.57, 0.0]}\n"
+        << "rf:\n  reference_tags:\n"
+        << "    - {epc: \"E28011700000020000000001\", p_W: [0.30, -0.55, 0.0]}\n"
+        << "    - {epc: \"E28011700000020000000002\", p_W: [0.95, 0.45, 0.12]}\n"
+        << "    - {epc: \"E28011700000020000000003\", p_W: [0.55, 0.15, 0.22]}\n"
+        << "plugins:\n  dir: " << RFGRASP_PLUGIN_DIR << "\n  data_dir: " << src
+        << "/plugins/grasp_rf_dqn/weights\n"
+        << "  planner: {name: planner_rf_gbsp}\n  grasp_policy: {name: grasp_rf_dqn}\n"
+        << "api: {listen: 127.0.0.1:" << port << "}\n"
+        << "sim: {scenario: " << src << "/configs/scenarios/open-block.yaml, seed: 3}\n";
+  }
+  ~Daemon() { stop(SIGKILL); }
+
+  bool start() {
+    const std::string config = (dir_ / "cell.yaml").string();
+    const std::string data = (dir_ / "data").string();
+    const std::string log = (dir_ / "daemon.log").string();
+    std::vector<std::string> args = {RFGRASPD_PATH, "--config", config, "--data-dir", data};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    const int rc = posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0) return false;
+    // Wait for the daemon to answer (bounded).
+    for (int i = 0; i < 600; ++i) {
+      auto r = get("/healthz");
+      if (r && r->status == 200) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return false;
+  }
+  /// Sends a signal and waits for the exit status.
+  int stop(int sig = SIGTERM) {
+    if (pid_ <= 0) return -1;
+    ::kill(pid_, sig);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+  client::Endpoint endpoint() const {
+    client::Endpoint ep;
+    ep.port = port_;
+    ep.timeout_s = 10.0;
+    return ep;
+  }
+  Expected<client::Response> get(const std::string& target) const {
+    return client::request(endpoint(), "GET", target);
+  }
+  Expected<client::Response> post(const std::string& target, const std::string& body = "",
+                                  std::map<std::string, std::string> headers = {}) const {
+    return client::request(endpoint(), "POST", target, body, headers);
+  }
+  /// Polls a task until `done(task)` (bounded by timeout_s); returns its last JSON.
+  json waitTask(const std::string& id, double timeout_s,
+                const std::function<bool(const json&)>& done) const {
+    json last;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < deadline) {
+      auto r = get("/v1/tasks/" + id);
+      if (r && r->status == 200) {
+        last = json::parse(r->body);
+        if (done(last)) return last;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return last;
+  }
+  std::string log() const {
+    std::ifstream in(dir_ / "daemon.log");
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }
+
+ private:
+  fs::path dir_;
+  int port_;
+  pid_t pid_ = -1;
+};
+
+bool finished(const json& t) {
+  const std::string s = t.value("state", "");
+  return s != "queued" && s != "running";
+}
+
+class DaemonE2eTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("rfgrasp-e2e-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    daemon_ = std::make_unique<Daemon>(dir_, freePort());
+    ASSERT_TRUE(daemon_->start()) << daemon_->log();
+  }
+  void TearDown() override {
+    if (HasFailure()) std::cerr << "daemon log:\n" << daemon_->log() << "\n";
+    daemon_.reset();
+    fs::remove_all(dir_);
+  }
+  fs::path dir_;
+  std::unique_ptr<Daemon> daemon_;
+};
+
+TEST_F(DaemonE2eTest, InventoryLocatesTheTagsOfTheScene) {
+  auto cell = daemon_->get("/v1/cell");
+  ASSERT_TRUE(cell);
+  EXPECT_EQ(json::parse(cell->body)["mode"], "idle");
+  EXPECT_EQ(json::parse(cell->body)["hardware"], "sim");
+  auto created = daemon_->post("/v1/tasks", R"({"kind": "inventory"})");
+  ASSERT_TRUE(created);
+  ASSERT_EQ(created->status, 201) << created->body;
+  const std::string id = json::parse(created->body)["id"];
+  const json t = daemon_->waitTask(id, 60, finished);
+  ASSERT_EQ(t["state"], "succeeded") << t.dump(2);
+  auto tags = daemon_->get("/v1/tags");
+  ASSERT_TRUE(tags);
+  ASSERT_EQ(tags->status, 200);
+  // open-block.yaml: the target's tag at (0.66, 0, 0.0501), the can's at (0.75, -0.1, 0.1001).
+  std::map<std::string, Eigen::Vector3d> truth = {{kTargetEpc, {0.66, 0.0, 0.0501}},
+                                                  {kCanEpc, {0.75, -0.1, 0.1001}}};
+  int found = 0;
+  const json listed = json::parse(tags->body);
+  for (const auto& tag : listed["tags"]) {
+    auto it = truth.find(tag["epc"].get<std::string>());
+    if (it == truth.end()) continue;
+    const Eigen::Vector3d p(tag["position"][0], tag["position"][1], tag["position"][2]);
+    EXPECT_LT((p - it->second).norm(), 0.03) << tag.dump();
+    ++found;
+  }
+  EXPECT_EQ(found, 2);
+}
+
+TEST_F(DaemonE2eTest, BadRequestsAndFinishedTasksGetProblems) {
+  auto bad = daemon_->post("/v1/tasks", R"({"kind": "retrieve", "epc": "xyz"})");
+  ASSERT_TRUE(bad);
+  EXPECT_EQ(bad->status, 422);
+  EXPECT_EQ(bad->headers["content-type"], "application/problem+json");
+  EXPECT_NE(json::parse(bad->body)["detail"].get<std::string>().find("24 hexadecimal digits"),
+            std::string::npos);
+  EXPECT_EQ(daemon_->get("/v1/tasks/t-404")->status, 404);
+  // Idempotency: the same key and body give the same task.
+  const std::string body = R"({"kind": "inventory"})";
+  auto a = daemon_->post("/v1/tasks", body, {{"Idempotency-Key", "wms-order-1"}});
+  auto b = daemon_->post("/v1/tasks", body, {{"Idempotency-Key", "wms-order-1"}});
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->status, 201);
+  EXPECT_EQ(b->status, 200);
+  const std::string id = json::parse(a->body)["id"];
+  EXPECT_EQ(json::parse(b->body)["id"], id);
+  daemon_->waitTask(id, 60, finished);
+  auto again = daemon_->post("/v1/tasks/" + id + "/cancel");
+  EXPECT_EQ(again->status, 409);
+  EXPECT_NE(json::parse(again->body)["detail"].get<std::string>().find("already succeeded"),
+            std::string::npos);
+  // A tag that is not in the cell fails the task with a reason, not a crash.
+  auto missing = daemon_->post("/v1/tasks", R"({"kind": "retrieve", "epc": "3034257BF400B78000000FFF"})");
+  const json m = daemon_->waitTask(json::parse(missing->body)["id"], 120, finished);
+  EXPECT_EQ(m["state"], "failed");
+  EXPECT_NE(m.value("failure_reason", "").find("not seen"), std::string::npos) << m.dump(2);
+}
+
+TEST_F(DaemonE2eTest, EventStreamStartsWithASnapshotAndCarriesTaskEvents) {
+  std::vector<client::Event> events;
+  std::thread reader([&] {
+    auto ep = daemon_->endpoint();
+    ep.timeout_s = 60;
+    client::readEvents(ep, 0, [&](const client::Event& e) {
+      events.push_back(e);
+      return !(e.type == "task.finished");
+    });
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  auto created = daemon_->post("/v1/tasks", R"({"kind": "inventory"})");
+  ASSERT_TRUE(created);
+  reader.join();
+  ASSERT_GE(events.size(), 3u);
+  EXPECT_EQ(events.front().type, "snapshot");
+  EXPECT_TRUE(json::parse(events.front().data).contains("cell"));
+  std::vector<std::string> types;
+  long long last = 0;
+  for (std::size_t i = 1; i < events.size(); ++i) {
+    types.push_back(events[i].type);
+    const long long id = std::stoll(events[i].id);
+    EXPECT_GT(id, last);
+    last = id;
+  }
+  EXPECT_EQ(types.front(), "task.created");
+  EXPECT_EQ(types.back(), "task.finished");
+  // Resuming after the first event replays the rest.
+  std::vector<client::Event> replay;
+  client::readEvents(daemon_->endpoint(), std::stoll(events[1].id), [&](const client::Event& e) {
+    replay.push_back(e);
+    return e.type != "task.finished";
+  });
+  ASSERT_EQ(replay.size(), events.size() - 1);  // snapshot + everything after events[1]
+  EXPECT_EQ(replay[1].id, events[2].id);
+}
+
+TEST_F(DaemonE2eTest, WrongAbiPluginIsRefusedAndTheOldOneKept) {
+  auto before = json::parse(daemon_->get("/v1/plugins")->body);
+  auto r = daemon_->post("/v1/plugins/planner/reload",
+                         json{{"path", std::string(RFGRASP_PLUGIN_DIR) + "/libtest_plugin_wrong_abi.so"}}.dump());
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 422);
+  const std::string detail = json::parse(r->body)["detail"];
+  EXPECT_NE(detail.find("but this host speaks ABI 1"), std::string::npos) << detail;
+  EXPECT_NE(detail.find("keeping planner_rf_gbsp 1.0.0"), std::string::npos) << detail;
+  auto after = json::parse(daemon_->get("/v1/plugins")->body);
+  EXPECT_EQ(after["plugins"][0], before["plugins"][0]);
+  EXPECT_FALSE(after["swaps"][0]["ok"].get<bool>());
+  EXPECT_EQ(after["swaps"][0]["stage"], "open");
+  // A good reload swaps and is recorded.
+  auto ok = daemon_->post("/v1/plugins/planner/reload");
+  EXPECT_EQ(ok->status, 200) << ok->body;
+}
+
+TEST_F(DaemonE2eTest, EstopAndResetOverTheApi) {
+  auto s = daemon_->post("/v1/cell/estop", R"({"reason": "person in the cell"})");
+  ASSERT_TRUE(s);
+  EXPECT_EQ(json::parse(s->body)["mode"], "estop");
+  auto queued = daemon_->post("/v1/tasks", R"({"kind": "inventory"})");
+  const std::string id = json::parse(queued->body)["id"];
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  EXPECT_EQ(json::parse(daemon_->get("/v1/tasks/" + id)->body)["state"], "queued");
+  auto reset = daemon_->post("/v1/cell/reset");
+  EXPECT_EQ(json::parse(reset->body)["mode"], "idle");
+  EXPECT_EQ(daemon_->waitTask(id, 60, finished)["state"], "succeeded");
+  auto metrics = daemon_->get("/metrics");
+  EXPECT_NE(metrics->body.find("rfgrasp_tasks_finished_total{state=\"succeeded\"} 1"),
+            std::string::npos);
+}
+
+TEST_F(DaemonE2eTest, SigtermInterruptsTheRunningTaskAndItSurvivesARestart) {
+  auto created = daemon_->post("/v1/tasks", json{{"kind", "retrieve"}, {"epc", kTargetEpc}}.dump());
+  ASSERT_TRUE(created);
+  ASSERT_EQ(created->status, 201) << created->body;
+  const std::string id = json::parse(created->body)["id"];
+  const json running = daemon_->waitTask(id, 120, [](const json& t) {
+    return t["state"] != "queued" && t["phase"] != "localizing";
+  });
+  ASSERT_EQ(running["state"], "running") << running.dump(2);
+  EXPECT_EQ(daemon_->stop(SIGTERM), 0);
+  ASSERT_TRUE(daemon_->start()) << daemon_->log();
+  const json t = json::parse(daemon_->get("/v1/tasks/" + id)->body);
+  EXPECT_EQ(t["state"], "interrupted");
+  EXPECT_NE(t.value("failure_reason", "").find("SIGTERM"), std::string::npos) << t.dump(2);
+  auto requeued = daemon_->post("/v1/tasks/" + id + "/requeue");
+  ASSERT_EQ(requeued->status, 201) << requeued->body;
+  const std::string id2 = json::parse(requeued->body)["id"];
+  EXPECT_NE(id2, id);
+  auto cancel = daemon_->post("/v1/tasks/" + id2 + "/cancel");
+  EXPECT_EQ(cancel->status, 200);
+  EXPECT_EQ(daemon_->waitTask(id2, 120, finished)["state"], "canceled");
+}
+
+}  // namespace
+}  // namespace rfgrasp::e2e
