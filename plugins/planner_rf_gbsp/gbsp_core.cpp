@@ -363,7 +363,7 @@ Expected<void> GbspPlanner::configure(const plugin::PlannerContext& context,
   readParams(reader);
   reader.finish();
   if (sink.error) return std::unexpected(*sink.error);
-  belief::ObservationModel model;
+  belief::ObservationModel model = depthBehindOccluderModel();
   model.sigma_obs_m = p.sigma_obs_m;
   model.sigmoid_slope_per_m = p.sigmoid_slope_per_m;
   if (auto ok = model.validate(); !ok) return std::unexpected(ok.error().withContext("params"));
@@ -593,7 +593,7 @@ Expected<void> GbspPlanner::checkCannedPlan(const plugin::PlanRequest& request,
   // against the same number of views from where the arm stands.
   auto frustum = belief::Frustum::fromIntrinsics(s.intrinsics, s.camera_far_m);
   if (!frustum) return std::unexpected(frustum.error());
-  belief::ObservationModel model;
+  belief::ObservationModel model = depthBehindOccluderModel();
   model.sigma_obs_m = params_.sigma_obs_m;
   model.sigmoid_slope_per_m = params_.sigmoid_slope_per_m;
   belief::GaussianRegion planned = s.regions.at(checked_region);

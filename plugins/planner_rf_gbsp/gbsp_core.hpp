@@ -62,6 +62,14 @@ double signedDistanceWithGradient(const belief::Frustum& frustum, const geometry
                                   double r_hit, geometry::Vec3* gradient_C);
 
 /// One horizon's problem: evaluation of cost, gradient, constraints and their Jacobian.
+/// core/belief's observation model without the sideways shadow search: the form whose gradient
+/// HorizonProblem computes analytically.
+inline belief::ObservationModel depthBehindOccluderModel() {
+  belief::ObservationModel m;
+  m.shadow.enabled = false;
+  return m;
+}
+
 class HorizonProblem {
  public:
   static constexpr int kRowsPerStep = 14;  ///< 6 joint rows, 4 camera rows, 4 tcp rows
@@ -70,7 +78,9 @@ class HorizonProblem {
     const robot::RobotModel* robot = nullptr;
     const belief::WorldSnapshot* snapshot = nullptr;
     belief::Frustum frustum;
-    belief::ObservationModel observation;
+    /// The cost and its analytic gradient use core/belief's model in its "depth behind the
+    /// occluder" form, so the sideways shadow search is off here (see observation_model.hpp).
+    belief::ObservationModel observation = depthBehindOccluderModel();
     int horizon = 5;
     double alpha = 0.1;
     /// β_t^m for t = 1..T: beta[t-1][m], one entry per snapshot region.
