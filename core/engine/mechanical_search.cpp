@@ -258,6 +258,17 @@ struct MechanicalSearch::Run {
   }
 
   // --- perception ---------------------------------------------------------------------------
+  // A frame with its camera pose from the joint state at capture (whatever the driver set).
+  std::expected<hw::RgbdFrame, Halt> capture(JointVector& q_out) {
+    auto frame = e.dev_.camera.capture();
+    if (!frame) return std::unexpected(faultHalt("camera without frames", frame.error()));
+    auto q = currentQ();
+    if (!q) return std::unexpected(faultHalt("arm did not report its joint state", q.error()));
+    q_out = *q;
+    frame->T_W_C = e.robot_->cameraPose(*q);
+    return std::move(*frame);
+  }
+
   Expected<std::vector<hw::TagRead>> read(double duration_s) {
     auto reads = e.dev_.reader.readCycle(duration_s);
     if (!reads) return std::unexpected(reads.error());
@@ -348,22 +359,18 @@ struct MechanicalSearch::Run {
           out.halt = h;
           return out;
         }
-        auto frame = e.dev_.camera.capture();
+        JointVector q_now;
+        auto frame = capture(q_now);
         if (!frame) {
-          out.halt = faultHalt("camera without frames", frame.error());
+          out.halt = frame.error();
           return out;
         }
-        auto q = currentQ();
-        if (!q) {
-          out.halt = faultHalt("arm did not report its joint state", q.error());
-          return out;
-        }
-        const Pose T_W_C = e.robot_->cameraPose(*q);
+        const JointVector* q = &q_now;
+        const Pose T_W_C = frame->T_W_C;
         if (auto ok = map->integrate(*frame, T_W_C); !ok) {
           out.halt = Halt{TaskState::kFailed, "map integration: " + ok.error().message, false};
           return out;
         }
-        frame->T_W_C = T_W_C;  // from the joint state at capture, whatever the driver set
         frames.push_back(*frame);
         if (frames.size() > 4) frames.erase(frames.begin());
         if (step > 0 && step % 4 == 0) {
@@ -428,17 +435,12 @@ struct MechanicalSearch::Run {
       // Grasping: heightmaps from the latest frames, the policy picks one grasp.
       enter(Phase::kGrasping);
       {
-        auto frame = e.dev_.camera.capture();
+        JointVector q_now;
+        auto frame = capture(q_now);
         if (!frame) {
-          out.halt = faultHalt("camera without frames", frame.error());
+          out.halt = frame.error();
           return out;
         }
-        auto q = currentQ();
-        if (!q) {
-          out.halt = faultHalt("arm did not report its joint state", q.error());
-          return out;
-        }
-        frame->T_W_C = e.robot_->cameraPose(*q);
         frames.push_back(*frame);
       }
       auto maps = vision::buildHeightmaps(frames, vision::HeightmapSpec::tableWorkspace());
