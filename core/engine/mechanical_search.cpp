@@ -312,14 +312,6 @@ struct MechanicalSearch::Run {
                       const std::function<std::optional<Halt>(const hw::Epc&)>& place,
                       std::set<std::string>& placed_epcs) {
     Attempt out;
-    auto planner = e.planner_ ? e.planner_() : nullptr;
-    auto policy = e.grasp_policy_ ? e.grasp_policy_() : nullptr;
-    if (!planner || !policy) {
-      out.halt = Halt{TaskState::kFailed, "a plugin slot is empty; load a planner and a grasp "
-                                          "policy (GET /v1/plugins)",
-                      false};
-      return out;
-    }
     enter(Phase::kLocalizing);
     auto est = localize(target);
     if (!est) {
@@ -337,6 +329,14 @@ struct MechanicalSearch::Run {
                                      "\"sigma_m\": {:.4f}}}",
                                      rf::toHex(target), est->p_W.x(), est->p_W.y(), est->p_W.z(),
                                      std::sqrt(est->Sigma_p.trace() / 3.0)));
+    // Each slot is taken once per target (a hot swap applies from the next one on).
+    auto planner = e.planner_ ? e.planner_() : nullptr;
+    if (!planner) {
+      out.halt = Halt{TaskState::kFailed,
+                      "the planner slot is empty; load one (POST /v1/plugins/planner/reload)",
+                      false};
+      return out;
+    }
     if (auto h = moveJoints(e.config_.home_q)) {
       out.halt = h;
       return out;
@@ -434,6 +434,14 @@ struct MechanicalSearch::Run {
 
       // Grasping: heightmaps from the latest frames, the policy picks one grasp.
       enter(Phase::kGrasping);
+      auto policy = e.grasp_policy_ ? e.grasp_policy_() : nullptr;
+      if (!policy) {
+        out.halt = Halt{TaskState::kFailed,
+                        "the grasp_policy slot is empty; load one (POST "
+                        "/v1/plugins/grasp_policy/reload)",
+                        false};
+        return out;
+      }
       {
         JointVector q_now;
         auto frame = capture(q_now);
