@@ -5,8 +5,9 @@
 //                 [--crop-px 224] [--min-objects 3] [--max-objects 8] [--max-occluders 1]
 //                 [--optimizer sgd|adam] [--curriculum ITERS] [--easy-max-objects 4]
 //                 [--replay-batch 1] [--eps-start 0.5] [--eps-end 0.1] [--eps-decay 0.995]
-//                 [--max-attempts 5] [--robot URDF]
+//                 [--max-attempts 5] [--snapshot-every K] [--robot URDF]
 //   rfgrasp-train --evaluate WEIGHTS --episodes 20 --seed 9000 [--color]
+//   rfgrasp-train --self-test WEIGHTS [--color]
 //
 // Writes OUT/network.pt (the weights), OUT/curve.csv, OUT/curve.png and a checkpoint in
 // OUT/checkpoint (resumed with --resume). --evaluate runs greedy episodes on scene seeds from
@@ -38,8 +39,9 @@ int usage(const std::string& why) {
                "       [--crop-px P] [--min-objects N] [--max-objects N] [--max-occluders M]\n"
                "       [--optimizer sgd|adam] [--curriculum ITERS] [--easy-max-objects N]\n"
                "       [--replay-batch K] [--eps-start E] [--eps-end E] [--eps-decay D]\n"
-               "       [--max-attempts A] [--robot URDF]\n"
-               "       rfgrasp-train --evaluate WEIGHTS --episodes E --seed S [--color]\n";
+               "       [--max-attempts A] [--snapshot-every K] [--robot URDF]\n"
+               "       rfgrasp-train --evaluate WEIGHTS --episodes E --seed S [--color]\n"
+               "       rfgrasp-train --self-test WEIGHTS [--color]\n";
   return 2;
 }
 
@@ -94,6 +96,17 @@ int main(int argc, char** argv) {
   cfg.epsilon_decay = num("eps-decay", cfg.epsilon_decay);
   cfg.max_attempts = static_cast<int>(num("max-attempts", cfg.max_attempts));
 
+  if (opt.count("self-test")) {
+    // The plugin's self-test (one block 2 cm off the RF location) on a weights file.
+    dqn::DqnGraspPolicy policy(cfg.attention, "unused.pt");
+    const std::string params = fmt::format("weights: {}\nthreads: {}\n", opt["self-test"],
+                                           static_cast<int>(num("threads", 1)));
+    auto ok = policy.configure({}, params);
+    if (ok) ok = policy.selfTest();
+    std::cout << (ok ? std::string("self-test passed") : "self-test FAILED: " + ok.error().message)
+              << "\n";
+    return ok ? 0 : 1;
+  }
   if (opt.count("evaluate")) {
     train::EvalConfig ec;
     ec.weights = opt["evaluate"];
@@ -136,6 +149,9 @@ int main(int argc, char** argv) {
     std::cout << (*resumed ? fmt::format("resumed at iteration {}\n", (*trainer)->iteration())
                            : std::string("no checkpoint to resume; starting fresh\n"));
   }
+  // --snapshot-every K: OUT/snapshots/network-<iteration>.pt every K iterations (the weights
+  // a run with --iterations <iteration> would end with).
+  const int snapshot_every = static_cast<int>(num("snapshot-every", 0));
   double loss_avg = 0.0;
   const auto write_outputs = [&]() -> bool {
     auto& t = **trainer;
@@ -160,6 +176,13 @@ int main(int argc, char** argv) {
                      r.target_rate, r.epsilon, r.q, r.seconds)
               << std::endl;
     if (r.iteration % 25 == 0) write_outputs();
+    if (snapshot_every > 0 && r.iteration % snapshot_every == 0) {
+      std::filesystem::create_directories(out / "snapshots");
+      const auto snap = out / "snapshots" / fmt::format("network-{:05d}.pt", r.iteration);
+      if (auto ok = (*trainer)->network().save(snap.string()); !ok) {
+        std::cerr << ok.error().message << "\n";
+      }
+    }
   });
   if (!run) {
     std::cerr << "rfgrasp-train: " << run.error().message << "\n";
