@@ -30,7 +30,8 @@ struct GraspRequest {
   const std::atomic<bool>* cancel = nullptr;
 };
 
-/// A top-down grasp: the tcp at p_W with its closing direction at yaw_rad about world z.
+/// A top-down grasp: the tcp at p_W, pointing down (R = Rz(yaw_rad) Rx(pi)), so the fingers
+/// close along the tcp's y axis, which is at yaw_rad + pi/2 about world z.
 struct GraspDecision {
   geometry::Vec3 p_W = geometry::Vec3::Zero();
   double yaw_rad = 0.0;

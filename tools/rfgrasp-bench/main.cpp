@@ -2,6 +2,7 @@
 // registers itself here.
 #include <CLI/CLI.hpp>
 
+#include "tools/rfgrasp-bench/mapping_bench_command.hpp"
 #include "tools/rfgrasp-bench/rf_bench.hpp"
 
 int main(int argc, char** argv) {
@@ -9,6 +10,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = 0;
   rfgrasp::bench::addRfCommand(app, exit_code);
+  rfgrasp::bench::addMappingCommand(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }
