@@ -269,7 +269,11 @@ TEST_F(DaemonE2eTest, EstopAndResetOverTheApi) {
   std::this_thread::sleep_for(std::chrono::milliseconds(800));
   EXPECT_EQ(json::parse(daemon_->get("/v1/tasks/" + id)->body)["state"], "queued");
   auto reset = daemon_->post("/v1/cell/reset");
-  EXPECT_EQ(json::parse(reset->body)["mode"], "idle");
+  ASSERT_EQ(reset->status, 200) << reset->body;
+  // The queued task may already have started by the time the answer is written.
+  const std::string mode = json::parse(reset->body)["mode"];
+  EXPECT_TRUE(mode == "idle" || mode == "busy") << mode;
+  EXPECT_FALSE(json::parse(reset->body).contains("fault")) << reset->body;
   EXPECT_EQ(daemon_->waitTask(id, 60, finished)["state"], "succeeded");
   auto metrics = daemon_->get("/metrics");
   EXPECT_NE(metrics->body.find("rfgrasp_tasks_finished_total{state=\"succeeded\"} 1"),
