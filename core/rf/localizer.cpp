@@ -1,5 +1,7 @@
 #include "core/rf/localizer.hpp"
 
+#include "core/geometry/reflection.hpp"
+
 #include <fmt/format.h>
 
 #include <Eigen/Dense>
@@ -85,17 +87,10 @@ class MultipathModel {
     if (d < 1e-9) return out;
     const double g_direct = gain(z.dot(AT / d));
     for (const auto& r : reflectors_) {
-      const Vec3 n = r.normal_W.normalized();
-      const double sA = n.dot(A - r.point_W);
-      const double sT = n.dot(T - r.point_W);
-      if (sA <= 0.0 || sT <= 0.0) continue;
-      const Vec3 image = A - 2.0 * sA * n;
-      const Vec3 IT = T - image;
-      const double denom = n.dot(IT);
-      if (std::abs(denom) < 1e-12) continue;
-      const Vec3 S = image + (n.dot(r.point_W - image) / denom) * IT;
-      if (r.bounds_W.valid() && !r.bounds_W.contains(S)) continue;
-      const double dr = IT.norm();
+      const auto path = geometry::specularPath(A, T, r.point_W, r.normal_W, r.bounds_W);
+      if (!path) continue;
+      const Vec3& S = path->S;
+      const double dr = path->length_m;
       const double g_refl = gain(z.dot((S - A).normalized()));
       out.push_back({dr - d, std::sqrt(g_refl / g_direct) * d / dr});
     }

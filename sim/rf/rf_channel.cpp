@@ -1,5 +1,7 @@
 #include "sim/rf/rf_channel.hpp"
 
+#include "core/geometry/reflection.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -168,18 +170,10 @@ Link RfChannel::link(std::size_t antenna_index, const SimTag& tag, double freque
   if (L < 1e-6) return out;  // a tag on the antenna's phase centre: no meaningful link
   addPath(L, AT / L, -AT / L, 1.0, {{A, T}});
   for (const auto& r : config_.reflectors) {
-    const Vec3 n = r.normal_W.normalized();
-    const double sA = n.dot(A - r.point_W);
-    const double sT = n.dot(T - r.point_W);
-    if (sA <= 0.0 || sT <= 0.0) continue;  // not both in front of the surface
-    const Vec3 image = A - 2.0 * sA * n;
-    const Vec3 IT = T - image;
-    const double denom = n.dot(IT);
-    if (std::abs(denom) < 1e-12) continue;
-    const Vec3 S = image + (n.dot(r.point_W - image) / denom) * IT;
-    if (r.bounds_W.valid() && !r.bounds_W.contains(S)) continue;
-    const double Lr = IT.norm();
-    addPath(Lr, (S - A).normalized(), (S - T).normalized(), -r.coefficient, {{A, S}, {S, T}});
+    const auto path = geometry::specularPath(A, T, r.point_W, r.normal_W, r.bounds_W);
+    if (!path) continue;  // not both in front of the surface, or off its bounds
+    const Vec3& S = path->S;
+    addPath(path->length_m, (S - A).normalized(), (S - T).normalized(), -r.coefficient, {{A, S}, {S, T}});
   }
   out.h_one_way = h;
   const double power_gain = std::norm(h);
