@@ -11,6 +11,31 @@ namespace rfgrasp::train {
 
 using geometry::Vec3;
 
+namespace {
+
+/// The ground-truth grasp of the oracle diagnostic: above the target's centre, the fingers
+/// closing across its narrowest horizontal width (of the 16 rotations the network has).
+plugin::GraspDecision oracleGrasp(const sim::Object& target, const Vec3& p_W,
+                                  const dqn::PolicyParams& params) {
+  const Vec3 e = sim::localHalfExtents(target.shape);
+  const geometry::Mat3 R = target.T_W_O.linear();
+  double best_w = 1e9, best_phi = 0.0;
+  for (int k = 0; k < 16; ++k) {
+    const double phi = M_PI * k / 16.0;
+    const Vec3 d(std::cos(phi), std::sin(phi), 0.0);
+    double w = 0.0;
+    for (int i = 0; i < 3; ++i) w += e[i] * std::abs(R.col(i).dot(d));
+    if (w < best_w) best_w = w, best_phi = phi;
+  }
+  plugin::GraspDecision d;
+  const double top = sim::worldBounds(target.shape, target.T_W_O).max.z();
+  d.p_W = Vec3(p_W.x(), p_W.y(), std::max(top - params.grasp_depth_m, params.min_tcp_z_m));
+  d.yaw_rad = best_phi - M_PI / 2;  // the fingers close along yaw + pi/2
+  return d;
+}
+
+}  // namespace
+
 Expected<EvalResult> evaluate(const EvalConfig& config,
                               std::shared_ptr<const robot::RobotModel> robot,
                               const std::function<void(const std::string&)>& log) {
@@ -67,7 +92,12 @@ Expected<EvalResult> evaluate(const EvalConfig& config,
       times_ms.push_back(
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       if (!q) return std::unexpected(q.error());
-      const auto d = dqn::toDecision(*state, dqn::bestAction(*q, state->mask), tc.policy);
+      auto d = dqn::toDecision(*state, dqn::bestAction(*q, state->mask), tc.policy);
+      if (config.oracle) {
+        const sim::Object* t = (*cell)->scene().findObject((*cell)->scene().targets.front());
+        if (!t) break;
+        d = oracleGrasp(*t, *p, tc.policy);
+      }
       auto out = (*cell)->execute(d);
       if (!out) return std::unexpected(out.error());
       ++attempts;

@@ -12,6 +12,9 @@ namespace rfgrasp::train {
 struct EvalConfig {
   std::string weights;
   bool untrained = false;  ///< a fresh network (seeded by trainer.seed) instead of weights
+  /// A diagnostic, not a policy: grasp the target from the simulator's ground truth (its
+  /// centre, fingers across its narrowest side). Measures what the simulated grasp itself allows.
+  bool oracle = false;
   int episodes = 20;
   std::uint64_t first_seed = 9000;
   int max_attempts = 10;

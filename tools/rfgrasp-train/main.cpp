@@ -40,7 +40,7 @@ int usage(const std::string& why) {
                "       [--optimizer sgd|adam] [--curriculum ITERS] [--easy-max-objects N]\n"
                "       [--replay-batch K] [--eps-start E] [--eps-end E] [--eps-decay D]\n"
                "       [--max-attempts A] [--snapshot-every K] [--robot URDF]\n"
-               "       rfgrasp-train --evaluate WEIGHTS --episodes E --seed S [--color]\n"
+               "       rfgrasp-train --evaluate WEIGHTS --episodes E --seed S [--color] [--oracle]\n"
                "       rfgrasp-train --self-test WEIGHTS [--color]\n";
   return 2;
 }
@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
     std::string a = argv[i];
     if (a.rfind("--", 0) != 0) return usage("unexpected argument '" + a + "'");
     a = a.substr(2);
-    if (a == "color" || a == "resume" || a == "untrained") {
+    if (a == "color" || a == "resume" || a == "untrained" || a == "oracle") {
       opt[a] = "1";
     } else {
       if (i + 1 >= argc) return usage("--" + a + " needs a value");
@@ -78,6 +78,7 @@ int main(int argc, char** argv) {
   cfg.seed = static_cast<std::uint64_t>(num("seed", 1));
   cfg.attention = opt.count("color") ? dqn::AttentionKind::kColor : dqn::AttentionKind::kRf;
   cfg.policy.crop_px = static_cast<int>(num("crop-px", 224));
+  cfg.policy.sigma_floor_m = num("sigma-floor", cfg.policy.sigma_floor_m);
   cfg.max_objects = static_cast<int>(num("max-objects", cfg.max_objects));
   cfg.max_occluders = static_cast<int>(num("max-occluders", cfg.max_occluders));
   cfg.min_objects = static_cast<int>(num("min-objects", cfg.min_objects));
@@ -111,6 +112,7 @@ int main(int argc, char** argv) {
     train::EvalConfig ec;
     ec.weights = opt["evaluate"];
     ec.untrained = opt.count("untrained") > 0;
+    ec.oracle = opt.count("oracle") > 0;
     ec.episodes = static_cast<int>(num("episodes", 20));
     ec.first_seed = cfg.seed;
     ec.trainer = cfg;
