@@ -89,7 +89,7 @@ engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scen
 
 Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
                                           std::shared_ptr<const robot::RobotModel> robot,
-                                          PluginHost& plugins) {
+                                          PluginHost& plugins, const CellOverrides& overrides) {
   if (cfg.hardware == config::HardwareKind::kReal) {
     return fail(ErrorCode::kFailedPrecondition,
                 fmt::format("{}: cell.hardware is 'real', but this build has no drivers for the "
@@ -99,7 +99,7 @@ Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
   auto cell = std::make_unique<Cell>();
   cell->config = cfg;
   cell->robot = robot;
-  auto scene = simScene(cfg, *robot);
+  auto scene = overrides.scene ? Expected<sim::Scene>(*overrides.scene) : simScene(cfg, *robot);
   if (!scene) return std::unexpected(scene.error());
   sim::SimCellOptions opts = sim::simCellOptions(cfg);
   auto sim = sim::SimCell::create(*scene, *robot, opts);
@@ -138,9 +138,11 @@ Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
   hw::Gripper& gripper = cell->sim->gripper();
   cell->control = std::make_unique<HardwareControl>(arm, gripper);
   engine::Devices dev{arm, gripper, cell->sim->camera(), cell->sim->rfReader()};
+  engine::EngineConfig ec = engineConfig(cfg, &cell->sim->scene());
+  if (overrides.target_color) ec.target_color = overrides.target_color;
   cell->engine = std::make_unique<engine::MechanicalSearch>(
-      dev, robot, std::move(*localizer), std::move(catalog),
-      engineConfig(cfg, &cell->sim->scene()), [&plugins] { return plugins.planner(); },
+      dev, robot, std::move(*localizer), std::move(catalog), std::move(ec),
+      [&plugins] { return plugins.planner(); },
       [&plugins] { return plugins.graspPolicy(); });
   return cell;
 }

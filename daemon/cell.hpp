@@ -4,6 +4,7 @@
 // the plugin host's slots. The only place that knows which hardware it has.
 
 #include <memory>
+#include <optional>
 
 #include "core/config/cell_config.hpp"
 #include "core/engine/mechanical_search.hpp"
@@ -27,11 +28,19 @@ Expected<std::shared_ptr<const robot::RobotModel>> loadRobot(const config::CellC
 /// The scene of a simulated cell: the config's scenario file, or a generated one (seeded).
 Expected<sim::Scene> simScene(const config::CellConfig& cfg, const robot::RobotModel& robot);
 
+/// What a composition other than the daemon's (the paper benchmark) sets instead of the config.
+struct CellOverrides {
+  std::optional<sim::Scene> scene;  ///< the simulated scene instead of simScene(cfg)
+  /// Colour-attention baselines: the target's colour (the planner stops on it, the policy
+  /// attends to it); see engine::EngineConfig::target_color.
+  std::optional<geometry::Vec3> target_color;
+};
+
 /// Builds the cell. Real hardware is refused with a message: this build ships no drivers for
 /// it (see the README).
 Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
                                           std::shared_ptr<const robot::RobotModel> robot,
-                                          PluginHost& plugins);
+                                          PluginHost& plugins, const CellOverrides& overrides = {});
 
 /// The engine's settings for a cell (bins from the scene when simulated).
 engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scene* scene);

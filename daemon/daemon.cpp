@@ -56,15 +56,8 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
     spdlog::warn("no --auth token file: the API is open to every local caller (admin role)");
   }
 
-  PluginHostOptions po;
-  po.plugin_dir = cfg->plugins.dir;
-  po.planner_name = cfg->plugins.planner.name;
-  po.planner_params_yaml = cfg->plugins.planner.params_yaml;
-  po.grasp_name = cfg->plugins.grasp_policy.name;
-  po.grasp_params_yaml = cfg->plugins.grasp_policy.params_yaml;
-  po.grasp_data_dir = cfg->plugins.data_dir;
-  po.copy_dir = (std::filesystem::path(o.data_dir) / "plugin-copies").string();
-  po.seed = cfg->sim_seed;
+  const PluginHostOptions po =
+      pluginHostOptions(*cfg, (std::filesystem::path(o.data_dir) / "plugin-copies").string());
   Journal& j = **journal;
   PluginHost plugins(*robot, po, [&j](const plugin::SwapRecord& r) {
     api::SwapView v;

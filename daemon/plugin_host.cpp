@@ -12,6 +12,19 @@
 
 namespace rfgrasp::daemon {
 
+PluginHostOptions pluginHostOptions(const config::CellConfig& cfg, const std::string& copy_dir) {
+  PluginHostOptions po;
+  po.plugin_dir = cfg.plugins.dir;
+  po.planner_name = cfg.plugins.planner.name;
+  po.planner_params_yaml = cfg.plugins.planner.params_yaml;
+  po.grasp_name = cfg.plugins.grasp_policy.name;
+  po.grasp_params_yaml = cfg.plugins.grasp_policy.params_yaml;
+  po.grasp_data_dir = cfg.plugins.data_dir;
+  po.copy_dir = copy_dir;
+  po.seed = cfg.sim_seed;
+  return po;
+}
+
 PluginHost::PluginHost(std::shared_ptr<const robot::RobotModel> robot, PluginHostOptions options,
                        std::function<void(const plugin::SwapRecord&)> on_swap)
     : robot_(std::move(robot)),

@@ -12,6 +12,7 @@
 #include <string>
 #include <thread>
 
+#include "core/config/cell_config.hpp"
 #include "daemon/task_service.hpp"
 #include "plugins/loader/plugin_slot.hpp"
 
@@ -26,6 +27,9 @@ struct PluginHostOptions {
   double step_duration_s = 0.5;
   std::uint64_t seed = 1;
 };
+
+/// The host's options from a cell config's plugins section; `copy_dir` holds private copies.
+PluginHostOptions pluginHostOptions(const config::CellConfig& cfg, const std::string& copy_dir);
 
 class PluginHost final : public PluginControl {
  public:
