@@ -52,7 +52,7 @@ set(RFGRASP_FOLDERS
     sim/rf sim/scene sim/render sim/world sim/drivers
     plugins/sdk plugins/loader plugins/planner_rf_gbsp plugins/planner_gbsp plugins/grasp_rf_dqn
     plugins/grasp_color_dqn
-    api daemon clients
+    api api/dds daemon clients
     tools/rfgrasp-robot tools/rfgrasp-sim tools/rfgrasp-bench tools/rfgrasp-train
     tests)
 foreach(folder IN LISTS RFGRASP_FOLDERS)
