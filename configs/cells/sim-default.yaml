@@ -57,6 +57,14 @@ api:
   listen: 127.0.0.1:8080
   unix_socket: ""
 
+dds:                         # task events, cell state and tags on DDS (README: "DDS")
+  enabled: true
+  domain_id: 0               # as ROS_DOMAIN_ID
+  cell_id: sim-default       # names this cell in a fleet; default: cell.name
+  localhost_only: true       # loopback only (no network needed); false: every interface
+  cell_state_period_s: 1.0   # cell_state also goes out on every change
+  required: false            # false: if DDS cannot start, log it and serve anyway
+
 sim:
   scenario: ""               # empty: a generated scene (seeded)
   seed: 1

@@ -190,6 +190,19 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
     api.finish();
   }
   {
+    MapReader dds = root.child("dds");
+    DdsConfig& d = cfg.dds;
+    d.enabled = dds.boolean("enabled", d.enabled);
+    d.domain_id = dds.integer("domain_id", d.domain_id, inRange(0, 232));
+    d.cell_id = dds.string("cell_id", cfg.name);
+    if (d.cell_id.empty()) dds.report("cell_id", "expected a non-empty id (default: cell.name)");
+    d.localhost_only = dds.boolean("localhost_only", d.localhost_only);
+    d.cell_state_period_s =
+        dds.number("cell_state_period_s", d.cell_state_period_s, inRange(0.05, 3600.0));
+    d.required = dds.boolean("required", d.required);
+    dds.finish();
+  }
+  {
     MapReader sim = root.child("sim");
     cfg.scenario_path = resolvePath(base_dir, sim.string("scenario", ""));
     cfg.sim_seed = static_cast<std::uint64_t>(sim.integer("seed", 1, nonNegative()));

@@ -77,6 +77,19 @@ struct ApiConfig {
   std::string unix_socket;  ///< empty = none
 };
 
+/// The daemon's DDS publishing (api/dds; topics, types and QoS in the README's DDS section).
+/// The defaults keep DDS on this host (loopback only), so it needs no network and reaches no
+/// one else until `localhost_only: false`.
+struct DdsConfig {
+  bool enabled = true;
+  int domain_id = 0;          ///< 0..232, as ROS_DOMAIN_ID
+  std::string cell_id;        ///< names this cell among a fleet's; defaults to cell.name
+  bool localhost_only = true; ///< false: every interface, multicast discovery
+  double cell_state_period_s = 1.0;  ///< cell_state is also published on every change
+  /// false: when DDS cannot start the daemon logs why and serves without it; true: it exits.
+  bool required = false;
+};
+
 struct CellConfig {
   std::string source_path;  ///< the file this was loaded from
   std::string name = "cell";
@@ -87,6 +100,7 @@ struct CellConfig {
   WorkspaceConfig workspace;
   PluginsConfig plugins;
   ApiConfig api;
+  DdsConfig dds;
   std::string scenario_path;  ///< simulated cell only: the scene to load (empty = generated)
   int sim_occluders = 2;      ///< generated scene: M large occluders (0..5)
   std::uint64_t sim_seed = 1;

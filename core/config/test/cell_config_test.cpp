@@ -99,6 +99,49 @@ TEST(CellConfigTest, SyntaxErrorNamesLine) {
   EXPECT_NE(e.find("test.yaml: line"), std::string::npos) << e;
 }
 
+TEST(CellConfigTest, DdsDefaultsToLoopbackWithTheCellNameAsId) {
+  auto cfg = parse("cell: {name: aisle-7}");
+  ASSERT_TRUE(cfg) << cfg.error().message;
+  EXPECT_TRUE(cfg->dds.enabled);
+  EXPECT_TRUE(cfg->dds.localhost_only);
+  EXPECT_FALSE(cfg->dds.required);
+  EXPECT_EQ(cfg->dds.domain_id, 0);
+  EXPECT_EQ(cfg->dds.cell_id, "aisle-7");
+  EXPECT_DOUBLE_EQ(cfg->dds.cell_state_period_s, 1.0);
+
+  auto set = parse("dds: {enabled: false, domain_id: 42, cell_id: fleet-a/3, localhost_only: "
+                   "false, cell_state_period_s: 0.5, required: true}");
+  ASSERT_TRUE(set) << set.error().message;
+  EXPECT_FALSE(set->dds.enabled);
+  EXPECT_EQ(set->dds.domain_id, 42);
+  EXPECT_EQ(set->dds.cell_id, "fleet-a/3");
+  EXPECT_FALSE(set->dds.localhost_only);
+  EXPECT_DOUBLE_EQ(set->dds.cell_state_period_s, 0.5);
+  EXPECT_TRUE(set->dds.required);
+
+  auto file = loadCellConfig(kBase + "/sim-default.yaml");
+  ASSERT_TRUE(file) << file.error().message;
+  EXPECT_TRUE(file->dds.enabled);
+  EXPECT_TRUE(file->dds.localhost_only);
+  EXPECT_EQ(file->dds.cell_id, "sim-default");
+}
+
+TEST(CellConfigTest, DdsErrorsNameFileAndKey) {
+  EXPECT_EQ(errorOf("dds: {domain_id: 233}"),
+            "test.yaml: dds.domain_id: expected a number in [0, 232], got '233'");
+  EXPECT_EQ(errorOf("dds: {domain_id: one}"),
+            "test.yaml: dds.domain_id: expected a whole number, got 'one'");
+  EXPECT_EQ(errorOf("dds: {enabled: maybe}"),
+            "test.yaml: dds.enabled: expected true or false, got 'maybe'");
+  EXPECT_EQ(errorOf("dds: {cell_id: ''}"),
+            "test.yaml: dds.cell_id: expected a non-empty id (default: cell.name)");
+  EXPECT_EQ(errorOf("dds: {cell_state_period_s: 0}"),
+            "test.yaml: dds.cell_state_period_s: expected a number in [0.05, 3600], got '0'");
+  const std::string e = errorOf("dds: {domain: 3}");
+  EXPECT_NE(e.find("test.yaml: dds.domain: unknown key"), std::string::npos) << e;
+  EXPECT_NE(e.find("domain_id"), std::string::npos) << e;
+}
+
 TEST(CellConfigTest, MissingFileIsNotFound) {
   auto r = loadCellConfig("no/such/cell.yaml");
   ASSERT_FALSE(r);
