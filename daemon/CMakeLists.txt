@@ -11,10 +11,15 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 find_package(CLI11 REQUIRED)
 
+# The DDS relay (api/dds behind it): its own small library so its test needs no cell.
+add_library(rfgrasp_daemon_dds dds_bridge.cpp)
+target_link_libraries(rfgrasp_daemon_dds PUBLIC rfgrasp::api rfgrasp::api_dds rfgrasp::config
+                                         PRIVATE spdlog::spdlog rfgrasp_build_flags)
+
 add_library(rfgrasp_daemon plugin_host.cpp cell.cpp daemon.cpp)
 target_link_libraries(rfgrasp_daemon
   PUBLIC rfgrasp::daemon_core rfgrasp::engine rfgrasp::plugin_loader rfgrasp::sim_drivers
-  PRIVATE rfgrasp::api PkgConfig::SYSTEMD spdlog::spdlog rfgrasp_build_flags)
+  PRIVATE rfgrasp::api rfgrasp_daemon_dds PkgConfig::SYSTEMD spdlog::spdlog rfgrasp_build_flags)
 
 add_executable(rfgraspd main.cpp)
 target_link_libraries(rfgraspd PRIVATE rfgrasp_daemon CLI11::CLI11 rfgrasp_build_flags)
@@ -28,3 +33,5 @@ endforeach()
 
 rfgrasp_test(daemon_test SOURCES test/journal_test.cpp test/task_service_test.cpp
              LIBS rfgrasp::daemon_core)
+rfgrasp_test(daemon_dds_test SOURCES test/dds_bridge_test.cpp
+             LIBS rfgrasp_daemon_dds rfgrasp::daemon_core)

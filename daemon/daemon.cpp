@@ -14,6 +14,7 @@
 #include "api/http_server.hpp"
 #include "api/openapi_text.hpp"
 #include "daemon/cell.hpp"
+#include "daemon/dds_bridge.hpp"
 #include "daemon/journal.hpp"
 #include "daemon/task_service.hpp"
 
@@ -87,6 +88,27 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
     spdlog::critical("{}", ok.error().message);
     return 1;
   }
+  // DDS is a second window onto the cell (dashboards, a WMS bridge); REST stays the contract
+  // and the journal the record. So by default a DDS that cannot start (no usable transport,
+  // a bad domain) is a warning and the cell serves; `dds.required: true` makes it fatal.
+  std::unique_ptr<DdsBridge> dds;
+  if (cfg->dds.enabled) {
+    auto bridge = DdsBridge::start(service, cfg->dds);
+    if (bridge) {
+      dds = std::move(*bridge);
+      spdlog::info("DDS: publishing cell '{}' on domain {} ({}): rt/rfgrasp/task_events, "
+                   "rt/rfgrasp/cell_state, rt/rfgrasp/tags",
+                   cfg->dds.cell_id, cfg->dds.domain_id,
+                   cfg->dds.localhost_only ? "loopback only" : "all interfaces");
+    } else if (cfg->dds.required) {
+      spdlog::critical("{} (dds.required is true)", bridge.error().message);
+      service.shutdown("DDS could not start");
+      return 2;
+    } else {
+      spdlog::warn("{}; serving without DDS (set dds.required: true to refuse to start)",
+                   bridge.error().message);
+    }
+  }
   api::Router router(service, *auth, std::string(api::kOpenApiYaml));
   api::ServerOptions so;
   so.listen = cfg->api.listen;
@@ -140,6 +162,7 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
                                sig == SIGTERM ? "SIGTERM" : "SIGINT"));
   (*server)->stop();
   plugins.stopWatching();
+  dds.reset();  // last: it relays the drain's events, and nothing publishes after this
   running = false;
   if (watchdog.joinable()) watchdog.join();
   spdlog::info("rfgraspd stopped");

@@ -18,6 +18,8 @@
 #include <fastrtps/utils/IPLocator.h>
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstring>
 
 #include "CellStatePubSubTypes.h"
@@ -143,6 +145,10 @@ struct ParticipantDeleter {
 };
 using ParticipantPtr = std::unique_ptr<fdds::DomainParticipant, ParticipantDeleter>;
 
+/// How many participants of one domain on this host a loopback-only participant reaches by
+/// its initial announcements (each costs a datagram per announcement period).
+constexpr std::uint32_t kLoopbackParticipants = 32;
+
 Expected<ParticipantPtr> createParticipant(const BusOptions& o) {
   // The DDS spec allows 0..232 with the default port mapping (7400 + 250 * domain).
   if (o.domain_id < 0 || o.domain_id > 232) {
@@ -159,6 +165,9 @@ Expected<ParticipantPtr> createParticipant(const BusOptions& o) {
     qos.transport().use_builtin_transports = false;
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList.emplace_back("127.0.0.1");
+    // Fast DDS numbers a process's participants 0, 1, 2, ... and a host's processes take the
+    // next free numbers: announce to the first kLoopbackParticipants of them, not only 4.
+    udp->maxInitialPeersRange = kLoopbackParticipants;
     qos.transport().user_transports.push_back(udp);
     rtps::Locator_t peer;
     peer.kind = LOCATOR_KIND_UDPv4;
@@ -277,6 +286,21 @@ Expected<void> Publisher::publish(const CellStateMsg& m) {
 }
 Expected<void> Publisher::publish(const TagInventoryMsg& m) {
   return write(impl_->tags, toIdl(m), kTagsTopic);
+}
+
+bool Publisher::flush(double timeout_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  bool all = true;
+  for (fdds::DataWriter* w : {impl_->events, impl_->cell, impl_->tags}) {
+    const double left_s =
+        std::max(0.0, std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count());
+    const auto whole = static_cast<std::int32_t>(left_s);
+    const auto nanos = static_cast<std::uint32_t>((left_s - whole) * 1e9);
+    all = w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(whole, nanos)) ==
+              ReturnCode::RETCODE_OK &&
+          all;
+  }
+  return all;
 }
 
 int Publisher::matchedReaders(const char* topic) const {

@@ -48,6 +48,10 @@ class Publisher {
   Expected<void> publish(const TaskEventMsg& event);
   Expected<void> publish(const CellStateMsg& state);
   Expected<void> publish(const TagInventoryMsg& tags);
+  /// Waits up to `timeout_s` until every matched reliable reader has acknowledged what was
+  /// written (before leaving the domain, so that the last samples are not lost). False when
+  /// the time ran out.
+  bool flush(double timeout_s);
   /// Readers currently matched on each topic (for logs and tests).
   [[nodiscard]] int matchedReaders(const char* topic) const;
 
