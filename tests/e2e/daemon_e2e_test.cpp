@@ -1,151 +1,18 @@
 // End to end: start rfgraspd on the simulated cell and talk to it over HTTP as a client would.
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <Eigen/Core>
-#include <boost/asio.hpp>
 #include <chrono>
-#include <filesystem>
-#include <fcntl.h>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "clients/http_client.hpp"
-
-extern char** environ;
+#include "tests/e2e/daemon_fixture.hpp"
 
 namespace rfgrasp::e2e {
 namespace {
 
 using nlohmann::json;
-namespace fs = std::filesystem;
-
-constexpr const char* kTargetEpc = "3034257BF400B7800000002A";  // open-block.yaml's target
-constexpr const char* kCanEpc = "3034257BF400C3400000002B";
-
-int freePort() {
-  boost::asio::io_context io;
-  boost::asio::ip::tcp::acceptor a(io, {boost::asio::ip::make_address("127.0.0.1"), 0});
-  return a.local_endpoint().port();
-}
-
-class Daemon {
- public:
-  Daemon(const fs::path& dir, int port) : dir_(dir), port_(port) {
-    const std::string src = RFGRASP_SOURCE_DIR;
-    std::ofstream cfg(dir / "cell.yaml");
-    cfg << "cell: {name: e2e, hardware: sim}\n"
-        << "robot: {urdf: " << src << "/configs/robots/ur5e_cell.urdf, home_q_rad: [3.14159, -1.2, 1.0, -1.37, -1.57, 0.0]}\n"
-        << "rf:\n  reference_tags:\n"
-        << "    - {epc: \"E28011700000020000000001\", p_W: [0.30, -0.55, 0.0]}\n"
-        << "    - {epc: \"E28011700000020000000002\", p_W: [0.95, 0.45, 0.12]}\n"
-        << "    - {epc: \"E28011700000020000000003\", p_W: [0.55, 0.15, 0.22]}\n"
-        << "plugins:\n  dir: " << RFGRASP_PLUGIN_DIR << "\n  data_dir: " << src
-        << "/plugins/grasp_rf_dqn/weights\n"
-        << "  planner: {name: planner_rf_gbsp}\n  grasp_policy: {name: grasp_rf_dqn}\n"
-        << "api: {listen: 127.0.0.1:" << port << "}\n"
-        << "sim: {scenario: " << src << "/configs/scenarios/open-block.yaml, seed: 3}\n";
-  }
-  ~Daemon() { stop(SIGKILL); }
-
-  bool start() {
-    const std::string config = (dir_ / "cell.yaml").string();
-    const std::string data = (dir_ / "data").string();
-    const std::string log = (dir_ / "daemon.log").string();
-    std::vector<std::string> args = {RFGRASPD_PATH, "--config", config, "--data-dir", data};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    const int rc = posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&fa);
-    if (rc != 0) return false;
-    // Wait for the daemon to answer (bounded).
-    for (int i = 0; i < 600; ++i) {
-      auto r = get("/healthz");
-      if (r && r->status == 200) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    return false;
-  }
-  /// Sends a signal and waits for the exit status.
-  int stop(int sig = SIGTERM) {
-    if (pid_ <= 0) return -1;
-    ::kill(pid_, sig);
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
-    pid_ = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  }
-  client::Endpoint endpoint() const {
-    client::Endpoint ep;
-    ep.port = port_;
-    ep.timeout_s = 10.0;
-    return ep;
-  }
-  Expected<client::Response> get(const std::string& target) const {
-    return client::request(endpoint(), "GET", target);
-  }
-  Expected<client::Response> post(const std::string& target, const std::string& body = "",
-                                  std::map<std::string, std::string> headers = {}) const {
-    return client::request(endpoint(), "POST", target, body, headers);
-  }
-  /// Polls a task until `done(task)` (bounded by timeout_s); returns its last JSON.
-  json waitTask(const std::string& id, double timeout_s,
-                const std::function<bool(const json&)>& done) const {
-    json last;
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    while (std::chrono::steady_clock::now() < deadline) {
-      auto r = get("/v1/tasks/" + id);
-      if (r && r->status == 200) {
-        last = json::parse(r->body);
-        if (done(last)) return last;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    return last;
-  }
-  std::string log() const {
-    std::ifstream in(dir_ / "daemon.log");
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  }
-
- private:
-  fs::path dir_;
-  int port_;
-  pid_t pid_ = -1;
-};
-
-bool finished(const json& t) {
-  const std::string s = t.value("state", "");
-  return s != "queued" && s != "running";
-}
-
-class DaemonE2eTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("rfgrasp-e2e-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    daemon_ = std::make_unique<Daemon>(dir_, freePort());
-    ASSERT_TRUE(daemon_->start()) << daemon_->log();
-  }
-  void TearDown() override {
-    if (HasFailure()) std::cerr << "daemon log:\n" << daemon_->log() << "\n";
-    daemon_.reset();
-    fs::remove_all(dir_);
-  }
-  fs::path dir_;
-  std::unique_ptr<Daemon> daemon_;
-};
 
 TEST_F(DaemonE2eTest, InventoryLocatesTheTagsOfTheScene) {
   auto cell = daemon_->get("/v1/cell");

@@ -1,0 +1,165 @@
+#include "tests/e2e/daemon_fixture.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <boost/asio.hpp>
+#include <chrono>
+#include <fstream>
+#include <thread>
+
+extern char** environ;
+
+namespace rfgrasp::e2e {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+int freePort() {
+  boost::asio::io_context io;
+  boost::asio::ip::tcp::acceptor a(io, {boost::asio::ip::make_address("127.0.0.1"), 0});
+  return a.local_endpoint().port();
+}
+
+bool finished(const json& t) {
+  const std::string s = t.value("state", "");
+  return s != "queued" && s != "running";
+}
+
+Daemon::Daemon(fs::path dir, int port, CellOptions options)
+    : dir_(std::move(dir)), port_(port), options_(std::move(options)) {
+  const std::string src = RFGRASP_SOURCE_DIR;
+  std::ofstream cfg(dir_ / "cell.yaml");
+  cfg << "cell: {name: e2e, hardware: sim}\n"
+      << "robot: {urdf: " << src << "/configs/robots/ur5e_cell.urdf, home_q_rad: [3.14159, -1.2, 1.0, -1.37, -1.57, 0.0]}\n"
+      << "rf:\n  reference_tags:\n"
+      << "    - {epc: \"E28011700000020000000001\", p_W: [0.30, -0.55, 0.0]}\n"
+      << "    - {epc: \"E28011700000020000000002\", p_W: [0.95, 0.45, 0.12]}\n"
+      << "    - {epc: \"E28011700000020000000003\", p_W: [0.55, 0.15, 0.22]}\n";
+  if (!options_.catalog.empty()) cfg << "  catalog: " << options_.catalog << "\n";
+  cfg << "plugins:\n  dir: " << options_.plugin_dir << "\n  data_dir: " << src
+      << "/plugins/grasp_rf_dqn/weights\n"
+      << "  planner: {name: " << options_.planner << ", params: " << options_.planner_params
+      << "}\n  grasp_policy: {name: " << options_.grasp_policy << "}\n"
+      << "api: {listen: 127.0.0.1:" << port_ << "}\n"
+      << "sim: {scenario: " << src << "/configs/scenarios/" << options_.scenario
+      << ", seed: " << options_.seed << "}\n";
+}
+
+Daemon::~Daemon() { stop(SIGKILL); }
+
+bool Daemon::start() {
+  const std::string config = (dir_ / "cell.yaml").string();
+  const std::string data = (dir_ / "data").string();
+  const std::string log = (dir_ / "daemon.log").string();
+  std::vector<std::string> args = {RFGRASPD_PATH, "--config", config, "--data-dir", data};
+  if (!options_.auth_file.empty()) {
+    args.push_back("--auth");
+    args.push_back(options_.auth_file);
+  }
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  const int rc = posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) return false;
+  // Wait for the daemon to answer (bounded); give up early when it has exited.
+  for (int i = 0; i < 600; ++i) {
+    auto r = get("/healthz");
+    if (r && r->status == 200) return true;
+    int status = 0;
+    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return false;
+}
+
+int Daemon::stop(int sig) {
+  if (pid_ <= 0) return -1;
+  ::kill(pid_, sig);
+  int status = 0;
+  ::waitpid(pid_, &status, 0);
+  pid_ = -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+client::Endpoint Daemon::endpoint() const {
+  client::Endpoint ep;
+  ep.port = port_;
+  ep.timeout_s = 10.0;
+  ep.token = token_;
+  return ep;
+}
+
+Expected<client::Response> Daemon::get(const std::string& target) const {
+  return client::request(endpoint(), "GET", target);
+}
+
+Expected<client::Response> Daemon::post(const std::string& target, const std::string& body,
+                                        std::map<std::string, std::string> headers) const {
+  return client::request(endpoint(), "POST", target, body, headers);
+}
+
+json Daemon::waitTask(const std::string& id, double timeout_s,
+                      const std::function<bool(const json&)>& done) const {
+  json last;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < deadline) {
+    auto r = get("/v1/tasks/" + id);
+    if (r && r->status == 200) {
+      last = json::parse(r->body);
+      if (done(last)) return last;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return last;
+}
+
+std::string Daemon::submit(const json& request) const {
+  auto r = post("/v1/tasks", request.dump());
+  if (!r) {
+    ADD_FAILURE() << "POST /v1/tasks " << request.dump() << ": " << r.error().message;
+    return "";
+  }
+  if (r->status != 201) {
+    ADD_FAILURE() << "POST /v1/tasks " << request.dump() << " answered " << r->status << ": "
+                  << r->body;
+    return "";
+  }
+  return json::parse(r->body)["id"];
+}
+
+std::string Daemon::log() const {
+  std::ifstream in(dir_ / "daemon.log");
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void DaemonE2eTest::SetUp() {
+  dir_ = fs::temp_directory_path() /
+         ("rfgrasp-e2e-" + std::to_string(::getpid()) + "-" +
+          ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  fs::remove_all(dir_);
+  fs::create_directories(dir_);
+  prepare();
+  if (HasFatalFailure()) return;
+  daemon_ = std::make_unique<Daemon>(dir_, freePort(), cellOptions());
+  ASSERT_TRUE(daemon_->start()) << daemon_->log();
+}
+
+void DaemonE2eTest::TearDown() {
+  if (HasFailure() && daemon_) std::cerr << "daemon log:\n" << daemon_->log() << "\n";
+  daemon_.reset();
+  fs::remove_all(dir_);
+}
+
+}  // namespace rfgrasp::e2e

@@ -1,0 +1,96 @@
+#pragma once
+// The end-to-end fixture: rfgraspd started as a child process on a free port with a temporary
+// data folder and a cell config written for the test, and an HTTP client to talk to it.
+// Shared by every e2e test file; a test that needs another cell overrides
+// DaemonE2eTest::cellOptions().
+
+#include <gtest/gtest.h>
+#include <sys/types.h>
+
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "clients/http_client.hpp"
+
+namespace rfgrasp::e2e {
+
+inline constexpr const char* kTargetEpc = "3034257BF400B7800000002A";  // open-block.yaml's target
+inline constexpr const char* kCanEpc = "3034257BF400C3400000002B";
+
+/// What the cell config of one test's daemon says.
+struct CellOptions {
+  /// Scenario file name in configs/scenarios/.
+  std::string scenario = "open-block.yaml";
+  int seed = 3;
+  /// The folder the plugin host loads from and watches (default: the build's plugins).
+  std::string plugin_dir = RFGRASP_PLUGIN_DIR;
+  std::string planner = "planner_rf_gbsp";
+  std::string planner_params = "{}";  ///< YAML flow map
+  std::string grasp_policy = "grasp_rf_dqn";
+  std::string catalog;    ///< rf.catalog: a class catalog file; empty for none
+  std::string auth_file;  ///< --auth; empty: the API is open
+};
+
+/// A free TCP port on 127.0.0.1 (the kernel's pick).
+int freePort();
+
+/// Whether a task JSON is in a final state.
+bool finished(const nlohmann::json& task);
+
+class Daemon {
+ public:
+  Daemon(std::filesystem::path dir, int port, CellOptions options);
+  ~Daemon();
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
+
+  /// Starts rfgraspd and waits (bounded) until /healthz answers.
+  bool start();
+  /// Sends a signal and waits for the exit status.
+  int stop(int sig);
+
+  [[nodiscard]] client::Endpoint endpoint() const;
+  /// The bearer token sent with every request (empty: none).
+  void setToken(std::string token) { token_ = std::move(token); }
+
+  Expected<client::Response> get(const std::string& target) const;
+  Expected<client::Response> post(const std::string& target, const std::string& body = "",
+                                  std::map<std::string, std::string> headers = {}) const;
+  /// Polls a task until `done(task)` (bounded by timeout_s); returns its last JSON.
+  nlohmann::json waitTask(const std::string& id, double timeout_s,
+                          const std::function<bool(const nlohmann::json&)>& done) const;
+  /// POST /v1/tasks; fails the calling test (and returns "") unless it answers 201.
+  std::string submit(const nlohmann::json& request) const;
+  [[nodiscard]] std::string log() const;
+  [[nodiscard]] const CellOptions& options() const { return options_; }
+
+ private:
+  std::filesystem::path dir_;
+  int port_;
+  CellOptions options_;
+  std::string token_;
+  pid_t pid_ = -1;
+};
+
+/// One daemon per test, in a temporary folder named after the test; its log is printed when
+/// the test fails.
+class DaemonE2eTest : public ::testing::Test {
+ protected:
+  /// The cell this fixture's daemon runs; override for another scenario or plugins.
+  virtual CellOptions cellOptions() const { return {}; }
+  /// Runs before the daemon starts (e.g. to fill a private plugin folder in dir_).
+  virtual void prepare() {}
+
+  void SetUp() override;
+  void TearDown() override;
+
+  std::filesystem::path dir_;
+  std::unique_ptr<Daemon> daemon_;
+};
+
+}  // namespace rfgrasp::e2e

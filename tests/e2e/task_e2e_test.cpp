@@ -1,0 +1,204 @@
+// End to end: whole tasks on the simulated cell over HTTP: a retrieve into the bin, a sort of a
+// class, and a cancel while the arm moves. The scenarios and seeds are fixed, so the runs are
+// deterministic; the ground truth (bins, tags) is read from the scenario files.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <thread>
+
+#include "sim/scene/scenario_yaml.hpp"
+#include "tests/e2e/daemon_fixture.hpp"
+
+namespace rfgrasp::e2e {
+namespace {
+
+using nlohmann::json;
+
+std::string scenarioPath(const std::string& file) {
+  return std::string(RFGRASP_SOURCE_DIR) + "/configs/scenarios/" + file;
+}
+
+sim::Scene loadScene(const std::string& file) {
+  auto scene = sim::loadScenarioFile(scenarioPath(file));
+  EXPECT_TRUE(scene) << (scene ? "" : scene.error().message);
+  return scene ? *scene : sim::Scene{};
+}
+
+/// Whether p_W lies over the footprint of `bin` (an upright bin: yaw only) and below its rim
+/// plus a margin for the item's height.
+::testing::AssertionResult insideBin(const Eigen::Vector3d& p_W, const sim::Occluder& bin) {
+  const Eigen::Vector3d p_O = bin.T_W_O.inverse() * p_W;
+  const Eigen::Vector3d half = bin.size_m / 2;
+  if (std::abs(p_O.x()) <= half.x() && std::abs(p_O.y()) <= half.y() && p_O.z() >= -0.02 &&
+      p_O.z() <= bin.size_m.z() + 0.05) {
+    return ::testing::AssertionSuccess();
+  }
+  return ::testing::AssertionFailure()
+         << "(" << p_W.transpose() << ") is not in bin '" << bin.name << "' (" << p_O.transpose()
+         << " in its frame; footprint +-" << half.x() << " x +-" << half.y() << ", rim at "
+         << bin.size_m.z() << ")";
+}
+
+/// Runs an inventory and returns GET /v1/tags by EPC.
+std::map<std::string, json> inventory(const Daemon& d) {
+  const std::string id = d.submit({{"kind", "inventory"}});
+  if (id.empty()) return {};
+  const json t = d.waitTask(id, 60, finished);
+  EXPECT_EQ(t.value("state", ""), "succeeded") << t.dump(2);
+  auto tags = d.get("/v1/tags");
+  EXPECT_TRUE(tags && tags->status == 200);
+  std::map<std::string, json> out;
+  if (!tags) return out;
+  for (const auto& tag : json::parse(tags->body)["tags"]) out[tag["epc"]] = tag;
+  return out;
+}
+
+Eigen::Vector3d position(const json& tag) {
+  return Eigen::Vector3d(tag["position"][0].get<double>(), tag["position"][1].get<double>(),
+                         tag["position"][2].get<double>());
+}
+
+std::vector<std::string> phaseNames(const json& task) {
+  std::vector<std::string> out;
+  for (const auto& p : task["report"]["phases"]) out.push_back(p["phase"]);
+  return out;
+}
+
+bool inMotion(const json& t) {
+  const std::string phase = t.value("phase", "");
+  return finished(t) || (t.value("state", "") == "running" &&
+                         (phase == "exploring" || phase == "grasping" || phase == "placing"));
+}
+
+TEST_F(DaemonE2eTest, RetrievePutsTheTargetIntoTheBin) {
+  const sim::Scene scene = loadScene("open-block.yaml");
+  ASSERT_EQ(scene.place_bins.size(), 1u);
+  const std::string id = daemon_->submit({{"kind", "retrieve"}, {"epc", kTargetEpc}});
+  ASSERT_FALSE(id.empty());
+  const json t = daemon_->waitTask(id, 300, finished);
+  ASSERT_EQ(t.value("state", ""), "succeeded") << t.dump(2);
+  const json& r = t["report"];
+  EXPECT_GE(r["grasp_attempts"].get<int>(), 1);
+  EXPECT_LE(r["grasp_attempts"].get<int>(), 10);  // the default limit
+  EXPECT_GE(r["grasp_successes"].get<int>(), 1);
+  EXPECT_GT(r["traveled_m"].get<double>(), 0.0);
+  EXPECT_GT(r["traveled_until_grasp_m"].get<double>(), 0.0);
+  EXPECT_LE(r["traveled_until_grasp_m"].get<double>(), r["traveled_m"].get<double>());
+  ASSERT_EQ(r["items"].size(), 1u) << r.dump(2);
+  EXPECT_EQ(r["items"][0]["epc"], kTargetEpc);
+  EXPECT_TRUE(r["items"][0]["placed"].get<bool>());
+  // The phases in the order a retrieval goes through them, each with a time span.
+  const std::vector<std::string> phases = phaseNames(t);
+  ASSERT_FALSE(phases.empty());
+  EXPECT_EQ(phases.front(), "localizing");
+  std::size_t next = 0;
+  for (const char* wanted : {"exploring", "grasping", "verifying", "placing"}) {
+    const auto it = std::find(phases.begin() + static_cast<long>(next), phases.end(), wanted);
+    ASSERT_NE(it, phases.end()) << "no " << wanted << " phase after #" << next << ": " << r["phases"].dump();
+    next = static_cast<std::size_t>(it - phases.begin()) + 1;
+  }
+  for (const auto& p : r["phases"]) EXPECT_LE(p["start_s"].get<double>(), p["end_s"].get<double>()) << p;
+  // Where the reader now finds the tag: in the scenario's place bin.
+  const auto tags = inventory(*daemon_);
+  ASSERT_TRUE(tags.contains(kTargetEpc)) << "the target's tag is no longer read";
+  EXPECT_TRUE(insideBin(position(tags.at(kTargetEpc)), scene.place_bins[0]));
+  auto cell = json::parse(daemon_->get("/v1/cell")->body);
+  EXPECT_EQ(cell["mode"], "idle") << cell.dump();
+}
+
+TEST_F(DaemonE2eTest, CancelWhileTheArmMovesStopsItAndFreesTheCell) {
+  const std::string id = daemon_->submit({{"kind", "retrieve"}, {"epc", kTargetEpc}});
+  ASSERT_FALSE(id.empty());
+  const json moving = daemon_->waitTask(id, 120, inMotion);
+  ASSERT_EQ(moving.value("state", ""), "running")
+      << "the retrieve never reached a motion phase: " << moving.dump(2);
+  auto c = daemon_->post("/v1/tasks/" + id + "/cancel");
+  ASSERT_TRUE(c);
+  ASSERT_EQ(c->status, 200) << c->body;
+  const json answer = json::parse(c->body);
+  // The defined answer for a running task: the task, still running, with the request noted.
+  EXPECT_EQ(answer["id"], id);
+  EXPECT_EQ(answer["state"], "running") << answer.dump(2);
+  EXPECT_TRUE(answer["cancel_requested"].get<bool>()) << answer.dump(2);
+  const json t = daemon_->waitTask(id, 30, finished);
+  ASSERT_EQ(t.value("state", ""), "canceled") << "the task did not stop within 30 s: " << t.dump(2);
+  EXPECT_TRUE(t["cancel_requested"].get<bool>());
+  EXPECT_NE(t.value("failure_reason", "").find("cancel"), std::string::npos) << t.dump(2);
+  // The cell: idle, no task, and the arm holds still.
+  const json a = json::parse(daemon_->get("/v1/cell")->body);
+  EXPECT_EQ(a["mode"], "idle") << a.dump();
+  EXPECT_FALSE(a.contains("running_task") && !a["running_task"].get<std::string>().empty()) << a.dump();
+  ASSERT_EQ(a["q_rad"].size(), 6u) << a.dump();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // time for a drift to show
+  const json b = json::parse(daemon_->get("/v1/cell")->body);
+  ASSERT_EQ(b["q_rad"].size(), 6u) << b.dump();
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_NEAR(a["q_rad"][i].get<double>(), b["q_rad"][i].get<double>(), 1e-6)
+        << "joint " << i << " still moves after the cancel";
+  }
+  // The cell takes the next task.
+  const std::string next = daemon_->submit({{"kind", "inventory"}});
+  ASSERT_FALSE(next.empty());
+  EXPECT_EQ(daemon_->waitTask(next, 60, finished).value("state", ""), "succeeded");
+}
+
+// Sort: the cell classifies tags by the catalog; every item of the class goes to the bin and
+// the item of the other class stays where it was.
+class SortE2eTest : public DaemonE2eTest {
+ protected:
+  CellOptions cellOptions() const override {
+    CellOptions o;
+    o.scenario = "sort-open-table.yaml";
+    o.catalog = scenarioPath("sort-open-table.catalog.yaml");
+    return o;
+  }
+};
+
+TEST_F(SortE2eTest, SortPlacesEveryItemOfTheClassAndLeavesTheOthers) {
+  const sim::Scene scene = loadScene("sort-open-table.yaml");
+  ASSERT_EQ(scene.place_bins.size(), 1u);
+  const sim::Object* a = scene.findObject("block_a");
+  const sim::Object* b = scene.findObject("block_b");
+  const sim::Object* can = scene.findObject("blue_can");
+  ASSERT_TRUE(a && b && can && a->tag && b->tag && can->tag);
+  const std::set<std::string> of_class = {a->tag->epc_hex, b->tag->epc_hex};
+  // The catalog classifies them.
+  auto before = inventory(*daemon_);
+  for (const auto& epc : of_class) {
+    ASSERT_TRUE(before.contains(epc)) << epc;
+    EXPECT_EQ(before[epc]["class"], "green_block");
+  }
+  ASSERT_TRUE(before.contains(can->tag->epc_hex));
+  EXPECT_EQ(before[can->tag->epc_hex]["class"], "blue_can");
+  const Eigen::Vector3d can_before = position(before[can->tag->epc_hex]);
+
+  const std::string id = daemon_->submit({{"kind", "sort"}, {"class", "green_block"}});
+  ASSERT_FALSE(id.empty());
+  const json t = daemon_->waitTask(id, 400, finished);
+  ASSERT_EQ(t.value("state", ""), "succeeded") << t.dump(2);
+  std::set<std::string> placed;
+  for (const auto& item : t["report"]["items"]) {
+    EXPECT_TRUE(of_class.contains(item["epc"])) << "sorted an item of another class: " << item;
+    EXPECT_TRUE(item["placed"].get<bool>()) << item;
+    if (item["placed"].get<bool>()) placed.insert(item["epc"]);
+  }
+  EXPECT_EQ(placed, of_class) << t["report"]["items"].dump();
+
+  auto after = inventory(*daemon_);
+  for (const auto& epc : of_class) {
+    ASSERT_TRUE(after.contains(epc)) << epc;
+    EXPECT_TRUE(insideBin(position(after[epc]), scene.place_bins[0])) << epc;
+  }
+  ASSERT_TRUE(after.contains(can->tag->epc_hex));
+  const Eigen::Vector3d can_after = position(after[can->tag->epc_hex]);
+  const Eigen::Vector3d can_truth = can->T_W_O * can->tag->p_O;
+  EXPECT_LT((can_after - can_truth).norm(), 0.03) << "the can moved: " << can_after.transpose();
+  EXPECT_LT((can_after - can_before).norm(), 0.03) << can_before.transpose() << " -> "
+                                                    << can_after.transpose();
+}
+
+}  // namespace
+}  // namespace rfgrasp::e2e
