@@ -18,6 +18,10 @@ class TaskService::Observer final : public engine::TaskObserver {
   Observer(TaskService& svc, api::TaskRecord& task) : svc_(svc), task_(task) {}
   void onPhase(engine::Phase phase) override {
     task_.phase = phase;
+    {
+      std::lock_guard lock(svc_.mutex_);
+      task_.cancel_requested = task_.cancel_requested || svc_.cancel_requested_;
+    }
     if (auto ok = svc_.journal_.updateTask(task_); !ok) {
       spdlog::error("journal: {}", ok.error().message);
     }
@@ -193,13 +197,23 @@ Expected<api::TaskRecord> TaskService::cancel(const std::string& id) {
             json{{"state", "canceled"}, {"reason", t->report.failure_reason}}.dump());
     return *t;
   }
-  // Running: the engine stops the arm safely and ends the task as canceled.
+  // Running: the engine stops the arm safely and ends the task as canceled. The worker owns
+  // the running task's record: read it afresh under the lock (its final write is made under
+  // it too), so that this write neither revives a finished task nor is lost by the worker's.
+  auto fresh = task(id);
+  if (!fresh) return fresh;
+  if (engine::isFinal(fresh->state)) {
+    return fail(ErrorCode::kFailedPrecondition,
+                fmt::format("task {} already {}; there is nothing to cancel", id,
+                            engine::toString(fresh->state)));
+  }
   cancel_running_ = true;
-  t->cancel_requested = true;
+  cancel_requested_ = true;
+  fresh->cancel_requested = true;
+  if (auto ok = journal_.updateTask(*fresh); !ok) return std::unexpected(ok.error());
   lock.unlock();
-  if (auto ok = journal_.updateTask(*t); !ok) return std::unexpected(ok.error());
   publish("task.cancel_requested", id, "{}");
-  return *t;
+  return *fresh;
 }
 
 Expected<api::TaskRecord> TaskService::requeue(const std::string& id) {
@@ -379,6 +393,7 @@ void TaskService::workerLoop() {
       next = queued->front();
       running_id_ = next.id;
       cancel_running_ = false;
+      cancel_requested_ = false;
       interrupt_reason_.clear();
     }
     runTask(std::move(next));
@@ -425,7 +440,11 @@ void TaskService::runTask(api::TaskRecord t) {
   t.state = report.state;
   t.phase = engine::Phase::kDone;
   t.finished_at = api::nowRfc3339();
-  if (auto ok = journal_.updateTask(t); !ok) spdlog::error("journal: {}", ok.error().message);
+  {
+    std::lock_guard lock(mutex_);  // see cancel()
+    t.cancel_requested = t.cancel_requested || cancel_requested_;
+    if (auto ok = journal_.updateTask(t); !ok) spdlog::error("journal: {}", ok.error().message);
+  }
   if (!report.cell_fault.empty()) {
     spdlog::error("cell fault: {}", report.cell_fault);
     publish("cell.fault", t.id, json{{"reason", report.cell_fault}}.dump());

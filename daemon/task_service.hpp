@@ -105,6 +105,7 @@ class TaskService final : public api::Service {
   bool work_signal_ = false;  ///< something changed that may let a queued task run
   std::string running_id_;
   std::atomic<bool> cancel_running_{false};
+  bool cancel_requested_ = false;  ///< the running task was canceled over the API (its record says so)
   std::string interrupt_reason_;  ///< set on shutdown: the running task ends interrupted
   std::string fault_;             ///< non-empty: cell in fault until reset
   bool estop_ = false;

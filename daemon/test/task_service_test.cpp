@@ -103,7 +103,10 @@ TEST_F(TaskServiceTest, CancelQueuedRunningAndFinished) {
   auto c2 = service_->cancel(running->task.id);
   ASSERT_TRUE(c2);
   EXPECT_TRUE(c2->cancel_requested);
-  EXPECT_EQ(waitFinal(running->task.id).state, TaskState::kCanceled);
+  const auto canceled = waitFinal(running->task.id);
+  EXPECT_EQ(canceled.state, TaskState::kCanceled);
+  // The final record keeps the request (the worker's own writes must not drop it).
+  EXPECT_TRUE(canceled.cancel_requested);
   auto again = service_->cancel(running->task.id);
   ASSERT_FALSE(again);
   EXPECT_EQ(again.error().code, ErrorCode::kFailedPrecondition);

@@ -52,7 +52,8 @@ std::map<std::string, json> inventory(const Daemon& d) {
   EXPECT_TRUE(tags && tags->status == 200);
   std::map<std::string, json> out;
   if (!tags) return out;
-  for (const auto& tag : json::parse(tags->body)["tags"]) out[tag["epc"]] = tag;
+  const json listed = json::parse(tags->body);
+  for (const auto& tag : listed["tags"]) out[tag["epc"]] = tag;
   return out;
 }
 
@@ -103,7 +104,8 @@ TEST_F(DaemonE2eTest, RetrievePutsTheTargetIntoTheBin) {
   for (const auto& p : r["phases"]) EXPECT_LE(p["start_s"].get<double>(), p["end_s"].get<double>()) << p;
   // Where the reader now finds the tag: in the scenario's place bin.
   const auto tags = inventory(*daemon_);
-  ASSERT_TRUE(tags.contains(kTargetEpc)) << "the target's tag is no longer read";
+  ASSERT_TRUE(tags.contains(kTargetEpc)) << "the target's tag is no longer read; the reader sees "
+                                         << json(tags).dump(2) << "\nretrieve: " << t.dump(2);
   EXPECT_TRUE(insideBin(position(tags.at(kTargetEpc)), scene.place_bins[0]));
   auto cell = json::parse(daemon_->get("/v1/cell")->body);
   EXPECT_EQ(cell["mode"], "idle") << cell.dump();
