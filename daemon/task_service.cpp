@@ -294,6 +294,11 @@ Expected<api::PluginStatus> TaskService::reloadPlugin(const std::string& slot,
   auto r = plugins_.reload(slot, path);
   if (!r) {
     publish("plugin.reload_failed", "", json{{"slot", slot}, {"reason", r.error().message}}.dump());
+    // A plugin's own failure (its self-test) refuses that build: the request's file is at
+    // fault, not the daemon, whatever code the plugin chose (422, as the API says).
+    if (r.error().code == ErrorCode::kInternal) {
+      return fail(ErrorCode::kInvalidArgument, r.error().message);
+    }
     return r;
   }
   publish("plugin.swapped", "",

@@ -211,5 +211,14 @@ TEST_F(TaskServiceTest, SubscribersGetEveryEventInOrder) {
   for (std::size_t i = 1; i < ids.size(); ++i) EXPECT_EQ(ids[i], ids[i - 1] + 1);
 }
 
+TEST_F(TaskServiceTest, AReloadRefusedByThePluginIsTheRequestsFaultNotTheDaemons) {
+  // A self-test failure comes back as the plugin's kInternal; the API promises 422.
+  auto bad = service_->reloadPlugin("planner", "bad_selftest.so");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(bad.error().message, "planner reload failed at self_test: wrong answer");
+  EXPECT_EQ(service_->reloadPlugin("nope", "").error().code, ErrorCode::kNotFound);
+}
+
 }  // namespace
 }  // namespace rfgrasp::daemon
