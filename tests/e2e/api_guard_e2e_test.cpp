@@ -2,6 +2,8 @@
 // valid token or with too weak a role (auth file), and bodies over the size limit.
 #include <gtest/gtest.h>
 
+#include <boost/asio.hpp>
+#include <boost/beast.hpp>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -86,15 +88,28 @@ TEST_F(AuthE2eTest, RequestsWithoutAValidTokenOrRoleAreRefused) {
 }
 
 TEST_F(DaemonE2eTest, OversizedBodyIsRefusedWith413AndTheDaemonServesOn) {
-  // A task request padded past the 1 MiB limit.
-  const std::string body = json{{"kind", "inventory"}, {"pad", std::string(2 << 20, 'x')}}.dump();
-  auto r = daemon_->post("/v1/tasks", body);
-  ASSERT_TRUE(r) << r.error().message;
-  EXPECT_EQ(r->status, 413) << r->body.substr(0, 200);
-  EXPECT_EQ(r->headers["content-type"], "application/problem+json");
-  EXPECT_NE(json::parse(r->body).value("detail", "").find("limited to 1048576 bytes"),
+  // A task request announced at 2 MiB, past the 1 MiB limit. The server answers from the
+  // Content-Length and closes without reading the body, so only its start is sent: a client
+  // still writing the whole body may see the connection reset before it reads the answer.
+  namespace beast = boost::beast;
+  boost::asio::io_context io;
+  beast::tcp_stream stream(io);
+  stream.connect({boost::asio::ip::make_address("127.0.0.1"),
+                  static_cast<unsigned short>(daemon_->endpoint().port)});
+  const std::string head =
+      "POST /v1/tasks HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+      "Content-Length: 2097152\r\n\r\n{\"kind\": \"inventory\", \"pad\": \"xxxx";
+  boost::asio::write(stream, boost::asio::buffer(head));
+  beast::flat_buffer buffer;
+  beast::http::response<beast::http::string_body> res;
+  beast::error_code ec;
+  beast::http::read(stream, buffer, res, ec);
+  ASSERT_FALSE(ec) << ec.message();
+  EXPECT_EQ(res.result_int(), 413u) << res.body();
+  EXPECT_EQ(res[beast::http::field::content_type], "application/problem+json");
+  EXPECT_NE(json::parse(res.body()).value("detail", "").find("limited to 1048576 bytes"),
             std::string::npos)
-      << r->body;
+      << res.body();
   auto tasks = daemon_->get("/v1/tasks");
   ASSERT_TRUE(tasks);
   EXPECT_EQ(json::parse(tasks->body)["tasks"].size(), 0u) << tasks->body;
