@@ -449,6 +449,8 @@ void TaskService::runTask(api::TaskRecord t) {
     std::lock_guard lock(mutex_);  // see cancel()
     t.cancel_requested = t.cancel_requested || cancel_requested_;
     if (auto ok = journal_.updateTask(t); !ok) spdlog::error("journal: {}", ok.error().message);
+    // The cell is free as soon as the record says the task ended (GET /v1/cell agrees).
+    running_id_.clear();
   }
   if (!report.cell_fault.empty()) {
     spdlog::error("cell fault: {}", report.cell_fault);

@@ -107,6 +107,9 @@ TEST_F(TaskServiceTest, CancelQueuedRunningAndFinished) {
   EXPECT_EQ(canceled.state, TaskState::kCanceled);
   // The final record keeps the request (the worker's own writes must not drop it).
   EXPECT_TRUE(canceled.cancel_requested);
+  // Once the record is final the cell is free (no task left the queue meanwhile).
+  EXPECT_EQ(service_->cell()->running_task, "");
+  EXPECT_EQ(service_->cell()->mode, api::CellMode::kIdle);
   auto again = service_->cancel(running->task.id);
   ASSERT_FALSE(again);
   EXPECT_EQ(again.error().code, ErrorCode::kFailedPrecondition);
