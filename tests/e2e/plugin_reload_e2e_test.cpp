@@ -86,11 +86,17 @@ TEST_F(PluginReloadE2eTest, NewBuildDroppedIntoThePluginFolderSwapsWhileAQueueRu
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   while (std::chrono::steady_clock::now() < deadline) {
     now = plugins();
-    if (slot(now, "planner").value("version", "") == "2.0.0") break;
+    // The slot serves the new build a moment before its swap record is journaled.
+    if (slot(now, "planner").value("version", "") == "2.0.0" && !now["swaps"].empty() &&
+        now["swaps"][0].value("to_version", "") == "test_planner 2.0.0") {
+      break;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   ASSERT_EQ(slot(now, "planner").value("version", ""), "2.0.0")
       << "the watcher did not swap in the new build within 30 s: " << now.dump(2);
+  ASSERT_EQ(now["swaps"][0].value("to_version", ""), "test_planner 2.0.0")
+      << "no swap record within 30 s: " << now.dump(2);
   EXPECT_EQ(slot(now, "planner")["path"], (pluginDir() / "libtest_planner.so").string());
   EXPECT_EQ(slot(now, "grasp_policy"), slot(before, "grasp_policy"));
   ASSERT_FALSE(now["swaps"].empty());
