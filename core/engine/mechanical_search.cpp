@@ -625,8 +625,40 @@ struct MechanicalSearch::Run {
     return g;
   }
 
+  // Carries what the gripper holds to above `p`: straight up to the carry height, across at it,
+  // then to `p`, so that the item clears the occluders and bins on the way (a joint-space move
+  // from the lift pose could sweep it through a wall). The carry height is the configured one
+  // or, where the arm cannot reach that high at both ends, the highest that it can.
+  std::optional<Halt> carryTo(const Vec3& p) {
+    auto q = currentQ();
+    if (!q) return faultHalt("arm did not report its joint state", q.error());
+    const Vec3 from = e.robot_->tcpPose(*q).translation();
+    const double yaw = 0.0, yaw_now = currentYaw();
+    for (double z = std::max(e.config_.carry_height_m, p.z()); z >= std::max(from.z(), p.z());
+         z -= 0.05) {
+      const Pose up = topDownPose(Vec3(from.x(), from.y(), z), yaw_now);
+      const Pose over = topDownPose(Vec3(p.x(), p.y(), z), yaw);
+      if (!e.robot_->inverseKinematicsNearest(up, *q) ||
+          !e.robot_->inverseKinematicsNearest(over, *q)) {
+        continue;
+      }
+      if (auto h = moveLinear(up, false, nullptr, 6)) return h;
+      if (auto h = moveLinear(over, false, nullptr, 24)) return h;
+      return moveLinear(topDownPose(p, yaw), false, nullptr, 6);
+    }
+    return moveTo(topDownPose(p, yaw));  // nothing higher is reachable: as before
+  }
+
+  // The tcp's current yaw about world z (top-down poses).
+  double currentYaw() {
+    auto q = currentQ();
+    if (!q) return 0.0;
+    const geometry::Mat3 R = e.robot_->tcpPose(*q).linear();
+    return std::atan2(R(1, 0), R(0, 0));
+  }
+
   std::optional<Halt> dropAt(const Vec3& p) {
-    if (auto h = moveTo(topDownPose(p, 0.0))) return h;
+    if (auto h = carryTo(p)) return h;
     auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
     if (!opened) return faultHalt("gripper fault", opened.error());
     return std::nullopt;

@@ -53,6 +53,9 @@ struct EngineConfig {
   int max_servo_steps = 40;        ///< replans per exploration before grasping anyway
   double approach_height_m = 0.12; ///< pre-grasp height above the grasp point
   double lift_height_m = 0.25;     ///< tcp height after a grasp
+  /// Tcp height while carrying an item to a bin or aside: above the tallest occluder a cell holds
+  /// (35 cm) with an item hanging below the fingers (lower where the arm cannot reach it).
+  double carry_height_m = 0.45;
   double grasp_depth_m = 0.02;     ///< how far below the top surface the fingertips close
   double grip_force_n = 60.0;
   double grip_speed_m_s = 0.1;

@@ -1,7 +1,34 @@
 # rfgrasp-bench: one executable, one source file per subcommand (rf_bench.cpp: `rf`,
-# mapping_bench_command.cpp: `mapping`).
+# mapping_bench_command.cpp: `mapping`, paper_bench.cpp: `paper`).
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+
+# The paper's evaluation: trials through the daemon's composition (rfgrasp_daemon), the report.
+add_library(rfgrasp_paper_bench paper_trial.cpp paper_report.cpp paper_bench.cpp)
+target_link_libraries(rfgrasp_paper_bench PUBLIC rfgrasp_daemon CLI11::CLI11
+                                          nlohmann_json::nlohmann_json
+                                          PRIVATE ${OpenCV_LIBS} rfgrasp_build_flags)
+target_include_directories(rfgrasp_paper_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(rfgrasp_paper_bench PRIVATE RFGRASP_SOURCE_DIR="${RFGRASP_SOURCE_DIR}")
+
 add_executable(rfgrasp-bench main.cpp rf_bench.cpp mapping_bench_command.cpp)
-target_link_libraries(rfgrasp-bench PRIVATE rfgrasp::rf rfgrasp::sim_rf rfgrasp_mapping_bench CLI11::CLI11
+target_link_libraries(rfgrasp-bench PRIVATE rfgrasp::rf rfgrasp::sim_rf rfgrasp_mapping_bench
+                                            rfgrasp_paper_bench CLI11::CLI11
                                             nlohmann_json::nlohmann_json rfgrasp_build_flags)
+# The paper benchmark loads the plugins at run time.
+foreach(p planner_rf_gbsp grasp_rf_dqn planner_gbsp grasp_color_dqn)
+  if(TARGET ${p})
+    add_dependencies(rfgrasp-bench ${p})
+  endif()
+endforeach()
+
+rfgrasp_test(paper_report_test SOURCES test/paper_report_test.cpp LIBS rfgrasp_paper_bench)
+# The reduced run of the paper's evaluation (about four minutes on two cores).
+rfgrasp_test(paper_smoke_test SOURCES test/paper_smoke_test.cpp LIBS nlohmann_json::nlohmann_json)
+if(TARGET paper_smoke_test)
+  add_dependencies(paper_smoke_test rfgrasp-bench)
+  target_compile_definitions(paper_smoke_test PRIVATE
+                             RFGRASP_BENCH_PATH="$<TARGET_FILE:rfgrasp-bench>"
+                             RFGRASP_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
+endif()

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include "tools/rfgrasp-bench/mapping_bench_command.hpp"
+#include "tools/rfgrasp-bench/paper_bench.hpp"
 #include "tools/rfgrasp-bench/rf_bench.hpp"
 
 int main(int argc, char** argv) {
@@ -11,6 +12,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   rfgrasp::bench::addRfCommand(app, exit_code);
   rfgrasp::bench::addMappingCommand(app, exit_code);
+  rfgrasp::bench::addPaperCommand(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

@@ -161,20 +161,29 @@ Expected<CurveRow> Trainer::step() {
   row.epsilon = std::max(config_.epsilon_end,
                          config_.epsilon_start * std::pow(config_.epsilon_decay, iteration_));
 
-  dqn::Action action = dqn::bestAction(c.q, c.state.mask);
+  dqn::Action action = dqn::bestAction(c.q, c.state);
   if (std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < row.epsilon) {
-    std::vector<int> on_object, any;
-    for (int i = 0; i < static_cast<int>(c.state.mask.size()); ++i) {
-      if (!c.state.mask[i]) continue;
-      any.push_back(i);
-      if (c.state.crop.height_m[i] > 0.01f) on_object.push_back(i);
+    // A random grasp on top of an object inside the mask, among those the gripper clears
+    // when there are any.
+    const int n = static_cast<int>(c.state.mask.size());
+    std::vector<int> clear_on_object, on_object, any;  // rotation * n + pixel
+    for (int rot = 0; rot < dqn::kRotations; ++rot) {
+      for (int i = 0; i < n; ++i) {
+        if (!c.state.mask[i]) continue;
+        const int a = rot * n + i;
+        any.push_back(a);
+        if (c.state.crop.height_m[i] <= 0.01f) continue;
+        on_object.push_back(a);
+        if (!c.state.clear.empty() && c.state.clear[a]) clear_on_object.push_back(a);
+      }
     }
-    const auto& pool = on_object.empty() ? any : on_object;
+    const auto& pool =
+        !clear_on_object.empty() ? clear_on_object : (on_object.empty() ? any : on_object);
     if (!pool.empty()) {
-      const int i = pool[std::uniform_int_distribution<std::size_t>(0, pool.size() - 1)(rng_)];
-      action.row = i / c.state.crop.width_px;
-      action.col = i % c.state.crop.width_px;
-      action.rotation = std::uniform_int_distribution<int>(0, dqn::kRotations - 1)(rng_);
+      const int a = pool[std::uniform_int_distribution<std::size_t>(0, pool.size() - 1)(rng_)];
+      action.rotation = a / n;
+      action.row = (a % n) / c.state.crop.width_px;
+      action.col = (a % n) % c.state.crop.width_px;
       action.q = c.q.at(action.rotation, action.row, action.col);
     }
   }
@@ -198,7 +207,7 @@ Expected<CurveRow> Trainer::step() {
   const dqn::QInput executed_input = c.state.input;  // before the next observation replaces it
   if (!terminal) {
     if (auto ok = observeCurrent(); !ok) return std::unexpected(ok.error());
-    label += config_.discount * dqn::maxQ(c.q, c.state.mask);
+    label += config_.discount * dqn::maxQ(c.q, c.state);
   }
   e.label = label;
 

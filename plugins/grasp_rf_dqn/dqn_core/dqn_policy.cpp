@@ -9,6 +9,7 @@
 
 #include "core/config/yaml_reader.hpp"
 #include "core/vision/projection.hpp"
+#include "plugins/grasp_rf_dqn/dqn_core/gripper_clearance.hpp"
 
 namespace rfgrasp::dqn {
 
@@ -74,6 +75,10 @@ Expected<PreparedState> prepareState(const vision::Heightmaps& maps, const Focus
     }
   }
   s.input = makeInput(s.crop, kernel, s.mask, params.mask_inputs && focus.attend);
+  if (params.collision_check) {
+    s.clear = clearGrasps(s.crop, s.mask, params.grasp_depth_m, params.min_tcp_z_m,
+                          params.collision_clearance_m);
+  }
   return s;
 }
 
@@ -126,26 +131,33 @@ Action bestAction(const QMaps& maps, const std::vector<std::uint8_t>& mask) {
   return best;
 }
 
-float maxQ(const QMaps& maps, const std::vector<std::uint8_t>& mask) {
-  const Action a = bestAction(maps, mask);
+Action bestAction(const QMaps& maps, const PreparedState& state) {
+  if (state.clear.size() != maps.q.size()) return bestAction(maps, state.mask);
+  Action best;
+  best.q = -std::numeric_limits<float>::infinity();
+  for (std::size_t i = 0; i < maps.q.size(); ++i) {
+    if (state.clear[i] && maps.q[i] > best.q) {
+      const int S = maps.size_px;
+      const int pixel = static_cast<int>(i % (static_cast<std::size_t>(S) * S));
+      best = Action{static_cast<int>(i / (static_cast<std::size_t>(S) * S)), pixel / S, pixel % S,
+                    maps.q[i]};
+    }
+  }
+  return std::isfinite(best.q) ? best : bestAction(maps, state.mask);
+}
+
+float maxQ(const QMaps& maps, const PreparedState& state) {
+  const Action a = bestAction(maps, state);
   return std::isfinite(a.q) ? a.q : 0.0f;
 }
 
 plugin::GraspDecision toDecision(const PreparedState& state, const Action& action,
                                  const PolicyParams& params) {
   const auto& m = state.crop;
-  float top = 0.0f;
-  for (int dr = -1; dr <= 1; ++dr) {
-    for (int dc = -1; dc <= 1; ++dc) {
-      const int r = std::clamp(action.row + dr, 0, m.height_px - 1);
-      const int c = std::clamp(action.col + dc, 0, m.width_px - 1);
-      top = std::max(top, m.height_m[m.index(r, c)]);
-    }
-  }
   plugin::GraspDecision d;
   d.p_W = m.pixelCenter_W(action.row, action.col);
-  d.p_W.z() = m.origin_W.z() + std::max(static_cast<double>(top) - params.grasp_depth_m,
-                                        params.min_tcp_z_m);
+  d.p_W.z() = m.origin_W.z() + graspHeight(m, action.row, action.col, params.grasp_depth_m,
+                                           params.min_tcp_z_m);
   d.yaw_rad = graspYaw(action.rotation);
   d.q_value = action.q;
   d.rotation_index = action.rotation;
@@ -196,6 +208,9 @@ Expected<void> DqnGraspPolicy::configure(const plugin::GraspContext& context,
   p.mask_inputs = r.boolean("mask_inputs", p.mask_inputs);
   p.grasp_depth_m = r.number("grasp_depth_m", p.grasp_depth_m, config::inRange(0.0, 0.1));
   p.min_tcp_z_m = r.number("min_tcp_z_m", p.min_tcp_z_m, config::inRange(0.0, 0.2));
+  p.collision_check = r.boolean("collision_check", p.collision_check);
+  p.collision_clearance_m =
+      r.number("collision_clearance_m", p.collision_clearance_m, config::inRange(0.0, 0.05));
   p.threads = r.integer("threads", p.threads, config::inRange(1, 64));
   p.color.min_pixels = r.integer("color_min_pixels", p.color.min_pixels, config::inRange(1, 1e6));
   p.color.max_chroma_distance = r.number("color_max_chroma_distance",
@@ -227,7 +242,7 @@ Expected<plugin::GraspDecision> DqnGraspPolicy::decide(const plugin::GraspReques
   }
   auto q = net_->predict(state->input);
   if (!q) return std::unexpected(q.error());
-  const Action a = bestAction(*q, state->mask);
+  const Action a = bestAction(*q, *state);
   if (!std::isfinite(a.q)) {
     return fail(ErrorCode::kInvalidArgument,
                 "no pixel of the heightmaps lies inside the attention mask");

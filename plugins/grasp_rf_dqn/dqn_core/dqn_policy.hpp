@@ -28,6 +28,10 @@ struct PolicyParams {
   bool mask_inputs = true;       ///< zero the input outside the mask (the paper's crop)
   double grasp_depth_m = 0.02;   ///< tcp this far below the surface at the chosen pixel
   double min_tcp_z_m = 0.018;    ///< never lower (fingers would hit the table)
+  /// Drop grasps whose open fingers, gripper body or camera would hit what the heightmap shows
+  /// (gripper_clearance.hpp), by this clearance.
+  bool collision_check = true;
+  double collision_clearance_m = 0.005;
   int threads = 2;
   vision::ColorAttentionOptions color;
 };
@@ -43,6 +47,8 @@ struct Focus {
 struct PreparedState {
   vision::Heightmaps crop;
   std::vector<std::uint8_t> mask;  ///< where grasps may be chosen
+  /// [rotation][row][col]: the gripper clears the heightmap there (empty: not checked).
+  std::vector<std::uint8_t> clear;
   QInput input;
 };
 
@@ -67,8 +73,11 @@ struct Action {
 
 /// The best pixel and rotation within the mask.
 Action bestAction(const QMaps& maps, const std::vector<std::uint8_t>& mask);
-/// max Q over the mask (the future value of a state).
-float maxQ(const QMaps& maps, const std::vector<std::uint8_t>& mask);
+/// The best action of a state: within its mask, among the grasps that clear the heightmap when
+/// there are any (else within the mask alone).
+Action bestAction(const QMaps& maps, const PreparedState& state);
+/// max Q over the state's actions as bestAction chooses them (the future value of a state).
+float maxQ(const QMaps& maps, const PreparedState& state);
 
 /// The grasp an action stands for: pixel centre in x, y; z below the highest point of the
 /// pixel's 3 x 3 neighbourhood by grasp_depth_m (at least min_tcp_z_m above the table); yaw of
@@ -84,8 +93,8 @@ vision::Heightmaps cannedBlockMaps(const geometry::Vec3& block_center_W,
 /// The GraspPolicy both plugins export, differing only in their attention.
 /// Parameters (YAML mapping, all optional): weights (path; relative paths resolve in
 /// GraspContext::data_dir; default "<plugin name>.pt"), crop_px, mask_side_m, sigma_floor_m,
-/// mask_inputs, grasp_depth_m, min_tcp_z_m, threads, color_min_pixels,
-/// color_max_chroma_distance.
+/// mask_inputs, grasp_depth_m, min_tcp_z_m, collision_check, collision_clearance_m, threads,
+/// color_min_pixels, color_max_chroma_distance.
 class DqnGraspPolicy : public plugin::GraspPolicy {
  public:
   DqnGraspPolicy(AttentionKind kind, std::string default_weights);

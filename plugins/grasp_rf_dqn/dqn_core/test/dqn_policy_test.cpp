@@ -88,7 +88,7 @@ TEST(DqnPolicyTest, BestActionStaysInTheMaskAndMapsToAGrasp) {
   EXPECT_EQ(a.rotation, 7);
   EXPECT_EQ(a.row, 30);
   EXPECT_EQ(a.col, 34);
-  EXPECT_FLOAT_EQ(maxQ(q, s->mask), 0.5f);
+  EXPECT_FLOAT_EQ(maxQ(q, *s), 0.5f);
   const auto d = toDecision(*s, a, p);
   EXPECT_TRUE(d.p_W.head<2>().isApprox(s->crop.pixelCenter_W(30, 34).head<2>()));
   EXPECT_NEAR(d.p_W.z(), 0.04 - p.grasp_depth_m, 1e-6);  // on the block

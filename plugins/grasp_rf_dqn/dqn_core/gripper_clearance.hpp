@@ -1,0 +1,41 @@
+#pragma once
+// Which top-down grasps the gripper can reach without hitting what the heightmap shows: the two
+// open fingers, the gripper body above them and the wrist camera beside it, at the tcp height the
+// decision would use. Grasp candidates that would collide are dropped before the best Q is taken
+// (the way grasp planners check candidates against the scene), so that a grasp never drives a
+// finger into a neighbour or the gripper into a wall.
+
+#include <cstdint>
+#include <vector>
+
+#include "core/vision/heightmap.hpp"
+
+namespace rfgrasp::dqn {
+
+/// The 2F-85 on the UR5e wrist, as configs/robots/ur5e_cell.urdf models it (tcp at the
+/// fingertips; heights above the tcp, widths along and across the closing direction).
+struct GripperFootprint {
+  double open_width_m = 0.085;         ///< between the open fingers' inner faces
+  double finger_thickness_m = 0.010;   ///< along the closing direction
+  double finger_width_m = 0.022;       ///< across it
+  double body_above_tcp_m = 0.065;     ///< the gripper body's underside above the tcp
+  double body_along_m = 0.075, body_across_m = 0.090;
+  double camera_above_tcp_m = 0.1225;  ///< the D415's underside above the tcp
+  double camera_offset_m = 0.080;      ///< its centre from the tcp along the closing direction
+  double camera_along_m = 0.105, camera_across_m = 0.030;
+};
+
+/// Tcp height above the table of a grasp at a pixel: `depth_m` below the highest point of its
+/// 3 x 3 neighbourhood, at least `min_z_m`.
+double graspHeight(const vision::Heightmaps& crop, int row, int col, double depth_m,
+                   double min_z_m);
+
+/// [16 rotations x rows x cols], 1 where the grasp at that pixel (only where `mask` is set) and
+/// rotation clears the heightmap by `clearance_m`. The camera may sit on either side of the
+/// fingers (the executor picks the wrist turn), so both sides must be clear.
+std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
+                                      const std::vector<std::uint8_t>& mask, double depth_m,
+                                      double min_z_m, double clearance_m,
+                                      const GripperFootprint& gripper = {});
+
+}  // namespace rfgrasp::dqn

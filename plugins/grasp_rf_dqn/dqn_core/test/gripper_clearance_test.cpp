@@ -1,0 +1,115 @@
+// The gripper clearance check on synthetic heightmaps with known answers.
+#include "plugins/grasp_rf_dqn/dqn_core/gripper_clearance.hpp"
+
+#include <gtest/gtest.h>
+
+#include "plugins/grasp_rf_dqn/dqn_core/dqn_policy.hpp"
+#include "plugins/grasp_rf_dqn/dqn_core/q_network.hpp"
+
+namespace rfgrasp::dqn {
+namespace {
+
+using geometry::Vec3;
+
+// A 200 x 200 px (0.4 m) table at 2 mm with boxes raised on it; pixel (100, 100) is the centre.
+struct Table {
+  vision::Heightmaps m;
+  Table() {
+    m.width_px = m.height_px = 200;
+    m.height_m.assign(200 * 200, 0.0f);
+    m.rgb.assign(3 * 200 * 200, 100);
+    m.known.assign(200 * 200, 1);
+  }
+  // A box of height h over x in [x0, x1), y in [y0, y1) (metres from the map's corner).
+  void box(double x0, double x1, double y0, double y1, float h) {
+    for (int r = 0; r < 200; ++r) {
+      for (int c = 0; c < 200; ++c) {
+        const double x = (c + 0.5) * 0.002, y = (r + 0.5) * 0.002;
+        if (x >= x0 && x < x1 && y >= y0 && y < y1) m.height_m[m.index(r, c)] = h;
+      }
+    }
+  }
+  std::vector<std::uint8_t> only(int row, int col) const {
+    std::vector<std::uint8_t> mask(200 * 200, 0);
+    mask[m.index(row, col)] = 1;
+    return mask;
+  }
+  std::uint8_t clear(const std::vector<std::uint8_t>& c, int rot, int row, int col) const {
+    return c[(static_cast<std::size_t>(rot) * 200 + row) * 200 + col];
+  }
+};
+
+constexpr double kDepth = 0.02, kMinZ = 0.018, kClearance = 0.005;
+
+TEST(GripperClearanceTest, LoneBlockIsClearAtEveryRotation) {
+  Table t;
+  t.box(0.18, 0.22, 0.18, 0.22, 0.04f);  // 4 cm cube at the centre
+  const auto c = clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance);
+  for (int k = 0; k < kRotations; ++k) EXPECT_EQ(t.clear(c, k, 100, 100), 1) << "rotation " << k;
+  EXPECT_NEAR(graspHeight(t.m, 100, 100, kDepth, kMinZ), 0.02, 1e-6);
+  // Outside the mask nothing is claimed clear.
+  EXPECT_EQ(t.clear(c, 0, 50, 50), 0);
+}
+
+TEST(GripperClearanceTest, NeighbourUnderAFingerBlocksOnlyThatClosingDirection) {
+  Table t;
+  t.box(0.18, 0.22, 0.18, 0.22, 0.04f);
+  // A second 4 cm cube 4.6 cm to +x of the first's centre (its near face 2.6 cm away): where the
+  // fingers close along x (rotation 0) the +x finger (4.25..5.25 cm out) lands on it; closing
+  // along y (rotation 8) both fingers are clear of it.
+  t.box(0.226, 0.266, 0.18, 0.22, 0.04f);
+  const auto c = clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance);
+  EXPECT_EQ(t.clear(c, 0, 100, 100), 0);
+  EXPECT_EQ(t.clear(c, 8, 100, 100), 1);
+}
+
+TEST(GripperClearanceTest, TooWideObjectIsNotClearAcrossItsWidth) {
+  Table t;
+  t.box(0.15, 0.25, 0.185, 0.215, 0.04f);  // 10 cm along x, 3 cm along y
+  const auto c = clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance);
+  EXPECT_EQ(t.clear(c, 0, 100, 100), 0);  // fingers 8.5 cm apart on a 10 cm side
+  EXPECT_EQ(t.clear(c, 8, 100, 100), 1);  // across the 3 cm side
+}
+
+TEST(GripperClearanceTest, TallWallBesideTheGraspBlocksTheBodyOrCamera) {
+  Table t;
+  t.box(0.19, 0.21, 0.19, 0.21, 0.03f);  // a 2 cm block, tcp at 1.8 cm
+  // A 20 cm wall 6 cm to +y. Closing along y, it is beyond the fingers (5.25 cm) but under the
+  // camera (8 +- 5.25 cm out along the closing direction). Closing along x, the body reaches
+  // 4.5 cm and the camera 1.5 cm across: clear.
+  t.box(0.10, 0.30, 0.26, 0.27, 0.20f);
+  const auto c = clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance);
+  EXPECT_EQ(t.clear(c, 8, 100, 100), 0);
+  EXPECT_EQ(t.clear(c, 0, 100, 100), 1);
+}
+
+TEST(GripperClearanceTest, BestActionPrefersClearGrasps) {
+  const auto maps = cannedBlockMaps(Vec3(0.6, 0.0, 0.02), Vec3(0.04, 0.04, 0.04));
+  Focus focus;
+  focus.center_W = Vec3(0.6, 0.0, 0.0);
+  PolicyParams p;
+  p.crop_px = 64;
+  p.mask_side_m = 0.11;
+  auto s = prepareState(maps, focus, p);
+  ASSERT_TRUE(s);
+  ASSERT_EQ(s->clear.size(), static_cast<std::size_t>(kRotations) * 64 * 64);
+  QMaps q;
+  q.size_px = 64;
+  q.q.assign(kRotations * 64 * 64, 0.0f);
+  // The block spans about pixels 22..41 of the 64 px crop. On the table 14 px to its left
+  // (row 32, col 8), fingers closing along x put the +x finger (23.75 px out) on the block's
+  // top: not clear; closing along y both fingers, the body and the camera stay over the table.
+  const std::size_t along_x = (0 * 64 + 32) * 64 + 8, along_y = (8 * 64 + 32) * 64 + 8;
+  ASSERT_EQ(s->clear[along_y], 1);
+  ASSERT_EQ(s->clear[along_x], 0);
+  q.q[along_x] = 0.9f;
+  q.q[along_y] = 0.4f;
+  const Action a = bestAction(q, *s);
+  EXPECT_EQ(a.rotation, 8);
+  EXPECT_FLOAT_EQ(maxQ(q, *s), 0.4f);
+  // Unchecked, the higher Q wins.
+  EXPECT_EQ(bestAction(q, s->mask).rotation, 0);
+}
+
+}  // namespace
+}  // namespace rfgrasp::dqn

@@ -1,0 +1,332 @@
+#include "tools/rfgrasp-bench/paper_report.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace rfgrasp::bench {
+
+using nlohmann::json;
+
+namespace {
+
+// Table I of the paper: completed trials out of 10 per scenario, M = 0..5.
+constexpr int kPaperBaseline[6] = {10, 10, 10, 8, 7, 8};
+constexpr int kPaperRfGrasp[6] = {10, 10, 10, 10, 10, 10};
+constexpr double kPaperEfficiency[2] = {0.78, 0.68};  // RF-Grasp, baseline (§VII-A c)
+
+const ScenarioSummary* find(const PaperSummary& s, const std::string& suite, int m, System sys) {
+  for (const auto& c : s.scenarios) {
+    if (c.suite == suite && c.m == m && c.system == sys) return &c;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+double sampleStd(const std::vector<double>& v, double mean) {
+  if (v.size() < 2) return 0.0;
+  double ss = 0.0;
+  for (double x : v) ss += (x - mean) * (x - mean);
+  return std::sqrt(ss / static_cast<double>(v.size() - 1));
+}
+
+PaperSummary summarize(const std::vector<TrialResult>& results, double wall_total_s) {
+  PaperSummary out;
+  out.wall_total_s = wall_total_s;
+  std::map<std::tuple<std::string, std::string, System>, std::size_t> index;
+  std::map<std::size_t, std::vector<double>> traveled, wall;
+  for (const TrialResult& r : results) {
+    const auto key = std::make_tuple(r.spec.suite, r.spec.scenario, r.spec.system);
+    auto it = index.find(key);
+    if (it == index.end()) {
+      ScenarioSummary c;
+      c.suite = r.spec.suite;
+      c.scenario = r.spec.scenario;
+      c.system = r.spec.system;
+      c.m = r.spec.m;
+      it = index.emplace(key, out.scenarios.size()).first;
+      out.scenarios.push_back(c);
+    }
+    ScenarioSummary& c = out.scenarios[it->second];
+    if (r.skipped) {
+      ++c.skipped;
+      continue;
+    }
+    ++c.trials;
+    wall[it->second].push_back(r.wall_s);
+    if (r.succeeded) {
+      ++c.completed;
+      traveled[it->second].push_back(r.traveled_until_grasp_m);
+    }
+    if (r.spec.suite == "table1") {
+      SystemSummary& s = out.systems[r.spec.system];
+      s.system = r.spec.system;
+      ++s.trials;
+      if (r.succeeded) ++s.completed;
+      if (r.explored) {
+        s.grasps += r.grasp_attempts;
+        s.successful_grasps += r.grasp_successes;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < out.scenarios.size(); ++i) {
+    ScenarioSummary& c = out.scenarios[i];
+    const auto mean = [](const std::vector<double>& v) {
+      double a = 0.0;
+      for (double x : v) a += x;
+      return v.empty() ? 0.0 : a / static_cast<double>(v.size());
+    };
+    c.traveled_mean_m = mean(traveled[i]);
+    c.traveled_std_m = sampleStd(traveled[i], c.traveled_mean_m);
+    c.wall_mean_s = mean(wall[i]);
+  }
+  for (auto& [sys, s] : out.systems) {
+    s.grasp_efficiency = s.grasps ? static_cast<double>(s.successful_grasps) / s.grasps : 0.0;
+  }
+
+  // The targets.
+  const auto check = [](std::string name) {
+    TargetCheck t;
+    t.name = std::move(name);
+    return t;
+  };
+  TargetCheck all = check("RF-Grasp completes every table1 trial");
+  TargetCheck shorter = check("RF-Grasp mean traveled distance <= 50% of the baseline's for M >= 3");
+  TargetCheck eff = check("RF-Grasp grasp efficiency >= 0.80");
+  TargetCheck general = check("all three generalized tasks succeed");
+  if (auto it = out.systems.find(System::kRfGrasp); it != out.systems.end()) {
+    all.met = it->second.completed == it->second.trials;
+    all.detail = fmt::format("{} of {}", it->second.completed, it->second.trials);
+    eff.met = it->second.grasp_efficiency >= 0.80;
+    eff.detail = fmt::format("{:.3f} ({} of {} grasps)", it->second.grasp_efficiency,
+                             it->second.successful_grasps, it->second.grasps);
+  } else {
+    all.applicable = eff.applicable = false;
+  }
+  shorter.met = true;
+  int compared = 0;
+  for (int m = 3; m <= 5; ++m) {
+    const auto* rf = find(out, "table1", m, System::kRfGrasp);
+    const auto* base = find(out, "table1", m, System::kBaseline);
+    if (!rf || !base || rf->completed == 0 || base->completed == 0) continue;
+    ++compared;
+    const double ratio = rf->traveled_mean_m / base->traveled_mean_m;
+    shorter.met = shorter.met && ratio <= 0.5;
+    shorter.detail += fmt::format("{}M={}: {:.0f}%", shorter.detail.empty() ? "" : ", ", m,
+                                  100.0 * ratio);
+  }
+  if (compared == 0) {
+    shorter.applicable = false;
+    shorter.met = false;
+    shorter.detail = "no M >= 3 scenario completed by both systems";
+  }
+  int general_seen = 0, general_ok = 0;
+  for (const auto& c : out.scenarios) {
+    if (c.suite != "generalized" || c.system != System::kRfGrasp) continue;
+    ++general_seen;
+    if (c.trials > 0 && c.completed == c.trials) ++general_ok;
+    general.detail += fmt::format("{}{}: {}/{}", general.detail.empty() ? "" : ", ", c.scenario,
+                                  c.completed, c.trials);
+  }
+  general.applicable = general_seen > 0;
+  general.met = general_seen == 3 && general_ok == 3;
+  out.targets = {all, shorter, eff, general};
+  return out;
+}
+
+json toJson(const PaperSummary& s) {
+  json scen = json::array();
+  for (const auto& c : s.scenarios) {
+    json j = {{"suite", c.suite},
+              {"scenario", c.scenario},
+              {"system", toString(c.system)},
+              {"trials", c.trials},
+              {"completed", c.completed},
+              {"skipped", c.skipped},
+              {"completion_rate", c.trials ? static_cast<double>(c.completed) / c.trials : 0.0},
+              {"traveled_mean_m", c.traveled_mean_m},
+              {"traveled_std_m", c.traveled_std_m},
+              {"wall_mean_s", c.wall_mean_s}};
+    if (c.m >= 0) j["m"] = c.m;
+    scen.push_back(j);
+  }
+  json systems = json::object();
+  for (const auto& [sys, v] : s.systems) {
+    systems[toString(sys)] = {{"trials", v.trials},
+                              {"completed", v.completed},
+                              {"grasps", v.grasps},
+                              {"successful_grasps", v.successful_grasps},
+                              {"grasp_efficiency", v.grasp_efficiency}};
+  }
+  json targets = json::array();
+  for (const auto& t : s.targets) {
+    targets.push_back(
+        {{"target", t.name}, {"met", t.met}, {"applicable", t.applicable}, {"measured", t.detail}});
+  }
+  return {{"scenarios", scen},
+          {"table1", systems},
+          {"targets", targets},
+          {"wall_total_s", s.wall_total_s}};
+}
+
+std::string table1Markdown(const PaperSummary& s) {
+  std::string md = "# RF-Grasp evaluation on the simulated cell\n\n";
+  md += "## Table I: completion rate\n\n";
+  md += "Completed trials (target grasped within 10 grasp attempts and 5 m of exploration) out "
+        "of the trials run. The paper's rows are its physical-robot results.\n\n";
+  md += "| System | M=0 N=5 | M=1 N=1 | M=2 N=5 | M=3 N=10 | M=4 N=13 | M=5 N=15 |\n";
+  md += "|---|---|---|---|---|---|---|\n";
+  const auto ours = [&](System sys) {
+    std::string row = fmt::format("| {} (ours) |", displayName(sys));
+    for (int m = 0; m <= 5; ++m) {
+      const auto* c = find(s, "table1", m, sys);
+      row += c ? (c->trials ? fmt::format(" {}/{} |", c->completed, c->trials)
+                            : fmt::format(" skipped ({}) |", c->skipped))
+               : " - |";
+    }
+    return row + "\n";
+  };
+  std::string paper_b = "| Baseline (paper) |", paper_r = "| RF-Grasp (paper) |";
+  for (int m = 0; m <= 5; ++m) {
+    paper_b += fmt::format(" {}/10 |", kPaperBaseline[m]);
+    paper_r += fmt::format(" {}/10 |", kPaperRfGrasp[m]);
+  }
+  md += paper_b + "\n" + ours(System::kBaseline) + paper_r + "\n" + ours(System::kRfGrasp);
+
+  md += "\n## Fig. 6: traveled distance until grasp (m, completed trials)\n\n";
+  md += "| System | M=0 | M=1 | M=2 | M=3 | M=4 | M=5 |\n|---|---|---|---|---|---|---|\n";
+  for (System sys : {System::kBaseline, System::kRfGrasp}) {
+    md += fmt::format("| {} |", displayName(sys));
+    for (int m = 0; m <= 5; ++m) {
+      const auto* c = find(s, "table1", m, sys);
+      md += c && c->completed ? fmt::format(" {:.2f} ± {:.2f} |", c->traveled_mean_m,
+                                            c->traveled_std_m)
+                              : " - |";
+    }
+    md += "\n";
+  }
+
+  md += "\n## Grasp efficiency (trials whose exploration succeeded)\n\n";
+  md += "| System | ours | paper |\n|---|---|---|\n";
+  for (System sys : {System::kRfGrasp, System::kBaseline}) {
+    const auto it = s.systems.find(sys);
+    md += fmt::format("| {} | {} | {:.0f}% |\n", displayName(sys),
+                      it == s.systems.end()
+                          ? std::string("-")
+                          : fmt::format("{:.0f}% ({} of {})", 100 * it->second.grasp_efficiency,
+                                        it->second.successful_grasps, it->second.grasps),
+                      100 * kPaperEfficiency[sys == System::kRfGrasp ? 0 : 1]);
+  }
+
+  bool any_general = false;
+  std::string gen = "\n## Generalized tasks (Fig. 7)\n\n| Task | System | succeeded | traveled (m) "
+                    "| paper |\n|---|---|---|---|---|\n";
+  for (const auto& c : s.scenarios) {
+    if (c.suite != "generalized") continue;
+    any_general = true;
+    const char* paper = c.scenario == "under_cover" ? "5/5, 2.68 ± 0.98 m"
+                        : c.scenario == "two_boxes" ? "3/3, 4.13 ± 1.91 m"
+                        : c.scenario == "sort"      ? "1/1, 16.18 m (3 items)"
+                                                    : "";
+    gen += fmt::format("| {} | {} | {}/{} | {} | {} |\n", c.scenario, displayName(c.system),
+                       c.completed, c.trials,
+                       c.completed ? fmt::format("{:.2f} ± {:.2f}", c.traveled_mean_m,
+                                                 c.traveled_std_m)
+                                   : "-",
+                       paper);
+  }
+  if (any_general) md += gen;
+
+  bool any_files = false;
+  std::string files = "\n## Scenario files\n\n| Scenario | System | succeeded | traveled (m) |\n"
+                      "|---|---|---|---|\n";
+  for (const auto& c : s.scenarios) {
+    if (c.suite != "scenarios") continue;
+    any_files = true;
+    files += fmt::format("| {} | {} | {}/{} | {} |\n", c.scenario, displayName(c.system),
+                         c.completed, c.trials,
+                         c.completed ? fmt::format("{:.2f} ± {:.2f}", c.traveled_mean_m,
+                                                   c.traveled_std_m)
+                                     : "-");
+  }
+  if (any_files) md += files;
+
+  md += "\n## Targets\n\n";
+  for (const auto& t : s.targets) {
+    md += fmt::format("- {} {}: {}\n", !t.applicable ? "[n/a]" : (t.met ? "[met]" : "[not met]"),
+                      t.name, t.detail.empty() ? "-" : t.detail);
+  }
+  md += fmt::format("\nWall time of the run: {:.0f} s.\n", s.wall_total_s);
+  return md;
+}
+
+Expected<void> writeFig6Png(const PaperSummary& s, const std::string& path) {
+  const int W = 900, H = 520, left = 80, right = 30, top = 50, bottom = 70;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  const int pw = W - left - right, ph = H - top - bottom;
+  double ymax = 1.0;
+  for (const auto& c : s.scenarios) {
+    if (c.suite == "table1" && c.completed) {
+      ymax = std::max(ymax, c.traveled_mean_m + c.traveled_std_m);
+    }
+  }
+  ymax = std::ceil(ymax);
+  const auto py = [&](double v) { return top + ph - static_cast<int>(v / ymax * ph); };
+  cv::rectangle(img, {left, top}, {left + pw, top + ph}, cv::Scalar(0, 0, 0), 1);
+  const int ticks = static_cast<int>(ymax);
+  for (int k = 0; k <= ticks; ++k) {
+    const int y = py(k);
+    if (k > 0 && k < ticks) cv::line(img, {left, y}, {left + pw, y}, cv::Scalar(225, 225, 225), 1);
+    cv::putText(img, fmt::format("{}", k), {left - 25, y + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  // Baseline blue, RF-Grasp red (the paper's colours); OpenCV is BGR.
+  const cv::Scalar colors[2] = {cv::Scalar(200, 90, 30), cv::Scalar(40, 40, 210)};
+  const int group = pw / 6, bar = group / 4;
+  for (int m = 0; m <= 5; ++m) {
+    const int gx = left + m * group + group / 2;
+    cv::putText(img, fmt::format("M={}", m), {gx - 18, top + ph + 22}, cv::FONT_HERSHEY_SIMPLEX,
+                0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    int k = 0;
+    for (System sys : {System::kBaseline, System::kRfGrasp}) {
+      const int x0 = gx - bar - 2 + k * (bar + 4);
+      const auto* c = find(s, "table1", m, sys);
+      if (c && c->completed) {
+        cv::rectangle(img, {x0, py(c->traveled_mean_m)}, {x0 + bar, py(0)}, colors[k],
+                      cv::FILLED);
+        const int xc = x0 + bar / 2;
+        const int y1 = py(std::max(0.0, c->traveled_mean_m - c->traveled_std_m));
+        const int y2 = py(c->traveled_mean_m + c->traveled_std_m);
+        cv::line(img, {xc, y1}, {xc, y2}, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+        cv::line(img, {xc - 5, y1}, {xc + 5, y1}, cv::Scalar(0, 0, 0), 1);
+        cv::line(img, {xc - 5, y2}, {xc + 5, y2}, cv::Scalar(0, 0, 0), 1);
+      }
+      ++k;
+    }
+  }
+  cv::putText(img, "Traveled distance until grasp (m), completed trials, +- 1 std",
+              {left, top - 18}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
+  cv::putText(img, "number of large occlusions", {left + pw / 2 - 110, H - 20},
+              cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  int lx = left + pw - 200;
+  for (int k = 0; k < 2; ++k) {
+    cv::rectangle(img, {lx, top + 10 + 20 * k}, {lx + 14, top + 24 + 20 * k}, colors[k],
+                  cv::FILLED);
+    cv::putText(img, k == 0 ? "Baseline" : "RF-Grasp", {lx + 20, top + 23 + 20 * k},
+                cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  try {
+    if (!cv::imwrite(path, img)) return fail(ErrorCode::kIo, "cannot write " + path);
+  } catch (const cv::Exception& e) {
+    return fail(ErrorCode::kIo, fmt::format("cannot write {}: {}", path, e.what()));
+  }
+  return {};
+}
+
+}  // namespace rfgrasp::bench

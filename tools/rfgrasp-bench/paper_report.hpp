@@ -1,0 +1,64 @@
+#pragma once
+// The paper's metrics over trial results (§VI "Evaluation Metrics"), and the files the paper
+// benchmark writes: results.json, table1.md (Table I's layout, the paper's numbers beside ours)
+// and fig6.png (Fig. 6: traveled distance per M with error bars, both systems).
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "tools/rfgrasp-bench/paper_trial.hpp"
+
+namespace rfgrasp::bench {
+
+/// One (suite, scenario, system) cell of the tables.
+struct ScenarioSummary {
+  std::string suite, scenario;
+  System system = System::kRfGrasp;
+  int m = -1;
+  int trials = 0;     ///< run (skipped ones are not counted)
+  int completed = 0;  ///< target(s) grasped and placed within the limits
+  int skipped = 0;
+  /// Traveled distance until the target was grasped, over completed trials (Fig. 6).
+  double traveled_mean_m = 0.0, traveled_std_m = 0.0;
+  double wall_mean_s = 0.0;
+};
+
+struct SystemSummary {
+  System system = System::kRfGrasp;
+  int trials = 0, completed = 0;
+  /// Successful grasps / all grasps over the trials whose exploration succeeded (§VI).
+  int grasps = 0, successful_grasps = 0;
+  double grasp_efficiency = 0.0;
+};
+
+/// The targets, each with what was measured.
+struct TargetCheck {
+  std::string name;
+  bool met = false;
+  bool applicable = true;  ///< false when the run did not include what it needs
+  std::string detail;
+};
+
+struct PaperSummary {
+  std::vector<ScenarioSummary> scenarios;  ///< in first-seen order of the trials
+  std::map<System, SystemSummary> systems;  ///< table1 trials only
+  std::vector<TargetCheck> targets;
+  double wall_total_s = 0.0;
+};
+
+/// Sample standard deviation (n - 1); 0 for fewer than two values.
+double sampleStd(const std::vector<double>& v, double mean);
+
+PaperSummary summarize(const std::vector<TrialResult>& results, double wall_total_s);
+
+nlohmann::json toJson(const PaperSummary& summary);
+/// Table I's layout with the paper's rows beside ours, then traveled distance (Fig. 6's data),
+/// grasp efficiency, the generalized tasks and the targets.
+std::string table1Markdown(const PaperSummary& summary);
+/// Fig. 6: mean traveled distance until grasp per M, both systems, standard deviation bars.
+Expected<void> writeFig6Png(const PaperSummary& summary, const std::string& path);
+
+}  // namespace rfgrasp::bench

@@ -1,0 +1,142 @@
+// The paper's metrics over hand-made trial results with known answers, the trial plan, and the
+// record format.
+#include "tools/rfgrasp-bench/paper_report.hpp"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "tools/rfgrasp-bench/paper_bench.hpp"
+
+namespace rfgrasp::bench {
+namespace {
+
+TrialResult trial(int m, System sys, bool ok, double traveled, int attempts, int successes,
+                  bool explored = true) {
+  TrialResult r;
+  r.spec.suite = "table1";
+  r.spec.m = m;
+  r.spec.n = sim::paperObjectCount(m);
+  r.spec.scenario = "M=" + std::to_string(m);
+  r.spec.system = sys;
+  r.succeeded = ok;
+  r.state = ok ? "succeeded" : "failed";
+  r.traveled_until_grasp_m = traveled;
+  r.grasp_attempts = attempts;
+  r.grasp_successes = successes;
+  r.explored = explored;
+  r.targets = 1;
+  r.targets_placed = ok ? 1 : 0;
+  return r;
+}
+
+TEST(PaperReportTest, MetricsFollowThePaper) {
+  const std::vector<TrialResult> results = {
+      trial(3, System::kRfGrasp, true, 1.0, 2, 1),
+      trial(3, System::kRfGrasp, true, 3.0, 1, 1),
+      trial(3, System::kRfGrasp, false, 7.0, 4, 0),
+      // Exploration failed: its grasps (none were made) do not count towards efficiency.
+      trial(3, System::kRfGrasp, false, 5.0, 3, 0, /*explored=*/false),
+      trial(3, System::kBaseline, true, 4.0, 4, 1),
+      trial(3, System::kBaseline, true, 8.0, 2, 1),
+  };
+  const PaperSummary s = summarize(results, 12.0);
+  ASSERT_EQ(s.scenarios.size(), 2u);
+  const ScenarioSummary& rf = s.scenarios[0];
+  EXPECT_EQ(rf.system, System::kRfGrasp);
+  EXPECT_EQ(rf.trials, 4);
+  EXPECT_EQ(rf.completed, 2);
+  // Traveled distance over completed trials only: mean 2, sample std sqrt(2).
+  EXPECT_DOUBLE_EQ(rf.traveled_mean_m, 2.0);
+  EXPECT_DOUBLE_EQ(rf.traveled_std_m, std::sqrt(2.0));
+  const SystemSummary& rs = s.systems.at(System::kRfGrasp);
+  EXPECT_EQ(rs.grasps, 7);
+  EXPECT_EQ(rs.successful_grasps, 2);
+  EXPECT_DOUBLE_EQ(rs.grasp_efficiency, 2.0 / 7.0);
+  EXPECT_DOUBLE_EQ(s.systems.at(System::kBaseline).grasp_efficiency, 2.0 / 6.0);
+  // Targets: not all completed; RF travels 2 m against the baseline's 6 m (33% <= 50%).
+  ASSERT_EQ(s.targets.size(), 4u);
+  EXPECT_FALSE(s.targets[0].met);
+  EXPECT_EQ(s.targets[0].detail, "2 of 4");
+  EXPECT_TRUE(s.targets[1].met);
+  EXPECT_EQ(s.targets[1].detail, "M=3: 33%");
+  EXPECT_FALSE(s.targets[2].met);
+  EXPECT_FALSE(s.targets[3].applicable);  // no generalized task ran
+}
+
+TEST(PaperReportTest, SkippedTrialsAreCountedApartAndTablesShowBothSources) {
+  std::vector<TrialResult> results = {trial(0, System::kRfGrasp, true, 1.5, 1, 1)};
+  TrialResult skipped = trial(0, System::kBaseline, false, 0, 0, 0, false);
+  skipped.skipped = true;
+  results.push_back(skipped);
+  TrialResult gen = trial(0, System::kRfGrasp, true, 2.5, 2, 1);
+  gen.spec.suite = "generalized";
+  gen.spec.scenario = "under_cover";
+  gen.spec.m = -1;
+  results.push_back(gen);
+  const PaperSummary s = summarize(results, 1.0);
+  ASSERT_EQ(s.scenarios.size(), 3u);
+  EXPECT_EQ(s.scenarios[1].trials, 0);
+  EXPECT_EQ(s.scenarios[1].skipped, 1);
+  EXPECT_EQ(s.systems.count(System::kBaseline), 0u);
+  const std::string md = table1Markdown(s);
+  EXPECT_NE(md.find("| RF-Grasp (paper) | 10/10 | 10/10 | 10/10 | 10/10 | 10/10 | 10/10 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| Baseline (paper) | 10/10 | 10/10 | 10/10 | 8/10 | 7/10 | 8/10 |"),
+            std::string::npos);
+  EXPECT_NE(md.find("| RF-Grasp (ours) | 1/1 | - |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| Baseline (ours) | skipped (1) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| under_cover | RF-Grasp | 1/1 | 2.50 ± 0.00 | 5/5, 2.68 ± 0.98 m |"),
+            std::string::npos)
+      << md;
+}
+
+TEST(PaperReportTest, TrialRecordsRoundTrip) {
+  TrialResult r = trial(4, System::kBaseline, false, 3.25, 5, 2);
+  r.spec.index = 17;
+  r.spec.seed = 9401;
+  r.failure_reason = "10 grasp attempts without the target";
+  r.wall_s = 12.5;
+  const auto back = trialFromJson(toJson(r));
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->spec.index, 17);
+  EXPECT_EQ(back->spec.seed, 9401u);
+  EXPECT_EQ(back->spec.system, System::kBaseline);
+  EXPECT_EQ(back->spec.m, 4);
+  EXPECT_EQ(back->failure_reason, r.failure_reason);
+  EXPECT_DOUBLE_EQ(back->traveled_until_grasp_m, 3.25);
+  EXPECT_EQ(back->grasp_successes, 2);
+  EXPECT_FALSE(trialFromJson(nlohmann::json{{"index", 1}}));
+}
+
+TEST(PaperPlanTest, TableOneHasSixScenariosForBothSystemsOnSharedSeeds) {
+  PaperBenchOptions o;
+  o.trials = 2;
+  auto plan = planTrials(o);
+  ASSERT_TRUE(plan) << plan.error().message;
+  ASSERT_EQ(plan->size(), 6u * 2 * 2);
+  for (std::size_t i = 0; i < plan->size(); i += 2) {
+    EXPECT_EQ((*plan)[i].system, System::kRfGrasp);
+    EXPECT_EQ((*plan)[i + 1].system, System::kBaseline);
+    EXPECT_EQ((*plan)[i].seed, (*plan)[i + 1].seed);  // same scene, same initial pose
+    EXPECT_GE((*plan)[i].seed, 9000u);
+    EXPECT_EQ((*plan)[i].n, sim::paperObjectCount((*plan)[i].m));
+  }
+  o.suite = "generalized";
+  plan = planTrials(o);
+  ASSERT_TRUE(plan);
+  EXPECT_EQ(plan->size(), 3u * 2);  // RF-Grasp only
+  o.suite = "bogus";
+  auto bad = planTrials(o);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("--suite"), std::string::npos);
+  o.suite = "table1";
+  o.scenarios_dir = "/nonexistent-scenarios";
+  bad = planTrials(o);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("--scenarios"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rfgrasp::bench
