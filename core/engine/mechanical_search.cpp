@@ -31,6 +31,14 @@ Halt faultHalt(const std::string& what, const Error& e) {
   return Halt{TaskState::kFailed, fmt::format("{}: {}", what, e.message), true};
 }
 
+// A cell fault's reason with the motion it happened in ("arm fault during the lift: ...").
+Halt during(const std::string& motion, Halt h) {
+  if (h.cell_fault && h.reason.rfind("arm fault: ", 0) == 0) {
+    h.reason = fmt::format("arm fault during {}: {}", motion, h.reason.substr(11));
+  }
+  return h;
+}
+
 std::string jsonEscape(const std::string& s) {
   std::string out;
   for (char c : s) {
@@ -337,7 +345,7 @@ struct MechanicalSearch::Run {
                       false};
       return out;
     }
-    if (auto h = moveJoints(e.config_.home_q)) {
+    if (auto h = goHome()) {
       out.halt = h;
       return out;
     }
@@ -536,7 +544,7 @@ struct MechanicalSearch::Run {
         event("grasp_failed", fmt::format("{{\"attempt\": {}, \"why\": \"{}\"}}", out.attempts,
                                           jsonEscape(result.note)));
       }
-      if (auto h = moveJoints(e.config_.home_q)) {
+      if (auto h = goHome()) {
         out.halt = h;
         return out;
       }
@@ -565,9 +573,9 @@ struct MechanicalSearch::Run {
       return g;
     }
     const Vec3 above = p + Vec3(0, 0, e.config_.approach_height_m);
-    if (auto h = moveTo(topDownPose(above, yaw))) {
+    if (auto h = carryTo(above, yaw)) {
       if (h->cell_fault || h->state == TaskState::kCanceled) {
-        g.halt = h;
+        g.halt = during("the approach to the grasp", *h);
       } else {
         g.note = h->reason;  // unreachable grasp: a failed attempt, not the end of the task
       }
@@ -575,7 +583,7 @@ struct MechanicalSearch::Run {
     }
     bool contact = false;
     if (auto h = moveLinear(topDownPose(p, yaw), true, &contact)) {
-      g.halt = h;
+      g.halt = during("the descent to the grasp", *h);
       return g;
     }
     if (contact) {
@@ -595,7 +603,7 @@ struct MechanicalSearch::Run {
       if (k > 0) {
         const double z = z0 + e.config_.verification_step_m * k;
         if (auto h = moveLinear(topDownPose(Vec3(p.x(), p.y(), z), yaw), false, nullptr, 4)) {
-          g.halt = h;
+          g.halt = during("the lift", *h);
           return g;
         }
       }
@@ -613,7 +621,7 @@ struct MechanicalSearch::Run {
     }
     const double z1 = std::max(e.config_.lift_height_m, z0 + e.config_.verification_step_m * n);
     if (auto h = moveLinear(topDownPose(Vec3(p.x(), p.y(), z1), yaw), false, nullptr, 6)) {
-      g.halt = h;
+      g.halt = during("the lift", *h);
       return g;
     }
     auto state = e.dev_.gripper.state();
@@ -625,17 +633,18 @@ struct MechanicalSearch::Run {
     return g;
   }
 
-  // Carries what the gripper holds to above `p`: straight up to the carry height, across at it,
-  // then to `p`, so that the item clears the occluders and bins on the way (a joint-space move
-  // from the lift pose could sweep it through a wall). The carry height is the configured one
-  // or, where the arm cannot reach that high at both ends, the highest that it can.
-  std::optional<Halt> carryTo(const Vec3& p) {
+  // Moves the tcp (pointing down, ending at `yaw`) to `p` over the top: straight up to the carry
+  // height, across at it, then down to `p`, so that the gripper and what it holds clear the
+  // occluders and bins on the way (a joint-space move could sweep them through a wall). The
+  // carry height is the configured one or, where the arm cannot reach that high at both ends,
+  // the highest that it can; with none, a joint-space move as before.
+  std::optional<Halt> carryTo(const Vec3& p, double yaw = 0.0) {
     auto q = currentQ();
     if (!q) return faultHalt("arm did not report its joint state", q.error());
     const Vec3 from = e.robot_->tcpPose(*q).translation();
-    const double yaw = 0.0, yaw_now = currentYaw();
-    for (double z = std::max(e.config_.carry_height_m, p.z()); z >= std::max(from.z(), p.z());
-         z -= 0.05) {
+    const double yaw_now = currentYaw();
+    for (double z = std::max({e.config_.carry_height_m, p.z(), from.z()});
+         z >= std::max(from.z(), p.z()) - 1e-9; z -= 0.05) {
       const Pose up = topDownPose(Vec3(from.x(), from.y(), z), yaw_now);
       const Pose over = topDownPose(Vec3(p.x(), p.y(), z), yaw);
       if (!e.robot_->inverseKinematicsNearest(up, *q) ||
@@ -649,6 +658,22 @@ struct MechanicalSearch::Run {
     return moveTo(topDownPose(p, yaw));  // nothing higher is reachable: as before
   }
 
+  // Home over the top: the tcp up to the carry height and across to above home's position
+  // (carryTo), then the joint move into the home configuration. A joint-space move straight
+  // from a grasp pose among walls could sweep the arm through them.
+  std::optional<Halt> goHome() {
+    auto q = currentQ();
+    if (!q) return faultHalt("arm did not report its joint state", q.error());
+    if ((e.config_.home_q - *q).cwiseAbs().maxCoeff() < 1e-6) return std::nullopt;
+    const Pose home = e.robot_->tcpPose(e.config_.home_q);
+    const double home_yaw = std::atan2(home.linear()(1, 0), home.linear()(0, 0));
+    if (auto h = carryTo(home.translation(), home_yaw)) {
+      if (h->cell_fault || h->state == TaskState::kCanceled) return during("the return home", *h);
+    }
+    if (auto h = moveJoints(e.config_.home_q)) return during("the return home", *h);
+    return std::nullopt;
+  }
+
   // The tcp's current yaw about world z (top-down poses).
   double currentYaw() {
     auto q = currentQ();
@@ -658,7 +683,7 @@ struct MechanicalSearch::Run {
   }
 
   std::optional<Halt> dropAt(const Vec3& p) {
-    if (auto h = carryTo(p)) return h;
+    if (auto h = carryTo(p)) return during("carrying the item", *h);
     auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
     if (!opened) return faultHalt("gripper fault", opened.error());
     return std::nullopt;
@@ -713,7 +738,7 @@ struct MechanicalSearch::Run {
     report.items.push_back({spec.epc_hex, a.placed, a.attempts, a.placed ? "" : a.reason});
     if (a.halt) return a.halt;
     if (!a.placed) return Halt{TaskState::kFailed, a.reason, false};
-    return moveJoints(e.config_.home_q);
+    return goHome();
   }
 
   std::optional<Halt> sort() {
@@ -746,7 +771,7 @@ struct MechanicalSearch::Run {
       report.items.push_back({hex, a.placed, a.attempts, a.placed ? "" : a.reason});
       if (a.halt) return a.halt;
       if (!a.placed) missing.push_back(hex);
-      if (auto h = moveJoints(e.config_.home_q)) return h;
+      if (auto h = goHome()) return h;
     }
     // Items placed along the way while retrieving another are reported as placed.
     for (auto& item : report.items) {

@@ -26,8 +26,11 @@ struct HeightmapSpec {
   double resolution_m = 0.002;
   int width_px = 400;   ///< along +x (0.8 m at 2 mm: the table's depth)
   int height_px = 600;  ///< along +y (1.2 m: the table's width)
-  /// Points higher than this above the table are dropped (the arm, the gripper).
-  double max_height_m = 0.3;
+  /// Points higher than this above the table are dropped (what hangs in the view above the
+  /// workspace). The top of the cell's workspace: above the tallest occluder a scene may hold
+  /// (35 cm), whose walls the grasp clearance check must see. (The gripper's own fingers lie
+  /// nearer the camera than its minimum depth.)
+  double max_height_m = 0.4;
   int max_fill_passes = 64;
   std::array<std::uint8_t, 3> fill_rgb{128, 128, 128};
 

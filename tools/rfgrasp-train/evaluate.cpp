@@ -92,7 +92,9 @@ Expected<EvalResult> evaluate(const EvalConfig& config,
       times_ms.push_back(
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       if (!q) return std::unexpected(q.error());
-      auto d = dqn::toDecision(*state, dqn::bestAction(*q, *state), tc.policy);
+      dqn::Action a = dqn::bestAction(*q, *state);
+      if (!std::isfinite(a.q)) a = dqn::bestAction(*q, state->mask);  // nothing clear
+      auto d = dqn::toDecision(*state, a, tc.policy);
       if (config.oracle) {
         const sim::Object* t = (*cell)->scene().findObject((*cell)->scene().targets.front());
         if (!t) break;

@@ -117,15 +117,9 @@ Pose topDownPose(const Vec3& p_W, double yaw_rad) {
 Expected<GraspOutcome> SimGraspCell::execute(const plugin::GraspDecision& grasp) {
   GraspOutcome out;
   const auto p_target = targetPosition();
-  // The gripper is symmetric: of yaw and yaw + pi take the one nearer the wrist's current turn.
-  const JointVector q0 = world_->armState().q;
-  double yaw = grasp.yaw_rad;
-  {
-    const Vec3 above = grasp.p_W + Vec3(0, 0, options_.approach_height_m);
-    auto a = robot_->inverseKinematicsNearest(topDownPose(above, yaw), q0);
-    auto b = robot_->inverseKinematicsNearest(topDownPose(above, yaw + M_PI), q0);
-    if (b && (!a || (*b - q0).norm() < (*a - q0).norm())) yaw += M_PI;
-  }
+  // The yaw as decided, as the engine executes it (the policy turns it by pi where only the
+  // other wrist turn keeps the camera clear).
+  const double yaw = grasp.yaw_rad;
   const Vec3 above = grasp.p_W + Vec3(0, 0, options_.approach_height_m);
   bool ok = moveTo(topDownPose(above, yaw)).value_or(false);
   if (ok) ok = moveTo(topDownPose(grasp.p_W, yaw)).value_or(false);

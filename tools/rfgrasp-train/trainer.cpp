@@ -162,6 +162,7 @@ Expected<CurveRow> Trainer::step() {
                          config_.epsilon_start * std::pow(config_.epsilon_decay, iteration_));
 
   dqn::Action action = dqn::bestAction(c.q, c.state);
+  if (!std::isfinite(action.q)) action = dqn::bestAction(c.q, c.state.mask);  // nothing clear
   if (std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < row.epsilon) {
     // A random grasp on top of an object inside the mask, among those the gripper clears
     // when there are any.

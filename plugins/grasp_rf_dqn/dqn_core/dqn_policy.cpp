@@ -143,7 +143,7 @@ Action bestAction(const QMaps& maps, const PreparedState& state) {
                     maps.q[i]};
     }
   }
-  return std::isfinite(best.q) ? best : bestAction(maps, state.mask);
+  return best;
 }
 
 float maxQ(const QMaps& maps, const PreparedState& state) {
@@ -159,6 +159,13 @@ plugin::GraspDecision toDecision(const PreparedState& state, const Action& actio
   d.p_W.z() = m.origin_W.z() + graspHeight(m, action.row, action.col, params.grasp_depth_m,
                                            params.min_tcp_z_m);
   d.yaw_rad = graspYaw(action.rotation);
+  const std::size_t i =
+      (static_cast<std::size_t>(action.rotation) * m.height_px + action.row) * m.width_px +
+      action.col;
+  if (i < state.clear.size() && !(state.clear[i] & kClearCameraPlus) &&
+      (state.clear[i] & kClearCameraMinus)) {
+    d.yaw_rad += M_PI;  // the other wrist turn: the camera on the fingers' other side
+  }
   d.q_value = action.q;
   d.rotation_index = action.rotation;
   d.row = action.row;
@@ -244,6 +251,11 @@ Expected<plugin::GraspDecision> DqnGraspPolicy::decide(const plugin::GraspReques
   if (!q) return std::unexpected(q.error());
   const Action a = bestAction(*q, *state);
   if (!std::isfinite(a.q)) {
+    if (!state->clear.empty() && std::isfinite(bestAction(*q, state->mask).q)) {
+      return fail(ErrorCode::kUnreachable,
+                  "no grasp near the target clears what the camera sees (every candidate in the "
+                  "attention mask would drive a finger, the gripper or the camera into something)");
+    }
     return fail(ErrorCode::kInvalidArgument,
                 "no pixel of the heightmaps lies inside the attention mask");
   }

@@ -47,7 +47,8 @@ struct Focus {
 struct PreparedState {
   vision::Heightmaps crop;
   std::vector<std::uint8_t> mask;  ///< where grasps may be chosen
-  /// [rotation][row][col]: the gripper clears the heightmap there (empty: not checked).
+  /// [rotation][row][col]: kClear* bits of the wrist turns that clear the heightmap there
+  /// (gripper_clearance.hpp; empty: not checked).
   std::vector<std::uint8_t> clear;
   QInput input;
 };
@@ -73,15 +74,15 @@ struct Action {
 
 /// The best pixel and rotation within the mask.
 Action bestAction(const QMaps& maps, const std::vector<std::uint8_t>& mask);
-/// The best action of a state: within its mask, among the grasps that clear the heightmap when
-/// there are any (else within the mask alone).
+/// The best action of a state: within its mask and, when the state was checked (state.clear),
+/// among the grasps that clear the heightmap; q is -infinity when there is none.
 Action bestAction(const QMaps& maps, const PreparedState& state);
 /// max Q over the state's actions as bestAction chooses them (the future value of a state).
 float maxQ(const QMaps& maps, const PreparedState& state);
 
 /// The grasp an action stands for: pixel centre in x, y; z below the highest point of the
 /// pixel's 3 x 3 neighbourhood by grasp_depth_m (at least min_tcp_z_m above the table); yaw of
-/// the rotation.
+/// the rotation, turned by pi when only that wrist turn keeps the camera clear.
 plugin::GraspDecision toDecision(const PreparedState& state, const Action& action,
                                  const PolicyParams& params);
 

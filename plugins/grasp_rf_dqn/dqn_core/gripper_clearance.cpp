@@ -44,12 +44,13 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
   const cv::Mat height(H, W, CV_32F, const_cast<float*>(crop.height_m.data()));
   // In an image rotated so that the closing direction runs along +col, each part's footprint is
   // an axis-aligned rectangle: a max filter of its size gives the highest point under it.
+  const double m2 = 2.0 * g.lateral_margin_m;
   const cv::Mat k_finger = cv::getStructuringElement(
-      cv::MORPH_RECT, {side(g.finger_thickness_m, res), side(g.finger_width_m, res)});
+      cv::MORPH_RECT, {side(g.finger_thickness_m + m2, res), side(g.finger_width_m + m2, res)});
   const cv::Mat k_body = cv::getStructuringElement(
-      cv::MORPH_RECT, {side(g.body_along_m, res), side(g.body_across_m, res)});
+      cv::MORPH_RECT, {side(g.body_along_m + m2, res), side(g.body_across_m + m2, res)});
   const cv::Mat k_camera = cv::getStructuringElement(
-      cv::MORPH_RECT, {side(g.camera_along_m, res), side(g.camera_across_m, res)});
+      cv::MORPH_RECT, {side(g.camera_along_m + m2, res), side(g.camera_across_m + m2, res)});
   const double finger_off = (0.5 * g.open_width_m + 0.5 * g.finger_thickness_m) / res;
   const double camera_off = g.camera_offset_m / res;
   const double cx = 0.5 * (W - 1), cy = 0.5 * (H - 1);
@@ -80,10 +81,13 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
         const bool fingers = std::max(at(finger_max, qx + finger_off, qy),
                                       at(finger_max, qx - finger_off, qy)) <= zi + clearance_m;
         const bool body = at(body_max, qx, qy) <= zi + g.body_above_tcp_m - clearance_m;
-        const bool camera = std::max(at(camera_max, qx + camera_off, qy),
-                                     at(camera_max, qx - camera_off, qy)) <=
-                            zi + g.camera_above_tcp_m - clearance_m;
-        out[(static_cast<std::size_t>(k) * H + r) * W + c] = fingers && body && camera ? 1 : 0;
+        const double camera_limit = zi + g.camera_above_tcp_m - clearance_m;
+        std::uint8_t bits = 0;
+        if (fingers && body) {
+          if (at(camera_max, qx + camera_off, qy) <= camera_limit) bits |= kClearCameraPlus;
+          if (at(camera_max, qx - camera_off, qy) <= camera_limit) bits |= kClearCameraMinus;
+        }
+        out[(static_cast<std::size_t>(k) * H + r) * W + c] = bits;
       }
     }
   }

@@ -23,6 +23,9 @@ struct GripperFootprint {
   double camera_above_tcp_m = 0.1225;  ///< the D415's underside above the tcp
   double camera_offset_m = 0.080;      ///< its centre from the tcp along the closing direction
   double camera_along_m = 0.105, camera_across_m = 0.030;
+  /// Every footprint is grown by this on each side: the heightmap's 2 mm cells, the depth noise
+  /// and the physics' contact margins leave no room for a finger that grazes a wall.
+  double lateral_margin_m = 0.006;
 };
 
 /// Tcp height above the table of a grasp at a pixel: `depth_m` below the highest point of its
@@ -30,9 +33,13 @@ struct GripperFootprint {
 double graspHeight(const vision::Heightmaps& crop, int row, int col, double depth_m,
                    double min_z_m);
 
-/// [16 rotations x rows x cols], 1 where the grasp at that pixel (only where `mask` is set) and
-/// rotation clears the heightmap by `clearance_m`. The camera may sit on either side of the
-/// fingers (the executor picks the wrist turn), so both sides must be clear.
+/// Bits of clearGrasps' result: the grasp clears the heightmap with the wrist camera on the +u
+/// side of the fingers (u: the closing direction, rotationAngle), which is the decision's yaw
+/// graspYaw(rotation), or on the -u side, which is that yaw + pi.
+inline constexpr std::uint8_t kClearCameraPlus = 1, kClearCameraMinus = 2;
+
+/// [16 rotations x rows x cols]: kClear* bits where the grasp at that pixel (only where `mask` is
+/// set) and rotation clears the heightmap by `clearance_m`; 0 where it would collide either way.
 std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
                                       const std::vector<std::uint8_t>& mask, double depth_m,
                                       double min_z_m, double clearance_m,

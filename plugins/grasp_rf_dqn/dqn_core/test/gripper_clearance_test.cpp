@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "plugins/grasp_rf_dqn/dqn_core/dqn_policy.hpp"
 #include "plugins/grasp_rf_dqn/dqn_core/q_network.hpp"
 
@@ -45,7 +48,9 @@ TEST(GripperClearanceTest, LoneBlockIsClearAtEveryRotation) {
   Table t;
   t.box(0.18, 0.22, 0.18, 0.22, 0.04f);  // 4 cm cube at the centre
   const auto c = clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance);
-  for (int k = 0; k < kRotations; ++k) EXPECT_EQ(t.clear(c, k, 100, 100), 1) << "rotation " << k;
+  for (int k = 0; k < kRotations; ++k) {
+    EXPECT_EQ(t.clear(c, k, 100, 100), kClearCameraPlus | kClearCameraMinus) << "rotation " << k;
+  }
   EXPECT_NEAR(graspHeight(t.m, 100, 100, kDepth, kMinZ), 0.02, 1e-6);
   // Outside the mask nothing is claimed clear.
   EXPECT_EQ(t.clear(c, 0, 50, 50), 0);
@@ -60,7 +65,7 @@ TEST(GripperClearanceTest, NeighbourUnderAFingerBlocksOnlyThatClosingDirection) 
   t.box(0.226, 0.266, 0.18, 0.22, 0.04f);
   const auto c = clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance);
   EXPECT_EQ(t.clear(c, 0, 100, 100), 0);
-  EXPECT_EQ(t.clear(c, 8, 100, 100), 1);
+  EXPECT_NE(t.clear(c, 8, 100, 100), 0);
 }
 
 TEST(GripperClearanceTest, TooWideObjectIsNotClearAcrossItsWidth) {
@@ -68,19 +73,40 @@ TEST(GripperClearanceTest, TooWideObjectIsNotClearAcrossItsWidth) {
   t.box(0.15, 0.25, 0.185, 0.215, 0.04f);  // 10 cm along x, 3 cm along y
   const auto c = clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance);
   EXPECT_EQ(t.clear(c, 0, 100, 100), 0);  // fingers 8.5 cm apart on a 10 cm side
-  EXPECT_EQ(t.clear(c, 8, 100, 100), 1);  // across the 3 cm side
+  EXPECT_NE(t.clear(c, 8, 100, 100), 0);  // across the 3 cm side
 }
 
 TEST(GripperClearanceTest, TallWallBesideTheGraspBlocksTheBodyOrCamera) {
   Table t;
   t.box(0.19, 0.21, 0.19, 0.21, 0.03f);  // a 2 cm block, tcp at 1.8 cm
-  // A 20 cm wall 6 cm to +y. Closing along y, it is beyond the fingers (5.25 cm) but under the
-  // camera (8 +- 5.25 cm out along the closing direction). Closing along x, the body reaches
-  // 4.5 cm and the camera 1.5 cm across: clear.
-  t.box(0.10, 0.30, 0.26, 0.27, 0.20f);
+  // A 20 cm wall 7 cm to +y. Closing along y (rotation 8, u = +y), it is beyond the fingers
+  // (5.25 cm, 5.85 with the margin) but under the camera when the camera is on the +u side (8 +- 5.25 cm out); the
+  // other wrist turn puts the camera on the -y side, clear. Closing along x, the body reaches
+  // 5.1 cm and the camera 2.1 cm across (margin included): clear either way.
+  t.box(0.10, 0.30, 0.27, 0.28, 0.20f);
   const auto c = clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance);
-  EXPECT_EQ(t.clear(c, 8, 100, 100), 0);
-  EXPECT_EQ(t.clear(c, 0, 100, 100), 1);
+  EXPECT_EQ(t.clear(c, 8, 100, 100), kClearCameraMinus);
+  EXPECT_EQ(t.clear(c, 0, 100, 100), kClearCameraPlus | kClearCameraMinus);
+  // A second wall 7 cm to -y leaves no wrist turn.
+  t.box(0.10, 0.30, 0.12, 0.13, 0.20f);
+  EXPECT_EQ(t.clear(clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance), 8, 100, 100), 0);
+}
+
+TEST(GripperClearanceTest, DecisionTakesTheWristTurnThatKeepsTheCameraClear) {
+  Table t;
+  t.box(0.19, 0.21, 0.19, 0.21, 0.03f);
+  t.box(0.10, 0.30, 0.27, 0.28, 0.20f);  // the wall 7 cm to +y
+  PreparedState s;
+  s.crop = t.m;
+  s.mask = t.only(100, 100);
+  s.clear = clearGrasps(t.m, s.mask, kDepth, kMinZ, kClearance);
+  PolicyParams p;
+  const auto turned = toDecision(s, Action{8, 100, 100, 1.0f}, p);
+  EXPECT_NEAR(turned.yaw_rad, graspYaw(8) + M_PI, 1e-12);
+  // The camera then sits at tool -y: Rz(yaw) (0, 0.08, 0) after Rx(pi), i.e. on the -y side.
+  EXPECT_LT(std::sin(turned.yaw_rad + M_PI / 2), 0.0);
+  const auto straight = toDecision(s, Action{0, 100, 100, 1.0f}, p);
+  EXPECT_NEAR(straight.yaw_rad, graspYaw(0), 1e-12);
 }
 
 TEST(GripperClearanceTest, BestActionPrefersClearGrasps) {
@@ -100,7 +126,7 @@ TEST(GripperClearanceTest, BestActionPrefersClearGrasps) {
   // (row 32, col 8), fingers closing along x put the +x finger (23.75 px out) on the block's
   // top: not clear; closing along y both fingers, the body and the camera stay over the table.
   const std::size_t along_x = (0 * 64 + 32) * 64 + 8, along_y = (8 * 64 + 32) * 64 + 8;
-  ASSERT_EQ(s->clear[along_y], 1);
+  ASSERT_NE(s->clear[along_y], 0);
   ASSERT_EQ(s->clear[along_x], 0);
   q.q[along_x] = 0.9f;
   q.q[along_y] = 0.4f;
@@ -109,6 +135,9 @@ TEST(GripperClearanceTest, BestActionPrefersClearGrasps) {
   EXPECT_FLOAT_EQ(maxQ(q, *s), 0.4f);
   // Unchecked, the higher Q wins.
   EXPECT_EQ(bestAction(q, s->mask).rotation, 0);
+  // Nothing clear: no action (the plugin then refuses to grasp rather than collide).
+  std::fill(s->clear.begin(), s->clear.end(), 0);
+  EXPECT_FALSE(std::isfinite(bestAction(q, *s).q));
 }
 
 }  // namespace
