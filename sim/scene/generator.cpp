@@ -218,6 +218,10 @@ class Builder {
         occ.fixed = true;
         break;
     }
+    if (!opt_.metal_occluders && occ.material == Material::kMetal) {
+      occ.material = Material::kPlastic;
+      occ.mass_kg = 1.0;
+    }
     occ.color = occluderColor(occ.material);
     if (kind == OccluderKind::kWall) {
       // The wall's +y side faces away from the camera; the region lies there.

@@ -49,6 +49,9 @@ struct GeneratorOptions {
   CameraPoseFn camera_pose;         ///< empty: nominalCameraPose
   hw::CameraIntrinsics intrinsics;  ///< of the wrist camera (D415 default)
   int max_attempts = 400;           ///< layouts tried before giving up
+  /// Some bins and walls are metal, which blocks UHF reads (a target inside one cannot be
+  /// localized at all). false: plastic instead, RF-transparent like the paper's cardboard boxes.
+  bool metal_occluders = true;
 
   GeneratorOptions();
 };

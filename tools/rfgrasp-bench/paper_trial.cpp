@@ -33,6 +33,9 @@ Expected<sim::Scene> trialScene(const TrialSpec& spec, const TrialEnvironment& e
   g.num_objects = spec.kind == sim::ScenarioKind::kOcclusion ? spec.n : 0;
   g.occlusion = spec.occlusion;
   g.seed = spec.seed;
+  // The paper's occluders are cardboard boxes: visual occlusions that RF sees through. A target
+  // inside a metal bin has no reads at all, which is not what Table I measures.
+  g.metal_occluders = false;
   g.intrinsics = env.cell.camera.intrinsics;
   const auto robot = env.robot;
   g.camera_pose = [robot](const JointVector& q) { return robot->cameraPose(q); };

@@ -64,6 +64,23 @@ TEST(GeneratorTest, DeterministicPerSeed) {
   EXPECT_NE(toYaml(*a), toYaml(*c));
 }
 
+TEST(GeneratorTest, WithoutMetalOccludersNoneIsMetal) {
+  GeneratorOptions opt;
+  opt.num_occluders = 4;
+  opt.num_objects = 13;
+  opt.seed = 9406;  // a layout with a metal bin and a metal wall
+  auto with = generateScenario(opt);
+  ASSERT_TRUE(with) << with.error().message;
+  int metal = 0;
+  for (const auto& o : with->occluders) metal += o.material == Material::kMetal ? 1 : 0;
+  ASSERT_GT(metal, 0);
+  opt.metal_occluders = false;
+  auto without = generateScenario(opt);
+  ASSERT_TRUE(without) << without.error().message;
+  EXPECT_EQ(without->occluders.size(), with->occluders.size());
+  for (const auto& o : without->occluders) EXPECT_NE(o.material, Material::kMetal) << o.name;
+}
+
 TEST(GeneratorTest, RejectsImpossibleOptions) {
   GeneratorOptions opt;
   opt.num_occluders = 6;
