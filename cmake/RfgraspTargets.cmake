@@ -1,8 +1,12 @@
 # Small helpers so that each folder's CMakeLists.txt reads as a list of what it builds.
 
-# rfgrasp_test(NAME SOURCES... LIBS...) adds a GoogleTest executable registered with ctest.
+# rfgrasp_test(NAME SOURCES... LIBS... [TIMEOUT s]) adds a GoogleTest executable registered with
+# ctest (each test may run TIMEOUT seconds, 600 by default).
 function(rfgrasp_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 600)
+  endif()
   if(NOT RFGRASP_BUILD_TESTS)
     return()
   endif()
@@ -11,7 +15,7 @@ function(rfgrasp_test name)
                                         rfgrasp_build_flags)
   target_compile_definitions(${name} PRIVATE RFGRASP_SOURCE_DIR="${RFGRASP_SOURCE_DIR}")
   include(GoogleTest)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT})
 endfunction()
 
 # rfgrasp_benchmark(NAME SOURCES... LIBS...) adds a Google Benchmark executable (not run by ctest).

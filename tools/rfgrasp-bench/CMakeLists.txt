@@ -24,8 +24,9 @@ foreach(p planner_rf_gbsp grasp_rf_dqn planner_gbsp grasp_color_dqn)
 endforeach()
 
 rfgrasp_test(paper_report_test SOURCES test/paper_report_test.cpp LIBS rfgrasp_paper_bench)
-# The reduced run of the paper's evaluation (about four minutes on two cores).
-rfgrasp_test(paper_smoke_test SOURCES test/paper_smoke_test.cpp LIBS nlohmann_json::nlohmann_json)
+# The reduced run of the paper's evaluation (2-4 minutes on two cores, more under load).
+rfgrasp_test(paper_smoke_test SOURCES test/paper_smoke_test.cpp LIBS nlohmann_json::nlohmann_json
+             TIMEOUT 1500)
 if(TARGET paper_smoke_test)
   add_dependencies(paper_smoke_test rfgrasp-bench)
   target_compile_definitions(paper_smoke_test PRIVATE

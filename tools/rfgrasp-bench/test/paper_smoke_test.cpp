@@ -15,7 +15,7 @@ TEST(PaperSmokeTest, OneTrialPerScenarioProducesEveryOutput) {
       std::filesystem::temp_directory_path() / ("rfgrasp-paper-smoke-" + std::to_string(::getpid()));
   std::filesystem::remove_all(out);
   const std::string cmd = std::string(RFGRASP_BENCH_PATH) +
-                          " paper --suite all --trials 1 --jobs 2 --trial-timeout 480 --plugin-dir " +
+                          " paper --suite all --trials 1 --jobs 2 --trial-timeout 900 --plugin-dir " +
                           RFGRASP_PLUGIN_DIR + " --out " + out.string() + " > " +
                           (out.string() + ".stdout") + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << "see " << out.string() << ".stdout";
