@@ -60,6 +60,9 @@ Pose topDownPose(const Vec3& p_W, double yaw_rad) {
   return T;
 }
 
+// The yaw about world z of a pose's x axis: topDownPose's yaw for a top-down pose.
+double yawOf(const Pose& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); }
+
 }  // namespace
 
 int MechanicalSearch::countColorPixels(const hw::RgbdFrame& frame, const Vec3& linear_rgb,
@@ -641,8 +644,9 @@ struct MechanicalSearch::Run {
   std::optional<Halt> carryTo(const Vec3& p, double yaw = 0.0) {
     auto q = currentQ();
     if (!q) return faultHalt("arm did not report its joint state", q.error());
-    const Vec3 from = e.robot_->tcpPose(*q).translation();
-    const double yaw_now = currentYaw();
+    const Pose now = e.robot_->tcpPose(*q);
+    const Vec3 from = now.translation();
+    const double yaw_now = yawOf(now);
     for (double z = std::max({e.config_.carry_height_m, p.z(), from.z()});
          z >= std::max(from.z(), p.z()) - 1e-9; z -= 0.05) {
       const Pose up = topDownPose(Vec3(from.x(), from.y(), z), yaw_now);
@@ -666,20 +670,11 @@ struct MechanicalSearch::Run {
     if (!q) return faultHalt("arm did not report its joint state", q.error());
     if ((e.config_.home_q - *q).cwiseAbs().maxCoeff() < 1e-6) return std::nullopt;
     const Pose home = e.robot_->tcpPose(e.config_.home_q);
-    const double home_yaw = std::atan2(home.linear()(1, 0), home.linear()(0, 0));
-    if (auto h = carryTo(home.translation(), home_yaw)) {
+    if (auto h = carryTo(home.translation(), yawOf(home))) {
       if (h->cell_fault || h->state == TaskState::kCanceled) return during("the return home", *h);
     }
     if (auto h = moveJoints(e.config_.home_q)) return during("the return home", *h);
     return std::nullopt;
-  }
-
-  // The tcp's current yaw about world z (top-down poses).
-  double currentYaw() {
-    auto q = currentQ();
-    if (!q) return 0.0;
-    const geometry::Mat3 R = e.robot_->tcpPose(*q).linear();
-    return std::atan2(R(1, 0), R(0, 0));
   }
 
   std::optional<Halt> dropAt(const Vec3& p) {
