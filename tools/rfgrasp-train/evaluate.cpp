@@ -36,12 +36,10 @@ plugin::GraspDecision oracleGrasp(const sim::Object& target, const Vec3& p_W,
 
 }  // namespace
 
-Expected<EvalResult> evaluate(const EvalConfig& config,
-                              std::shared_ptr<const robot::RobotModel> robot,
-                              const std::function<void(const std::string&)>& log) {
-  auto net = config.untrained ? dqn::QNetwork::create(config.trainer.seed)
-                              : dqn::QNetwork::load(config.weights);
-  if (!net) return std::unexpected(net.error());
+Expected<EvalResult> evaluatePolicy(const EvalConfig& config,
+                                    std::shared_ptr<const robot::RobotModel> robot,
+                                    plugin::GraspPolicy& policy,
+                                    const std::function<void(const std::string&)>& log) {
   const TrainerConfig& tc = config.trainer;
   std::mt19937_64 rng(config.first_seed);
   EvalResult res;
@@ -75,30 +73,30 @@ Expected<EvalResult> evaluate(const EvalConfig& config,
       const Vec3 p_rf = *p + Vec3(noise(rng), noise(rng), 0.0);
       auto maps = (*cell)->observe(p_rf);
       if (!maps) return std::unexpected(maps.error());
-      plugin::GraspRequest req;
-      req.maps = &*maps;
-      req.tag.seen = true;
-      req.tag.p_W = p_rf;
-      req.tag.Sigma_p = geometry::Mat3::Identity() * tc.rf_sigma_m * tc.rf_sigma_m;
-      if (const sim::Object* t = (*cell)->scene().findObject((*cell)->scene().targets.front())) {
-        req.target_color = Vec3(t->color.r, t->color.g, t->color.b);
-      }
-      auto focus = dqn::focusFor(tc.attention, req, tc.policy);
-      if (!focus) return std::unexpected(focus.error());
-      auto state = dqn::prepareState(*maps, *focus, tc.policy);
-      if (!state) return std::unexpected(state.error());
-      const auto t0 = std::chrono::steady_clock::now();
-      auto q = net->predict(state->input);
-      times_ms.push_back(
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-      if (!q) return std::unexpected(q.error());
-      dqn::Action a = dqn::bestAction(*q, *state);
-      if (!std::isfinite(a.q)) a = dqn::bestAction(*q, state->mask);  // nothing clear
-      auto d = dqn::toDecision(*state, a, tc.policy);
+      const sim::Object* target = (*cell)->scene().findObject((*cell)->scene().targets.front());
+      if (target == nullptr) break;
+      plugin::GraspDecision d;
       if (config.oracle) {
-        const sim::Object* t = (*cell)->scene().findObject((*cell)->scene().targets.front());
-        if (!t) break;
-        d = oracleGrasp(*t, *p, tc.policy);
+        d = oracleGrasp(*target, *p, tc.policy);
+      } else {
+        plugin::GraspRequest req;
+        req.maps = &*maps;
+        req.tag.seen = true;
+        req.tag.p_W = p_rf;
+        req.tag.Sigma_p = geometry::Mat3::Identity() * tc.rf_sigma_m * tc.rf_sigma_m;
+        req.target_color = Vec3(target->color.r, target->color.g, target->color.b);
+        const auto t0 = std::chrono::steady_clock::now();
+        auto decided = policy.decide(req);
+        times_ms.push_back(std::chrono::duration<double, std::milli>(
+                               std::chrono::steady_clock::now() - t0)
+                               .count());
+        if (!decided) {
+          // The engine fails the task here with the policy's message: the episode ends.
+          ++res.refusals;
+          if (log) log(fmt::format("seed {}: the policy refused: {}", seed, decided.error().message));
+          break;
+        }
+        d = *decided;
       }
       auto out = (*cell)->execute(d);
       if (!out) return std::unexpected(out.error());
@@ -107,9 +105,11 @@ Expected<EvalResult> evaluate(const EvalConfig& config,
       if (out->held) ++res.successful_grasps;
       if (out->target) got = true;
       if (log) {
-        log(fmt::format("seed {} attempt {}: {} (q {:+.3f}, yaw {:.0f} deg){}", seed, attempts,
+        log(fmt::format("seed {} attempt {}: {} (q {:+.3f}, yaw {:.0f} deg, at {:.3f} {:.3f} "
+                        "{:.3f}){}",
+                        seed, attempts,
                         out->target ? "target" : (out->held ? "other: " + *out->held : "nothing"),
-                        d.q_value, d.yaw_rad * 180 / M_PI,
+                        d.q_value, d.yaw_rad * 180 / M_PI, d.p_W.x(), d.p_W.y(), d.p_W.z(),
                         out->note.empty() ? "" : " [" + out->note + "]"));
       }
     }
@@ -125,6 +125,20 @@ Expected<EvalResult> evaluate(const EvalConfig& config,
     res.inference_ms_median = times_ms[times_ms.size() / 2];
   }
   return res;
+}
+
+Expected<EvalResult> evaluate(const EvalConfig& config,
+                              std::shared_ptr<const robot::RobotModel> robot,
+                              const std::function<void(const std::string&)>& log) {
+  auto net = config.untrained ? dqn::QNetwork::create(config.trainer.seed)
+                              : dqn::QNetwork::load(config.weights);
+  if (!net) return std::unexpected(net.error());
+  dqn::DqnGraspPolicy policy(config.trainer.attention, config.weights);
+  plugin::GraspContext context;
+  context.robot = robot;
+  context.seed = config.trainer.seed;
+  policy.configure(context, config.trainer.policy, std::move(*net));
+  return evaluatePolicy(config, std::move(robot), policy, log);
 }
 
 }  // namespace rfgrasp::train

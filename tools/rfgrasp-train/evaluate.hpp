@@ -1,6 +1,9 @@
 #pragma once
-// Greedy evaluation of trained weights on held-out scene seeds (9000 and up by convention):
-// episodes of at most max_attempts grasps, ended by grasping the target.
+// Greedy evaluation of grasp policies on held-out scene seeds (9000 and up by convention):
+// episodes of at most max_attempts grasps in the simulated grasping cell, ended by grasping the
+// target, or by the policy refusing (no grasp it can execute safely; the engine fails the task
+// then). The policy is any plugin::GraspPolicy: a loaded plugin (rfgrasp-bench grasp) or the
+// weights in an in-process DqnGraspPolicy (rfgrasp-train --evaluate).
 
 #include <functional>
 #include <string>
@@ -23,12 +26,23 @@ struct EvalConfig {
 
 struct EvalResult {
   int episodes = 0, targets = 0, grasps = 0, successful_grasps = 0;
+  int refusals = 0;                  ///< episodes the policy ended by refusing to grasp
   double grasp_efficiency = 0.0;     ///< grasps that lifted something / all grasps
   double target_success_rate = 0.0;  ///< episodes whose target was picked
   double attempts_mean = 0.0;
-  double inference_ms_median = 0.0;  ///< one predict over all rotations
+  double inference_ms_median = 0.0;  ///< one decide() (16 rotations and the checks)
 };
 
+/// Episodes with `policy` deciding each grasp. Each request carries both the tag's location
+/// (with trainer.rf_sigma_m of noise) and the target's colour: RF and colour policies each use
+/// theirs.
+Expected<EvalResult> evaluatePolicy(const EvalConfig& config,
+                                    std::shared_ptr<const robot::RobotModel> robot,
+                                    plugin::GraspPolicy& policy,
+                                    const std::function<void(const std::string&)>& log);
+
+/// rfgrasp-train --evaluate: config.weights (or a fresh network) in an in-process
+/// DqnGraspPolicy with the trainer's policy parameters.
 Expected<EvalResult> evaluate(const EvalConfig& config,
                               std::shared_ptr<const robot::RobotModel> robot,
                               const std::function<void(const std::string&)>& log);

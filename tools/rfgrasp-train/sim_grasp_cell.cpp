@@ -114,6 +114,27 @@ Pose topDownPose(const Vec3& p_W, double yaw_rad) {
   return T;
 }
 
+Expected<bool> SimGraspCell::carryTo(const Vec3& p_W, double yaw_rad) {
+  const JointVector q = world_->armState().q;
+  const Pose now = robot_->tcpPose(q);
+  const Vec3 from = now.translation();
+  const double yaw_now = std::atan2(now.linear()(1, 0), now.linear()(0, 0));
+  for (double z = std::max({options_.carry_height_m, p_W.z(), from.z()});
+       z >= std::max(from.z(), p_W.z()) - 1e-9; z -= 0.05) {
+    const Pose up = topDownPose(Vec3(from.x(), from.y(), z), yaw_now);
+    const Pose over = topDownPose(Vec3(p_W.x(), p_W.y(), z), yaw_rad);
+    if (!robot_->inverseKinematicsNearest(up, q) || !robot_->inverseKinematicsNearest(over, q)) {
+      continue;
+    }
+    for (const Pose& T : {up, over, topDownPose(p_W, yaw_rad)}) {
+      auto ok = moveTo(T);
+      if (!ok || !*ok) return ok;
+    }
+    return true;
+  }
+  return moveTo(topDownPose(p_W, yaw_rad));  // nothing higher is reachable
+}
+
 Expected<GraspOutcome> SimGraspCell::execute(const plugin::GraspDecision& grasp) {
   GraspOutcome out;
   const auto p_target = targetPosition();
@@ -121,14 +142,15 @@ Expected<GraspOutcome> SimGraspCell::execute(const plugin::GraspDecision& grasp)
   // other wrist turn keeps the camera clear).
   const double yaw = grasp.yaw_rad;
   const Vec3 above = grasp.p_W + Vec3(0, 0, options_.approach_height_m);
-  bool ok = moveTo(topDownPose(above, yaw)).value_or(false);
+  bool ok = carryTo(above, yaw).value_or(false);
   if (ok) ok = moveTo(topDownPose(grasp.p_W, yaw)).value_or(false);
   if (!ok) {
     out.faulted = true;
     out.note = world_->armFault().active() ? world_->armFault().message : "unreachable";
   } else {
     world_->closeGripper(options_.gripper_force_n, 0.1);
-    const Vec3 lift(grasp.p_W.x(), grasp.p_W.y(), options_.lift_height_m);
+    const Vec3 lift(grasp.p_W.x(), grasp.p_W.y(),
+                    std::max(options_.lift_height_m, grasp.p_W.z() + options_.approach_height_m));
     if (!moveTo(topDownPose(lift, yaw)).value_or(false)) out.note = "lift stopped";
     out.held = world_->heldGroup();
   }

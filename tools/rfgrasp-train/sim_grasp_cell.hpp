@@ -1,7 +1,8 @@
 #pragma once
 // One simulated grasping cell for training and evaluation: a scene in the Bullet world, a
 // top-down RGB-D view above the pile rendered by Embree, heightmaps from it, and top-down grasps
-// executed by the arm (approach from above, descend, close, lift). What got grasped is the
+// executed by the arm (over the top to above the grasp, descend, close, lift), the way the
+// engine executes them. What got grasped is the
 // simulator's ground truth (World::heldGroup); the held item is then taken out of the scene.
 
 #include <memory>
@@ -23,6 +24,9 @@ struct CellOptions {
   double camera_height_m = 0.6;   ///< above the table, looking straight down
   double approach_height_m = 0.15;
   double lift_height_m = 0.25;
+  /// Grasps are approached over the top, as the engine's carryTo does: up to this tcp height
+  /// (or the highest reachable below it), across, then down.
+  double carry_height_m = 0.45;
   double gripper_force_n = 40.0;
   double speed_fraction = 0.5;    ///< of the joint velocity limits
   int heightmap_px = 320;         ///< square heightmap around the camera (2 mm)
@@ -73,6 +77,8 @@ class SimGraspCell {
   SimGraspCell() = default;
   Expected<void> rebuild(const std::optional<std::string>& remove);
   Expected<bool> moveTo(const geometry::Pose& T_W_E);
+  /// Up to the carry height, across, and down to T_W_E (top-down, at `yaw_rad`).
+  Expected<bool> carryTo(const geometry::Vec3& p_W, double yaw_rad);
 
   sim::Scene scene_;
   std::string target_;

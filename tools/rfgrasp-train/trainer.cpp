@@ -32,6 +32,7 @@ struct Trainer::Experience {
 
 struct Trainer::Current {
   std::unique_ptr<SimGraspCell> cell;
+  vision::Heightmaps maps;  ///< the whole view (the arm check looks beyond the crop)
   dqn::PreparedState state;
   dqn::Focus focus;
   dqn::QMaps q;
@@ -115,6 +116,7 @@ Expected<void> Trainer::observeCurrent() {
   auto q = net_->predict(state->input);
   if (!q) return std::unexpected(q.error());
   c.focus = *focus;
+  c.maps = std::move(*maps);
   c.state = std::move(*state);
   c.q = std::move(*q);
   return {};
@@ -161,8 +163,13 @@ Expected<CurveRow> Trainer::step() {
   row.epsilon = std::max(config_.epsilon_end,
                          config_.epsilon_start * std::pow(config_.epsilon_decay, iteration_));
 
-  dqn::Action action = dqn::bestAction(c.q, c.state);
-  if (!std::isfinite(action.q)) action = dqn::bestAction(c.q, c.state.mask);  // nothing clear
+  std::optional<dqn::ArmClearance> arm;
+  if (config_.policy.arm_check && robot_) arm.emplace(*robot_, c.maps, config_.policy.arm);
+  dqn::Action action = dqn::chooseAction(c.q, c.state, config_.policy, arm ? &*arm : nullptr);
+  // Nothing clears: the best grasp all the same, so that the episode goes on and its failure
+  // is learnt (the plugin refuses instead).
+  if (!std::isfinite(action.q)) action = dqn::bestAction(c.q, c.state);
+  if (!std::isfinite(action.q)) action = dqn::bestAction(c.q, c.state.mask);
   if (std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < row.epsilon) {
     // A random grasp on top of an object inside the mask, among those the gripper clears
     // when there are any.

@@ -146,6 +146,44 @@ Action bestAction(const QMaps& maps, const PreparedState& state) {
   return best;
 }
 
+Action chooseAction(const QMaps& maps, const PreparedState& state, const PolicyParams& params,
+                    const ArmClearance* arm, std::string* why) {
+  if (arm == nullptr) return bestAction(maps, state);
+  const bool checked = state.clear.size() == maps.q.size();
+  const std::size_t plane = static_cast<std::size_t>(maps.size_px) * maps.size_px;
+  std::vector<std::pair<float, std::size_t>> order;
+  for (std::size_t i = 0; i < maps.q.size(); ++i) {
+    const bool allowed = checked ? state.clear[i] != 0 : state.mask[i % plane] != 0;
+    if (allowed && std::isfinite(maps.q[i])) order.emplace_back(maps.q[i], i);
+  }
+  std::sort(order.begin(), order.end(),
+            [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<std::int8_t> verdict(plane, -1);  // per pixel: -1 not checked, 0 hits, 1 clears
+  int checks = 0;
+  Action none;
+  none.q = -std::numeric_limits<float>::infinity();
+  for (const auto& [q, i] : order) {
+    const std::size_t pixel = i % plane;
+    const Action a{static_cast<int>(i / plane), static_cast<int>(pixel / maps.size_px),
+                   static_cast<int>(pixel % maps.size_px), q};
+    if (verdict[pixel] < 0) {
+      if (checks == params.arm_check_pixels) {
+        if (why != nullptr) {
+          *why = fmt::format("{} grasps checked, none clears the arm; the last: {}", checks,
+                             *why);
+        }
+        return none;
+      }
+      ++checks;
+      auto ok = arm->check(toDecision(state, a, params));
+      verdict[pixel] = ok ? 1 : 0;
+      if (!ok && why != nullptr) *why = ok.error().message;
+    }
+    if (verdict[pixel] == 1) return a;
+  }
+  return none;
+}
+
 float maxQ(const QMaps& maps, const PreparedState& state) {
   const Action a = bestAction(maps, state);
   return std::isfinite(a.q) ? a.q : 0.0f;
@@ -218,6 +256,15 @@ Expected<void> DqnGraspPolicy::configure(const plugin::GraspContext& context,
   p.collision_check = r.boolean("collision_check", p.collision_check);
   p.collision_clearance_m =
       r.number("collision_clearance_m", p.collision_clearance_m, config::inRange(0.0, 0.05));
+  p.arm_check = r.boolean("arm_check", p.arm_check);
+  p.arm.margin_m = r.number("arm_clearance_m", p.arm.margin_m, config::inRange(0.0, 0.1));
+  p.arm.column_height_m =
+      r.number("arm_column_m", p.arm.column_height_m, config::inRange(0.0, 0.5));
+  const std::vector<double> seed(p.arm.seed_q.data(), p.arm.seed_q.data() + p.arm.seed_q.size());
+  const std::vector<double> s = r.numbers("arm_seed_q", seed, 6);
+  if (s.size() == 6) p.arm.seed_q = Eigen::Map<const JointVector>(s.data());
+  p.arm_check_pixels =
+      r.integer("arm_check_pixels", p.arm_check_pixels, config::inRange(1, 100000));
   p.threads = r.integer("threads", p.threads, config::inRange(1, 64));
   p.color.min_pixels = r.integer("color_min_pixels", p.color.min_pixels, config::inRange(1, 1e6));
   p.color.max_chroma_distance = r.number("color_max_chroma_distance",
@@ -235,7 +282,15 @@ Expected<void> DqnGraspPolicy::configure(const plugin::GraspContext& context,
   if (!net) return std::unexpected(net.error().withContext("params: weights"));
   net_ = std::move(*net);
   params_ = p;
+  robot_ = context.robot;
   return {};
+}
+
+void DqnGraspPolicy::configure(const plugin::GraspContext& context, const PolicyParams& params,
+                               QNetwork network) {
+  net_ = std::move(network);
+  params_ = params;
+  robot_ = context.robot;
 }
 
 Expected<plugin::GraspDecision> DqnGraspPolicy::decide(const plugin::GraspRequest& request) {
@@ -249,8 +304,16 @@ Expected<plugin::GraspDecision> DqnGraspPolicy::decide(const plugin::GraspReques
   }
   auto q = net_->predict(state->input);
   if (!q) return std::unexpected(q.error());
-  const Action a = bestAction(*q, *state);
+  std::optional<ArmClearance> arm;
+  if (params_.arm_check && robot_) arm.emplace(*robot_, *request.maps, params_.arm);
+  std::string why;
+  const Action a = chooseAction(*q, *state, params_, arm ? &*arm : nullptr, &why);
   if (!std::isfinite(a.q)) {
+    if (!why.empty()) {
+      return fail(ErrorCode::kUnreachable,
+                  fmt::format("no grasp near the target keeps the arm clear of what the camera "
+                              "sees: {}", why));
+    }
     if (!state->clear.empty() && std::isfinite(bestAction(*q, state->mask).q)) {
       return fail(ErrorCode::kUnreachable,
                   "no grasp near the target clears what the camera sees (every candidate in the "

@@ -11,6 +11,7 @@
 #include "core/common/error.hpp"
 #include "core/vision/attention.hpp"
 #include "core/vision/heightmap.hpp"
+#include "plugins/grasp_rf_dqn/dqn_core/arm_clearance.hpp"
 #include "plugins/grasp_rf_dqn/dqn_core/q_network.hpp"
 #include "plugins/sdk/grasp_policy.hpp"
 
@@ -32,6 +33,11 @@ struct PolicyParams {
   /// (gripper_clearance.hpp), by this clearance.
   bool collision_check = true;
   double collision_clearance_m = 0.005;
+  /// Also drop grasps where the arm's wrist or forearm would meet what the heightmap shows on
+  /// the way down (arm_clearance.hpp; needs the robot model of GraspContext).
+  bool arm_check = true;
+  ArmCheckOptions arm;
+  int arm_check_pixels = 96;  ///< distinct pixels checked before the policy gives up
   int threads = 2;
   vision::ColorAttentionOptions color;
 };
@@ -77,6 +83,12 @@ Action bestAction(const QMaps& maps, const std::vector<std::uint8_t>& mask);
 /// The best action of a state: within its mask and, when the state was checked (state.clear),
 /// among the grasps that clear the heightmap; q is -infinity when there is none.
 Action bestAction(const QMaps& maps, const PreparedState& state);
+/// The best action of a state (as bestAction) whose grasp the arm also reaches clear of the
+/// heightmap: candidates in descending Q, each pixel checked once (the wrist links' place does
+/// not depend on the yaw), at most params.arm_check_pixels of them. Without `arm` it is
+/// bestAction. q is -infinity when none passes; `why` then says what stopped the last one.
+Action chooseAction(const QMaps& maps, const PreparedState& state, const PolicyParams& params,
+                    const ArmClearance* arm, std::string* why = nullptr);
 /// max Q over the state's actions as bestAction chooses them (the future value of a state).
 float maxQ(const QMaps& maps, const PreparedState& state);
 
@@ -94,8 +106,9 @@ vision::Heightmaps cannedBlockMaps(const geometry::Vec3& block_center_W,
 /// The GraspPolicy both plugins export, differing only in their attention.
 /// Parameters (YAML mapping, all optional): weights (path; relative paths resolve in
 /// GraspContext::data_dir; default "<plugin name>.pt"), crop_px, mask_side_m, sigma_floor_m,
-/// mask_inputs, grasp_depth_m, min_tcp_z_m, collision_check, collision_clearance_m, threads,
-/// color_min_pixels, color_max_chroma_distance.
+/// mask_inputs, grasp_depth_m, min_tcp_z_m, collision_check, collision_clearance_m, arm_check,
+/// arm_clearance_m, arm_seed_q (the cell's home, 6 numbers), arm_column_m, arm_check_pixels,
+/// threads, color_min_pixels, color_max_chroma_distance.
 class DqnGraspPolicy : public plugin::GraspPolicy {
  public:
   DqnGraspPolicy(AttentionKind kind, std::string default_weights);
@@ -103,6 +116,9 @@ class DqnGraspPolicy : public plugin::GraspPolicy {
 
   Expected<void> configure(const plugin::GraspContext& context,
                            const std::string& params_yaml) override;
+  /// In-process use (rfgrasp-train's evaluation): parameters and network given directly.
+  void configure(const plugin::GraspContext& context, const PolicyParams& params,
+                 QNetwork network);
   Expected<plugin::GraspDecision> decide(const plugin::GraspRequest& request) override;
   Expected<void> selfTest() override;
 
@@ -112,6 +128,7 @@ class DqnGraspPolicy : public plugin::GraspPolicy {
   AttentionKind kind_;
   std::string default_weights_;
   PolicyParams params_;
+  std::shared_ptr<const robot::RobotModel> robot_;
   std::optional<QNetwork> net_;
 };
 

@@ -97,6 +97,53 @@ TEST_P(GraspPluginTest, DecidesOnACannedBlock) {
   EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
 }
 
+TEST_P(GraspPluginTest, RefusesWhereTheWristWouldMeetAWall) {
+  auto loaded = robot::RobotModel::loadFile(std::string(RFGRASP_SOURCE_DIR) +
+                                            "/configs/robots/ur5e_cell.urdf");
+  ASSERT_TRUE(loaded) << loaded.error().message;
+  auto robot = std::make_shared<const robot::RobotModel>(std::move(*loaded));
+  const Vec3 block(0.7, -0.05, 0.025);
+  auto maps = dqn::cannedBlockMaps(block, Vec3(0.05, 0.05, 0.05));
+  // A 10 cm column, 40 cm tall, where the wrist's first link is when the tcp grasps the block:
+  // every grasp near the block puts that link into it.
+  auto q = robot->inverseKinematicsNearest(dqn::graspPose(block, 0.0), dqn::ArmCheckOptions{}.seed_q);
+  ASSERT_TRUE(q);
+  Vec3 wrist = Vec3::Zero();
+  for (const robot::PlacedSphere& s : robot->placedSpheres(*q)) {
+    if (s.link == "wrist_1_link") wrist = s.center_W;
+  }
+  for (int r = 0; r < maps.height_px; ++r) {
+    for (int c = 0; c < maps.width_px; ++c) {
+      const Vec3 d = maps.pixelCenter_W(r, c) - wrist;
+      if (std::abs(d.x()) < 0.05 && std::abs(d.y()) < 0.05) maps.height_m[maps.index(r, c)] = 0.4f;
+    }
+  }
+  GraspRequest req;
+  req.maps = &maps;
+  req.tag.seen = true;
+  req.tag.p_W = block;
+  req.tag.Sigma_p = geometry::Mat3::Identity() * 1e-4;
+  req.target_color = Vec3(0.1, 0.6, 0.15);
+  GraspContext with_robot = shippedWeights();
+  with_robot.robot = robot;
+  {
+    auto p = make();
+    ASSERT_TRUE(p);
+    ASSERT_TRUE(p->configure(with_robot, params()));
+    auto d = p->decide(req);
+    ASSERT_FALSE(d) << "grasp at " << d->p_W.transpose();
+    EXPECT_EQ(d.error().code, ErrorCode::kUnreachable);
+    EXPECT_NE(d.error().message.find("arm"), std::string::npos) << d.error().message;
+  }
+  {
+    // The same policy with the arm check off grasps into the wall's shadow.
+    auto p = make();
+    ASSERT_TRUE(p);
+    ASSERT_TRUE(p->configure(with_robot, params() + "arm_check: false\n"));
+    EXPECT_TRUE(p->decide(req));
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Plugins, GraspPluginTest,
                          ::testing::Values(std::string("grasp_rf_dqn"),
                                            std::string("grasp_color_dqn")));
