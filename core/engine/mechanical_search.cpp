@@ -359,6 +359,8 @@ struct MechanicalSearch::Run {
       return out;
     }
     int episode_step = 0;
+    // This target's grasps that lifted nothing since the scene last changed (GraspRequest::failed).
+    std::vector<plugin::TriedGrasp> failed_grasps;
     while (out.attempts < spec.max_grasp_attempts) {
       // Exploration (RF-visual servoing) until the planner's stop test fires.
       enter(Phase::kExploring);
@@ -473,6 +475,7 @@ struct MechanicalSearch::Run {
       greq.target_color = e.config_.target_color;
       greq.gripper_max_width_m = e.dev_.gripper.maxWidth_m();
       greq.cancel = &cancel;
+      greq.failed = failed_grasps;
       auto decision = policy->decide(greq);
       if (!decision) {
         out.halt = Halt{TaskState::kFailed, "grasp policy: " + decision.error().message, false};
@@ -492,6 +495,7 @@ struct MechanicalSearch::Run {
         return out;
       }
       if (result.note.empty()) {
+        failed_grasps.clear();  // something rose: the scene changed
         // Verify by RF which tag (if any) rose with the gripper.
         enter(Phase::kVerifying);
         std::optional<hw::Epc> held;
@@ -544,6 +548,7 @@ struct MechanicalSearch::Run {
           }
         }
       } else {
+        failed_grasps.push_back({decision->p_W, decision->yaw_rad});
         event("grasp_failed", fmt::format("{{\"attempt\": {}, \"why\": \"{}\"}}", out.attempts,
                                           jsonEscape(result.note)));
       }

@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/belief/world_snapshot.hpp"
 #include "core/common/error.hpp"
@@ -21,8 +22,22 @@ struct GraspContext {
   std::uint64_t seed = 0;
 };
 
+/// A grasp executed earlier in the same task that lifted nothing: the fingers closed on air,
+/// on something that would not rise (a fixed bin's wall), or the approach was refused. The
+/// scene did not change there, so the same choice would fail the same way again.
+struct TriedGrasp {
+  geometry::Vec3 p_W = geometry::Vec3::Zero();  ///< the tcp of the grasp as decided
+  double yaw_rad = 0.0;
+  /// The fingers closed on something that would not rise (the lift was stopped): it is fixed,
+  /// so no grasp anywhere on the same surface will lift it.
+  bool immovable = false;
+};
+
 struct GraspRequest {
   const vision::Heightmaps* maps = nullptr;
+  /// This task's grasps that lifted nothing, oldest first (the engine keeps the record; it is
+  /// cleared when a grasp lifts something). Policies should not choose them again.
+  std::vector<TriedGrasp> failed;
   belief::TagBelief tag;  ///< the RF target (RF policies use it)
   /// The target's colour (linear RGB in [0, 1]) for colour-attention baselines.
   std::optional<geometry::Vec3> target_color;

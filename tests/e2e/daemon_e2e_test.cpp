@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "plugins/sdk/plugin_abi.hpp"
 #include "tests/e2e/daemon_fixture.hpp"
 
 namespace rfgrasp::e2e {
@@ -116,7 +117,9 @@ TEST_F(DaemonE2eTest, WrongAbiPluginIsRefusedAndTheOldOneKept) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 422);
   const std::string detail = json::parse(r->body)["detail"];
-  EXPECT_NE(detail.find("but this host speaks ABI 1"), std::string::npos) << detail;
+  EXPECT_NE(detail.find("but this host speaks ABI " + std::to_string(RFGRASP_PLUGIN_ABI_VERSION)),
+            std::string::npos)
+      << detail;
   EXPECT_NE(detail.find("keeping planner_rf_gbsp 1.0.0"), std::string::npos) << detail;
   auto after = json::parse(daemon_->get("/v1/plugins")->body);
   EXPECT_EQ(after["plugins"][0], before["plugins"][0]);

@@ -1,5 +1,5 @@
 # rfgrasp-bench: one executable, one source file per subcommand (rf_bench.cpp: `rf`,
-# mapping_bench_command.cpp: `mapping`, paper_bench.cpp: `paper`).
+# mapping_bench_command.cpp: `mapping`, paper_bench.cpp: `paper`, grasp_bench.cpp: `grasp`).
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
@@ -12,11 +12,14 @@ target_link_libraries(rfgrasp_paper_bench PUBLIC rfgrasp_daemon CLI11::CLI11
 target_include_directories(rfgrasp_paper_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(rfgrasp_paper_bench PRIVATE RFGRASP_SOURCE_DIR="${RFGRASP_SOURCE_DIR}")
 
-add_executable(rfgrasp-bench main.cpp rf_bench.cpp mapping_bench_command.cpp)
+add_executable(rfgrasp-bench main.cpp rf_bench.cpp mapping_bench_command.cpp grasp_bench.cpp)
+target_compile_definitions(rfgrasp-bench PRIVATE RFGRASP_SOURCE_DIR="${RFGRASP_SOURCE_DIR}")
+# `grasp` runs the grasp plugins in rfgrasp-train's simulated grasping cell (rfgrasp_train).
 target_link_libraries(rfgrasp-bench PRIVATE rfgrasp::rf rfgrasp::sim_rf rfgrasp_mapping_bench
-                                            rfgrasp_paper_bench CLI11::CLI11
+                                            rfgrasp_paper_bench rfgrasp_train
+                                            rfgrasp::plugin_loader CLI11::CLI11
                                             nlohmann_json::nlohmann_json rfgrasp_build_flags)
-# The paper benchmark loads the plugins at run time.
+# The paper and grasp benchmarks load the plugins at run time.
 foreach(p planner_rf_gbsp grasp_rf_dqn planner_gbsp grasp_color_dqn)
   if(TARGET ${p})
     add_dependencies(rfgrasp-bench ${p})
@@ -30,6 +33,15 @@ rfgrasp_test(paper_smoke_test SOURCES test/paper_smoke_test.cpp LIBS nlohmann_js
 if(TARGET paper_smoke_test)
   add_dependencies(paper_smoke_test rfgrasp-bench)
   target_compile_definitions(paper_smoke_test PRIVATE
+                             RFGRASP_BENCH_PATH="$<TARGET_FILE:rfgrasp-bench>"
+                             RFGRASP_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
+endif()
+
+# Two grasp-only episodes per grasp plugin (well under a minute).
+rfgrasp_test(grasp_bench_test SOURCES test/grasp_bench_test.cpp LIBS nlohmann_json::nlohmann_json)
+if(TARGET grasp_bench_test)
+  add_dependencies(grasp_bench_test rfgrasp-bench)
+  target_compile_definitions(grasp_bench_test PRIVATE
                              RFGRASP_BENCH_PATH="$<TARGET_FILE:rfgrasp-bench>"
                              RFGRASP_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
 endif()

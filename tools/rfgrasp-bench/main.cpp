@@ -2,6 +2,7 @@
 // registers itself here.
 #include <CLI/CLI.hpp>
 
+#include "tools/rfgrasp-bench/grasp_bench.hpp"
 #include "tools/rfgrasp-bench/mapping_bench_command.hpp"
 #include "tools/rfgrasp-bench/paper_bench.hpp"
 #include "tools/rfgrasp-bench/rf_bench.hpp"
@@ -13,6 +14,7 @@ int main(int argc, char** argv) {
   rfgrasp::bench::addRfCommand(app, exit_code);
   rfgrasp::bench::addMappingCommand(app, exit_code);
   rfgrasp::bench::addPaperCommand(app, exit_code);
+  rfgrasp::bench::addGraspCommand(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

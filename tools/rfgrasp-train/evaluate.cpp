@@ -41,7 +41,6 @@ Expected<EvalResult> evaluatePolicy(const EvalConfig& config,
                                     plugin::GraspPolicy& policy,
                                     const std::function<void(const std::string&)>& log) {
   const TrainerConfig& tc = config.trainer;
-  std::mt19937_64 rng(config.first_seed);
   EvalResult res;
   std::vector<double> times_ms;
   int attempts_total = 0;
@@ -64,8 +63,12 @@ Expected<EvalResult> evaluatePolicy(const EvalConfig& config,
     auto cell = SimGraspCell::create(std::move(*scene), robot, tc.cell, seed);
     if (!cell) continue;
     ++res.episodes;
+    // The RF noise of an episode depends on its seed alone, so that an episode reads the same
+    // whatever the episodes before it did (and runs alone the same with --seed S --trials 1).
+    std::mt19937_64 rng(seed ^ 0x5246u);
     int attempts = 0;
     bool got = false;
+    std::vector<plugin::TriedGrasp> failed;  // as the engine keeps it (GraspRequest::failed)
     while (attempts < config.max_attempts && !(*cell)->ended()) {
       const auto p = (*cell)->targetPosition();
       if (!p) break;
@@ -85,6 +88,7 @@ Expected<EvalResult> evaluatePolicy(const EvalConfig& config,
         req.tag.p_W = p_rf;
         req.tag.Sigma_p = geometry::Mat3::Identity() * tc.rf_sigma_m * tc.rf_sigma_m;
         req.target_color = Vec3(target->color.r, target->color.g, target->color.b);
+        req.failed = failed;
         const auto t0 = std::chrono::steady_clock::now();
         auto decided = policy.decide(req);
         times_ms.push_back(std::chrono::duration<double, std::milli>(
@@ -102,7 +106,12 @@ Expected<EvalResult> evaluatePolicy(const EvalConfig& config,
       if (!out) return std::unexpected(out.error());
       ++attempts;
       ++res.grasps;
-      if (out->held) ++res.successful_grasps;
+      if (out->held) {
+        ++res.successful_grasps;
+        failed.clear();
+      } else {
+        failed.push_back({d.p_W, d.yaw_rad, out->lift_blocked});
+      }
       if (out->target) got = true;
       if (log) {
         log(fmt::format("seed {} attempt {}: {} (q {:+.3f}, yaw {:.0f} deg, at {:.3f} {:.3f} "

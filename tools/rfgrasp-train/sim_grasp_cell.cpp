@@ -151,7 +151,10 @@ Expected<GraspOutcome> SimGraspCell::execute(const plugin::GraspDecision& grasp)
     world_->closeGripper(options_.gripper_force_n, 0.1);
     const Vec3 lift(grasp.p_W.x(), grasp.p_W.y(),
                     std::max(options_.lift_height_m, grasp.p_W.z() + options_.approach_height_m));
-    if (!moveTo(topDownPose(lift, yaw)).value_or(false)) out.note = "lift stopped";
+    if (!moveTo(topDownPose(lift, yaw)).value_or(false)) {
+      out.note = "lift stopped";
+      out.lift_blocked = true;
+    }
     out.held = world_->heldGroup();
   }
   out.target = out.held && *out.held == target_;
@@ -182,6 +185,11 @@ Expected<void> SimGraspCell::rebuild(const std::optional<std::string>& remove) {
     next.objects.push_back(moved);
   }
   if (remove && *remove == target_) target_removed_ = true;
+  // A lifted box is set aside like an item (the engine's setAside); left in place, the policy
+  // would lift it again and again.
+  if (remove) {
+    std::erase_if(next.occluders, [&](const sim::Occluder& o) { return o.name == *remove; });
+  }
   next.covers.clear();
   if (target_removed_ || next.objects.empty()) {
     scene_ = std::move(next);

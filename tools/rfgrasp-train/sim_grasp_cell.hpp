@@ -37,6 +37,7 @@ struct GraspOutcome {
   std::optional<std::string> held;  ///< the group the gripper lifted
   bool target = false;              ///< it was the scene's target
   bool faulted = false;             ///< protective stop or unreachable
+  bool lift_blocked = false;        ///< the fingers closed but the lift did not complete
   double reward = 0.0;              ///< the paper's spatio-temporal reward
   std::string note;
 };

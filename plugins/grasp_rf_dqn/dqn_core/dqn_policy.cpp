@@ -77,7 +77,7 @@ Expected<PreparedState> prepareState(const vision::Heightmaps& maps, const Focus
   s.input = makeInput(s.crop, kernel, s.mask, params.mask_inputs && focus.attend);
   if (params.collision_check) {
     s.clear = clearGrasps(s.crop, s.mask, params.grasp_depth_m, params.min_tcp_z_m,
-                          params.collision_clearance_m);
+                          params.collision_clearance_m, params.min_grip_width_m);
   }
   return s;
 }
@@ -113,6 +113,73 @@ Expected<Focus> focusFor(AttentionKind kind, const plugin::GraspRequest& request
     f.attend = false;
   }
   return f;
+}
+
+int excludeTried(PreparedState& state, const std::vector<plugin::TriedGrasp>& tried,
+                 const PolicyParams& params) {
+  if (params.tried_radius_m <= 0.0) return 0;  // the record is not used
+  const vision::Heightmaps& m = state.crop;
+  const double res = m.resolution_m;
+  const int reach = static_cast<int>(std::ceil(params.tried_radius_m / res));
+  const std::size_t plane = static_cast<std::size_t>(m.width_px) * m.height_px;
+  const int rotations = state.clear.empty() ? 0 : static_cast<int>(state.clear.size() / plane);
+  int applied = 0;
+  for (const plugin::TriedGrasp& t : tried) {
+    const int col = static_cast<int>(std::floor((t.p_W.x() - m.origin_W.x()) / res));
+    const int row = static_cast<int>(std::floor((t.p_W.y() - m.origin_W.y()) / res));
+    if (row < 0 || col < 0 || row >= m.height_px || col >= m.width_px) continue;
+    const double now = m.origin_W.z() + graspHeight(m, row, col, params.grasp_depth_m,
+                                                    params.min_tcp_z_m);
+    if (std::abs(now - t.p_W.z()) > params.tried_change_m) continue;  // the scene moved there
+    ++applied;
+    const auto drop = [&](std::size_t i) {
+      state.mask[i] = 0;
+      for (int k = 0; k < rotations; ++k) state.clear[k * plane + i] = 0;
+    };
+    if (t.immovable) {
+      // The gripped surface: cells within tried_change_m of the top at the grasp, connected
+      // across gaps of up to two cells (depth noise breaks a thin rim's cells apart).
+      const float top = static_cast<float>(t.p_W.z() + params.grasp_depth_m);
+      const float tol = static_cast<float>(params.tried_change_m);
+      std::vector<std::uint8_t> seen(plane, 0);
+      std::vector<std::pair<int, int>> stack;
+      for (int r = std::max(0, row - 1); r <= std::min(m.height_px - 1, row + 1); ++r) {
+        for (int c = std::max(0, col - 1); c <= std::min(m.width_px - 1, col + 1); ++c) {
+          seen[m.index(r, c)] = 1;
+          stack.emplace_back(r, c);  // the 3 x 3 neighbourhood the grasp height came from
+        }
+      }
+      while (!stack.empty()) {
+        const auto [r, c] = stack.back();
+        stack.pop_back();
+        const std::size_t i = m.index(r, c);
+        if (std::abs(m.height_m[i] - top) > tol) continue;
+        // The cell and its neighbours: a grasp takes its height from its 3 x 3 neighbourhood,
+        // so a grasp beside the surface would close on it too.
+        for (int rr = std::max(0, r - 1); rr <= std::min(m.height_px - 1, r + 1); ++rr) {
+          for (int cc = std::max(0, c - 1); cc <= std::min(m.width_px - 1, c + 1); ++cc) {
+            drop(m.index(rr, cc));
+          }
+        }
+        for (int rr = std::max(0, r - 3); rr <= std::min(m.height_px - 1, r + 3); ++rr) {
+          for (int cc = std::max(0, c - 3); cc <= std::min(m.width_px - 1, c + 3); ++cc) {
+            if (!seen[m.index(rr, cc)]) {
+              seen[m.index(rr, cc)] = 1;
+              stack.emplace_back(rr, cc);
+            }
+          }
+        }
+      }
+    }
+    for (int r = std::max(0, row - reach); r <= std::min(m.height_px - 1, row + reach); ++r) {
+      for (int c = std::max(0, col - reach); c <= std::min(m.width_px - 1, col + reach); ++c) {
+        const geometry::Vec3 d = m.pixelCenter_W(r, c) - t.p_W;
+        if (std::hypot(d.x(), d.y()) > params.tried_radius_m) continue;
+        drop(m.index(r, c));
+      }
+    }
+  }
+  return applied;
 }
 
 Action bestAction(const QMaps& maps, const std::vector<std::uint8_t>& mask) {
@@ -256,6 +323,8 @@ Expected<void> DqnGraspPolicy::configure(const plugin::GraspContext& context,
   p.collision_check = r.boolean("collision_check", p.collision_check);
   p.collision_clearance_m =
       r.number("collision_clearance_m", p.collision_clearance_m, config::inRange(0.0, 0.05));
+  p.min_grip_width_m =
+      r.number("min_grip_width_m", p.min_grip_width_m, config::inRange(0.0, 0.085));
   p.arm_check = r.boolean("arm_check", p.arm_check);
   p.arm.margin_m = r.number("arm_clearance_m", p.arm.margin_m, config::inRange(0.0, 0.1));
   p.arm.column_height_m =
@@ -265,6 +334,8 @@ Expected<void> DqnGraspPolicy::configure(const plugin::GraspContext& context,
   if (s.size() == 6) p.arm.seed_q = Eigen::Map<const JointVector>(s.data());
   p.arm_check_pixels =
       r.integer("arm_check_pixels", p.arm_check_pixels, config::inRange(1, 100000));
+  p.tried_radius_m = r.number("tried_radius_m", p.tried_radius_m, config::inRange(0.0, 0.2));
+  p.tried_change_m = r.number("tried_change_m", p.tried_change_m, config::inRange(0.0, 0.2));
   p.threads = r.integer("threads", p.threads, config::inRange(1, 64));
   p.color.min_pixels = r.integer("color_min_pixels", p.color.min_pixels, config::inRange(1, 1e6));
   p.color.max_chroma_distance = r.number("color_max_chroma_distance",
@@ -302,6 +373,15 @@ Expected<plugin::GraspDecision> DqnGraspPolicy::decide(const plugin::GraspReques
   if (request.cancel != nullptr && request.cancel->load()) {
     return fail(ErrorCode::kFailedPrecondition, "grasp decision canceled");
   }
+  const bool open_before = std::ranges::any_of(state->mask, [](std::uint8_t v) { return v != 0; });
+  const int tried = excludeTried(*state, request.failed, params_);
+  if (open_before && std::ranges::none_of(state->mask, [](std::uint8_t v) { return v != 0; })) {
+    return fail(ErrorCode::kUnreachable,
+                fmt::format("every grasp near the target was tried in this task and lifted "
+                            "nothing ({} tried grasps cover the attention mask, and the scene "
+                            "did not change there)",
+                            tried));
+  }
   auto q = net_->predict(state->input);
   if (!q) return std::unexpected(q.error());
   std::optional<ArmClearance> arm;
@@ -309,15 +389,18 @@ Expected<plugin::GraspDecision> DqnGraspPolicy::decide(const plugin::GraspReques
   std::string why;
   const Action a = chooseAction(*q, *state, params_, arm ? &*arm : nullptr, &why);
   if (!std::isfinite(a.q)) {
+    const std::string excluded =
+        tried > 0 ? fmt::format("; {} tried grasps that lifted nothing are excluded", tried) : "";
     if (!why.empty()) {
       return fail(ErrorCode::kUnreachable,
                   fmt::format("no grasp near the target keeps the arm clear of what the camera "
-                              "sees: {}", why));
+                              "sees: {}{}", why, excluded));
     }
     if (!state->clear.empty() && std::isfinite(bestAction(*q, state->mask).q)) {
       return fail(ErrorCode::kUnreachable,
                   "no grasp near the target clears what the camera sees (every candidate in the "
-                  "attention mask would drive a finger, the gripper or the camera into something)");
+                  "attention mask would drive a finger, the gripper or the camera into "
+                  "something, or close the fingers on air or a thin rim)" + excluded);
     }
     return fail(ErrorCode::kInvalidArgument,
                 "no pixel of the heightmaps lies inside the attention mask");

@@ -33,11 +33,20 @@ struct PolicyParams {
   /// (gripper_clearance.hpp), by this clearance.
   bool collision_check = true;
   double collision_clearance_m = 0.005;
+  /// ... and grasps whose fingers would close on less than this along the closing direction
+  /// (air, or a bin's rim: the smallest item is 3 cm across; gripper_clearance.hpp).
+  double min_grip_width_m = 0.02;
   /// Also drop grasps where the arm's wrist or forearm would meet what the heightmap shows on
   /// the way down (arm_clearance.hpp; needs the robot model of GraspContext).
   bool arm_check = true;
   ArmCheckOptions arm;
   int arm_check_pixels = 96;  ///< distinct pixels checked before the policy gives up
+  /// Grasps of the request's `failed` record are not chosen again: no candidate within this
+  /// horizontal distance of one, while the surface there is within tried_change_m of what it
+  /// was (where it moved, the scene changed and the place is worth another try). 0: the
+  /// record is ignored.
+  double tried_radius_m = 0.02;
+  double tried_change_m = 0.01;
   int threads = 2;
   vision::ColorAttentionOptions color;
 };
@@ -67,6 +76,14 @@ QInput makeInput(const vision::Heightmaps& crop, const std::vector<float>& kerne
 /// Crops maps around the focus and builds mask, kernel and input.
 Expected<PreparedState> prepareState(const vision::Heightmaps& maps, const Focus& focus,
                                      const PolicyParams& params);
+
+/// Removes from the state's choices (mask and clearance) every pixel within
+/// params.tried_radius_m of a tried grasp whose surface has not moved (see PolicyParams) and,
+/// for an immovable one, every pixel of the surface it gripped: the cells connected to the
+/// grasp's pixel whose height is within tried_change_m of it (a fixed bin's whole rim).
+/// Returns how many of `tried` were applied.
+int excludeTried(PreparedState& state, const std::vector<plugin::TriedGrasp>& tried,
+                 const PolicyParams& params);
 
 /// The focus for a request: RF needs a seen tag (kInvalidArgument otherwise); colour uses the
 /// target colour's pixels when seen, else no attention around the heightmap's centre.
@@ -106,9 +123,9 @@ vision::Heightmaps cannedBlockMaps(const geometry::Vec3& block_center_W,
 /// The GraspPolicy both plugins export, differing only in their attention.
 /// Parameters (YAML mapping, all optional): weights (path; relative paths resolve in
 /// GraspContext::data_dir; default "<plugin name>.pt"), crop_px, mask_side_m, sigma_floor_m,
-/// mask_inputs, grasp_depth_m, min_tcp_z_m, collision_check, collision_clearance_m, arm_check,
-/// arm_clearance_m, arm_seed_q (the cell's home, 6 numbers), arm_column_m, arm_check_pixels,
-/// threads, color_min_pixels, color_max_chroma_distance.
+/// mask_inputs, grasp_depth_m, min_tcp_z_m, collision_check, collision_clearance_m,
+/// min_grip_width_m, arm_check, arm_clearance_m, arm_seed_q (the cell's home, 6 numbers),
+/// arm_column_m, arm_check_pixels, tried_radius_m, tried_change_m, threads, color_min_pixels, color_max_chroma_distance.
 class DqnGraspPolicy : public plugin::GraspPolicy {
  public:
   DqnGraspPolicy(AttentionKind kind, std::string default_weights);

@@ -38,11 +38,19 @@ double graspHeight(const vision::Heightmaps& crop, int row, int col, double dept
 /// graspYaw(rotation), or on the -u side, which is that yaw + pi.
 inline constexpr std::uint8_t kClearCameraPlus = 1, kClearCameraMinus = 2;
 
+/// What rises this far above the fingertips between the open fingers is what they would close on.
+inline constexpr double kGripRise_m = 0.005;
+
 /// [16 rotations x rows x cols]: kClear* bits where the grasp at that pixel (only where `mask` is
-/// set) and rotation clears the heightmap by `clearance_m`; 0 where it would collide either way.
+/// set) and rotation clears the heightmap by `clearance_m`; 0 where it would collide either way,
+/// and 0 where what lies between the open fingers (observed cells kGripRise_m above the tcp,
+/// across the fingers' width) spans less than `min_grip_width_m` along the closing direction:
+/// the fingers
+/// would close on air or on a feature thinner than any item, such as the rim of a bin's wall.
 std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
                                       const std::vector<std::uint8_t>& mask, double depth_m,
                                       double min_z_m, double clearance_m,
+                                      double min_grip_width_m = 0.0,
                                       const GripperFootprint& gripper = {});
 
 }  // namespace rfgrasp::dqn

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 namespace rfgrasp::dqn {
@@ -136,6 +137,138 @@ TEST(DqnPolicyTest, DecideWithFreshWeightsLandsInTheMask) {
   EXPECT_LE(std::abs(d->p_W.x() - 0.6), 0.056);
   EXPECT_LE(std::abs(d->p_W.y() - 0.0), 0.056);
   std::filesystem::remove(path);
+}
+
+TEST(DqnPolicyTest, TriedGraspsAreExcludedWhileTheSurfaceStaysPut) {
+  const auto maps = cannedBlockMaps(Vec3(0.6, 0.0, 0.02), Vec3(0.04, 0.04, 0.04));
+  Focus focus;
+  focus.center_W = Vec3(0.6, 0.0, 0.0);
+  PolicyParams p;
+  p.crop_px = 64;
+  p.mask_side_m = 0.1;  // 50 x 50 px
+  auto s = prepareState(maps, focus, p);
+  ASSERT_TRUE(s);
+  const auto open = [](const PreparedState& st) {
+    int n = 0;
+    for (auto m : st.mask) n += m;
+    return n;
+  };
+  const int before = open(*s);
+  ASSERT_EQ(before, 50 * 50);
+  // A grasp on the block's top that lifted nothing; the block is still there: excluded, a disc
+  // of 2 cm radius (10 px) around it, pixel centres within the radius.
+  const Vec3 g(0.601, 0.001, 0.04 - p.grasp_depth_m);
+  PreparedState moved = *s;
+  EXPECT_EQ(excludeTried(*s, {{g, 0.0}}, p), 1);
+  int disc = 0;
+  for (int r = 0; r < 64; ++r) {
+    for (int c = 0; c < 64; ++c) {
+      const Vec3 d = s->crop.pixelCenter_W(r, c) - g;
+      const bool near = std::hypot(d.x(), d.y()) <= p.tried_radius_m;
+      if (near && moved.mask[s->crop.index(r, c)]) ++disc;
+      if (near) {
+        EXPECT_EQ(s->mask[s->crop.index(r, c)], 0) << r << " " << c;
+      }
+    }
+  }
+  EXPECT_GT(disc, 300);  // pi * 10^2 = 314 pixels
+  EXPECT_EQ(open(*s), before - disc);
+  // The same place recorded 3 cm lower: the surface has moved since, nothing is excluded.
+  const Vec3 low = g - Vec3(0, 0, 0.03);
+  EXPECT_EQ(excludeTried(moved, {{low, 0.0}}, p), 0);
+  EXPECT_EQ(open(moved), before);
+  // Outside the crop: ignored.
+  EXPECT_EQ(excludeTried(moved, {{Vec3(2.0, 2.0, 0.02), 0.0}}, p), 0);
+}
+
+TEST(DqnPolicyTest, DecideNeverRepeatsAGraspThatLiftedNothing) {
+  auto net = QNetwork::create(1);
+  ASSERT_TRUE(net);
+  const std::string path = std::filesystem::temp_directory_path().string() + "/rfgrasp_tried.pt";
+  ASSERT_TRUE(net->save(path));
+  DqnGraspPolicy policy(AttentionKind::kRf, "unused.pt");
+  ASSERT_TRUE(policy.configure({}, "weights: " + path + "\ncrop_px: 112\nthreads: 1\n"));
+  std::filesystem::remove(path);
+  const auto maps = cannedBlockMaps(Vec3(0.6, 0.0, 0.02), Vec3(0.04, 0.04, 0.04));
+  plugin::GraspRequest req;
+  req.maps = &maps;
+  req.tag.seen = true;
+  req.tag.p_W = Vec3(0.6, 0.0, 0.02);
+  req.tag.Sigma_p = Mat3::Identity() * 1e-4;
+  auto first = policy.decide(req);
+  ASSERT_TRUE(first) << first.error().message;
+  // Deterministic: the same request gives the same grasp; with it recorded as failed, the next
+  // one lies farther than the exclusion radius.
+  auto again = policy.decide(req);
+  ASSERT_TRUE(again);
+  EXPECT_TRUE(again->p_W.isApprox(first->p_W));
+  for (int k = 0; k < 5; ++k) {
+    req.failed.push_back({again->p_W, again->yaw_rad});
+    again = policy.decide(req);
+    ASSERT_TRUE(again) << again.error().message;
+    for (const auto& t : req.failed) {
+      EXPECT_GT(std::hypot(again->p_W.x() - t.p_W.x(), again->p_W.y() - t.p_W.y()),
+                policy.params().tried_radius_m);
+    }
+  }
+  // Tried grasps all over the mask (11 cm square): the policy refuses and says why.
+  req.failed.clear();
+  for (double x = 0.545; x <= 0.656; x += 0.02) {
+    for (double y = -0.055; y <= 0.056; y += 0.02) {
+      const bool on_block = std::abs(x - 0.6) < 0.02 && std::abs(y) < 0.02;
+      req.failed.push_back({Vec3(x, y, on_block ? 0.02 : policy.params().min_tcp_z_m), 0.0});
+    }
+  }
+  auto none = policy.decide(req);
+  ASSERT_FALSE(none);
+  EXPECT_EQ(none.error().code, ErrorCode::kUnreachable);
+  EXPECT_NE(none.error().message.find("tried"), std::string::npos) << none.error().message;
+}
+
+TEST(DqnPolicyTest, AnImmovableGraspExcludesTheWholeSurfaceItGripped) {
+  // A 4 x 4 cm block and, 3 cm beside it, a fixed 1 cm x 9 cm wall, 6 cm tall.
+  auto maps = cannedBlockMaps(Vec3(0.6, 0.0, 0.02), Vec3(0.04, 0.04, 0.04));
+  for (int r = 0; r < maps.height_px; ++r) {
+    for (int c = 0; c < maps.width_px; ++c) {
+      const Vec3 q = maps.pixelCenter_W(r, c);
+      if (std::abs(q.x() - 0.65) < 0.005 && std::abs(q.y()) < 0.045) {
+        maps.height_m[maps.index(r, c)] = 0.06f;
+      }
+    }
+  }
+  Focus focus;
+  focus.center_W = Vec3(0.62, 0.0, 0.0);
+  PolicyParams p;
+  p.crop_px = 64;
+  p.mask_side_m = 0.12;
+  auto s = prepareState(maps, focus, p);
+  ASSERT_TRUE(s);
+  const auto is_open = [&](const Vec3& w) {
+    const int col = static_cast<int>(std::floor((w.x() - s->crop.origin_W.x()) / 0.002));
+    const int row = static_cast<int>(std::floor((w.y() - s->crop.origin_W.y()) / 0.002));
+    return s->mask[s->crop.index(row, col)] != 0;
+  };
+  ASSERT_TRUE(is_open(Vec3(0.65, 0.04, 0)));
+  // The lift stopped on the wall's end at y = -0.04: the wall's whole top goes, and the cells
+  // beside it; the block and the table between stay.
+  EXPECT_EQ(excludeTried(*s, {{Vec3(0.65, -0.04, 0.06 - p.grasp_depth_m), 0.0, true}}, p), 1);
+  EXPECT_FALSE(is_open(Vec3(0.65, 0.04, 0)));
+  EXPECT_FALSE(is_open(Vec3(0.65, 0.0, 0)));
+  EXPECT_FALSE(is_open(Vec3(0.655, 0.0, 0)));  // the cell beside the wall
+  EXPECT_TRUE(is_open(Vec3(0.6, 0.0, 0)));
+  EXPECT_TRUE(is_open(Vec3(0.63, 0.0, 0)));
+  // The same grasp not immovable (closed on nothing): only the 2 cm disc.
+  auto t = prepareState(maps, focus, p);
+  ASSERT_TRUE(t);
+  *s = *t;
+  EXPECT_EQ(excludeTried(*s, {{Vec3(0.65, -0.04, 0.06 - p.grasp_depth_m), 0.0, false}}, p), 1);
+  EXPECT_FALSE(is_open(Vec3(0.65, -0.03, 0)));
+  EXPECT_TRUE(is_open(Vec3(0.65, 0.04, 0)));
+  // tried_radius_m 0: the record is ignored.
+  *s = *t;
+  p.tried_radius_m = 0.0;
+  EXPECT_EQ(excludeTried(*s, {{Vec3(0.65, -0.04, 0.04), 0.0, true}}, p), 0);
+  EXPECT_TRUE(is_open(Vec3(0.65, 0.0, 0)));
 }
 
 }  // namespace

@@ -116,6 +116,7 @@ TEST(GripperClearanceTest, BestActionPrefersClearGrasps) {
   PolicyParams p;
   p.crop_px = 64;
   p.mask_side_m = 0.11;
+  p.min_grip_width_m = 0.0;  // the grasps below are on bare table (ThinRimAndAir... drops them)
   auto s = prepareState(maps, focus, p);
   ASSERT_TRUE(s);
   ASSERT_EQ(s->clear.size(), static_cast<std::size_t>(kRotations) * 64 * 64);
@@ -138,6 +139,34 @@ TEST(GripperClearanceTest, BestActionPrefersClearGrasps) {
   // Nothing clear: no action (the plugin then refuses to grasp rather than collide).
   std::fill(s->clear.begin(), s->clear.end(), 0);
   EXPECT_FALSE(std::isfinite(bestAction(q, *s).q));
+}
+
+TEST(GripperClearanceTest, ThinRimAndAirAreNotGraspsWhereAnItemIs) {
+  constexpr double kMinGrip = 0.02;
+  Table t;
+  // A 3 cm cube (the smallest item) at the centre: grasped at every rotation.
+  t.box(0.185, 0.215, 0.185, 0.215, 0.03f);
+  auto c = clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance, kMinGrip);
+  for (int k = 0; k < kRotations; ++k) EXPECT_NE(t.clear(c, k, 100, 100), 0) << "rotation " << k;
+  // Bare table at (40, 40): nothing between the fingers, the fingers would close on air.
+  c = clearGrasps(t.m, t.only(40, 40), kDepth, kMinZ, kClearance, kMinGrip);
+  for (int k = 0; k < kRotations; ++k) EXPECT_EQ(t.clear(c, k, 40, 40), 0) << "rotation " << k;
+  EXPECT_NE(clearGrasps(t.m, t.only(40, 40), kDepth, kMinZ, kClearance)[40 * 200 + 40], 0)
+      << "without the width test the empty table is clear";
+  // An 8 mm wall 20 cm tall along y at x = 0.30 m (col 150): a grasp on its top closes on
+  // 8 mm, across it (rotation 0) and at a slant (rotation 3, 34 degrees off), not along it.
+  Table w;
+  w.box(0.296, 0.304, 0.02, 0.38, 0.20f);
+  c = clearGrasps(w.m, w.only(100, 150), kDepth, kMinZ, kClearance, kMinGrip);
+  EXPECT_EQ(w.clear(c, 0, 100, 150), 0);
+  EXPECT_EQ(w.clear(c, 3, 100, 150), 0);
+  // With no width test the rim grasp across the wall passes the clearance check.
+  EXPECT_NE(w.clear(clearGrasps(w.m, w.only(100, 150), kDepth, kMinZ, kClearance), 0, 100, 150),
+            0);
+  // Cells that were filled (not observed) do not count: a cube only guessed at is air.
+  t.m.known.assign(t.m.known.size(), 0);
+  c = clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance, kMinGrip);
+  EXPECT_EQ(t.clear(c, 0, 100, 100), 0);
 }
 
 }  // namespace
