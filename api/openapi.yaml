@@ -81,6 +81,8 @@ paths:
         unfinished tasks, and the newest event id), then the events after Last-Event-ID when that
         header is sent, then live events. Events carry monotonic `id:` lines; types include
         task.created, task.started, task.phase, task.grasp_attempt, task.grasp_success,
+        task.grasp_failed, task.grasped_other, task.grasp_refused (the grasp policy found no
+        safe grasp from this view; counts as an attempt, the task explores again),
         task.finished, cell.estop, cell.fault, cell.reset, plugin.swapped, plugin.reload_failed.
       parameters:
         - {in: header, name: Last-Event-ID, schema: {type: integer}}
@@ -165,7 +167,7 @@ components:
         bin: {type: string, description: retrieve/sort - the place bin; default the cell's}
         place_position: {type: array, items: {type: number}, minItems: 3, maxItems: 3, description: retrieve - place here (m, world) instead of a bin}
         priority: {type: integer, default: 0, description: higher runs first}
-        max_grasp_attempts: {type: integer, default: 10}
+        max_grasp_attempts: {type: integer, default: 10, description: grasps executed plus the grasp policy's refusals}
         max_exploration_m: {type: number, default: 5.0}
     Task:
       type: object

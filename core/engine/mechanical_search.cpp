@@ -361,6 +361,7 @@ struct MechanicalSearch::Run {
     int episode_step = 0;
     // This target's grasps that lifted nothing since the scene last changed (GraspRequest::failed).
     std::vector<plugin::TriedGrasp> failed_grasps;
+    std::string last_refusal;  // the grasp policy's last "no safe grasp from here"
     while (out.attempts < spec.max_grasp_attempts) {
       // Exploration (RF-visual servoing) until the planner's stop test fires.
       enter(Phase::kExploring);
@@ -477,6 +478,20 @@ struct MechanicalSearch::Run {
       greq.cancel = &cancel;
       greq.failed = failed_grasps;
       auto decision = policy->decide(greq);
+      if (!decision && decision.error().code == ErrorCode::kUnreachable) {
+        // No safe grasp from this view: it counts as an attempt (nothing is executed), and the
+        // task goes back to localizing and exploring, which moves the camera and the RF
+        // estimate, instead of failing here.
+        ++out.attempts;
+        last_refusal = decision.error().message;
+        event("grasp_refused", fmt::format("{{\"attempt\": {}, \"why\": \"{}\"}}",
+                                           out.attempts, jsonEscape(last_refusal)));
+        if (out.attempts >= spec.max_grasp_attempts) break;
+        map->reset();
+        enter(Phase::kLocalizing);
+        if (auto again = localize(target)) est = again;
+        continue;
+      }
       if (!decision) {
         out.halt = Halt{TaskState::kFailed, "grasp policy: " + decision.error().message, false};
         return out;
@@ -563,6 +578,7 @@ struct MechanicalSearch::Run {
     }
     out.reason = fmt::format("grasp limit reached: {} attempts without a verified grasp of {}",
                              out.attempts, rf::toHex(target));
+    if (!last_refusal.empty()) out.reason += "; the grasp policy last said: " + last_refusal;
     return out;
   }
 

@@ -5,8 +5,8 @@ target_link_libraries(rfgrasp_plugin_loader PUBLIC rfgrasp::plugin_sdk ${CMAKE_D
                                             PRIVATE rfgrasp_build_flags)
 add_library(rfgrasp::plugin_loader ALIAS rfgrasp_plugin_loader)
 
-# Test plugins: a minimal planner (v1 and v2), one whose self-test fails, and one built for
-# another ABI version.
+# Test plugins: a minimal planner (v1 and v2), one whose self-test fails, one built for
+# another ABI version, and a grasp policy that always refuses (the engine's e2e tests).
 rfgrasp_add_plugin(test_planner_v1 SOURCES test/test_planner.cpp LIBS rfgrasp::config)
 target_compile_definitions(test_planner_v1 PRIVATE TEST_PLANNER_VERSION="1.0.0")
 rfgrasp_add_plugin(test_planner_v2 SOURCES test/test_planner.cpp LIBS rfgrasp::config)
@@ -15,6 +15,8 @@ rfgrasp_add_plugin(test_planner_bad_selftest SOURCES test/test_planner.cpp LIBS 
 target_compile_definitions(test_planner_bad_selftest PRIVATE TEST_PLANNER_VERSION="9.9.9"
                                                              TEST_PLANNER_FAIL_SELF_TEST=1)
 rfgrasp_add_plugin(test_plugin_wrong_abi SOURCES test/wrong_abi.cpp)
+find_package(fmt REQUIRED)
+rfgrasp_add_plugin(test_grasp_refuser SOURCES test/test_grasp_refuser.cpp LIBS fmt::fmt)
 
 rfgrasp_test(plugin_loader_test SOURCES test/plugin_loader_test.cpp LIBS rfgrasp::plugin_loader)
 if(TARGET plugin_loader_test)

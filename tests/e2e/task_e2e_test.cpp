@@ -202,5 +202,45 @@ TEST_F(SortE2eTest, SortPlacesEveryItemOfTheClassAndLeavesTheOthers) {
                                                     << can_after.transpose();
 }
 
+TEST_F(DaemonE2eTest, GraspPolicyRefusalsCountAsAttemptsAndTheTaskSaysWhy) {
+  // A grasp policy that never finds a safe grasp: each refusal is an attempt, the task explores
+  // again after it, and the task fails at the limit with the policy's last word.
+  auto r = daemon_->post(
+      "/v1/plugins/grasp_policy/reload",
+      json{{"path", std::string(RFGRASP_PLUGIN_DIR) + "/libtest_grasp_refuser.so"}}.dump());
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  std::vector<client::Event> events;
+  std::thread reader([&] {
+    auto ep = daemon_->endpoint();
+    ep.timeout_s = 300;
+    client::readEvents(ep, 0, [&](const client::Event& e) {
+      events.push_back(e);
+      return e.type != "task.finished";
+    });
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const std::string id =
+      daemon_->submit({{"kind", "retrieve"}, {"epc", kTargetEpc}, {"max_grasp_attempts", 3}});
+  ASSERT_FALSE(id.empty());
+  const json t = daemon_->waitTask(id, 300, finished);
+  reader.join();
+  ASSERT_EQ(t.value("state", ""), "failed") << t.dump(2);
+  const std::string why = t.value("failure_reason", "");
+  EXPECT_NE(why.find("grasp limit reached: 3 attempts"), std::string::npos) << why;
+  EXPECT_NE(why.find("the grasp policy last said: test refusal"), std::string::npos) << why;
+  EXPECT_EQ(t["report"]["grasp_attempts"].get<int>(), 0) << "nothing was executed";
+  int refused = 0;
+  for (const auto& e : events) {
+    if (e.type != "task.grasp_refused") continue;
+    ++refused;
+    EXPECT_NE(e.data.find("test refusal (the request carried 0 failed grasps)"),
+              std::string::npos)
+        << e.data;
+  }
+  // Two refusals go back to exploring; the third reaches the limit and ends the task.
+  EXPECT_EQ(refused, 3);
+}
+
 }  // namespace
 }  // namespace rfgrasp::e2e
