@@ -611,8 +611,14 @@ struct MechanicalSearch::Run {
       return g;
     }
     if (contact) {
+      // Back out along the way in, tolerating the contact that stopped the descent: the
+      // gripper or the camera may still touch what it met, and a protective stop on the way
+      // out is cleared like the one on the way in.
       g.note = "the fingers hit something on the way down";
-      if (auto h = moveLinear(topDownPose(above, yaw))) g.halt = h;
+      bool still = false;
+      if (auto h = moveLinear(topDownPose(above, yaw), true, &still)) {
+        g.halt = during("the retreat from the grasp", *h);
+      }
       return g;
     }
     auto closed = e.dev_.gripper.close(e.config_.grip_force_n, e.config_.grip_speed_m_s);
