@@ -615,8 +615,7 @@ struct MechanicalSearch::Run {
       // gripper or the camera may still touch what it met, and a protective stop on the way
       // out is cleared like the one on the way in.
       g.note = "the fingers hit something on the way down";
-      bool still = false;
-      if (auto h = moveLinear(topDownPose(above, yaw), true, &still)) {
+      if (auto h = moveLinear(topDownPose(above, yaw), true)) {
         g.halt = during("the retreat from the grasp", *h);
       }
       return g;

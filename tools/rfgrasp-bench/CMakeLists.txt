@@ -30,18 +30,13 @@ rfgrasp_test(paper_report_test SOURCES test/paper_report_test.cpp LIBS rfgrasp_p
 # The reduced run of the paper's evaluation (2-4 minutes on two cores, more under load).
 rfgrasp_test(paper_smoke_test SOURCES test/paper_smoke_test.cpp LIBS nlohmann_json::nlohmann_json
              TIMEOUT 1500)
-if(TARGET paper_smoke_test)
-  add_dependencies(paper_smoke_test rfgrasp-bench)
-  target_compile_definitions(paper_smoke_test PRIVATE
-                             RFGRASP_BENCH_PATH="$<TARGET_FILE:rfgrasp-bench>"
-                             RFGRASP_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
-endif()
-
 # Two grasp-only episodes per grasp plugin (well under a minute).
 rfgrasp_test(grasp_bench_test SOURCES test/grasp_bench_test.cpp LIBS nlohmann_json::nlohmann_json)
-if(TARGET grasp_bench_test)
-  add_dependencies(grasp_bench_test rfgrasp-bench)
-  target_compile_definitions(grasp_bench_test PRIVATE
-                             RFGRASP_BENCH_PATH="$<TARGET_FILE:rfgrasp-bench>"
-                             RFGRASP_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
-endif()
+# Both run the rfgrasp-bench executable the way a user does.
+foreach(t paper_smoke_test grasp_bench_test)
+  if(TARGET ${t})
+    add_dependencies(${t} rfgrasp-bench)
+    target_compile_definitions(${t} PRIVATE RFGRASP_BENCH_PATH="$<TARGET_FILE:rfgrasp-bench>"
+                                            RFGRASP_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
+  endif()
+endforeach()

@@ -10,6 +10,7 @@
 #include "core/config/cell_config.hpp"
 #include "daemon/cell.hpp"
 #include "plugins/loader/plugin_library.hpp"
+#include "tools/rfgrasp-bench/command_output.hpp"
 #include "tools/rfgrasp-train/evaluate.hpp"
 
 namespace rfgrasp::bench {
@@ -146,16 +147,7 @@ void addGraspCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--plugin-dir", opts->plugin_dir, "where the plugin builds are");
   cmd->add_flag("--json", opts->json, "print the results as JSON");
   cmd->add_flag("--verbose", opts->verbose, "one line per grasp on stderr");
-  cmd->callback([opts, &exit_code] {
-    auto r = runGraspBench(*opts);
-    if (!r) {
-      std::cerr << "rfgrasp-bench grasp: " << r.error().message << "\n";
-      exit_code = 1;
-      return;
-    }
-    std::cout << *r << (r->empty() || r->back() == '\n' ? "" : "\n");
-    exit_code = 0;
-  });
+  cmd->callback([opts, &exit_code] { printReport("grasp", runGraspBench(*opts), exit_code); });
 }
 
 }  // namespace rfgrasp::bench

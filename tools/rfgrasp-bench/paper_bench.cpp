@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "daemon/cell.hpp"
+#include "tools/rfgrasp-bench/command_output.hpp"
 #include "tools/rfgrasp-bench/paper_report.hpp"
 
 namespace rfgrasp::bench {
@@ -384,16 +385,7 @@ void addPaperCommand(CLI::App& app, int& exit_code) {
                   "seconds a trial may take before it counts as failed")
       ->capture_default_str();
   cmd->add_flag("--json", opts->json, "print the summary as JSON");
-  cmd->callback([opts, &exit_code] {
-    auto r = runPaperBench(*opts);
-    if (!r) {
-      std::cerr << "rfgrasp-bench paper: " << r.error().message << "\n";
-      exit_code = 1;
-      return;
-    }
-    std::cout << *r << (r->empty() || r->back() == '\n' ? "" : "\n");
-    exit_code = 0;
-  });
+  cmd->callback([opts, &exit_code] { printReport("paper", runPaperBench(*opts), exit_code); });
 }
 
 }  // namespace rfgrasp::bench

@@ -13,6 +13,31 @@ namespace {
 using geometry::Mat3;
 using geometry::Vec3;
 
+// Configures `policy` with freshly initialised weights (seed 1; the file is removed once loaded)
+// at a 112 px crop on one thread.
+::testing::AssertionResult configureFresh(DqnGraspPolicy& policy, const std::string& file) {
+  auto net = QNetwork::create(1);
+  if (!net) return ::testing::AssertionFailure() << net.error().message;
+  const std::string path = std::filesystem::temp_directory_path().string() + "/" + file;
+  if (auto saved = net->save(path); !saved) {
+    return ::testing::AssertionFailure() << saved.error().message;
+  }
+  auto ok = policy.configure({}, "weights: " + path + "\ncrop_px: 112\nthreads: 1\n");
+  std::filesystem::remove(path);
+  if (!ok) return ::testing::AssertionFailure() << ok.error().message;
+  return ::testing::AssertionSuccess();
+}
+
+// A request for cannedBlockMaps' block at (0.6, 0, 0.02): the tag at its centre, 1 cm spread.
+plugin::GraspRequest blockRequest(const vision::Heightmaps& maps) {
+  plugin::GraspRequest req;
+  req.maps = &maps;
+  req.tag.seen = true;
+  req.tag.p_W = Vec3(0.6, 0.0, 0.02);
+  req.tag.Sigma_p = Mat3::Identity() * 1e-4;
+  return req;
+}
+
 TEST(DqnPolicyTest, RfFocusNeedsASeenTag) {
   const auto maps = cannedBlockMaps(Vec3(0.6, 0.0, 0.02), Vec3(0.04, 0.04, 0.04));
   plugin::GraspRequest req;
@@ -120,23 +145,13 @@ TEST(DqnPolicyTest, ConfigureReportsBadParamsAndMissingWeights) {
 }
 
 TEST(DqnPolicyTest, DecideWithFreshWeightsLandsInTheMask) {
-  auto net = QNetwork::create(1);
-  ASSERT_TRUE(net);
-  const std::string path = std::filesystem::temp_directory_path().string() + "/rfgrasp_fresh.pt";
-  ASSERT_TRUE(net->save(path));
   DqnGraspPolicy policy(AttentionKind::kRf, "unused.pt");
-  ASSERT_TRUE(policy.configure({}, "weights: " + path + "\ncrop_px: 112\nthreads: 1\n"));
+  ASSERT_TRUE(configureFresh(policy, "rfgrasp_fresh.pt"));
   const auto maps = cannedBlockMaps(Vec3(0.6, 0.0, 0.02), Vec3(0.04, 0.04, 0.04));
-  plugin::GraspRequest req;
-  req.maps = &maps;
-  req.tag.seen = true;
-  req.tag.p_W = Vec3(0.6, 0.0, 0.02);
-  req.tag.Sigma_p = Mat3::Identity() * 1e-4;
-  auto d = policy.decide(req);
+  auto d = policy.decide(blockRequest(maps));
   ASSERT_TRUE(d) << d.error().message;
   EXPECT_LE(std::abs(d->p_W.x() - 0.6), 0.056);
   EXPECT_LE(std::abs(d->p_W.y() - 0.0), 0.056);
-  std::filesystem::remove(path);
 }
 
 TEST(DqnPolicyTest, TriedGraspsAreExcludedWhileTheSurfaceStaysPut) {
@@ -182,19 +197,10 @@ TEST(DqnPolicyTest, TriedGraspsAreExcludedWhileTheSurfaceStaysPut) {
 }
 
 TEST(DqnPolicyTest, DecideNeverRepeatsAGraspThatLiftedNothing) {
-  auto net = QNetwork::create(1);
-  ASSERT_TRUE(net);
-  const std::string path = std::filesystem::temp_directory_path().string() + "/rfgrasp_tried.pt";
-  ASSERT_TRUE(net->save(path));
   DqnGraspPolicy policy(AttentionKind::kRf, "unused.pt");
-  ASSERT_TRUE(policy.configure({}, "weights: " + path + "\ncrop_px: 112\nthreads: 1\n"));
-  std::filesystem::remove(path);
+  ASSERT_TRUE(configureFresh(policy, "rfgrasp_tried.pt"));
   const auto maps = cannedBlockMaps(Vec3(0.6, 0.0, 0.02), Vec3(0.04, 0.04, 0.04));
-  plugin::GraspRequest req;
-  req.maps = &maps;
-  req.tag.seen = true;
-  req.tag.p_W = Vec3(0.6, 0.0, 0.02);
-  req.tag.Sigma_p = Mat3::Identity() * 1e-4;
+  plugin::GraspRequest req = blockRequest(maps);
   auto first = policy.decide(req);
   ASSERT_TRUE(first) << first.error().message;
   // Deterministic: the same request gives the same grasp; with it recorded as failed, the next
