@@ -83,6 +83,9 @@ paths:
         task.created, task.started, task.phase, task.grasp_attempt, task.grasp_success,
         task.grasp_failed, task.grasped_other, task.grasp_refused (the grasp policy found no
         safe grasp from this view; counts as an attempt, the task explores again),
+        task.grasp_view (the camera looks straight down on the target before a grasp decision:
+        camera_p_W, tcp_yaw), task.grasp_view_unreachable (no such view in reach; the decision
+        uses the current one),
         task.finished, cell.estop, cell.fault, cell.reset, plugin.swapped, plugin.reload_failed.
       parameters:
         - {in: header, name: Last-Event-ID, schema: {type: integer}}

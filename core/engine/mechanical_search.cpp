@@ -65,27 +65,65 @@ double yawOf(const Pose& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 
 
 }  // namespace
 
-int MechanicalSearch::countColorPixels(const hw::RgbdFrame& frame, const Vec3& linear_rgb,
-                                       double tolerance) {
-  // Compare in normalised chromaticity plus brightness, so that lighting changes of intensity
-  // matter less than hue (the baseline still suffers from colour casts, as in the paper).
-  auto toLinear = [](std::uint8_t v) {
-    const double c = v / 255.0;
-    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
-  };
-  const double target_sum = linear_rgb.sum();
-  if (target_sum <= 0.0) return 0;
-  const Vec3 target_chroma = linear_rgb / target_sum;
-  int count = 0;
-  const std::size_t n = frame.rgb.size() / 3;
-  for (std::size_t i = 0; i < n; ++i) {
+namespace {
+
+// Pixel i of `frame` has the colour `linear_rgb` within `tolerance`. Compared in normalised
+// chromaticity plus brightness, so that lighting changes of intensity matter less than hue (the
+// baseline still suffers from colour casts, as in the paper).
+class ColorMatch {
+ public:
+  ColorMatch(const Vec3& linear_rgb, double tolerance)
+      : valid_(linear_rgb.sum() > 0.0),
+        chroma_(valid_ ? Vec3(linear_rgb / linear_rgb.sum()) : Vec3::Zero()),
+        tolerance_(tolerance) {}
+  bool operator()(const hw::RgbdFrame& frame, std::size_t i) const {
+    if (!valid_) return false;
     const Vec3 c(toLinear(frame.rgb[3 * i]), toLinear(frame.rgb[3 * i + 1]),
                  toLinear(frame.rgb[3 * i + 2]));
     const double sum = c.sum();
-    if (sum < 0.05) continue;  // too dark to tell
-    if ((c / sum - target_chroma).norm() < tolerance) ++count;
+    if (sum < 0.05) return false;  // too dark to tell
+    return (c / sum - chroma_).norm() < tolerance_;
   }
+
+ private:
+  static double toLinear(std::uint8_t v) {
+    const double c = v / 255.0;
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+  }
+  bool valid_;
+  Vec3 chroma_;
+  double tolerance_;
+};
+
+}  // namespace
+
+int MechanicalSearch::countColorPixels(const hw::RgbdFrame& frame, const Vec3& linear_rgb,
+                                       double tolerance) {
+  const ColorMatch match(linear_rgb, tolerance);
+  int count = 0;
+  const std::size_t n = frame.rgb.size() / 3;
+  for (std::size_t i = 0; i < n; ++i) count += match(frame, i) ? 1 : 0;
   return count;
+}
+
+std::optional<Vec3> MechanicalSearch::colorCentroid(const hw::RgbdFrame& frame,
+                                                    const Vec3& linear_rgb, double tolerance) {
+  const ColorMatch match(linear_rgb, tolerance);
+  const auto& K = frame.intrinsics;
+  Vec3 sum = Vec3::Zero();
+  int count = 0;
+  for (int v = 0; v < K.height_px; ++v) {
+    for (int u = 0; u < K.width_px; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * K.width_px + u;
+      if (i >= frame.depth_m.size() || 3 * i + 2 >= frame.rgb.size()) continue;
+      const double d = frame.depth_m[i];
+      if (d <= 0.0 || !match(frame, i)) continue;
+      sum += frame.T_W_C * Vec3((u - K.cx_px) * d / K.fx_px, (v - K.cy_px) * d / K.fy_px, d);
+      ++count;
+    }
+  }
+  if (count == 0) return std::nullopt;
+  return Vec3(sum / count);
 }
 
 Expected<void> calibrateRf(hw::RfReader& reader, std::span<const rf::ReferenceTag> references,
@@ -362,6 +400,7 @@ struct MechanicalSearch::Run {
     // This target's grasps that lifted nothing since the scene last changed (GraspRequest::failed).
     std::vector<plugin::TriedGrasp> failed_grasps;
     std::string last_refusal;  // the grasp policy's last "no safe grasp from here"
+    int grasp_views = 0;       // each one a quarter turn from the last about the target
     while (out.attempts < spec.max_grasp_attempts) {
       // Exploration (RF-visual servoing) until the planner's stop test fires.
       enter(Phase::kExploring);
@@ -456,12 +495,37 @@ struct MechanicalSearch::Run {
                         false};
         return out;
       }
+      if (e.config_.grasp_view_height_m > 0.0) {
+        // The RF policy looks where the tag is; the colour baseline where it sees the colour
+        // (no RF), and from where exploration ended when it sees none.
+        std::optional<Vec3> look_at = est->p_W;
+        if (e.config_.target_color) {
+          look_at = frames.empty() ? std::nullopt
+                                   : colorCentroid(frames.back(), *e.config_.target_color,
+                                                   e.config_.target_color_tolerance);
+        }
+        if (look_at) {
+          if (auto h = moveToGraspView(*look_at, grasp_views++)) {
+            if (h->cell_fault || h->state == TaskState::kCanceled) {
+              out.halt = during("the move to the grasp view", *h);
+              return out;
+            }
+            event("grasp_view_unreachable", fmt::format("{{\"why\": \"{}\"}}", jsonEscape(h->reason)));
+          }
+        }
+      }
       {
         JointVector q_now;
         auto frame = capture(q_now);
         if (!frame) {
           out.halt = frame.error();
           return out;
+        }
+        if (e.config_.grasp_view_height_m > 0.0) {
+          const Vec3 c = frame->T_W_C.translation();
+          event("grasp_view",
+                fmt::format("{{\"camera_p_W\": [{:.4f}, {:.4f}, {:.4f}], \"tcp_yaw\": {:.3f}}}",
+                            c.x(), c.y(), c.z(), yawOf(e.robot_->tcpPose(q_now))));
         }
         frames.push_back(*frame);
       }
@@ -686,6 +750,43 @@ struct MechanicalSearch::Run {
       return moveLinear(topDownPose(p, yaw), false, nullptr, 6);
     }
     return moveTo(topDownPose(p, yaw));  // nothing higher is reachable: as before
+  }
+
+  // The camera straight above `p`, looking down, grasp_view_height_m above the table or lower
+  // where the arm cannot reach; the tcp beside it at the camera's offset. The first view puts
+  // the camera beyond the tcp as seen from the arm's base (the arm reaches no further over the
+  // scene than the camera looks); `turn` quarter turns about `p` from it (and further turns
+  // where that one is out of reach). Nothing reachable: a halt without a fault.
+  std::optional<Halt> moveToGraspView(const Vec3& p, int turn) {
+    auto q = currentQ();
+    if (!q) return faultHalt("arm did not report its joint state", q.error());
+    const Vec3 t_E_C = (e.robot_->tcpPose(*q).inverse() * e.robot_->cameraPose(*q)).translation();
+    const Vec3 outward = p - e.robot_->basePose().translation();
+    double yaw0 = 0.0, best = -1e9;
+    for (int k = 0; k < 16; ++k) {
+      const double yaw = -kPi + k * kPi / 8;
+      const Vec3 offset = topDownPose(Vec3::Zero(), yaw).linear() * t_E_C;
+      const double along = offset.head<2>().dot(outward.head<2>());
+      if (along > best) {
+        best = along;
+        yaw0 = yaw;
+      }
+    }
+    const double floor_m = e.config_.table_height_m + 0.3;
+    for (double h = e.config_.table_height_m + e.config_.grasp_view_height_m; h >= floor_m - 1e-9;
+         h -= 0.05) {
+      for (int j = 0; j < 4; ++j) {
+        const double yaw = std::remainder(yaw0 + (turn + j) * kPi / 2, 2 * kPi);
+        const Vec3 tcp = Vec3(p.x(), p.y(), h) - topDownPose(Vec3::Zero(), yaw).linear() * t_E_C;
+        if (!e.robot_->inverseKinematicsNearest(topDownPose(tcp, yaw), *q)) continue;
+        return carryTo(tcp, yaw);
+      }
+    }
+    return Halt{TaskState::kFailed,
+                fmt::format("no view straight above [{:.3f} {:.3f} {:.3f}] is within the arm's "
+                            "reach; deciding from the current view",
+                            p.x(), p.y(), p.z()),
+                false};
   }
 
   // Home over the top: the tcp up to the carry height and across to above home's position

@@ -56,6 +56,11 @@ struct EngineConfig {
   /// Tcp height while carrying an item to a bin or aside: above the tallest occluder a cell holds
   /// (35 cm) with an item hanging below the fingers (lower where the arm cannot reach it).
   double carry_height_m = 0.45;
+  /// Before each grasp decision the camera looks straight down on the target from this height
+  /// above the table, the view the grasp policies are trained on (rfgrasp-train's cell: 0.6 m),
+  /// lower where the arm cannot reach it; each refusal turns the next view a quarter turn about
+  /// the target. 0: decide from wherever exploration ended.
+  double grasp_view_height_m = 0.6;
   double grasp_depth_m = 0.02;     ///< how far below the top surface the fingertips close
   double grip_force_n = 60.0;
   double grip_speed_m_s = 0.1;
@@ -92,6 +97,11 @@ class MechanicalSearch final : public TaskRunner {
   /// Camera pixels (in one frame) whose colour is within tolerance of `linear_rgb`.
   static int countColorPixels(const hw::RgbdFrame& frame, const geometry::Vec3& linear_rgb,
                               double tolerance);
+  /// Where those pixels lie in the world: the mean of their back-projected depths (pixels
+  /// without depth left out); empty when none has depth.
+  static std::optional<geometry::Vec3> colorCentroid(const hw::RgbdFrame& frame,
+                                                     const geometry::Vec3& linear_rgb,
+                                                     double tolerance);
 
  private:
   struct Run;

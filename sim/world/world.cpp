@@ -27,6 +27,8 @@ const char* toString(BodyKind kind) {
 
 namespace {
 
+constexpr double kWithdrawSlack_m = 0.0005;  // contact-depth jitter between physics steps
+constexpr double kPressingIn_m_s = 1e-3;     // slower than this into a contact is not pressing
 constexpr double kMargin = 0.0005;  // Bullet's default 4 cm margin would swallow 3 cm objects
 constexpr int kArmGroup = 1 << 6;
 
@@ -114,6 +116,10 @@ struct World::Impl {
   double time_s = 0.0;
   hw::JointState arm;
   hw::Fault fault;
+  // The contacts an arm was stopped in, by (arm body, world body): the depth each may keep
+  // after the reset, lowered as the arm withdraws and dropped once the contact is clear (see
+  // armCollision).
+  std::map<std::pair<int, int>, double> withdraw_allowance;
   double travel_left = 0.0, travel_right = 0.0;
   std::optional<std::string> held_group;
 
@@ -267,9 +273,14 @@ struct World::Impl {
     return k == BodyKind::kArmLink || k == BodyKind::kFinger || bodies[i]->held;
   }
 
-  // A protective stop when the arm presses into fixed geometry or pushes a movable body too
-  // hard; empty when all is well.
-  std::optional<hw::Fault> armCollision() const {
+  // Each arm-world contact pair's deepest penetration (m, positive) and summed impulse.
+  struct PairContact {
+    double depth_m = 0.0;
+    double impulse = 0.0;
+    double approach_m_s = -1e9;  ///< fastest speed of the arm's surface into the other body
+  };
+  std::map<std::pair<int, int>, PairContact> armContacts() const {
+    std::map<std::pair<int, int>, PairContact> out;
     const int n = dispatcher.getNumManifolds();
     for (int m = 0; m < n; ++m) {
       const btPersistentManifold* man =
@@ -279,25 +290,68 @@ struct World::Impl {
       if (a < 0 || b < 0) continue;
       const bool arm_a = isArm(a), arm_b = isArm(b);
       if (arm_a == arm_b) continue;  // arm-arm or world-world
-      const Body& arm_body = *bodies[arm_a ? a : b];
-      const Body& other = *bodies[arm_a ? b : a];
-      if (held_group && other.group == *held_group) continue;
-      double impulse = 0.0, deepest = 0.0;
+      const int arm_i = arm_a ? a : b, other_i = arm_a ? b : a;
+      if (held_group && bodies[other_i]->group == *held_group) continue;
+      PairContact& pc = out[{arm_i, other_i}];
+      const btRigidBody* arm_rb = bodies[arm_i]->rb.get();
       for (int c = 0; c < man->getNumContacts(); ++c) {
         const auto& pt = man->getContactPoint(c);
-        impulse += pt.getAppliedImpulse();
-        deepest = std::min(deepest, static_cast<double>(pt.getDistance()));
-      }
-      const bool fixed = !other.movable;
-      if ((fixed && -deepest > options.fault_penetration_m) ||
-          (!fixed && impulse / options.timestep_s > options.protective_stop_force_n)) {
-        return hw::Fault{hw::FaultKind::kProtectiveStop,
-                         fmt::format("protective stop: {} '{}' collided with {} '{}'",
-                                     toString(arm_body.kind), arm_body.name,
-                                     toString(other.kind), other.name)};
+        pc.impulse += pt.getAppliedImpulse();
+        pc.depth_m = std::max(pc.depth_m, -static_cast<double>(pt.getDistance()));
+        // The normal points from body 1 to body 0; into the other body is away from the arm.
+        const btVector3 into = arm_a ? -pt.m_normalWorldOnB : pt.m_normalWorldOnB;
+        const btVector3 on_arm = arm_a ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB();
+        const btVector3 v = arm_rb->getVelocityInLocalPoint(on_arm - arm_rb->getCenterOfMassPosition());
+        pc.approach_m_s = std::max(pc.approach_m_s, static_cast<double>(v.dot(into)));
       }
     }
-    return std::nullopt;
+    return out;
+  }
+
+  // A protective stop when the arm presses into fixed geometry or pushes a movable body too
+  // hard; empty when all is well. Like a force-limited arm, one that was stopped in contact and
+  // reset may withdraw: until that contact is clear it faults only where the arm presses deeper
+  // than the shallowest it has been since the reset (a motion that keeps pressing in stops
+  // again, one that backs out does not).
+  std::optional<hw::Fault> armCollision() {
+    const auto contacts = armContacts();
+    std::optional<hw::Fault> fault_now;
+    for (const auto& [pair, pc] : contacts) {
+      const Body& arm_body = *bodies[pair.first];
+      const Body& other = *bodies[pair.second];
+      bool stop = false;
+      if (auto it = withdraw_allowance.find(pair); it != withdraw_allowance.end()) {
+        stop = pc.approach_m_s > kPressingIn_m_s &&
+               pc.depth_m > std::max(it->second + kWithdrawSlack_m,
+                                     other.movable ? 0.0 : options.fault_penetration_m);
+        it->second = std::min(it->second, pc.depth_m);
+      } else if (!other.movable) {
+        stop = pc.depth_m > options.fault_penetration_m;
+      } else {
+        stop = pc.impulse / options.timestep_s > options.protective_stop_force_n;
+      }
+      if (stop && !fault_now) {
+        fault_now = hw::Fault{hw::FaultKind::kProtectiveStop,
+                              fmt::format("protective stop: {} '{}' collided with {} '{}'",
+                                          toString(arm_body.kind), arm_body.name,
+                                          toString(other.kind), other.name)};
+      }
+    }
+    // A contact is clear once a fixed body is touched within the fault threshold again, or a
+    // movable one no longer at all.
+    std::erase_if(withdraw_allowance, [&](const auto& entry) {
+      auto it = contacts.find(entry.first);
+      if (it == contacts.end()) return true;
+      const double clear_m = bodies[entry.first.second]->movable ? 0.0 : options.fault_penetration_m;
+      return it->second.depth_m <= clear_m;
+    });
+    return fault_now;
+  }
+
+  // At a protective stop's reset: the contacts the arm is stopped in, each with its depth.
+  void allowWithdrawal() {
+    withdraw_allowance.clear();
+    for (const auto& [pair, pc] : armContacts()) withdraw_allowance[pair] = pc.depth_m;
   }
 
   // Movable bodies touching a finger (within the contact tolerance).
@@ -491,7 +545,10 @@ hw::JointState World::armState() const {
 }
 
 hw::Fault World::armFault() const { return impl_->fault; }
-void World::clearArmFault() { impl_->fault = hw::Fault{}; }
+void World::clearArmFault() {
+  if (impl_->fault.kind == hw::FaultKind::kProtectiveStop) impl_->allowWithdrawal();
+  impl_->fault = hw::Fault{};
+}
 void World::emergencyStop(const std::string& reason) {
   impl_->arm.qd.setZero();
   impl_->fault = hw::Fault{hw::FaultKind::kEmergencyStop, reason};

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <chrono>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -231,7 +232,22 @@ TEST_F(DaemonE2eTest, GraspPolicyRefusalsCountAsAttemptsAndTheTaskSaysWhy) {
   EXPECT_NE(why.find("the grasp policy last said: test refusal"), std::string::npos) << why;
   EXPECT_EQ(t["report"]["grasp_attempts"].get<int>(), 0) << "nothing was executed";
   int refused = 0;
+  std::optional<Eigen::Vector3d> tag;
+  std::vector<double> view_yaws;
   for (const auto& e : events) {
+    const json envelope = json::parse(e.data, nullptr, /*allow_exceptions=*/false);
+    const json data = envelope.is_object() ? envelope.value("data", json::object()) : json::object();
+    if (e.type == "task.tag_located") {
+      tag = Eigen::Vector3d(data["p_W"][0], data["p_W"][1], data["p_W"][2]);
+    }
+    if (e.type == "task.grasp_view") {
+      // Each decision is made looking straight down on the tag from the training height.
+      ASSERT_TRUE(tag) << "a grasp view before the tag was located";
+      const Eigen::Vector3d c(data["camera_p_W"][0], data["camera_p_W"][1], data["camera_p_W"][2]);
+      EXPECT_LT((c - *tag).head<2>().norm(), 0.02) << e.data << " tag " << tag->transpose();
+      EXPECT_NEAR(c.z(), 0.6, 0.06) << e.data;
+      view_yaws.push_back(data["tcp_yaw"].get<double>());
+    }
     if (e.type != "task.grasp_refused") continue;
     ++refused;
     EXPECT_NE(e.data.find("test refusal (the request carried 0 failed grasps)"),
@@ -240,6 +256,13 @@ TEST_F(DaemonE2eTest, GraspPolicyRefusalsCountAsAttemptsAndTheTaskSaysWhy) {
   }
   // Two refusals go back to exploring; the third reaches the limit and ends the task.
   EXPECT_EQ(refused, 3);
+  // One view per decision, each turned about the tag from the last (the camera sees the target
+  // from another side after a refusal).
+  ASSERT_EQ(view_yaws.size(), 3u);
+  for (std::size_t i = 1; i < view_yaws.size(); ++i) {
+    const double turn = std::abs(std::remainder(view_yaws[i] - view_yaws[i - 1], 2 * M_PI));
+    EXPECT_GT(turn, M_PI / 4) << "views " << i - 1 << " and " << i << " at the same yaw";
+  }
 }
 
 }  // namespace

@@ -203,6 +203,28 @@ TEST_F(WorldTest, DrivingIntoTheTableIsAProtectiveStop) {
   EXPECT_EQ(refused.error().code, ErrorCode::kFailedPrecondition);
 }
 
+TEST_F(WorldTest, AStoppedArmMayWithdrawButNotPressFurther) {
+  Scene s;
+  auto w = make(s);
+  ASSERT_TRUE(w);
+  moveTo(*w, topDown({0.6, 0.0, 0.15}));
+  ASSERT_EQ(moveTo(*w, topDown({0.6, 0.0, -0.05})).status, hw::ExecutionResult::Status::kFaulted);
+  const double stopped_z = robot_.tcpPose(w->armState().q).translation().z();
+  // Reset and keep pressing in: stopped again, barely deeper.
+  w->clearArmFault();
+  const auto deeper = moveTo(*w, topDown({0.6, 0.0, -0.05}));
+  EXPECT_EQ(deeper.status, hw::ExecutionResult::Status::kFaulted);
+  EXPECT_NEAR(robot_.tcpPose(w->armState().q).translation().z(), stopped_z, 2e-3);
+  // Reset and back out the way it came: the arm leaves the contact without a new stop.
+  w->clearArmFault();
+  const auto out = moveTo(*w, topDown({0.6, 0.0, 0.15}));
+  EXPECT_EQ(out.status, hw::ExecutionResult::Status::kCompleted) << out.fault.message;
+  // Out of contact the allowance is gone: driving in again stops where it stopped first.
+  const auto again = moveTo(*w, topDown({0.6, 0.0, -0.05}));
+  EXPECT_EQ(again.status, hw::ExecutionResult::Status::kFaulted);
+  EXPECT_NEAR(robot_.tcpPose(w->armState().q).translation().z(), stopped_z, 2e-3);
+}
+
 TEST_F(WorldTest, TrajectoriesOutsideLimitsAreRefusedWithoutMotion) {
   Scene s;
   auto w = make(s);
