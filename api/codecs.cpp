@@ -145,6 +145,7 @@ json toJson(const engine::TaskReport& r) {
   json j{{"traveled_m", r.traveled_m},         {"exploration_m", r.exploration_m},
          {"traveled_until_grasp_m", r.traveled_until_grasp_m},
          {"grasp_attempts", r.grasp_attempts}, {"grasp_successes", r.grasp_successes},
+         {"grasps_lifted", r.grasps_lifted},
          {"phases", phases},                   {"items", items},
          {"inventory", inventory}};
   if (!r.failure_reason.empty()) j["failure_reason"] = r.failure_reason;
@@ -159,6 +160,7 @@ Expected<engine::TaskReport> taskReportFromJson(const json& j) {
     r.traveled_until_grasp_m = j.value("traveled_until_grasp_m", 0.0);
     r.grasp_attempts = j.value("grasp_attempts", 0);
     r.grasp_successes = j.value("grasp_successes", 0);
+    r.grasps_lifted = j.value("grasps_lifted", 0);
     r.failure_reason = j.value("failure_reason", std::string());
     for (const auto& p : j.value("phases", json::array())) {
       r.phases.push_back({engine::phaseFromString(p.at("phase").get<std::string>())

@@ -192,7 +192,8 @@ components:
             traveled_until_grasp_m: {type: number}
             exploration_m: {type: number}
             grasp_attempts: {type: integer}
-            grasp_successes: {type: integer}
+            grasp_successes: {type: integer, description: grasps verified by RF to hold an item the task wants}
+            grasps_lifted: {type: integer, description: 'grasps that held something: a wanted item, another one set aside, a box or cover lifted off'}
             phases: {type: array, items: {type: object}}
             items: {type: array, items: {type: object}}
             inventory: {type: array, items: {type: object}}

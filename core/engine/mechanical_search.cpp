@@ -574,6 +574,7 @@ struct MechanicalSearch::Run {
         return out;
       }
       if (result.note.empty()) {
+        ++report.grasps_lifted;
         failed_grasps.clear();  // something rose: the scene changed
         // Verify by RF which tag (if any) rose with the gripper.
         enter(Phase::kVerifying);

@@ -81,7 +81,10 @@ struct TaskReport {
   double traveled_until_grasp_m = 0.0;
   double exploration_m = 0.0;  ///< of which while exploring (servoing)
   int grasp_attempts = 0;
-  int grasp_successes = 0;
+  int grasp_successes = 0;  ///< grasps that RF verified to hold an item the task wants
+  /// Grasps after which the gripper held something: the wanted item, another one set aside, a
+  /// box or a cover lifted off the pile (the paper's successful grasps, §VI).
+  int grasps_lifted = 0;
   std::vector<PhaseRecord> phases;
   std::vector<ItemReport> items;
   std::vector<InventoryEntry> inventory;

@@ -134,8 +134,8 @@ std::string trialName(const TrialSpec& s) {
 std::string describe(const TrialResult& r) {
   if (r.skipped) return "skipped: " + r.skip_reason;
   if (r.succeeded) {
-    return fmt::format("completed, {:.2f} m until grasp, {} grasps ({} successful), {:.0f} s",
-                       r.traveled_until_grasp_m, r.grasp_attempts, r.grasp_successes, r.wall_s);
+    return fmt::format("completed, {:.2f} m until grasp, {} grasps ({} lifted an item), {:.0f} s",
+                       r.traveled_until_grasp_m, r.grasp_attempts, r.grasps_lifted, r.wall_s);
   }
   return fmt::format("{}: {} ({} grasps, {:.0f} s)", r.state, r.failure_reason, r.grasp_attempts,
                      r.wall_s);

@@ -70,7 +70,8 @@ PaperSummary summarize(const std::vector<TrialResult>& results, double wall_tota
       if (r.succeeded) ++s.completed;
       if (r.explored) {
         s.grasps += r.grasp_attempts;
-        s.successful_grasps += r.grasp_successes;
+        s.successful_grasps += r.grasps_lifted;
+        s.target_grasps += r.grasp_successes;
       }
     }
   }
@@ -103,8 +104,9 @@ PaperSummary summarize(const std::vector<TrialResult>& results, double wall_tota
     all.met = it->second.completed == it->second.trials;
     all.detail = fmt::format("{} of {}", it->second.completed, it->second.trials);
     eff.met = it->second.grasp_efficiency >= 0.80;
-    eff.detail = fmt::format("{:.3f} ({} of {} grasps)", it->second.grasp_efficiency,
-                             it->second.successful_grasps, it->second.grasps);
+    eff.detail = fmt::format("{:.3f} ({} of {} grasps lifted an item, {} of them the target)",
+                             it->second.grasp_efficiency, it->second.successful_grasps,
+                             it->second.grasps, it->second.target_grasps);
   } else {
     all.applicable = eff.applicable = false;
   }
@@ -161,6 +163,7 @@ json toJson(const PaperSummary& s) {
                               {"completed", v.completed},
                               {"grasps", v.grasps},
                               {"successful_grasps", v.successful_grasps},
+                              {"target_grasps", v.target_grasps},
                               {"grasp_efficiency", v.grasp_efficiency}};
   }
   json targets = json::array();
@@ -212,14 +215,18 @@ std::string table1Markdown(const PaperSummary& s) {
   }
 
   md += "\n## Grasp efficiency (trials whose exploration succeeded)\n\n";
+  md += "Successful grasps (an item lifted: the target, or what lay on or around it) over all "
+        "grasps executed; the grasp policy's refusals are not grasps.\n\n";
   md += "| System | ours | paper |\n|---|---|---|\n";
   for (System sys : {System::kRfGrasp, System::kBaseline}) {
     const auto it = s.systems.find(sys);
     md += fmt::format("| {} | {} | {:.0f}% |\n", displayName(sys),
                       it == s.systems.end()
                           ? std::string("-")
-                          : fmt::format("{:.0f}% ({} of {})", 100 * it->second.grasp_efficiency,
-                                        it->second.successful_grasps, it->second.grasps),
+                          : fmt::format("{:.0f}% ({} of {}; {} of them the target)",
+                                        100 * it->second.grasp_efficiency,
+                                        it->second.successful_grasps, it->second.grasps,
+                                        it->second.target_grasps),
                       100 * kPaperEfficiency[sys == System::kRfGrasp ? 0 : 1]);
   }
 

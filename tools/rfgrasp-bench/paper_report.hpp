@@ -29,8 +29,11 @@ struct ScenarioSummary {
 struct SystemSummary {
   System system = System::kRfGrasp;
   int trials = 0, completed = 0;
-  /// Successful grasps / all grasps over the trials whose exploration succeeded (§VI).
-  int grasps = 0, successful_grasps = 0;
+  /// Successful grasps / all grasps over the trials whose exploration succeeded (§VI). A
+  /// successful grasp lifts an item, as in the grasping literature the paper follows (removing
+  /// what lies on the target is part of the task); target_grasps counts those that lifted the
+  /// task's item, verified by RF.
+  int grasps = 0, successful_grasps = 0, target_grasps = 0;
   double grasp_efficiency = 0.0;
 };
 

@@ -161,6 +161,7 @@ TrialResult runTrial(const TrialSpec& spec, const TrialEnvironment& env) {
   res.exploration_m = report.exploration_m;
   res.grasp_attempts = report.grasp_attempts;
   res.grasp_successes = report.grasp_successes;
+  res.grasps_lifted = report.grasps_lifted;
   for (const engine::PhaseRecord& p : report.phases) {
     if (p.phase == engine::Phase::kGrasping) res.explored = true;
   }
@@ -188,7 +189,8 @@ json toJson(const TrialResult& r) {
             {"traveled_total_m", r.traveled_m},
             {"exploration_m", r.exploration_m},
             {"attempts", r.grasp_attempts},
-            {"successful_grasps", r.grasp_successes},
+            {"successful_grasps", r.grasps_lifted},
+            {"target_grasps", r.grasp_successes},
             {"explored", r.explored},
             {"targets", r.targets},
             {"targets_placed", r.targets_placed},
@@ -224,7 +226,8 @@ Expected<TrialResult> trialFromJson(const json& j) {
     r.traveled_m = j.at("traveled_total_m").get<double>();
     r.exploration_m = j.at("exploration_m").get<double>();
     r.grasp_attempts = j.at("attempts").get<int>();
-    r.grasp_successes = j.at("successful_grasps").get<int>();
+    r.grasps_lifted = j.at("successful_grasps").get<int>();
+    r.grasp_successes = j.at("target_grasps").get<int>();
     r.explored = j.at("explored").get<bool>();
     r.targets = j.at("targets").get<int>();
     r.targets_placed = j.at("targets_placed").get<int>();

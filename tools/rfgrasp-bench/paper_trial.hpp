@@ -45,7 +45,8 @@ struct TrialResult {
   double traveled_until_grasp_m = 0.0;  ///< the paper's metric: until the target was grasped
   double exploration_m = 0.0;
   int grasp_attempts = 0;
-  int grasp_successes = 0;
+  int grasp_successes = 0;  ///< grasps verified by RF to hold the task's item(s)
+  int grasps_lifted = 0;    ///< grasps that held anything (the paper's successful grasps)
   bool explored = false;  ///< exploration ended and grasping began (the efficiency's trials)
   int targets = 0;        ///< items the task is about (sort: all of the class)
   int targets_placed = 0;

@@ -11,8 +11,9 @@
 namespace rfgrasp::bench {
 namespace {
 
-TrialResult trial(int m, System sys, bool ok, double traveled, int attempts, int successes,
-                  bool explored = true) {
+// `lifted` grasps held something, `successes` of them the target.
+TrialResult trial(int m, System sys, bool ok, double traveled, int attempts, int lifted,
+                  int successes, bool explored = true) {
   TrialResult r;
   r.spec.suite = "table1";
   r.spec.m = m;
@@ -24,6 +25,7 @@ TrialResult trial(int m, System sys, bool ok, double traveled, int attempts, int
   r.traveled_until_grasp_m = traveled;
   r.grasp_attempts = attempts;
   r.grasp_successes = successes;
+  r.grasps_lifted = lifted;
   r.explored = explored;
   r.targets = 1;
   r.targets_placed = ok ? 1 : 0;
@@ -32,13 +34,13 @@ TrialResult trial(int m, System sys, bool ok, double traveled, int attempts, int
 
 TEST(PaperReportTest, MetricsFollowThePaper) {
   const std::vector<TrialResult> results = {
-      trial(3, System::kRfGrasp, true, 1.0, 2, 1),
-      trial(3, System::kRfGrasp, true, 3.0, 1, 1),
-      trial(3, System::kRfGrasp, false, 7.0, 4, 0),
-      // Exploration failed: its grasps (none were made) do not count towards efficiency.
-      trial(3, System::kRfGrasp, false, 5.0, 3, 0, /*explored=*/false),
-      trial(3, System::kBaseline, true, 4.0, 4, 1),
-      trial(3, System::kBaseline, true, 8.0, 2, 1),
+      trial(3, System::kRfGrasp, true, 1.0, 2, 2, 1),  // an item off the target, then it
+      trial(3, System::kRfGrasp, true, 3.0, 1, 1, 1),
+      trial(3, System::kRfGrasp, false, 7.0, 4, 1, 0),
+      // Exploration failed: its grasps do not count towards efficiency.
+      trial(3, System::kRfGrasp, false, 5.0, 3, 2, 0, /*explored=*/false),
+      trial(3, System::kBaseline, true, 4.0, 4, 3, 1),
+      trial(3, System::kBaseline, true, 8.0, 2, 1, 1),
   };
   const PaperSummary s = summarize(results, 12.0);
   ASSERT_EQ(s.scenarios.size(), 2u);
@@ -51,9 +53,10 @@ TEST(PaperReportTest, MetricsFollowThePaper) {
   EXPECT_DOUBLE_EQ(rf.traveled_std_m, std::sqrt(2.0));
   const SystemSummary& rs = s.systems.at(System::kRfGrasp);
   EXPECT_EQ(rs.grasps, 7);
-  EXPECT_EQ(rs.successful_grasps, 2);
-  EXPECT_DOUBLE_EQ(rs.grasp_efficiency, 2.0 / 7.0);
-  EXPECT_DOUBLE_EQ(s.systems.at(System::kBaseline).grasp_efficiency, 2.0 / 6.0);
+  EXPECT_EQ(rs.successful_grasps, 4);
+  EXPECT_EQ(rs.target_grasps, 2);
+  EXPECT_DOUBLE_EQ(rs.grasp_efficiency, 4.0 / 7.0);
+  EXPECT_DOUBLE_EQ(s.systems.at(System::kBaseline).grasp_efficiency, 4.0 / 6.0);
   // Targets: not all completed; RF travels 2 m against the baseline's 6 m (33% <= 50%).
   ASSERT_EQ(s.targets.size(), 4u);
   EXPECT_FALSE(s.targets[0].met);
@@ -65,11 +68,11 @@ TEST(PaperReportTest, MetricsFollowThePaper) {
 }
 
 TEST(PaperReportTest, SkippedTrialsAreCountedApartAndTablesShowBothSources) {
-  std::vector<TrialResult> results = {trial(0, System::kRfGrasp, true, 1.5, 1, 1)};
-  TrialResult skipped = trial(0, System::kBaseline, false, 0, 0, 0, false);
+  std::vector<TrialResult> results = {trial(0, System::kRfGrasp, true, 1.5, 1, 1, 1)};
+  TrialResult skipped = trial(0, System::kBaseline, false, 0, 0, 0, 0, false);
   skipped.skipped = true;
   results.push_back(skipped);
-  TrialResult gen = trial(0, System::kRfGrasp, true, 2.5, 2, 1);
+  TrialResult gen = trial(0, System::kRfGrasp, true, 2.5, 2, 2, 1);
   gen.spec.suite = "generalized";
   gen.spec.scenario = "under_cover";
   gen.spec.m = -1;
@@ -93,7 +96,7 @@ TEST(PaperReportTest, SkippedTrialsAreCountedApartAndTablesShowBothSources) {
 }
 
 TEST(PaperReportTest, TrialRecordsRoundTrip) {
-  TrialResult r = trial(4, System::kBaseline, false, 3.25, 5, 2);
+  TrialResult r = trial(4, System::kBaseline, false, 3.25, 5, 3, 2);
   r.spec.index = 17;
   r.spec.seed = 9401;
   r.failure_reason = "10 grasp attempts without the target";
@@ -107,6 +110,7 @@ TEST(PaperReportTest, TrialRecordsRoundTrip) {
   EXPECT_EQ(back->failure_reason, r.failure_reason);
   EXPECT_DOUBLE_EQ(back->traveled_until_grasp_m, 3.25);
   EXPECT_EQ(back->grasp_successes, 2);
+  EXPECT_EQ(back->grasps_lifted, 3);
   EXPECT_FALSE(trialFromJson(nlohmann::json{{"index", 1}}));
 }
 

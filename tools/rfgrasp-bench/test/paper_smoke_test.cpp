@@ -33,7 +33,8 @@ TEST(PaperSmokeTest, OneTrialPerScenarioProducesEveryOutput) {
     EXPECT_GE(t.at("traveled_m").get<double>(), 0.0);
     if (t.at("succeeded").get<bool>()) {
       EXPECT_GT(t.at("traveled_m").get<double>(), 0.0) << t.dump();
-      EXPECT_GE(t.at("successful_grasps").get<int>(), 1) << t.dump();
+      EXPECT_GE(t.at("target_grasps").get<int>(), t.at("targets").get<int>()) << t.dump();
+      EXPECT_GE(t.at("successful_grasps").get<int>(), t.at("target_grasps").get<int>()) << t.dump();
     }
   }
   EXPECT_EQ(doc.at("summary").at("targets").size(), 4u);
