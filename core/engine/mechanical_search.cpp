@@ -52,6 +52,11 @@ std::string jsonEscape(const std::string& s) {
   return out;
 }
 
+// Carrying: what the gripper holds crosses the highest thing seen by this much.
+constexpr double kCarryClearance_m = 0.04;
+// Setting aside: no nearer the target than this, so as not to bury it again.
+constexpr double kSetAsideAway_m = 0.25;
+
 Pose topDownPose(const Vec3& p_W, double yaw_rad) {
   Pose T = Pose::Identity();
   T.linear() = (Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ()) * Eigen::AngleAxisd(kPi, Vec3::UnitX()))
@@ -159,6 +164,12 @@ struct MechanicalSearch::Run {
   Phase phase = Phase::kQueued;
   bool exploring = false;
   bool target_grasped = false;
+  // What the gripper holds may hang this far below the tcp (from the grasp down to the table,
+  // the most it can); 0 with empty fingers.
+  double held_hang_m = 0.0;
+  // The latest grasp decision's heightmaps: what the camera saw of the cell, for carrying and
+  // setting aside what the gripper holds.
+  std::optional<vision::Heightmaps> last_maps;
 
   Run(MechanicalSearch& engine, const TaskSpec& s, TaskObserver& o, const std::atomic<bool>& c)
       : e(engine), spec(s), obs(o), cancel(c) {}
@@ -534,6 +545,7 @@ struct MechanicalSearch::Run {
         out.halt = Halt{TaskState::kFailed, "heightmaps: " + maps.error().message, false};
         return out;
       }
+      last_maps = *maps;
       plugin::GraspRequest greq;
       greq.maps = &*maps;
       greq.tag = belief(*est);
@@ -622,7 +634,7 @@ struct MechanicalSearch::Run {
           // Something else came up: put it aside, never into the target bin.
           event("grasped_other", fmt::format("{{\"attempt\": {}}}", out.attempts));
           enter(Phase::kPlacing);
-          if (auto h = setAside()) {
+          if (auto h = setAside(est->p_W)) {
             out.halt = h;
             return out;
           }
@@ -723,7 +735,11 @@ struct MechanicalSearch::Run {
       g.halt = faultHalt("gripper fault", state.error());
       return g;
     }
-    if (!state->object_detected) g.note = "the gripper closed on nothing";
+    if (!state->object_detected) {
+      g.note = "the gripper closed on nothing";
+    } else {
+      held_hang_m = std::max(0.0, z0 - e.config_.table_height_m);
+    }
     return g;
   }
 
@@ -738,8 +754,9 @@ struct MechanicalSearch::Run {
     const Pose now = e.robot_->tcpPose(*q);
     const Vec3 from = now.translation();
     const double yaw_now = yawOf(now);
-    for (double z = std::max({e.config_.carry_height_m, p.z(), from.z()});
-         z >= std::max(from.z(), p.z()) - 1e-9; z -= 0.05) {
+    const double need = heldCarryHeight();
+    for (double z = std::max({e.config_.carry_height_m, need, p.z(), from.z()});
+         z >= std::max({from.z(), p.z(), need}) - 1e-9; z -= 0.05) {
       const Pose up = topDownPose(Vec3(from.x(), from.y(), z), yaw_now);
       const Pose over = topDownPose(Vec3(p.x(), p.y(), z), yaw);
       if (!e.robot_->inverseKinematicsNearest(up, *q) ||
@@ -750,7 +767,32 @@ struct MechanicalSearch::Run {
       if (auto h = moveLinear(over, false, nullptr, 24)) return h;
       return moveLinear(topDownPose(p, yaw), false, nullptr, 6);
     }
+    if (need > 0.0) {
+      return Halt{TaskState::kFailed,
+                  fmt::format("cannot carry what the gripper holds to [{:.3f} {:.3f} {:.3f}]: it "
+                              "may hang {:.2f} m below the fingers and the cell rises to {:.2f} "
+                              "m, so the tcp must cross at {:.2f} m, out of the arm's reach there",
+                              p.x(), p.y(), p.z(), held_hang_m, sceneTop(), need),
+                  false};
+    }
     return moveTo(topDownPose(p, yaw));  // nothing higher is reachable: as before
+  }
+
+  // The highest cell the camera saw at the latest grasp decision, above the table (0 before any).
+  double sceneTop() const {
+    float top = 0.0f;
+    if (last_maps) {
+      for (std::size_t i = 0; i < last_maps->height_m.size(); ++i) {
+        if (i < last_maps->known.size() && last_maps->known[i]) top = std::max(top, last_maps->height_m[i]);
+      }
+    }
+    return top;
+  }
+
+  // The tcp height at which what the gripper holds clears everything seen: 0 with empty fingers.
+  double heldCarryHeight() const {
+    if (held_hang_m <= 0.0) return 0.0;
+    return e.config_.table_height_m + sceneTop() + held_hang_m + kCarryClearance_m;
   }
 
   // The camera straight above `p`, looking down, grasp_view_height_m above the table or lower
@@ -809,12 +851,58 @@ struct MechanicalSearch::Run {
     if (auto h = carryTo(p)) return during("carrying the item", *h);
     auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
     if (!opened) return faultHalt("gripper fault", opened.error());
+    held_hang_m = 0.0;
     return std::nullopt;
   }
 
-  std::optional<Halt> setAside() {
-    const Vec3 p = e.config_.set_aside_p_W + Vec3(0, 0, e.config_.approach_height_m + 0.05);
-    return dropAt(p);
+  // Puts what the gripper holds down away from the target: at the configured place, or where
+  // that is occupied (as the latest heightmaps saw it) or out of reach at the carry height, at
+  // the nearest free spot of the workspace, at least kSetAsideAway_m from the target.
+  std::optional<Halt> setAside(const Vec3& target_W) {
+    const double lift = e.config_.approach_height_m + 0.05;
+    const Vec3 preferred = e.config_.set_aside_p_W;
+    std::vector<Vec3> spots{preferred};
+    const auto& ws = e.config_.workspace_W;
+    for (double x = ws.min.x() + 0.08; x <= ws.max.x() - 0.08 + 1e-9; x += 0.05) {
+      for (double y = ws.min.y() + 0.08; y <= ws.max.y() - 0.08 + 1e-9; y += 0.05) {
+        spots.emplace_back(x, y, preferred.z());
+      }
+    }
+    std::stable_sort(spots.begin() + 1, spots.end(), [&](const Vec3& a, const Vec3& b) {
+      return (a - preferred).head<2>().norm() < (b - preferred).head<2>().norm();
+    });
+    auto q = currentQ();
+    if (!q) return faultHalt("arm did not report its joint state", q.error());
+    const double cross = std::max(e.config_.carry_height_m, heldCarryHeight());
+    for (const Vec3& spot : spots) {
+      if ((spot - target_W).head<2>().norm() < kSetAsideAway_m) continue;
+      if (!spotIsFree(spot)) continue;
+      const Vec3 drop = spot + Vec3(0, 0, lift);
+      if (!e.robot_->inverseKinematicsNearest(topDownPose(Vec3(drop.x(), drop.y(), cross), 0.0), *q) ||
+          !e.robot_->inverseKinematicsNearest(topDownPose(drop, 0.0), *q)) {
+        continue;
+      }
+      return dropAt(drop);
+    }
+    return dropAt(preferred + Vec3(0, 0, lift));  // nothing better seen: the configured place
+  }
+
+  // Nothing the latest heightmaps saw rises more than 2 cm within 8 cm of `spot` (cells the
+  // camera did not see count as free: the configured place is kept clear by the cell's layout).
+  bool spotIsFree(const Vec3& spot) const {
+    if (!last_maps) return true;
+    const auto& m = *last_maps;
+    const int half = static_cast<int>(std::ceil(0.08 / m.resolution_m));
+    const int c0 = static_cast<int>(std::floor((spot.x() - m.origin_W.x()) / m.resolution_m));
+    const int r0 = static_cast<int>(std::floor((spot.y() - m.origin_W.y()) / m.resolution_m));
+    for (int r = r0 - half; r <= r0 + half; ++r) {
+      for (int c = c0 - half; c <= c0 + half; ++c) {
+        if (r < 0 || c < 0 || r >= m.height_px || c >= m.width_px) continue;
+        const std::size_t i = m.index(r, c);
+        if (i < m.known.size() && m.known[i] && m.height_m[i] > 0.02f) return false;
+      }
+    }
+    return true;
   }
 
   std::optional<Halt> placeInBin(const std::string& bin_name) {
@@ -834,6 +922,7 @@ struct MechanicalSearch::Run {
     if (auto h = moveLinear(topDownPose(p, 0.0))) return h;
     auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
     if (!opened) return faultHalt("gripper fault", opened.error());
+    held_hang_m = 0.0;
     return moveLinear(topDownPose(p + Vec3(0, 0, e.config_.approach_height_m), 0.0));
   }
 
