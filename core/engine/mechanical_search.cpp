@@ -54,6 +54,8 @@ std::string jsonEscape(const std::string& s) {
 
 // Carrying: what the gripper holds crosses the highest thing seen by this much.
 constexpr double kCarryClearance_m = 0.04;
+// Grasp views after a refusal: the camera this far off the target (see moveToGraspView).
+constexpr double kViewShift_m = 0.08;
 // Setting aside: no nearer the target than this, so as not to bury it again.
 constexpr double kSetAsideAway_m = 0.25;
 
@@ -798,8 +800,10 @@ struct MechanicalSearch::Run {
   // The camera straight above `p`, looking down, grasp_view_height_m above the table or lower
   // where the arm cannot reach; the tcp beside it at the camera's offset. The first view puts
   // the camera beyond the tcp as seen from the arm's base (the arm reaches no further over the
-  // scene than the camera looks); `turn` quarter turns about `p` from it (and further turns
-  // where that one is out of reach). Nothing reachable: a halt without a fault.
+  // scene than the camera looks). Later ones (`turn` > 0, one per refusal) turn the tcp a
+  // quarter turn each about `p` and move the camera kViewShift_m off `p` on its side, so that
+  // it sees down past another side of the walls around the target (further turns where that
+  // one is out of reach). Nothing reachable: a halt without a fault.
   std::optional<Halt> moveToGraspView(const Vec3& p, int turn) {
     auto q = currentQ();
     if (!q) return faultHalt("arm did not report its joint state", q.error());
@@ -820,7 +824,14 @@ struct MechanicalSearch::Run {
          h -= 0.05) {
       for (int j = 0; j < 4; ++j) {
         const double yaw = std::remainder(yaw0 + (turn + j) * kPi / 2, 2 * kPi);
-        const Vec3 tcp = Vec3(p.x(), p.y(), h) - topDownPose(Vec3::Zero(), yaw).linear() * t_E_C;
+        const Vec3 offset = topDownPose(Vec3::Zero(), yaw).linear() * t_E_C;
+        // After a refusal the camera also moves off the target, away from the tcp: it looks
+        // down past another side of what stands around the target.
+        Vec3 shift = Vec3::Zero();
+        if (turn > 0 && offset.head<2>().norm() > 1e-6) {
+          shift.head<2>() = kViewShift_m * offset.head<2>().normalized();
+        }
+        const Vec3 tcp = Vec3(p.x(), p.y(), h) + shift - offset;
         if (!e.robot_->inverseKinematicsNearest(topDownPose(tcp, yaw), *q)) continue;
         return carryTo(tcp, yaw);
       }

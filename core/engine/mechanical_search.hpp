@@ -58,8 +58,9 @@ struct EngineConfig {
   double carry_height_m = 0.45;
   /// Before each grasp decision the camera looks straight down on the target from this height
   /// above the table, the view the grasp policies are trained on (rfgrasp-train's cell: 0.6 m),
-  /// lower where the arm cannot reach it; each refusal turns the next view a quarter turn about
-  /// the target. 0: decide from wherever exploration ended.
+  /// lower where the arm cannot reach it; after each refusal the next view turns a quarter turn
+  /// about the target and looks down from 8 cm beside it. 0: decide from wherever exploration
+  /// ended.
   double grasp_view_height_m = 0.6;
   double grasp_depth_m = 0.02;     ///< how far below the top surface the fingertips close
   double grip_force_n = 60.0;

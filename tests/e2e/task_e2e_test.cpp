@@ -241,10 +241,16 @@ TEST_F(DaemonE2eTest, GraspPolicyRefusalsCountAsAttemptsAndTheTaskSaysWhy) {
       tag = Eigen::Vector3d(data["p_W"][0], data["p_W"][1], data["p_W"][2]);
     }
     if (e.type == "task.grasp_view") {
-      // Each decision is made looking straight down on the tag from the training height.
+      // Each decision is made looking straight down from the training height: on the tag
+      // first, then (after a refusal) 8 cm off it, past another side of what surrounds it.
       ASSERT_TRUE(tag) << "a grasp view before the tag was located";
       const Eigen::Vector3d c(data["camera_p_W"][0], data["camera_p_W"][1], data["camera_p_W"][2]);
-      EXPECT_LT((c - *tag).head<2>().norm(), 0.02) << e.data << " tag " << tag->transpose();
+      const double off = (c - *tag).head<2>().norm();
+      if (view_yaws.empty()) {
+        EXPECT_LT(off, 0.02) << e.data << " tag " << tag->transpose();
+      } else {
+        EXPECT_NEAR(off, 0.08, 0.025) << e.data << " tag " << tag->transpose();
+      }
       EXPECT_NEAR(c.z(), 0.6, 0.06) << e.data;
       view_yaws.push_back(data["tcp_yaw"].get<double>());
     }
@@ -256,8 +262,7 @@ TEST_F(DaemonE2eTest, GraspPolicyRefusalsCountAsAttemptsAndTheTaskSaysWhy) {
   }
   // Two refusals go back to exploring; the third reaches the limit and ends the task.
   EXPECT_EQ(refused, 3);
-  // One view per decision, each turned about the tag from the last (the camera sees the target
-  // from another side after a refusal).
+  // One view per decision, each turned about the tag from the last.
   ASSERT_EQ(view_yaws.size(), 3u);
   for (std::size_t i = 1; i < view_yaws.size(); ++i) {
     const double turn = std::abs(std::remainder(view_yaws[i] - view_yaws[i - 1], 2 * M_PI));
