@@ -10,6 +10,7 @@
 #include "core/config/cell_config.hpp"
 #include "daemon/cell.hpp"
 #include "plugins/loader/plugin_library.hpp"
+#include "tools/rfgrasp-bench/bench_cell_config.hpp"
 #include "tools/rfgrasp-bench/command_output.hpp"
 #include "tools/rfgrasp-train/evaluate.hpp"
 
@@ -37,12 +38,8 @@ Expected<std::string> runGraspBench(const GraspBenchOptions& o) {
   if (o.max_attempts < 1) {
     return fail(ErrorCode::kInvalidArgument, "--max-attempts must be at least 1");
   }
-  const std::string config_path =
-      o.config_path.empty() ? std::string(RFGRASP_SOURCE_DIR) + "/configs/cells/sim-default.yaml"
-                            : o.config_path;
-  auto cfg = config::loadCellConfig(config_path);
+  auto cfg = loadBenchCellConfig(o.config_path, o.plugin_dir);
   if (!cfg) return std::unexpected(cfg.error());
-  if (!o.plugin_dir.empty()) cfg->plugins.dir = o.plugin_dir;
   auto robot = daemon::loadRobot(*cfg);
   if (!robot) return std::unexpected(robot.error());
 

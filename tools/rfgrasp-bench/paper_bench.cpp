@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "daemon/cell.hpp"
+#include "tools/rfgrasp-bench/bench_cell_config.hpp"
 #include "tools/rfgrasp-bench/command_output.hpp"
 #include "tools/rfgrasp-bench/paper_report.hpp"
 
@@ -218,12 +219,8 @@ Expected<std::string> runPaperBench(const PaperBenchOptions& o) {
   if (o.trial_timeout_s <= 0) {
     return fail(ErrorCode::kInvalidArgument, "--trial-timeout must be positive");
   }
-  const std::string config_path =
-      o.config_path.empty() ? std::string(RFGRASP_SOURCE_DIR) + "/configs/cells/sim-default.yaml"
-                            : o.config_path;
-  auto cfg = config::loadCellConfig(config_path);
+  auto cfg = loadBenchCellConfig(o.config_path, o.plugin_dir);
   if (!cfg) return std::unexpected(cfg.error());
-  if (!o.plugin_dir.empty()) cfg->plugins.dir = o.plugin_dir;
   for (const std::string name : {"planner_rf_gbsp", "grasp_rf_dqn", "planner_gbsp", "grasp_color_dqn"}) {
     const fs::path so = fs::path(cfg->plugins.dir) / ("lib" + name + ".so");
     if (!fs::exists(so)) {
@@ -342,7 +339,7 @@ Expected<std::string> runPaperBench(const PaperBenchOptions& o) {
                       {"occlusion", o.occlusion},
                       {"scenarios", o.scenarios_dir},
                       {"trial_timeout_s", o.trial_timeout_s},
-                      {"config", config_path}}},
+                      {"config", cfg->source_path}}},
                     {"summary", toJson(summary)},
                     {"trials", trials_json}};
   {
