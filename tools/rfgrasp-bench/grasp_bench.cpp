@@ -110,7 +110,7 @@ Expected<std::string> runGraspBench(const GraspBenchOptions& o) {
     return out.dump(2);
   }
   std::string s = fmt::format(
-      "grasp-only episodes: seeds {}..{}, at most {} grasps each\n\n"
+      "grasp-only episodes: seeds {}..{}, at most {} attempts each\n\n"
       "| plugin | grasp_efficiency | target_success_rate | attempts_mean | inference_ms_median "
       "| refusals | wall |\n|---|---|---|---|---|---|---|\n",
       o.seed, o.seed + o.trials - 1, o.max_attempts);
@@ -125,7 +125,8 @@ Expected<std::string> runGraspBench(const GraspBenchOptions& o) {
         verdict(rf, e.inference_ms_median <= 150.0), e.refusals, r.wall_s);
   }
   s += "\nTargets (grasp_rf_dqn): efficiency >= 0.80, target success >= 0.95, inference <= 150 ms. "
-       "A refusal ends an episode: no grasp near the target was safe to execute.\n";
+       "A refusal (no grasp near the target was safe to execute) is an attempt that executes "
+       "nothing; the next decision looks from 8 cm beside the target, as the engine does.\n";
   return s;
 }
 
@@ -136,7 +137,7 @@ void addGraspCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--trials", opts->trials, "episodes per plugin")->capture_default_str();
   cmd->add_option("--seed", opts->seed, "first scene seed (9000 and up: evaluation seeds)")
       ->capture_default_str();
-  cmd->add_option("--max-attempts", opts->max_attempts, "grasps per episode")
+  cmd->add_option("--max-attempts", opts->max_attempts, "attempts (grasps and refusals) per episode")
       ->capture_default_str();
   cmd->add_option("--plugin", opts->plugins, "grasp plugins to run (repeatable)")
       ->capture_default_str();

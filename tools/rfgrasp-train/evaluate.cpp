@@ -13,6 +13,9 @@ using geometry::Vec3;
 
 namespace {
 
+/// The engine's camera shift after a refusal (core/engine/mechanical_search.cpp).
+constexpr double kViewShift_m = 0.08;
+
 /// The ground-truth grasp of the oracle diagnostic: above the target's centre, the fingers
 /// closing across its narrowest horizontal width (of the 16 rotations the network has).
 plugin::GraspDecision oracleGrasp(const sim::Object& target, const Vec3& p_W,
@@ -66,7 +69,7 @@ Expected<EvalResult> evaluatePolicy(const EvalConfig& config,
     // The RF noise of an episode depends on its seed alone, so that an episode reads the same
     // whatever the episodes before it did (and runs alone the same with --seed S --trials 1).
     std::mt19937_64 rng(seed ^ 0x5246u);
-    int attempts = 0;
+    int attempts = 0, refusals = 0;
     bool got = false;
     std::vector<plugin::TriedGrasp> failed;  // as the engine keeps it (GraspRequest::failed)
     while (attempts < config.max_attempts && !(*cell)->ended()) {
@@ -74,7 +77,14 @@ Expected<EvalResult> evaluatePolicy(const EvalConfig& config,
       if (!p) break;
       std::normal_distribution<double> noise(0.0, tc.rf_sigma_m);
       const Vec3 p_rf = *p + Vec3(noise(rng), noise(rng), 0.0);
-      auto maps = (*cell)->observe(p_rf);
+      // As the engine does: after each refusal the camera looks down from kViewShift_m beside
+      // the target, a quarter turn further round each time.
+      Vec3 shift = Vec3::Zero();
+      if (refusals > 0) {
+        const double a = (refusals - 1) * M_PI / 2;
+        shift = kViewShift_m * Vec3(std::cos(a), std::sin(a), 0.0);
+      }
+      auto maps = (*cell)->observe(p_rf, shift);
       if (!maps) return std::unexpected(maps.error());
       const sim::Object* target = (*cell)->scene().findObject((*cell)->scene().targets.front());
       if (target == nullptr) break;
@@ -95,10 +105,15 @@ Expected<EvalResult> evaluatePolicy(const EvalConfig& config,
                                std::chrono::steady_clock::now() - t0)
                                .count());
         if (!decided) {
-          // The engine fails the task here with the policy's message: the episode ends.
+          // The engine counts a refusal as an attempt and decides again from another view.
           ++res.refusals;
-          if (log) log(fmt::format("seed {}: the policy refused: {}", seed, decided.error().message));
-          break;
+          ++refusals;
+          ++attempts;
+          if (log) {
+            log(fmt::format("seed {} attempt {}: the policy refused: {}", seed, attempts,
+                            decided.error().message));
+          }
+          continue;
         }
         d = *decided;
       }

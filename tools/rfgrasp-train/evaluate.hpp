@@ -1,8 +1,8 @@
 #pragma once
 // Greedy evaluation of grasp policies on held-out scene seeds (9000 and up by convention):
-// episodes of at most max_attempts grasps in the simulated grasping cell, ended by grasping the
-// target, or by the policy refusing (no grasp it can execute safely; the engine fails the task
-// then). The policy is any plugin::GraspPolicy: a loaded plugin (rfgrasp-bench grasp) or the
+// episodes of at most max_attempts attempts in the simulated grasping cell, ended by grasping
+// the target. As in the engine, a refusal of the policy (no grasp it can execute safely) is an
+// attempt that executes nothing, and the next decision is made from a view beside the target. The policy is any plugin::GraspPolicy: a loaded plugin (rfgrasp-bench grasp) or the
 // weights in an in-process DqnGraspPolicy (rfgrasp-train --evaluate).
 
 #include <functional>
@@ -26,10 +26,10 @@ struct EvalConfig {
 
 struct EvalResult {
   int episodes = 0, targets = 0, grasps = 0, successful_grasps = 0;
-  int refusals = 0;                  ///< episodes the policy ended by refusing to grasp
+  int refusals = 0;                  ///< decisions the policy refused (attempts, not grasps)
   double grasp_efficiency = 0.0;     ///< grasps that lifted something / all grasps
   double target_success_rate = 0.0;  ///< episodes whose target was picked
-  double attempts_mean = 0.0;
+  double attempts_mean = 0.0;        ///< grasps and refusals per episode
   double inference_ms_median = 0.0;  ///< one decide() (16 rotations and the checks)
 };
 

@@ -52,7 +52,7 @@ std::optional<Vec3> SimGraspCell::targetPosition() const {
   return p->translation();
 }
 
-Expected<vision::Heightmaps> SimGraspCell::observe(const Vec3& center_W) {
+Expected<vision::Heightmaps> SimGraspCell::observe(const Vec3& center_W, const Vec3& camera_shift_W) {
   std::vector<sim::RenderPrimitive> prims;
   for (const sim::BodyState& b : world_->bodies()) {
     if (b.kind == sim::BodyKind::kArmLink || b.kind == sim::BodyKind::kFinger) continue;
@@ -65,7 +65,8 @@ Expected<vision::Heightmaps> SimGraspCell::observe(const Vec3& center_W) {
   R.col(1) = -Vec3::UnitX();
   R.col(2) = -Vec3::UnitZ();
   T_W_C.linear() = R;
-  T_W_C.translation() = Vec3(center_W.x(), center_W.y(), options_.camera_height_m);
+  T_W_C.translation() = Vec3(center_W.x() + camera_shift_W.x(), center_W.y() + camera_shift_W.y(),
+                             options_.camera_height_m);
   hw::CameraIntrinsics K;  // D415 colour-aligned depth, 640 x 480
   sim::RenderOptions ro;
   ro.depth_noise = options_.render_noise;

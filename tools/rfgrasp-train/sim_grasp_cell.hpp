@@ -60,8 +60,11 @@ class SimGraspCell {
                                                         std::uint64_t seed);
   ~SimGraspCell();
 
-  /// Heightmaps from one frame taken straight above `center_W` (x, y).
-  Expected<vision::Heightmaps> observe(const geometry::Vec3& center_W);
+  /// Heightmaps centred on `center_W` (x, y) from one frame taken straight down from
+  /// `camera_shift_W` (x, y) beside it (the engine's view after a refusal looks past another
+  /// side of the walls around the target).
+  Expected<vision::Heightmaps> observe(const geometry::Vec3& center_W,
+                                       const geometry::Vec3& camera_shift_W = geometry::Vec3::Zero());
   /// Executes a top-down grasp, scores it, then removes what was lifted (the world is rebuilt
   /// from the objects' current poses).
   Expected<GraspOutcome> execute(const plugin::GraspDecision& grasp);

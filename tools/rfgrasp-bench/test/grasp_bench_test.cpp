@@ -37,12 +37,11 @@ TEST(GraspBenchTest, TwoEpisodesPerPluginReportConsistentCounts) {
     const int refusals = p.at("refusals");
     EXPECT_LE(ok, grasps);
     EXPECT_LE(targets, 2);
-    EXPECT_LE(targets + refusals, 2);  // a refusal ends an episode without its target
-    EXPECT_LE(grasps, 2 * 10);
+    EXPECT_LE(grasps + refusals, 2 * 10);  // a refusal is an attempt that executes nothing
     EXPECT_DOUBLE_EQ(p.at("grasp_efficiency").get<double>(),
                      grasps ? static_cast<double>(ok) / grasps : 0.0);
     EXPECT_DOUBLE_EQ(p.at("target_success_rate").get<double>(), targets / 2.0);
-    EXPECT_DOUBLE_EQ(p.at("attempts_mean").get<double>(), grasps / 2.0);
+    EXPECT_DOUBLE_EQ(p.at("attempts_mean").get<double>(), (grasps + refusals) / 2.0);
     EXPECT_GT(p.at("inference_ms_median").get<double>(), 0.0);
   }
   std::filesystem::remove(out);
