@@ -568,15 +568,33 @@ Expected<hw::ExecutionResult> World::followTrajectory(const hw::JointTrajectory&
     return fail(ErrorCode::kInvalidArgument,
                 "trajectory does not start at the arm's current joint state (within 1e-3 rad)");
   }
-  // Joint-space tracking with the arm's velocity and acceleration limits: the commanded speed
-  // toward the reference is capped so that the arm can always brake in time (v <= sqrt(2 a d)).
+  // Path-synchronous tracking, as an industrial arm's trajectory interpolator does: all joints
+  // follow the reference together, and where the reference asks for more than the velocity or
+  // acceleration limits allow, its time runs slower for every joint (path_t advances by
+  // speed * dt, speed in [0, 1]) instead of each joint lagging on its own, which would take
+  // the tcp off a straight line. The speed also stays low enough to stop by the path's end.
   const double dt = w.options.timestep_s;
   const double duration = hw::trajectoryDuration(trajectory);
   const JointVector goal = trajectory.points.back().q;
+  const auto& pts = trajectory.points;
+  // For each segment k (points k-1 to k), the steepest joint slope from there to the end
+  // (rad per second of trajectory time), per joint: the path deceleration it allows.
+  std::vector<JointVector> steepest_after(pts.size() + 1, JointVector::Zero());
+  for (std::size_t k = pts.size(); k-- > 1;) {
+    const double span = pts[k].time_from_start_s - pts[k - 1].time_from_start_s;
+    const JointVector slope =
+        span > 0.0 ? JointVector(((pts[k].q - pts[k - 1].q) / span).cwiseAbs()) : JointVector::Zero();
+    steepest_after[k] = steepest_after[k + 1].cwiseMax(slope);
+  }
+  const auto segmentAt = [&](double path_t) {
+    const auto it = std::upper_bound(pts.begin(), pts.end(), path_t,
+                                     [](double t, const hw::TrajectoryPoint& p) { return t < p.time_from_start_s; });
+    return std::clamp<std::size_t>(static_cast<std::size_t>(it - pts.begin()), 1, pts.size());
+  };
   hw::ExecutionResult result;
-  double t = 0.0;
+  double t = 0.0, path_t = 0.0, speed = 0.0;
   bool stopping = false;
-  const double settle_limit = duration + 3.0;
+  const double settle_limit = 3.0 * duration + 5.0;
   while (true) {
     if (halt != nullptr && halt->load()) {
       w.arm.qd.setZero();
@@ -584,19 +602,71 @@ Expected<hw::ExecutionResult> World::followTrajectory(const hw::JointTrajectory&
       break;
     }
     if (!stopping && cancel != nullptr && cancel->load()) stopping = true;
-    const JointVector ref =
-        stopping ? w.arm.q : hw::sampleTrajectory(trajectory, std::min(t + dt, duration));
     JointVector v_cmd;
-    for (int j = 0; j < kArmDof; ++j) {
-      const double a = limits.acceleration_rad_s2[j];
-      const double err = ref[j] - w.arm.q[j];
-      double v = stopping ? 0.0 : err / dt;
-      const double brake = std::sqrt(2.0 * a * std::abs(goal[j] - w.arm.q[j]));
-      if (!stopping) v = std::clamp(v, -brake - 1e-9, brake + 1e-9);
-      v = std::clamp(v, -limits.velocity_rad_s[j], limits.velocity_rad_s[j]);
-      v = std::clamp(v, w.arm.qd[j] - a * dt, w.arm.qd[j] + a * dt);
-      v_cmd[j] = v;
+    bool synced = false;
+    if (!stopping) {
+      // The fastest path speed that can still stop by the end: the remaining trajectory time
+      // against the slowest deceleration the remaining segments allow.
+      const std::size_t seg = segmentAt(path_t);
+      const JointVector& steep = steepest_after[seg];
+      double decel = 1e9;
+      for (int j = 0; j < kArmDof; ++j) {
+        if (steep[j] > 1e-9) decel = std::min(decel, limits.acceleration_rad_s2[j] / steep[j]);
+      }
+      const double remaining = std::max(0.0, duration - path_t);
+      const double top = std::min(1.0, std::sqrt(2.0 * decel * remaining));
+      // Within the segment the command is linear in the speed s: v = c + s m. Each joint's
+      // velocity and acceleration limits bound s to an interval; take the fastest s of their
+      // intersection up to `top` (or the slowest one if braking to `top` is not possible).
+      const double span = pts[seg].time_from_start_s - pts[seg - 1].time_from_start_s;
+      const JointVector m = span > 0.0 ? JointVector((pts[seg].q - pts[seg - 1].q) / span)
+                                       : JointVector::Zero();
+      const JointVector c = (hw::sampleTrajectory(trajectory, path_t) - w.arm.q) / dt;
+      double lo = 0.0, hi = 1.0;
+      const auto bound = [&](double c_j, double m_j, double lower, double upper) {
+        // lower <= c_j + s m_j <= upper
+        if (std::abs(m_j) < 1e-12) {
+          if (c_j < lower - 1e-9 || c_j > upper + 1e-9) hi = -1.0;
+          return;
+        }
+        double a = (lower - c_j) / m_j, b = (upper - c_j) / m_j;
+        if (a > b) std::swap(a, b);
+        lo = std::max(lo, a);
+        hi = std::min(hi, b);
+      };
+      for (int j = 0; j < kArmDof; ++j) {
+        const double vmax = limits.velocity_rad_s[j], da = limits.acceleration_rad_s2[j] * dt;
+        bound(c[j], m[j], -vmax, vmax);
+        bound(c[j], m[j], w.arm.qd[j] - da, w.arm.qd[j] + da);
+      }
+      if (lo <= hi + 1e-12) {
+        speed = std::clamp(top, lo, std::max(lo, hi));
+        v_cmd = (hw::sampleTrajectory(trajectory, std::min(duration, path_t + speed * dt)) - w.arm.q) / dt;
+        for (int j = 0; j < kArmDof; ++j) {
+          const double a = limits.acceleration_rad_s2[j];
+          v_cmd[j] = std::clamp(v_cmd[j], -limits.velocity_rad_s[j], limits.velocity_rad_s[j]);
+          v_cmd[j] = std::clamp(v_cmd[j], w.arm.qd[j] - a * dt, w.arm.qd[j] + a * dt);
+        }
+        synced = true;
+      }
     }
+    if (!synced) {
+      // Stopping, or no speed keeps every joint on the reference this step (a corner between
+      // waypoints): each joint tracks it within its limits, braking to stop at the goal.
+      const JointVector ref =
+          stopping ? w.arm.q : hw::sampleTrajectory(trajectory, std::min(path_t + speed * dt, duration));
+      for (int j = 0; j < kArmDof; ++j) {
+        const double a = limits.acceleration_rad_s2[j];
+        const double err = ref[j] - w.arm.q[j];
+        double v = stopping ? 0.0 : err / dt;
+        const double brake = std::sqrt(2.0 * a * std::abs(goal[j] - w.arm.q[j]));
+        if (!stopping) v = std::clamp(v, -brake - 1e-9, brake + 1e-9);
+        v = std::clamp(v, -limits.velocity_rad_s[j], limits.velocity_rad_s[j]);
+        v = std::clamp(v, w.arm.qd[j] - a * dt, w.arm.qd[j] + a * dt);
+        v_cmd[j] = v;
+      }
+    }
+    if (!stopping) path_t = std::min(duration, path_t + speed * dt);
     w.arm.qd = v_cmd;
     w.arm.q += v_cmd * dt;
     w.placeArm();
@@ -614,7 +684,7 @@ Expected<hw::ExecutionResult> World::followTrajectory(const hw::JointTrajectory&
       result.status = hw::ExecutionResult::Status::kCanceled;
       break;
     }
-    if (!stopping && t >= duration && (goal - w.arm.q).cwiseAbs().maxCoeff() < 1e-5 &&
+    if (!stopping && path_t >= duration && (goal - w.arm.q).cwiseAbs().maxCoeff() < 1e-5 &&
         w.arm.qd.cwiseAbs().maxCoeff() < 1e-3) {
       w.arm.q = goal;
       w.arm.qd.setZero();

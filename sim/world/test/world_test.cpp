@@ -256,6 +256,51 @@ TEST_F(WorldTest, ArmRespectsAccelerationLimits) {
   EXPECT_GT(w->time_s() - t0, t + 0.9 * robot_.limits().velocity_rad_s[0] / 8.0);
 }
 
+// A straight tcp move timed for the velocity limits only (as the engine's moveLinear times it)
+// asks the joints for more acceleration than they have at its start. The arm must still keep
+// to the line, slowing the whole path rather than letting each joint lag on its own: with a
+// fixed wall 4 cm under the middle of the line, lagging joints dropped the tcp into it.
+TEST_F(WorldTest, AStraightMoveKeepsToItsLineWhenTheJointsCannotKeepUp) {
+  const Vec3 a(0.721, -0.365, 0.30), b(0.408, -0.409, 0.30);
+  Scene s;
+  Occluder block;
+  block.name = "block";
+  block.kind = OccluderKind::kWall;
+  block.size_m = Vec3(0.12, 0.05, 0.30 - 0.04);  // a wall along x, across the line's middle
+  const Vec3 mid = 0.5 * (a + b);
+  block.T_W_O = geometry::poseFromXyzRpy({mid.x(), mid.y(), 0.0}, {0, 0, 0});
+  s.occluders.push_back(block);
+  auto w = make(s);
+  ASSERT_TRUE(w);
+  ASSERT_EQ(moveTo(*w, topDown(a), 20).status, hw::ExecutionResult::Status::kCompleted);
+  ASSERT_EQ(moveTo(*w, geometry::poseFromXyzRpy(a, {kPi, 0.0, 1.374}), 20).status,
+            hw::ExecutionResult::Status::kCompleted);
+  const Pose start = robot_.tcpPose(w->armState().q);
+  const Pose end = topDown(b);
+  hw::JointTrajectory traj;
+  JointVector q = w->armState().q;
+  traj.points.push_back({q, 0.0});
+  double t = 0.0;
+  constexpr int kSteps = 24;
+  for (int k = 1; k <= kSteps; ++k) {
+    const double f = static_cast<double>(k) / kSteps;
+    Pose T = Pose::Identity();
+    T.translation() = (1 - f) * start.translation() + f * end.translation();
+    T.linear() = Eigen::Quaterniond(start.linear()).slerp(f, Eigen::Quaterniond(end.linear())).toRotationMatrix();
+    auto next = robot_.inverseKinematicsNearest(T, q);
+    ASSERT_TRUE(next) << next.error().message;
+    t += std::max(0.04, ((*next - q).cwiseAbs().array() / (0.5 * robot_.limits().velocity_rad_s.array())).maxCoeff());
+    traj.points.push_back({*next, t});
+    q = *next;
+  }
+  const double t0 = w->time_s();
+  auto r = w->followTrajectory(traj, nullptr);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(r->status, hw::ExecutionResult::Status::kCompleted) << r->fault.message;
+  EXPECT_TRUE(w->armState().q.isApprox(q, 1e-6));
+  EXPECT_GE(w->time_s() - t0, t - 1e-9);  // slower than the reference where it had to be
+}
+
 TEST_F(WorldTest, DeterministicForTheSameScene) {
   Scene s;
   s.objects.push_back(block("a", Vec3(0.05, 0.05, 0.05), {0.6, 0.0, 0.03}));
