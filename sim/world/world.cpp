@@ -589,7 +589,7 @@ Expected<hw::ExecutionResult> World::followTrajectory(const hw::JointTrajectory&
   const auto segmentAt = [&](double path_t) {
     const auto it = std::upper_bound(pts.begin(), pts.end(), path_t,
                                      [](double t, const hw::TrajectoryPoint& p) { return t < p.time_from_start_s; });
-    return std::clamp<std::size_t>(static_cast<std::size_t>(it - pts.begin()), 1, pts.size());
+    return std::clamp<std::size_t>(static_cast<std::size_t>(it - pts.begin()), 1, pts.size() - 1);
   };
   hw::ExecutionResult result;
   double t = 0.0, path_t = 0.0, speed = 0.0;
@@ -604,7 +604,7 @@ Expected<hw::ExecutionResult> World::followTrajectory(const hw::JointTrajectory&
     if (!stopping && cancel != nullptr && cancel->load()) stopping = true;
     JointVector v_cmd;
     bool synced = false;
-    if (!stopping) {
+    if (!stopping && pts.size() >= 2) {
       // The fastest path speed that can still stop by the end: the remaining trajectory time
       // against the slowest deceleration the remaining segments allow.
       const std::size_t seg = segmentAt(path_t);
