@@ -602,6 +602,12 @@ Expected<hw::ExecutionResult> World::followTrajectory(const hw::JointTrajectory&
       break;
     }
     if (!stopping && cancel != nullptr && cancel->load()) stopping = true;
+    // Joint j's command within its velocity limit and one step's acceleration from now.
+    const auto withinLimits = [&](int j, double v) {
+      const double da = limits.acceleration_rad_s2[j] * dt;
+      v = std::clamp(v, -limits.velocity_rad_s[j], limits.velocity_rad_s[j]);
+      return std::clamp(v, w.arm.qd[j] - da, w.arm.qd[j] + da);
+    };
     JointVector v_cmd;
     bool synced = false;
     if (!stopping && pts.size() >= 2) {
@@ -642,11 +648,7 @@ Expected<hw::ExecutionResult> World::followTrajectory(const hw::JointTrajectory&
       if (lo <= hi + 1e-12) {
         speed = std::clamp(top, lo, std::max(lo, hi));
         v_cmd = (hw::sampleTrajectory(trajectory, std::min(duration, path_t + speed * dt)) - w.arm.q) / dt;
-        for (int j = 0; j < kArmDof; ++j) {
-          const double a = limits.acceleration_rad_s2[j];
-          v_cmd[j] = std::clamp(v_cmd[j], -limits.velocity_rad_s[j], limits.velocity_rad_s[j]);
-          v_cmd[j] = std::clamp(v_cmd[j], w.arm.qd[j] - a * dt, w.arm.qd[j] + a * dt);
-        }
+        for (int j = 0; j < kArmDof; ++j) v_cmd[j] = withinLimits(j, v_cmd[j]);
         synced = true;
       }
     }
@@ -661,9 +663,7 @@ Expected<hw::ExecutionResult> World::followTrajectory(const hw::JointTrajectory&
         double v = stopping ? 0.0 : err / dt;
         const double brake = std::sqrt(2.0 * a * std::abs(goal[j] - w.arm.q[j]));
         if (!stopping) v = std::clamp(v, -brake - 1e-9, brake + 1e-9);
-        v = std::clamp(v, -limits.velocity_rad_s[j], limits.velocity_rad_s[j]);
-        v = std::clamp(v, w.arm.qd[j] - a * dt, w.arm.qd[j] + a * dt);
-        v_cmd[j] = v;
+        v_cmd[j] = withinLimits(j, v);
       }
     }
     if (!stopping) path_t = std::min(duration, path_t + speed * dt);

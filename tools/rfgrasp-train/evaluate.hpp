@@ -2,8 +2,9 @@
 // Greedy evaluation of grasp policies on held-out scene seeds (9000 and up by convention):
 // episodes of at most max_attempts attempts in the simulated grasping cell, ended by grasping
 // the target. As in the engine, a refusal of the policy (no grasp it can execute safely) is an
-// attempt that executes nothing, and the next decision is made from a view beside the target. The policy is any plugin::GraspPolicy: a loaded plugin (rfgrasp-bench grasp) or the
-// weights in an in-process DqnGraspPolicy (rfgrasp-train --evaluate).
+// attempt that executes nothing, and the next decision is made from a view beside the target.
+// The policy is any plugin::GraspPolicy: a loaded plugin (rfgrasp-bench grasp) or the weights
+// in an in-process DqnGraspPolicy (rfgrasp-train --evaluate).
 
 #include <functional>
 #include <string>

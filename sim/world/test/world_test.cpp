@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <optional>
 
 #include "core/hw/trajectory.hpp"
 
@@ -59,8 +60,12 @@ class WorldTest : public ::testing::Test {
     return w ? std::move(*w) : nullptr;
   }
 
-  // Moves the tcp along a straight line to `target` (IK at each waypoint, near the last).
-  hw::ExecutionResult moveTo(World& w, const Pose& target, int steps = 10) {
+  // A straight tcp line from the arm's pose to `target` (IK at each waypoint, near the last),
+  // each waypoint timed for `velocity_fraction` of the velocity limits and at least `min_dt_s`.
+  // Empty when a waypoint is out of reach.
+  std::optional<hw::JointTrajectory> straightLine(const World& w, const Pose& target, int steps,
+                                                  double velocity_fraction = 0.3,
+                                                  double min_dt_s = 0.05) const {
     const Pose start = robot_.tcpPose(w.armState().q);
     hw::JointTrajectory traj;
     JointVector q = w.armState().q;
@@ -75,15 +80,22 @@ class WorldTest : public ::testing::Test {
                        .toRotationMatrix();
       auto next = robot_.inverseKinematicsNearest(T, q);
       EXPECT_TRUE(next) << (next ? "" : next.error().message);
-      if (!next) return {};
-      const double dt = std::max(0.05, ((*next - q).cwiseAbs().array() /
-                                        (0.3 * robot_.limits().velocity_rad_s.array()))
-                                           .maxCoeff());
+      if (!next) return std::nullopt;
+      const double dt = std::max(min_dt_s, ((*next - q).cwiseAbs().array() /
+                                            (velocity_fraction * robot_.limits().velocity_rad_s.array()))
+                                               .maxCoeff());
       t += dt;
       traj.points.push_back({*next, t});
       q = *next;
     }
-    auto r = w.followTrajectory(traj, nullptr);
+    return traj;
+  }
+
+  // Moves the tcp along a straight line to `target`.
+  hw::ExecutionResult moveTo(World& w, const Pose& target, int steps = 10) {
+    const auto traj = straightLine(w, target, steps);
+    if (!traj) return {};
+    auto r = w.followTrajectory(*traj, nullptr);
     EXPECT_TRUE(r) << (r ? "" : r.error().message);
     return r ? *r : hw::ExecutionResult{};
   }
@@ -275,26 +287,13 @@ TEST_F(WorldTest, AStraightMoveKeepsToItsLineWhenTheJointsCannotKeepUp) {
   ASSERT_EQ(moveTo(*w, topDown(a), 20).status, hw::ExecutionResult::Status::kCompleted);
   ASSERT_EQ(moveTo(*w, geometry::poseFromXyzRpy(a, {kPi, 0.0, 1.374}), 20).status,
             hw::ExecutionResult::Status::kCompleted);
-  const Pose start = robot_.tcpPose(w->armState().q);
-  const Pose end = topDown(b);
-  hw::JointTrajectory traj;
-  JointVector q = w->armState().q;
-  traj.points.push_back({q, 0.0});
-  double t = 0.0;
-  constexpr int kSteps = 24;
-  for (int k = 1; k <= kSteps; ++k) {
-    const double f = static_cast<double>(k) / kSteps;
-    Pose T = Pose::Identity();
-    T.translation() = (1 - f) * start.translation() + f * end.translation();
-    T.linear() = Eigen::Quaterniond(start.linear()).slerp(f, Eigen::Quaterniond(end.linear())).toRotationMatrix();
-    auto next = robot_.inverseKinematicsNearest(T, q);
-    ASSERT_TRUE(next) << next.error().message;
-    t += std::max(0.04, ((*next - q).cwiseAbs().array() / (0.5 * robot_.limits().velocity_rad_s.array())).maxCoeff());
-    traj.points.push_back({*next, t});
-    q = *next;
-  }
+  // Timed as the engine's moveLinear times it: half the velocity limits, 0.04 s at least.
+  const auto traj = straightLine(*w, topDown(b), 24, 0.5, 0.04);
+  ASSERT_TRUE(traj);
+  const JointVector q = traj->points.back().q;
+  const double t = traj->points.back().time_from_start_s;
   const double t0 = w->time_s();
-  auto r = w->followTrajectory(traj, nullptr);
+  auto r = w->followTrajectory(*traj, nullptr);
   ASSERT_TRUE(r) << r.error().message;
   EXPECT_EQ(r->status, hw::ExecutionResult::Status::kCompleted) << r->fault.message;
   EXPECT_TRUE(w->armState().q.isApprox(q, 1e-6));
