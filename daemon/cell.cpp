@@ -62,6 +62,7 @@ Expected<sim::Scene> simScene(const config::CellConfig& cfg, const robot::RobotM
   g.initial_q_jitter_rad = 0.0;
   g.intrinsics = cfg.camera.intrinsics;
   g.camera_pose = [&robot](const JointVector& q) { return robot.cameraPose(q); };
+  keepCellLayout(cfg, g);
   return sim::generateScenario(g);
 }
 
@@ -80,11 +81,18 @@ engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scen
       if (e.default_bin.empty()) e.default_bin = bin.name;
     }
   }
-  // Set aside other items at the table's far corner, away from the bins.
-  e.set_aside_p_W = geometry::Vec3(cfg.workspace.bounds_W.min.x() + 0.1,
-                                   cfg.workspace.bounds_W.max.y() - 0.1,
-                                   cfg.workspace.table_height_m);
+  e.set_aside_p_W = setAsidePlace(cfg);
   return e;
+}
+
+geometry::Vec3 setAsidePlace(const config::CellConfig& cfg) {
+  return geometry::Vec3(cfg.workspace.bounds_W.min.x() + 0.1, cfg.workspace.bounds_W.max.y() - 0.1,
+                        cfg.workspace.table_height_m);
+}
+
+void keepCellLayout(const config::CellConfig& cfg, sim::GeneratorOptions& options) {
+  const geometry::Vec3 p = setAsidePlace(cfg);
+  options.keep_clear.push_back({p.x(), p.y(), kSetAsideClearRadius_m});
 }
 
 Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,

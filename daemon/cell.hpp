@@ -11,6 +11,7 @@
 #include "daemon/plugin_host.hpp"
 #include "daemon/task_service.hpp"
 #include "sim/drivers/sim_cell.hpp"
+#include "sim/scene/generator.hpp"
 
 namespace rfgrasp::daemon {
 
@@ -41,6 +42,16 @@ struct CellOverrides {
 Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
                                           std::shared_ptr<const robot::RobotModel> robot,
                                           PluginHost& plugins, const CellOverrides& overrides = {});
+
+/// Where the engine sets aside what it lifts by mistake: the table's far corner from the bins,
+/// 10 cm in from the workspace's edges.
+geometry::Vec3 setAsidePlace(const config::CellConfig& cfg);
+
+/// The generator's settings for a cell's scenes: the set-aside place kept clear, as a cell's
+/// layout keeps it, within kSetAsideClearRadius_m (room for an item; what spans more, such as
+/// an open box lifted by one wall, goes where the camera saw room for it).
+inline constexpr double kSetAsideClearRadius_m = 0.10;
+void keepCellLayout(const config::CellConfig& cfg, sim::GeneratorOptions& options);
 
 /// The engine's settings for a cell (bins from the scene when simulated).
 engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scene* scene);

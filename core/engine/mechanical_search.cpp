@@ -10,6 +10,7 @@
 #include "core/mapping/snapshot.hpp"
 #include "core/rf/epc.hpp"
 #include "core/rf/inventory.hpp"
+#include "core/vision/elevation_memory.hpp"
 #include "core/vision/projection.hpp"
 
 namespace rfgrasp::engine {
@@ -52,12 +53,31 @@ std::string jsonEscape(const std::string& s) {
   return out;
 }
 
-// Carrying: what the gripper holds crosses the highest thing seen by this much.
+// Carrying: what the gripper holds crosses the highest thing seen by this much, plus
+// kHangTilt of its hang: held off its centre of mass (an open box by one wall) it tilts, and
+// its lowest corner hangs lower than the grasp was above the table.
 constexpr double kCarryClearance_m = 0.04;
+constexpr double kHangTilt = 0.15;
+// Putting down: what the gripper holds is let go this far above what is under it.
+constexpr double kDropClearance_m = 0.03;
+// What the gripper holds spans at least this far from the fingers sideways, and at most the
+// larger (an open box lifted by one wall: up to its diagonal); see heldRadius. It is measured
+// on the surface the grasp closes on, down to kHeldSurfaceDrop_m below its top, plus a margin.
+constexpr double kHeldRadiusMin_m = 0.08;
+constexpr double kHeldRadiusMax_m = 0.45;
+constexpr double kHeldSurfaceDrop_m = 0.04;
+constexpr double kHeldRadiusMargin_m = 0.02;
+// The elevation memory's cells (vision::ElevationMemory).
+constexpr double kMemoryResolution_m = 0.01;
 // Grasp views after a refusal: the camera this far off the target (see moveToGraspView).
 constexpr double kViewShift_m = 0.08;
 // Setting aside: no nearer the target than this, so as not to bury it again.
 constexpr double kSetAsideAway_m = 0.25;
+// ... and where nothing seen rises above kFreeHeight_m within what is held plus this margin.
+constexpr double kSetAsideMargin_m = 0.02;
+constexpr double kFreeHeight_m = 0.02;
+// The cell's bins stand within this of their drop points (EngineConfig::bins).
+constexpr double kBinRadius_m = 0.2;
 
 Pose topDownPose(const Vec3& p_W, double yaw_rad) {
   Pose T = Pose::Identity();
@@ -169,12 +189,25 @@ struct MechanicalSearch::Run {
   // What the gripper holds may hang this far below the tcp (from the grasp down to the table,
   // the most it can); 0 with empty fingers.
   double held_hang_m = 0.0;
-  // The latest grasp decision's heightmaps: what the camera saw of the cell, for carrying and
-  // setting aside what the gripper holds.
-  std::optional<vision::Heightmaps> last_maps;
+  // ... and may reach this far sideways from the fingers (what it spans: see heldRadius).
+  double held_radius_m = 0.0;
+  // What every frame of this task saw of the table, for carrying and setting aside what the
+  // gripper holds: the grasp decision's heightmaps show only the latest views.
+  vision::ElevationMemory seen;
 
   Run(MechanicalSearch& engine, const TaskSpec& s, TaskObserver& o, const std::atomic<bool>& c)
-      : e(engine), spec(s), obs(o), cancel(c) {}
+      : e(engine), spec(s), obs(o), cancel(c), seen(memoryFor(engine.config_)) {}
+
+  static vision::ElevationMemory memoryFor(const EngineConfig& config) {
+    const auto& ws = config.workspace_W;
+    vision::HeightmapSpec grid;
+    grid.origin_W = Vec3(ws.min.x(), ws.min.y(), config.table_height_m);
+    grid.resolution_m = kMemoryResolution_m;
+    grid.width_px = std::max(1, static_cast<int>(std::ceil((ws.max.x() - ws.min.x()) / kMemoryResolution_m)));
+    grid.height_px = std::max(1, static_cast<int>(std::ceil((ws.max.y() - ws.min.y()) / kMemoryResolution_m)));
+    // The config's validation keeps the workspace finite and non-empty, so the grid is valid.
+    return *vision::ElevationMemory::create(grid);
+  }
 
   double elapsed() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -328,6 +361,9 @@ struct MechanicalSearch::Run {
     if (!q) return std::unexpected(faultHalt("arm did not report its joint state", q.error()));
     q_out = *q;
     frame->T_W_C = e.robot_->cameraPose(*q);
+    if (auto ok = seen.observe(*frame); !ok) {
+      return std::unexpected(faultHalt("camera frame unusable", ok.error()));
+    }
     return std::move(*frame);
   }
 
@@ -547,7 +583,6 @@ struct MechanicalSearch::Run {
         out.halt = Halt{TaskState::kFailed, "heightmaps: " + maps.error().message, false};
         return out;
       }
-      last_maps = *maps;
       plugin::GraspRequest greq;
       greq.maps = &*maps;
       greq.tag = belief(*est);
@@ -582,7 +617,8 @@ struct MechanicalSearch::Run {
             fmt::format("{{\"attempt\": {}, \"p_W\": [{:.4f}, {:.4f}, {:.4f}], \"yaw\": {:.3f}, "
                         "\"q_value\": {:.4f}}}",
                         out.attempts, p.x(), p.y(), p.z(), decision->yaw_rad, decision->q_value));
-      auto result = graspAt(p, decision->yaw_rad);
+      const double reach = vision::connectedReach(*maps, p, kHeldSurfaceDrop_m, kHeldRadiusMax_m);
+      auto result = graspAt(p, decision->yaw_rad, reach);
       if (result.halt) {
         out.halt = result.halt;
         return out;
@@ -668,7 +704,8 @@ struct MechanicalSearch::Run {
   };
 
   // Approach from above, descend, close, lift with RF read cycles for verification.
-  GraspResult graspAt(const Vec3& p, double yaw) {
+  // `reach`: how far what the fingers close on may span from them (vision::connectedReach).
+  GraspResult graspAt(const Vec3& p, double yaw, double reach) {
     GraspResult g;
     auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
     if (!opened) {
@@ -741,6 +778,7 @@ struct MechanicalSearch::Run {
       g.note = "the gripper closed on nothing";
     } else {
       held_hang_m = std::max(0.0, z0 - e.config_.table_height_m);
+      held_radius_m = std::clamp(reach + kHeldRadiusMargin_m, kHeldRadiusMin_m, kHeldRadiusMax_m);
     }
     return g;
   }
@@ -756,7 +794,8 @@ struct MechanicalSearch::Run {
     const Pose now = e.robot_->tcpPose(*q);
     const Vec3 from = now.translation();
     const double yaw_now = yawOf(now);
-    const double need = heldCarryHeight();
+    const vision::ElevationMemory::Area corridor = seen.along(from, p, heldRadius());
+    const double need = heldCarryHeight(corridor);
     for (double z = std::max({e.config_.carry_height_m, need, p.z(), from.z()});
          z >= std::max({from.z(), p.z(), need}) - 1e-9; z -= 0.05) {
       const Pose up = topDownPose(Vec3(from.x(), from.y(), z), yaw_now);
@@ -773,28 +812,33 @@ struct MechanicalSearch::Run {
       return Halt{TaskState::kFailed,
                   fmt::format("cannot carry what the gripper holds to [{:.3f} {:.3f} {:.3f}]: it "
                               "may hang {:.2f} m below the fingers and the cell rises to {:.2f} "
-                              "m, so the tcp must cross at {:.2f} m, out of the arm's reach there",
-                              p.x(), p.y(), p.z(), held_hang_m, sceneTop(), need),
+                              "m on the way, so the tcp must cross at {:.2f} m, out of the arm's "
+                              "reach there",
+                              p.x(), p.y(), p.z(), held_hang_m, heightUnder(corridor), need),
                   false};
     }
     return moveTo(topDownPose(p, yaw));  // nothing higher is reachable: as before
   }
 
-  // The highest cell the camera saw at the latest grasp decision, above the table (0 before any).
-  double sceneTop() const {
-    float top = 0.0f;
-    if (last_maps) {
-      for (std::size_t i = 0; i < last_maps->height_m.size(); ++i) {
-        if (i < last_maps->known.size() && last_maps->known[i]) top = std::max(top, last_maps->height_m[i]);
-      }
-    }
+  // How far what the gripper holds may reach sideways from the fingers: the surface it was
+  // grasped on as the grasp's heightmaps showed it (an open box held by one wall spans its whole
+  // width from the fingers), kHeldRadiusMin_m with empty fingers.
+  double heldRadius() const { return held_hang_m > 0.0 ? held_radius_m : kHeldRadiusMin_m; }
+
+  // The height above the table of what stands in `area`: the highest seen there, or, where some
+  // of it was never seen, the highest seen anywhere (what was not seen may be as tall).
+  double heightUnder(const vision::ElevationMemory::Area& area) const {
+    double top = area.max_height_m;
+    if (area.unseen > 0) top = std::max(top, static_cast<double>(seen.maxHeight()));
     return top;
   }
 
-  // The tcp height at which what the gripper holds clears everything seen: 0 with empty fingers.
-  double heldCarryHeight() const {
+  // The tcp height at which what the gripper holds clears `area` (the way it is carried): 0
+  // with empty fingers.
+  double heldCarryHeight(const vision::ElevationMemory::Area& area) const {
     if (held_hang_m <= 0.0) return 0.0;
-    return e.config_.table_height_m + sceneTop() + held_hang_m + kCarryClearance_m;
+    return e.config_.table_height_m + heightUnder(area) + (1.0 + kHangTilt) * held_hang_m +
+           kCarryClearance_m;
   }
 
   // The camera straight above `p`, looking down, grasp_view_height_m above the table or lower
@@ -858,17 +902,28 @@ struct MechanicalSearch::Run {
     return std::nullopt;
   }
 
+  // Carries what the gripper holds to above `p` and lets go, no lower than where it clears
+  // what was seen below (it may hang held_hang_m under the fingers). The memory then counts the
+  // spot as occupied, until the camera sees it again.
   std::optional<Halt> dropAt(const Vec3& p) {
-    if (auto h = carryTo(p)) return during("carrying the item", *h);
+    const double radius = heldRadius();
+    const double under = seen.along(p, p, radius).max_height_m;
+    const Vec3 release(p.x(), p.y(),
+                       std::max(p.z(), e.config_.table_height_m + under +
+                                           (1.0 + kHangTilt) * held_hang_m + kDropClearance_m));
+    if (auto h = carryTo(release)) return during("carrying the item", *h);
     auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
     if (!opened) return faultHalt("gripper fault", opened.error());
+    seen.markOccupied(p, radius, static_cast<float>(under + std::max(held_hang_m, 0.05)));
     held_hang_m = 0.0;
     return std::nullopt;
   }
 
-  // Puts what the gripper holds down away from the target: at the configured place, or where
-  // that is occupied (as the latest heightmaps saw it) or out of reach at the carry height, at
-  // the nearest free spot of the workspace, at least kSetAsideAway_m from the target.
+  // Puts what the gripper holds down away from the target (at least kSetAsideAway_m from it):
+  // at the configured place or else the nearest spot of the workspace where the camera saw
+  // nothing standing within reach of what is held; where it saw no such spot whole, the
+  // nearest whose seen part is clear (the configured place first: the cell's layout keeps it
+  // clear). Spots out of the arm's reach at the height the carry needs are passed over.
   std::optional<Halt> setAside(const Vec3& target_W) {
     const double lift = e.config_.approach_height_m + 0.05;
     const Vec3 preferred = e.config_.set_aside_p_W;
@@ -884,36 +939,37 @@ struct MechanicalSearch::Run {
     });
     auto q = currentQ();
     if (!q) return faultHalt("arm did not report its joint state", q.error());
-    const double cross = std::max(e.config_.carry_height_m, heldCarryHeight());
-    for (const Vec3& spot : spots) {
-      if ((spot - target_W).head<2>().norm() < kSetAsideAway_m) continue;
-      if (!spotIsFree(spot)) continue;
-      const Vec3 drop = spot + Vec3(0, 0, lift);
-      if (!e.robot_->inverseKinematicsNearest(topDownPose(Vec3(drop.x(), drop.y(), cross), 0.0), *q) ||
-          !e.robot_->inverseKinematicsNearest(topDownPose(drop, 0.0), *q)) {
-        continue;
+    const Vec3 from = e.robot_->tcpPose(*q).translation();
+    const double footprint = heldRadius() + kSetAsideMargin_m;
+    for (const bool whole_seen : {true, false}) {
+      for (const Vec3& spot : spots) {
+        if ((spot - target_W).head<2>().norm() < kSetAsideAway_m) continue;
+        if (nearBin(spot, footprint)) continue;
+        const vision::ElevationMemory::Area area = seen.along(spot, spot, footprint);
+        if (area.max_height_m > kFreeHeight_m) continue;
+        // The configured place needs no look (the cell's layout keeps it clear); another spot
+        // does, up to the shadows of a few cells.
+        if (whole_seen && &spot != &spots.front() && area.unseen > area.cells / 10) continue;
+        const Vec3 drop = spot + Vec3(0, 0, lift);
+        const double cross = std::max(e.config_.carry_height_m,
+                                      heldCarryHeight(seen.along(from, drop, heldRadius())));
+        if (!e.robot_->inverseKinematicsNearest(topDownPose(Vec3(drop.x(), drop.y(), cross), 0.0), *q) ||
+            !e.robot_->inverseKinematicsNearest(topDownPose(drop, 0.0), *q)) {
+          continue;
+        }
+        return dropAt(drop);
       }
-      return dropAt(drop);
     }
     return dropAt(preferred + Vec3(0, 0, lift));  // nothing better seen: the configured place
   }
 
-  // Nothing the latest heightmaps saw rises more than 2 cm within 8 cm of `spot` (cells the
-  // camera did not see count as free: the configured place is kept clear by the cell's layout).
-  bool spotIsFree(const Vec3& spot) const {
-    if (!last_maps) return true;
-    const auto& m = *last_maps;
-    const int half = static_cast<int>(std::ceil(0.08 / m.resolution_m));
-    const int c0 = static_cast<int>(std::floor((spot.x() - m.origin_W.x()) / m.resolution_m));
-    const int r0 = static_cast<int>(std::floor((spot.y() - m.origin_W.y()) / m.resolution_m));
-    for (int r = r0 - half; r <= r0 + half; ++r) {
-      for (int c = c0 - half; c <= c0 + half; ++c) {
-        if (r < 0 || c < 0 || r >= m.height_px || c >= m.width_px) continue;
-        const std::size_t i = m.index(r, c);
-        if (i < m.known.size() && m.known[i] && m.height_m[i] > 0.02f) return false;
-      }
+  // Whether a disc of `radius` about `spot` may reach one of the cell's bins (each up to
+  // kBinRadius_m about its drop point), seen or not.
+  bool nearBin(const Vec3& spot, double radius) const {
+    for (const auto& [name, drop] : e.config_.bins) {
+      if ((spot - drop).head<2>().norm() < radius + kBinRadius_m) return true;
     }
-    return true;
+    return false;
   }
 
   std::optional<Halt> placeInBin(const std::string& bin_name) {

@@ -2,8 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 namespace rfgrasp::vision {
 
@@ -122,6 +125,50 @@ Expected<Heightmaps> buildHeightmaps(std::span<const hw::RgbdFrame> frames,
   }
   fillMissing(maps, spec.max_fill_passes, spec.fill_rgb);
   return maps;
+}
+
+double connectedReach(const Heightmaps& maps, const geometry::Vec3& p_W, double drop_m,
+                      double max_radius_m) {
+  if (maps.empty()) return 0.0;
+  const double res = maps.resolution_m;
+  const int c0 = static_cast<int>(std::floor((p_W.x() - maps.origin_W.x()) / res));
+  const int r0 = static_cast<int>(std::floor((p_W.y() - maps.origin_W.y()) / res));
+  if (c0 < 0 || r0 < 0 || c0 >= maps.width_px || r0 >= maps.height_px) return 0.0;
+  // The seed: the highest cell within 1 cm (the surface the fingers close on).
+  const int near = std::max(1, static_cast<int>(std::lround(0.01 / res)));
+  int seed_r = r0, seed_c = c0;
+  for (int r = std::max(0, r0 - near); r <= std::min(maps.height_px - 1, r0 + near); ++r) {
+    for (int c = std::max(0, c0 - near); c <= std::min(maps.width_px - 1, c0 + near); ++c) {
+      if (maps.height_m[maps.index(r, c)] > maps.height_m[maps.index(seed_r, seed_c)]) {
+        seed_r = r;
+        seed_c = c;
+      }
+    }
+  }
+  const float floor_m = maps.height_m[maps.index(seed_r, seed_c)] - static_cast<float>(drop_m);
+  const double max_r2 = max_radius_m * max_radius_m;
+  std::vector<std::uint8_t> visited(maps.height_m.size(), 0);
+  std::vector<std::pair<int, int>> stack{{seed_r, seed_c}};
+  visited[maps.index(seed_r, seed_c)] = 1;
+  double reach2 = 0.0;
+  while (!stack.empty()) {
+    const auto [r, c] = stack.back();
+    stack.pop_back();
+    const Eigen::Vector2d d = (maps.pixelCenter_W(r, c) - p_W).head<2>();
+    reach2 = std::max(reach2, d.squaredNorm());
+    for (int dr = -1; dr <= 1; ++dr) {
+      for (int dc = -1; dc <= 1; ++dc) {
+        const int rr = r + dr, cc = c + dc;
+        if (rr < 0 || cc < 0 || rr >= maps.height_px || cc >= maps.width_px) continue;
+        const std::size_t i = maps.index(rr, cc);
+        if (visited[i] || maps.height_m[i] < floor_m) continue;
+        if ((maps.pixelCenter_W(rr, cc) - p_W).head<2>().squaredNorm() > max_r2) continue;
+        visited[i] = 1;
+        stack.emplace_back(rr, cc);
+      }
+    }
+  }
+  return std::sqrt(reach2);
 }
 
 int fillMissing(Heightmaps& maps, int max_passes, const std::array<std::uint8_t, 3>& fill_rgb) {

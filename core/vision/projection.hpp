@@ -50,6 +50,14 @@ Expected<Heightmaps> buildHeightmaps(std::span<const hw::RgbdFrame> frames,
 /// unreached and were set to bare table.
 int fillMissing(Heightmaps& maps, int max_passes, const std::array<std::uint8_t, 3>& fill_rgb);
 
+/// How far (in x, y) from `p_W` reaches the surface that the highest cell within 1 cm of it
+/// belongs to: the cells connected to that cell (8-neighbourhood) that stand at least as high as
+/// it less `drop_m`, searched out to `max_radius_m`. What a gripper closing at p_W may lift with
+/// it spans about this far (an open box's rim: the whole box; an item on a pile: the item and
+/// what is as high next to it). 0 where p_W lies off the map.
+double connectedReach(const Heightmaps& maps, const geometry::Vec3& p_W, double drop_m,
+                      double max_radius_m);
+
 /// A size_px x size_px window of `maps` centred (to the nearest pixel corner) at center_W.
 /// Pixels outside `maps` are bare table: height 0, rgb 0, known 0.
 Heightmaps cropHeightmaps(const Heightmaps& maps, const geometry::Vec3& center_W, int size_px);

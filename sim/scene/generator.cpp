@@ -168,6 +168,12 @@ class Builder {
     }
     const double reach = r.c.norm();
     if (reach < 0.33 || reach > 0.82) return false;
+    for (const ClearArea& a : opt_.keep_clear) {
+      // The distance from the disc's centre to the rectangle, in the rectangle's frame.
+      const Vec2 d = Vec2(a.x_m, a.y_m) - r.c;
+      const Vec2 local(std::abs(d.dot(ux)), std::abs(d.dot(uy)));
+      if ((local - r.half).cwiseMax(Vec2::Zero()).norm() < a.radius_m + margin) return false;
+    }
     for (const Rect2& other : reserved_) {
       if (rectsOverlap(r, other, margin)) return false;
     }

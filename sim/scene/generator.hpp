@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "core/common/error.hpp"
 #include "core/hw/types.hpp"
@@ -31,6 +32,14 @@ enum class TargetOcclusion {
   kFull,     ///< none of it is
 };
 
+/// A disc of the table that nothing may cover (a cell's set-aside place, kept clear by its
+/// layout), world x, y and radius in metres.
+struct ClearArea {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double radius_m = 0.0;
+};
+
 /// Returns T_W_C (optical frame) for a joint state; robot::RobotModel::cameraPose fits.
 using CameraPoseFn = std::function<Pose(const JointVector&)>;
 
@@ -48,10 +57,12 @@ struct GeneratorOptions {
   double initial_q_jitter_rad = 0.08;
   CameraPoseFn camera_pose;         ///< empty: nominalCameraPose
   hw::CameraIntrinsics intrinsics;  ///< of the wrist camera (D415 default)
-  int max_attempts = 400;           ///< layouts tried before giving up
+  int max_attempts = 2000;          ///< layouts tried before giving up (each takes well under 1 ms)
   /// Some bins and walls are metal, which blocks UHF reads (a target inside one cannot be
   /// localized at all). false: plastic instead, RF-transparent like the paper's cardboard boxes.
   bool metal_occluders = true;
+  /// No occluder, bin or object covers any of these.
+  std::vector<ClearArea> keep_clear;
 
   GeneratorOptions();
 };

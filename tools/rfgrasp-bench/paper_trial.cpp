@@ -39,6 +39,7 @@ Expected<sim::Scene> trialScene(const TrialSpec& spec, const TrialEnvironment& e
   g.intrinsics = env.cell.camera.intrinsics;
   const auto robot = env.robot;
   g.camera_pose = [robot](const JointVector& q) { return robot->cameraPose(q); };
+  daemon::keepCellLayout(env.cell, g);
   auto scene = sim::generateScenario(g);
   if (!scene) return std::unexpected(scene.error().withContext(spec.scenario));
   return scene;

@@ -81,6 +81,45 @@ TEST(GeneratorTest, WithoutMetalOccludersNoneIsMetal) {
   for (const auto& o : without->occluders) EXPECT_NE(o.material, Material::kMetal) << o.name;
 }
 
+// How near an occluder's footprint (its box in the table plane) comes to (x, y).
+double footprintDistance(const Occluder& o, double x, double y) {
+  const Vec3 local = o.T_W_O.inverse() * Vec3(x, y, 0.0);
+  const Eigen::Vector2d out =
+      (local.head<2>().cwiseAbs() - 0.5 * o.size_m.head<2>()).cwiseMax(Eigen::Vector2d::Zero());
+  return out.norm();
+}
+
+TEST(GeneratorTest, KeepsClearAreasClear) {
+  // The paper's densest setting, with the table's far corner kept for setting items aside.
+  const ClearArea corner{0.35, 0.5, 0.15};
+  int covered_without = 0;
+  for (std::uint64_t seed = 9500; seed < 9510; ++seed) {
+    GeneratorOptions opt;
+    opt.num_occluders = 5;
+    opt.seed = seed;
+    auto free_layout = generateScenario(opt);
+    ASSERT_TRUE(free_layout) << free_layout.error().message;
+    for (const auto& o : free_layout->occluders) {
+      covered_without += footprintDistance(o, corner.x_m, corner.y_m) < corner.radius_m ? 1 : 0;
+    }
+    opt.keep_clear = {corner};
+    auto kept = generateScenario(opt);
+    ASSERT_TRUE(kept) << kept.error().message;
+    std::vector<Occluder> all = kept->occluders;
+    all.insert(all.end(), kept->place_bins.begin(), kept->place_bins.end());
+    for (const auto& o : all) {
+      EXPECT_GE(footprintDistance(o, corner.x_m, corner.y_m), corner.radius_m)
+          << "seed " << seed << ": " << o.name;
+    }
+    for (const auto& obj : kept->objects) {
+      EXPECT_GE((obj.T_W_O.translation().head<2>() - Eigen::Vector2d(corner.x_m, corner.y_m)).norm(),
+                corner.radius_m)
+          << "seed " << seed << ": " << obj.name;
+    }
+  }
+  EXPECT_GT(covered_without, 0) << "no layout reached the corner anyway: the test shows nothing";
+}
+
 TEST(GeneratorTest, RejectsImpossibleOptions) {
   GeneratorOptions opt;
   opt.num_occluders = 6;

@@ -1,0 +1,60 @@
+#pragma once
+// What the wrist camera has seen of the table over a task: a coarse 2.5-D elevation map (as a
+// mobile robot keeps of the terrain it drives over) holding each cell's height above the table
+// at its latest observation. A frame overwrites the cells it sees, so something taken away is
+// gone once the camera looks there again; cells it does not see keep what was seen before.
+//
+// The engine carries and sets aside what the gripper holds by it: a grasp decision's heightmaps
+// show only what the latest few views saw, and a bin or a wall out of those views is still there.
+
+#include <cstdint>
+#include <vector>
+
+#include "core/common/error.hpp"
+#include "core/hw/types.hpp"
+#include "core/vision/heightmap.hpp"
+#include "core/vision/projection.hpp"
+
+namespace rfgrasp::vision {
+
+class ElevationMemory {
+ public:
+  /// The grid of `spec` (its fill settings are not used: unseen cells stay unseen).
+  /// kInvalidArgument for a bad spec.
+  static Expected<ElevationMemory> create(const HeightmapSpec& spec);
+
+  /// Overwrites every cell that a point of `frame` falls into with that frame's highest point
+  /// there. A frame that sees none of the grid changes nothing. kInvalidArgument for a frame
+  /// whose buffers do not match its intrinsics.
+  Expected<void> observe(const hw::RgbdFrame& frame);
+
+  /// Records that something up to `height_m` tall now stands within `radius_m` of `center_W`
+  /// (what the gripper just put down there, before the camera has seen it).
+  void markOccupied(const geometry::Vec3& center_W, double radius_m, float height_m);
+
+  struct Area {
+    float max_height_m = 0.0f;  ///< over the seen cells; 0 when none was seen
+    int cells = 0;              ///< cells of the grid within the area
+    int unseen = 0;             ///< of those, never seen
+  };
+  /// The cells whose centres lie within `radius_m` (in x, y) of the segment from `a_W` to
+  /// `b_W` (a = b: a disc). Parts of the area off the grid count for nothing.
+  [[nodiscard]] Area along(const geometry::Vec3& a_W, const geometry::Vec3& b_W,
+                           double radius_m) const;
+
+  /// The highest seen cell's height above the table (0 when nothing was seen).
+  [[nodiscard]] float maxHeight() const;
+
+  /// Forgets everything seen.
+  void clear();
+
+  [[nodiscard]] const Heightmaps& map() const { return map_; }
+
+ private:
+  explicit ElevationMemory(const HeightmapSpec& spec);
+
+  HeightmapSpec spec_;
+  Heightmaps map_;  // height_m and known only
+};
+
+}  // namespace rfgrasp::vision

@@ -1,0 +1,109 @@
+#include "core/vision/elevation_memory.hpp"
+
+#include <gtest/gtest.h>
+
+#include "core/vision/test/top_down_scene.hpp"
+
+namespace rfgrasp::vision {
+namespace {
+
+using geometry::Vec3;
+using testing::BoxScene;
+using testing::renderTopDown;
+
+// 1 cm cells over x in [0.40, 1.00], y in [-0.30, 0.30].
+HeightmapSpec coarseSpec() {
+  HeightmapSpec s;
+  s.origin_W = Vec3(0.40, -0.30, 0.0);
+  s.resolution_m = 0.01;
+  s.width_px = 60;
+  s.height_px = 60;
+  return s;
+}
+
+class ElevationMemoryTest : public ::testing::Test {
+ protected:
+  ElevationMemory memory_ = *ElevationMemory::create(coarseSpec());
+  BoxScene box_;                // 0.05 m tall at x [0.60, 0.66], y [0.00, 0.04]
+  Vec3 eye_{0.63, 0.02, 0.45};  // sees about x [0.47, 0.79], y [-0.10, 0.14]
+};
+
+TEST_F(ElevationMemoryTest, RemembersWhatWasSeenAndNothingElse) {
+  const auto before = memory_.along(box_.min, box_.max, 0.01);
+  EXPECT_GT(before.cells, 0);
+  EXPECT_EQ(before.unseen, before.cells);
+  EXPECT_EQ(before.max_height_m, 0.0f);
+  EXPECT_EQ(memory_.maxHeight(), 0.0f);
+
+  ASSERT_TRUE(memory_.observe(renderTopDown(box_, eye_)));
+  EXPECT_NEAR(memory_.maxHeight(), 0.05, 1e-5);
+  const auto on_box = memory_.along(Vec3(0.63, 0.02, 0), Vec3(0.63, 0.02, 0), 0.01);
+  EXPECT_EQ(on_box.unseen, 0);
+  EXPECT_NEAR(on_box.max_height_m, 0.05, 1e-5);
+  // A line that passes 5 cm beside the box sees only table.
+  const auto beside = memory_.along(Vec3(0.50, 0.09, 0), Vec3(0.75, 0.09, 0), 0.02);
+  EXPECT_EQ(beside.unseen, 0);
+  EXPECT_NEAR(beside.max_height_m, 0.0, 1e-5);
+  // A line 2 cm in front of the box meets it with a 3.5 cm radius, not with a 1.5 cm one.
+  EXPECT_NEAR(memory_.along(Vec3(0.50, -0.02, 0), Vec3(0.63, -0.02, 0), 0.035).max_height_m,
+              0.05, 1e-5);
+  EXPECT_NEAR(memory_.along(Vec3(0.50, -0.02, 0), Vec3(0.63, -0.02, 0), 0.015).max_height_m,
+              0.0, 1e-5);
+  // Out of that view: never seen.
+  const auto far = memory_.along(Vec3(0.95, -0.25, 0), Vec3(0.95, -0.25, 0), 0.03);
+  EXPECT_GT(far.cells, 0);
+  EXPECT_EQ(far.unseen, far.cells);
+}
+
+TEST_F(ElevationMemoryTest, ALaterViewOverwritesOnlyTheCellsItSees) {
+  ASSERT_TRUE(memory_.observe(renderTopDown(box_, eye_)));
+  // The box is taken away; a narrow view (about 5 x 4 cm around it) sees bare table there.
+  BoxScene gone;
+  gone.min = Vec3(5, 5, 0);
+  gone.max = Vec3(5.1, 5.1, 0.1);
+  ASSERT_TRUE(memory_.observe(renderTopDown(gone, eye_, 96, 72, 900.0)));
+  EXPECT_NEAR(memory_.along(Vec3(0.63, 0.02, 0), Vec3(0.63, 0.02, 0), 0.01).max_height_m, 0.0,
+              1e-5);
+  // A box where the narrow view does not reach is still remembered from the wide one.
+  BoxScene two;
+  two.min = Vec3(0.50, -0.08, 0.0);
+  two.max = Vec3(0.53, -0.05, 0.12);
+  memory_.clear();
+  ASSERT_TRUE(memory_.observe(renderTopDown(two, eye_)));
+  ASSERT_TRUE(memory_.observe(renderTopDown(gone, eye_, 96, 72, 900.0)));
+  EXPECT_NEAR(memory_.along(Vec3(0.515, -0.065, 0), Vec3(0.515, -0.065, 0), 0.01).max_height_m,
+              0.12, 1e-5);
+}
+
+TEST_F(ElevationMemoryTest, AViewOffTheGridChangesNothing) {
+  ASSERT_TRUE(memory_.observe(renderTopDown(box_, eye_)));
+  ASSERT_TRUE(memory_.observe(renderTopDown(box_, Vec3(3.0, 3.0, 0.45))));
+  EXPECT_NEAR(memory_.along(Vec3(0.63, 0.02, 0), Vec3(0.63, 0.02, 0), 0.01).max_height_m, 0.05,
+              1e-5);
+}
+
+TEST_F(ElevationMemoryTest, MarkedPlacesCountAsSeenAndOccupied) {
+  memory_.markOccupied(Vec3(0.90, 0.20, 0), 0.05, 0.2f);
+  const auto spot = memory_.along(Vec3(0.90, 0.20, 0), Vec3(0.90, 0.20, 0), 0.04);
+  EXPECT_EQ(spot.unseen, 0);
+  EXPECT_NEAR(spot.max_height_m, 0.2, 1e-6);
+  // Only the disc: 8 cm away is still unseen.
+  const auto next = memory_.along(Vec3(0.90, 0.08, 0), Vec3(0.90, 0.08, 0), 0.02);
+  EXPECT_EQ(next.unseen, next.cells);
+}
+
+TEST(ElevationMemoryErrorsTest, BadGridsAndFramesAreRefused) {
+  HeightmapSpec bad = coarseSpec();
+  bad.resolution_m = 0.0;
+  EXPECT_FALSE(ElevationMemory::create(bad));
+  auto memory = ElevationMemory::create(coarseSpec());
+  ASSERT_TRUE(memory);
+  hw::RgbdFrame f = renderTopDown(BoxScene{}, Vec3(0.63, 0.02, 0.45), 32, 24);
+  f.depth_m.pop_back();
+  auto r = memory->observe(f);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("depth"), std::string::npos) << r.error().message;
+}
+
+}  // namespace
+}  // namespace rfgrasp::vision
