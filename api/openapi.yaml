@@ -85,7 +85,8 @@ paths:
         safe grasp from this view; counts as an attempt, the task explores again),
         task.grasp_view (the camera looks straight down on the target before a grasp decision:
         camera_p_W, tcp_yaw), task.grasp_view_unreachable (no such view in reach; the decision
-        uses the current one),
+        uses the current one), task.set_aside_failed (what came up by mistake cannot be carried
+        anywhere in reach: it is put back where it was lifted from and the task grasps again),
         task.finished, cell.estop, cell.fault, cell.reset, plugin.swapped, plugin.reload_failed.
       parameters:
         - {in: header, name: Last-Event-ID, schema: {type: integer}}

@@ -53,9 +53,9 @@ std::string jsonEscape(const std::string& s) {
   return out;
 }
 
-// Carrying: what the gripper holds crosses the highest thing seen by this much, plus
-// kHangTilt of its hang: held off its centre of mass (an open box by one wall) it tilts, and
-// its lowest corner hangs lower than the grasp was above the table.
+// Carrying: what the gripper holds crosses the highest thing seen by this much, plus, where the
+// arm reaches that high, kHangTilt of its hang: held off its centre of mass (an open box by one
+// wall) it tilts, and its lowest corner hangs lower than the grasp was above the table.
 constexpr double kCarryClearance_m = 0.04;
 constexpr double kHangTilt = 0.15;
 // Putting down: what the gripper holds is let go this far above what is under it.
@@ -673,8 +673,18 @@ struct MechanicalSearch::Run {
           event("grasped_other", fmt::format("{{\"attempt\": {}}}", out.attempts));
           enter(Phase::kPlacing);
           if (auto h = setAside(est->p_W)) {
-            out.halt = h;
-            return out;
+            if (h->cell_fault || h->state == TaskState::kCanceled) {
+              out.halt = h;
+              return out;
+            }
+            // Nowhere it can be carried: back where it was lifted from, and another grasp.
+            event("set_aside_failed", fmt::format("{{\"attempt\": {}, \"why\": \"{}\"}}",
+                                                  out.attempts, jsonEscape(h->reason)));
+            if (auto back = putBack(p, decision->yaw_rad)) {
+              out.halt = back;
+              return out;
+            }
+            failed_grasps.push_back({decision->p_W, decision->yaw_rad});
           }
         }
       } else {
@@ -795,8 +805,9 @@ struct MechanicalSearch::Run {
     const Vec3 from = now.translation();
     const double yaw_now = yawOf(now);
     const vision::ElevationMemory::Area corridor = seen.along(from, p, heldRadius());
-    const double need = heldCarryHeight(corridor);
-    for (double z = std::max({e.config_.carry_height_m, need, p.z(), from.z()});
+    const double want = heldCarryHeight(corridor, true);
+    const double need = heldCarryHeight(corridor, false);
+    for (double z = std::max({e.config_.carry_height_m, want, p.z(), from.z()});
          z >= std::max({from.z(), p.z(), need}) - 1e-9; z -= 0.05) {
       const Pose up = topDownPose(Vec3(from.x(), from.y(), z), yaw_now);
       const Pose over = topDownPose(Vec3(p.x(), p.y(), z), yaw);
@@ -833,12 +844,12 @@ struct MechanicalSearch::Run {
     return top;
   }
 
-  // The tcp height at which what the gripper holds clears `area` (the way it is carried): 0
-  // with empty fingers.
-  double heldCarryHeight(const vision::ElevationMemory::Area& area) const {
+  // The tcp height at which what the gripper holds clears `area` (the way it is carried), with
+  // the margin for its tilt or without: 0 with empty fingers.
+  double heldCarryHeight(const vision::ElevationMemory::Area& area, bool tilt) const {
     if (held_hang_m <= 0.0) return 0.0;
-    return e.config_.table_height_m + heightUnder(area) + (1.0 + kHangTilt) * held_hang_m +
-           kCarryClearance_m;
+    return e.config_.table_height_m + heightUnder(area) +
+           (tilt ? 1.0 + kHangTilt : 1.0) * held_hang_m + kCarryClearance_m;
   }
 
   // The camera straight above `p`, looking down, grasp_view_height_m above the table or lower
@@ -902,6 +913,25 @@ struct MechanicalSearch::Run {
     return std::nullopt;
   }
 
+  // Lowers what the gripper holds straight back to where the grasp at `p` lifted it (it is
+  // still above that spot), lets go and rises again. Contact on the way down ends the descent
+  // there: what it rested on may have settled.
+  std::optional<Halt> putBack(const Vec3& p, double yaw) {
+    bool contact = false;
+    const Vec3 rest = p + Vec3(0, 0, kDropClearance_m);
+    if (auto h = moveLinear(topDownPose(rest, yaw), true, &contact)) {
+      return during("putting the item back", *h);
+    }
+    auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
+    if (!opened) return faultHalt("gripper fault", opened.error());
+    held_hang_m = 0.0;
+    const Vec3 above = p + Vec3(0, 0, e.config_.approach_height_m);
+    if (auto h = moveLinear(topDownPose(above, yaw), true)) {
+      return during("the retreat from putting the item back", *h);
+    }
+    return std::nullopt;
+  }
+
   // Carries what the gripper holds to above `p` and lets go, no lower than where it clears
   // what was seen below (it may hang held_hang_m under the fingers). The memory then counts the
   // spot as occupied, until the camera sees it again.
@@ -939,7 +969,8 @@ struct MechanicalSearch::Run {
     });
     auto q = currentQ();
     if (!q) return faultHalt("arm did not report its joint state", q.error());
-    const Vec3 from = e.robot_->tcpPose(*q).translation();
+    const Pose now = e.robot_->tcpPose(*q);
+    const Vec3 from = now.translation();
     const double footprint = heldRadius() + kSetAsideMargin_m;
     for (const bool whole_seen : {true, false}) {
       for (const Vec3& spot : spots) {
@@ -951,9 +982,11 @@ struct MechanicalSearch::Run {
         // does, up to the shadows of a few cells.
         if (whole_seen && &spot != &spots.front() && area.unseen > area.cells / 10) continue;
         const Vec3 drop = spot + Vec3(0, 0, lift);
-        const double cross = std::max(e.config_.carry_height_m,
-                                      heldCarryHeight(seen.along(from, drop, heldRadius())));
-        if (!e.robot_->inverseKinematicsNearest(topDownPose(Vec3(drop.x(), drop.y(), cross), 0.0), *q) ||
+        const double cross =
+            std::max(e.config_.carry_height_m,
+                     heldCarryHeight(seen.along(from, drop, heldRadius()), false));
+        if (!e.robot_->inverseKinematicsNearest(topDownPose(Vec3(from.x(), from.y(), cross), yawOf(now)), *q) ||
+            !e.robot_->inverseKinematicsNearest(topDownPose(Vec3(drop.x(), drop.y(), cross), 0.0), *q) ||
             !e.robot_->inverseKinematicsNearest(topDownPose(drop, 0.0), *q)) {
           continue;
         }
