@@ -16,13 +16,9 @@ ElevationMemory::ElevationMemory(const HeightmapSpec& spec) : spec_(spec) {
 }
 
 Expected<ElevationMemory> ElevationMemory::create(const HeightmapSpec& spec) {
-  // buildHeightmaps checks the spec too, but a bad one should fail here, not at the first frame.
-  if (!(spec.resolution_m > 0.0) || !std::isfinite(spec.resolution_m) || spec.width_px <= 0 ||
-      spec.height_px <= 0 || spec.width_px > 20000 || spec.height_px > 20000 ||
-      !spec.origin_W.allFinite()) {
-    return fail(ErrorCode::kInvalidArgument,
-                "elevation memory: the grid needs a positive resolution, 1..20000 cells a side "
-                "and a finite origin");
+  // A bad grid fails here, not at the first frame.
+  if (auto ok = checkHeightmapSpec(spec); !ok) {
+    return std::unexpected(ok.error().withContext("elevation memory"));
   }
   return ElevationMemory(spec);
 }
@@ -35,16 +31,11 @@ void ElevationMemory::clear() {
 }
 
 Expected<void> ElevationMemory::observe(const hw::RgbdFrame& frame) {
+  if (auto ok = checkRgbdFrame(frame); !ok) return ok;
   auto seen = buildHeightmaps(std::span<const hw::RgbdFrame>(&frame, 1), spec_);
-  if (!seen) {
-    // No point of the frame on the grid (the camera looked away): nothing to update.
-    if (frame.depth_m.size() == static_cast<std::size_t>(frame.intrinsics.width_px) *
-                                    frame.intrinsics.height_px &&
-        frame.rgb.size() == 3 * frame.depth_m.size()) {
-      return {};
-    }
-    return std::unexpected(seen.error());
-  }
+  // With the grid and the frame sound, the only failure left: no point of the frame on the
+  // grid (the camera looked away), so nothing to update.
+  if (!seen) return {};
   for (std::size_t i = 0; i < map_.known.size(); ++i) {
     if (!seen->known[i]) continue;
     map_.known[i] = 1;
@@ -62,34 +53,43 @@ std::array<int, 2> cellRange(double lo, double hi, double origin, double res, in
   return {a, b};
 }
 
+// Calls visit(index) for each cell of `map` whose centre lies within `radius_m` (in x, y) of the
+// segment from a_W to b_W (a disc where they coincide).
+template <class Visit>
+void forEachCellNear(const Heightmaps& map, const geometry::Vec3& a_W, const geometry::Vec3& b_W,
+                     double radius_m, Visit visit) {
+  const Eigen::Vector2d a = a_W.head<2>(), b = b_W.head<2>();
+  const Eigen::Vector2d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double r = std::max(0.0, radius_m);
+  const double res = map.resolution_m;
+  const auto cols = cellRange(std::min(a.x(), b.x()) - r, std::max(a.x(), b.x()) + r,
+                              map.origin_W.x(), res, map.width_px);
+  const auto rows = cellRange(std::min(a.y(), b.y()) - r, std::max(a.y(), b.y()) + r,
+                              map.origin_W.y(), res, map.height_px);
+  for (int row = rows[0]; row <= rows[1]; ++row) {
+    for (int col = cols[0]; col <= cols[1]; ++col) {
+      const Eigen::Vector2d p = map.pixelCenter_W(row, col).head<2>();
+      const double s = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+      if ((p - (a + s * ab)).norm() > r) continue;
+      visit(map.index(row, col));
+    }
+  }
+}
+
 }  // namespace
 
 ElevationMemory::Area ElevationMemory::along(const geometry::Vec3& a_W,
                                              const geometry::Vec3& b_W, double radius_m) const {
   Area area;
-  const Eigen::Vector2d a = a_W.head<2>(), b = b_W.head<2>();
-  const Eigen::Vector2d ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double r = std::max(0.0, radius_m);
-  const double res = map_.resolution_m;
-  const auto cols = cellRange(std::min(a.x(), b.x()) - r, std::max(a.x(), b.x()) + r,
-                              map_.origin_W.x(), res, map_.width_px);
-  const auto rows = cellRange(std::min(a.y(), b.y()) - r, std::max(a.y(), b.y()) + r,
-                              map_.origin_W.y(), res, map_.height_px);
-  for (int row = rows[0]; row <= rows[1]; ++row) {
-    for (int col = cols[0]; col <= cols[1]; ++col) {
-      const Eigen::Vector2d p = map_.pixelCenter_W(row, col).head<2>();
-      const double s = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-      if ((p - (a + s * ab)).norm() > r) continue;
-      const std::size_t i = map_.index(row, col);
-      ++area.cells;
-      if (!map_.known[i]) {
-        ++area.unseen;
-        continue;
-      }
-      area.max_height_m = std::max(area.max_height_m, map_.height_m[i]);
+  forEachCellNear(map_, a_W, b_W, radius_m, [&](std::size_t i) {
+    ++area.cells;
+    if (!map_.known[i]) {
+      ++area.unseen;
+      return;
     }
-  }
+    area.max_height_m = std::max(area.max_height_m, map_.height_m[i]);
+  });
   return area;
 }
 
@@ -103,20 +103,10 @@ float ElevationMemory::maxHeight() const {
 
 void ElevationMemory::markOccupied(const geometry::Vec3& center_W, double radius_m,
                                    float height_m) {
-  const double r = std::max(0.0, radius_m);
-  const double res = map_.resolution_m;
-  const auto cols = cellRange(center_W.x() - r, center_W.x() + r, map_.origin_W.x(), res,
-                              map_.width_px);
-  const auto rows = cellRange(center_W.y() - r, center_W.y() + r, map_.origin_W.y(), res,
-                              map_.height_px);
-  for (int row = rows[0]; row <= rows[1]; ++row) {
-    for (int col = cols[0]; col <= cols[1]; ++col) {
-      if ((map_.pixelCenter_W(row, col) - center_W).head<2>().norm() > r) continue;
-      const std::size_t i = map_.index(row, col);
-      map_.height_m[i] = map_.known[i] ? std::max(map_.height_m[i], height_m) : height_m;
-      map_.known[i] = 1;
-    }
-  }
+  forEachCellNear(map_, center_W, center_W, radius_m, [&](std::size_t i) {
+    map_.height_m[i] = map_.known[i] ? std::max(map_.height_m[i], height_m) : height_m;
+    map_.known[i] = 1;
+  });
 }
 
 }  // namespace rfgrasp::vision

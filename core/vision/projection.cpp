@@ -33,9 +33,7 @@ HeightmapSpec HeightmapSpec::square(const geometry::Vec3& center_W, int size_px,
   return s;
 }
 
-namespace {
-
-Expected<void> checkSpec(const HeightmapSpec& spec) {
+Expected<void> checkHeightmapSpec(const HeightmapSpec& spec) {
   if (!(spec.resolution_m > 0.0) || !std::isfinite(spec.resolution_m)) {
     return fail(ErrorCode::kInvalidArgument,
                 fmt::format("heightmap resolution_m must be positive, got {}", spec.resolution_m));
@@ -52,7 +50,7 @@ Expected<void> checkSpec(const HeightmapSpec& spec) {
   return {};
 }
 
-Expected<void> checkFrame(const hw::RgbdFrame& f, std::size_t index) {
+Expected<void> checkRgbdFrame(const hw::RgbdFrame& f, std::size_t index) {
   const auto& K = f.intrinsics;
   if (K.width_px <= 0 || K.height_px <= 0 || !(K.fx_px > 0) || !(K.fy_px > 0)) {
     return fail(ErrorCode::kInvalidArgument,
@@ -69,14 +67,12 @@ Expected<void> checkFrame(const hw::RgbdFrame& f, std::size_t index) {
   return {};
 }
 
-}  // namespace
-
 Expected<Heightmaps> buildHeightmaps(std::span<const hw::RgbdFrame> frames,
                                      const HeightmapSpec& spec) {
-  if (auto ok = checkSpec(spec); !ok) return std::unexpected(ok.error());
+  if (auto ok = checkHeightmapSpec(spec); !ok) return std::unexpected(ok.error());
   if (frames.empty()) return fail(ErrorCode::kInvalidArgument, "no RGB-D frames to project");
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    if (auto ok = checkFrame(frames[i], i); !ok) return std::unexpected(ok.error());
+    if (auto ok = checkRgbdFrame(frames[i], i); !ok) return std::unexpected(ok.error());
   }
 
   Heightmaps maps;

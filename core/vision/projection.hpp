@@ -41,6 +41,14 @@ struct HeightmapSpec {
                               double resolution_m = 0.002, double table_z_m = 0.0);
 };
 
+/// kInvalidArgument, saying what to fix, for a spec without a positive resolution, with a side
+/// outside 1..20000 pixels or a non-finite origin.
+Expected<void> checkHeightmapSpec(const HeightmapSpec& spec);
+
+/// kInvalidArgument for a frame (number `index` in the messages) whose intrinsics lack a
+/// positive size or focal lengths, or whose buffers do not match them.
+Expected<void> checkRgbdFrame(const hw::RgbdFrame& frame, std::size_t index = 0);
+
 /// Projects the frames onto the spec's grid. kInvalidArgument for a bad spec, a frame whose
 /// buffers do not match its intrinsics, or frames of which no valid point lands in the grid.
 Expected<Heightmaps> buildHeightmaps(std::span<const hw::RgbdFrame> frames,
