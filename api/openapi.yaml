@@ -87,7 +87,10 @@ paths:
         camera_p_W, tcp_yaw), task.grasp_view_unreachable (no such view in reach; the decision
         uses the current one), task.set_aside_failed (what came up by mistake cannot be carried
         anywhere in reach: it is put back where it was lifted from and the task grasps again),
-        task.finished, cell.estop, cell.fault, cell.reset, plugin.swapped, plugin.reload_failed.
+        task.carry_look (part of the way to where the held item goes was never seen, or only
+        guessed where something was put down, and the crossing it would need is out of reach:
+        the camera looks along the way first; from, to, unknown_cells), task.finished,
+        cell.estop, cell.fault, cell.reset, plugin.swapped, plugin.reload_failed.
       parameters:
         - {in: header, name: Last-Event-ID, schema: {type: integer}}
       responses:

@@ -62,7 +62,7 @@ Expected<sim::Scene> simScene(const config::CellConfig& cfg, const robot::RobotM
   g.initial_q_jitter_rad = 0.0;
   g.intrinsics = cfg.camera.intrinsics;
   g.camera_pose = [&robot](const JointVector& q) { return robot.cameraPose(q); };
-  keepCellLayout(cfg, g);
+  keepCellLayout(cfg, robot, g);
   return sim::generateScenario(g);
 }
 
@@ -90,9 +90,30 @@ geometry::Vec3 setAsidePlace(const config::CellConfig& cfg) {
                         cfg.workspace.table_height_m);
 }
 
-void keepCellLayout(const config::CellConfig& cfg, sim::GeneratorOptions& options) {
+void keepCellLayout(const config::CellConfig& cfg, const robot::RobotModel& robot,
+                    sim::GeneratorOptions& options) {
   const geometry::Vec3 p = setAsidePlace(cfg);
   options.keep_clear.push_back({p.x(), p.y(), kSetAsideClearRadius_m});
+  // Above the approach: the lift after the grasp goes higher still.
+  const double approach_m = engine::EngineConfig{}.approach_height_m + 0.05;
+  options.reachable = [&robot, home = cfg.robot.home_q_rad, approach_m](const geometry::Vec3& p_W) {
+    return reachableFromAbove(robot, home, p_W, approach_m);
+  };
+}
+
+bool reachableFromAbove(const robot::RobotModel& robot, const JointVector& seed_q,
+                        const geometry::Vec3& p_W, double approach_m) {
+  for (int k = 0; k < 8; ++k) {
+    geometry::Pose T = geometry::Pose::Identity();
+    T.linear() = (Eigen::AngleAxisd(k * geometry::kPi / 8, geometry::Vec3::UnitZ()) *
+                  Eigen::AngleAxisd(geometry::kPi, geometry::Vec3::UnitX()))
+                     .toRotationMatrix();
+    T.translation() = p_W;
+    if (!robot.inverseKinematicsNearest(T, seed_q)) continue;
+    T.translation().z() += approach_m;
+    if (robot.inverseKinematicsNearest(T, seed_q)) return true;
+  }
+  return false;
 }
 
 Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,

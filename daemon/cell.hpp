@@ -49,9 +49,17 @@ geometry::Vec3 setAsidePlace(const config::CellConfig& cfg);
 
 /// The generator's settings for a cell's scenes: the set-aside place kept clear, as a cell's
 /// layout keeps it, within kSetAsideClearRadius_m (room for an item; what spans more, such as
-/// an open box lifted by one wall, goes where the camera saw room for it).
+/// an open box lifted by one wall, goes where the camera saw room for it); and the target where
+/// `robot` reaches it straight from above, from the engine's approach height (reachableFromAbove).
+/// `robot` must outlive the use of `options`.
 inline constexpr double kSetAsideClearRadius_m = 0.10;
-void keepCellLayout(const config::CellConfig& cfg, sim::GeneratorOptions& options);
+void keepCellLayout(const config::CellConfig& cfg, const robot::RobotModel& robot,
+                    sim::GeneratorOptions& options);
+
+/// Whether the tcp reaches p_W pointing down, and approach_m straight above it, at one yaw at
+/// least (of 8 over half a turn: the gripper is symmetric).
+bool reachableFromAbove(const robot::RobotModel& robot, const JointVector& seed_q,
+                        const geometry::Vec3& p_W, double approach_m);
 
 /// The engine's settings for a cell (bins from the scene when simulated).
 engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scene* scene);

@@ -69,6 +69,10 @@ constexpr double kHeldSurfaceDrop_m = 0.04;
 constexpr double kHeldRadiusMargin_m = 0.02;
 // The elevation memory's cells (vision::ElevationMemory).
 constexpr double kMemoryResolution_m = 0.01;
+// Frames taken with something held leave this much around what is held out of the memory.
+constexpr double kHeldViewMargin_m = 0.03;
+// A carry across a way partly never seen looks along it at most this often (lookAlongTheWay).
+constexpr int kWayLooks = 4;
 // Grasp views after a refusal: the camera this far off the target (see moveToGraspView).
 constexpr double kViewShift_m = 0.08;
 // Setting aside: no nearer the target than this, so as not to bury it again.
@@ -361,7 +365,14 @@ struct MechanicalSearch::Run {
     if (!q) return std::unexpected(faultHalt("arm did not report its joint state", q.error()));
     q_out = *q;
     frame->T_W_C = e.robot_->cameraPose(*q);
-    if (auto ok = seen.observe(*frame); !ok) {
+    // What the gripper holds hangs in view below the fingers; the cells under it keep what was
+    // seen of them before.
+    std::optional<vision::ElevationMemory::Disc> held;
+    if (held_hang_m > 0.0) {
+      held = vision::ElevationMemory::Disc{e.robot_->tcpPose(*q).translation(),
+                                           heldRadius() + kHeldViewMargin_m};
+    }
+    if (auto ok = seen.observe(*frame, held); !ok) {
       return std::unexpected(faultHalt("camera frame unusable", ok.error()));
     }
     return std::move(*frame);
@@ -713,7 +724,12 @@ struct MechanicalSearch::Run {
     std::vector<rf::HeldCycle> cycles;
   };
 
-  // Approach from above, descend, close, lift with RF read cycles for verification.
+  static constexpr const char* kLiftResisted =
+      "the lift met resistance: the fingers held or caught on something that does not come up "
+      "(a wall or a rim)";
+
+  // Approach from above, descend, close, lift with RF read cycles for verification. What does
+  // not come up, or a lift out of reach, is let go of: a failed attempt, not the end of the task.
   // `reach`: how far what the fingers close on may span from them (vision::connectedReach).
   GraspResult graspAt(const Vec3& p, double yaw, double reach) {
     GraspResult g;
@@ -733,7 +749,11 @@ struct MechanicalSearch::Run {
     }
     bool contact = false;
     if (auto h = moveLinear(topDownPose(p, yaw), true, &contact)) {
-      g.halt = during("the descent to the grasp", *h);
+      if (h->cell_fault || h->state == TaskState::kCanceled) {
+        g.halt = during("the descent to the grasp", *h);
+      } else {
+        g.note = "the descent is out of reach: " + h->reason;
+      }
       return g;
     }
     if (contact) {
@@ -752,15 +772,33 @@ struct MechanicalSearch::Run {
       return g;
     }
     // Lift in steps, reading at each so that the tag's motion can be compared with the tcp's.
+    // A stop on the way up means the fingers hold something that does not come (a bin's or a
+    // box's wall) or caught on one: let go and back out, a failed attempt.
+    const auto letGo = [&](std::string why) {
+      g.note = std::move(why);
+      auto released = e.dev_.gripper.open(e.config_.grip_speed_m_s);
+      if (!released) {
+        g.halt = faultHalt("gripper fault", released.error());
+        return g;
+      }
+      if (auto h = moveLinear(topDownPose(above, yaw), true)) {
+        g.halt = during("the retreat from the grasp", *h);
+      }
+      return g;
+    };
     const int n = std::max(2, e.config_.verification_cycles);
     const double z0 = p.z();
     for (int k = 0; k < n; ++k) {
       if (k > 0) {
         const double z = z0 + e.config_.verification_step_m * k;
-        if (auto h = moveLinear(topDownPose(Vec3(p.x(), p.y(), z), yaw), false, nullptr, 4)) {
-          g.halt = during("the lift", *h);
-          return g;
+        if (auto h = moveLinear(topDownPose(Vec3(p.x(), p.y(), z), yaw), true, &contact, 4)) {
+          if (h->cell_fault || h->state == TaskState::kCanceled) {
+            g.halt = during("the lift", *h);
+            return g;
+          }
+          return letGo("the lift is out of reach: " + h->reason);
         }
+        if (contact) return letGo(kLiftResisted);
       }
       auto reads = read(e.config_.verification_cycle_s);
       if (!reads) {
@@ -774,11 +812,24 @@ struct MechanicalSearch::Run {
       }
       g.cycles.push_back({*reads, e.robot_->tcpPose(*q)});
     }
-    const double z1 = std::max(e.config_.lift_height_m, z0 + e.config_.verification_step_m * n);
-    if (auto h = moveLinear(topDownPose(Vec3(p.x(), p.y(), z1), yaw), false, nullptr, 6)) {
-      g.halt = during("the lift", *h);
-      return g;
+    // Up to the lift height, or as near it as the arm reaches here (the carry goes on from
+    // there, as high as it needs and can).
+    const double z_lifted = z0 + e.config_.verification_step_m * (n - 1);
+    double z1 = std::max(e.config_.lift_height_m, z0 + e.config_.verification_step_m * n);
+    if (auto q_lifted = currentQ()) {
+      while (z1 > z_lifted + 0.02 &&
+             !e.robot_->inverseKinematicsNearest(topDownPose(Vec3(p.x(), p.y(), z1), yaw), *q_lifted)) {
+        z1 -= 0.02;
+      }
     }
+    if (auto h = moveLinear(topDownPose(Vec3(p.x(), p.y(), z1), yaw), true, &contact, 6)) {
+      if (h->cell_fault || h->state == TaskState::kCanceled) {
+        g.halt = during("the lift", *h);
+        return g;
+      }
+      return letGo("the lift is out of reach: " + h->reason);
+    }
+    if (contact) return letGo(kLiftResisted);
     auto state = e.dev_.gripper.state();
     if (!state) {
       g.halt = faultHalt("gripper fault", state.error());
@@ -798,37 +849,117 @@ struct MechanicalSearch::Run {
   // occluders and bins on the way (a joint-space move could sweep them through a wall). The
   // carry height is the configured one or, where the arm cannot reach that high at both ends,
   // the highest that it can; with none, a joint-space move as before.
+  //
+  // Where part of the way was never seen, what is there counts as tall as the tallest thing
+  // seen (heightUnder), and where the gripper put something down, as tall as it may be; when
+  // that puts the crossing out of reach with something held, the arm first looks along the way
+  // (lookAlongTheWay), up to kWayLooks times, and plans again.
   std::optional<Halt> carryTo(const Vec3& p, double yaw = 0.0) {
-    auto q = currentQ();
-    if (!q) return faultHalt("arm did not report its joint state", q.error());
-    const Pose now = e.robot_->tcpPose(*q);
-    const Vec3 from = now.translation();
-    const double yaw_now = yawOf(now);
-    const vision::ElevationMemory::Area corridor = seen.along(from, p, heldRadius());
-    const double want = heldCarryHeight(corridor, true);
-    const double need = heldCarryHeight(corridor, false);
-    for (double z = std::max({e.config_.carry_height_m, want, p.z(), from.z()});
-         z >= std::max({from.z(), p.z(), need}) - 1e-9; z -= 0.05) {
-      const Pose up = topDownPose(Vec3(from.x(), from.y(), z), yaw_now);
-      const Pose over = topDownPose(Vec3(p.x(), p.y(), z), yaw);
-      if (!e.robot_->inverseKinematicsNearest(up, *q) ||
-          !e.robot_->inverseKinematicsNearest(over, *q)) {
-        continue;
+    for (int look = 0;; ++look) {
+      auto q = currentQ();
+      if (!q) return faultHalt("arm did not report its joint state", q.error());
+      const Pose now = e.robot_->tcpPose(*q);
+      const Vec3 from = now.translation();
+      const double yaw_now = yawOf(now);
+      const vision::ElevationMemory::Area corridor = seen.along(from, p, heldRadius());
+      const double want = heldCarryHeight(corridor, true);
+      const double need = heldCarryHeight(corridor, false);
+      for (double z = std::max({e.config_.carry_height_m, want, p.z(), from.z()});
+           z >= std::max({from.z(), p.z(), need}) - 1e-9; z -= 0.05) {
+        const Pose up = topDownPose(Vec3(from.x(), from.y(), z), yaw_now);
+        const Pose over = topDownPose(Vec3(p.x(), p.y(), z), yaw);
+        if (!e.robot_->inverseKinematicsNearest(up, *q) ||
+            !e.robot_->inverseKinematicsNearest(over, *q)) {
+          continue;
+        }
+        if (auto h = moveLinear(up, false, nullptr, 6)) return h;
+        if (auto h = moveLinear(over, false, nullptr, 24)) return h;
+        return moveLinear(topDownPose(p, yaw), false, nullptr, 6);
       }
-      if (auto h = moveLinear(up, false, nullptr, 6)) return h;
-      if (auto h = moveLinear(over, false, nullptr, 24)) return h;
-      return moveLinear(topDownPose(p, yaw), false, nullptr, 6);
-    }
-    if (need > 0.0) {
+      if (need <= 0.0) return moveTo(topDownPose(p, yaw));  // nothing higher is reachable
+      if (corridor.unseen + corridor.marked > 0 && look < kWayLooks) {
+        auto looked = lookAlongTheWay(p);
+        if (!looked) return looked.error();
+        if (*looked) continue;
+      }
       return Halt{TaskState::kFailed,
                   fmt::format("cannot carry what the gripper holds to [{:.3f} {:.3f} {:.3f}]: it "
                               "may hang {:.2f} m below the fingers and the cell rises to {:.2f} "
-                              "m on the way, so the tcp must cross at {:.2f} m, out of the arm's "
-                              "reach there",
-                              p.x(), p.y(), p.z(), held_hang_m, heightUnder(corridor), need),
+                              "m on the way{}, so the tcp must cross at {:.2f} m, out of the "
+                              "arm's reach there",
+                              p.x(), p.y(), p.z(), held_hang_m, heightUnder(corridor),
+                              corridor.unseen > 0 ? " (as far as it was seen)" : "", need),
                   false};
     }
-    return moveTo(topDownPose(p, yaw));  // nothing higher is reachable: as before
+  }
+
+  // With something held and part of the way to `p` never seen (or only guessed, where the
+  // gripper put something down): rises as high as the arm reaches above where the tcp is and
+  // takes a frame; turns the camera toward `p` there and takes another, where what is held
+  // clears what stands around it; then goes as far toward `p` at that height as the seen way
+  // allows and takes a third. True when less of the way is unknown afterwards (plan again),
+  // false when nothing changed; a halt for a fault or a stop.
+  std::expected<bool, Halt> lookAlongTheWay(const Vec3& p) {
+    auto q = currentQ();
+    if (!q) return std::unexpected(faultHalt("arm did not report its joint state", q.error()));
+    const Pose now = e.robot_->tcpPose(*q);
+    const Vec3 from = now.translation();
+    const double radius = heldRadius();
+    const auto unknown = [&](const Vec3& a) {
+      const auto way = seen.along(a, p, radius);
+      return way.unseen + way.marked;
+    };
+    const int unknown_before = unknown(from);
+    // The yaw that puts the camera furthest toward p.
+    const Vec3 t_E_C = (now.inverse() * e.robot_->cameraPose(*q)).translation();
+    const Eigen::Vector2d toward = (p - from).head<2>();
+    double facing = yawOf(now), best = -1e9;
+    for (int k = 0; k < 16; ++k) {
+      const double y = -kPi + k * kPi / 8;
+      const double along = (topDownPose(Vec3::Zero(), y).linear() * t_E_C).head<2>().dot(toward);
+      if (along > best) {
+        best = along;
+        facing = y;
+      }
+    }
+    std::optional<double> height;
+    for (double z = std::max(e.config_.carry_height_m,
+                             heldCarryHeight(seen.along(from, p, radius), true));
+         z >= from.z() - 1e-9; z -= 0.05) {
+      if (e.robot_->inverseKinematicsNearest(topDownPose(Vec3(from.x(), from.y(), z), yawOf(now)), *q)) {
+        height = z;
+        break;
+      }
+    }
+    if (!height) return false;
+    event("carry_look", fmt::format("{{\"from\": [{:.3f}, {:.3f}, {:.3f}], \"to\": [{:.3f}, "
+                                    "{:.3f}, {:.3f}], \"unknown_cells\": {}}}",
+                                    from.x(), from.y(), *height, p.x(), p.y(), p.z(),
+                                    unknown_before));
+    const Vec3 top(from.x(), from.y(), *height);
+    if (auto h = moveLinear(topDownPose(top, yawOf(now)), false, nullptr, 6)) return std::unexpected(*h);
+    JointVector q_now;
+    if (auto frame = capture(q_now); !frame) return std::unexpected(frame.error());
+    // Turning swings what is held around the tcp: only where it clears what stands there.
+    double yaw = yawOf(now);
+    if (heldCarryHeight(seen.along(from, from, radius), false) <= *height &&
+        e.robot_->inverseKinematicsNearest(topDownPose(top, facing), q_now)) {
+      if (auto h = moveLinear(topDownPose(top, facing), false, nullptr, 8)) return std::unexpected(*h);
+      if (auto frame = capture(q_now); !frame) return std::unexpected(frame.error());
+      yaw = facing;
+    }
+    // As far along the way as it is seen and clear at this height, and another look from there.
+    for (double s = 1.0; s >= 0.1 - 1e-9; s -= 0.1) {
+      const Vec3 stop = top + s * (Vec3(p.x(), p.y(), *height) - top);
+      if ((stop - top).head<2>().norm() < 0.05) break;
+      const auto way = seen.along(top, stop, radius);
+      if (way.unseen + way.marked > 0 || heldCarryHeight(way, false) > *height) continue;
+      if (!e.robot_->inverseKinematicsNearest(topDownPose(stop, yaw), q_now)) continue;
+      if (auto h = moveLinear(topDownPose(stop, yaw), false, nullptr, 12)) return std::unexpected(*h);
+      if (auto frame = capture(q_now); !frame) return std::unexpected(frame.error());
+      break;
+    }
+    return unknown(e.robot_->tcpPose(q_now).translation()) < unknown_before;
   }
 
   // How far what the gripper holds may reach sideways from the fingers: the surface it was
@@ -934,7 +1065,8 @@ struct MechanicalSearch::Run {
 
   // Carries what the gripper holds to above `p` and lets go, no lower than where it clears
   // what was seen below (it may hang held_hang_m under the fingers). The memory then counts the
-  // spot as occupied, until the camera sees it again.
+  // spot as occupied as high as what was let go may stand, and a frame from there corrects that
+  // where the camera sees it.
   std::optional<Halt> dropAt(const Vec3& p) {
     const double radius = heldRadius();
     const double under = seen.along(p, p, radius).max_height_m;
@@ -946,6 +1078,9 @@ struct MechanicalSearch::Run {
     if (!opened) return faultHalt("gripper fault", opened.error());
     seen.markOccupied(p, radius, static_cast<float>(under + std::max(held_hang_m, 0.05)));
     held_hang_m = 0.0;
+    // A look from where it was let go replaces the guess with what the camera sees of it.
+    JointVector q_now;
+    if (auto frame = capture(q_now); !frame) return frame.error();
     return std::nullopt;
   }
 

@@ -30,16 +30,23 @@ void ElevationMemory::clear() {
   map_.rgb.clear();
 }
 
-Expected<void> ElevationMemory::observe(const hw::RgbdFrame& frame) {
+Expected<void> ElevationMemory::observe(const hw::RgbdFrame& frame, std::optional<Disc> hidden) {
   if (auto ok = checkRgbdFrame(frame); !ok) return ok;
   auto seen = buildHeightmaps(std::span<const hw::RgbdFrame>(&frame, 1), spec_);
   // With the grid and the frame sound, the only failure left: no point of the frame on the
   // grid (the camera looked away), so nothing to update.
   if (!seen) return {};
-  for (std::size_t i = 0; i < map_.known.size(); ++i) {
-    if (!seen->known[i]) continue;
-    map_.known[i] = 1;
-    map_.height_m[i] = seen->height_m[i];
+  for (int row = 0; row < map_.height_px; ++row) {
+    for (int col = 0; col < map_.width_px; ++col) {
+      const std::size_t i = map_.index(row, col);
+      if (!seen->known[i]) continue;
+      if (hidden && (map_.pixelCenter_W(row, col) - hidden->center_W).head<2>().norm() <=
+                        hidden->radius_m) {
+        continue;
+      }
+      map_.known[i] = kSeen;
+      map_.height_m[i] = seen->height_m[i];
+    }
   }
   return {};
 }
@@ -84,10 +91,11 @@ ElevationMemory::Area ElevationMemory::along(const geometry::Vec3& a_W,
   Area area;
   forEachCellNear(map_, a_W, b_W, radius_m, [&](std::size_t i) {
     ++area.cells;
-    if (!map_.known[i]) {
+    if (map_.known[i] == kUnseen) {
       ++area.unseen;
       return;
     }
+    if (map_.known[i] == kMarked) ++area.marked;
     area.max_height_m = std::max(area.max_height_m, map_.height_m[i]);
   });
   return area;
@@ -96,7 +104,7 @@ ElevationMemory::Area ElevationMemory::along(const geometry::Vec3& a_W,
 float ElevationMemory::maxHeight() const {
   float top = 0.0f;
   for (std::size_t i = 0; i < map_.known.size(); ++i) {
-    if (map_.known[i]) top = std::max(top, map_.height_m[i]);
+    if (map_.known[i] == kSeen) top = std::max(top, map_.height_m[i]);
   }
   return top;
 }
@@ -105,7 +113,7 @@ void ElevationMemory::markOccupied(const geometry::Vec3& center_W, double radius
                                    float height_m) {
   forEachCellNear(map_, center_W, center_W, radius_m, [&](std::size_t i) {
     map_.height_m[i] = map_.known[i] ? std::max(map_.height_m[i], height_m) : height_m;
-    map_.known[i] = 1;
+    map_.known[i] = kMarked;
   });
 }
 

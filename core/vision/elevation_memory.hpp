@@ -8,6 +8,7 @@
 // show only what the latest few views saw, and a bin or a wall out of those views is still there.
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "core/common/error.hpp"
@@ -23,32 +24,47 @@ class ElevationMemory {
   /// kInvalidArgument for a bad spec.
   static Expected<ElevationMemory> create(const HeightmapSpec& spec);
 
+  /// A disc of the table: x, y of its centre and its radius.
+  struct Disc {
+    geometry::Vec3 center_W = geometry::Vec3::Zero();
+    double radius_m = 0.0;
+  };
+
   /// Overwrites every cell that a point of `frame` falls into with that frame's highest point
-  /// there. A frame that sees none of the grid changes nothing. kInvalidArgument for a frame
-  /// whose buffers do not match its intrinsics.
-  Expected<void> observe(const hw::RgbdFrame& frame);
+  /// there, except the cells within `hidden` (where what the gripper holds hangs in view: the
+  /// frame shows it, not what stands under it). A frame that sees none of the grid changes
+  /// nothing. kInvalidArgument for a frame whose buffers do not match its intrinsics.
+  Expected<void> observe(const hw::RgbdFrame& frame, std::optional<Disc> hidden = std::nullopt);
 
   /// Records that something up to `height_m` tall now stands within `radius_m` of `center_W`
-  /// (what the gripper just put down there, before the camera has seen it).
+  /// (what the gripper just put down there, before the camera has seen it). Such cells count as
+  /// known to along(), at that height, until a frame sees them; they are not seen (maxHeight).
   void markOccupied(const geometry::Vec3& center_W, double radius_m, float height_m);
 
   struct Area {
     float max_height_m = 0.0f;  ///< over the seen cells; 0 when none was seen
     int cells = 0;              ///< cells of the grid within the area
     int unseen = 0;             ///< of those, never seen
+    int marked = 0;             ///< of those, known only by markOccupied's guess
   };
   /// The cells whose centres lie within `radius_m` (in x, y) of the segment from `a_W` to
   /// `b_W` (a = b: a disc). Parts of the area off the grid count for nothing.
   [[nodiscard]] Area along(const geometry::Vec3& a_W, const geometry::Vec3& b_W,
                            double radius_m) const;
 
-  /// The highest seen cell's height above the table (0 when nothing was seen).
+  /// The highest cell's height above the table that a frame saw (0 when nothing was seen):
+  /// marked cells' guesses do not count.
   [[nodiscard]] float maxHeight() const;
 
   /// Forgets everything seen.
   void clear();
 
+  /// The grid: height_m per cell and `known` kUnseen, kSeen or kMarked.
   [[nodiscard]] const Heightmaps& map() const { return map_; }
+
+  static constexpr std::uint8_t kUnseen = 0;
+  static constexpr std::uint8_t kSeen = 1;    ///< height from the latest frame that saw it
+  static constexpr std::uint8_t kMarked = 2;  ///< height guessed by markOccupied
 
  private:
   explicit ElevationMemory(const HeightmapSpec& spec);

@@ -152,6 +152,14 @@ class Builder {
 
   Vec2 cameraXy() const { return T_W_C_.translation().head<2>(); }
 
+  /// The initial camera moved sideways so that it looks at `at` as it looks at `focus`: the
+  /// first view the arm gets of a region once it has come over it.
+  Pose viewOver(const Vec2& at, const Vec2& focus) const {
+    Pose T = T_W_C_;
+    T.translation().head<2>() += at - focus;
+    return T;
+  }
+
   // --- footprints ---
   bool footprintFree(const Rect2& r, double margin) const {
     const Table& tb = scene_.table;
@@ -442,19 +450,21 @@ class Builder {
     o.tag = RfidTag{epc(distractorItemReference()), Vec3(0, 0, localHalfExtents(o.shape).z())};
   }
 
-  VisibilityEstimate visibility(std::size_t index) const {
-    return estimateVisibility(scene_, index, T_W_C_, opt_.intrinsics);
-  }
-  bool inImage(const Vec3& p_W) const {
-    const Vec3 p = T_W_C_.inverse() * p_W;
+  bool inImage(const Vec3& p_W, const Pose& T_W_C) const {
+    const Vec3 p = T_W_C.inverse() * p_W;
     if (p.z() <= opt_.intrinsics.depth_min_m) return false;
     const double u = opt_.intrinsics.fx_px * p.x() / p.z() + opt_.intrinsics.cx_px;
     const double v = opt_.intrinsics.fy_px * p.y() / p.z() + opt_.intrinsics.cy_px;
     return u >= 0 && v >= 0 && u < opt_.intrinsics.width_px && v < opt_.intrinsics.height_px;
   }
   bool occlusionHolds(std::size_t index, TargetOcclusion want, double max_fraction) const {
-    if (!inImage(scene_.objects[index].T_W_O.translation())) return false;
-    const VisibilityEstimate v = visibility(index);
+    return occlusionHolds(index, want, max_fraction, T_W_C_);
+  }
+  /// The same, seen by a camera at T_W_C instead of the initial one.
+  bool occlusionHolds(std::size_t index, TargetOcclusion want, double max_fraction,
+                      const Pose& T_W_C) const {
+    if (!inImage(scene_.objects[index].T_W_O.translation(), T_W_C)) return false;
+    const VisibilityEstimate v = estimateVisibility(scene_, index, T_W_C, opt_.intrinsics);
     if (want == TargetOcclusion::kFull) return v.visible == 0;
     return v.candidates >= 10 && v.visible >= 3 && v.fraction() <= max_fraction;
   }
@@ -524,14 +534,30 @@ std::optional<Scene> attemptOcclusion(Builder& b, const GeneratorOptions& opt, c
     regions.push_back(*r);
   }
 
+  // The target's region: the one the camera looks at, or any of them. It goes first.
+  std::size_t target_region = 0;
+  if (opt.target_region == TargetRegion::kAnyOccluded && m > 1) {
+    target_region = static_cast<std::size_t>(b.uniformInt(0, m - 1));
+  }
+  std::swap(regions[0], regions[target_region]);
+  // Its occlusion is judged from the first view of its region: the initial camera's, or that
+  // camera moved over the region.
+  const Pose T_W_judge = target_region == 0
+                             ? b.camera()
+                             : b.viewOver(regions[0].T_W_R.translation().head<2>(), focus);
+
   // The target first, where its region hides it as asked.
   const Shape target_shape = b.targetShape();
   std::optional<std::size_t> target;
   for (int tries = 0; tries < 40 && !target; ++tries) {
     auto idx = b.drop(regions[0], target_shape, "target", kTargetGreen, std::nullopt, 0.0, 5);
     if (!idx) continue;
-    // With an occluder, the occluder alone must already hide part (or all) of the target.
-    const bool ok = m == 0 || b.occlusionHolds(*idx, opt.occlusion, 0.8);
+    // With an occluder, the occluder alone must already hide part (or all) of the target; and
+    // the arm must reach it.
+    const Object& o = b.scene().objects[*idx];
+    const bool ok = (m == 0 || b.occlusionHolds(*idx, opt.occlusion, 0.8, T_W_judge)) &&
+                    (!opt.reachable ||
+                     opt.reachable(o.T_W_O * Vec3(0, 0, localHalfExtents(o.shape).z())));
     if (ok) {
       target = idx;
     } else {
@@ -569,7 +595,7 @@ std::optional<Scene> attemptOcclusion(Builder& b, const GeneratorOptions& opt, c
     region_index = (region_index + 1) % static_cast<int>(regions.size());
   }
   // Unoccludable: a lone object on an open table.
-  if (!(m == 0 && n == 1) && !b.occlusionHolds(*target, opt.occlusion, 0.85)) return std::nullopt;
+  if (!(m == 0 && n == 1) && !b.occlusionHolds(*target, opt.occlusion, 0.85, T_W_judge)) return std::nullopt;
   Scene s = b.scene();
   s.targets = {"target"};
   s.task = TaskKind::kRetrieve;

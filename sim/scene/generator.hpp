@@ -1,8 +1,8 @@
 #pragma once
 // Seeded scenario generator for the paper's settings (§VI-VII): M = 0..5 large occluders with
-// N objects and a tagged target that the initial camera sees partly or not at all, plus the
-// generalized tasks (a pile under a soft cover; two boxes and a cover; three targets of one
-// class across piles to sort into a bin). Deterministic per seed (std::mt19937_64).
+// N objects and a tagged target partly or not at all in sight from the first view of its
+// region, plus the generalized tasks (a pile under a soft cover; two boxes and a cover; three
+// targets of one class across piles to sort into a bin). Deterministic per seed (std::mt19937_64).
 //
 // Objects are dropped onto the table or onto each other by their bounds, so that nothing
 // interpenetrates at generation; a physics engine settles them later.
@@ -28,8 +28,15 @@ const char* toString(ScenarioKind kind);
 std::optional<ScenarioKind> scenarioKindFromString(const std::string& name);
 
 enum class TargetOcclusion {
-  kPartial,  ///< some of the target is in sight of the initial camera (the baseline can compete)
+  kPartial,  ///< some of the target is in sight (the baseline can compete)
   kFull,     ///< none of it is
+};
+
+/// Which region of a kOcclusion scene holds the target.
+enum class TargetRegion {
+  kInView,       ///< the one the initial camera looks at
+  kAnyOccluded,  ///< any of the M occluded regions, drawn per seed (the paper's Table I: the
+                 ///< camera first sees one or more of them; the rest are found by exploring)
 };
 
 /// A disc of the table that nothing may cover (a cell's set-aside place, kept clear by its
@@ -49,7 +56,10 @@ struct GeneratorOptions {
   /// N, all objects including the target(s); 0 takes the kind's default (kOcclusion: the
   /// paper's N for M; kCover: 23; kTwoBoxes: 10; kSort: 12).
   int num_objects = 0;
+  /// How much of the target is hidden, judged from the first view of its region: the initial
+  /// camera for the region in view, else that camera moved over the region.
   TargetOcclusion occlusion = TargetOcclusion::kPartial;
+  TargetRegion target_region = TargetRegion::kInView;
   std::uint64_t seed = 1;
   JointVector initial_q;  ///< defaults to defaultInitialQ()
   /// Random offset of the base joint per seed, uniform in +-jitter (the paper varies the
@@ -63,6 +73,9 @@ struct GeneratorOptions {
   bool metal_occluders = true;
   /// No occluder, bin or object covers any of these.
   std::vector<ClearArea> keep_clear;
+  /// Whether the arm can pick an item whose top is at p_W (world): a kOcclusion target is put
+  /// only where it holds (the paper's targets are kinematically reachable). Empty: anywhere.
+  std::function<bool(const Vec3& p_W)> reachable;
 
   GeneratorOptions();
 };

@@ -35,6 +35,10 @@ Expected<std::vector<TrialSpec>> planTrials(const PaperBenchOptions& o) {
     return fail(ErrorCode::kInvalidArgument,
                 fmt::format("--occlusion must be partial, full or both, got '{}'", o.occlusion));
   }
+  if (o.target_region != "any" && o.target_region != "in-view") {
+    return fail(ErrorCode::kInvalidArgument,
+                fmt::format("--target-region must be any or in-view, got '{}'", o.target_region));
+  }
   if (o.trials < 1) return fail(ErrorCode::kInvalidArgument, "--trials must be at least 1");
   std::vector<TrialSpec> out;
   const auto add = [&](TrialSpec s, bool baseline) {
@@ -89,6 +93,8 @@ Expected<std::vector<TrialSpec>> planTrials(const PaperBenchOptions& o) {
           s.scenario = fmt::format("M={} N={}", m, s.n);
           s.kind = sim::ScenarioKind::kOcclusion;
           s.occlusion = occ;
+          s.target_region = o.target_region == "in-view" ? sim::TargetRegion::kInView
+                                                         : sim::TargetRegion::kAnyOccluded;
           s.seed = o.seed + static_cast<std::uint64_t>(100 * m + t) +
                    (occ == sim::TargetOcclusion::kFull ? 50u : 0u);
           add(s, true);
@@ -337,6 +343,7 @@ Expected<std::string> runPaperBench(const PaperBenchOptions& o) {
                       {"seed", o.seed},
                       {"jobs", o.jobs},
                       {"occlusion", o.occlusion},
+                      {"target_region", o.target_region},
                       {"scenarios", o.scenarios_dir},
                       {"trial_timeout_s", o.trial_timeout_s},
                       {"config", cfg->source_path}}},
@@ -377,6 +384,10 @@ void addPaperCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--plugin-dir", opts->plugin_dir, "where the plugin builds are");
   cmd->add_option("--occlusion", opts->occlusion,
                   "table1 targets: partial (both systems), full (RF-Grasp only) or both")
+      ->capture_default_str();
+  cmd->add_option("--target-region", opts->target_region,
+                  "table1 targets: in any occluded region (the paper's protocol) or in the one "
+                  "the initial camera sees (in-view)")
       ->capture_default_str();
   cmd->add_option("--trial-timeout", opts->trial_timeout_s,
                   "seconds a trial may take before it counts as failed")

@@ -22,6 +22,7 @@ struct PaperBenchOptions {
   std::string config_path;       ///< the cell config (default: configs/cells/sim-default.yaml)
   std::string plugin_dir;        ///< overrides the config's plugins.dir
   std::string occlusion = "partial";  ///< table1 targets: partial | full | both
+  std::string target_region = "any";  ///< table1 targets: any (occluded region) | in-view
   double trial_timeout_s = 600.0;
   bool json = false;             ///< print the summary as JSON on stdout
 };

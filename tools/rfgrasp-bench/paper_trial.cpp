@@ -33,13 +33,14 @@ Expected<sim::Scene> trialScene(const TrialSpec& spec, const TrialEnvironment& e
   g.num_objects = spec.kind == sim::ScenarioKind::kOcclusion ? spec.n : 0;
   g.occlusion = spec.occlusion;
   g.seed = spec.seed;
+  g.target_region = spec.target_region;
   // The paper's occluders are cardboard boxes: visual occlusions that RF sees through. A target
   // inside a metal bin has no reads at all, which is not what Table I measures.
   g.metal_occluders = false;
   g.intrinsics = env.cell.camera.intrinsics;
   const auto robot = env.robot;
   g.camera_pose = [robot](const JointVector& q) { return robot->cameraPose(q); };
-  daemon::keepCellLayout(env.cell, g);
+  daemon::keepCellLayout(env.cell, *env.robot, g);
   auto scene = sim::generateScenario(g);
   if (!scene) return std::unexpected(scene.error().withContext(spec.scenario));
   return scene;
@@ -131,6 +132,13 @@ TrialResult runTrial(const TrialSpec& spec, const TrialEnvironment& env) {
   res.targets = sort ? static_cast<int>(scene->targets.size()) : 1;
   std::error_code ec;
   fs::create_directories(env.work_dir, ec);
+  // The trial's scene as run: `--scenarios` on its folder runs it again.
+  {
+    const std::string path = (fs::path(env.work_dir) / "scene.yaml").string();
+    std::ofstream out(path);
+    out << sim::toYaml(*scene);
+    if (!out) return finish("error", "cannot write " + path);
+  }
   if (sort) {
     task.kind = engine::TaskKind::kSort;
     task.class_name = "sort_target";
@@ -182,6 +190,8 @@ json toJson(const TrialResult& r) {
             {"seed", s.seed},
             {"kind", sim::toString(s.kind)},
             {"occlusion", s.occlusion == sim::TargetOcclusion::kFull ? "full" : "partial"},
+            {"target_region",
+             s.target_region == sim::TargetRegion::kInView ? "in-view" : "any"},
             {"skipped", r.skipped},
             {"succeeded", r.succeeded},
             {"state", r.state},
@@ -215,6 +225,8 @@ Expected<TrialResult> trialFromJson(const json& j) {
     if (auto k = sim::scenarioKindFromString(j.at("kind").get<std::string>())) s.kind = *k;
     s.occlusion = j.at("occlusion").get<std::string>() == "full" ? sim::TargetOcclusion::kFull
                                                                  : sim::TargetOcclusion::kPartial;
+    s.target_region = j.value("target_region", "any") == "in-view" ? sim::TargetRegion::kInView
+                                                                   : sim::TargetRegion::kAnyOccluded;
     s.m = j.value("m", -1);
     s.n = j.value("n", 0);
     s.scenario_file = j.value("scenario_file", "");

@@ -31,6 +31,8 @@ struct TrialSpec {
   System system = System::kRfGrasp;
   sim::ScenarioKind kind = sim::ScenarioKind::kOcclusion;
   sim::TargetOcclusion occlusion = sim::TargetOcclusion::kPartial;
+  /// table1: the target in any occluded region (the paper's §VI-A) or in the one in view.
+  sim::TargetRegion target_region = sim::TargetRegion::kAnyOccluded;
   std::string scenario_file;  ///< --scenarios: the file (kind and seed unused)
 };
 

@@ -29,6 +29,7 @@ struct GenerateArgs {
   int n = 0;  ///< 0: the kind's default (the paper's N for M)
   std::uint64_t seed = 1;
   bool full_occlusion = false;
+  bool target_anywhere = false;
   std::string robot_urdf;
   std::string out_path;  ///< empty: stdout
 };

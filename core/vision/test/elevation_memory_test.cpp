@@ -82,14 +82,48 @@ TEST_F(ElevationMemoryTest, AViewOffTheGridChangesNothing) {
               1e-5);
 }
 
+TEST_F(ElevationMemoryTest, AHiddenDiscKeepsWhatWasSeenThereBefore) {
+  // First the bare table; then a view in which something (as a held box would) stands over the
+  // box's place, with that place declared hidden: only the rest of the view is taken.
+  BoxScene nothing;
+  nothing.min = Vec3(5, 5, 0);
+  nothing.max = Vec3(5.1, 5.1, 0.1);
+  ASSERT_TRUE(memory_.observe(renderTopDown(nothing, eye_)));
+  const ElevationMemory::Disc hidden{Vec3(0.63, 0.02, 0.3), 0.06};
+  ASSERT_TRUE(memory_.observe(renderTopDown(box_, eye_), hidden));
+  const auto under = memory_.along(Vec3(0.63, 0.02, 0), Vec3(0.63, 0.02, 0), 0.05);
+  EXPECT_EQ(under.unseen, 0);
+  EXPECT_NEAR(under.max_height_m, 0.0, 1e-5);  // the table, as seen before
+  // Without it the same view records the box.
+  ASSERT_TRUE(memory_.observe(renderTopDown(box_, eye_)));
+  EXPECT_NEAR(memory_.along(Vec3(0.63, 0.02, 0), Vec3(0.63, 0.02, 0), 0.01).max_height_m, 0.05,
+              1e-5);
+  // Outside the disc a hidden view updates as any other: a second box 10 cm away is taken.
+  memory_.clear();
+  BoxScene aside;
+  aside.min = Vec3(0.50, -0.08, 0.0);
+  aside.max = Vec3(0.53, -0.05, 0.12);
+  ASSERT_TRUE(memory_.observe(renderTopDown(aside, eye_), hidden));
+  EXPECT_NEAR(memory_.along(Vec3(0.515, -0.065, 0), Vec3(0.515, -0.065, 0), 0.01).max_height_m,
+              0.12, 1e-5);
+  const auto in_disc = memory_.along(Vec3(0.63, 0.02, 0), Vec3(0.63, 0.02, 0), 0.05);
+  EXPECT_EQ(in_disc.unseen, in_disc.cells);
+}
+
 TEST_F(ElevationMemoryTest, MarkedPlacesCountAsSeenAndOccupied) {
   memory_.markOccupied(Vec3(0.90, 0.20, 0), 0.05, 0.2f);
   const auto spot = memory_.along(Vec3(0.90, 0.20, 0), Vec3(0.90, 0.20, 0), 0.04);
   EXPECT_EQ(spot.unseen, 0);
+  EXPECT_EQ(spot.marked, spot.cells);
   EXPECT_NEAR(spot.max_height_m, 0.2, 1e-6);
   // Only the disc: 8 cm away is still unseen.
   const auto next = memory_.along(Vec3(0.90, 0.08, 0), Vec3(0.90, 0.08, 0), 0.02);
   EXPECT_EQ(next.unseen, next.cells);
+  // A guess is not a sighting: the tallest thing seen is what frames showed.
+  EXPECT_EQ(memory_.maxHeight(), 0.0f);
+  ASSERT_TRUE(memory_.observe(renderTopDown(box_, eye_)));
+  EXPECT_NEAR(memory_.maxHeight(), 0.05, 1e-5);
+  EXPECT_EQ(memory_.map().known[memory_.map().index(50, 50)], ElevationMemory::kMarked);
 }
 
 TEST(ElevationMemoryErrorsTest, BadGridsAndFramesAreRefused) {

@@ -168,6 +168,73 @@ TEST(GeneratorTest, PaperSettingsHideTheTarget) {
   }
 }
 
+// The open box or bin that holds the target, or null (a wall's region, or none).
+const Occluder* containerOf(const Scene& s, const Object& o) {
+  for (const Occluder& occ : s.occluders) {
+    if (occ.kind == OccluderKind::kWall) continue;
+    const Vec3 p = o.T_W_O.translation();
+    if (footprintDistance(occ, p.x(), p.y()) == 0.0) return &occ;
+  }
+  return nullptr;
+}
+
+TEST(GeneratorTest, TargetsAnywhereLieInEveryRegionAndStayPartlyHidden) {
+  int in_view = 0, elsewhere = 0, checked = 0;
+  for (std::uint64_t seed = 1; seed <= 16; ++seed) {
+    GeneratorOptions opt;
+    opt.num_occluders = 3;
+    opt.seed = seed;
+    opt.target_region = TargetRegion::kAnyOccluded;
+    auto s = generateScenario(opt);
+    ASSERT_TRUE(s) << "seed " << seed << ": " << s.error().message;
+    expectPlausible(*s);
+    const Object& target = *s->findObject("target");
+    // The occluder made where the camera looks is named *_0; the target's is the nearest.
+    const Occluder* nearest = &s->occluders.front();
+    for (const Occluder& occ : s->occluders) {
+      const Vec3 p = target.T_W_O.translation();
+      if (footprintDistance(occ, p.x(), p.y()) < footprintDistance(*nearest, p.x(), p.y())) {
+        nearest = &occ;
+      }
+    }
+    const bool first = nearest->name.ends_with("_0");
+    (first ? in_view : elsewhere) += 1;
+    const Occluder* box = containerOf(*s, target);
+    if (first || box == nullptr) continue;
+    // In a box away from the initial view: the initial camera moved over the box sees part.
+    Pose T_W_C = nominalCameraPose(s->initial_q);
+    const Vec3 o = T_W_C.translation(), z = T_W_C.linear().col(2);
+    const Vec3 focus = o - o.z() / z.z() * z;
+    T_W_C.translation().head<2>() += box->T_W_O.translation().head<2>() - focus.head<2>();
+    const auto v = estimateVisibility(*s, 0, T_W_C, opt.intrinsics);
+    EXPECT_GT(v.visible, 0) << s->name;
+    EXPECT_LT(v.fraction(), 0.86) << s->name;
+    ++checked;
+  }
+  EXPECT_GT(in_view, 0);
+  EXPECT_GT(elsewhere, in_view);  // two regions of three lie outside the first view
+  EXPECT_GT(checked, 0);
+
+  // By default the target is always where the camera looks.
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    GeneratorOptions opt;
+    opt.num_occluders = 3;
+    opt.seed = seed;
+    auto s = generateScenario(opt);
+    ASSERT_TRUE(s) << s.error().message;
+    const Vec3 p = s->findObject("target")->T_W_O.translation();
+    double best = 1e9;
+    std::string name;
+    for (const Occluder& occ : s->occluders) {
+      if (footprintDistance(occ, p.x(), p.y()) < best) {
+        best = footprintDistance(occ, p.x(), p.y());
+        name = occ.name;
+      }
+    }
+    EXPECT_TRUE(name.ends_with("_0")) << s->name << ": nearest occluder " << name;
+  }
+}
+
 TEST(GeneratorTest, FullOcclusionHidesTheWholeTarget) {
   GeneratorOptions opt;
   opt.num_occluders = 2;
