@@ -699,7 +699,7 @@ struct MechanicalSearch::Run {
           }
         }
       } else {
-        failed_grasps.push_back({decision->p_W, decision->yaw_rad});
+        failed_grasps.push_back({decision->p_W, decision->yaw_rad, result.immovable});
         event("grasp_failed", fmt::format("{{\"attempt\": {}, \"why\": \"{}\"}}", out.attempts,
                                           jsonEscape(result.note)));
       }
@@ -721,6 +721,7 @@ struct MechanicalSearch::Run {
   struct GraspResult {
     std::optional<Halt> halt;
     std::string note;  ///< non-empty: nothing held (why)
+    bool immovable = false;  ///< the lift was stopped: the fingers closed on something fixed
     std::vector<rf::HeldCycle> cycles;
   };
 
@@ -798,7 +799,10 @@ struct MechanicalSearch::Run {
           }
           return letGo("the lift is out of reach: " + h->reason);
         }
-        if (contact) return letGo(kLiftResisted);
+        if (contact) {
+          g.immovable = true;
+          return letGo(kLiftResisted);
+        }
       }
       auto reads = read(e.config_.verification_cycle_s);
       if (!reads) {
@@ -829,7 +833,10 @@ struct MechanicalSearch::Run {
       }
       return letGo("the lift is out of reach: " + h->reason);
     }
-    if (contact) return letGo(kLiftResisted);
+    if (contact) {
+      g.immovable = true;
+      return letGo(kLiftResisted);
+    }
     auto state = e.dev_.gripper.state();
     if (!state) {
       g.halt = faultHalt("gripper fault", state.error());

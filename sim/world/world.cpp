@@ -29,6 +29,7 @@ namespace {
 
 constexpr double kWithdrawSlack_m = 0.0005;  // contact-depth jitter between physics steps
 constexpr double kPressingIn_m_s = 1e-3;     // slower than this into a contact is not pressing
+constexpr double kPinchSlip_m = 0.003;       // the tcp may move this far while pinching a fixed body
 constexpr double kMargin = 0.0005;  // Bullet's default 4 cm margin would swallow 3 cm objects
 constexpr int kArmGroup = 1 << 6;
 
@@ -122,6 +123,14 @@ struct World::Impl {
   std::map<std::pair<int, int>, double> withdraw_allowance;
   double travel_left = 0.0, travel_right = 0.0;
   std::optional<std::string> held_group;
+  /// Both fingers closed on the same fixed body: its name and the tcp's position then. Moving
+  /// the tcp away from there (a lift) is a protective stop, as a gripper squeezing a wall stops
+  /// the arm; opening the gripper ends it.
+  struct Pinch {
+    std::string body;
+    Vec3 tcp_W;
+  };
+  std::optional<Pinch> pinched;
 
   Impl(const Scene& s, const robot::RobotModel& r, const WorldOptions& o)
       : scene(s), robot(r), options(o) {
@@ -337,6 +346,13 @@ struct World::Impl {
                                           toString(other.kind), other.name)};
       }
     }
+    if (pinched && !fault_now &&
+        (robot.tcpPose(arm.q).translation() - pinched->tcp_W).norm() > kPinchSlip_m) {
+      fault_now = hw::Fault{hw::FaultKind::kProtectiveStop,
+                            fmt::format("protective stop: the fingers hold fixed '{}'",
+                                        pinched->body)};
+      pinched->tcp_W = robot.tcpPose(arm.q).translation();  // stopped here
+    }
     // A contact is clear once a fixed body is touched within the fault threshold again, or a
     // movable one no longer at all.
     std::erase_if(withdraw_allowance, [&](const auto& entry) {
@@ -365,7 +381,7 @@ struct World::Impl {
       const int b = man->getBody1()->getUserIndex();
       if (a != finger && b != finger) continue;
       const int other = a == finger ? b : a;
-      if (other < 0 || isArm(other) || !bodies[other]->movable) continue;
+      if (other < 0 || isArm(other)) continue;  // fixed bodies stop a finger too
       for (int c = 0; c < man->getNumContacts(); ++c) {
         if (man->getContactPoint(c).getDistance() < options.contact_tolerance_m) {
           out.insert(other);
@@ -398,6 +414,7 @@ struct World::Impl {
   }
 
   void release() {
+    pinched.reset();
     if (!held_group) return;
     for (auto& b : bodies) {
       if (b->held) {
@@ -702,7 +719,8 @@ Expected<hw::ExecutionResult> World::followTrajectory(const hw::JointTrajectory&
 
 GripperResult World::closeGripper(double force_n, double speed_m_s) {
   Impl& w = *impl_;
-  (void)force_n;  // stall force is not modelled: a finger stops at first contact
+  (void)force_n;  // stall force is not modelled: a finger stops at first contact, with what
+                  // moves or what does not
   const double step_travel = std::max(1e-4, speed_m_s * w.options.timestep_s);
   bool left_stopped = false, right_stopped = false;
   std::set<int> touched_left, touched_right;
@@ -722,12 +740,24 @@ GripperResult World::closeGripper(double force_n, double speed_m_s) {
   }
   GripperResult r;
   std::set<std::string> groups_left, groups_right;
-  for (int i : touched_left) groups_left.insert(w.bodies[i]->group);
-  for (int i : touched_right) groups_right.insert(w.bodies[i]->group);
+  // Only what can move is held; a finger against a fixed wall just stops there.
+  for (int i : touched_left) {
+    if (w.bodies[i]->movable) groups_left.insert(w.bodies[i]->group);
+  }
+  for (int i : touched_right) {
+    if (w.bodies[i]->movable) groups_right.insert(w.bodies[i]->group);
+  }
   for (const auto& g : groups_left) {
     if (groups_right.contains(g)) {
       w.weld(g);
       r.held_group = g;
+      break;
+    }
+  }
+  if (!r.held_group) {
+    for (int i : touched_left) {
+      if (w.bodies[i]->movable || !touched_right.contains(i)) continue;
+      w.pinched = Impl::Pinch{w.bodies[i]->name, w.robot.tcpPose(w.arm.q).translation()};
       break;
     }
   }

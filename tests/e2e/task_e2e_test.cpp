@@ -270,5 +270,53 @@ TEST_F(DaemonE2eTest, GraspPolicyRefusalsCountAsAttemptsAndTheTaskSaysWhy) {
   }
 }
 
+TEST_F(DaemonE2eTest, AGraspOnSomethingFixedIsLetGoAndReportedImmovable) {
+  // A policy that grasps the place bin's wall: the lift cannot raise it. The engine lets go,
+  // backs out and counts a failed attempt (no cell fault, the cell stays usable), and shows the
+  // policy that grasp as immovable; the policy then refuses, which ends the task at the limit.
+  auto r = daemon_->post(
+      "/v1/plugins/grasp_policy/reload",
+      json{{"path", std::string(RFGRASP_PLUGIN_DIR) + "/libtest_grasp_bin_wall.so"}}.dump());
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  std::vector<client::Event> events;
+  std::thread reader([&] {
+    auto ep = daemon_->endpoint();
+    ep.timeout_s = 300;
+    client::readEvents(ep, 0, [&](const client::Event& e) {
+      events.push_back(e);
+      return e.type != "task.finished";
+    });
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const std::string id =
+      daemon_->submit({{"kind", "retrieve"}, {"epc", kTargetEpc}, {"max_grasp_attempts", 2}});
+  ASSERT_FALSE(id.empty());
+  const json t = daemon_->waitTask(id, 300, finished);
+  reader.join();
+  ASSERT_EQ(t.value("state", ""), "failed") << t.dump(2);
+  const std::string why = t.value("failure_reason", "");
+  EXPECT_NE(why.find("grasp limit reached: 2 attempts"), std::string::npos) << why;
+  EXPECT_NE(why.find("the grasp policy last said: test: shown 1 immovable grasps of 1"),
+            std::string::npos)
+      << why;
+  EXPECT_EQ(t["report"]["grasp_attempts"].get<int>(), 1) << t.dump(2);
+  int resisted = 0;
+  std::string failures;
+  for (const auto& e : events) {
+    if (e.type == "cell.fault") ADD_FAILURE() << "a cell fault: " << e.data;
+    if (e.type != "task.grasp_failed") continue;
+    failures += e.data + "\n";
+    if (e.data.find("the lift met resistance") != std::string::npos) ++resisted;
+  }
+  EXPECT_EQ(resisted, 1) << failures;
+  // The cell is idle, not in a fault: no reset is needed before the next task.
+  auto cell = daemon_->get("/v1/cell");
+  ASSERT_TRUE(cell);
+  const json c = json::parse(cell->body);
+  EXPECT_EQ(c["mode"], "idle") << cell->body;
+  EXPECT_FALSE(c.contains("fault")) << cell->body;
+}
+
 }  // namespace
 }  // namespace rfgrasp::e2e
