@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "core/geometry/top_down.hpp"
 #include "core/rf/epc.hpp"
 #include "sim/scene/generator.hpp"
 #include "sim/scene/scenario_yaml.hpp"
@@ -104,11 +105,7 @@ void keepCellLayout(const config::CellConfig& cfg, const robot::RobotModel& robo
 bool reachableFromAbove(const robot::RobotModel& robot, const JointVector& seed_q,
                         const geometry::Vec3& p_W, double approach_m) {
   for (int k = 0; k < 8; ++k) {
-    geometry::Pose T = geometry::Pose::Identity();
-    T.linear() = (Eigen::AngleAxisd(k * geometry::kPi / 8, geometry::Vec3::UnitZ()) *
-                  Eigen::AngleAxisd(geometry::kPi, geometry::Vec3::UnitX()))
-                     .toRotationMatrix();
-    T.translation() = p_W;
+    geometry::Pose T = geometry::topDownPose(p_W, k * geometry::kPi / 8);
     if (!robot.inverseKinematicsNearest(T, seed_q)) continue;
     T.translation().z() += approach_m;
     if (robot.inverseKinematicsNearest(T, seed_q)) return true;

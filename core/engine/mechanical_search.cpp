@@ -6,6 +6,7 @@
 #include <cmath>
 #include <set>
 
+#include "core/geometry/top_down.hpp"
 #include "core/hw/trajectory.hpp"
 #include "core/mapping/snapshot.hpp"
 #include "core/rf/epc.hpp"
@@ -17,7 +18,9 @@ namespace rfgrasp::engine {
 
 using geometry::kPi;
 using geometry::Pose;
+using geometry::topDownPose;
 using geometry::Vec3;
+using geometry::yawOf;
 
 namespace {
 
@@ -82,17 +85,6 @@ constexpr double kSetAsideMargin_m = 0.02;
 constexpr double kFreeHeight_m = 0.02;
 // The cell's bins stand within this of their drop points (EngineConfig::bins).
 constexpr double kBinRadius_m = 0.2;
-
-Pose topDownPose(const Vec3& p_W, double yaw_rad) {
-  Pose T = Pose::Identity();
-  T.linear() = (Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ()) * Eigen::AngleAxisd(kPi, Vec3::UnitX()))
-                   .toRotationMatrix();
-  T.translation() = p_W;
-  return T;
-}
-
-// The yaw about world z of a pose's x axis: topDownPose's yaw for a top-down pose.
-double yawOf(const Pose& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); }
 
 }  // namespace
 
@@ -821,8 +813,8 @@ struct MechanicalSearch::Run {
     const double z_lifted = z0 + e.config_.verification_step_m * (n - 1);
     double z1 = std::max(e.config_.lift_height_m, z0 + e.config_.verification_step_m * n);
     if (auto q_lifted = currentQ()) {
-      while (z1 > z_lifted + 0.02 &&
-             !e.robot_->inverseKinematicsNearest(topDownPose(Vec3(p.x(), p.y(), z1), yaw), *q_lifted)) {
+      while (z1 > z_lifted + 0.02 && !e.robot_->inverseKinematicsNearest(
+                                         topDownPose(Vec3(p.x(), p.y(), z1), yaw), *q_lifted)) {
         z1 -= 0.02;
       }
     }
@@ -895,7 +887,9 @@ struct MechanicalSearch::Run {
                               "m on the way{}, so the tcp must cross at {:.2f} m, out of the "
                               "arm's reach there",
                               p.x(), p.y(), p.z(), held_hang_m, heightUnder(corridor),
-                              corridor.unseen > 0 ? " (as far as it was seen)" : "", need),
+                              corridor.unseen + corridor.marked > 0 ? " (as far as it is known)"
+                                                                    : "",
+                              need),
                   false};
     }
   }
@@ -930,28 +924,31 @@ struct MechanicalSearch::Run {
       }
     }
     std::optional<double> height;
-    for (double z = std::max(e.config_.carry_height_m,
-                             heldCarryHeight(seen.along(from, p, radius), true));
+    for (double z =
+             std::max(e.config_.carry_height_m, heldCarryHeight(seen.along(from, p, radius), true));
          z >= from.z() - 1e-9; z -= 0.05) {
-      if (e.robot_->inverseKinematicsNearest(topDownPose(Vec3(from.x(), from.y(), z), yawOf(now)), *q)) {
+      if (e.robot_->inverseKinematicsNearest(topDownPose(Vec3(from.x(), from.y(), z), yawOf(now)),
+                                             *q)) {
         height = z;
         break;
       }
     }
     if (!height) return false;
-    event("carry_look", fmt::format("{{\"from\": [{:.3f}, {:.3f}, {:.3f}], \"to\": [{:.3f}, "
-                                    "{:.3f}, {:.3f}], \"unknown_cells\": {}}}",
-                                    from.x(), from.y(), *height, p.x(), p.y(), p.z(),
-                                    unknown_before));
+    event("carry_look",
+          fmt::format("{{\"from\": [{:.3f}, {:.3f}, {:.3f}], \"to\": [{:.3f}, "
+                      "{:.3f}, {:.3f}], \"unknown_cells\": {}}}",
+                      from.x(), from.y(), *height, p.x(), p.y(), p.z(), unknown_before));
     const Vec3 top(from.x(), from.y(), *height);
-    if (auto h = moveLinear(topDownPose(top, yawOf(now)), false, nullptr, 6)) return std::unexpected(*h);
+    if (auto h = moveLinear(topDownPose(top, yawOf(now)), false, nullptr, 6))
+      return std::unexpected(*h);
     JointVector q_now;
     if (auto frame = capture(q_now); !frame) return std::unexpected(frame.error());
     // Turning swings what is held around the tcp: only where it clears what stands there.
     double yaw = yawOf(now);
     if (heldCarryHeight(seen.along(from, from, radius), false) <= *height &&
         e.robot_->inverseKinematicsNearest(topDownPose(top, facing), q_now)) {
-      if (auto h = moveLinear(topDownPose(top, facing), false, nullptr, 8)) return std::unexpected(*h);
+      if (auto h = moveLinear(topDownPose(top, facing), false, nullptr, 8))
+        return std::unexpected(*h);
       if (auto frame = capture(q_now); !frame) return std::unexpected(frame.error());
       yaw = facing;
     }
@@ -962,7 +959,8 @@ struct MechanicalSearch::Run {
       const auto way = seen.along(top, stop, radius);
       if (way.unseen + way.marked > 0 || heldCarryHeight(way, false) > *height) continue;
       if (!e.robot_->inverseKinematicsNearest(topDownPose(stop, yaw), q_now)) continue;
-      if (auto h = moveLinear(topDownPose(stop, yaw), false, nullptr, 12)) return std::unexpected(*h);
+      if (auto h = moveLinear(topDownPose(stop, yaw), false, nullptr, 12))
+        return std::unexpected(*h);
       if (auto frame = capture(q_now); !frame) return std::unexpected(frame.error());
       break;
     }

@@ -40,8 +40,8 @@ Expected<void> ElevationMemory::observe(const hw::RgbdFrame& frame, std::optiona
     for (int col = 0; col < map_.width_px; ++col) {
       const std::size_t i = map_.index(row, col);
       if (!seen->known[i]) continue;
-      if (hidden && (map_.pixelCenter_W(row, col) - hidden->center_W).head<2>().norm() <=
-                        hidden->radius_m) {
+      if (hidden &&
+          (map_.pixelCenter_W(row, col) - hidden->center_W).head<2>().norm() <= hidden->radius_m) {
         continue;
       }
       map_.known[i] = kSeen;

@@ -542,9 +542,8 @@ std::optional<Scene> attemptOcclusion(Builder& b, const GeneratorOptions& opt, c
   std::swap(regions[0], regions[target_region]);
   // Its occlusion is judged from the first view of its region: the initial camera's, or that
   // camera moved over the region.
-  const Pose T_W_judge = target_region == 0
-                             ? b.camera()
-                             : b.viewOver(regions[0].T_W_R.translation().head<2>(), focus);
+  const Pose T_W_judge =
+      target_region == 0 ? b.camera() : b.viewOver(regions[0].T_W_R.translation().head<2>(), focus);
 
   // The target first, where its region hides it as asked.
   const Shape target_shape = b.targetShape();
@@ -555,9 +554,9 @@ std::optional<Scene> attemptOcclusion(Builder& b, const GeneratorOptions& opt, c
     // With an occluder, the occluder alone must already hide part (or all) of the target; and
     // the arm must reach it.
     const Object& o = b.scene().objects[*idx];
-    const bool ok = (m == 0 || b.occlusionHolds(*idx, opt.occlusion, 0.8, T_W_judge)) &&
-                    (!opt.reachable ||
-                     opt.reachable(o.T_W_O * Vec3(0, 0, localHalfExtents(o.shape).z())));
+    const bool ok =
+        (m == 0 || b.occlusionHolds(*idx, opt.occlusion, 0.8, T_W_judge)) &&
+        (!opt.reachable || opt.reachable(o.T_W_O * Vec3(0, 0, localHalfExtents(o.shape).z())));
     if (ok) {
       target = idx;
     } else {
@@ -595,7 +594,8 @@ std::optional<Scene> attemptOcclusion(Builder& b, const GeneratorOptions& opt, c
     region_index = (region_index + 1) % static_cast<int>(regions.size());
   }
   // Unoccludable: a lone object on an open table.
-  if (!(m == 0 && n == 1) && !b.occlusionHolds(*target, opt.occlusion, 0.85, T_W_judge)) return std::nullopt;
+  if (!(m == 0 && n == 1) && !b.occlusionHolds(*target, opt.occlusion, 0.85, T_W_judge))
+    return std::nullopt;
   Scene s = b.scene();
   s.targets = {"target"};
   s.task = TaskKind::kRetrieve;

@@ -29,7 +29,7 @@ namespace {
 
 constexpr double kWithdrawSlack_m = 0.0005;  // contact-depth jitter between physics steps
 constexpr double kPressingIn_m_s = 1e-3;     // slower than this into a contact is not pressing
-constexpr double kPinchSlip_m = 0.003;       // the tcp may move this far while pinching a fixed body
+constexpr double kPinchSlip_m = 0.003;       // the tcp may move this far pinching a fixed body
 constexpr double kMargin = 0.0005;  // Bullet's default 4 cm margin would swallow 3 cm objects
 constexpr int kArmGroup = 1 << 6;
 
@@ -348,9 +348,9 @@ struct World::Impl {
     }
     if (pinched && !fault_now &&
         (robot.tcpPose(arm.q).translation() - pinched->tcp_W).norm() > kPinchSlip_m) {
-      fault_now = hw::Fault{hw::FaultKind::kProtectiveStop,
-                            fmt::format("protective stop: the fingers hold fixed '{}'",
-                                        pinched->body)};
+      fault_now =
+          hw::Fault{hw::FaultKind::kProtectiveStop,
+                    fmt::format("protective stop: the fingers hold fixed '{}'", pinched->body)};
       pinched->tcp_W = robot.tcpPose(arm.q).translation();  // stopped here
     }
     // A contact is clear once a fixed body is touched within the fault threshold again, or a

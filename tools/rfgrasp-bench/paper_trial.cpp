@@ -190,8 +190,7 @@ json toJson(const TrialResult& r) {
             {"seed", s.seed},
             {"kind", sim::toString(s.kind)},
             {"occlusion", s.occlusion == sim::TargetOcclusion::kFull ? "full" : "partial"},
-            {"target_region",
-             s.target_region == sim::TargetRegion::kInView ? "in-view" : "any"},
+            {"target_region", s.target_region == sim::TargetRegion::kInView ? "in-view" : "any"},
             {"skipped", r.skipped},
             {"succeeded", r.succeeded},
             {"state", r.state},
@@ -225,8 +224,9 @@ Expected<TrialResult> trialFromJson(const json& j) {
     if (auto k = sim::scenarioKindFromString(j.at("kind").get<std::string>())) s.kind = *k;
     s.occlusion = j.at("occlusion").get<std::string>() == "full" ? sim::TargetOcclusion::kFull
                                                                  : sim::TargetOcclusion::kPartial;
-    s.target_region = j.value("target_region", "any") == "in-view" ? sim::TargetRegion::kInView
-                                                                   : sim::TargetRegion::kAnyOccluded;
+    s.target_region = j.value("target_region", "any") == "in-view"
+                          ? sim::TargetRegion::kInView
+                          : sim::TargetRegion::kAnyOccluded;
     s.m = j.value("m", -1);
     s.n = j.value("n", 0);
     s.scenario_file = j.value("scenario_file", "");

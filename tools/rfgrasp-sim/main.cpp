@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
   g->add_option("--m", gen.m, "large occluders M (occlusion: 0..5, sort: 0..2)");
   g->add_option("--n", gen.n, "objects N including the target(s); 0 = the kind's default");
   g->add_option("--seed", gen.seed, "generator seed");
-  g->add_flag("--full", gen.full_occlusion, "hide the target completely from the first view of its region");
+  g->add_flag("--full", gen.full_occlusion,
+              "hide the target completely from the first view of its region");
   g->add_flag("--target-anywhere", gen.target_anywhere,
               "put the target in any occluded region, not only the one the initial camera sees "
               "(the paper's Table I; the benchmark's table1 suite)");

@@ -107,14 +107,6 @@ Expected<bool> SimGraspCell::moveTo(const Pose& target) {
   return r->status == hw::ExecutionResult::Status::kCompleted;
 }
 
-Pose topDownPose(const Vec3& p_W, double yaw_rad) {
-  Pose T = Pose::Identity();
-  T.linear() = (Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ()) * Eigen::AngleAxisd(M_PI, Vec3::UnitX()))
-                   .toRotationMatrix();
-  T.translation() = p_W;
-  return T;
-}
-
 Expected<bool> SimGraspCell::carryTo(const Vec3& p_W, double yaw_rad) {
   const JointVector q = world_->armState().q;
   const Pose now = robot_->tcpPose(q);

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "core/common/error.hpp"
+#include "core/geometry/top_down.hpp"
 #include "core/robot/robot_model.hpp"
 #include "core/vision/heightmap.hpp"
 #include "plugins/sdk/grasp_policy.hpp"
@@ -47,10 +48,10 @@ struct GraspOutcome {
 double graspReward(bool held_something, bool held_target, const geometry::Vec3& p_target_W,
                    const geometry::Vec3& g_W, double rho_m = 0.007);
 
-/// The top-down grasp pose of a GraspDecision, exactly as the engine executes it
-/// (core/engine/mechanical_search.cpp): tcp z pointing down (Rx(pi)), then yaw about world z;
-/// the fingers close along the tcp's y axis, so yaw 0 closes them along world +-y.
-geometry::Pose topDownPose(const geometry::Vec3& p_W, double yaw_rad);
+/// The top-down grasp pose of a GraspDecision, the one the engine executes
+/// (core/geometry/top_down.hpp): the fingers close along the tcp's y axis, so yaw 0 closes them
+/// along world +-y.
+using geometry::topDownPose;
 
 class SimGraspCell {
  public:

@@ -1,4 +1,5 @@
 #include "core/geometry/pose.hpp"
+#include "core/geometry/top_down.hpp"
 
 #include <gtest/gtest.h>
 
@@ -48,6 +49,16 @@ TEST(PoseTest, AabbContainment) {
   EXPECT_TRUE(box.contains({0.5, 1.0, 2.9}));
   EXPECT_FALSE(box.contains({0.5, 2.1, 1.0}));
   EXPECT_FALSE((Aabb{{0, 0, 0}, {0, 1, 1}}.valid()));
+}
+
+TEST(TopDownPoseTest, PointsDownAndTurnsAboutWorldZ) {
+  for (double yaw : {-2.5, -0.4, 0.0, 1.0, 3.0}) {
+    const Pose T = topDownPose(Vec3(0.5, -0.2, 0.3), yaw);
+    EXPECT_TRUE(T.linear().col(2).isApprox(-Vec3::UnitZ(), 1e-12));
+    EXPECT_TRUE(T.linear().col(0).isApprox(Vec3(std::cos(yaw), std::sin(yaw), 0), 1e-12));
+    EXPECT_TRUE(T.translation().isApprox(Vec3(0.5, -0.2, 0.3)));
+    EXPECT_NEAR(yawOf(T), yaw, 1e-12);
+  }
 }
 
 }  // namespace

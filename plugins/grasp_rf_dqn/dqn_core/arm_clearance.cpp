@@ -5,18 +5,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/geometry/top_down.hpp"
+
 namespace rfgrasp::dqn {
 
 using geometry::Pose;
 using geometry::Vec3;
 
-Pose graspPose(const Vec3& p_W, double yaw_rad) {
-  Pose T = Pose::Identity();
-  T.linear() = (Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ()) * Eigen::AngleAxisd(M_PI, Vec3::UnitX()))
-                   .toRotationMatrix();
-  T.translation() = p_W;
-  return T;
-}
+Pose graspPose(const Vec3& p_W, double yaw_rad) { return geometry::topDownPose(p_W, yaw_rad); }
 
 bool sphereHitsHeightmap(const vision::Heightmaps& maps, const Vec3& center_W, double radius_m) {
   const double res = maps.resolution_m;

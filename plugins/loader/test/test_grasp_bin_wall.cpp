@@ -22,9 +22,9 @@ class BinWallGraspPolicy final : public rfgrasp::plugin::GraspPolicy {
     const auto immovable = std::count_if(request.failed.begin(), request.failed.end(),
                                          [](const auto& t) { return t.immovable; });
     if (immovable > 0) {
-      return rfgrasp::fail(rfgrasp::ErrorCode::kUnreachable,
-                           fmt::format("test: shown {} immovable grasps of {}", immovable,
-                                       request.failed.size()));
+      return rfgrasp::fail(
+          rfgrasp::ErrorCode::kUnreachable,
+          fmt::format("test: shown {} immovable grasps of {}", immovable, request.failed.size()));
     }
     rfgrasp::plugin::GraspDecision d;
     // 3 cm below the rim (0.15 m), the pads straddling the 6 mm wall; the fingers close along
@@ -38,5 +38,5 @@ class BinWallGraspPolicy final : public rfgrasp::plugin::GraspPolicy {
 
 }  // namespace
 
-RFGRASP_EXPORT_PLUGIN(RFGRASP_PLUGIN_GRASP_POLICY, BinWallGraspPolicy,
-                      rfgrasp::plugin::GraspPolicy, "test_grasp_bin_wall", "1.0.0")
+RFGRASP_EXPORT_PLUGIN(RFGRASP_PLUGIN_GRASP_POLICY, BinWallGraspPolicy, rfgrasp::plugin::GraspPolicy,
+                      "test_grasp_bin_wall", "1.0.0")

@@ -1,0 +1,17 @@
+#include "core/geometry/top_down.hpp"
+
+#include <cmath>
+
+namespace rfgrasp::geometry {
+
+Pose topDownPose(const Vec3& p_W, double yaw_rad) {
+  Pose T = Pose::Identity();
+  T.linear() = (Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ()) * Eigen::AngleAxisd(kPi, Vec3::UnitX()))
+                   .toRotationMatrix();
+  T.translation() = p_W;
+  return T;
+}
+
+double yawOf(const Pose& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); }
+
+}  // namespace rfgrasp::geometry

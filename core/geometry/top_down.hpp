@@ -1,0 +1,15 @@
+#pragma once
+// The tool pointing straight down, as every grasp, view and carry of the cell is made: the
+// tool's z along world -z, turned by a yaw about world z.
+
+#include "core/geometry/pose.hpp"
+
+namespace rfgrasp::geometry {
+
+/// The pose at p_W whose z axis points down and whose x axis lies at yaw_rad about world z.
+Pose topDownPose(const Vec3& p_W, double yaw_rad);
+
+/// The yaw about world z of a pose's x axis: topDownPose's yaw for a top-down pose.
+double yawOf(const Pose& T);
+
+}  // namespace rfgrasp::geometry
