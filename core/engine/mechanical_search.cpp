@@ -779,22 +779,24 @@ struct MechanicalSearch::Run {
       }
       return g;
     };
+    // Up to z: nothing when the tcp got there, else how the grasp ends.
+    const auto liftTo = [&](double z, int steps) -> std::optional<GraspResult> {
+      if (auto h = moveLinear(topDownPose(Vec3(p.x(), p.y(), z), yaw), true, &contact, steps)) {
+        if (h->cell_fault || h->state == TaskState::kCanceled) {
+          g.halt = during("the lift", *h);
+          return g;
+        }
+        return letGo("the lift is out of reach: " + h->reason);
+      }
+      if (!contact) return std::nullopt;
+      g.immovable = true;
+      return letGo(kLiftResisted);
+    };
     const int n = std::max(2, e.config_.verification_cycles);
     const double z0 = p.z();
     for (int k = 0; k < n; ++k) {
       if (k > 0) {
-        const double z = z0 + e.config_.verification_step_m * k;
-        if (auto h = moveLinear(topDownPose(Vec3(p.x(), p.y(), z), yaw), true, &contact, 4)) {
-          if (h->cell_fault || h->state == TaskState::kCanceled) {
-            g.halt = during("the lift", *h);
-            return g;
-          }
-          return letGo("the lift is out of reach: " + h->reason);
-        }
-        if (contact) {
-          g.immovable = true;
-          return letGo(kLiftResisted);
-        }
+        if (auto end = liftTo(z0 + e.config_.verification_step_m * k, 4)) return *end;
       }
       auto reads = read(e.config_.verification_cycle_s);
       if (!reads) {
@@ -818,17 +820,7 @@ struct MechanicalSearch::Run {
         z1 -= 0.02;
       }
     }
-    if (auto h = moveLinear(topDownPose(Vec3(p.x(), p.y(), z1), yaw), true, &contact, 6)) {
-      if (h->cell_fault || h->state == TaskState::kCanceled) {
-        g.halt = during("the lift", *h);
-        return g;
-      }
-      return letGo("the lift is out of reach: " + h->reason);
-    }
-    if (contact) {
-      g.immovable = true;
-      return letGo(kLiftResisted);
-    }
+    if (auto end = liftTo(z1, 6)) return *end;
     auto state = e.dev_.gripper.state();
     if (!state) {
       g.halt = faultHalt("gripper fault", state.error());

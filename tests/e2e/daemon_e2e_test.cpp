@@ -74,19 +74,10 @@ TEST_F(DaemonE2eTest, BadRequestsAndFinishedTasksGetProblems) {
 }
 
 TEST_F(DaemonE2eTest, EventStreamStartsWithASnapshotAndCarriesTaskEvents) {
-  std::vector<client::Event> events;
-  std::thread reader([&] {
-    auto ep = daemon_->endpoint();
-    ep.timeout_s = 60;
-    client::readEvents(ep, 0, [&](const client::Event& e) {
-      events.push_back(e);
-      return !(e.type == "task.finished");
-    });
-  });
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EventRecorder recorder(*daemon_, 60);
   auto created = daemon_->post("/v1/tasks", R"({"kind": "inventory"})");
   ASSERT_TRUE(created);
-  reader.join();
+  const std::vector<client::Event> events = recorder.finish();
   ASSERT_GE(events.size(), 3u);
   EXPECT_EQ(events.front().type, "snapshot");
   EXPECT_TRUE(json::parse(events.front().data).contains("cell"));

@@ -162,4 +162,24 @@ void DaemonE2eTest::TearDown() {
   fs::remove_all(dir_);
 }
 
+EventRecorder::EventRecorder(const Daemon& daemon, double timeout_s)
+    : reader_([this, ep = daemon.endpoint(), timeout_s]() mutable {
+        ep.timeout_s = timeout_s;
+        client::readEvents(ep, 0, [this](const client::Event& e) {
+          events_.push_back(e);
+          return e.type != "task.finished";
+        });
+      }) {
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+}
+
+EventRecorder::~EventRecorder() {
+  if (reader_.joinable()) reader_.join();
+}
+
+std::vector<client::Event> EventRecorder::finish() {
+  if (reader_.joinable()) reader_.join();
+  return std::move(events_);
+}
+
 }  // namespace rfgrasp::e2e

@@ -13,6 +13,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "clients/http_client.hpp"
@@ -75,6 +76,23 @@ class Daemon {
   CellOptions options_;
   std::string token_;
   pid_t pid_ = -1;
+};
+
+/// The daemon's event stream from its start (id 0), read on a thread of its own until a
+/// task.finished event or timeout_s. Construct it before what it should see: it waits until
+/// the stream is open.
+class EventRecorder {
+ public:
+  EventRecorder(const Daemon& daemon, double timeout_s);
+  ~EventRecorder();
+  EventRecorder(const EventRecorder&) = delete;
+  EventRecorder& operator=(const EventRecorder&) = delete;
+  /// Waits for the reader to end and returns what it read.
+  std::vector<client::Event> finish();
+
+ private:
+  std::vector<client::Event> events_;
+  std::thread reader_;
 };
 
 /// One daemon per test, in a temporary folder named after the test; its log is printed when

@@ -69,6 +69,14 @@ std::vector<std::string> phaseNames(const json& task) {
   return out;
 }
 
+/// Hot-reloads the grasp policy slot with a test plugin of the build's plugin folder.
+void useGraspPolicy(const Daemon& d, const std::string& library) {
+  auto r = d.post("/v1/plugins/grasp_policy/reload",
+                  json{{"path", std::string(RFGRASP_PLUGIN_DIR) + "/" + library}}.dump());
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+}
+
 bool inMotion(const json& t) {
   const std::string phase = t.value("phase", "");
   return finished(t) || (t.value("state", "") == "running" &&
@@ -206,26 +214,13 @@ TEST_F(SortE2eTest, SortPlacesEveryItemOfTheClassAndLeavesTheOthers) {
 TEST_F(DaemonE2eTest, GraspPolicyRefusalsCountAsAttemptsAndTheTaskSaysWhy) {
   // A grasp policy that never finds a safe grasp: each refusal is an attempt, the task explores
   // again after it, and the task fails at the limit with the policy's last word.
-  auto r = daemon_->post(
-      "/v1/plugins/grasp_policy/reload",
-      json{{"path", std::string(RFGRASP_PLUGIN_DIR) + "/libtest_grasp_refuser.so"}}.dump());
-  ASSERT_TRUE(r);
-  ASSERT_EQ(r->status, 200) << r->body;
-  std::vector<client::Event> events;
-  std::thread reader([&] {
-    auto ep = daemon_->endpoint();
-    ep.timeout_s = 300;
-    client::readEvents(ep, 0, [&](const client::Event& e) {
-      events.push_back(e);
-      return e.type != "task.finished";
-    });
-  });
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_NO_FATAL_FAILURE(useGraspPolicy(*daemon_, "libtest_grasp_refuser.so"));
+  EventRecorder recorder(*daemon_, 300);
   const std::string id =
       daemon_->submit({{"kind", "retrieve"}, {"epc", kTargetEpc}, {"max_grasp_attempts", 3}});
   ASSERT_FALSE(id.empty());
   const json t = daemon_->waitTask(id, 300, finished);
-  reader.join();
+  const std::vector<client::Event> events = recorder.finish();
   ASSERT_EQ(t.value("state", ""), "failed") << t.dump(2);
   const std::string why = t.value("failure_reason", "");
   EXPECT_NE(why.find("grasp limit reached: 3 attempts"), std::string::npos) << why;
@@ -274,26 +269,13 @@ TEST_F(DaemonE2eTest, AGraspOnSomethingFixedIsLetGoAndReportedImmovable) {
   // A policy that grasps the place bin's wall: the lift cannot raise it. The engine lets go,
   // backs out and counts a failed attempt (no cell fault, the cell stays usable), and shows the
   // policy that grasp as immovable; the policy then refuses, which ends the task at the limit.
-  auto r = daemon_->post(
-      "/v1/plugins/grasp_policy/reload",
-      json{{"path", std::string(RFGRASP_PLUGIN_DIR) + "/libtest_grasp_bin_wall.so"}}.dump());
-  ASSERT_TRUE(r);
-  ASSERT_EQ(r->status, 200) << r->body;
-  std::vector<client::Event> events;
-  std::thread reader([&] {
-    auto ep = daemon_->endpoint();
-    ep.timeout_s = 300;
-    client::readEvents(ep, 0, [&](const client::Event& e) {
-      events.push_back(e);
-      return e.type != "task.finished";
-    });
-  });
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_NO_FATAL_FAILURE(useGraspPolicy(*daemon_, "libtest_grasp_bin_wall.so"));
+  EventRecorder recorder(*daemon_, 300);
   const std::string id =
       daemon_->submit({{"kind", "retrieve"}, {"epc", kTargetEpc}, {"max_grasp_attempts", 2}});
   ASSERT_FALSE(id.empty());
   const json t = daemon_->waitTask(id, 300, finished);
-  reader.join();
+  const std::vector<client::Event> events = recorder.finish();
   ASSERT_EQ(t.value("state", ""), "failed") << t.dump(2);
   const std::string why = t.value("failure_reason", "");
   EXPECT_NE(why.find("grasp limit reached: 2 attempts"), std::string::npos) << why;
