@@ -92,6 +92,21 @@ class DaemonDdsE2eTest : public ::testing::Test {
     pid_ = -1;
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   }
+  /// Polls GET /healthz until it answers 200 (bounded): the daemon publishes on DDS just
+  /// before its HTTP listener opens, so a cell state seen on DDS does not mean REST is up yet.
+  bool waitHttp(double timeout_s) const {
+    client::Endpoint ep;
+    ep.port = port_;
+    ep.timeout_s = 2.0;
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < deadline) {
+      auto r = client::request(ep, "GET", "/healthz", "");
+      if (r && r->status == 200) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return false;
+  }
   Expected<client::Response> post(const std::string& target, const std::string& body) const {
     client::Endpoint ep;
     ep.port = port_;
@@ -134,6 +149,7 @@ TEST_F(DaemonDdsE2eTest, AnInventoryTaskIsFollowedOnDds) {
   EXPECT_EQ(idle->name, "dds-e2e");
   EXPECT_EQ(idle->hardware, "sim");
   EXPECT_EQ(idle->q_rad.size(), 6u);
+  ASSERT_TRUE(waitHttp(30.0)) << "the daemon's HTTP API did not come up";
 
   const auto t0 = std::chrono::steady_clock::now();
   auto created = post("/v1/tasks", R"({"kind": "inventory"})");
