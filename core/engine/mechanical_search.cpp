@@ -628,7 +628,9 @@ struct MechanicalSearch::Run {
       }
       if (result.note.empty()) {
         ++report.grasps_lifted;
-        failed_grasps.clear();  // something rose: the scene changed
+        // Something rose: the scene changed, and what lifted nothing may lift something now;
+        // what proved immovable (a fixed bin's rim) stays so, and its record is kept.
+        std::erase_if(failed_grasps, [](const plugin::TriedGrasp& t) { return !t.immovable; });
         // Verify by RF which tag (if any) rose with the gripper.
         enter(Phase::kVerifying);
         std::optional<hw::Epc> held;

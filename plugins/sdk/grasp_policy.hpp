@@ -35,8 +35,9 @@ struct TriedGrasp {
 
 struct GraspRequest {
   const vision::Heightmaps* maps = nullptr;
-  /// This task's grasps that lifted nothing, oldest first (the engine keeps the record; it is
-  /// cleared when a grasp lifts something). Policies should not choose them again.
+  /// This task's grasps that lifted nothing, oldest first (the engine keeps the record; when a
+  /// grasp lifts something it drops all but the immovable ones, since what is fixed stays
+  /// fixed). Policies should not choose them again.
   std::vector<TriedGrasp> failed;
   belief::TagBelief tag;  ///< the RF target (RF policies use it)
   /// The target's colour (linear RGB in [0, 1]) for colour-attention baselines.

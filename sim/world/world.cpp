@@ -755,8 +755,14 @@ GripperResult World::closeGripper(double force_n, double speed_m_s) {
     }
   }
   if (!r.held_group) {
+    // Fingers closed on one fixed thing pinch it, across one wall or across a corner where two
+    // of its walls meet (a bin's walls are bodies of one group, as rigid as one).
     for (int i : touched_left) {
-      if (w.bodies[i]->movable || !touched_right.contains(i)) continue;
+      if (w.bodies[i]->movable) continue;
+      const bool same = std::ranges::any_of(touched_right, [&](int j) {
+        return !w.bodies[j]->movable && w.bodies[j]->group == w.bodies[i]->group;
+      });
+      if (!same) continue;
       w.pinched = Impl::Pinch{w.bodies[i]->name, w.robot.tcpPose(w.arm.q).translation()};
       break;
     }

@@ -123,7 +123,8 @@ Expected<EvalResult> evaluatePolicy(const EvalConfig& config,
       ++res.grasps;
       if (out->held) {
         ++res.successful_grasps;
-        failed.clear();
+        // As the engine: the scene changed, but what proved immovable stays so.
+        std::erase_if(failed, [](const plugin::TriedGrasp& t) { return !t.immovable; });
       } else {
         failed.push_back({d.p_W, d.yaw_rad, out->lift_blocked});
       }

@@ -12,6 +12,11 @@ namespace rfgrasp::train {
 using geometry::Pose;
 using geometry::Vec3;
 
+namespace {
+// A body this much higher after the lift than before it rose with what was lifted.
+constexpr double kCarriedRise_m = 0.03;
+}  // namespace
+
 double graspReward(bool held_something, bool held_target, const Vec3& p_target_W, const Vec3& g_W,
                    double rho_m) {
   if (held_target) return 1.0;
@@ -164,6 +169,12 @@ Expected<void> SimGraspCell::rebuild(const std::optional<std::string>& remove) {
     if (remove && o.name == *remove) continue;
     sim::Object moved = o;
     if (auto p = world_->objectPose(o.name)) moved.T_W_O = *p;
+    // What rose with the lifted thing (the contents of a box lifted by its rim, an item that
+    // lay on the one grasped) goes where it goes, as the engine carries it away whole.
+    if (remove && moved.T_W_O.translation().z() > o.T_W_O.translation().z() + kCarriedRise_m) {
+      if (o.name == target_) target_removed_ = true;
+      continue;
+    }
     // Settled bodies sink a fraction of a millimetre into what they rest on; a new world wants
     // them above the table top.
     const double low = sim::worldBounds(moved.shape, moved.T_W_O).min.z();

@@ -23,9 +23,11 @@ struct GripperFootprint {
   double camera_above_tcp_m = 0.1225;  ///< the D415's underside above the tcp
   double camera_offset_m = 0.080;      ///< its centre from the tcp along the closing direction
   double camera_along_m = 0.105, camera_across_m = 0.030;
-  /// Every footprint is grown by this on each side: the heightmap's 2 mm cells, the depth noise
-  /// and the physics' contact margins leave no room for a finger that grazes a wall.
-  double lateral_margin_m = 0.006;
+  /// Every footprint is grown by this on each side, two of the heightmap's 2 mm cells: the
+  /// cells, the depth noise and the physics' contact margins leave no room for a finger that
+  /// grazes a wall. Chosen on the grasp bench's training seeds (8000..8049, target success):
+  /// 2 mm 0.88, 3 mm 0.88, 4 mm 0.90, 6 mm 0.82.
+  double lateral_margin_m = 0.004;
 };
 
 /// Tcp height above the table of a grasp at a pixel: `depth_m` below the highest point of its

@@ -5,6 +5,7 @@
 #include <map>
 #include <optional>
 
+#include "core/geometry/top_down.hpp"
 #include "core/hw/trajectory.hpp"
 
 namespace rfgrasp::sim {
@@ -235,6 +236,38 @@ TEST_F(WorldTest, AStoppedArmMayWithdrawButNotPressFurther) {
   const auto again = moveTo(*w, topDown({0.6, 0.0, -0.05}));
   EXPECT_EQ(again.status, hw::ExecutionResult::Status::kFaulted);
   EXPECT_NEAR(robot_.tcpPose(w->armState().q).translation().z(), stopped_z, 2e-3);
+}
+
+TEST_F(WorldTest, FingersClosedAcrossAFixedBinsCornerPinchIt) {
+  // A fixed bin, 20 x 20 x 15 cm, at (0.6, 0): its +x and +y walls meet at (0.7, 0.1).
+  Scene s;
+  Occluder bin;
+  bin.name = "bin";
+  bin.kind = OccluderKind::kBin;
+  bin.T_W_O = geometry::poseFromXyzRpy({0.6, 0.0, 0.0}, {0.0, 0.0, 0.0});
+  bin.size_m = Vec3(0.2, 0.2, 0.15);
+  bin.fixed = true;
+  s.occluders.push_back(bin);
+  auto w = make(s);
+  ASSERT_TRUE(w);
+  // The tcp 3 cm below the rim just inside the corner, the fingers closing along the corner's
+  // diagonal (yaw + pi/2 = 135 degrees): one finger closes on the +x wall, one on the +y wall.
+  const Vec3 p(0.69, 0.09, 0.12);
+  const double yaw = kPi / 4;
+  moveTo(*w, geometry::topDownPose(p + Vec3(0, 0, 0.1), yaw));
+  ASSERT_EQ(moveTo(*w, geometry::topDownPose(p, yaw)).status,
+            hw::ExecutionResult::Status::kCompleted);
+  const GripperResult g = w->closeGripper(40.0, 0.1);
+  EXPECT_FALSE(g.held_group.has_value());
+  // The lift is a protective stop, as across one wall: the walls are one rigid bin.
+  const auto up = moveTo(*w, geometry::topDownPose(p + Vec3(0, 0, 0.1), yaw));
+  EXPECT_EQ(up.status, hw::ExecutionResult::Status::kFaulted);
+  EXPECT_NE(up.fault.message.find("hold fixed"), std::string::npos) << up.fault.message;
+  // Opened, the arm leaves.
+  w->clearArmFault();
+  w->openGripper(0.1);
+  const auto out = moveTo(*w, geometry::topDownPose(p + Vec3(0, 0, 0.1), yaw));
+  EXPECT_EQ(out.status, hw::ExecutionResult::Status::kCompleted) << out.fault.message;
 }
 
 TEST_F(WorldTest, TrajectoriesOutsideLimitsAreRefusedWithoutMotion) {
