@@ -9,6 +9,7 @@
 
 #include "core/config/yaml_reader.hpp"
 #include "core/vision/projection.hpp"
+#include "plugins/grasp_rf_dqn/dqn_core/container_check.hpp"
 #include "plugins/grasp_rf_dqn/dqn_core/gripper_clearance.hpp"
 
 namespace rfgrasp::dqn {
@@ -78,6 +79,9 @@ Expected<PreparedState> prepareState(const vision::Heightmaps& maps, const Focus
   if (params.collision_check) {
     s.clear = clearGrasps(s.crop, s.mask, params.grasp_depth_m, params.min_tcp_z_m,
                           params.collision_clearance_m, params.min_grip_width_m);
+    if (params.container_check && focus.attend) {
+      dropContainerGrasps(maps, s.crop, focus.center_W, s.clear);
+    }
   }
   return s;
 }
@@ -325,6 +329,7 @@ Expected<void> DqnGraspPolicy::configure(const plugin::GraspContext& context,
       r.number("collision_clearance_m", p.collision_clearance_m, config::inRange(0.0, 0.05));
   p.min_grip_width_m =
       r.number("min_grip_width_m", p.min_grip_width_m, config::inRange(0.0, 0.085));
+  p.container_check = r.boolean("container_check", p.container_check);
   p.arm_check = r.boolean("arm_check", p.arm_check);
   p.arm.margin_m = r.number("arm_clearance_m", p.arm.margin_m, config::inRange(0.0, 0.1));
   p.arm.column_height_m =

@@ -36,6 +36,9 @@ struct PolicyParams {
   /// ... and grasps whose fingers would close on less than this along the closing direction
   /// (air, or a bin's rim: the smallest item is 3 cm across; gripper_clearance.hpp).
   double min_grip_width_m = 0.02;
+  /// ... and grasps on the wall of what holds the target (an open box around it): lifting it
+  /// would carry the target away (container_check.hpp).
+  bool container_check = true;
   /// Also drop grasps where the arm's wrist or forearm would meet what the heightmap shows on
   /// the way down (arm_clearance.hpp; needs the robot model of GraspContext).
   bool arm_check = true;
@@ -124,7 +127,7 @@ vision::Heightmaps cannedBlockMaps(const geometry::Vec3& block_center_W,
 /// Parameters (YAML mapping, all optional): weights (path; relative paths resolve in
 /// GraspContext::data_dir; default "<plugin name>.pt"), crop_px, mask_side_m, sigma_floor_m,
 /// mask_inputs, grasp_depth_m, min_tcp_z_m, collision_check, collision_clearance_m,
-/// min_grip_width_m, arm_check, arm_clearance_m, arm_seed_q (the cell's home, 6 numbers),
+/// min_grip_width_m, container_check, arm_check, arm_clearance_m, arm_seed_q (the cell's home, 6 numbers),
 /// arm_column_m, arm_check_pixels, tried_radius_m, tried_change_m, threads, color_min_pixels, color_max_chroma_distance.
 class DqnGraspPolicy : public plugin::GraspPolicy {
  public:
