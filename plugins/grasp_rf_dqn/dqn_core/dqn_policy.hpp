@@ -127,8 +127,9 @@ vision::Heightmaps cannedBlockMaps(const geometry::Vec3& block_center_W,
 /// Parameters (YAML mapping, all optional): weights (path; relative paths resolve in
 /// GraspContext::data_dir; default "<plugin name>.pt"), crop_px, mask_side_m, sigma_floor_m,
 /// mask_inputs, grasp_depth_m, min_tcp_z_m, collision_check, collision_clearance_m,
-/// min_grip_width_m, container_check, arm_check, arm_clearance_m, arm_seed_q (the cell's home, 6 numbers),
-/// arm_column_m, arm_check_pixels, tried_radius_m, tried_change_m, threads, color_min_pixels, color_max_chroma_distance.
+/// min_grip_width_m, container_check, arm_check, arm_clearance_m, arm_seed_q (the cell's home, 6
+/// numbers), arm_column_m, arm_check_pixels, tried_radius_m, tried_change_m, threads,
+/// color_min_pixels, color_max_chroma_distance.
 class DqnGraspPolicy : public plugin::GraspPolicy {
  public:
   DqnGraspPolicy(AttentionKind kind, std::string default_weights);

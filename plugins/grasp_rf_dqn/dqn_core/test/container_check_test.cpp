@@ -49,8 +49,8 @@ int drop(Scene& s, int row, int col) {
 
 TEST(ContainerCheckTest, TheWallsOfTheBoxAroundTheTargetAreNotGrasped) {
   Scene s;
-  s.ring(50, 150, 0.20f);          // a 20 cm box, 20 cm tall
-  s.box(90, 110, 56, 76, 0.04f);   // the target, a 4 cm cube 1 cm from the -col wall
+  s.ring(50, 150, 0.20f);            // a 20 cm box, 20 cm tall
+  s.box(90, 110, 56, 76, 0.04f);     // the target, a 4 cm cube 1 cm from the -col wall
   s.box(120, 130, 110, 120, 0.09f);  // a 9 cm tall item standing inside, clear of the walls
   const int dropped = drop(s, 100, 66);
   EXPECT_GT(dropped, 0);
