@@ -105,6 +105,38 @@ TEST(SimGraspCellTest, DecisionYawFollowsTheEngineConvention) {
   EXPECT_FALSE(held(dqn::graspYaw(8)).has_value());
 }
 
+// A movable open box lifted by its rim takes what lies in it along, as the engine carries it
+// away whole: the target inside is gone from the episode, not left on the table for the next
+// grasp.
+TEST(SimGraspCellTest, ABoxLiftedByItsRimTakesWhatIsInIt) {
+  auto robot = cellRobot();
+  ASSERT_TRUE(robot);
+  sim::Scene s = tinyScene();
+  s.objects.resize(1);  // the target, a 5 cm cube at (0.6, 0)
+  sim::Occluder box;
+  box.name = "box";
+  box.kind = sim::OccluderKind::kOpenBox;
+  box.T_W_O = geometry::poseFromXyzRpy(Vec3(0.62, 0.0, 0.0), Vec3::Zero());
+  box.size_m = Vec3(0.2, 0.2, 0.15);
+  box.mass_kg = 0.3;
+  box.fixed = false;
+  s.occluders.push_back(box);
+  CellOptions o;
+  o.render_noise = false;
+  auto cell = SimGraspCell::create(s, robot, o, 1);
+  ASSERT_TRUE(cell) << cell.error().message;
+  // The fingers straddle the +x wall (x = 0.72) 2 cm below its rim, closing across it.
+  plugin::GraspDecision d;
+  d.p_W = Vec3(0.717, 0.0, 0.13);
+  d.yaw_rad = M_PI / 2;
+  auto out = (*cell)->execute(d);
+  ASSERT_TRUE(out) << out.error().message;
+  EXPECT_EQ(out->held.value_or("nothing"), "box");
+  EXPECT_FALSE(out->target);
+  EXPECT_TRUE((*cell)->targetRemoved());
+  EXPECT_TRUE((*cell)->ended());
+}
+
 TEST(GraspRewardTest, PaperReward) {
   const Vec3 p(0.6, 0.0, 0.02);
   EXPECT_EQ(graspReward(true, true, p, p + Vec3(0.1, 0, 0)), 1.0);
