@@ -42,15 +42,22 @@ struct Scene {
   }
 };
 
+// A 20 cm open box, 20 cm tall, with the target (a 4 cm cube, its tag at pixel (100, 66)) 1 cm
+// from its -col wall.
+Scene targetInABox(bool gap_in_one_wall = false) {
+  Scene s;
+  s.ring(50, 150, 0.20f, gap_in_one_wall);
+  s.box(90, 110, 56, 76, 0.04f);
+  return s;
+}
+
 // The check with the target's tag at pixel (row, col), the crop being the whole map.
 int drop(Scene& s, int row, int col) {
   return dropContainerGrasps(s.m, s.m, s.m.pixelCenter_W(row, col), s.clear);
 }
 
 TEST(ContainerCheckTest, TheWallsOfTheBoxAroundTheTargetAreNotGrasped) {
-  Scene s;
-  s.ring(50, 150, 0.20f);            // a 20 cm box, 20 cm tall
-  s.box(90, 110, 56, 76, 0.04f);     // the target, a 4 cm cube 1 cm from the -col wall
+  Scene s = targetInABox();
   s.box(120, 130, 110, 120, 0.09f);  // a 9 cm tall item standing inside, clear of the walls
   const int dropped = drop(s, 100, 66);
   EXPECT_GT(dropped, 0);
@@ -79,16 +86,12 @@ TEST(ContainerCheckTest, WallsThatDoNotHoldTheTargetAreGraspedAndNoiseDoesNotOpe
   outside.box(90, 110, 20, 40, 0.04f);
   EXPECT_EQ(drop(outside, 100, 30), 0);
   // A wall whose top lost a 4 mm strip of cells to depth noise still rings the target.
-  Scene noisy;
-  noisy.ring(50, 150, 0.20f);
-  noisy.box(90, 110, 56, 76, 0.04f);
+  Scene noisy = targetInABox();
   noisy.box(120, 122, 147, 150, 0.0f);
   EXPECT_GT(drop(noisy, 100, 66), 0);
   EXPECT_FALSE(noisy.open(130, 148));
   // Inside walls with a 4 cm gap: no ring, nothing to carry it away in.
-  Scene gap;
-  gap.ring(50, 150, 0.20f, /*gap_in_one_wall=*/true);
-  gap.box(90, 110, 56, 76, 0.04f);
+  Scene gap = targetInABox(/*gap_in_one_wall=*/true);
   EXPECT_EQ(drop(gap, 100, 66), 0);
   // A ring lower than the check's floor (a flat tray's 3 cm lip) is not a container.
   Scene tray;
@@ -117,9 +120,7 @@ TEST(ContainerCheckTest, OnlyTheRimIsTheContainersAndATallTargetIsNotInIt) {
 }
 
 TEST(ContainerCheckTest, ABoxTheCropCutsOffIsTracedInTheWholeMaps) {
-  Scene s;
-  s.ring(50, 150, 0.20f);
-  s.box(90, 110, 56, 76, 0.04f);
+  Scene s = targetInABox();
   // A 64 px crop around the target holds the box's -col wall but not the others.
   const geometry::Vec3 tag = s.m.pixelCenter_W(100, 66);
   const vision::Heightmaps crop = vision::cropHeightmaps(s.m, tag, 64);
