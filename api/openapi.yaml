@@ -89,7 +89,10 @@ paths:
         anywhere in reach: it is put back where it was lifted from and the task grasps again),
         task.carry_look (part of the way to where the held item goes was never seen, or only
         guessed where something was put down, and the crossing it would need is out of reach:
-        the camera looks along the way first; from, to, unknown_cells), task.finished,
+        the camera looks along the way first; from, to, unknown_cells), task.planner_path_cut
+        (a link of the arm would meet what the map holds on the way to a waypoint of the
+        planner's path: the path is followed only up to the waypoint before; step, waypoints,
+        kept, link), task.finished,
         cell.estop, cell.fault, cell.reset, plugin.swapped, plugin.reload_failed.
       parameters:
         - {in: header, name: Last-Event-ID, schema: {type: integer}}

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <set>
 
+#include "core/engine/arm_sweep.hpp"
 #include "core/geometry/top_down.hpp"
 #include "core/hw/trajectory.hpp"
 #include "core/mapping/snapshot.hpp"
@@ -85,7 +86,6 @@ constexpr double kSetAsideMargin_m = 0.02;
 constexpr double kFreeHeight_m = 0.02;
 // The cell's bins stand within this of their drop points (EngineConfig::bins).
 constexpr double kBinRadius_m = 0.2;
-
 }  // namespace
 
 namespace {
@@ -516,10 +516,24 @@ struct MechanicalSearch::Run {
           if (++stuck >= 3) break;  // the planner cannot improve: grasp from here (declutter)
           continue;
         }
+        // The planner's path is followed only as far as the whole arm stays clear of what the
+        // map holds; a path that meets it at once counts as no progress.
+        std::string hit;
+        const std::size_t clear =
+            clearPrefix(*e.robot_, *q, plan.waypoints, *snap->clearance, snap->workspace_W, &hit);
+        if (clear < plan.waypoints.size()) {
+          event("planner_path_cut",
+                fmt::format("{{\"step\": {}, \"waypoints\": {}, \"kept\": {}, \"link\": \"{}\"}}",
+                            step, plan.waypoints.size(), clear, jsonEscape(hit)));
+        }
+        if (clear == 0) {
+          if (++stuck >= 3) break;
+          continue;
+        }
         stuck = 0;
         hw::JointTrajectory traj;
         traj.points.push_back({*q, 0.0});
-        for (std::size_t i = 0; i < plan.waypoints.size(); ++i) {
+        for (std::size_t i = 0; i < clear; ++i) {
           traj.points.push_back({plan.waypoints[i], (i + 1) * e.config_.step_duration_s});
         }
         if (auto h = execute(traj)) {
