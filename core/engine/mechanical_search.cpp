@@ -512,12 +512,8 @@ struct MechanicalSearch::Run {
           out.halt = Halt{TaskState::kCanceled, "canceled by request", false};
           return out;
         }
-        if (plan.waypoints.empty()) {
-          if (++stuck >= 3) break;  // the planner cannot improve: grasp from here (declutter)
-          continue;
-        }
         // The planner's path is followed only as far as the whole arm stays clear of what the
-        // map holds; a path that meets it at once counts as no progress.
+        // map holds (none of an empty plan).
         std::string hit;
         const std::size_t clear =
             clearPrefix(*e.robot_, *q, plan.waypoints, *snap->clearance, snap->workspace_W, &hit);
@@ -527,6 +523,8 @@ struct MechanicalSearch::Run {
                             step, plan.waypoints.size(), clear, jsonEscape(hit)));
         }
         if (clear == 0) {
+          // No plan, or one that meets something at once: the planner cannot improve, and
+          // after three such steps the engine grasps from here (declutter).
           if (++stuck >= 3) break;
           continue;
         }

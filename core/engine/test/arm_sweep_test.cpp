@@ -4,19 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include "core/robot/test/robot_test_support.hpp"
 #include "plugins/sdk/testing/box_world.hpp"
 
 namespace rfgrasp::engine {
 namespace {
 
 using geometry::Vec3;
-
-robot::RobotModel cellRobot() {
-  auto m = robot::RobotModel::loadFile(std::string(RFGRASP_SOURCE_DIR) +
-                                       "/configs/robots/ur5e_cell.urdf");
-  EXPECT_TRUE(m) << (m ? "" : m.error().message);
-  return std::move(*m);
-}
 
 // The sphere farthest from the base's axis at q (the shoulder's pan moves it farthest, so no
 // other link's sphere comes near where it is at nearby pans).
@@ -40,7 +34,7 @@ plugin::testing::BoxClearance cubeAt(const Vec3& p) {
 const geometry::Aabb kBox{{0.0, -1.0, -0.2}, {1.2, 1.0, 1.0}};
 
 TEST(ArmSweepTest, APathIsKeptUpToTheWaypointWhoseWayMeetsSomething) {
-  const robot::RobotModel robot = cellRobot();
+  const robot::RobotModel robot = robot::test::loadCellModel();
   JointVector q0;
   q0 << 2.5, -1.95, 1.65, -1.72, -1.5708, 1.5708;  // reaching out over the table
   std::vector<JointVector> path;

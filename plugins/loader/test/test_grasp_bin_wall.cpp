@@ -6,17 +6,13 @@
 
 #include <algorithm>
 
-#include "plugins/sdk/grasp_policy.hpp"
+#include "plugins/loader/test/test_grasp_policy.hpp"
 #include "plugins/sdk/plugin_abi.hpp"
 
 namespace {
 
-class BinWallGraspPolicy final : public rfgrasp::plugin::GraspPolicy {
+class BinWallGraspPolicy final : public rfgrasp::plugin::test::TestGraspPolicy {
  public:
-  rfgrasp::Expected<void> configure(const rfgrasp::plugin::GraspContext&,
-                                    const std::string&) override {
-    return {};
-  }
   rfgrasp::Expected<rfgrasp::plugin::GraspDecision> decide(
       const rfgrasp::plugin::GraspRequest& request) override {
     const auto immovable = std::count_if(request.failed.begin(), request.failed.end(),
@@ -33,7 +29,6 @@ class BinWallGraspPolicy final : public rfgrasp::plugin::GraspPolicy {
     d.yaw_rad = rfgrasp::geometry::kPi / 2;
     return d;
   }
-  rfgrasp::Expected<void> selfTest() override { return {}; }
 };
 
 }  // namespace

@@ -2,24 +2,19 @@
 // many grasps of this task's record it was shown.
 #include <fmt/format.h>
 
-#include "plugins/sdk/grasp_policy.hpp"
+#include "plugins/loader/test/test_grasp_policy.hpp"
 #include "plugins/sdk/plugin_abi.hpp"
 
 namespace {
 
-class RefusingGraspPolicy final : public rfgrasp::plugin::GraspPolicy {
+class RefusingGraspPolicy final : public rfgrasp::plugin::test::TestGraspPolicy {
  public:
-  rfgrasp::Expected<void> configure(const rfgrasp::plugin::GraspContext&,
-                                    const std::string&) override {
-    return {};
-  }
   rfgrasp::Expected<rfgrasp::plugin::GraspDecision> decide(
       const rfgrasp::plugin::GraspRequest& request) override {
     return rfgrasp::fail(rfgrasp::ErrorCode::kUnreachable,
                          fmt::format("test refusal (the request carried {} failed grasps)",
                                      request.failed.size()));
   }
-  rfgrasp::Expected<void> selfTest() override { return {}; }
 };
 
 }  // namespace

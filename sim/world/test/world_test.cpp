@@ -7,18 +7,12 @@
 
 #include "core/geometry/top_down.hpp"
 #include "core/hw/trajectory.hpp"
+#include "core/robot/test/robot_test_support.hpp"
 
 namespace rfgrasp::sim {
 namespace {
 
 using geometry::kPi;
-
-robot::RobotModel cellRobot() {
-  auto m = robot::RobotModel::loadFile(std::string(RFGRASP_SOURCE_DIR) +
-                                       "/configs/robots/ur5e_cell.urdf");
-  RFGRASP_CHECK(m.has_value(), "cell URDF loads");
-  return std::move(*m);
-}
 
 JointVector homeQ() {
   JointVector q;
@@ -114,7 +108,7 @@ class WorldTest : public ::testing::Test {
     return g;
   }
 
-  robot::RobotModel robot_ = cellRobot();
+  robot::RobotModel robot_ = robot::test::loadCellModel();
 };
 
 TEST_F(WorldTest, LoneBlockIsGraspedAndLifted) {
