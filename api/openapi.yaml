@@ -92,7 +92,10 @@ paths:
         the camera looks along the way first; from, to, unknown_cells), task.planner_path_cut
         (a link of the arm would meet what the map holds on the way to a waypoint of the
         planner's path: the path is followed only up to the waypoint before; step, waypoints,
-        kept, link), task.finished,
+        kept, link), task.contact (a protective stop the arm backed out of, the way it came,
+        and the task goes on from: exploration ends, the view or the grasp is passed over, or
+        the carry is planned again with the held item hanging lower; fault, tcp_p_W,
+        recoveries_left; see the engine's contact_recoveries), task.finished,
         cell.estop, cell.fault, cell.reset, plugin.swapped, plugin.reload_failed.
       parameters:
         - {in: header, name: Last-Event-ID, schema: {type: integer}}

@@ -70,6 +70,7 @@ Expected<sim::Scene> simScene(const config::CellConfig& cfg, const robot::RobotM
 engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scene* scene) {
   engine::EngineConfig e;
   e.home_q = cfg.robot.home_q_rad;
+  e.contact_recoveries = cfg.robot.contact_recoveries;
   e.workspace_W = cfg.workspace.bounds_W;
   e.table_height_m = cfg.workspace.table_height_m;
   e.map.workspace_W = cfg.workspace.bounds_W;

@@ -11,6 +11,9 @@ robot:
   acceleration_limits_rad_s2: [8.0, 8.0, 8.0, 8.0, 8.0, 8.0]
   # Facing the table (+x), the camera 0.5 m above it looking straight down at x = 0.72 m.
   home_q_rad: [3.14159, -1.2, 1.0, -1.37, -1.57, 0.0]
+  # Protective stops per task that the arm backs out of (the way it came) and the task goes on
+  # from; never an e-stop. 0: each one ends the task as a cell fault.
+  contact_recoveries: 2
 
 camera:
   intrinsics:                # RealSense D415 colour stream at 640x480

@@ -87,6 +87,8 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
       robot.report("acceleration_limits_rad_s2", "expected 6 positive numbers");
     }
     r.home_q_rad = jointVector(robot, "home_q_rad", r.home_q_rad);
+    r.contact_recoveries =
+        robot.integer("contact_recoveries", r.contact_recoveries, inRange(0, 100));
     robot.finish();
     if (!sink.error && !std::filesystem::exists(r.urdf_path)) {
       robot.report("urdf", fmt::format("no such file '{}'", r.urdf_path));

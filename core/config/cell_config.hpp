@@ -24,6 +24,9 @@ struct RobotConfig {
   geometry::Pose T_W_B = geometry::Pose::Identity();  ///< arm base in the world
   JointVector acceleration_limits_rad_s2 = JointVector::Constant(8.0);
   JointVector home_q_rad = JointVector::Zero();  ///< where tasks start and end
+  /// Protective stops per task that the arm backs out of and the task goes on from (the
+  /// engine's contact_recoveries); 0: each one ends the task as a cell fault.
+  int contact_recoveries = 2;
 };
 
 struct CameraConfig {

@@ -5,8 +5,11 @@
 #include <chrono>
 #include <cmath>
 #include <set>
+#include <span>
+#include <string_view>
 
 #include "core/engine/arm_sweep.hpp"
+#include "core/engine/crossing.hpp"
 #include "core/geometry/top_down.hpp"
 #include "core/hw/trajectory.hpp"
 #include "core/mapping/snapshot.hpp"
@@ -30,16 +33,27 @@ struct Halt {
   TaskState state = TaskState::kFailed;
   std::string reason;
   bool cell_fault = false;
+  /// A protective stop the arm backed out of (Run::backOut): the motion did not get there, and
+  /// the task may go on.
+  bool contact = false;
 };
 
 Halt faultHalt(const std::string& what, const Error& e) {
   return Halt{TaskState::kFailed, fmt::format("{}: {}", what, e.message), true};
 }
 
-// A cell fault's reason with the motion it happened in ("arm fault during the lift: ...").
+// How a contact's reason starts (Run::backOut).
+constexpr const char* kBackedOut = "the arm met something and backed out: ";
+
+// A cell fault's or a contact's reason with the motion it happened in ("arm fault during the
+// lift: ...").
 Halt during(const std::string& motion, Halt h) {
   if (h.cell_fault && h.reason.rfind("arm fault: ", 0) == 0) {
     h.reason = fmt::format("arm fault during {}: {}", motion, h.reason.substr(11));
+  }
+  if (h.contact && h.reason.rfind(kBackedOut, 0) == 0) {
+    h.reason = fmt::format("the arm met something during {} and backed out: {}", motion,
+                           h.reason.substr(std::string_view(kBackedOut).size()));
   }
   return h;
 }
@@ -77,6 +91,14 @@ constexpr double kMemoryResolution_m = 0.01;
 constexpr double kHeldViewMargin_m = 0.03;
 // A carry across a way partly never seen looks along it at most this often (lookAlongTheWay).
 constexpr int kWayLooks = 4;
+// A carry that met something with an item held plans again with the item hanging this much
+// lower, at most this often (dropAt).
+constexpr double kContactHang_m = 0.05;
+constexpr int kContactReplans = 2;
+// Straight tcp motions (movePath): the tool turns at most this much between two waypoints, and
+// none of the arm's first five joints may turn more (that is a change of IK branch).
+constexpr double kMaxTurnStep_rad = 0.25;
+constexpr double kMaxArmJointStep_rad = 0.6;
 // Grasp views after a refusal: the camera this far off the target (see moveToGraspView).
 constexpr double kViewShift_m = 0.08;
 // Setting aside: no nearer the target than this, so as not to bury it again.
@@ -187,12 +209,19 @@ struct MechanicalSearch::Run {
   double held_hang_m = 0.0;
   // ... and may reach this far sideways from the fingers (what it spans: see heldRadius).
   double held_radius_m = 0.0;
+  // Protective stops this task may still back out of (EngineConfig::contact_recoveries).
+  int contacts_left = 0;
   // What every frame of this task saw of the table, for carrying and setting aside what the
   // gripper holds: the grasp decision's heightmaps show only the latest views.
   vision::ElevationMemory seen;
 
   Run(MechanicalSearch& engine, const TaskSpec& s, TaskObserver& o, const std::atomic<bool>& c)
-      : e(engine), spec(s), obs(o), cancel(c), seen(memoryFor(engine.config_)) {}
+      : e(engine),
+        spec(s),
+        obs(o),
+        cancel(c),
+        contacts_left(engine.config_.contact_recoveries),
+        seen(memoryFor(engine.config_)) {}
 
   static vision::ElevationMemory memoryFor(const EngineConfig& config) {
     const auto& ws = config.workspace_W;
@@ -248,6 +277,8 @@ struct MechanicalSearch::Run {
 
   // Executes a trajectory; a fault ends the task (cell fault) unless `tolerate_contact`, in
   // which case a protective stop is reset and reported as `contact` (a blocked grasp approach).
+  // Otherwise a protective stop, while the task may still back out of one, is backed out of
+  // (backOut): a halt without a fault, marked `contact`.
   std::optional<Halt> execute(const hw::JointTrajectory& traj, bool tolerate_contact = false,
                               bool* contact = nullptr) {
     if (auto h = checkCancel()) return h;
@@ -255,6 +286,7 @@ struct MechanicalSearch::Run {
     if (!r) return faultHalt("arm refused a motion", r.error());
     // Distance actually travelled: up to where the arm stopped.
     hw::JointTrajectory done = traj;
+    std::size_t passed = traj.points.size();  // waypoints behind the arm where it stopped
     if (r->status != hw::ExecutionResult::Status::kCompleted) {
       // Truncate to the final state (approximation: the path to the nearest waypoint).
       std::size_t best = 0;
@@ -268,6 +300,7 @@ struct MechanicalSearch::Run {
       }
       done.points.resize(best + 1);
       done.points.push_back({r->final_state.q, done.points.back().time_from_start_s + 1.0});
+      passed = std::max<std::size_t>(best, 1);  // the nearest may lie just ahead
     }
     if (done.points.size() >= 2) {
       const double len = pathLength(done);
@@ -287,9 +320,54 @@ struct MechanicalSearch::Run {
           if (contact != nullptr) *contact = true;
           return std::nullopt;
         }
-        return Halt{TaskState::kFailed, "arm fault: " + r->fault.message, true};
+        if (r->fault.kind == hw::FaultKind::kProtectiveStop && contacts_left > 0) {
+          std::vector<JointVector> back{r->final_state.q};
+          for (std::size_t i = passed; i-- > 0;) back.push_back(traj.points[i].q);
+          return backOut(back, r->fault.message);
+        }
+        {
+          const Vec3 at = e.robot_->tcpPose(r->final_state.q).translation();
+          return Halt{TaskState::kFailed,
+                      fmt::format("arm fault: {} (the tcp stopped at [{:.3f} {:.3f} {:.3f}])",
+                                  r->fault.message, at.x(), at.y(), at.z()),
+                      true};
+        }
     }
     return std::nullopt;
+  }
+
+  // After a protective stop the task may go on from: resets the fault and takes the arm back
+  // along `way` (from where it stopped through the waypoints it had passed, to where the motion
+  // began), tolerating the contact it was stopped in, which a force-limited arm may withdraw
+  // from. Reported as a task.contact event. A halt without a fault, marked `contact`, for the
+  // caller to take as a motion that did not get there (a fault on the way back: a cell fault).
+  std::optional<Halt> backOut(const std::vector<JointVector>& way, const std::string& why) {
+    --contacts_left;
+    if (auto reset = e.dev_.arm.resetFault(); !reset) {
+      return faultHalt("arm fault could not be cleared", reset.error());
+    }
+    const Vec3 at = e.robot_->tcpPose(way.front()).translation();
+    event("contact", fmt::format("{{\"fault\": \"{}\", \"tcp_p_W\": [{:.4f}, {:.4f}, {:.4f}], "
+                                 "\"recoveries_left\": {}}}",
+                                 jsonEscape(why), at.x(), at.y(), at.z(), contacts_left));
+    hw::JointTrajectory traj;
+    double t = 0.0;
+    const auto& lim = e.robot_->limits();
+    for (const JointVector& q : way) {
+      if (!traj.points.empty()) {
+        t += std::max(0.04, ((q - traj.points.back().q).cwiseAbs().array() /
+                             (e.config_.velocity_fraction * lim.velocity_rad_s.array()))
+                                .maxCoeff());
+      }
+      traj.points.push_back({q, t});
+    }
+    if (traj.points.size() >= 2) {
+      if (auto h = execute(traj, true)) return h;
+    }
+    return Halt{TaskState::kFailed,
+                fmt::format("{}{} (the tcp stopped at [{:.3f} {:.3f} {:.3f}])", kBackedOut, why,
+                            at.x(), at.y(), at.z()),
+                false, true};
   }
 
   std::optional<Halt> moveJoints(const JointVector& goal) {
@@ -302,33 +380,60 @@ struct MechanicalSearch::Run {
   // A straight line of the tcp to `target` (IK at each waypoint, nearest to the previous).
   std::optional<Halt> moveLinear(const Pose& target, bool tolerate_contact = false,
                                  bool* contact = nullptr, int steps = 12) {
+    return movePath(std::span(&target, 1), tolerate_contact, contact, steps);
+  }
+
+  // Straight lines of the tcp through `targets` in turn, `steps` waypoints each, in one motion.
+  std::optional<Halt> movePath(std::span<const Pose> targets, bool tolerate_contact = false,
+                               bool* contact = nullptr, int steps = 12) {
     auto q = currentQ();
     if (!q) return faultHalt("arm did not report its joint state", q.error());
-    const Pose start = e.robot_->tcpPose(*q);
+    Pose start = e.robot_->tcpPose(*q);
     hw::JointTrajectory traj;
     traj.points.push_back({*q, 0.0});
     JointVector prev = *q;
     double t = 0.0;
     const auto& lim = e.robot_->limits();
-    for (int k = 1; k <= steps; ++k) {
-      const double s = static_cast<double>(k) / steps;
-      Pose T = Pose::Identity();
-      T.translation() = (1 - s) * start.translation() + s * target.translation();
-      T.linear() = Eigen::Quaterniond(start.linear()).slerp(s, Eigen::Quaterniond(target.linear()))
-                       .toRotationMatrix();
-      auto next = e.robot_->inverseKinematicsNearest(T, prev);
-      if (!next) {
-        return Halt{TaskState::kFailed,
-                    fmt::format("cannot reach [{:.3f} {:.3f} {:.3f}]: {}", T.translation().x(),
-                                T.translation().y(), T.translation().z(), next.error().message),
-                    false};
+    for (const Pose& target : targets) {
+      // Turns of the tool are split finely enough to follow.
+      const double turn = Eigen::AngleAxisd(start.linear().transpose() * target.linear()).angle();
+      const int n = std::max(steps, static_cast<int>(std::ceil(turn / kMaxTurnStep_rad)));
+      for (int k = 1; k <= n; ++k) {
+        const double s = static_cast<double>(k) / n;
+        Pose T = Pose::Identity();
+        T.translation() = (1 - s) * start.translation() + s * target.translation();
+        T.linear() = Eigen::Quaterniond(start.linear())
+                         .slerp(s, Eigen::Quaterniond(target.linear()))
+                         .toRotationMatrix();
+        auto next = e.robot_->inverseKinematicsNearest(T, prev);
+        if (!next) {
+          return Halt{TaskState::kFailed,
+                      fmt::format("cannot reach [{:.3f} {:.3f} {:.3f}]: {}", T.translation().x(),
+                                  T.translation().y(), T.translation().z(), next.error().message),
+                      false};
+        }
+        // Between two waypoints the joints move in a straight line: a jump of the arm's joints
+        // there is another IK branch, and the arm would sweep far off the tcp's line.
+        const double jump = (*next - prev).head<5>().cwiseAbs().maxCoeff();
+        if (jump > kMaxArmJointStep_rad) {
+          return Halt{TaskState::kFailed,
+                      fmt::format("cannot follow a straight line to [{:.3f} {:.3f} {:.3f}]: the "
+                                  "arm would have to change its configuration on the way (a "
+                                  "joint turns {:.2f} rad between two waypoints {:.3f} m apart)",
+                                  target.translation().x(), target.translation().y(),
+                                  target.translation().z(), jump,
+                                  (T.translation() - e.robot_->tcpPose(prev).translation()).norm()),
+                      false};
+        }
+        const double dt =
+            std::max(0.04, ((*next - prev).cwiseAbs().array() /
+                            (e.config_.velocity_fraction * lim.velocity_rad_s.array()))
+                               .maxCoeff());
+        t += dt;
+        traj.points.push_back({*next, t});
+        prev = *next;
       }
-      const double dt = std::max(
-          0.04, ((*next - prev).cwiseAbs().array() /
-                 (e.config_.velocity_fraction * lim.velocity_rad_s.array())).maxCoeff());
-      t += dt;
-      traj.points.push_back({*next, t});
-      prev = *next;
+      start = target;
     }
     return execute(traj, tolerate_contact, contact);
   }
@@ -438,7 +543,7 @@ struct MechanicalSearch::Run {
                       false};
       return out;
     }
-    if (auto h = goHome()) {
+    if (auto h = goHome(); h && !h->contact) {
       out.halt = h;
       return out;
     }
@@ -535,6 +640,8 @@ struct MechanicalSearch::Run {
           traj.points.push_back({plan.waypoints[i], (i + 1) * e.config_.step_duration_s});
         }
         if (auto h = execute(traj)) {
+          // Something the map does not hold stands on the way: grasp from here.
+          if (h->contact) break;
           out.halt = h;
           return out;
         }
@@ -709,7 +816,7 @@ struct MechanicalSearch::Run {
         event("grasp_failed", fmt::format("{{\"attempt\": {}, \"why\": \"{}\"}}", out.attempts,
                                           jsonEscape(result.note)));
       }
-      if (auto h = goHome()) {
+      if (auto h = goHome(); h && !h->contact) {
         out.halt = h;
         return out;
       }
@@ -750,7 +857,8 @@ struct MechanicalSearch::Run {
       if (h->cell_fault || h->state == TaskState::kCanceled) {
         g.halt = during("the approach to the grasp", *h);
       } else {
-        g.note = h->reason;  // unreachable grasp: a failed attempt, not the end of the task
+        // Out of reach, or a contact backed out of: a failed attempt, not the end of the task.
+        g.note = during("the approach to the grasp", *h).reason;
       }
       return g;
     }
@@ -849,11 +957,11 @@ struct MechanicalSearch::Run {
     return g;
   }
 
-  // Moves the tcp (pointing down, ending at `yaw`) to `p` over the top: straight up to the carry
-  // height, across at it, then down to `p`, so that the gripper and what it holds clear the
-  // occluders and bins on the way (a joint-space move could sweep them through a wall). The
-  // carry height is the configured one or, where the arm cannot reach that high at both ends,
-  // the highest that it can; with none, a joint-space move as before.
+  // Moves the tcp (pointing down, ending at `yaw`) to `p` over the top: straight up, across
+  // along a crossing (crossWay) and straight down to `p`, so that the gripper and what it holds
+  // clear the occluders and bins on the way (a joint-space move could sweep them through a
+  // wall). Where no way over is within the arm's reach, a halt without a fault, and the arm
+  // has not moved.
   //
   // Where part of the way was never seen, what is there counts as tall as the tallest thing
   // seen (heightUnder), and where the gripper put something down, as tall as it may be; when
@@ -864,40 +972,55 @@ struct MechanicalSearch::Run {
       auto q = currentQ();
       if (!q) return faultHalt("arm did not report its joint state", q.error());
       const Pose now = e.robot_->tcpPose(*q);
-      const Vec3 from = now.translation();
-      const double yaw_now = yawOf(now);
-      const vision::ElevationMemory::Area corridor = seen.along(from, p, heldRadius());
-      const double want = heldCarryHeight(corridor, true);
-      const double need = heldCarryHeight(corridor, false);
-      for (double z = std::max({e.config_.carry_height_m, want, p.z(), from.z()});
-           z >= std::max({from.z(), p.z(), need}) - 1e-9; z -= 0.05) {
-        const Pose up = topDownPose(Vec3(from.x(), from.y(), z), yaw_now);
-        const Pose over = topDownPose(Vec3(p.x(), p.y(), z), yaw);
-        if (!e.robot_->inverseKinematicsNearest(up, *q) ||
-            !e.robot_->inverseKinematicsNearest(over, *q)) {
-          continue;
+      Crossing way = crossWay(now.translation(), yawOf(now), p, yaw, *q);
+      if (way.ok) {
+        if (auto h = moveLinear(way.poses.front(), false, nullptr, 6)) return h;
+        if (way.poses.size() > 1) {
+          if (auto h = movePath(std::span(way.poses).subspan(1), false, nullptr, 3)) return h;
         }
-        if (auto h = moveLinear(up, false, nullptr, 6)) return h;
-        if (auto h = moveLinear(over, false, nullptr, 24)) return h;
         return moveLinear(topDownPose(p, yaw), false, nullptr, 6);
       }
-      if (need <= 0.0) return moveTo(topDownPose(p, yaw));  // nothing higher is reachable
+      if (held_hang_m <= 0.0) {
+        return Halt{TaskState::kFailed,
+                    fmt::format("no way over what stands between the tcp and [{:.3f} {:.3f} "
+                                "{:.3f}] is within the arm's reach: at [{:.3f} {:.3f}] the cell "
+                                "rises to {:.2f} m, so the fingers must pass there at {:.2f} m",
+                                p.x(), p.y(), p.z(), way.short_at.x(), way.short_at.y(),
+                                way.short_height_m, way.short_need_m),
+                    false};
+      }
+      const auto corridor = seen.along(now.translation(), p, heldRadius());
       if (corridor.unseen + corridor.marked > 0 && look < kWayLooks) {
         auto looked = lookAlongTheWay(p);
         if (!looked) return looked.error();
         if (*looked) continue;
       }
-      return Halt{TaskState::kFailed,
-                  fmt::format("cannot carry what the gripper holds to [{:.3f} {:.3f} {:.3f}]: it "
-                              "may hang {:.2f} m below the fingers and the cell rises to {:.2f} "
-                              "m on the way{}, so the tcp must cross at {:.2f} m, out of the "
-                              "arm's reach there",
-                              p.x(), p.y(), p.z(), held_hang_m, heightUnder(corridor),
-                              corridor.unseen + corridor.marked > 0 ? " (as far as it is known)"
-                                                                    : "",
-                              need),
-                  false};
+      return Halt{
+          TaskState::kFailed,
+          fmt::format("cannot carry what the gripper holds to [{:.3f} {:.3f} {:.3f}]: it "
+                      "may hang {:.2f} m below the fingers and at [{:.3f} {:.3f}] the "
+                      "cell rises to {:.2f} m{}, so the tcp must cross there at {:.2f} m, "
+                      "out of the arm's reach",
+                      p.x(), p.y(), p.z(), held_hang_m, way.short_at.x(), way.short_at.y(),
+                      way.short_height_m, way.short_unknown ? " (as far as it is known)" : "",
+                      way.short_need_m),
+          false};
     }
+  }
+
+  // The way over the top from the tcp at `from` to above `to` (crossing.hpp), for the gripper
+  // and what it holds now.
+  Crossing crossWay(const Vec3& from, double yaw_from, const Vec3& to, double yaw_to,
+                    const JointVector& q) const {
+    CrossingSpec spec;
+    spec.table_height_m = e.config_.table_height_m;
+    spec.carry_height_m = e.config_.carry_height_m;
+    spec.radius_m = heldRadius();
+    spec.hang_m = std::max(0.0, held_hang_m);
+    spec.clearance_m = kCarryClearance_m;
+    spec.hang_tilt = kHangTilt;
+    spec.max_joint_step_rad = kMaxArmJointStep_rad;
+    return engine::crossWay(*e.robot_, seen, spec, from, yaw_from, to, yaw_to, q);
   }
 
   // With something held and part of the way to `p` never seen (or only guessed, where the
@@ -1030,12 +1153,14 @@ struct MechanicalSearch::Run {
         }
         const Vec3 tcp = Vec3(p.x(), p.y(), h) + shift - offset;
         if (!e.robot_->inverseKinematicsNearest(topDownPose(tcp, yaw), *q)) continue;
+        const Pose now = e.robot_->tcpPose(*q);
+        if (!crossWay(now.translation(), yawOf(now), tcp, yaw, *q).ok) continue;
         return carryTo(tcp, yaw);
       }
     }
     return Halt{TaskState::kFailed,
                 fmt::format("no view straight above [{:.3f} {:.3f} {:.3f}] is within the arm's "
-                            "reach; deciding from the current view",
+                            "reach over what stands around it; deciding from the current view",
                             p.x(), p.y(), p.z()),
                 false};
   }
@@ -1050,15 +1175,41 @@ struct MechanicalSearch::Run {
     const Pose home = e.robot_->tcpPose(e.config_.home_q);
     if (auto h = carryTo(home.translation(), yawOf(home))) {
       if (h->cell_fault || h->state == TaskState::kCanceled) return during("the return home", *h);
+      // No way over the top within reach from here: straight up as far as the arm reaches
+      // first, where the joint move home sweeps above more of what stands around.
+      q = currentQ();
+      if (!q) return faultHalt("arm did not report its joint state", q.error());
+      const Pose now = e.robot_->tcpPose(*q);
+      for (double z = std::max(e.config_.carry_height_m, now.translation().z());
+           z > now.translation().z() + 0.02; z -= 0.02) {
+        const Pose up =
+            topDownPose(Vec3(now.translation().x(), now.translation().y(), z), yawOf(now));
+        if (!e.robot_->inverseKinematicsNearest(up, *q)) continue;
+        if (auto hu = moveLinear(up, false, nullptr, 6)) {
+          if (hu->cell_fault || hu->state == TaskState::kCanceled) {
+            return during("the return home", *hu);
+          }
+        }
+        break;
+      }
     }
     if (auto h = moveJoints(e.config_.home_q)) return during("the return home", *h);
     return std::nullopt;
   }
 
-  // Lowers what the gripper holds straight back to where the grasp at `p` lifted it (it is
-  // still above that spot), lets go and rises again. Contact on the way down ends the descent
-  // there: what it rested on may have settled.
+  // Lowers what the gripper holds straight back to where the grasp at `p` lifted it, lets go
+  // and rises again; where a carry stopped on the way left it elsewhere, it is first carried
+  // back over the spot (as far as that goes). Contact on the way down ends the descent there:
+  // what it rested on may have settled.
   std::optional<Halt> putBack(const Vec3& p, double yaw) {
+    auto q = currentQ();
+    if (!q) return faultHalt("arm did not report its joint state", q.error());
+    if ((e.robot_->tcpPose(*q).translation() - p).head<2>().norm() > 0.01) {
+      if (auto h = carryTo(p + Vec3(0, 0, e.config_.approach_height_m), yaw);
+          h && (h->cell_fault || h->state == TaskState::kCanceled)) {
+        return during("putting the item back", *h);
+      }
+    }
     bool contact = false;
     const Vec3 rest = p + Vec3(0, 0, kDropClearance_m);
     if (auto h = moveLinear(topDownPose(rest, yaw), true, &contact)) {
@@ -1078,13 +1229,25 @@ struct MechanicalSearch::Run {
   // what was seen below (it may hang held_hang_m under the fingers). The memory then counts the
   // spot as occupied as high as what was let go may stand, and a frame from there corrects that
   // where the camera sees it.
-  std::optional<Halt> dropAt(const Vec3& p) {
+  // With `unseen_as_tallest`, what was never seen there counts as tall as the tallest thing
+  // seen (heightUnder): a spot chosen with parts of it unseen.
+  //
+  // What the gripper holds meeting something on the way (a contact backed out of) hangs lower
+  // or reaches further than it seemed: the carry is planned again with kContactHang_m more
+  // hang, up to kContactReplans times.
+  std::optional<Halt> dropAt(const Vec3& p, bool unseen_as_tallest = false) {
     const double radius = heldRadius();
-    const double under = seen.along(p, p, radius).max_height_m;
-    const Vec3 release(p.x(), p.y(),
-                       std::max(p.z(), e.config_.table_height_m + under +
-                                           (1.0 + kHangTilt) * held_hang_m + kDropClearance_m));
-    if (auto h = carryTo(release)) return during("carrying the item", *h);
+    const auto area = seen.along(p, p, radius);
+    const double under = unseen_as_tallest ? heightUnder(area) : area.max_height_m;
+    for (int replan = 0;; ++replan) {
+      const Vec3 release(p.x(), p.y(),
+                         std::max(p.z(), e.config_.table_height_m + under +
+                                             (1.0 + kHangTilt) * held_hang_m + kDropClearance_m));
+      auto h = carryTo(release);
+      if (!h) break;
+      if (!h->contact || replan >= kContactReplans) return during("carrying the item", *h);
+      held_hang_m += kContactHang_m;
+    }
     auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
     if (!opened) return faultHalt("gripper fault", opened.error());
     seen.markOccupied(p, radius, static_cast<float>(under + std::max(held_hang_m, 0.05)));
@@ -1136,7 +1299,7 @@ struct MechanicalSearch::Run {
             !e.robot_->inverseKinematicsNearest(topDownPose(drop, 0.0), *q)) {
           continue;
         }
-        return dropAt(drop);
+        return dropAt(drop, !whole_seen);
       }
     }
     return dropAt(preferred + Vec3(0, 0, lift));  // nothing better seen: the configured place
@@ -1196,7 +1359,9 @@ struct MechanicalSearch::Run {
     report.items.push_back({spec.epc_hex, a.placed, a.attempts, a.placed ? "" : a.reason});
     if (a.halt) return a.halt;
     if (!a.placed) return Halt{TaskState::kFailed, a.reason, false};
-    return goHome();
+    // Placed: a contact on the way home after it (backed out of) does not undo that.
+    if (auto h = goHome(); h && !h->contact) return h;
+    return std::nullopt;
   }
 
   std::optional<Halt> sort() {
@@ -1229,7 +1394,7 @@ struct MechanicalSearch::Run {
       report.items.push_back({hex, a.placed, a.attempts, a.placed ? "" : a.reason});
       if (a.halt) return a.halt;
       if (!a.placed) missing.push_back(hex);
-      if (auto h = goHome()) return h;
+      if (auto h = goHome(); h && !h->contact) return h;
     }
     // Items placed along the way while retrieving another are reported as placed.
     for (auto& item : report.items) {

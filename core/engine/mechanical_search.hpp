@@ -62,6 +62,13 @@ struct EngineConfig {
   /// about the target and looks down from 8 cm beside it. 0: decide from wherever exploration
   /// ended.
   double grasp_view_height_m = 0.6;
+  /// Protective stops (never an e-stop or another fault) per task that the arm backs out of and
+  /// the task goes on from: the fault is reset, the arm goes back the way it came, the task
+  /// takes the motion as one that did not get there (exploration ends, a view or a grasp is
+  /// passed over, a carry is planned again) and says so (task.contact). Contact during a grasp's
+  /// descent or lift is a failed attempt and does not count. 0: every other protective stop
+  /// ends the task as a cell fault.
+  int contact_recoveries = 2;
   double grasp_depth_m = 0.02;     ///< how far below the top surface the fingertips close
   double grip_force_n = 60.0;
   double grip_speed_m_s = 0.1;

@@ -22,6 +22,9 @@ using geometry::Vec3;
 
 namespace {
 
+// inverseKinematicsNearest: how much the last joint's distance from the seed counts.
+constexpr double kLastJointWeight = 0.1;
+
 Pose toPose(const urdf::Pose& p) {
   Pose T = Pose::Identity();
   T.translation() = Vec3(p.position.x, p.position.y, p.position.z);
@@ -456,7 +459,9 @@ Expected<JointVector> RobotModel::inverseKinematicsNearest(const Pose& T_W_E,
   for (const JointVector& s : *raw) {
     auto q = representativeWithinLimits(s, impl_->limits, seed);
     if (!q) continue;
-    const double d = (*q - seed).squaredNorm();
+    JointVector w = *q - seed;
+    w[5] *= kLastJointWeight;
+    const double d = w.squaredNorm();
     if (!best || d < best_d) {
       best = q;
       best_d = d;

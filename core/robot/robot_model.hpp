@@ -102,6 +102,8 @@ class RobotModel {
   [[nodiscard]] Expected<std::vector<JointVector>> inverseKinematics(
       const geometry::Pose& T_W_E) const;
   /// The IK solution nearest to `seed` (each joint's 2*pi-equivalent chosen nearest the seed).
+  /// The last joint counts a tenth as much as the others: turning the tool in place, even by a
+  /// full turn where its limit asks for it, is preferred to taking the arm to another branch.
   [[nodiscard]] Expected<JointVector> inverseKinematicsNearest(const geometry::Pose& T_W_E,
                                                                const JointVector& seed) const;
   /// Same for a target pose of the flange rather than the tcp.

@@ -18,6 +18,7 @@ rfgrasp_add_plugin(test_plugin_wrong_abi SOURCES test/wrong_abi.cpp)
 find_package(fmt REQUIRED)
 rfgrasp_add_plugin(test_grasp_refuser SOURCES test/test_grasp_refuser.cpp LIBS fmt::fmt)
 rfgrasp_add_plugin(test_grasp_bin_wall SOURCES test/test_grasp_bin_wall.cpp LIBS fmt::fmt)
+rfgrasp_add_plugin(test_grasp_below_rim SOURCES test/test_grasp_below_rim.cpp LIBS fmt::fmt)
 
 rfgrasp_test(plugin_loader_test SOURCES test/plugin_loader_test.cpp LIBS rfgrasp::plugin_loader)
 if(TARGET plugin_loader_test)

@@ -300,5 +300,54 @@ TEST_F(DaemonE2eTest, AGraspOnSomethingFixedIsLetGoAndReportedImmovable) {
   EXPECT_FALSE(c.contains("fault")) << cell->body;
 }
 
+TEST_F(DaemonE2eTest, AProtectiveStopOnTheWayToAGraspIsBackedOutOfAndTheTaskGoesOn) {
+  // A policy whose grasp lies below the place bin's rim: the approach's straight descent puts
+  // the fingertips onto the rim and the arm stops. The engine resets the stop, backs the arm
+  // out the way it came, reports the contact and counts a failed attempt; the policy, shown
+  // that, refuses, and the task ends at the limit with the cell idle, not in a fault.
+  ASSERT_NO_FATAL_FAILURE(useGraspPolicy(*daemon_, "libtest_grasp_below_rim.so"));
+  EventRecorder recorder(*daemon_, 300);
+  const std::string id =
+      daemon_->submit({{"kind", "retrieve"}, {"epc", kTargetEpc}, {"max_grasp_attempts", 2}});
+  ASSERT_FALSE(id.empty());
+  const json t = daemon_->waitTask(id, 300, finished);
+  const std::vector<client::Event> events = recorder.finish();
+  ASSERT_EQ(t.value("state", ""), "failed") << t.dump(2);
+  const std::string why = t.value("failure_reason", "");
+  EXPECT_NE(why.find("grasp limit reached: 2 attempts"), std::string::npos) << why;
+  EXPECT_NE(why.find("the grasp policy last said: test: shown 1 failed grasps"), std::string::npos)
+      << why;
+  EXPECT_EQ(t["report"]["grasp_attempts"].get<int>(), 1) << t.dump(2);
+  int contacts = 0, backed_out = 0;
+  std::string seen;
+  for (const auto& e : events) {
+    if (e.type == "cell.fault") ADD_FAILURE() << "a cell fault: " << e.data;
+    if (e.type == "task.contact") {
+      ++contacts;
+      const json data = json::parse(e.data)["data"];
+      EXPECT_NE(data.value("fault", "").find("place_bin"), std::string::npos) << e.data;
+      EXPECT_EQ(data.value("recoveries_left", -1), 1) << e.data;
+      // Stopped over the rim, above the grasp.
+      EXPECT_NEAR(data["tcp_p_W"][0].get<double>(), 0.497, 0.03) << e.data;
+      EXPECT_GT(data["tcp_p_W"][2].get<double>(), 0.13) << e.data;
+    }
+    if (e.type == "task.grasp_failed") {
+      seen += e.data + "\n";
+      if (e.data.find("the arm met something during the approach to the grasp and backed out") !=
+          std::string::npos) {
+        ++backed_out;
+      }
+    }
+  }
+  EXPECT_EQ(contacts, 1);
+  EXPECT_EQ(backed_out, 1) << seen;
+  // Backed out: nothing presses on the rim, and the cell takes the next task without a reset.
+  auto cell = daemon_->get("/v1/cell");
+  ASSERT_TRUE(cell);
+  const json c = json::parse(cell->body);
+  EXPECT_EQ(c["mode"], "idle") << cell->body;
+  EXPECT_FALSE(c.contains("fault")) << cell->body;
+}
+
 }  // namespace
 }  // namespace rfgrasp::e2e

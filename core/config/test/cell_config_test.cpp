@@ -33,6 +33,7 @@ TEST(CellConfigTest, SimDefaultLoads) {
   EXPECT_EQ(cfg->api.listen, "127.0.0.1:8080");
   EXPECT_TRUE(cfg->robot.urdf_path.ends_with("configs/robots/ur5e_cell.urdf"));
   EXPECT_NEAR(cfg->robot.home_q_rad[1], -1.2, 1e-12);
+  EXPECT_EQ(cfg->robot.contact_recoveries, 2);
   ASSERT_EQ(cfg->rf.reference_tags.size(), 3u);
   EXPECT_NEAR(cfg->rf.reference_tags[2].p_W.z(), 0.22, 1e-12);
 }
@@ -75,6 +76,8 @@ TEST(CellConfigTest, ErrorsNameFileKeyAndExpectation) {
             "test.yaml: cell.hardware: expected one of sim, real, got 'robot'");
   EXPECT_EQ(errorOf("robot: {home_q_rad: [0, 1, 2]}"),
             "test.yaml: robot.home_q_rad: expected a list of 6 numbers, got 3 entries");
+  EXPECT_EQ(errorOf("robot: {contact_recoveries: -1}"),
+            "test.yaml: robot.contact_recoveries: expected a number in [0, 100], got '-1'");
   EXPECT_EQ(errorOf("api: {listen: 8080}"),
             "test.yaml: api.listen: expected HOST:PORT, got '8080'");
   EXPECT_EQ(errorOf("robot: {urdf: missing.urdf}"),

@@ -90,6 +90,22 @@ TEST_F(UrIkTest, NearestPicksTheSeedsBranch) {
   EXPECT_NEAR((*nearest)[5], q[5] + 2 * kPi, 1e-9);
 }
 
+// The case of a tool turned on toward its joint limit: the seed's branch needs the last joint
+// past its limit, and only its equivalent a turn back lies within; that is still preferred to
+// another branch, whose arm joints lie far from the seed's (a joint move there would sweep the
+// arm across the cell).
+TEST_F(UrIkTest, NearestKeepsTheArmsBranchWhereOnlyTheToolMustTurnBack) {
+  JointVector seed;
+  seed << 2.92, -1.71, 1.33, -1.19, -1.57, -4.93;
+  JointVector q = seed;
+  q[5] -= kPi / 2;  // -6.50: past the -2 pi limit
+  ASSERT_LT(q[5], model_.limits().lower_rad[5]);
+  auto nearest = model_.inverseKinematicsNearest(model_.tcpPose(q), seed);
+  ASSERT_TRUE(nearest);
+  EXPECT_LT(((*nearest).head<5>() - seed.head<5>()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_NEAR((*nearest)[5], q[5] + 2 * kPi, 1e-9);
+}
+
 TEST_F(UrIkTest, WristSingularityStillSolves) {
   JointVector q;
   q << 0.2, -1.0, 1.0, -1.5, 0.0, 0.7;  // q5 = 0: joints 4 and 6 aligned

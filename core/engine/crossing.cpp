@@ -1,0 +1,97 @@
+#include "core/engine/crossing.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <optional>
+
+#include "core/geometry/top_down.hpp"
+
+namespace rfgrasp::engine {
+
+using geometry::Pose;
+using geometry::Vec3;
+
+namespace {
+
+// The joint state at `to` when the tcp follows a straight line there from `from` (joint state
+// q) on one IK branch: checked every 2 cm and every 0.25 rad of turn, as the engine moves it.
+std::optional<JointVector> followLine(const robot::RobotModel& robot, const JointVector& q,
+                                      const Pose& from, const Pose& to, double max_joint_step) {
+  const double dist = (to.translation() - from.translation()).norm();
+  const double turn = Eigen::AngleAxisd(from.linear().transpose() * to.linear()).angle();
+  const int n = std::max(
+      {1, static_cast<int>(std::ceil(dist / 0.02)), static_cast<int>(std::ceil(turn / 0.25))});
+  const Eigen::Quaterniond r0(from.linear()), r1(to.linear());
+  JointVector prev = q;
+  for (int k = 1; k <= n; ++k) {
+    const double s = static_cast<double>(k) / n;
+    Pose T = Pose::Identity();
+    T.translation() = (1 - s) * from.translation() + s * to.translation();
+    T.linear() = r0.slerp(s, r1).toRotationMatrix();
+    auto next = robot.inverseKinematicsNearest(T, prev);
+    if (!next || (*next - prev).head<5>().cwiseAbs().maxCoeff() > max_joint_step) {
+      return std::nullopt;
+    }
+    prev = *next;
+  }
+  return prev;
+}
+
+}  // namespace
+
+Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory& memory,
+                  const CrossingSpec& spec, const Vec3& from, double yaw_from, const Vec3& to,
+                  double yaw_to, const JointVector& q) {
+  Crossing out;
+  const bool held = spec.hang_m > 0.0;
+  const double tallest_seen = memory.maxHeight();
+  const Eigen::Vector2d a = from.head<2>(), b = to.head<2>();
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / spec.step_m)));
+  const auto at = [&](int i) {
+    const Eigen::Vector2d xy = a + (b - a) * (static_cast<double>(std::clamp(i, 0, n)) / n);
+    return Vec3(xy.x(), xy.y(), 0.0);
+  };
+  const double dyaw = std::remainder(yaw_to - yaw_from, 2 * std::numbers::pi);
+  JointVector seed = q;
+  Pose last = geometry::topDownPose(from, yaw_from);
+  for (int i = 0; i <= n; ++i) {
+    const auto area = memory.along(at(i - 1), at(i + 1), spec.radius_m);
+    const double seen_top = area.max_height_m;
+    const double any_top = area.unseen > 0 ? std::max<double>(seen_top, tallest_seen) : seen_top;
+    const double under = held ? any_top : seen_top;
+    const double want =
+        spec.table_height_m + any_top + (1.0 + spec.hang_tilt) * spec.hang_m + spec.clearance_m;
+    const double need = spec.table_height_m + under + spec.hang_m + spec.clearance_m;
+    const double yaw = yaw_from + dyaw * (static_cast<double>(i) / n);
+    const bool end = (i == 0 || i == n) && !held;
+    const double floor = end ? (i == 0 ? from.z() : to.z())
+                             : std::max(need, i == 0   ? from.z()
+                                              : i == n ? to.z()
+                                                       : need);
+    const double top = std::max({spec.carry_height_m, want, from.z(), to.z()});
+    std::optional<JointVector> ik;
+    double z = top;
+    for (int k = 0;; ++k) {
+      z = std::max(top - 0.02 * k, floor);
+      ik = followLine(robot, seed, last, geometry::topDownPose(Vec3(at(i).x(), at(i).y(), z), yaw),
+                      spec.max_joint_step_rad);
+      if (ik) break;
+      if (z <= floor) break;
+    }
+    if (!ik) {
+      out.short_at = at(i);
+      out.short_height_m = under;
+      out.short_need_m = need;
+      out.short_unknown = held && area.unseen + area.marked > 0;
+      return out;
+    }
+    seed = *ik;
+    last = geometry::topDownPose(Vec3(at(i).x(), at(i).y(), z), yaw);
+    out.poses.push_back(last);
+  }
+  out.ok = true;
+  return out;
+}
+
+}  // namespace rfgrasp::engine

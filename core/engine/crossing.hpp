@@ -1,0 +1,51 @@
+#pragma once
+// A way over the top for the tcp, pointing down: the engine carries the gripper, and what it
+// holds, across the cell along it, so that they clear the occluders and bins it has seen (a
+// joint-space move could sweep them through a wall).
+
+#include <vector>
+
+#include "core/robot/robot_model.hpp"
+#include "core/vision/elevation_memory.hpp"
+
+namespace rfgrasp::engine {
+
+struct CrossingSpec {
+  double table_height_m = 0.0;
+  double carry_height_m = 0.45;     ///< the tcp's height over the way where the arm reaches it
+  double radius_m = 0.08;           ///< how far the gripper, or what it holds, reaches sideways
+  double hang_m = 0.0;              ///< how far what it holds hangs below the fingers (0: empty)
+  double clearance_m = 0.04;        ///< kept below the fingers, or what they hold, over the way
+  double hang_tilt = 0.15;          ///< what is held may tilt: this part of its hang more, wanted
+  double step_m = 0.05;             ///< the crossing's points, this far apart in x and y
+  double max_joint_step_rad = 0.6;  ///< more in 2 cm of the way is another IK branch
+};
+
+struct Crossing {
+  bool ok = false;
+  /// The tcp's poses: the first straight above `from`, the last straight above `to`.
+  std::vector<geometry::Pose> poses;
+  /// Not ok: the first place whose need is out of reach, what stands there and that need.
+  geometry::Vec3 short_at = geometry::Vec3::Zero();
+  double short_height_m = 0.0, short_need_m = 0.0;
+  bool short_unknown = false;  ///< part of what stands there was never seen
+};
+
+/// The way from the tcp at `from` (yaw `yaw_from`, joint state q) to above `to` (yaw `yaw_to`),
+/// as seen in `memory`: points spec.step_m apart in x and y, the yaw turning evenly. Each is as
+/// high as the carry height, or what the way under it wants where that is higher (unseen cells
+/// as tall as the tallest thing seen, what is held tilted), where the arm reaches that there,
+/// else as high as it reaches; and never lower than what the way under it needs: the tallest
+/// thing seen there (with something held, unseen cells as tall as the tallest thing seen) plus
+/// the clearance below the fingers or what hangs from them. "Under a point" is the legs on both
+/// sides of it, `radius_m` wide. Near the edge of the arm's reach the crossing is thus lower
+/// than nearer the base, where the way allows it. With the fingers empty the two ends only rise
+/// as high as the arm reaches there (no lower than `from` and `to`): the tcp goes straight up
+/// and down at them. The tcp's straight line to every point, from the one before (from `from`
+/// to the first), keeps the arm on one IK branch: no joint of the first five turns more than
+/// max_joint_step_rad between checks 2 cm apart.
+Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory& memory,
+                  const CrossingSpec& spec, const geometry::Vec3& from, double yaw_from,
+                  const geometry::Vec3& to, double yaw_to, const JointVector& q);
+
+}  // namespace rfgrasp::engine

@@ -1,0 +1,131 @@
+// The engine's way over the top (crossWay), over elevation memories with exact walls, with the
+// cell's own robot model deciding what is within reach.
+#include "core/engine/crossing.hpp"
+
+#include <gtest/gtest.h>
+
+#include "core/geometry/top_down.hpp"
+#include "core/robot/test/robot_test_support.hpp"
+
+namespace rfgrasp::engine {
+namespace {
+
+using geometry::Vec3;
+
+class CrossingTest : public ::testing::Test {
+ protected:
+  CrossingTest() : memory_(makeMemory()) {
+    // The whole table seen bare: cells known at 0 m.
+    memory_.markOccupied(Vec3(0.65, 0.0, 0.0), 1.0, 0.0f);
+  }
+
+  static vision::ElevationMemory makeMemory() {
+    vision::HeightmapSpec grid;
+    grid.origin_W = Vec3(0.25, -0.6, 0.0);
+    grid.resolution_m = 0.01;
+    grid.width_px = 80;
+    grid.height_px = 120;
+    return *vision::ElevationMemory::create(grid);
+  }
+
+  // A wall `height_m` tall along x at y, from x0 to x1, 1 cm thick.
+  void wallAlongX(double y, double x0, double x1, float height_m) {
+    for (double x = x0; x <= x1 + 1e-9; x += 0.005) {
+      memory_.markOccupied(Vec3(x, y, 0.0), 0.006, height_m);
+    }
+  }
+
+  JointVector seedAt(const Vec3& p, double yaw) const {
+    auto q = robot_.inverseKinematicsNearest(geometry::topDownPose(p, yaw), home_);
+    EXPECT_TRUE(q.has_value());
+    return q.value_or(home_);
+  }
+
+  robot::RobotModel robot_ = robot::test::loadCellModel();
+  const JointVector home_ = (JointVector() << 3.14159, -1.2, 1.0, -1.37, -1.57, 0.0).finished();
+  vision::ElevationMemory memory_;
+  CrossingSpec spec_;
+};
+
+TEST_F(CrossingTest, AWallOnTheWayIsCrossedAboveItsTopAndTheRestAtTheCarryHeight) {
+  wallAlongX(0.0, 0.4, 0.7, 0.26f);
+  const Vec3 from(0.55, -0.3, 0.2), to(0.55, 0.3, 0.2);
+  const Crossing way = crossWay(robot_, memory_, spec_, from, 0.0, to, 0.5, seedAt(from, 0.0));
+  ASSERT_TRUE(way.ok);
+  EXPECT_NEAR((way.poses.front().translation() - Vec3(from.x(), from.y(), 0.0)).head<2>().norm(),
+              0.0, 1e-9);
+  EXPECT_NEAR((way.poses.back().translation() - Vec3(to.x(), to.y(), 0.0)).head<2>().norm(), 0.0,
+              1e-9);
+  EXPECT_NEAR(geometry::yawOf(way.poses.back()), 0.5, 1e-9);
+  bool over_the_wall = false;
+  for (const auto& T : way.poses) {
+    const Vec3 p = T.translation();
+    // Every point is as high as the carry height (the wall asks for less): within reach here.
+    EXPECT_NEAR(p.z(), spec_.carry_height_m, 1e-9) << p.transpose();
+    if (std::abs(p.y()) < 0.03) over_the_wall = true;
+  }
+  EXPECT_TRUE(over_the_wall);
+
+  // A carry height below the wall's top: the points by the wall rise to clear it, the others
+  // keep to the carry height.
+  spec_.carry_height_m = 0.15;
+  const Crossing low = crossWay(robot_, memory_, spec_, from, 0.0, to, 0.5, seedAt(from, 0.0));
+  ASSERT_TRUE(low.ok);
+  for (const auto& T : low.poses) {
+    const Vec3 p = T.translation();
+    const bool near_wall = std::abs(p.y()) <= spec_.step_m + spec_.radius_m + 0.01;
+    if (near_wall) {
+      EXPECT_GE(p.z(), 0.26 + spec_.clearance_m - 1e-6) << p.transpose();
+    } else if (std::abs(p.y()) > spec_.step_m + spec_.radius_m + 0.02) {
+      EXPECT_NEAR(p.z(), std::max({0.15, from.z(), to.z()}), 1e-9) << p.transpose();
+    }
+  }
+}
+
+TEST_F(CrossingTest, AtTheEdgeOfReachTheWayStartsLowerAndRisesTowardTheBase) {
+  // Far out over the table the arm does not reach the carry height; nearer the base it does.
+  const Vec3 from(0.80, -0.38, 0.12), to(0.45, 0.0, 0.3);
+  const JointVector q = seedAt(from, 0.0);
+  ASSERT_FALSE(robot_.inverseKinematicsNearest(
+      geometry::topDownPose(Vec3(from.x(), from.y(), spec_.carry_height_m), 0.0), q));
+  const Crossing way = crossWay(robot_, memory_, spec_, from, 0.0, to, 0.0, q);
+  ASSERT_TRUE(way.ok);
+  const double z0 = way.poses.front().translation().z();
+  EXPECT_GE(z0, from.z());
+  EXPECT_LT(z0, spec_.carry_height_m);
+  // As high as the arm reaches there (to the search's 2 cm).
+  EXPECT_FALSE(robot_.inverseKinematicsNearest(
+      geometry::topDownPose(Vec3(from.x(), from.y(), z0 + 0.021), 0.0), q));
+  EXPECT_NEAR(way.poses.back().translation().z(), spec_.carry_height_m, 1e-9);
+  for (std::size_t i = 1; i < way.poses.size(); ++i) {
+    EXPECT_GE(way.poses[i].translation().z(), way.poses[i - 1].translation().z() - 1e-9);
+  }
+}
+
+TEST_F(CrossingTest, WhatIsHeldHangsClearOfTheWallAndTooTallAWallIsReported) {
+  wallAlongX(0.0, 0.4, 0.7, 0.26f);
+  const Vec3 from(0.55, -0.3, 0.3), to(0.55, 0.3, 0.3);
+  spec_.carry_height_m = 0.15;
+  spec_.hang_m = 0.08;
+  const Crossing way = crossWay(robot_, memory_, spec_, from, 0.0, to, 0.0, seedAt(from, 0.0));
+  ASSERT_TRUE(way.ok);
+  for (const auto& T : way.poses) {
+    const Vec3 p = T.translation();
+    if (std::abs(p.y()) <= spec_.step_m + spec_.radius_m + 0.01) {
+      EXPECT_GE(p.z(), 0.26 + spec_.hang_m + spec_.clearance_m - 1e-6) << p.transpose();
+    }
+  }
+
+  // A wall no tcp height within reach clears: not ok, and where it stands is said.
+  wallAlongX(0.0, 0.4, 0.7, 0.9f);
+  const Crossing blocked = crossWay(robot_, memory_, spec_, from, 0.0, to, 0.0, seedAt(from, 0.0));
+  EXPECT_FALSE(blocked.ok);
+  EXPECT_LT(std::abs(blocked.short_at.y()), spec_.step_m + spec_.radius_m + 0.01);
+  EXPECT_NEAR(blocked.short_height_m, 0.9, 1e-6);
+  EXPECT_NEAR(blocked.short_need_m, 0.9 + spec_.hang_m + spec_.clearance_m, 1e-6);
+  // This memory's cells are all markOccupied's guesses, which count as not known for sure.
+  EXPECT_TRUE(blocked.short_unknown);
+}
+
+}  // namespace
+}  // namespace rfgrasp::engine
