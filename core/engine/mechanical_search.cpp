@@ -211,6 +211,8 @@ struct MechanicalSearch::Run {
   double held_radius_m = 0.0;
   // Protective stops this task may still back out of (EngineConfig::contact_recoveries).
   int contacts_left = 0;
+  // What the arm said of the latest contact it was let off (a grasp's descent or lift).
+  std::string last_contact;
   // What every frame of this task saw of the table, for carrying and setting aside what the
   // gripper holds: the grasp decision's heightmaps show only the latest views.
   vision::ElevationMemory seen;
@@ -318,6 +320,7 @@ struct MechanicalSearch::Run {
             return faultHalt("arm fault could not be cleared", reset.error());
           }
           if (contact != nullptr) *contact = true;
+          last_contact = r->fault.message;
           return std::nullopt;
         }
         if (r->fault.kind == hw::FaultKind::kProtectiveStop && contacts_left > 0) {
@@ -875,7 +878,7 @@ struct MechanicalSearch::Run {
       // Back out along the way in, tolerating the contact that stopped the descent: the
       // gripper or the camera may still touch what it met, and a protective stop on the way
       // out is cleared like the one on the way in.
-      g.note = "the fingers hit something on the way down";
+      g.note = fmt::format("the fingers hit something on the way down ({})", last_contact);
       if (auto h = moveLinear(topDownPose(above, yaw), true)) {
         g.halt = during("the retreat from the grasp", *h);
       }

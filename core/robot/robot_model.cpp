@@ -126,6 +126,7 @@ struct RobotModel::Impl {
   Pose T_F_C = Pose::Identity();
   std::optional<UrDh> dh;
   std::vector<CollisionSphere> spheres;
+  std::vector<CollisionShape> shapes;
 
   // Frames of the chain: result[0] = T_B_0 (identity), result[k] = T_B_k.
   std::array<Pose, kArmDof + 1> chainFrames(const JointVector& q) const {
@@ -331,6 +332,20 @@ Expected<RobotModel> RobotModel::loadString(const std::string& urdf_xml,
       if (!cover) return std::unexpected(cover.error().withContext(source_name + ": link '" +
                                                                    name + "'"));
       const Pose T_L_S = toPose(collision->origin);
+      CollisionShape shape{name, CollisionShape::Kind::kSphere, T_L_S, Vec3::Zero()};
+      const urdf::Geometry& g = *collision->geometry;
+      if (g.type == urdf::Geometry::BOX) {
+        const auto& b = static_cast<const urdf::Box&>(g);
+        shape.kind = CollisionShape::Kind::kBox;
+        shape.size_m = Vec3(b.dim.x, b.dim.y, b.dim.z);
+      } else if (g.type == urdf::Geometry::CYLINDER) {
+        const auto& c = static_cast<const urdf::Cylinder&>(g);
+        shape.kind = CollisionShape::Kind::kCylinder;
+        shape.size_m = Vec3(c.radius, c.radius, c.length);
+      } else {
+        shape.size_m = Vec3::Constant(static_cast<const urdf::Sphere&>(g).radius);
+      }
+      impl->shapes.push_back(shape);
       for (const auto& [c, r] : *cover) {
         impl->spheres.push_back({name, lp.chain_index, lp.T_chain_link * (T_L_S * c), r});
       }
@@ -355,6 +370,7 @@ const Pose& RobotModel::flangeToCamera() const { return impl_->T_F_C; }
 const std::vector<CollisionSphere>& RobotModel::collisionSpheres() const {
   return impl_->spheres;
 }
+const std::vector<CollisionShape>& RobotModel::collisionShapes() const { return impl_->shapes; }
 
 Expected<void> RobotModel::checkLimits(const JointVector& q) const {
   for (int j = 0; j < kArmDof; ++j) {

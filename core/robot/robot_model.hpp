@@ -37,6 +37,17 @@ struct CollisionSphere {
 };
 
 /// A collision sphere placed in the world for a joint state.
+/// One primitive collision shape of a link as the URDF gives it (collisionSpheres covers it
+/// with spheres, which bulge past its faces).
+struct CollisionShape {
+  enum class Kind { kSphere, kBox, kCylinder };
+  std::string link;
+  Kind kind = Kind::kSphere;
+  geometry::Pose T_L_S = geometry::Pose::Identity();  ///< in the link's frame; a cylinder along z
+  /// A box's sides; a cylinder's radius, radius and length; a sphere's radius three times.
+  geometry::Vec3 size_m = geometry::Vec3::Zero();
+};
+
 struct PlacedSphere {
   std::string link;
   geometry::Vec3 center_W = geometry::Vec3::Zero();
@@ -112,6 +123,8 @@ class RobotModel {
 
   /// Collision spheres of every link with collision geometry, in their link frames.
   [[nodiscard]] const std::vector<CollisionSphere>& collisionSpheres() const;
+  /// The primitive collision shapes the spheres cover, link by link.
+  [[nodiscard]] const std::vector<CollisionShape>& collisionShapes() const;
   /// The spheres placed in the world for joint state q.
   [[nodiscard]] std::vector<PlacedSphere> placedSpheres(const JointVector& q) const;
 

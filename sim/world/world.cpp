@@ -108,8 +108,8 @@ struct World::Impl {
   std::unique_ptr<btDiscreteDynamicsWorld> world;
 
   std::vector<std::unique_ptr<Body>> bodies;
-  std::vector<int> arm_bodies;     // one per collision sphere, same order as placedSpheres
-  std::vector<std::size_t> arm_sphere_index;  // into RobotModel::placedSpheres()
+  std::vector<int> arm_bodies;  // one per collision shape of a link (the fingers apart)
+  std::vector<std::size_t> arm_shape_index;  // into RobotModel::collisionShapes()
   int finger_left = -1, finger_right = -1;
   Pose T_E_fingerL = Pose::Identity(), T_E_fingerR = Pose::Identity();  // open, pad centres
   Vec3 dir_L_E = Vec3::Zero(), dir_R_E = Vec3::Zero();  // closing directions in the tcp frame
@@ -256,13 +256,18 @@ struct World::Impl {
     return T_W_E * T;
   }
 
-  // Moves the arm's kinematic bodies (spheres, fingers, held bodies) to the current state.
+  // Moves the arm's kinematic bodies (link shapes, fingers, held bodies) to the current state.
   void placeArm() {
-    const auto spheres = robot.placedSpheres(arm.q);
+    const auto& shapes = robot.collisionShapes();
+    std::map<std::string, Pose> link_poses;
     for (std::size_t i = 0; i < arm_bodies.size(); ++i) {
-      Pose T = Pose::Identity();
-      T.translation() = spheres[arm_sphere_index[i]].center_W;
-      setKinematicPose(*bodies[arm_bodies[i]], T);
+      const auto& s = shapes[arm_shape_index[i]];
+      auto it = link_poses.find(s.link);
+      if (it == link_poses.end()) {
+        // The links were resolved when the arm was built.
+        it = link_poses.emplace(s.link, robot.linkPose(arm.q, s.link).value()).first;
+      }
+      setKinematicPose(*bodies[arm_bodies[i]], it->second * s.T_L_S);
     }
     setKinematicPose(*bodies[finger_left], fingerPose(true));
     setKinematicPose(*bodies[finger_right], fingerPose(false));
@@ -490,23 +495,33 @@ Expected<std::unique_ptr<World>> World::create(const Scene& scene,
     }
   }
 
-  // The arm: a kinematic sphere per collision sphere (fingers apart), then the finger pads.
+  // The arm: a kinematic body per collision shape of its links as the URDF gives them (the
+  // planners' sphere covers bulge past a box's faces by up to a centimetre and more; the arm
+  // does not), the fingers apart; then the finger pads.
   w.arm.q = scene.initial_q;
-  const auto& spheres = robot.collisionSpheres();
-  for (std::size_t k = 0; k < spheres.size(); ++k) {
-    const auto& s = spheres[k];
+  const auto& shapes = robot.collisionShapes();
+  for (std::size_t k = 0; k < shapes.size(); ++k) {
+    const auto& s = shapes[k];
     if (s.link == options.finger_left_link || s.link == options.finger_right_link) continue;
+    if (auto T = robot.linkPose(scene.initial_q, s.link); !T) {
+      return std::unexpected(T.error().withContext("arm link"));
+    }
+    Shape shape = Sphere{s.size_m.x()};
+    if (s.kind == robot::CollisionShape::Kind::kBox) shape = Box{s.size_m};
+    if (s.kind == robot::CollisionShape::Kind::kCylinder) {
+      shape = Cylinder{s.size_m.x(), s.size_m.z()};
+    }
     auto b = std::make_unique<Impl::Body>();
     b->name = s.link;
     b->group = "arm";
     b->kind = BodyKind::kArmLink;
     b->color = Rgb{0.7, 0.7, 0.72};
-    b->parts.emplace_back(Pose::Identity(), Sphere{s.radius_m});
-    b->shape = makeShape(Sphere{s.radius_m});
+    b->parts.emplace_back(Pose::Identity(), shape);
+    b->shape = makeShape(shape);
     const int i = w.addBody(std::move(b), Pose::Identity(), 0.0, kArmGroup,
                             btBroadphaseProxy::AllFilter);
     w.arm_bodies.push_back(i);
-    w.arm_sphere_index.push_back(k);
+    w.arm_shape_index.push_back(k);
   }
   for (bool left : {true, false}) {
     const std::string& link = left ? options.finger_left_link : options.finger_right_link;

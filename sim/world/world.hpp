@@ -12,9 +12,10 @@
 //    closes on nothing, or fingers stopped on two different bodies, hold nothing.
 //  - A cover is a grid of light tiles that drape by gravity; grasping any tile lifts the
 //    whole sheet (the tiles keep their relative poses), exposing what lay beneath.
-//  - The arm's links are their RobotModel collision spheres. A link touching the table or a
-//    fixed occluder with more than `fault_penetration_m`, or pushing a movable body harder than
-//    `protective_stop_force_n`, stops the arm with FaultKind::kProtectiveStop. As with a
+//  - The arm's links are their URDF collision shapes (boxes, cylinders, spheres: what the
+//    planners' collision spheres cover, without the spheres' bulge). A link touching the table
+//    or a fixed occluder with more than `fault_penetration_m`, or pushing a movable body harder
+//    than `protective_stop_force_n`, stops the arm with FaultKind::kProtectiveStop. As with a
 //    force-limited arm, an arm stopped in contact and reset may back out: until it is clear, a
 //    contact it was stopped in faults again only where it presses deeper than it has been
 //    since the reset.

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <optional>
 
@@ -325,6 +326,49 @@ TEST_F(WorldTest, AStraightMoveKeepsToItsLineWhenTheJointsCannotKeepUp) {
   EXPECT_EQ(r->status, hw::ExecutionResult::Status::kCompleted) << r->fault.message;
   EXPECT_TRUE(w->armState().q.isApprox(q, 1e-6));
   EXPECT_GE(w->time_s() - t0, t - 1e-9);  // slower than the reference where it had to be
+}
+
+// The arm is simulated as its URDF shapes, not as the planners' sphere covers of them: the
+// gripper body (a 9 cm box) slides down past a fixed wall 6 mm from its face, which its sphere
+// cover (13 mm past that face) would meet, and stops on one 3 mm inside that face.
+TEST_F(WorldTest, TheGripperBodyIsItsBoxNotItsSphereCover) {
+  const auto& shapes = robot_.collisionShapes();
+  const auto body = std::find_if(shapes.begin(), shapes.end(),
+                                 [](const auto& c) { return c.link == "gripper_base"; });
+  ASSERT_NE(body, shapes.end());
+  ASSERT_EQ(body->kind, robot::CollisionShape::Kind::kBox);
+  const double half_x = 0.5 * body->size_m.x();
+  double bulge = 0.0;  // how far the sphere cover reaches past the box's +x face
+  const Pose T_W_E = robot_.tcpPose(homeQ());
+  for (const auto& sp : robot_.placedSpheres(homeQ())) {
+    if (sp.link != "gripper_base") continue;
+    const Vec3 p_E = T_W_E.inverse() * sp.center_W;
+    bulge = std::max(bulge, std::abs(p_E.x()) + sp.radius_m - half_x);
+  }
+  ASSERT_GT(bulge, 0.01);
+  for (const double gap : {0.006, -0.003}) {
+    Scene s;
+    Occluder wall;
+    wall.name = "wall";
+    wall.kind = OccluderKind::kWall;
+    wall.fixed = true;
+    // Along y, beside the body's +x face; below the flange at the lowest tcp (0.08 + 0.155).
+    // (A wall's size: length, thickness, height; turned a quarter about z to run along y.)
+    wall.size_m = Vec3(0.2, 0.02, 0.22);
+    wall.T_W_O = geometry::poseFromXyzRpy({0.6 + half_x + gap + 0.01, 0.0, 0.0}, {0, 0, kPi / 2});
+    s.occluders.push_back(wall);
+    auto w = make(s);
+    ASSERT_TRUE(w);
+    ASSERT_EQ(moveTo(*w, topDown({0.6, 0.0, 0.30}), 20).status,
+              hw::ExecutionResult::Status::kCompleted);
+    const auto r = moveTo(*w, topDown({0.6, 0.0, 0.08}), 20);
+    if (gap > 0.0) {
+      EXPECT_EQ(r.status, hw::ExecutionResult::Status::kCompleted) << r.fault.message;
+    } else {
+      EXPECT_EQ(r.status, hw::ExecutionResult::Status::kFaulted);
+      EXPECT_NE(r.fault.message.find("gripper_base"), std::string::npos) << r.fault.message;
+    }
+  }
 }
 
 TEST_F(WorldTest, DeterministicForTheSameScene) {
