@@ -64,11 +64,11 @@ Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory&
         spec.table_height_m + any_top + (1.0 + spec.hang_tilt) * spec.hang_m + spec.clearance_m;
     const double need = spec.table_height_m + under + spec.hang_m + spec.clearance_m;
     const double yaw = yaw_from + dyaw * (static_cast<double>(i) / n);
-    const bool end = (i == 0 || i == n) && !held;
-    const double floor = end ? (i == 0 ? from.z() : to.z())
-                             : std::max(need, i == 0   ? from.z()
-                                              : i == n ? to.z()
-                                                       : need);
+    // No lower than the way needs, and at the ends no lower than where the tcp is or is going;
+    // with the fingers empty the ends need only that (the tcp goes straight up and down there).
+    double floor = need;
+    if (i == 0) floor = held ? std::max(need, from.z()) : from.z();
+    if (i == n) floor = held ? std::max(need, to.z()) : to.z();
     const double top = std::max({spec.carry_height_m, want, from.z(), to.z()});
     std::optional<JointVector> ik;
     double z = top;

@@ -77,6 +77,25 @@ void useGraspPolicy(const Daemon& d, const std::string& library) {
   ASSERT_EQ(r->status, 200) << r->body;
 }
 
+/// A retrieve of the target with the grasp policy `library` and at most `max_attempts`: the
+/// finished task and the events recorded while it ran.
+struct PolicyRun {
+  json task;
+  std::vector<client::Event> events;
+};
+PolicyRun retrieveWithPolicy(const Daemon& d, const std::string& library, int max_attempts) {
+  PolicyRun run;
+  useGraspPolicy(d, library);
+  if (::testing::Test::HasFatalFailure()) return run;
+  EventRecorder recorder(d, 300);
+  const std::string id =
+      d.submit({{"kind", "retrieve"}, {"epc", kTargetEpc}, {"max_grasp_attempts", max_attempts}});
+  EXPECT_FALSE(id.empty());
+  if (!id.empty()) run.task = d.waitTask(id, 300, finished);
+  run.events = recorder.finish();
+  return run;
+}
+
 bool inMotion(const json& t) {
   const std::string phase = t.value("phase", "");
   return finished(t) || (t.value("state", "") == "running" &&
@@ -214,13 +233,10 @@ TEST_F(SortE2eTest, SortPlacesEveryItemOfTheClassAndLeavesTheOthers) {
 TEST_F(DaemonE2eTest, GraspPolicyRefusalsCountAsAttemptsAndTheTaskSaysWhy) {
   // A grasp policy that never finds a safe grasp: each refusal is an attempt, the task explores
   // again after it, and the task fails at the limit with the policy's last word.
-  ASSERT_NO_FATAL_FAILURE(useGraspPolicy(*daemon_, "libtest_grasp_refuser.so"));
-  EventRecorder recorder(*daemon_, 300);
-  const std::string id =
-      daemon_->submit({{"kind", "retrieve"}, {"epc", kTargetEpc}, {"max_grasp_attempts", 3}});
-  ASSERT_FALSE(id.empty());
-  const json t = daemon_->waitTask(id, 300, finished);
-  const std::vector<client::Event> events = recorder.finish();
+  PolicyRun run;
+  ASSERT_NO_FATAL_FAILURE(run = retrieveWithPolicy(*daemon_, "libtest_grasp_refuser.so", 3));
+  const json& t = run.task;
+  const std::vector<client::Event>& events = run.events;
   ASSERT_EQ(t.value("state", ""), "failed") << t.dump(2);
   const std::string why = t.value("failure_reason", "");
   EXPECT_NE(why.find("grasp limit reached: 3 attempts"), std::string::npos) << why;
@@ -269,13 +285,10 @@ TEST_F(DaemonE2eTest, AGraspOnSomethingFixedIsLetGoAndReportedImmovable) {
   // A policy that grasps the place bin's wall: the lift cannot raise it. The engine lets go,
   // backs out and counts a failed attempt (no cell fault, the cell stays usable), and shows the
   // policy that grasp as immovable; the policy then refuses, which ends the task at the limit.
-  ASSERT_NO_FATAL_FAILURE(useGraspPolicy(*daemon_, "libtest_grasp_bin_wall.so"));
-  EventRecorder recorder(*daemon_, 300);
-  const std::string id =
-      daemon_->submit({{"kind", "retrieve"}, {"epc", kTargetEpc}, {"max_grasp_attempts", 2}});
-  ASSERT_FALSE(id.empty());
-  const json t = daemon_->waitTask(id, 300, finished);
-  const std::vector<client::Event> events = recorder.finish();
+  PolicyRun run;
+  ASSERT_NO_FATAL_FAILURE(run = retrieveWithPolicy(*daemon_, "libtest_grasp_bin_wall.so", 2));
+  const json& t = run.task;
+  const std::vector<client::Event>& events = run.events;
   ASSERT_EQ(t.value("state", ""), "failed") << t.dump(2);
   const std::string why = t.value("failure_reason", "");
   EXPECT_NE(why.find("grasp limit reached: 2 attempts"), std::string::npos) << why;
@@ -305,13 +318,10 @@ TEST_F(DaemonE2eTest, AProtectiveStopOnTheWayToAGraspIsBackedOutOfAndTheTaskGoes
   // the fingertips onto the rim and the arm stops. The engine resets the stop, backs the arm
   // out the way it came, reports the contact and counts a failed attempt; the policy, shown
   // that, refuses, and the task ends at the limit with the cell idle, not in a fault.
-  ASSERT_NO_FATAL_FAILURE(useGraspPolicy(*daemon_, "libtest_grasp_below_rim.so"));
-  EventRecorder recorder(*daemon_, 300);
-  const std::string id =
-      daemon_->submit({{"kind", "retrieve"}, {"epc", kTargetEpc}, {"max_grasp_attempts", 2}});
-  ASSERT_FALSE(id.empty());
-  const json t = daemon_->waitTask(id, 300, finished);
-  const std::vector<client::Event> events = recorder.finish();
+  PolicyRun run;
+  ASSERT_NO_FATAL_FAILURE(run = retrieveWithPolicy(*daemon_, "libtest_grasp_below_rim.so", 2));
+  const json& t = run.task;
+  const std::vector<client::Event>& events = run.events;
   ASSERT_EQ(t.value("state", ""), "failed") << t.dump(2);
   const std::string why = t.value("failure_reason", "");
   EXPECT_NE(why.find("grasp limit reached: 2 attempts"), std::string::npos) << why;
