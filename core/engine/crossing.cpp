@@ -58,7 +58,10 @@ Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory&
   for (int i = 0; i <= n; ++i) {
     const auto area = memory.along(at(i - 1), at(i + 1), spec.radius_m);
     const double seen_top = area.max_height_m;
-    const double any_top = area.unseen > 0 ? std::max<double>(seen_top, tallest_seen) : seen_top;
+    const double any_top =
+        area.unseen > 0
+            ? std::max(seen_top, std::min(tallest_seen, static_cast<double>(area.unseen_bound_m)))
+            : seen_top;
     const double under = held ? any_top : seen_top;
     const double want =
         spec.table_height_m + any_top + (1.0 + spec.hang_tilt) * spec.hang_m + spec.clearance_m;

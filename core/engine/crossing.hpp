@@ -34,7 +34,8 @@ struct Crossing {
 /// The way from the tcp at `from` (yaw `yaw_from`, joint state q) to above `to` (yaw `yaw_to`),
 /// as seen in `memory`: points spec.step_m apart in x and y, the yaw turning evenly. Each is as
 /// high as the carry height, or what the way under it wants where that is higher (unseen cells
-/// as tall as the tallest thing seen, what is held tilted), where the arm reaches that there,
+/// as tall as the tallest thing seen, or as the rays that passed over them allow where that is
+/// lower; what is held tilted), where the arm reaches that there,
 /// else as high as it reaches; and never lower than what the way under it needs: the tallest
 /// thing seen there (with something held, unseen cells as tall as the tallest thing seen) plus
 /// the clearance below the fingers or what hangs from them. "Under a point" is the legs on both

@@ -1015,15 +1015,15 @@ struct MechanicalSearch::Run {
   // and what it holds now.
   Crossing crossWay(const Vec3& from, double yaw_from, const Vec3& to, double yaw_to,
                     const JointVector& q) const {
-    CrossingSpec spec;
-    spec.table_height_m = e.config_.table_height_m;
-    spec.carry_height_m = e.config_.carry_height_m;
-    spec.radius_m = heldRadius();
-    spec.hang_m = std::max(0.0, held_hang_m);
-    spec.clearance_m = kCarryClearance_m;
-    spec.hang_tilt = kHangTilt;
-    spec.max_joint_step_rad = kMaxArmJointStep_rad;
-    return engine::crossWay(*e.robot_, seen, spec, from, yaw_from, to, yaw_to, q);
+    CrossingSpec way;
+    way.table_height_m = e.config_.table_height_m;
+    way.carry_height_m = e.config_.carry_height_m;
+    way.radius_m = heldRadius();
+    way.hang_m = std::max(0.0, held_hang_m);
+    way.clearance_m = kCarryClearance_m;
+    way.hang_tilt = kHangTilt;
+    way.max_joint_step_rad = kMaxArmJointStep_rad;
+    return engine::crossWay(*e.robot_, seen, way, from, yaw_from, to, yaw_to, q);
   }
 
   // With something held and part of the way to `p` never seen (or only guessed, where the
@@ -1105,10 +1105,14 @@ struct MechanicalSearch::Run {
   double heldRadius() const { return held_hang_m > 0.0 ? held_radius_m : kHeldRadiusMin_m; }
 
   // The height above the table of what stands in `area`: the highest seen there, or, where some
-  // of it was never seen, the highest seen anywhere (what was not seen may be as tall).
+  // of it was never seen, the highest seen anywhere (what was not seen may be as tall), unless
+  // the rays that passed over those cells bound them lower.
   double heightUnder(const vision::ElevationMemory::Area& area) const {
     double top = area.max_height_m;
-    if (area.unseen > 0) top = std::max(top, static_cast<double>(seen.maxHeight()));
+    if (area.unseen > 0) {
+      top = std::max(top, std::min(static_cast<double>(seen.maxHeight()),
+                                   static_cast<double>(area.unseen_bound_m)));
+    }
     return top;
   }
 

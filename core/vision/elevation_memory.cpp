@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 namespace rfgrasp::vision {
+
+using geometry::Vec3;
 
 ElevationMemory::ElevationMemory(const HeightmapSpec& spec) : spec_(spec) {
   spec_.max_fill_passes = 0;
@@ -28,10 +31,12 @@ void ElevationMemory::clear() {
   map_.height_m.assign(cells, 0.0f);
   map_.known.assign(cells, 0);
   map_.rgb.clear();
+  bound_m_.assign(cells, std::numeric_limits<float>::infinity());
 }
 
 Expected<void> ElevationMemory::observe(const hw::RgbdFrame& frame, std::optional<Disc> hidden) {
   if (auto ok = checkRgbdFrame(frame); !ok) return ok;
+  carve(frame);
   auto seen = buildHeightmaps(std::span<const hw::RgbdFrame>(&frame, 1), spec_);
   // With the grid and the frame sound, the only failure left: no point of the frame on the
   // grid (the camera looked away), so nothing to update.
@@ -49,6 +54,40 @@ Expected<void> ElevationMemory::observe(const hw::RgbdFrame& frame, std::optiona
     }
   }
   return {};
+}
+
+void ElevationMemory::carve(const hw::RgbdFrame& frame) {
+  const auto& k = frame.intrinsics;
+  const Vec3 eye = frame.T_W_C.translation();
+  const double table = map_.origin_W.z();
+  const double res = map_.resolution_m;
+  for (int v = kRayStride / 2; v < k.height_px; v += kRayStride) {
+    for (int u = kRayStride / 2; u < k.width_px; u += kRayStride) {
+      const float d = frame.depth_m[static_cast<std::size_t>(v) * k.width_px + u];
+      if (!(d >= k.depth_min_m && d <= k.depth_max_m)) continue;
+      const Vec3 hit =
+          frame.T_W_C * Vec3((u - k.cx_px) / k.fx_px * d, (v - k.cy_px) / k.fy_px * d, d);
+      const Vec3 ray = hit - eye;
+      const double length = ray.norm();
+      if (length <= kRayStop_m) continue;
+      const Vec3 end = hit - ray * (kRayStop_m / length);
+      // Half-cell steps in x, y; each bound is the ray's height a step further on (it only
+      // descends toward the surface it met, or rises no more than a step's worth).
+      const int steps =
+          std::max(1, static_cast<int>(std::ceil((end - eye).head<2>().norm() / (0.5 * res))));
+      const double dz = std::abs(end.z() - eye.z()) / steps;
+      for (int s = 0; s <= steps; ++s) {
+        const Vec3 p = eye + (end - eye) * (static_cast<double>(s) / steps);
+        const double h = p.z() - table - dz;
+        if (h < 0.0) break;
+        const int col = static_cast<int>(std::floor((p.x() - map_.origin_W.x()) / res));
+        const int row = static_cast<int>(std::floor((p.y() - map_.origin_W.y()) / res));
+        if (col < 0 || row < 0 || col >= map_.width_px || row >= map_.height_px) continue;
+        float& b = bound_m_[map_.index(row, col)];
+        b = std::min(b, static_cast<float>(h));
+      }
+    }
+  }
 }
 
 namespace {
@@ -92,7 +131,8 @@ ElevationMemory::Area ElevationMemory::along(const geometry::Vec3& a_W,
   forEachCellNear(map_, a_W, b_W, radius_m, [&](std::size_t i) {
     ++area.cells;
     if (map_.known[i] == kUnseen) {
-      ++area.unseen;
+      if (area.unseen++ == 0) area.unseen_bound_m = bound_m_[i];
+      area.unseen_bound_m = std::max(area.unseen_bound_m, bound_m_[i]);
       return;
     }
     if (map_.known[i] == kMarked) ++area.marked;

@@ -6,6 +6,11 @@
 //
 // The engine carries and sets aside what the gripper holds by it: a grasp decision's heightmaps
 // show only what the latest few views saw, and a bin or a wall out of those views is still there.
+//
+// A cell no frame saw is not wholly unknown where rays passed over it to a surface beyond: what
+// stands there is lower than they passed (else they would have met it). Each frame's rays bound
+// the unseen cells under them that way (free-space carving, in 2.5-D), so a cell in a wall's
+// shadow counts as no taller than the ray grazing the wall's top, not as tall as anything seen.
 
 #include <cstdint>
 #include <optional>
@@ -33,7 +38,9 @@ class ElevationMemory {
   /// Overwrites every cell that a point of `frame` falls into with that frame's highest point
   /// there, except the cells within `hidden` (where what the gripper holds hangs in view: the
   /// frame shows it, not what stands under it). A frame that sees none of the grid changes
-  /// nothing. kInvalidArgument for a frame whose buffers do not match its intrinsics.
+  /// nothing. Every kRayStride-th pixel's ray also bounds the cells it passes over, up to
+  /// kRayStop_m short of its surface. kInvalidArgument for a frame whose buffers do not match
+  /// its intrinsics.
   Expected<void> observe(const hw::RgbdFrame& frame, std::optional<Disc> hidden = std::nullopt);
 
   /// Records that something up to `height_m` tall now stands within `radius_m` of `center_W`
@@ -46,6 +53,10 @@ class ElevationMemory {
     int cells = 0;              ///< cells of the grid within the area
     int unseen = 0;             ///< of those, never seen
     int marked = 0;             ///< of those, known only by markOccupied's guess
+    /// Over the unseen cells: the most that what stands in one may rise above the table, as
+    /// the rays passing over it bound it; +inf where a ray never passed over one of them, 0
+    /// with none unseen.
+    float unseen_bound_m = 0.0f;
   };
   /// The cells whose centres lie within `radius_m` (in x, y) of the segment from `a_W` to
   /// `b_W` (a = b: a disc). Parts of the area off the grid count for nothing.
@@ -65,12 +76,17 @@ class ElevationMemory {
   static constexpr std::uint8_t kUnseen = 0;
   static constexpr std::uint8_t kSeen = 1;    ///< height from the latest frame that saw it
   static constexpr std::uint8_t kMarked = 2;  ///< height guessed by markOccupied
+  static constexpr int kRayStride = 4;
+  static constexpr double kRayStop_m = 0.02;  ///< for depth noise at the surface
 
  private:
   explicit ElevationMemory(const HeightmapSpec& spec);
 
+  void carve(const hw::RgbdFrame& frame);
+
   HeightmapSpec spec_;
   Heightmaps map_;  // height_m and known only
+  std::vector<float> bound_m_;  // per cell: below what the rays passed over it (+inf: none)
 };
 
 }  // namespace rfgrasp::vision

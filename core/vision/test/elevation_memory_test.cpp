@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/vision/test/top_down_scene.hpp"
 
 namespace rfgrasp::vision {
@@ -137,6 +139,40 @@ TEST(ElevationMemoryErrorsTest, BadGridsAndFramesAreRefused) {
   auto r = memory->observe(f);
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("depth"), std::string::npos) << r.error().message;
+}
+
+// A 20 cm box seen from 10 cm before its near face: it hides the table behind it, out to where
+// the ray grazing its far top edge meets the table (x = 0.788). Those cells stay unseen, and
+// each is bounded by that grazing ray, 0.2 - 1.5625 (x - 0.66) m high over it, not by the box.
+TEST_F(ElevationMemoryTest, TheRaysBoundWhatAWallsShadowMayHide) {
+  BoxScene tall;
+  tall.max.z() = 0.20;
+  const Vec3 eye(0.50, 0.02, 0.45);
+  const auto before = memory_.along(Vec3(0.705, 0.025, 0), Vec3(0.705, 0.025, 0), 0.001);
+  ASSERT_EQ(before.unseen, 1);
+  EXPECT_TRUE(std::isinf(before.unseen_bound_m));
+
+  ASSERT_TRUE(memory_.observe(renderTopDown(tall, eye, 640, 480, 450.0)));
+  EXPECT_NEAR(memory_.maxHeight(), 0.20, 1e-5);
+  const auto grazing = [](double x) { return 0.20 - 1.5625 * (x - 0.66); };
+  for (const double x : {0.675, 0.705, 0.745}) {
+    const Vec3 c(x, 0.025, 0.0);  // a cell centre in the shadow
+    const auto cell = memory_.along(c, c, 0.001);
+    ASSERT_EQ(cell.unseen, 1) << x;
+    // Over the cell the grazing ray descends from grazing(x - 5 mm) to grazing(x + 5 mm); the
+    // bound may sit lower than that by a step's descent and the 2 cm kept short of surfaces.
+    EXPECT_LE(cell.unseen_bound_m, grazing(x - 0.005) + 1e-4) << x;
+    EXPECT_GE(cell.unseen_bound_m, grazing(x + 0.005) - 0.03) << x;
+    EXPECT_LT(cell.unseen_bound_m, 0.20) << x;
+  }
+  // Past the shadow the table is seen; off the frame nothing bounds a cell.
+  EXPECT_EQ(memory_.along(Vec3(0.805, 0.025, 0), Vec3(0.805, 0.025, 0), 0.001).unseen, 0);
+  const auto far = memory_.along(Vec3(0.955, -0.245, 0), Vec3(0.955, -0.245, 0), 0.001);
+  ASSERT_EQ(far.unseen, 1);
+  EXPECT_TRUE(std::isinf(far.unseen_bound_m));
+  // An area over the shadow and beyond the frame: the larger bound counts.
+  EXPECT_TRUE(std::isinf(
+      memory_.along(Vec3(0.705, 0.025, 0), Vec3(0.955, -0.245, 0), 0.01).unseen_bound_m));
 }
 
 }  // namespace
