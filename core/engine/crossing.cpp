@@ -5,6 +5,7 @@
 #include <numbers>
 #include <optional>
 
+#include "core/geometry/pose.hpp"
 #include "core/geometry/top_down.hpp"
 
 namespace rfgrasp::engine {
@@ -15,22 +16,18 @@ using geometry::Vec3;
 namespace {
 
 // The joint state at `to` when the tcp follows a straight line there from `from` (joint state
-// q) on one IK branch: checked every 2 cm and every 0.25 rad of turn, as the engine moves it.
-std::optional<JointVector> followLine(const robot::RobotModel& robot, const JointVector& q,
-                                      const Pose& from, const Pose& to, double max_joint_step) {
+// q) on one IK branch: checked every 2 cm and every spec.max_turn_step_rad of turn.
+std::optional<JointVector> followLine(const robot::RobotModel& robot, const CrossingSpec& spec,
+                                      const JointVector& q, const Pose& from, const Pose& to) {
   const double dist = (to.translation() - from.translation()).norm();
-  const double turn = Eigen::AngleAxisd(from.linear().transpose() * to.linear()).angle();
-  const int n = std::max(
-      {1, static_cast<int>(std::ceil(dist / 0.02)), static_cast<int>(std::ceil(turn / 0.25))});
-  const Eigen::Quaterniond r0(from.linear()), r1(to.linear());
+  const double turn = geometry::rotationDistance(from.linear(), to.linear());
+  const int n = std::max({1, static_cast<int>(std::ceil(dist / 0.02)),
+                          static_cast<int>(std::ceil(turn / spec.max_turn_step_rad))});
   JointVector prev = q;
   for (int k = 1; k <= n; ++k) {
-    const double s = static_cast<double>(k) / n;
-    Pose T = Pose::Identity();
-    T.translation() = (1 - s) * from.translation() + s * to.translation();
-    T.linear() = r0.slerp(s, r1).toRotationMatrix();
+    const Pose T = geometry::interpolatePose(from, to, static_cast<double>(k) / n);
     auto next = robot.inverseKinematicsNearest(T, prev);
-    if (!next || (*next - prev).head<5>().cwiseAbs().maxCoeff() > max_joint_step) {
+    if (!next || (*next - prev).head<5>().cwiseAbs().maxCoeff() > spec.max_joint_step_rad) {
       return std::nullopt;
     }
     prev = *next;
@@ -77,8 +74,8 @@ Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory&
     double z = top;
     for (int k = 0;; ++k) {
       z = std::max(top - 0.02 * k, floor);
-      ik = followLine(robot, seed, last, geometry::topDownPose(Vec3(at(i).x(), at(i).y(), z), yaw),
-                      spec.max_joint_step_rad);
+      ik = followLine(robot, spec, seed, last,
+                      geometry::topDownPose(Vec3(at(i).x(), at(i).y(), z), yaw));
       if (ik) break;
       if (z <= floor) break;
     }

@@ -19,6 +19,7 @@ struct CrossingSpec {
   double hang_tilt = 0.15;          ///< what is held may tilt: this part of its hang more, wanted
   double step_m = 0.05;             ///< the crossing's points, this far apart in x and y
   double max_joint_step_rad = 0.6;  ///< more in 2 cm of the way is another IK branch
+  double max_turn_step_rad = 0.25;  ///< the tool's turn is checked at least this finely
 };
 
 struct Crossing {

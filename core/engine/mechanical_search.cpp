@@ -99,6 +99,8 @@ constexpr int kContactReplans = 2;
 // none of the arm's first five joints may turn more (that is a change of IK branch).
 constexpr double kMaxTurnStep_rad = 0.25;
 constexpr double kMaxArmJointStep_rad = 0.6;
+// The shortest time between two waypoints of the engine's own motions.
+constexpr double kMinStep_s = 0.04;
 // Grasp views after a refusal: the camera this far off the target (see moveToGraspView).
 constexpr double kViewShift_m = 0.08;
 // Setting aside: no nearer the target than this, so as not to bury it again.
@@ -355,12 +357,10 @@ struct MechanicalSearch::Run {
                                  jsonEscape(why), at.x(), at.y(), at.z(), contacts_left));
     hw::JointTrajectory traj;
     double t = 0.0;
-    const auto& lim = e.robot_->limits();
     for (const JointVector& q : way) {
       if (!traj.points.empty()) {
-        t += std::max(0.04, ((q - traj.points.back().q).cwiseAbs().array() /
-                             (e.config_.velocity_fraction * lim.velocity_rad_s.array()))
-                                .maxCoeff());
+        t += hw::segmentDuration(traj.points.back().q, q, e.robot_->limits(),
+                                 e.config_.velocity_fraction, kMinStep_s);
       }
       traj.points.push_back({q, t});
     }
@@ -396,18 +396,12 @@ struct MechanicalSearch::Run {
     traj.points.push_back({*q, 0.0});
     JointVector prev = *q;
     double t = 0.0;
-    const auto& lim = e.robot_->limits();
     for (const Pose& target : targets) {
       // Turns of the tool are split finely enough to follow.
-      const double turn = Eigen::AngleAxisd(start.linear().transpose() * target.linear()).angle();
+      const double turn = geometry::rotationDistance(start.linear(), target.linear());
       const int n = std::max(steps, static_cast<int>(std::ceil(turn / kMaxTurnStep_rad)));
       for (int k = 1; k <= n; ++k) {
-        const double s = static_cast<double>(k) / n;
-        Pose T = Pose::Identity();
-        T.translation() = (1 - s) * start.translation() + s * target.translation();
-        T.linear() = Eigen::Quaterniond(start.linear())
-                         .slerp(s, Eigen::Quaterniond(target.linear()))
-                         .toRotationMatrix();
+        const Pose T = geometry::interpolatePose(start, target, static_cast<double>(k) / n);
         auto next = e.robot_->inverseKinematicsNearest(T, prev);
         if (!next) {
           return Halt{TaskState::kFailed,
@@ -428,11 +422,8 @@ struct MechanicalSearch::Run {
                                   (T.translation() - e.robot_->tcpPose(prev).translation()).norm()),
                       false};
         }
-        const double dt =
-            std::max(0.04, ((*next - prev).cwiseAbs().array() /
-                            (e.config_.velocity_fraction * lim.velocity_rad_s.array()))
-                               .maxCoeff());
-        t += dt;
+        t += hw::segmentDuration(prev, *next, e.robot_->limits(), e.config_.velocity_fraction,
+                                 kMinStep_s);
         traj.points.push_back({*next, t});
         prev = *next;
       }
@@ -1023,6 +1014,7 @@ struct MechanicalSearch::Run {
     way.clearance_m = kCarryClearance_m;
     way.hang_tilt = kHangTilt;
     way.max_joint_step_rad = kMaxArmJointStep_rad;
+    way.max_turn_step_rad = kMaxTurnStep_rad;
     return engine::crossWay(*e.robot_, seen, way, from, yaw_from, to, yaw_to, q);
   }
 

@@ -38,6 +38,14 @@ double rotationDistance(const Mat3& A, const Mat3& B) {
   return Eigen::AngleAxisd(A.transpose() * B).angle();
 }
 
+Pose interpolatePose(const Pose& a, const Pose& b, double s) {
+  Pose T = Pose::Identity();
+  T.translation() = (1 - s) * a.translation() + s * b.translation();
+  T.linear() =
+      Eigen::Quaterniond(a.linear()).slerp(s, Eigen::Quaterniond(b.linear())).toRotationMatrix();
+  return T;
+}
+
 PoseError poseError(const Pose& A, const Pose& B) {
   return {(A.translation() - B.translation()).norm(), rotationDistance(A.linear(), B.linear())};
 }

@@ -31,6 +31,10 @@ Pose poseFromXyzRpy(const Vec3& xyz, const Vec3& rpy);
 /// Angle of the relative rotation between two orientations, in [0, pi].
 double rotationDistance(const Mat3& A, const Mat3& B);
 
+/// The pose a fraction `s` of the way from `a` to `b`: the translation linear, the rotation
+/// along the shorter great arc (quaternion slerp). s = 0 gives a, s = 1 gives b.
+Pose interpolatePose(const Pose& a, const Pose& b, double s);
+
 /// Translation distance and rotation angle between two poses.
 struct PoseError {
   double translation_m = 0.0;

@@ -83,6 +83,13 @@ JointVector sampleTrajectory(const JointTrajectory& trajectory, double t_s) {
   return a.q + s * (b.q - a.q);
 }
 
+double segmentDuration(const JointVector& from, const JointVector& to, const JointLimits& limits,
+                       double velocity_fraction, double min_s) {
+  return std::max(
+      min_s, ((to - from).cwiseAbs().array() / (velocity_fraction * limits.velocity_rad_s.array()))
+                 .maxCoeff());
+}
+
 JointTrajectory timeParameterize(const JointVector& from, const JointVector& to,
                                  const JointLimits& limits, double velocity_fraction, int steps) {
   RFGRASP_CHECK(velocity_fraction > 0.0 && velocity_fraction <= 1.0,

@@ -21,6 +21,11 @@ JointVector sampleTrajectory(const JointTrajectory& trajectory, double t_s);
 /// Total duration of a trajectory.
 double trajectoryDuration(const JointTrajectory& trajectory);
 
+/// How long a joint-linear segment from `from` to `to` takes with no joint above
+/// `velocity_fraction` of its velocity limit, and at least `min_s`.
+double segmentDuration(const JointVector& from, const JointVector& to, const JointLimits& limits,
+                       double velocity_fraction, double min_s);
+
 /// A trajectory from `from` to `to` that moves every joint with a trapezoidal profile, time-
 /// scaled so that no joint exceeds `velocity_fraction` of its velocity limit or its
 /// acceleration limit. `steps` waypoints after the start.

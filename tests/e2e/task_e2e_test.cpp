@@ -96,6 +96,21 @@ PolicyRun retrieveWithPolicy(const Daemon& d, const std::string& library, int ma
   return run;
 }
 
+/// An event's data (the envelope's "data"); an empty object where it has none.
+json eventData(const client::Event& e) {
+  const json envelope = json::parse(e.data, nullptr, /*allow_exceptions=*/false);
+  return envelope.is_object() ? envelope.value("data", json::object()) : json::object();
+}
+
+/// The cell is idle and not in a fault: it takes the next task without a reset.
+void expectIdleWithoutFault(const Daemon& d) {
+  auto cell = d.get("/v1/cell");
+  ASSERT_TRUE(cell);
+  const json c = json::parse(cell->body);
+  EXPECT_EQ(c["mode"], "idle") << cell->body;
+  EXPECT_FALSE(c.contains("fault")) << cell->body;
+}
+
 bool inMotion(const json& t) {
   const std::string phase = t.value("phase", "");
   return finished(t) || (t.value("state", "") == "running" &&
@@ -246,8 +261,7 @@ TEST_F(DaemonE2eTest, GraspPolicyRefusalsCountAsAttemptsAndTheTaskSaysWhy) {
   std::optional<Eigen::Vector3d> tag;
   std::vector<double> view_yaws;
   for (const auto& e : events) {
-    const json envelope = json::parse(e.data, nullptr, /*allow_exceptions=*/false);
-    const json data = envelope.is_object() ? envelope.value("data", json::object()) : json::object();
+    const json data = eventData(e);
     if (e.type == "task.tag_located") {
       tag = Eigen::Vector3d(data["p_W"][0], data["p_W"][1], data["p_W"][2]);
     }
@@ -306,11 +320,7 @@ TEST_F(DaemonE2eTest, AGraspOnSomethingFixedIsLetGoAndReportedImmovable) {
   }
   EXPECT_EQ(resisted, 1) << failures;
   // The cell is idle, not in a fault: no reset is needed before the next task.
-  auto cell = daemon_->get("/v1/cell");
-  ASSERT_TRUE(cell);
-  const json c = json::parse(cell->body);
-  EXPECT_EQ(c["mode"], "idle") << cell->body;
-  EXPECT_FALSE(c.contains("fault")) << cell->body;
+  expectIdleWithoutFault(*daemon_);
 }
 
 TEST_F(DaemonE2eTest, AProtectiveStopOnTheWayToAGraspIsBackedOutOfAndTheTaskGoesOn) {
@@ -334,10 +344,11 @@ TEST_F(DaemonE2eTest, AProtectiveStopOnTheWayToAGraspIsBackedOutOfAndTheTaskGoes
     if (e.type == "cell.fault") ADD_FAILURE() << "a cell fault: " << e.data;
     if (e.type == "task.contact") {
       ++contacts;
-      const json data = json::parse(e.data)["data"];
+      const json data = eventData(e);
       EXPECT_NE(data.value("fault", "").find("place_bin"), std::string::npos) << e.data;
       EXPECT_EQ(data.value("recoveries_left", -1), 1) << e.data;
       // Stopped over the rim, above the grasp.
+      ASSERT_TRUE(data.contains("tcp_p_W")) << e.data;
       EXPECT_NEAR(data["tcp_p_W"][0].get<double>(), 0.497, 0.03) << e.data;
       EXPECT_GT(data["tcp_p_W"][2].get<double>(), 0.13) << e.data;
     }
@@ -352,11 +363,7 @@ TEST_F(DaemonE2eTest, AProtectiveStopOnTheWayToAGraspIsBackedOutOfAndTheTaskGoes
   EXPECT_EQ(contacts, 1);
   EXPECT_EQ(backed_out, 1) << seen;
   // Backed out: nothing presses on the rim, and the cell takes the next task without a reset.
-  auto cell = daemon_->get("/v1/cell");
-  ASSERT_TRUE(cell);
-  const json c = json::parse(cell->body);
-  EXPECT_EQ(c["mode"], "idle") << cell->body;
-  EXPECT_FALSE(c.contains("fault")) << cell->body;
+  expectIdleWithoutFault(*daemon_);
 }
 
 }  // namespace

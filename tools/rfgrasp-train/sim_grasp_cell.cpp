@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/geometry/pose.hpp"
+#include "core/hw/trajectory.hpp"
 #include "core/vision/projection.hpp"
 
 namespace rfgrasp::train {
@@ -91,19 +93,10 @@ Expected<bool> SimGraspCell::moveTo(const Pose& target) {
   double t = 0.0;
   constexpr int kSteps = 8;
   for (int k = 1; k <= kSteps; ++k) {
-    const double s = static_cast<double>(k) / kSteps;
-    Pose T = Pose::Identity();
-    T.translation() = (1 - s) * start.translation() + s * target.translation();
-    T.linear() = Eigen::Quaterniond(start.linear())
-                     .slerp(s, Eigen::Quaterniond(target.linear()))
-                     .toRotationMatrix();
+    const Pose T = geometry::interpolatePose(start, target, static_cast<double>(k) / kSteps);
     auto next = robot_->inverseKinematicsNearest(T, q);
     if (!next) return false;
-    const double dt = std::max(0.05, ((*next - q).cwiseAbs().array() /
-                                      (options_.speed_fraction *
-                                       robot_->limits().velocity_rad_s.array()))
-                                         .maxCoeff());
-    t += dt;
+    t += hw::segmentDuration(q, *next, robot_->limits(), options_.speed_fraction, 0.05);
     traj.points.push_back({*next, t});
     q = *next;
   }

@@ -43,6 +43,16 @@ TEST(PoseTest, PoseErrorMeasuresTranslationAndAngle) {
   EXPECT_NEAR(e.rotation_rad, 0.25, 1e-15);
 }
 
+TEST(PoseTest, InterpolatedPosesGoStraightAndTurnEvenly) {
+  const Pose A = poseFromXyzRpy({0.1, 0.2, 0.3}, {0, 0, 0.2});
+  const Pose B = poseFromXyzRpy({0.5, -0.2, 0.1}, {0, 0, 1.0});
+  EXPECT_LT(poseError(interpolatePose(A, B, 0.0), A).rotation_rad, 1e-12);
+  EXPECT_LT(poseError(interpolatePose(A, B, 1.0), B).translation_m, 1e-12);
+  const PoseError a = poseError(A, interpolatePose(A, B, 0.25));
+  EXPECT_NEAR(a.translation_m, 0.25 * (B.translation() - A.translation()).norm(), 1e-12);
+  EXPECT_NEAR(a.rotation_rad, 0.2, 1e-12);  // a quarter of the 0.8 rad turn about z
+}
+
 TEST(PoseTest, AabbContainment) {
   const Aabb box{{0, 0, 0}, {1, 2, 3}};
   EXPECT_TRUE(box.valid());

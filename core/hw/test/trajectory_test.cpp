@@ -18,6 +18,17 @@ TEST(TrajectoryTest, AcceptsTrajectoryWithinLimits) {
   EXPECT_TRUE(checkTrajectory(twoPoint(JointVector::Zero(), b, 1.0), limits).has_value());
 }
 
+TEST(TrajectoryTest, SegmentDurationIsSetByTheSlowestJointOrTheMinimum) {
+  JointLimits limits;  // pi rad/s each
+  limits.velocity_rad_s[2] = 1.0;
+  JointVector b = JointVector::Zero();
+  b[0] = 0.6;   // 0.6 / (0.5 pi) = 0.38 s
+  b[2] = -0.3;  // 0.3 / 0.5 = 0.6 s: the slowest
+  EXPECT_NEAR(segmentDuration(JointVector::Zero(), b, limits, 0.5, 0.04), 0.6, 1e-12);
+  EXPECT_NEAR(segmentDuration(JointVector::Zero(), b * 0.01, limits, 0.5, 0.04), 0.04, 1e-12);
+  EXPECT_TRUE(checkTrajectory(twoPoint(JointVector::Zero(), b, 0.6), limits).has_value());
+}
+
 TEST(TrajectoryTest, RejectsTooFewPoints) {
   auto r = checkTrajectory(JointTrajectory{{{JointVector::Zero(), 0.0}}}, JointLimits{});
   ASSERT_FALSE(r);

@@ -68,19 +68,11 @@ class WorldTest : public ::testing::Test {
     traj.points.push_back({q, 0.0});
     double t = 0.0;
     for (int k = 1; k <= steps; ++k) {
-      const double s = static_cast<double>(k) / steps;
-      Pose T = Pose::Identity();
-      T.translation() = (1 - s) * start.translation() + s * target.translation();
-      T.linear() = Eigen::Quaterniond(start.linear())
-                       .slerp(s, Eigen::Quaterniond(target.linear()))
-                       .toRotationMatrix();
+      const Pose T = geometry::interpolatePose(start, target, static_cast<double>(k) / steps);
       auto next = robot_.inverseKinematicsNearest(T, q);
       EXPECT_TRUE(next) << (next ? "" : next.error().message);
       if (!next) return std::nullopt;
-      const double dt = std::max(min_dt_s, ((*next - q).cwiseAbs().array() /
-                                            (velocity_fraction * robot_.limits().velocity_rad_s.array()))
-                                               .maxCoeff());
-      t += dt;
+      t += hw::segmentDuration(q, *next, robot_.limits(), velocity_fraction, min_dt_s);
       traj.points.push_back({*next, t});
       q = *next;
     }
