@@ -50,45 +50,76 @@ Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory&
     return Vec3(xy.x(), xy.y(), 0.0);
   };
   const double dyaw = std::remainder(yaw_to - yaw_from, 2 * std::numbers::pi);
+  const Vec3 base = robot.basePose().translation();
   JointVector seed = q;
   Pose last = geometry::topDownPose(from, yaw_from);
   for (int i = 0; i <= n; ++i) {
-    const auto area = memory.along(at(i - 1), at(i + 1), spec.radius_m);
-    const double seen_top = area.max_height_m;
-    const double any_top =
-        area.unseen > 0
-            ? std::max(seen_top, std::min(tallest_seen, static_cast<double>(area.unseen_bound_m)))
-            : seen_top;
-    const double under = held ? any_top : seen_top;
-    const double want =
-        spec.table_height_m + any_top + (1.0 + spec.hang_tilt) * spec.hang_m + spec.clearance_m;
-    const double need = spec.table_height_m + under + spec.hang_m + spec.clearance_m;
     const double yaw = yaw_from + dyaw * (static_cast<double>(i) / n);
-    // No lower than the way needs, and at the ends no lower than where the tcp is or is going;
-    // with the fingers empty the ends need only that (the tcp goes straight up and down there).
-    double floor = need;
-    if (i == 0) floor = held ? std::max(need, from.z()) : from.z();
-    if (i == n) floor = held ? std::max(need, to.z()) : to.z();
-    const double top = std::max({spec.carry_height_m, want, from.z(), to.z()});
+    const Vec3 xy = at(i);
     std::optional<JointVector> ik;
-    double z = top;
-    for (int k = 0;; ++k) {
-      z = std::max(top - 0.02 * k, floor);
-      ik = followLine(robot, spec, seed, last,
-                      geometry::topDownPose(Vec3(at(i).x(), at(i).y(), z), yaw));
+    Pose pose;
+    // Upright's, for the report where no lean reaches either.
+    double short_under = 0.0, short_need = 0.0;
+    bool short_unknown = false;
+    for (const double tilt : spec.tilts_rad) {
+      // Leaning, what is held reaches further out by its hang, and the gripper's and its
+      // lowest edge come lower by their reach sideways.
+      const double s = std::sin(tilt);
+      const auto area = memory.along(at(i - 1), at(i + 1), spec.radius_m + spec.hang_m * s);
+      const double seen_top = area.max_height_m;
+      const double any_top =
+          area.unseen > 0
+              ? std::max(seen_top, std::min(tallest_seen, static_cast<double>(area.unseen_bound_m)))
+              : seen_top;
+      const double dip = spec.radius_m * s;
+      const double under = held ? any_top : seen_top;
+      const double need = spec.table_height_m + under + spec.hang_m + spec.clearance_m + dip;
+      if (tilt == spec.tilts_rad.front()) {
+        short_under = under;
+        short_need = need;
+        short_unknown = held && area.unseen + area.marked > 0;
+      }
+      const double want = spec.table_height_m + any_top + (1.0 + spec.hang_tilt) * spec.hang_m +
+                          spec.clearance_m + dip;
+      // No lower than the way needs, and at the ends no lower than where the tcp is or is
+      // going; with the fingers empty the ends need only that (the tcp goes straight up and
+      // down there).
+      double floor = need;
+      if (i == 0) floor = held ? std::max(need, from.z()) : from.z();
+      if (i == n) floor = held ? std::max(need, to.z()) : to.z();
+      const double top = std::max({spec.carry_height_m, want, from.z(), to.z()});
+      // The tool's top toward the base: about the horizontal axis across the line to it.
+      Eigen::Vector2d out_dir = (xy - base).head<2>();
+      out_dir = out_dir.norm() > 1e-6 ? out_dir.normalized() : Eigen::Vector2d::UnitX();
+      const Eigen::Matrix3d lean =
+          Eigen::AngleAxisd(-tilt, Vec3(-out_dir.y(), out_dir.x(), 0.0)).toRotationMatrix();
+      for (int k = 0;; ++k) {
+        const double z = std::max(top - 0.02 * k, floor);
+        pose = geometry::topDownPose(Vec3(xy.x(), xy.y(), z), yaw);
+        pose.linear() = lean * pose.linear();
+        ik = followLine(robot, spec, seed, last, pose);
+        if (ik || z <= floor) break;
+      }
       if (ik) break;
-      if (z <= floor) break;
     }
     if (!ik) {
-      out.short_at = at(i);
-      out.short_height_m = under;
-      out.short_need_m = need;
-      out.short_unknown = held && area.unseen + area.marked > 0;
+      out.short_at = xy;
+      out.short_height_m = short_under;
+      out.short_need_m = short_need;
+      out.short_unknown = short_unknown;
       return out;
     }
     seed = *ik;
-    last = geometry::topDownPose(Vec3(at(i).x(), at(i).y(), z), yaw);
+    last = pose;
     out.poses.push_back(last);
+  }
+  // Upright again on the way straight down to `to` (the carry's last move).
+  if (!followLine(robot, spec, seed, last, geometry::topDownPose(to, yaw_to))) {
+    out.poses.clear();
+    out.short_at = Vec3(to.x(), to.y(), 0.0);
+    out.short_height_m = memory.along(to, to, spec.radius_m).max_height_m;
+    out.short_need_m = to.z();
+    return out;
   }
   out.ok = true;
   return out;

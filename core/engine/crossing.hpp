@@ -20,6 +20,9 @@ struct CrossingSpec {
   double step_m = 0.05;             ///< the crossing's points, this far apart in x and y
   double max_joint_step_rad = 0.6;  ///< more in 2 cm of the way is another IK branch
   double max_turn_step_rad = 0.25;  ///< the tool's turn is checked at least this finely
+  /// Where the arm does not reach a point's height with the tool upright, it leans the tool's
+  /// top toward the base, by each of these in turn (the first 0: upright where it reaches).
+  std::vector<double> tilts_rad = {0.0, 0.2, 0.35};
 };
 
 struct Crossing {
@@ -45,7 +48,12 @@ struct Crossing {
 /// as high as the arm reaches there (no lower than `from` and `to`): the tcp goes straight up
 /// and down at them. The tcp's straight line to every point, from the one before (from `from`
 /// to the first), keeps the arm on one IK branch: no joint of the first five turns more than
-/// max_joint_step_rad between checks 2 cm apart.
+/// max_joint_step_rad between checks 2 cm apart. Where the arm does not reach a point's height
+/// upright (far from its base), the tool leans its top toward the base by spec.tilts_rad in
+/// turn: the wrist then comes nearer the base and the tcp reaches higher. A lean of t asks
+/// radius_m * sin(t) more height (the gripper's, or what it holds, lowest edge comes lower)
+/// and looks hang_m * sin(t) further out (what is held swings out). The way ends with the
+/// straight line down to `to`, upright again, on the same branch.
 Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory& memory,
                   const CrossingSpec& spec, const geometry::Vec3& from, double yaw_from,
                   const geometry::Vec3& to, double yaw_to, const JointVector& q);

@@ -1236,13 +1236,9 @@ struct MechanicalSearch::Run {
   // hang, up to kContactReplans times.
   std::optional<Halt> dropAt(const Vec3& p, bool unseen_as_tallest = false) {
     const double radius = heldRadius();
-    const auto area = seen.along(p, p, radius);
-    const double under = unseen_as_tallest ? heightUnder(area) : area.max_height_m;
+    const double under = underDrop(p, unseen_as_tallest);
     for (int replan = 0;; ++replan) {
-      const Vec3 release(p.x(), p.y(),
-                         std::max(p.z(), e.config_.table_height_m + under +
-                                             (1.0 + kHangTilt) * held_hang_m + kDropClearance_m));
-      auto h = carryTo(release);
+      auto h = carryTo(releasePoint(p, under));
       if (!h) break;
       if (!h->contact || replan >= kContactReplans) return during("carrying the item", *h);
       held_hang_m += kContactHang_m;
@@ -1257,14 +1253,33 @@ struct MechanicalSearch::Run {
     return std::nullopt;
   }
 
+  // What stands under a drop at `p`, for what is held now (dropAt).
+  double underDrop(const Vec3& p, bool unseen_as_tallest) const {
+    const auto area = seen.along(p, p, heldRadius());
+    return unseen_as_tallest ? heightUnder(area) : area.max_height_m;
+  }
+
+  // Where what is held is let go over `p`: no lower than p, and clear of `under` by what hangs
+  // from the fingers (tilted) and kDropClearance_m.
+  Vec3 releasePoint(const Vec3& p, double under) const {
+    return Vec3(p.x(), p.y(),
+                std::max(p.z(), e.config_.table_height_m + under + (1.0 + kHangTilt) * held_hang_m +
+                                    kDropClearance_m));
+  }
+
   // Puts what the gripper holds down away from the target (at least kSetAsideAway_m from it):
   // at the configured place or else the nearest spot of the workspace where the camera saw
   // nothing standing within reach of what is held; where it saw no such spot whole, the
   // nearest whose seen part is clear (the configured place first: the cell's layout keeps it
-  // clear). Spots out of the arm's reach at the height the carry needs are passed over.
+  // clear). Spots with no way over within the arm's reach (crossWay, as the carry will go) are
+  // passed over.
   std::optional<Halt> setAside(const Vec3& target_W) {
     const double lift = e.config_.approach_height_m + 0.05;
     const Vec3 preferred = e.config_.set_aside_p_W;
+    auto q = currentQ();
+    if (!q) return faultHalt("arm did not report its joint state", q.error());
+    const Pose now = e.robot_->tcpPose(*q);
+    const Vec3 from = now.translation();
     std::vector<Vec3> spots{preferred};
     const auto& ws = e.config_.workspace_W;
     for (double x = ws.min.x() + 0.08; x <= ws.max.x() - 0.08 + 1e-9; x += 0.05) {
@@ -1275,10 +1290,6 @@ struct MechanicalSearch::Run {
     std::stable_sort(spots.begin() + 1, spots.end(), [&](const Vec3& a, const Vec3& b) {
       return (a - preferred).head<2>().norm() < (b - preferred).head<2>().norm();
     });
-    auto q = currentQ();
-    if (!q) return faultHalt("arm did not report its joint state", q.error());
-    const Pose now = e.robot_->tcpPose(*q);
-    const Vec3 from = now.translation();
     const double footprint = heldRadius() + kSetAsideMargin_m;
     for (const bool whole_seen : {true, false}) {
       for (const Vec3& spot : spots) {
@@ -1290,12 +1301,9 @@ struct MechanicalSearch::Run {
         // does, up to the shadows of a few cells.
         if (whole_seen && &spot != &spots.front() && area.unseen > area.cells / 10) continue;
         const Vec3 drop = spot + Vec3(0, 0, lift);
-        const double cross =
-            std::max(e.config_.carry_height_m,
-                     heldCarryHeight(seen.along(from, drop, heldRadius()), false));
-        if (!e.robot_->inverseKinematicsNearest(topDownPose(Vec3(from.x(), from.y(), cross), yawOf(now)), *q) ||
-            !e.robot_->inverseKinematicsNearest(topDownPose(Vec3(drop.x(), drop.y(), cross), 0.0), *q) ||
-            !e.robot_->inverseKinematicsNearest(topDownPose(drop, 0.0), *q)) {
+        const Vec3 release = releasePoint(drop, underDrop(drop, !whole_seen));
+        if (!e.robot_->inverseKinematicsNearest(topDownPose(release, 0.0), *q) ||
+            !crossWay(from, yawOf(now), release, 0.0, *q).ok) {
           continue;
         }
         return dropAt(drop, !whole_seen);

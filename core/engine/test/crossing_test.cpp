@@ -102,6 +102,41 @@ TEST_F(CrossingTest, AtTheEdgeOfReachTheWayStartsLowerAndRisesTowardTheBase) {
   }
 }
 
+TEST_F(CrossingTest, FarOutTheToolLeansTowardTheBaseWhereUprightItDoesNotReachOverAWall) {
+  // An item held beside a 0.28 m wall 0.8 m out from the base: upright, the tcp does not reach
+  // the wall's top plus the hang and the clearance there.
+  wallAlongX(-0.30, 0.62, 0.80, 0.28f);
+  const Vec3 from(0.72, -0.36, 0.12), to(0.45, 0.0, 0.3);
+  spec_.hang_m = 0.05;
+  const JointVector q = seedAt(from, 0.0);
+  const double upright_need = 0.28 + spec_.hang_m + spec_.clearance_m;
+  ASSERT_FALSE(robot_.inverseKinematicsNearest(
+      geometry::topDownPose(Vec3(from.x(), from.y(), upright_need), 0.0), q));
+
+  CrossingSpec upright = spec_;
+  upright.tilts_rad = {0.0};
+  const Crossing refused = crossWay(robot_, memory_, upright, from, 0.0, to, 0.0, q);
+  ASSERT_FALSE(refused.ok);
+  EXPECT_NEAR((refused.short_at - Vec3(from.x(), from.y(), 0.0)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(refused.short_need_m, upright_need, 1e-6);
+
+  const Crossing way = crossWay(robot_, memory_, spec_, from, 0.0, to, 0.0, q);
+  ASSERT_TRUE(way.ok);
+  const geometry::Pose& first = way.poses.front();
+  // The first lean that reaches: 0.2 rad off the vertical, its top (the flange) nearer the base
+  // than the tcp, and high enough for the lower edge it brings.
+  const Vec3 down = first.linear().col(2);
+  EXPECT_NEAR(std::acos(-down.z()), spec_.tilts_rad[1], 1e-6);
+  const Vec3 flange = first * Vec3(0.0, 0.0, -0.2);
+  EXPECT_LT(flange.head<2>().norm(), first.translation().head<2>().norm() - 0.03);
+  EXPECT_GE(first.translation().z(),
+            upright_need + spec_.radius_m * std::sin(spec_.tilts_rad[1]) - 1e-6);
+  // Nearer the base the arm reaches upright again, and the way ends upright above `to`.
+  const Vec3 last_down = way.poses.back().linear().col(2);
+  EXPECT_NEAR(last_down.z(), -1.0, 1e-9);
+  EXPECT_NEAR(geometry::yawOf(way.poses.back()), 0.0, 1e-9);
+}
+
 TEST_F(CrossingTest, WhatIsHeldHangsClearOfTheWallAndTooTallAWallIsReported) {
   wallAlongX(0.0, 0.4, 0.7, 0.26f);
   const Vec3 from(0.55, -0.3, 0.3), to(0.55, 0.3, 0.3);
