@@ -89,6 +89,23 @@ PaperSummary summarize(const std::vector<TrialResult>& results, double wall_tota
   for (auto& [sys, s] : out.systems) {
     s.grasp_efficiency = s.grasps ? static_cast<double>(s.successful_grasps) / s.grasps : 0.0;
   }
+  // Scenes both systems completed, by (M, seed): each system's distance there.
+  std::map<std::pair<int, std::uint64_t>, std::map<System, double>> done;
+  for (const TrialResult& r : results) {
+    if (r.spec.suite == "table1" && !r.skipped && r.succeeded) {
+      done[{r.spec.m, r.spec.seed}][r.spec.system] = r.traveled_until_grasp_m;
+    }
+  }
+  for (const auto& [scene, by_system] : done) {
+    if (by_system.size() < 2) continue;
+    if (out.paired.empty() || out.paired.back().m != scene.first) {
+      out.paired.push_back(PairedDistance{scene.first, 0, 0.0, 0.0});
+    }
+    PairedDistance& p = out.paired.back();
+    p.rf_grasp_mean_m += (by_system.at(System::kRfGrasp) - p.rf_grasp_mean_m) / (p.pairs + 1);
+    p.baseline_mean_m += (by_system.at(System::kBaseline) - p.baseline_mean_m) / (p.pairs + 1);
+    ++p.pairs;
+  }
 
   // The targets.
   const auto check = [](std::string name) {
@@ -171,8 +188,16 @@ json toJson(const PaperSummary& s) {
     targets.push_back(
         {{"target", t.name}, {"met", t.met}, {"applicable", t.applicable}, {"measured", t.detail}});
   }
+  json paired = json::array();
+  for (const auto& p : s.paired) {
+    paired.push_back({{"m", p.m},
+                      {"pairs", p.pairs},
+                      {"rf_grasp_mean_m", p.rf_grasp_mean_m},
+                      {"baseline_mean_m", p.baseline_mean_m}});
+  }
   return {{"scenarios", scen},
           {"table1", systems},
+          {"paired_distance", paired},
           {"targets", targets},
           {"wall_total_s", s.wall_total_s}};
 }
@@ -212,6 +237,19 @@ std::string table1Markdown(const PaperSummary& s) {
                               : " - |";
     }
     md += "\n";
+  }
+
+  if (!s.paired.empty()) {
+    md +=
+        "\nOn the scenes both systems completed (same M and seed), RF-Grasp's mean traveled "
+        "distance against the baseline's (each row above averages over different scenes "
+        "where one system completes only some):\n\n| M | scenes | RF-Grasp (m) | Baseline (m) "
+        "| ratio |\n|---|---|---|---|---|\n";
+    for (const auto& p : s.paired) {
+      md +=
+          fmt::format("| {} | {} | {:.2f} | {:.2f} | {:.0f}% |\n", p.m, p.pairs, p.rf_grasp_mean_m,
+                      p.baseline_mean_m, 100.0 * p.rf_grasp_mean_m / p.baseline_mean_m);
+    }
   }
 
   md += "\n## Grasp efficiency (trials whose exploration succeeded)\n\n";

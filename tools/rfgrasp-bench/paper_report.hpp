@@ -45,8 +45,18 @@ struct TargetCheck {
   std::string detail;
 };
 
+/// Traveled distance over the table1 scenes (same M and seed) that both systems completed:
+/// each system's mean over completed trials compares different scenes where one system
+/// completes only the easier ones.
+struct PairedDistance {
+  int m = 0;
+  int pairs = 0;
+  double rf_grasp_mean_m = 0.0, baseline_mean_m = 0.0;
+};
+
 struct PaperSummary {
   std::vector<ScenarioSummary> scenarios;  ///< in first-seen order of the trials
+  std::vector<PairedDistance> paired;      ///< by M, those with at least one pair
   std::map<System, SystemSummary> systems;  ///< table1 trials only
   std::vector<TargetCheck> targets;
   double wall_total_s = 0.0;

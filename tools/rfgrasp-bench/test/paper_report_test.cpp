@@ -95,6 +95,38 @@ TEST(PaperReportTest, SkippedTrialsAreCountedApartAndTablesShowBothSources) {
       << md;
 }
 
+TEST(PaperReportTest, PairedDistanceComparesOnlyTheScenesBothSystemsCompleted) {
+  const auto on = [](TrialResult r, std::uint64_t seed) {
+    r.spec.seed = seed;
+    return r;
+  };
+  TrialResult skipped = on(trial(4, System::kBaseline, false, 0, 0, 0, 0, false), 4);
+  skipped.skipped = true;
+  const std::vector<TrialResult> results = {
+      on(trial(4, System::kRfGrasp, true, 2.0, 1, 1, 1), 1),
+      on(trial(4, System::kBaseline, true, 6.0, 2, 1, 1), 1),
+      on(trial(4, System::kRfGrasp, true, 4.0, 1, 1, 1), 2),
+      on(trial(4, System::kBaseline, true, 4.0, 1, 1, 1), 2),
+      // Only one system completed these: not compared.
+      on(trial(4, System::kRfGrasp, true, 9.0, 3, 3, 1), 3),
+      on(trial(4, System::kBaseline, false, 1.0, 10, 0, 0), 3),
+      on(trial(4, System::kRfGrasp, true, 8.0, 2, 2, 1), 4),
+      skipped,
+      on(trial(5, System::kRfGrasp, true, 3.0, 1, 1, 1), 1),
+  };
+  const PaperSummary s = summarize(results, 1.0);
+  ASSERT_EQ(s.paired.size(), 1u);
+  EXPECT_EQ(s.paired[0].m, 4);
+  EXPECT_EQ(s.paired[0].pairs, 2);
+  EXPECT_DOUBLE_EQ(s.paired[0].rf_grasp_mean_m, 3.0);
+  EXPECT_DOUBLE_EQ(s.paired[0].baseline_mean_m, 5.0);
+  // The per-scenario means still take every completed trial: RF-Grasp 23/4 m at M=4.
+  EXPECT_DOUBLE_EQ(s.scenarios[0].traveled_mean_m, 23.0 / 4.0);
+  EXPECT_NE(table1Markdown(s).find("| 4 | 2 | 3.00 | 5.00 | 60% |"), std::string::npos)
+      << table1Markdown(s);
+  EXPECT_EQ(toJson(s)["paired_distance"][0]["pairs"], 2);
+}
+
 TEST(PaperReportTest, TrialRecordsRoundTrip) {
   TrialResult r = trial(4, System::kBaseline, false, 3.25, 5, 3, 2);
   r.spec.index = 17;
