@@ -119,6 +119,103 @@ Expected<Focus> focusFor(AttentionKind kind, const plugin::GraspRequest& request
   return f;
 }
 
+namespace {
+
+// After a grasp at `t` held something that would not come up: that is the tallest thing
+// between its open fingers (a wall they closed on, alone or with what leans on it, which did
+// come up), and with it the ridge it belongs to: the cells within `tol` of its height,
+// connected across gaps of up to two cells (depth noise breaks a thin rim's cells apart). No
+// grasp is taken on the ridge or beside it (a grasp takes its height from its 3 x 3
+// neighbourhood), and every candidate whose open fingers would straddle a cell of it would
+// close on it again: its clearance bits go, rotation by rotation. Returns the ridge's cell
+// count (0: nothing rose between the fingers).
+int dropImmovable(PreparedState& state, const plugin::TriedGrasp& t, float tol) {
+  const vision::Heightmaps& m = state.crop;
+  const double res = m.resolution_m;
+  const GripperFootprint g;
+  const double span = 0.5 * g.open_width_m, half_width = 0.5 * g.finger_width_m;
+  const std::size_t plane = static_cast<std::size_t>(m.width_px) * m.height_px;
+  const int rotations = static_cast<int>(state.clear.size() / plane);
+  // The cells between the fingers of the grasp at (cx, cy) (pixel coordinates) closing along
+  // u, until `visit` returns true; true when it did.
+  const auto between = [&](double cx, double cy, double ux, double uy, auto&& visit) {
+    const int ns = static_cast<int>(std::floor(span / res)),
+              nw = static_cast<int>(std::floor(half_width / res));
+    for (int a = -ns; a <= ns; ++a) {
+      for (int b = -nw; b <= nw; ++b) {
+        const int x = static_cast<int>(std::lround(cx + a * ux - b * uy));
+        const int y = static_cast<int>(std::lround(cy + a * uy + b * ux));
+        if (x >= 0 && y >= 0 && x < m.width_px && y < m.height_px && visit(y, x)) return true;
+      }
+    }
+    return false;
+  };
+  const double gx = (t.p_W.x() - m.origin_W.x()) / res - 0.5,
+               gy = (t.p_W.y() - m.origin_W.y()) / res - 0.5;
+  const double close = t.yaw_rad + M_PI / 2;  // the fingers close along the tcp's y axis
+  float tallest = -std::numeric_limits<float>::infinity();
+  between(gx, gy, std::cos(close), std::sin(close), [&](int r, int c) {
+    tallest = std::max(tallest, m.height_m[m.index(r, c)]);
+    return false;
+  });
+  const float grasp_z = static_cast<float>(t.p_W.z() - m.origin_W.z() + kGripRise_m);
+  if (!(tallest > grasp_z)) return 0;
+  std::vector<std::uint8_t> ridge(plane, 0), queued(plane, 0);
+  std::vector<std::pair<int, int>> stack;
+  between(gx, gy, std::cos(close), std::sin(close), [&](int r, int c) {
+    const std::size_t i = m.index(r, c);
+    if (!queued[i] && std::abs(m.height_m[i] - tallest) <= tol) {
+      queued[i] = 1;
+      stack.emplace_back(r, c);
+    }
+    return false;
+  });
+  int cells = 0;
+  while (!stack.empty()) {
+    const auto [r, c] = stack.back();
+    stack.pop_back();
+    ridge[m.index(r, c)] = 1;
+    ++cells;
+    for (int rr = std::max(0, r - 3); rr <= std::min(m.height_px - 1, r + 3); ++rr) {
+      for (int cc = std::max(0, c - 3); cc <= std::min(m.width_px - 1, c + 3); ++cc) {
+        const std::size_t i = m.index(rr, cc);
+        if (!queued[i] && std::abs(m.height_m[i] - tallest) <= tol) {
+          queued[i] = 1;
+          stack.emplace_back(rr, cc);
+        }
+      }
+    }
+  }
+  for (int r = 0; r < m.height_px; ++r) {
+    for (int c = 0; c < m.width_px; ++c) {
+      if (!ridge[m.index(r, c)]) continue;
+      for (int rr = std::max(0, r - 1); rr <= std::min(m.height_px - 1, r + 1); ++rr) {
+        for (int cc = std::max(0, c - 1); cc <= std::min(m.width_px - 1, c + 1); ++cc) {
+          const std::size_t i = m.index(rr, cc);
+          state.mask[i] = 0;
+          for (int k = 0; k < rotations; ++k) state.clear[k * plane + i] = 0;
+        }
+      }
+    }
+  }
+  for (int k = 0; k < rotations; ++k) {
+    const double a = rotationAngle(k);
+    for (int r = 0; r < m.height_px; ++r) {
+      for (int c = 0; c < m.width_px; ++c) {
+        std::uint8_t& bits = state.clear[k * plane + m.index(r, c)];
+        if (bits == 0) continue;
+        if (between(c, r, std::cos(a), std::sin(a),
+                    [&](int rr, int cc) { return ridge[m.index(rr, cc)] != 0; })) {
+          bits = 0;
+        }
+      }
+    }
+  }
+  return cells;
+}
+
+}  // namespace
+
 int excludeTried(PreparedState& state, const std::vector<plugin::TriedGrasp>& tried,
                  const PolicyParams& params) {
   if (params.tried_radius_m <= 0.0) return 0;  // the record is not used
@@ -140,41 +237,7 @@ int excludeTried(PreparedState& state, const std::vector<plugin::TriedGrasp>& tr
       state.mask[i] = 0;
       for (int k = 0; k < rotations; ++k) state.clear[k * plane + i] = 0;
     };
-    if (t.immovable) {
-      // The gripped surface: cells within tried_change_m of the top at the grasp, connected
-      // across gaps of up to two cells (depth noise breaks a thin rim's cells apart).
-      const float top = static_cast<float>(t.p_W.z() + params.grasp_depth_m);
-      const float tol = static_cast<float>(params.tried_change_m);
-      std::vector<std::uint8_t> seen(plane, 0);
-      std::vector<std::pair<int, int>> stack;
-      for (int r = std::max(0, row - 1); r <= std::min(m.height_px - 1, row + 1); ++r) {
-        for (int c = std::max(0, col - 1); c <= std::min(m.width_px - 1, col + 1); ++c) {
-          seen[m.index(r, c)] = 1;
-          stack.emplace_back(r, c);  // the 3 x 3 neighbourhood the grasp height came from
-        }
-      }
-      while (!stack.empty()) {
-        const auto [r, c] = stack.back();
-        stack.pop_back();
-        const std::size_t i = m.index(r, c);
-        if (std::abs(m.height_m[i] - top) > tol) continue;
-        // The cell and its neighbours: a grasp takes its height from its 3 x 3 neighbourhood,
-        // so a grasp beside the surface would close on it too.
-        for (int rr = std::max(0, r - 1); rr <= std::min(m.height_px - 1, r + 1); ++rr) {
-          for (int cc = std::max(0, c - 1); cc <= std::min(m.width_px - 1, c + 1); ++cc) {
-            drop(m.index(rr, cc));
-          }
-        }
-        for (int rr = std::max(0, r - 3); rr <= std::min(m.height_px - 1, r + 3); ++rr) {
-          for (int cc = std::max(0, c - 3); cc <= std::min(m.width_px - 1, c + 3); ++cc) {
-            if (!seen[m.index(rr, cc)]) {
-              seen[m.index(rr, cc)] = 1;
-              stack.emplace_back(rr, cc);
-            }
-          }
-        }
-      }
-    }
+    if (t.immovable) dropImmovable(state, t, static_cast<float>(params.tried_change_m));
     for (int r = std::max(0, row - reach); r <= std::min(m.height_px - 1, row + reach); ++r) {
       for (int c = std::max(0, col - reach); c <= std::min(m.width_px - 1, col + reach); ++c) {
         const geometry::Vec3 d = m.pixelCenter_W(r, c) - t.p_W;

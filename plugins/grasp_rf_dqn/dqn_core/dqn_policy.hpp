@@ -82,8 +82,10 @@ Expected<PreparedState> prepareState(const vision::Heightmaps& maps, const Focus
 
 /// Removes from the state's choices (mask and clearance) every pixel within
 /// params.tried_radius_m of a tried grasp whose surface has not moved (see PolicyParams) and,
-/// for an immovable one, every pixel of the surface it gripped: the cells connected to the
-/// grasp's pixel whose height is within tried_change_m of it (a fixed bin's whole rim).
+/// for an immovable one, what would not come up: the tallest thing between its open fingers
+/// and the cells connected to it within tried_change_m of its height (a fixed bin's whole
+/// rim, though the grasp closed on an item leaning on it), with the pixels beside them; and
+/// for each rotation every candidate whose open fingers would straddle one of those cells.
 /// Returns how many of `tried` were applied.
 int excludeTried(PreparedState& state, const std::vector<plugin::TriedGrasp>& tried,
                  const PolicyParams& params);

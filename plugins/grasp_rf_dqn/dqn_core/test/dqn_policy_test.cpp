@@ -277,5 +277,76 @@ TEST(DqnPolicyTest, AnImmovableGraspExcludesTheWholeSurfaceItGripped) {
   EXPECT_TRUE(is_open(Vec3(0.65, 0.0, 0)));
 }
 
+TEST(DqnPolicyTest, AfterAnImmovableGraspNoGraspStraddlesTheWallItClosedOn) {
+  // A fixed wall 1 cm thick, 9 cm long and 6 cm tall at x = 0.65, an item 4 cm tall leaning on
+  // its -x face, and a block well away from both.
+  auto maps = cannedBlockMaps(Vec3(0.52, 0.0, 0.02), Vec3(0.04, 0.04, 0.04));
+  for (int r = 0; r < maps.height_px; ++r) {
+    for (int c = 0; c < maps.width_px; ++c) {
+      const Vec3 q = maps.pixelCenter_W(r, c);
+      if (std::abs(q.x() - 0.65) < 0.005 && std::abs(q.y()) < 0.045) {
+        maps.height_m[maps.index(r, c)] = 0.06f;
+      } else if (q.x() >= 0.625 && q.x() < 0.645 && std::abs(q.y()) <= 0.02) {
+        maps.height_m[maps.index(r, c)] = 0.04f;
+      }
+    }
+  }
+  Focus focus;
+  focus.center_W = Vec3(0.6, 0.0, 0.0);
+  PolicyParams p;
+  p.crop_px = 96;
+  p.mask_side_m = 0.18;
+  const auto fresh = prepareState(maps, focus, p);
+  ASSERT_TRUE(fresh);
+  const std::size_t plane = 96 * 96;
+  // Rotation 0 closes the fingers along +x (across the wall), rotation 8 along +y.
+  const auto bits = [&](const PreparedState& st, const Vec3& w, int rotation) {
+    const int col = static_cast<int>(std::floor((w.x() - st.crop.origin_W.x()) / 0.002));
+    const int row = static_cast<int>(std::floor((w.y() - st.crop.origin_W.y()) / 0.002));
+    return st.clear[rotation * plane + st.crop.index(row, col)];
+  };
+  // Grasps that close on the item and the wall together, 3 cm apart along the wall: both clear
+  // the heightmap and grip more than the rim.
+  const Vec3 tried(0.64, 0.0, 0.04 - p.grasp_depth_m), other(0.64, 0.028, 0.0);
+  ASSERT_NE(bits(*fresh, tried, 0), 0);
+  ASSERT_NE(bits(*fresh, other, 0), 0);
+  const Vec3 block(0.52, 0.0, 0.0);
+  ASSERT_NE(bits(*fresh, block, 0), 0);
+  ASSERT_NE(bits(*fresh, block, 8), 0);
+
+  // The first lifted nothing and would not come up (yaw -pi/2: closing along +x). The wall was
+  // the tallest thing between its fingers: the other grasp across the wall goes too, though it
+  // lies beyond the tried grasp's 2 cm.
+  PreparedState s = *fresh;
+  EXPECT_EQ(excludeTried(s, {{tried, -M_PI / 2, true}}, p), 1);
+  EXPECT_EQ(bits(s, tried, 0), 0);
+  EXPECT_EQ(bits(s, other, 0), 0);
+  // The block's grasps straddle nothing of the wall: kept, either way round.
+  EXPECT_EQ(bits(s, block, 0), bits(*fresh, block, 0));
+  EXPECT_EQ(bits(s, block, 8), bits(*fresh, block, 8));
+  // Every candidate dropped closed across the wall's line: the fingers' span (8.5 cm) reaches
+  // x = 0.65 from where it stands, and its closing direction is not along the wall.
+  for (int k = 0; k < kRotations; ++k) {
+    for (int r = 0; r < 96; ++r) {
+      for (int c = 0; c < 96; ++c) {
+        const std::size_t i = k * plane + s.crop.index(r, c);
+        if (fresh->clear[i] == 0 || s.clear[i] != 0) continue;
+        const Vec3 w = s.crop.pixelCenter_W(r, c);
+        if (std::hypot(w.x() - tried.x(), w.y() - tried.y()) <= p.tried_radius_m) continue;
+        const double a = rotationAngle(k);
+        EXPECT_LE(std::abs(w.x() - 0.65) - 0.005,
+                  0.0425 * std::abs(std::cos(a)) + 0.011 * std::abs(std::sin(a)) + 0.003)
+            << k << " " << w.transpose();
+      }
+    }
+  }
+
+  // The same grasp not immovable (it closed on nothing): only its 2 cm disc goes.
+  s = *fresh;
+  EXPECT_EQ(excludeTried(s, {{tried, -M_PI / 2, false}}, p), 1);
+  EXPECT_EQ(bits(s, tried, 0), 0);
+  EXPECT_EQ(bits(s, other, 0), bits(*fresh, other, 0));
+}
+
 }  // namespace
 }  // namespace rfgrasp::dqn
