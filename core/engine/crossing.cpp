@@ -62,8 +62,8 @@ Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory&
     double short_under = 0.0, short_need = 0.0;
     bool short_unknown = false;
     for (const double tilt : spec.tilts_rad) {
-      // Leaning, what is held reaches further out by its hang, and the gripper's and its
-      // lowest edge come lower by their reach sideways.
+      // Leaning by `tilt`, what is held swings out by hang * sin(tilt), and the lowest edge of
+      // the gripper, or of what it holds, comes radius * sin(tilt) lower.
       const double s = std::sin(tilt);
       const auto area = memory.along(at(i - 1), at(i + 1), spec.radius_m + spec.hang_m * s);
       const double seen_top = area.max_height_m;

@@ -122,8 +122,8 @@ Expected<Focus> focusFor(AttentionKind kind, const plugin::GraspRequest& request
 namespace {
 
 // After a grasp at `t` held something that would not come up: that is the tallest thing
-// between its open fingers (a wall they closed on, alone or with what leans on it, which did
-// come up), and with it the ridge it belongs to: the cells within `tol` of its height,
+// between its open fingers (a wall they closed on, alone or with an item leaning on it), and
+// with it the ridge it belongs to: the cells within `tol` of its height,
 // connected across gaps of up to two cells (depth noise breaks a thin rim's cells apart). No
 // grasp is taken on the ridge or beside it (a grasp takes its height from its 3 x 3
 // neighbourhood), and every candidate whose open fingers would straddle a cell of it would
