@@ -701,6 +701,7 @@ struct MechanicalSearch::Run {
       }
       plugin::GraspRequest greq;
       greq.maps = &*maps;
+      greq.surroundings = &seen.map();
       greq.tag = belief(*est);
       greq.target_color = e.config_.target_color;
       greq.gripper_max_width_m = e.dev_.gripper.maxWidth_m();

@@ -39,6 +39,11 @@ struct GraspRequest {
   /// grasp lifts something it drops all but the immovable ones, since what is fixed stays
   /// fixed). Policies should not choose them again.
   std::vector<TriedGrasp> failed;
+  /// What this task has seen of the table beyond the latest views (optional): height_m per
+  /// cell above the table and `known` 1 where a frame saw it (the engine's elevation memory,
+  /// on a grid of its own). Clearance checks may use it where `maps` observed nothing: a wall
+  /// out of the latest views is still there.
+  const vision::Heightmaps* surroundings = nullptr;
   belief::TagBelief tag;  ///< the RF target (RF policies use it)
   /// The target's colour (linear RGB in [0, 1]) for colour-attention baselines.
   std::optional<geometry::Vec3> target_color;

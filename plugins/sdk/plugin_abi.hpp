@@ -11,7 +11,7 @@
 
 #include <cstdint>
 
-#define RFGRASP_PLUGIN_ABI_VERSION 2u  // 2: GraspRequest::failed
+#define RFGRASP_PLUGIN_ABI_VERSION 3u  // 2: GraspRequest::failed; 3: ::surroundings
 #define RFGRASP_PLUGIN_ENTRY_SYMBOL "rfgrasp_plugin_descriptor"
 
 extern "C" {

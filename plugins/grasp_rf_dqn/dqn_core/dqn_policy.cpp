@@ -43,6 +43,29 @@ QInput makeInput(const vision::Heightmaps& crop, const std::vector<float>& kerne
   return in;
 }
 
+vision::Heightmaps withSurroundings(const vision::Heightmaps& maps,
+                                    const vision::Heightmaps* surroundings) {
+  vision::Heightmaps out = maps;
+  if (surroundings == nullptr || surroundings->empty() || out.known.size() != out.height_m.size() ||
+      surroundings->known.size() != surroundings->height_m.size()) {
+    return out;
+  }
+  const vision::Heightmaps& s = *surroundings;
+  for (int r = 0; r < out.height_px; ++r) {
+    for (int c = 0; c < out.width_px; ++c) {
+      const std::size_t i = out.index(r, c);
+      if (out.known[i]) continue;
+      const geometry::Vec3 q = out.pixelCenter_W(r, c) - s.origin_W;
+      const int sc = static_cast<int>(std::floor(q.x() / s.resolution_m));
+      const int sr = static_cast<int>(std::floor(q.y() / s.resolution_m));
+      if (sc < 0 || sr < 0 || sc >= s.width_px || sr >= s.height_px) continue;
+      const std::size_t j = s.index(sr, sc);
+      if (s.known[j] == 1) out.height_m[i] = std::max(out.height_m[i], s.height_m[j]);
+    }
+  }
+  return out;
+}
+
 Expected<PreparedState> prepareState(const vision::Heightmaps& maps, const Focus& focus,
                                      const PolicyParams& params) {
   if (maps.empty() || maps.height_m.size() != static_cast<std::size_t>(maps.width_px) *
@@ -453,7 +476,12 @@ Expected<plugin::GraspDecision> DqnGraspPolicy::decide(const plugin::GraspReques
   auto q = net_->predict(state->input);
   if (!q) return std::unexpected(q.error());
   std::optional<ArmClearance> arm;
-  if (params_.arm_check && robot_) arm.emplace(*robot_, *request.maps, params_.arm);
+  // The arm's links reach beyond the latest views: they are checked against what the task
+  // saw there too.
+  const vision::Heightmaps arm_maps = params_.arm_check && robot_
+                                          ? withSurroundings(*request.maps, request.surroundings)
+                                          : vision::Heightmaps{};
+  if (params_.arm_check && robot_) arm.emplace(*robot_, arm_maps, params_.arm);
   std::string why;
   const Action a = chooseAction(*q, *state, params_, arm ? &*arm : nullptr, &why);
   if (!std::isfinite(a.q)) {

@@ -76,6 +76,14 @@ struct PreparedState {
 QInput makeInput(const vision::Heightmaps& crop, const std::vector<float>& kernel,
                  const std::vector<std::uint8_t>& mask, bool mask_inputs);
 
+/// `maps` where a cell was not observed (known 0) and `surroundings` (another grid: the
+/// request's GraspRequest::surroundings) saw it (known 1): no lower than what it saw there.
+/// What the latest views left out, a wall or a bin seen earlier in the task, stands there for
+/// the arm's check (arm_clearance.hpp), whose links reach beyond the views. maps itself where
+/// surroundings is null or empty.
+vision::Heightmaps withSurroundings(const vision::Heightmaps& maps,
+                                    const vision::Heightmaps* surroundings);
+
 /// Crops maps around the focus and builds mask, kernel and input.
 Expected<PreparedState> prepareState(const vision::Heightmaps& maps, const Focus& focus,
                                      const PolicyParams& params);

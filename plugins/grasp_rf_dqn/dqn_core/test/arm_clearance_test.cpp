@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "plugins/grasp_rf_dqn/dqn_core/dqn_policy.hpp"
+
 namespace rfgrasp::dqn {
 namespace {
 
@@ -104,6 +106,51 @@ TEST(ArmClearance, AWallUnderTheWristIsFoundAndNamed) {
         static_cast<float>(wrist.z()));
   const ArmClearance arm2(cellRobot(), mirrored, opt);
   EXPECT_TRUE(arm2.check(d)) << arm2.check(d).error().message;
+}
+
+TEST(ArmClearance, AWallOutOfTheLatestViewsIsTakenFromTheSurroundings) {
+  plugin::GraspDecision d;
+  d.p_W = Vec3(0.6, 0.0, 0.02);
+  ArmCheckOptions opt;
+  auto q = cellRobot().inverseKinematicsNearest(graspPose(d.p_W, 0.0), opt.seed_q);
+  ASSERT_TRUE(q);
+  Vec3 wrist = Vec3::Zero();
+  for (const robot::PlacedSphere& s : cellRobot().placedSpheres(*q)) {
+    if (s.link == "wrist_1_link") wrist = s.center_W;
+  }
+  // The latest views did not see around the wrist (filled as table); a frame earlier in the
+  // task saw a wall there as tall as the wrist's centre, on the task's 1 cm grid.
+  vision::Heightmaps m = flatMaps();
+  for (int r = 0; r < m.height_px; ++r) {
+    for (int c = 0; c < m.width_px; ++c) {
+      const Vec3 p = m.pixelCenter_W(r, c) - wrist;
+      if (std::abs(p.x()) < 0.03 && std::abs(p.y()) < 0.03) m.known[m.index(r, c)] = 0;
+    }
+  }
+  vision::Heightmaps seen;
+  seen.origin_W = Vec3(0.25, -0.6, 0.0);
+  seen.resolution_m = 0.01;
+  seen.width_px = 80;
+  seen.height_px = 120;
+  seen.height_m.assign(80 * 120, 0.0f);
+  seen.known.assign(80 * 120, 1);
+  const int wc = static_cast<int>(std::floor((wrist.x() - 0.25) / 0.01));
+  const int wr = static_cast<int>(std::floor((wrist.y() + 0.6) / 0.01));
+  seen.height_m[seen.index(wr, wc)] = static_cast<float>(wrist.z());
+  EXPECT_TRUE(ArmClearance(cellRobot(), m, opt).check(d));
+  const vision::Heightmaps with = withSurroundings(m, &seen);
+  auto r = ArmClearance(cellRobot(), with, opt).check(d);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("wrist_1_link"), std::string::npos) << r.error().message;
+  // Only cells the latest views did not observe take it: seen now, the table stands.
+  m.known.assign(m.known.size(), 1);
+  EXPECT_TRUE(ArmClearance(cellRobot(), withSurroundings(m, &seen), opt).check(d));
+  // Nor what the surroundings never saw.
+  seen.known[seen.index(wr, wc)] = 0;
+  for (std::size_t i = 0; i < m.known.size(); ++i) m.known[i] = 0;
+  EXPECT_TRUE(ArmClearance(cellRobot(), withSurroundings(m, &seen), opt).check(d));
+  // No surroundings: the maps as they are.
+  EXPECT_EQ(withSurroundings(m, nullptr).height_m, m.height_m);
 }
 
 TEST(ArmClearance, OutOfReachIsUnreachable) {
