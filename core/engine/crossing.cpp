@@ -56,6 +56,11 @@ Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory&
   for (int i = 0; i <= n; ++i) {
     const double yaw = yaw_from + dyaw * (static_cast<double>(i) / n);
     const Vec3 xy = at(i);
+    // A lean turns the tool's top toward the base: about the horizontal axis across the line
+    // to it.
+    Eigen::Vector2d out_dir = (xy - base).head<2>();
+    out_dir = out_dir.norm() > 1e-6 ? out_dir.normalized() : Eigen::Vector2d::UnitX();
+    const Vec3 lean_axis(-out_dir.y(), out_dir.x(), 0.0);
     std::optional<JointVector> ik;
     Pose pose;
     // Upright's, for the report where no lean reaches either.
@@ -88,11 +93,7 @@ Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory&
       if (i == 0) floor = held ? std::max(need, from.z()) : from.z();
       if (i == n) floor = held ? std::max(need, to.z()) : to.z();
       const double top = std::max({spec.carry_height_m, want, from.z(), to.z()});
-      // The tool's top toward the base: about the horizontal axis across the line to it.
-      Eigen::Vector2d out_dir = (xy - base).head<2>();
-      out_dir = out_dir.norm() > 1e-6 ? out_dir.normalized() : Eigen::Vector2d::UnitX();
-      const Eigen::Matrix3d lean =
-          Eigen::AngleAxisd(-tilt, Vec3(-out_dir.y(), out_dir.x(), 0.0)).toRotationMatrix();
+      const Eigen::Matrix3d lean = Eigen::AngleAxisd(-tilt, lean_axis).toRotationMatrix();
       for (int k = 0;; ++k) {
         const double z = std::max(top - 0.02 * k, floor);
         pose = geometry::topDownPose(Vec3(xy.x(), xy.y(), z), yaw);

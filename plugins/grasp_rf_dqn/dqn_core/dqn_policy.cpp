@@ -144,26 +144,32 @@ Expected<Focus> focusFor(AttentionKind kind, const plugin::GraspRequest& request
 
 namespace {
 
+// Takes pixel i of the crop out of the state's choices: the mask and every rotation's
+// clearance bits.
+void dropPixel(PreparedState& state, std::size_t i) {
+  state.mask[i] = 0;
+  const std::size_t plane = state.mask.size();
+  for (std::size_t k = i; k < state.clear.size(); k += plane) state.clear[k] = 0;
+}
+
 // After a grasp at `t` held something that would not come up: that is the tallest thing
 // between its open fingers (a wall they closed on, alone or with an item leaning on it), and
-// with it the ridge it belongs to: the cells within `tol` of its height,
-// connected across gaps of up to two cells (depth noise breaks a thin rim's cells apart). No
-// grasp is taken on the ridge or beside it (a grasp takes its height from its 3 x 3
-// neighbourhood), and every candidate whose open fingers would straddle a cell of it would
-// close on it again: its clearance bits go, rotation by rotation. Returns the ridge's cell
-// count (0: nothing rose between the fingers).
-int dropImmovable(PreparedState& state, const plugin::TriedGrasp& t, float tol) {
+// with it the ridge it belongs to: the cells within `tol` of its height, connected across gaps
+// of up to two cells (depth noise breaks a thin rim's cells apart). No grasp is taken on the
+// ridge or beside it (a grasp takes its height from its 3 x 3 neighbourhood), and every
+// candidate whose open fingers would straddle a cell of it would close on it again: its
+// clearance bits go, rotation by rotation. Nothing goes where nothing rose between the fingers.
+void dropImmovable(PreparedState& state, const plugin::TriedGrasp& t, float tol) {
   const vision::Heightmaps& m = state.crop;
   const double res = m.resolution_m;
   const GripperFootprint g;
-  const double span = 0.5 * g.open_width_m, half_width = 0.5 * g.finger_width_m;
-  const std::size_t plane = static_cast<std::size_t>(m.width_px) * m.height_px;
+  const int ns = static_cast<int>(std::floor(0.5 * g.open_width_m / res)),
+            nw = static_cast<int>(std::floor(0.5 * g.finger_width_m / res));
+  const std::size_t plane = state.mask.size();
   const int rotations = static_cast<int>(state.clear.size() / plane);
   // The cells between the fingers of the grasp at (cx, cy) (pixel coordinates) closing along
   // u, until `visit` returns true; true when it did.
   const auto between = [&](double cx, double cy, double ux, double uy, auto&& visit) {
-    const int ns = static_cast<int>(std::floor(span / res)),
-              nw = static_cast<int>(std::floor(half_width / res));
     for (int a = -ns; a <= ns; ++a) {
       for (int b = -nw; b <= nw; ++b) {
         const int x = static_cast<int>(std::lround(cx + a * ux - b * uy));
@@ -176,37 +182,31 @@ int dropImmovable(PreparedState& state, const plugin::TriedGrasp& t, float tol) 
   const double gx = (t.p_W.x() - m.origin_W.x()) / res - 0.5,
                gy = (t.p_W.y() - m.origin_W.y()) / res - 0.5;
   const double close = t.yaw_rad + M_PI / 2;  // the fingers close along the tcp's y axis
+  const double ux = std::cos(close), uy = std::sin(close);
   float tallest = -std::numeric_limits<float>::infinity();
-  between(gx, gy, std::cos(close), std::sin(close), [&](int r, int c) {
+  between(gx, gy, ux, uy, [&](int r, int c) {
     tallest = std::max(tallest, m.height_m[m.index(r, c)]);
     return false;
   });
   const float grasp_z = static_cast<float>(t.p_W.z() - m.origin_W.z() + kGripRise_m);
-  if (!(tallest > grasp_z)) return 0;
-  std::vector<std::uint8_t> ridge(plane, 0), queued(plane, 0);
+  if (!(tallest > grasp_z)) return;
+  // The ridge: grown from the cells at the tallest height between the fingers.
+  std::vector<std::uint8_t> ridge(plane, 0);
   std::vector<std::pair<int, int>> stack;
-  between(gx, gy, std::cos(close), std::sin(close), [&](int r, int c) {
+  const auto grow = [&](int r, int c) {
     const std::size_t i = m.index(r, c);
-    if (!queued[i] && std::abs(m.height_m[i] - tallest) <= tol) {
-      queued[i] = 1;
+    if (!ridge[i] && std::abs(m.height_m[i] - tallest) <= tol) {
+      ridge[i] = 1;
       stack.emplace_back(r, c);
     }
     return false;
-  });
-  int cells = 0;
+  };
+  between(gx, gy, ux, uy, grow);
   while (!stack.empty()) {
     const auto [r, c] = stack.back();
     stack.pop_back();
-    ridge[m.index(r, c)] = 1;
-    ++cells;
     for (int rr = std::max(0, r - 3); rr <= std::min(m.height_px - 1, r + 3); ++rr) {
-      for (int cc = std::max(0, c - 3); cc <= std::min(m.width_px - 1, c + 3); ++cc) {
-        const std::size_t i = m.index(rr, cc);
-        if (!queued[i] && std::abs(m.height_m[i] - tallest) <= tol) {
-          queued[i] = 1;
-          stack.emplace_back(rr, cc);
-        }
-      }
+      for (int cc = std::max(0, c - 3); cc <= std::min(m.width_px - 1, c + 3); ++cc) grow(rr, cc);
     }
   }
   for (int r = 0; r < m.height_px; ++r) {
@@ -214,9 +214,7 @@ int dropImmovable(PreparedState& state, const plugin::TriedGrasp& t, float tol) 
       if (!ridge[m.index(r, c)]) continue;
       for (int rr = std::max(0, r - 1); rr <= std::min(m.height_px - 1, r + 1); ++rr) {
         for (int cc = std::max(0, c - 1); cc <= std::min(m.width_px - 1, c + 1); ++cc) {
-          const std::size_t i = m.index(rr, cc);
-          state.mask[i] = 0;
-          for (int k = 0; k < rotations; ++k) state.clear[k * plane + i] = 0;
+          dropPixel(state, m.index(rr, cc));
         }
       }
     }
@@ -234,7 +232,6 @@ int dropImmovable(PreparedState& state, const plugin::TriedGrasp& t, float tol) 
       }
     }
   }
-  return cells;
 }
 
 }  // namespace
@@ -245,8 +242,6 @@ int excludeTried(PreparedState& state, const std::vector<plugin::TriedGrasp>& tr
   const vision::Heightmaps& m = state.crop;
   const double res = m.resolution_m;
   const int reach = static_cast<int>(std::ceil(params.tried_radius_m / res));
-  const std::size_t plane = static_cast<std::size_t>(m.width_px) * m.height_px;
-  const int rotations = state.clear.empty() ? 0 : static_cast<int>(state.clear.size() / plane);
   int applied = 0;
   for (const plugin::TriedGrasp& t : tried) {
     const int col = static_cast<int>(std::floor((t.p_W.x() - m.origin_W.x()) / res));
@@ -256,16 +251,12 @@ int excludeTried(PreparedState& state, const std::vector<plugin::TriedGrasp>& tr
                                                     params.min_tcp_z_m);
     if (std::abs(now - t.p_W.z()) > params.tried_change_m) continue;  // the scene moved there
     ++applied;
-    const auto drop = [&](std::size_t i) {
-      state.mask[i] = 0;
-      for (int k = 0; k < rotations; ++k) state.clear[k * plane + i] = 0;
-    };
     if (t.immovable) dropImmovable(state, t, static_cast<float>(params.tried_change_m));
     for (int r = std::max(0, row - reach); r <= std::min(m.height_px - 1, row + reach); ++r) {
       for (int c = std::max(0, col - reach); c <= std::min(m.width_px - 1, col + reach); ++c) {
         const geometry::Vec3 d = m.pixelCenter_W(r, c) - t.p_W;
         if (std::hypot(d.x(), d.y()) > params.tried_radius_m) continue;
-        drop(m.index(r, c));
+        dropPixel(state, m.index(r, c));
       }
     }
   }

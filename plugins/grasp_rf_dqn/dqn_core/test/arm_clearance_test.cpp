@@ -77,17 +77,23 @@ TEST(ArmClearance, OpenTableClears) {
   EXPECT_TRUE(arm.check(d)) << arm.check(d).error().message;
 }
 
+// Where the wrist's first link is, with the tcp at a top-down grasp at p (yaw 0) on the
+// check's IK branch: one of the robot's spheres.
+Vec3 wristAtGrasp(const Vec3& p, const ArmCheckOptions& opt) {
+  auto q = cellRobot().inverseKinematicsNearest(graspPose(p, 0.0), opt.seed_q);
+  EXPECT_TRUE(q);
+  Vec3 wrist = Vec3::Zero();
+  for (const robot::PlacedSphere& s : cellRobot().placedSpheres(q.value_or(opt.seed_q))) {
+    if (s.link == "wrist_1_link") wrist = s.center_W;
+  }
+  return wrist;
+}
+
 TEST(ArmClearance, AWallUnderTheWristIsFoundAndNamed) {
   plugin::GraspDecision d;
   d.p_W = Vec3(0.6, 0.0, 0.02);
-  // Where the wrist's first link is, with the tcp at the grasp: one of the robot's spheres.
   ArmCheckOptions opt;
-  auto q = cellRobot().inverseKinematicsNearest(graspPose(d.p_W, 0.0), opt.seed_q);
-  ASSERT_TRUE(q);
-  Vec3 wrist = Vec3::Zero();
-  for (const robot::PlacedSphere& s : cellRobot().placedSpheres(*q)) {
-    if (s.link == "wrist_1_link") wrist = s.center_W;
-  }
+  const Vec3 wrist = wristAtGrasp(d.p_W, opt);
   ASSERT_GT(wrist.z(), 0.1);
   const double off = std::hypot(wrist.x() - d.p_W.x(), wrist.y() - d.p_W.y());
   ASSERT_GT(off, 0.06) << "the wrist hangs to one side of the tool";
@@ -112,12 +118,8 @@ TEST(ArmClearance, AWallOutOfTheLatestViewsIsTakenFromTheSurroundings) {
   plugin::GraspDecision d;
   d.p_W = Vec3(0.6, 0.0, 0.02);
   ArmCheckOptions opt;
-  auto q = cellRobot().inverseKinematicsNearest(graspPose(d.p_W, 0.0), opt.seed_q);
-  ASSERT_TRUE(q);
-  Vec3 wrist = Vec3::Zero();
-  for (const robot::PlacedSphere& s : cellRobot().placedSpheres(*q)) {
-    if (s.link == "wrist_1_link") wrist = s.center_W;
-  }
+  const Vec3 wrist = wristAtGrasp(d.p_W, opt);
+  ASSERT_GT(wrist.z(), 0.1);
   // The latest views did not see around the wrist (filled as table); a frame earlier in the
   // task saw a wall there as tall as the wrist's centre, on the task's 1 cm grid.
   vision::Heightmaps m = flatMaps();
