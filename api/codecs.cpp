@@ -129,6 +129,18 @@ json toJson(const engine::InventoryEntry& t) {
               {"covariance", sigma},     {"read_count", t.read_count},   {"last_seen_s", t.last_seen_s}};
 }
 
+json toJson(const engine::TravelBreakdown& t) {
+  json j = json::object();
+  for (const auto& [name, part] : engine::kTravelParts) j[name] = t.*part;
+  return j;
+}
+
+engine::TravelBreakdown travelBreakdownFromJson(const json& j) {
+  engine::TravelBreakdown t;
+  for (const auto& [name, part] : engine::kTravelParts) t.*part = j.value(name, 0.0);
+  return t;
+}
+
 json toJson(const engine::TaskReport& r) {
   json phases = json::array();
   for (const auto& p : r.phases) {
@@ -142,11 +154,15 @@ json toJson(const engine::TaskReport& r) {
   }
   json inventory = json::array();
   for (const auto& t : r.inventory) inventory.push_back(toJson(t));
-  json j{{"traveled_m", r.traveled_m},         {"exploration_m", r.exploration_m},
+  json j{{"traveled_m", r.traveled_m},
+         {"exploration_m", r.exploration_m},
          {"traveled_until_grasp_m", r.traveled_until_grasp_m},
-         {"grasp_attempts", r.grasp_attempts}, {"grasp_successes", r.grasp_successes},
+         {"until_grasp", toJson(r.until_grasp)},
+         {"grasp_attempts", r.grasp_attempts},
+         {"grasp_successes", r.grasp_successes},
          {"grasps_lifted", r.grasps_lifted},
-         {"phases", phases},                   {"items", items},
+         {"phases", phases},
+         {"items", items},
          {"inventory", inventory}};
   if (!r.failure_reason.empty()) j["failure_reason"] = r.failure_reason;
   return j;
@@ -158,6 +174,7 @@ Expected<engine::TaskReport> taskReportFromJson(const json& j) {
     r.traveled_m = j.value("traveled_m", 0.0);
     r.exploration_m = j.value("exploration_m", 0.0);
     r.traveled_until_grasp_m = j.value("traveled_until_grasp_m", 0.0);
+    r.until_grasp = travelBreakdownFromJson(j.value("until_grasp", json::object()));
     r.grasp_attempts = j.value("grasp_attempts", 0);
     r.grasp_successes = j.value("grasp_successes", 0);
     r.grasps_lifted = j.value("grasps_lifted", 0);

@@ -16,6 +16,10 @@ Expected<engine::TaskSpec> parseTaskRequest(const std::string& body);
 nlohmann::json toJson(const engine::TaskSpec& spec);
 Expected<engine::TaskSpec> taskSpecFromJson(const nlohmann::json& j);
 nlohmann::json toJson(const engine::TaskReport& report);
+/// {"exploring_m", "grasp_view_m", "grasping_m", "set_aside_m", "placing_m", "home_m"}; a
+/// missing part reads as 0.
+nlohmann::json toJson(const engine::TravelBreakdown& travel);
+engine::TravelBreakdown travelBreakdownFromJson(const nlohmann::json& j);
 Expected<engine::TaskReport> taskReportFromJson(const nlohmann::json& j);
 nlohmann::json toJson(const TaskRecord& task);
 nlohmann::json toJson(const EventRecord& event);

@@ -42,6 +42,8 @@ TEST(CodecsTest, BadRequestsNameTheField) {
 TEST(CodecsTest, ReportRoundTrips) {
   engine::TaskReport r;
   r.traveled_m = 1.5;
+  r.until_grasp.exploring_m = 0.5;
+  r.until_grasp.home_m = 0.75;
   r.grasp_attempts = 3;
   r.phases.push_back({engine::Phase::kGrasping, 1.0, 2.0});
   r.items.push_back({"3034257BF7194E4000000001", true, 2, ""});
@@ -54,6 +56,9 @@ TEST(CodecsTest, ReportRoundTrips) {
   auto back = taskReportFromJson(toJson(r));
   ASSERT_TRUE(back);
   EXPECT_DOUBLE_EQ(back->traveled_m, 1.5);
+  EXPECT_DOUBLE_EQ(back->until_grasp.exploring_m, 0.5);
+  EXPECT_DOUBLE_EQ(back->until_grasp.home_m, 0.75);
+  EXPECT_DOUBLE_EQ(back->until_grasp.set_aside_m, 0.0);
   EXPECT_EQ(back->phases[0].phase, engine::Phase::kGrasping);
   EXPECT_TRUE(back->items[0].placed);
   EXPECT_TRUE(back->inventory[0].p_W.isApprox(e.p_W));

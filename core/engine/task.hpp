@@ -2,9 +2,11 @@
 // What the engine is asked to do and what it reports: plain values shared by the engine, the
 // daemon's task queue and journal, and the API's codecs. No transport, no threads.
 
+#include <array>
 #include <atomic>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/common/error.hpp"
@@ -72,6 +74,26 @@ struct InventoryEntry {
   double last_seen_s = 0.0;
 };
 
+/// Where the end-effector's path until the target was grasped went (TaskReport::
+/// traveled_until_grasp_m), by what the arm was doing; the parts sum to it.
+struct TravelBreakdown {
+  double exploring_m = 0.0;   ///< RF-visual servoing: the planner's paths
+  double grasp_view_m = 0.0;  ///< to the view straight above the target before a grasp
+  double grasping_m = 0.0;    ///< a grasp's approach, descent, lift and retreat
+  double set_aside_m = 0.0;   ///< what came up that was not the target: aside, or back
+  double placing_m = 0.0;     ///< another item of a sort, into its bin
+  double home_m = 0.0;        ///< back to the home pose, before each attempt
+};
+
+/// The parts of a TravelBreakdown and their names (the API's JSON keys).
+inline constexpr std::array<std::pair<const char*, double TravelBreakdown::*>, 6> kTravelParts{
+    {{"exploring_m", &TravelBreakdown::exploring_m},
+     {"grasp_view_m", &TravelBreakdown::grasp_view_m},
+     {"grasping_m", &TravelBreakdown::grasping_m},
+     {"set_aside_m", &TravelBreakdown::set_aside_m},
+     {"placing_m", &TravelBreakdown::placing_m},
+     {"home_m", &TravelBreakdown::home_m}}};
+
 struct TaskReport {
   TaskState state = TaskState::kQueued;
   std::string failure_reason;  ///< set when failed, canceled or interrupted
@@ -80,6 +102,7 @@ struct TaskReport {
   /// metric. Equal to traveled_m when no target was grasped.
   double traveled_until_grasp_m = 0.0;
   double exploration_m = 0.0;  ///< of which while exploring (servoing)
+  TravelBreakdown until_grasp;
   int grasp_attempts = 0;
   int grasp_successes = 0;  ///< grasps that RF verified to hold an item the task wants
   /// Grasps after which the gripper held something: the wanted item, another one set aside, a

@@ -131,6 +131,16 @@ TEST_F(DaemonE2eTest, RetrievePutsTheTargetIntoTheBin) {
   EXPECT_GT(r["traveled_m"].get<double>(), 0.0);
   EXPECT_GT(r["traveled_until_grasp_m"].get<double>(), 0.0);
   EXPECT_LE(r["traveled_until_grasp_m"].get<double>(), r["traveled_m"].get<double>());
+  // Where the way to the grasp went: every motion counted once, in one part.
+  const json& parts = r["until_grasp"];
+  double sum = 0.0;
+  for (const auto& [name, m] : parts.items()) sum += m.get<double>();
+  EXPECT_NEAR(sum, r["traveled_until_grasp_m"].get<double>(), 1e-6) << r.dump(2);
+  EXPECT_GT(parts["grasping_m"].get<double>(), 0.0) << r.dump(2);
+  EXPECT_GT(parts["home_m"].get<double>(), 0.0) << r.dump(2);
+  // A retrieval ends with its target: all its exploring came before the grasp.
+  EXPECT_NEAR(parts["exploring_m"].get<double>(), r["exploration_m"].get<double>(), 1e-6);
+  EXPECT_EQ(parts.size(), 6u) << r.dump(2);
   ASSERT_EQ(r["items"].size(), 1u) << r.dump(2);
   EXPECT_EQ(r["items"][0]["epc"], kTargetEpc);
   EXPECT_TRUE(r["items"][0]["placed"].get<bool>());

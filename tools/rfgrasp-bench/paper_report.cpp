@@ -8,6 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "api/codecs.hpp"
+
 namespace rfgrasp::bench {
 
 using nlohmann::json;
@@ -62,6 +64,11 @@ PaperSummary summarize(const std::vector<TrialResult>& results, double wall_tota
     if (r.succeeded) {
       ++c.completed;
       traveled[it->second].push_back(r.traveled_until_grasp_m);
+      // A running mean of each part over the completed trials.
+      const double k = static_cast<double>(c.completed);
+      for (const auto& [name, part] : engine::kTravelParts) {
+        c.traveled_parts_mean_m.*part += (r.until_grasp.*part - c.traveled_parts_mean_m.*part) / k;
+      }
     }
     if (r.spec.suite == "table1") {
       SystemSummary& s = out.systems[r.spec.system];
@@ -170,6 +177,7 @@ json toJson(const PaperSummary& s) {
               {"completion_rate", c.trials ? static_cast<double>(c.completed) / c.trials : 0.0},
               {"traveled_mean_m", c.traveled_mean_m},
               {"traveled_std_m", c.traveled_std_m},
+              {"traveled_parts_mean_m", api::toJson(c.traveled_parts_mean_m)},
               {"wall_mean_s", c.wall_mean_s}};
     if (c.m >= 0) j["m"] = c.m;
     scen.push_back(j);
@@ -249,6 +257,27 @@ std::string table1Markdown(const PaperSummary& s) {
       md +=
           fmt::format("| {} | {} | {:.2f} | {:.2f} | {:.0f}% |\n", p.m, p.pairs, p.rf_grasp_mean_m,
                       p.baseline_mean_m, 100.0 * p.rf_grasp_mean_m / p.baseline_mean_m);
+    }
+  }
+
+  md +=
+      "\nWhere it went, by what the arm was doing (mean m per completed trial; the task "
+      "report's until_grasp):\n\n| System | M |";
+  std::string rule = "|---|---|";
+  for (const auto& [name, part] : engine::kTravelParts) {
+    md += fmt::format(" {} |", name);
+    rule += "---|";
+  }
+  md += "\n" + rule + "\n";
+  for (System sys : {System::kBaseline, System::kRfGrasp}) {
+    for (int m = 0; m <= 5; ++m) {
+      const auto* c = find(s, "table1", m, sys);
+      if (!c || !c->completed) continue;
+      md += fmt::format("| {} | {} |", displayName(sys), m);
+      for (const auto& [name, part] : engine::kTravelParts) {
+        md += fmt::format(" {:.2f} |", c->traveled_parts_mean_m.*part);
+      }
+      md += "\n";
     }
   }
 

@@ -23,6 +23,7 @@ struct ScenarioSummary {
   int skipped = 0;
   /// Traveled distance until the target was grasped, over completed trials (Fig. 6).
   double traveled_mean_m = 0.0, traveled_std_m = 0.0;
+  engine::TravelBreakdown traveled_parts_mean_m;  ///< where traveled_mean_m went
   double wall_mean_s = 0.0;
 };
 

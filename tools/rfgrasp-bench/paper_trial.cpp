@@ -8,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "api/codecs.hpp"
 #include "core/rf/epc.hpp"
 #include "daemon/cell.hpp"
 #include "daemon/plugin_host.hpp"
@@ -168,6 +169,7 @@ TrialResult runTrial(const TrialSpec& spec, const TrialEnvironment& env) {
   res.traveled_m = report.traveled_m;
   res.traveled_until_grasp_m = report.traveled_until_grasp_m;
   res.exploration_m = report.exploration_m;
+  res.until_grasp = report.until_grasp;
   res.grasp_attempts = report.grasp_attempts;
   res.grasp_successes = report.grasp_successes;
   res.grasps_lifted = report.grasps_lifted;
@@ -198,6 +200,7 @@ json toJson(const TrialResult& r) {
             {"traveled_m", r.traveled_until_grasp_m},
             {"traveled_total_m", r.traveled_m},
             {"exploration_m", r.exploration_m},
+            {"until_grasp", api::toJson(r.until_grasp)},
             {"attempts", r.grasp_attempts},
             {"successful_grasps", r.grasps_lifted},
             {"target_grasps", r.grasp_successes},
@@ -238,6 +241,7 @@ Expected<TrialResult> trialFromJson(const json& j) {
     r.traveled_until_grasp_m = j.at("traveled_m").get<double>();
     r.traveled_m = j.at("traveled_total_m").get<double>();
     r.exploration_m = j.at("exploration_m").get<double>();
+    r.until_grasp = api::travelBreakdownFromJson(j.value("until_grasp", json::object()));
     r.grasp_attempts = j.at("attempts").get<int>();
     r.grasps_lifted = j.at("successful_grasps").get<int>();
     r.grasp_successes = j.at("target_grasps").get<int>();

@@ -4,13 +4,13 @@
 // grasp_color_dqn with the target's colour), one task through the daemon's own composition
 // (daemon::buildCell) and engine, and the paper's metrics from the engine's report.
 
-#include <nlohmann/json_fwd.hpp>
-
 #include <cstdint>
 #include <memory>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 
 #include "core/config/cell_config.hpp"
+#include "core/engine/task.hpp"
 #include "core/robot/robot_model.hpp"
 #include "sim/scene/generator.hpp"
 #include "sim/scene/scene.hpp"
@@ -46,6 +46,7 @@ struct TrialResult {
   double traveled_m = 0.0;              ///< end-effector path over the whole task
   double traveled_until_grasp_m = 0.0;  ///< the paper's metric: until the target was grasped
   double exploration_m = 0.0;
+  engine::TravelBreakdown until_grasp;  ///< traveled_until_grasp_m by what the arm was doing
   int grasp_attempts = 0;
   int grasp_successes = 0;  ///< grasps verified by RF to hold the task's item(s)
   int grasps_lifted = 0;    ///< grasps that held anything (the paper's successful grasps)

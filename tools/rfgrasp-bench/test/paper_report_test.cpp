@@ -127,12 +127,45 @@ TEST(PaperReportTest, PairedDistanceComparesOnlyTheScenesBothSystemsCompleted) {
   EXPECT_EQ(toJson(s)["paired_distance"][0]["pairs"], 2);
 }
 
+TEST(PaperReportTest, WhereTheDistanceWentIsAveragedOverCompletedTrials) {
+  std::vector<TrialResult> results = {
+      trial(4, System::kRfGrasp, true, 3.0, 2, 2, 1),
+      trial(4, System::kRfGrasp, true, 5.0, 3, 3, 1),
+      trial(4, System::kRfGrasp, false, 9.0, 10, 4, 0),  // not completed: not averaged
+  };
+  results[0].until_grasp.exploring_m = 1.0;
+  results[0].until_grasp.home_m = 2.0;
+  results[1].until_grasp.exploring_m = 2.0;
+  results[1].until_grasp.home_m = 1.0;
+  results[1].until_grasp.grasping_m = 2.0;
+  results[2].until_grasp.home_m = 9.0;
+  const PaperSummary s = summarize(results, 1.0);
+  ASSERT_EQ(s.scenarios.size(), 1u);
+  const engine::TravelBreakdown& parts = s.scenarios[0].traveled_parts_mean_m;
+  EXPECT_DOUBLE_EQ(parts.exploring_m, 1.5);
+  EXPECT_DOUBLE_EQ(parts.home_m, 1.5);
+  EXPECT_DOUBLE_EQ(parts.grasping_m, 1.0);
+  EXPECT_DOUBLE_EQ(parts.set_aside_m, 0.0);
+  const std::string md = table1Markdown(s);
+  EXPECT_NE(md.find("| System | M | exploring_m | grasp_view_m | grasping_m | set_aside_m | "
+                    "placing_m | home_m |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| RF-Grasp | 4 | 1.50 | 0.00 | 1.00 | 0.00 | 0.00 | 1.50 |"),
+            std::string::npos)
+      << md;
+  const nlohmann::json j = toJson(s);
+  EXPECT_DOUBLE_EQ(j["scenarios"][0]["traveled_parts_mean_m"]["home_m"].get<double>(), 1.5);
+}
+
 TEST(PaperReportTest, TrialRecordsRoundTrip) {
   TrialResult r = trial(4, System::kBaseline, false, 3.25, 5, 3, 2);
   r.spec.index = 17;
   r.spec.seed = 9401;
   r.failure_reason = "10 grasp attempts without the target";
   r.wall_s = 12.5;
+  r.until_grasp.home_m = 1.25;
+  r.until_grasp.grasping_m = 2.0;
   const auto back = trialFromJson(toJson(r));
   ASSERT_TRUE(back) << back.error().message;
   EXPECT_EQ(back->spec.index, 17);
@@ -143,6 +176,9 @@ TEST(PaperReportTest, TrialRecordsRoundTrip) {
   EXPECT_DOUBLE_EQ(back->traveled_until_grasp_m, 3.25);
   EXPECT_EQ(back->grasp_successes, 2);
   EXPECT_EQ(back->grasps_lifted, 3);
+  EXPECT_DOUBLE_EQ(back->until_grasp.home_m, 1.25);
+  EXPECT_DOUBLE_EQ(back->until_grasp.grasping_m, 2.0);
+  EXPECT_DOUBLE_EQ(back->until_grasp.exploring_m, 0.0);
   EXPECT_FALSE(trialFromJson(nlohmann::json{{"index", 1}}));
 }
 
