@@ -205,11 +205,11 @@ components:
               description: traveled_until_grasp_m by what the arm was doing; the parts sum to it
               properties:
                 exploring_m: {type: number, description: RF-visual servoing}
-                grasp_view_m: {type: number, description: to the view above the target before a grasp}
+                grasp_view_m: {type: number, description: to a view above the target before a grasp, and back to it after one}
                 grasping_m: {type: number, description: 'approach, descent, lift and retreat'}
                 set_aside_m: {type: number, description: what came up that was not the target, aside or back}
                 placing_m: {type: number, description: another item of a sort into its bin}
-                home_m: {type: number, description: back to the home pose}
+                home_m: {type: number, description: to the home pose}
             exploration_m: {type: number}
             grasp_attempts: {type: integer}
             grasp_successes: {type: integer, description: grasps verified by RF to hold an item the task wants}

@@ -570,6 +570,7 @@ struct MechanicalSearch::Run {
     std::vector<plugin::TriedGrasp> failed_grasps;
     std::string last_refusal;  // the grasp policy's last "no safe grasp from here"
     int grasp_views = 0;       // each one a quarter turn from the last about the target
+    std::optional<Pose> last_view;  // the tcp where the latest grasp decision's frame was taken
     while (out.attempts < spec.max_grasp_attempts) {
       // Exploration (RF-visual servoing) until the planner's stop test fires.
       enter(Phase::kExploring);
@@ -706,6 +707,7 @@ struct MechanicalSearch::Run {
           out.halt = frame.error();
           return out;
         }
+        last_view = e.robot_->tcpPose(q_now);
         if (e.config_.grasp_view_height_m > 0.0) {
           const Vec3 c = frame->T_W_C.translation();
           event("grasp_view",
@@ -831,7 +833,7 @@ struct MechanicalSearch::Run {
         event("grasp_failed", fmt::format("{{\"attempt\": {}, \"why\": \"{}\"}}", out.attempts,
                                           jsonEscape(result.note)));
       }
-      if (auto h = goHome(); h && !h->contact) {
+      if (auto h = backToView(last_view); h && !h->contact) {
         out.halt = h;
         return out;
       }
@@ -1187,6 +1189,21 @@ struct MechanicalSearch::Run {
                 false};
   }
 
+  // After a grasp attempt, back over the top to where its decision's frame was taken (`view`),
+  // the next exploration's start: it looked at the target, and it lies nearer the next view
+  // than home does. Home where there is no such view or no way there.
+  std::optional<Halt> backToView(const std::optional<Pose>& view) {
+    const Leg leg_(*this, &TravelBreakdown::grasp_view_m);
+    if (view) {
+      auto h = carryTo(view->translation(), yawOf(*view));
+      if (!h) return std::nullopt;
+      if (h->cell_fault || h->state == TaskState::kCanceled) {
+        return during("the return to the grasp view", *h);
+      }
+    }
+    return goHome();
+  }
+
   // Home over the top: the tcp up to the carry height and across to above home's position
   // (carryTo), then the joint move into the home configuration. A joint-space move straight
   // from a grasp pose among walls could sweep the arm through them.
@@ -1332,10 +1349,20 @@ struct MechanicalSearch::Run {
             !crossWay(from, yawOf(now), release, 0.0, *q).ok) {
           continue;
         }
-        return dropAt(drop, !whole_seen);
+        return setDown(drop, !whole_seen);
       }
     }
-    return dropAt(preferred + Vec3(0, 0, lift));  // nothing better seen: the configured place
+    return setDown(preferred + Vec3(0, 0, lift));  // nothing better seen: the configured place
+  }
+
+  // dropAt for setAside, and a set_aside event where it let go (an operator finds it there).
+  std::optional<Halt> setDown(const Vec3& p, bool unseen_as_tallest = false) {
+    auto h = dropAt(p, unseen_as_tallest);
+    if (!h) {
+      event("set_aside", fmt::format("{{\"p_W\": [{:.4f}, {:.4f}, {:.4f}]}}", p.x(), p.y(),
+                                     e.config_.table_height_m));
+    }
+    return h;
   }
 
   // Whether a disc of `radius` about `spot` may reach one of the cell's bins (each up to

@@ -78,11 +78,11 @@ struct InventoryEntry {
 /// traveled_until_grasp_m), by what the arm was doing; the parts sum to it.
 struct TravelBreakdown {
   double exploring_m = 0.0;   ///< RF-visual servoing: the planner's paths
-  double grasp_view_m = 0.0;  ///< to the view straight above the target before a grasp
+  double grasp_view_m = 0.0;  ///< to a view above the target: before a grasp, back after one
   double grasping_m = 0.0;    ///< a grasp's approach, descent, lift and retreat
   double set_aside_m = 0.0;   ///< what came up that was not the target: aside, or back
   double placing_m = 0.0;     ///< another item of a sort, into its bin
-  double home_m = 0.0;        ///< back to the home pose, before each attempt
+  double home_m = 0.0;        ///< to the home pose
 };
 
 /// The parts of a TravelBreakdown and their names (the API's JSON keys).

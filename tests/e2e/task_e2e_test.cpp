@@ -138,6 +138,11 @@ TEST_F(DaemonE2eTest, RetrievePutsTheTargetIntoTheBin) {
   EXPECT_NEAR(sum, r["traveled_until_grasp_m"].get<double>(), 1e-6) << r.dump(2);
   EXPECT_GT(parts["grasping_m"].get<double>(), 0.0) << r.dump(2);
   EXPECT_GT(parts["home_m"].get<double>(), 0.0) << r.dump(2);
+  // The block off the target first, then the target: after the first attempt the arm goes
+  // back to the view that attempt was decided from, not home, so the way home is only the
+  // first one, from the initial pose (0.32 m; home and back again would add about 0.8 m).
+  EXPECT_GE(r["grasp_attempts"].get<int>(), 2) << r.dump(2);
+  EXPECT_LT(parts["home_m"].get<double>(), 0.5) << r.dump(2);
   // A retrieval ends with its target: all its exploring came before the grasp.
   EXPECT_NEAR(parts["exploring_m"].get<double>(), r["exploration_m"].get<double>(), 1e-6);
   EXPECT_EQ(parts.size(), 6u) << r.dump(2);
