@@ -85,6 +85,9 @@ constexpr double kHeldRadiusMin_m = 0.08;
 constexpr double kHeldRadiusMax_m = 0.45;
 constexpr double kHeldSurfaceDrop_m = 0.04;
 constexpr double kHeldRadiusMargin_m = 0.02;
+// A tag that rose with what is held may lie this far below the table under the grasp, for the
+// held fit's spread (heldVolume_E).
+constexpr double kHeldVolumeBelow_m = 0.03;
 // The elevation memory's cells (vision::ElevationMemory).
 constexpr double kMemoryResolution_m = 0.01;
 // Frames taken with something held leave this much around what is held out of the memory.
@@ -493,6 +496,22 @@ struct MechanicalSearch::Run {
     return reads;
   }
 
+  void located(const hw::Epc& epc, const rf::TagEstimate& est) {
+    event("tag_located", fmt::format("{{\"epc\": \"{}\", \"p_W\": [{:.4f}, {:.4f}, {:.4f}], "
+                                     "\"sigma_m\": {:.4f}}}",
+                                     rf::toHex(epc), est.p_W.x(), est.p_W.y(), est.p_W.z(),
+                                     std::sqrt(est.Sigma_p.trace() / 3.0)));
+  }
+
+  // Locates `epc` again into `est` (a tag_located event); where it has no reads now, `est`
+  // stays as it was.
+  void relocalize(const hw::Epc& epc, rf::TagEstimate& est) {
+    if (auto again = localize(epc)) {
+      est = *again;
+      located(epc, est);
+    }
+  }
+
   // Gathers reads of `epc` in cycles until there are enough (or the window ends), then locates.
   Expected<rf::TagEstimate> localize(const hw::Epc& epc) {
     std::vector<hw::TagRead> mine;
@@ -543,10 +562,7 @@ struct MechanicalSearch::Run {
       }
       return out;
     }
-    event("tag_located", fmt::format("{{\"epc\": \"{}\", \"p_W\": [{:.4f}, {:.4f}, {:.4f}], "
-                                     "\"sigma_m\": {:.4f}}}",
-                                     rf::toHex(target), est->p_W.x(), est->p_W.y(), est->p_W.z(),
-                                     std::sqrt(est->Sigma_p.trace() / 3.0)));
+    located(target, *est);
     // Each slot is taken once per target (a hot swap applies from the next one on).
     auto planner = e.planner_ ? e.planner_() : nullptr;
     if (!planner) {
@@ -598,7 +614,7 @@ struct MechanicalSearch::Run {
         frames.push_back(*frame);
         if (frames.size() > 4) frames.erase(frames.begin());
         if (step > 0 && step % 4 == 0) {
-          if (auto again = localize(target)) est = again;
+          relocalize(target, *est);
         }
         mapping::SnapshotInputs in;
         in.q = *q;
@@ -741,7 +757,7 @@ struct MechanicalSearch::Run {
         if (out.attempts >= spec.max_grasp_attempts) break;
         map->reset();
         enter(Phase::kLocalizing);
-        if (auto again = localize(target)) est = again;
+        relocalize(target, *est);
         continue;
       }
       if (!decision) {
@@ -770,6 +786,9 @@ struct MechanicalSearch::Run {
         // Verify by RF which tag (if any) rose with the gripper.
         enter(Phase::kVerifying);
         std::optional<hw::Epc> held;
+        // A tag that rose with the gripper further from the fingers than a held item's can be:
+        // in or under what the fingers closed on (the box it lies in).
+        std::optional<hw::Epc> along;
         std::vector<hw::Epc> candidates{target};
         for (const auto& a : also) {
           if (!placed_epcs.contains(rf::toHex(a))) candidates.push_back(a);
@@ -788,6 +807,11 @@ struct MechanicalSearch::Run {
           if (v && v->in_hand) {
             held = c;
             break;
+          }
+          if (!along) {
+            rf::GraspVerificationConfig wide = e.config_.verification;
+            wide.hold_volume_E = heldVolume_E();
+            if (auto w = e.localizer_.verifyHeld(cycles, wide); w && w->in_hand) along = c;
           }
         }
         if (held) {
@@ -809,6 +833,18 @@ struct MechanicalSearch::Run {
             return out;
           }
           // Another item of the sort: placed too; the target is still to be found.
+        } else if (along) {
+          // What came up carries a tag the task wants, though not between the fingers (the box
+          // it lies in): set aside, it would take the tag with it and may lose it on the way.
+          // It goes back where it was, and no grasp is tried on it again (immovable).
+          event("lifted_with_other", fmt::format("{{\"epc\": \"{}\", \"attempt\": {}}}",
+                                                 rf::toHex(*along), out.attempts));
+          enter(Phase::kPlacing);
+          if (auto back = putBack(p, decision->yaw_rad)) {
+            out.halt = back;
+            return out;
+          }
+          failed_grasps.push_back({decision->p_W, decision->yaw_rad, true});
         } else {
           // Something else came up: put it aside, never into the target bin.
           event("grasped_other", fmt::format("{{\"attempt\": {}}}", out.attempts));
@@ -840,7 +876,7 @@ struct MechanicalSearch::Run {
       // The scene changed: map afresh and re-localize (the target may have moved).
       map->reset();
       enter(Phase::kLocalizing);
-      if (auto again = localize(target)) est = again;
+      relocalize(target, *est);
     }
     out.reason = fmt::format("grasp limit reached: {} attempts without a verified grasp of {}",
                              out.attempts, rf::toHex(target));
@@ -1119,6 +1155,15 @@ struct MechanicalSearch::Run {
   // grasped on as the grasp's heightmaps showed it (an open box held by one wall spans its whole
   // width from the fingers), kHeldRadiusMin_m with empty fingers.
   double heldRadius() const { return held_hang_m > 0.0 ? held_radius_m : kHeldRadiusMin_m; }
+
+  // Where in the tcp frame (z down, along the fingers) a tag may be that rose with what the
+  // gripper holds: as far sideways as that reaches and down to the table under the grasp.
+  geometry::Aabb heldVolume_E() const {
+    const geometry::Aabb& fingers = e.config_.verification.hold_volume_E;
+    const double r = std::max(heldRadius(), fingers.max.x());
+    return {{-r, -r, fingers.min.z()},
+            {r, r, std::max(fingers.max.z(), held_hang_m + kHeldVolumeBelow_m)}};
+  }
 
   // The height above the table of what stands in `area`: the highest seen there, or, where some
   // of it was never seen, the highest seen anywhere (what was not seen may be as tall), unless

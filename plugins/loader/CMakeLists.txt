@@ -19,6 +19,7 @@ find_package(fmt REQUIRED)
 rfgrasp_add_plugin(test_grasp_refuser SOURCES test/test_grasp_refuser.cpp LIBS fmt::fmt)
 rfgrasp_add_plugin(test_grasp_bin_wall SOURCES test/test_grasp_bin_wall.cpp LIBS fmt::fmt)
 rfgrasp_add_plugin(test_grasp_below_rim SOURCES test/test_grasp_below_rim.cpp LIBS fmt::fmt)
+rfgrasp_add_plugin(test_grasp_box_wall SOURCES test/test_grasp_box_wall.cpp LIBS fmt::fmt)
 
 rfgrasp_test(plugin_loader_test SOURCES test/plugin_loader_test.cpp LIBS rfgrasp::plugin_loader)
 if(TARGET plugin_loader_test)

@@ -22,22 +22,24 @@ struct GraspContext {
   std::uint64_t seed = 0;
 };
 
-/// A grasp executed earlier in the same task that lifted nothing: the fingers closed on air,
-/// on something that would not rise (a fixed bin's wall), or the approach was refused. The
-/// scene did not change there, so the same choice would fail the same way again.
+/// A grasp executed earlier in the same task that got nothing out: the fingers closed on air,
+/// on something that would not rise (a fixed bin's wall), on something that rose with the
+/// target in or under it (and was put back), or the approach was refused. The scene did not
+/// change there, so the same choice would fail the same way again.
 struct TriedGrasp {
   geometry::Vec3 p_W = geometry::Vec3::Zero();  ///< the tcp of the grasp as decided
   double yaw_rad = 0.0;
-  /// The fingers closed on something that would not rise (the lift was stopped): it is fixed,
-  /// so no grasp anywhere on the same surface will lift it.
+  /// What the fingers closed on is not to be lifted from anywhere on the same surface: it
+  /// would not rise (the lift was stopped: it is fixed), or it rose carrying the task's target
+  /// (the box the target lies in: lifting it takes the target away).
   bool immovable = false;
 };
 
 struct GraspRequest {
   const vision::Heightmaps* maps = nullptr;
-  /// This task's grasps that lifted nothing, oldest first (the engine keeps the record; when a
+  /// This task's grasps that got nothing out, oldest first (the engine keeps the record; when a
   /// grasp lifts something it drops all but the immovable ones, since what is fixed stays
-  /// fixed). Policies should not choose them again.
+  /// fixed and a container stays one). Policies should not choose them again.
   std::vector<TriedGrasp> failed;
   /// What this task has seen of the table beyond the latest views (optional): height_m per
   /// cell above the table and `known` 1 where a frame saw it (the engine's elevation memory,

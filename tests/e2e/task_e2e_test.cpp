@@ -83,13 +83,14 @@ struct PolicyRun {
   json task;
   std::vector<client::Event> events;
 };
-PolicyRun retrieveWithPolicy(const Daemon& d, const std::string& library, int max_attempts) {
+PolicyRun retrieveWithPolicy(const Daemon& d, const std::string& library, int max_attempts,
+                             const std::string& epc = kTargetEpc) {
   PolicyRun run;
   useGraspPolicy(d, library);
   if (::testing::Test::HasFatalFailure()) return run;
   EventRecorder recorder(d, 300);
   const std::string id =
-      d.submit({{"kind", "retrieve"}, {"epc", kTargetEpc}, {"max_grasp_attempts", max_attempts}});
+      d.submit({{"kind", "retrieve"}, {"epc", epc}, {"max_grasp_attempts", max_attempts}});
   EXPECT_FALSE(id.empty());
   if (!id.empty()) run.task = d.waitTask(id, 300, finished);
   run.events = recorder.finish();
@@ -335,6 +336,56 @@ TEST_F(DaemonE2eTest, AGraspOnSomethingFixedIsLetGoAndReportedImmovable) {
   }
   EXPECT_EQ(resisted, 1) << failures;
   // The cell is idle, not in a fault: no reset is needed before the next task.
+  expectIdleWithoutFault(*daemon_);
+}
+
+// The in-box scenario: the target in an open cardboard box.
+class InBoxE2eTest : public DaemonE2eTest {
+ protected:
+  CellOptions cellOptions() const override {
+    CellOptions o;
+    o.scenario = "in-box.yaml";
+    return o;
+  }
+};
+
+TEST_F(InBoxE2eTest, WhatRisesWithTheTargetInItIsPutBackNotSetAside) {
+  // A policy that grasps the wall of the box the target lies in: the box comes up, and the
+  // target's tag rises with the gripper though not between the fingers. The engine puts the
+  // box back where it was (setting it aside would carry the target off with it), shows the
+  // policy that grasp as not to be repeated, and the policy then refuses.
+  const std::string target = "3034257BF400B7800000002C";  // in-box.yaml's target
+  PolicyRun run;
+  ASSERT_NO_FATAL_FAILURE(run =
+                              retrieveWithPolicy(*daemon_, "libtest_grasp_box_wall.so", 2, target));
+  const json& t = run.task;
+  ASSERT_EQ(t.value("state", ""), "failed") << t.dump(2);
+  EXPECT_NE(t.value("failure_reason", "").find("test: shown 1 immovable grasps of 1"),
+            std::string::npos)
+      << t.dump(2);
+  EXPECT_EQ(t["report"]["grasps_lifted"].get<int>(), 1) << t.dump(2);
+  EXPECT_EQ(t["report"]["grasp_successes"].get<int>(), 0) << t.dump(2);
+  int along = 0;
+  std::vector<Eigen::Vector3d> located;
+  for (const auto& e : run.events) {
+    const json data = eventData(e);
+    if (e.type == "cell.fault") ADD_FAILURE() << "a cell fault: " << e.data;
+    if (e.type == "task.set_aside" || e.type == "task.grasp_success") {
+      ADD_FAILURE() << e.type << ": " << e.data;
+    }
+    if (e.type == "task.lifted_with_other") {
+      ++along;
+      EXPECT_EQ(data.value("epc", ""), target) << e.data;
+    }
+    if (e.type == "task.tag_located") {
+      located.emplace_back(data["p_W"][0], data["p_W"][1], data["p_W"][2]);
+    }
+  }
+  EXPECT_EQ(along, 1);
+  // Located before the grasp and again after the box was put back: where it was.
+  ASSERT_GE(located.size(), 2u);
+  EXPECT_LT((located.back() - located.front()).norm(), 0.03)
+      << located.front().transpose() << " -> " << located.back().transpose();
   expectIdleWithoutFault(*daemon_);
 }
 
