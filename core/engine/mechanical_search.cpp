@@ -210,7 +210,7 @@ struct MechanicalSearch::Run {
   bool exploring = false;
   bool target_grasped = false;
   // The part of report.until_grasp the arm's motions count to now (Leg).
-  double* leg = nullptr;
+  double* counting = nullptr;
   // What the gripper holds may hang this far below the tcp (from the grasp down to the table,
   // the most it can); 0 with empty fingers.
   double held_hang_m = 0.0;
@@ -263,10 +263,10 @@ struct MechanicalSearch::Run {
   struct Leg {
     Run& r;
     double* before;
-    Leg(Run& run, double TravelBreakdown::*part) : r(run), before(run.leg) {
-      r.leg = &(r.report.until_grasp.*part);
+    Leg(Run& run, double TravelBreakdown::*part) : r(run), before(run.counting) {
+      r.counting = &(r.report.until_grasp.*part);
     }
-    ~Leg() { r.leg = before; }
+    ~Leg() { r.counting = before; }
     Leg(const Leg&) = delete;
     Leg& operator=(const Leg&) = delete;
   };
@@ -330,7 +330,7 @@ struct MechanicalSearch::Run {
       if (exploring) report.exploration_m += len;
       if (!target_grasped) {
         report.traveled_until_grasp_m = report.traveled_m;
-        if (leg != nullptr) *leg += len;
+        if (counting != nullptr) *counting += len;
       }
     }
     switch (r->status) {
@@ -899,7 +899,7 @@ struct MechanicalSearch::Run {
   // not come up, or a lift out of reach, is let go of: a failed attempt, not the end of the task.
   // `reach`: how far what the fingers close on may span from them (vision::connectedReach).
   GraspResult graspAt(const Vec3& p, double yaw, double reach) {
-    const Leg leg_(*this, &TravelBreakdown::grasping_m);
+    const Leg leg(*this, &TravelBreakdown::grasping_m);
     GraspResult g;
     auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
     if (!opened) {
@@ -1193,7 +1193,7 @@ struct MechanicalSearch::Run {
   // it sees down past another side of the walls around the target (further turns where that
   // one is out of reach). Nothing reachable: a halt without a fault.
   std::optional<Halt> moveToGraspView(const Vec3& p, int turn) {
-    const Leg leg_(*this, &TravelBreakdown::grasp_view_m);
+    const Leg leg(*this, &TravelBreakdown::grasp_view_m);
     auto q = currentQ();
     if (!q) return faultHalt("arm did not report its joint state", q.error());
     const Vec3 t_E_C = (e.robot_->tcpPose(*q).inverse() * e.robot_->cameraPose(*q)).translation();
@@ -1238,7 +1238,7 @@ struct MechanicalSearch::Run {
   // the next exploration's start: it looked at the target, and it lies nearer the next view
   // than home does. Home where there is no such view or no way there.
   std::optional<Halt> backToView(const std::optional<Pose>& view) {
-    const Leg leg_(*this, &TravelBreakdown::grasp_view_m);
+    const Leg leg(*this, &TravelBreakdown::grasp_view_m);
     if (view) {
       auto h = carryTo(view->translation(), yawOf(*view));
       if (!h) return std::nullopt;
@@ -1253,7 +1253,7 @@ struct MechanicalSearch::Run {
   // (carryTo), then the joint move into the home configuration. A joint-space move straight
   // from a grasp pose among walls could sweep the arm through them.
   std::optional<Halt> goHome() {
-    const Leg leg_(*this, &TravelBreakdown::home_m);
+    const Leg leg(*this, &TravelBreakdown::home_m);
     auto q = currentQ();
     if (!q) return faultHalt("arm did not report its joint state", q.error());
     if ((e.config_.home_q - *q).cwiseAbs().maxCoeff() < 1e-6) return std::nullopt;
@@ -1287,7 +1287,7 @@ struct MechanicalSearch::Run {
   // back over the spot (as far as that goes). Contact on the way down ends the descent there:
   // what it rested on may have settled.
   std::optional<Halt> putBack(const Vec3& p, double yaw) {
-    const Leg leg_(*this, &TravelBreakdown::set_aside_m);
+    const Leg leg(*this, &TravelBreakdown::set_aside_m);
     auto q = currentQ();
     if (!q) return faultHalt("arm did not report its joint state", q.error());
     if ((e.robot_->tcpPose(*q).translation() - p).head<2>().norm() > 0.01) {
@@ -1361,7 +1361,7 @@ struct MechanicalSearch::Run {
   // clear). Spots with no way over within the arm's reach (crossWay, as the carry will go) are
   // passed over.
   std::optional<Halt> setAside(const Vec3& target_W) {
-    const Leg leg_(*this, &TravelBreakdown::set_aside_m);
+    const Leg leg(*this, &TravelBreakdown::set_aside_m);
     const double lift = e.config_.approach_height_m + 0.05;
     const Vec3 preferred = e.config_.set_aside_p_W;
     auto q = currentQ();
@@ -1420,7 +1420,7 @@ struct MechanicalSearch::Run {
   }
 
   std::optional<Halt> placeInBin(const std::string& bin_name) {
-    const Leg leg_(*this, &TravelBreakdown::placing_m);
+    const Leg leg(*this, &TravelBreakdown::placing_m);
     const std::string name = bin_name.empty() ? e.config_.default_bin : bin_name;
     auto it = e.config_.bins.find(name);
     if (it == e.config_.bins.end()) {
@@ -1433,7 +1433,7 @@ struct MechanicalSearch::Run {
   }
 
   std::optional<Halt> placeAt(const Vec3& p) {
-    const Leg leg_(*this, &TravelBreakdown::placing_m);
+    const Leg leg(*this, &TravelBreakdown::placing_m);
     if (auto h = moveTo(topDownPose(p + Vec3(0, 0, e.config_.approach_height_m), 0.0))) return h;
     if (auto h = moveLinear(topDownPose(p, 0.0))) return h;
     auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
