@@ -2,10 +2,6 @@
 // scenario (configs/scenarios/open-block.yaml: its +x wall, at x = 0.497, runs along y), with the
 // fingers closing across it, so that the lift is stopped by something fixed. Once the engine
 // reports such a grasp as immovable, it refuses and says how many it was shown.
-#include <fmt/format.h>
-
-#include <algorithm>
-
 #include "plugins/loader/test/test_grasp_policy.hpp"
 #include "plugins/sdk/plugin_abi.hpp"
 
@@ -15,12 +11,8 @@ class BinWallGraspPolicy final : public rfgrasp::plugin::test::TestGraspPolicy {
  public:
   rfgrasp::Expected<rfgrasp::plugin::GraspDecision> decide(
       const rfgrasp::plugin::GraspRequest& request) override {
-    const auto immovable = std::count_if(request.failed.begin(), request.failed.end(),
-                                         [](const auto& t) { return t.immovable; });
-    if (immovable > 0) {
-      return rfgrasp::fail(
-          rfgrasp::ErrorCode::kUnreachable,
-          fmt::format("test: shown {} immovable grasps of {}", immovable, request.failed.size()));
+    if (auto refused = rfgrasp::plugin::test::refusalOnceImmovable(request)) {
+      return std::unexpected(*refused);
     }
     rfgrasp::plugin::GraspDecision d;
     // 3 cm below the rim (0.15 m), the pads straddling the 6 mm wall; the fingers close along

@@ -3,10 +3,6 @@
 // at x = 0.533 running along y), beside the target, with the fingers closing across the wall:
 // the box comes up with the target in it. Once the engine reports that grasp as one not to
 // repeat (immovable), it refuses and says how many it was shown.
-#include <fmt/format.h>
-
-#include <algorithm>
-
 #include "plugins/loader/test/test_grasp_policy.hpp"
 #include "plugins/sdk/plugin_abi.hpp"
 
@@ -16,12 +12,8 @@ class BoxWallGraspPolicy final : public rfgrasp::plugin::test::TestGraspPolicy {
  public:
   rfgrasp::Expected<rfgrasp::plugin::GraspDecision> decide(
       const rfgrasp::plugin::GraspRequest& request) override {
-    const auto immovable = std::count_if(request.failed.begin(), request.failed.end(),
-                                         [](const auto& t) { return t.immovable; });
-    if (immovable > 0) {
-      return rfgrasp::fail(
-          rfgrasp::ErrorCode::kUnreachable,
-          fmt::format("test: shown {} immovable grasps of {}", immovable, request.failed.size()));
+    if (auto refused = rfgrasp::plugin::test::refusalOnceImmovable(request)) {
+      return std::unexpected(*refused);
     }
     rfgrasp::plugin::GraspDecision d;
     // 3 cm below the rim (0.2 m), 10 cm along the wall from the target (clear of it); the
