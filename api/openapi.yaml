@@ -87,6 +87,11 @@ paths:
         camera_p_W, tcp_yaw), task.grasp_view_unreachable (no such view in reach; the decision
         uses the current one), task.set_aside_failed (what came up by mistake cannot be carried
         anywhere in reach: it is put back where it was lifted from and the task grasps again),
+        task.set_aside (where what came up by mistake was let go: p_W), task.lifted_with_other
+        (a wanted tag rose with the gripper but not between the fingers, in or under what was
+        grasped: that is put back where it was, and the grasp is not tried again; epc,
+        attempt), task.tag_located (the target located, again after every attempt: epc, p_W,
+        sigma_m),
         task.carry_look (part of the way to where the held item goes was never seen, or only
         guessed where something was put down, and the crossing it would need is out of reach:
         the camera looks along the way first; from, to, unknown_cells), task.planner_path_cut
