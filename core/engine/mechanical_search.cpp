@@ -207,7 +207,6 @@ struct MechanicalSearch::Run {
   TaskReport report;
   std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
   Phase phase = Phase::kQueued;
-  bool exploring = false;
   bool target_grasped = false;
   // The part of report.until_grasp the arm's motions count to now (Leg).
   double* counting = nullptr;
@@ -327,7 +326,8 @@ struct MechanicalSearch::Run {
     if (done.points.size() >= 2) {
       const double len = pathLength(done);
       report.traveled_m += len;
-      if (exploring) report.exploration_m += len;
+      // Servoing (its Leg is current) counts to exploration_m over the whole task.
+      if (counting == &report.until_grasp.exploring_m) report.exploration_m += len;
       if (!target_grasped) {
         report.traveled_until_grasp_m = report.traveled_m;
         if (counting != nullptr) *counting += len;
@@ -590,7 +590,6 @@ struct MechanicalSearch::Run {
     while (out.attempts < spec.max_grasp_attempts) {
       // Exploration (RF-visual servoing) until the planner's stop test fires.
       enter(Phase::kExploring);
-      exploring = true;
       std::optional<Leg> servoing(std::in_place, *this, &TravelBreakdown::exploring_m);
       std::vector<hw::RgbdFrame> frames;
       int stuck = 0;
@@ -684,7 +683,6 @@ struct MechanicalSearch::Run {
           return out;
         }
       }
-      exploring = false;
       servoing.reset();
 
       // Grasping: heightmaps from the latest frames, the policy picks one grasp.
