@@ -52,7 +52,10 @@ Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory&
   const double dyaw = std::remainder(yaw_to - yaw_from, 2 * std::numbers::pi);
   const Vec3 base = robot.basePose().translation();
   JointVector seed = q;
-  Pose last = geometry::topDownPose(from, yaw_from);
+  // The first line starts where the tool is, upright or not (after a view, the camera may look
+  // askew); `from` not the tcp of q: upright there.
+  Pose last = robot.tcpPose(q);
+  if ((last.translation() - from).norm() > 1e-3) last = geometry::topDownPose(from, yaw_from);
   for (int i = 0; i <= n; ++i) {
     const double yaw = yaw_from + dyaw * (static_cast<double>(i) / n);
     const Vec3 xy = at(i);

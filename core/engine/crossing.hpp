@@ -46,8 +46,9 @@ struct Crossing {
 /// sides of it, `radius_m` wide. Near the edge of the arm's reach the crossing is thus lower
 /// than nearer the base, where the way allows it. With the fingers empty the two ends only rise
 /// as high as the arm reaches there (no lower than `from` and `to`): the tcp goes straight up
-/// and down at them. The tcp's straight line to every point, from the one before (from `from`
-/// to the first), keeps the arm on one IK branch: no joint of the first five turns more than
+/// and down at them. The tcp's straight line to every point, from the one before (to the first
+/// from the tool as q holds it, leaning or not, where `from` is its tcp; else from upright at
+/// `from`), keeps the arm on one IK branch: no joint of the first five turns more than
 /// max_joint_step_rad between checks 2 cm apart. Where the arm does not reach a point's height
 /// upright (far from its base), the tool leans its top toward the base by spec.tilts_rad in
 /// turn: the wrist then comes nearer the base and the tcp reaches higher. A lean of t asks

@@ -1189,7 +1189,8 @@ struct MechanicalSearch::Run {
   // scene than the camera looks). Later ones (`turn` > 0, one per refusal) turn the tcp a
   // quarter turn each about `p` and move the camera kViewShift_m off `p` on its side, so that
   // it sees down past another side of the walls around the target (further turns where that
-  // one is out of reach). Nothing reachable: a halt without a fault.
+  // one is out of reach; the camera straight above the target again where no shifted view is).
+  // Nothing reachable: a halt without a fault.
   std::optional<Halt> moveToGraspView(const Vec3& p, int turn) {
     const Leg leg(*this, &TravelBreakdown::grasp_view_m);
     auto q = currentQ();
@@ -1207,23 +1208,26 @@ struct MechanicalSearch::Run {
       }
     }
     const double floor_m = e.config_.table_height_m + 0.3;
-    for (double h = e.config_.table_height_m + e.config_.grasp_view_height_m; h >= floor_m - 1e-9;
-         h -= 0.05) {
-      for (int j = 0; j < 4; ++j) {
-        const double yaw = std::remainder(yaw0 + (turn + j) * kPi / 2, 2 * kPi);
-        const Vec3 offset = topDownPose(Vec3::Zero(), yaw).linear() * t_E_C;
-        // After a refusal the camera also moves off the target, away from the tcp: it looks
-        // down past another side of what stands around the target.
-        Vec3 shift = Vec3::Zero();
-        if (turn > 0 && offset.head<2>().norm() > 1e-6) {
-          shift.head<2>() = kViewShift_m * offset.head<2>().normalized();
+    for (const double shift_m : {turn > 0 ? kViewShift_m : 0.0, 0.0}) {
+      for (double h = e.config_.table_height_m + e.config_.grasp_view_height_m;
+           h >= floor_m - 1e-9; h -= 0.05) {
+        for (int j = 0; j < 4; ++j) {
+          const double yaw = std::remainder(yaw0 + (turn + j) * kPi / 2, 2 * kPi);
+          const Vec3 offset = topDownPose(Vec3::Zero(), yaw).linear() * t_E_C;
+          // After a refusal the camera also moves off the target, away from the tcp: it looks
+          // down past another side of what stands around the target.
+          Vec3 shift = Vec3::Zero();
+          if (offset.head<2>().norm() > 1e-6) {
+            shift.head<2>() = shift_m * offset.head<2>().normalized();
+          }
+          const Vec3 tcp = Vec3(p.x(), p.y(), h) + shift - offset;
+          if (!e.robot_->inverseKinematicsNearest(topDownPose(tcp, yaw), *q)) continue;
+          const Pose now = e.robot_->tcpPose(*q);
+          if (!crossWay(now.translation(), yawOf(now), tcp, yaw, *q).ok) continue;
+          return carryTo(tcp, yaw);
         }
-        const Vec3 tcp = Vec3(p.x(), p.y(), h) + shift - offset;
-        if (!e.robot_->inverseKinematicsNearest(topDownPose(tcp, yaw), *q)) continue;
-        const Pose now = e.robot_->tcpPose(*q);
-        if (!crossWay(now.translation(), yawOf(now), tcp, yaw, *q).ok) continue;
-        return carryTo(tcp, yaw);
       }
+      if (shift_m == 0.0) break;  // the straight view was the first and only one
     }
     return Halt{TaskState::kFailed,
                 fmt::format("no view straight above [{:.3f} {:.3f} {:.3f}] is within the arm's "

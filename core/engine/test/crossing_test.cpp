@@ -82,6 +82,24 @@ TEST_F(CrossingTest, AWallOnTheWayIsCrossedAboveItsTopAndTheRestAtTheCarryHeight
   }
 }
 
+TEST_F(CrossingTest, TheWayStartsFromWhereTheToolIsThoughItLooksAskew) {
+  // After an exploration view the camera looks askew: the tool leans 0.8 rad off straight down.
+  // Upright there the wrist is turned far from where it is, so the way's first line runs from
+  // the tool's pose as it is, not from upright at `from`.
+  const Vec3 from(0.5, -0.2, 0.35), to(0.5, 0.25, 0.3);
+  geometry::Pose view = geometry::topDownPose(from, 0.0);
+  view.linear() = Eigen::AngleAxisd(0.8, Vec3::UnitX()).toRotationMatrix() * view.linear();
+  auto q = robot_.inverseKinematicsNearest(view, home_);
+  ASSERT_TRUE(q.has_value());
+  ASSERT_NEAR((robot_.tcpPose(*q).translation() - from).norm(), 0.0, 1e-6);
+  const Crossing way = crossWay(robot_, memory_, spec_, from, 0.0, to, 0.0, *q);
+  ASSERT_TRUE(way.ok);
+  EXPECT_NEAR((way.poses.front().translation() - from).head<2>().norm(), 0.0, 1e-9);
+  EXPECT_NEAR(geometry::rotationDistance(way.poses.front().linear(),
+                                         geometry::topDownPose(from, 0.0).linear()),
+              0.0, 1e-9);
+}
+
 TEST_F(CrossingTest, AtTheEdgeOfReachTheWayStartsLowerAndRisesTowardTheBase) {
   // Far out over the table the arm does not reach the carry height; nearer the base it does.
   const Vec3 from(0.80, -0.38, 0.12), to(0.45, 0.0, 0.3);
