@@ -20,6 +20,7 @@
 
 namespace rfgrasp::engine {
 
+using geometry::graspPose;
 using geometry::kPi;
 using geometry::Pose;
 using geometry::topDownPose;
@@ -762,16 +763,26 @@ struct MechanicalSearch::Run {
         out.halt = Halt{TaskState::kFailed, "grasp policy: " + decision.error().message, false};
         return out;
       }
+      if (!std::isfinite(decision->tilt_rad) ||
+          std::abs(decision->tilt_rad) > plugin::kMaxGraspTilt_rad + 1e-9) {
+        out.halt = Halt{TaskState::kFailed,
+                        fmt::format("grasp policy: its grasp leans {} rad (tilt_rad); the engine "
+                                    "executes leans of at most {} rad",
+                                    decision->tilt_rad, plugin::kMaxGraspTilt_rad),
+                        false};
+        return out;
+      }
       ++out.attempts;
       ++report.grasp_attempts;
       Vec3 p = decision->p_W;
       p.z() = std::max(p.z(), e.config_.table_height_m + 0.008);
+      const double yaw = decision->yaw_rad, tilt = decision->tilt_rad;
       event("grasp_attempt",
             fmt::format("{{\"attempt\": {}, \"p_W\": [{:.4f}, {:.4f}, {:.4f}], \"yaw\": {:.3f}, "
-                        "\"q_value\": {:.4f}}}",
-                        out.attempts, p.x(), p.y(), p.z(), decision->yaw_rad, decision->q_value));
+                        "\"tilt\": {:.3f}, \"q_value\": {:.4f}}}",
+                        out.attempts, p.x(), p.y(), p.z(), yaw, tilt, decision->q_value));
       const double reach = vision::connectedReach(*maps, p, kHeldSurfaceDrop_m, kHeldRadiusMax_m);
-      auto result = graspAt(p, decision->yaw_rad, reach);
+      auto result = graspAt(p, yaw, tilt, reach);
       if (result.halt) {
         out.halt = result.halt;
         return out;
@@ -838,11 +849,11 @@ struct MechanicalSearch::Run {
           event("lifted_with_other", fmt::format("{{\"epc\": \"{}\", \"attempt\": {}}}",
                                                  rf::toHex(*along), out.attempts));
           enter(Phase::kPlacing);
-          if (auto back = putBack(p, decision->yaw_rad)) {
+          if (auto back = putBack(p, yaw, tilt)) {
             out.halt = back;
             return out;
           }
-          failed_grasps.push_back({decision->p_W, decision->yaw_rad, true});
+          failed_grasps.push_back({decision->p_W, yaw, true});
         } else {
           // Something else came up: put it aside, never into the target bin.
           event("grasped_other", fmt::format("{{\"attempt\": {}}}", out.attempts));
@@ -855,15 +866,15 @@ struct MechanicalSearch::Run {
             // Nowhere it can be carried: back where it was lifted from, and another grasp.
             event("set_aside_failed", fmt::format("{{\"attempt\": {}, \"why\": \"{}\"}}",
                                                   out.attempts, jsonEscape(h->reason)));
-            if (auto back = putBack(p, decision->yaw_rad)) {
+            if (auto back = putBack(p, yaw, tilt)) {
               out.halt = back;
               return out;
             }
-            failed_grasps.push_back({decision->p_W, decision->yaw_rad});
+            failed_grasps.push_back({decision->p_W, yaw});
           }
         }
       } else {
-        failed_grasps.push_back({decision->p_W, decision->yaw_rad, result.immovable});
+        failed_grasps.push_back({decision->p_W, yaw, result.immovable});
         event("grasp_failed", fmt::format("{{\"attempt\": {}, \"why\": \"{}\"}}", out.attempts,
                                           jsonEscape(result.note)));
       }
@@ -893,10 +904,11 @@ struct MechanicalSearch::Run {
       "the lift met resistance: the fingers held or caught on something that does not come up "
       "(a wall or a rim)";
 
-  // Approach from above, descend, close, lift with RF read cycles for verification. What does
-  // not come up, or a lift out of reach, is let go of: a failed attempt, not the end of the task.
+  // Approach from above, descend, close, lift with RF read cycles for verification, the tool
+  // leaning by `tilt` about the closing direction (GraspDecision::tilt_rad). What does not come
+  // up, or a lift out of reach, is let go of: a failed attempt, not the end of the task.
   // `reach`: how far what the fingers close on may span from them (vision::connectedReach).
-  GraspResult graspAt(const Vec3& p, double yaw, double reach) {
+  GraspResult graspAt(const Vec3& p, double yaw, double tilt, double reach) {
     const Leg leg(*this, &TravelBreakdown::grasping_m);
     GraspResult g;
     auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
@@ -904,7 +916,11 @@ struct MechanicalSearch::Run {
       g.halt = faultHalt("gripper fault", opened.error());
       return g;
     }
-    const Vec3 above = p + Vec3(0, 0, e.config_.approach_height_m);
+    // The approach and the retreat run along the tool's axis (vertical unless the grasp leans):
+    // the arm arrives upright above that line, leans there, and goes down it.
+    const Pose grasp = graspPose(p, yaw, tilt);
+    const Vec3 above = p - e.config_.approach_height_m * grasp.linear().col(2);
+    const Pose over = graspPose(above, yaw, tilt);
     if (auto h = carryTo(above, yaw)) {
       if (h->cell_fault || h->state == TaskState::kCanceled) {
         g.halt = during("the approach to the grasp", *h);
@@ -914,8 +930,18 @@ struct MechanicalSearch::Run {
       }
       return g;
     }
+    if (tilt != 0.0) {
+      if (auto h = moveLinear(over, false, nullptr, 6)) {
+        if (h->cell_fault || h->state == TaskState::kCanceled) {
+          g.halt = during("the lean over the grasp", *h);
+        } else {
+          g.note = during("the lean over the grasp", *h).reason;
+        }
+        return g;
+      }
+    }
     bool contact = false;
-    if (auto h = moveLinear(topDownPose(p, yaw), true, &contact)) {
+    if (auto h = moveLinear(grasp, true, &contact)) {
       if (h->cell_fault || h->state == TaskState::kCanceled) {
         g.halt = during("the descent to the grasp", *h);
       } else {
@@ -928,7 +954,7 @@ struct MechanicalSearch::Run {
       // gripper or the camera may still touch what it met, and a protective stop on the way
       // out is cleared like the one on the way in.
       g.note = fmt::format("the fingers hit something on the way down ({})", last_contact);
-      if (auto h = moveLinear(topDownPose(above, yaw), true)) {
+      if (auto h = moveLinear(over, true)) {
         g.halt = during("the retreat from the grasp", *h);
       }
       return g;
@@ -948,14 +974,14 @@ struct MechanicalSearch::Run {
         g.halt = faultHalt("gripper fault", released.error());
         return g;
       }
-      if (auto h = moveLinear(topDownPose(above, yaw), true)) {
+      if (auto h = moveLinear(over, true)) {
         g.halt = during("the retreat from the grasp", *h);
       }
       return g;
     };
     // Up to z: nothing when the tcp got there, else how the grasp ends.
     const auto liftTo = [&](double z, int steps) -> std::optional<GraspResult> {
-      if (auto h = moveLinear(topDownPose(Vec3(p.x(), p.y(), z), yaw), true, &contact, steps)) {
+      if (auto h = moveLinear(graspPose(Vec3(p.x(), p.y(), z), yaw, tilt), true, &contact, steps)) {
         if (h->cell_fault || h->state == TaskState::kCanceled) {
           g.halt = during("the lift", *h);
           return g;
@@ -990,7 +1016,7 @@ struct MechanicalSearch::Run {
     double z1 = std::max(e.config_.lift_height_m, z0 + e.config_.verification_step_m * n);
     if (auto q_lifted = currentQ()) {
       while (z1 > z_lifted + 0.02 && !e.robot_->inverseKinematicsNearest(
-                                         topDownPose(Vec3(p.x(), p.y(), z1), yaw), *q_lifted)) {
+                                         graspPose(Vec3(p.x(), p.y(), z1), yaw, tilt), *q_lifted)) {
         z1 -= 0.02;
       }
     }
@@ -1284,11 +1310,12 @@ struct MechanicalSearch::Run {
     return std::nullopt;
   }
 
-  // Lowers what the gripper holds straight back to where the grasp at `p` lifted it, lets go
+  // Lowers what the gripper holds straight back to where the grasp at `p` (leaning by `tilt`)
+  // lifted it, lets go
   // and rises again; where a carry stopped on the way left it elsewhere, it is first carried
   // back over the spot (as far as that goes). Contact on the way down ends the descent there:
   // what it rested on may have settled.
-  std::optional<Halt> putBack(const Vec3& p, double yaw) {
+  std::optional<Halt> putBack(const Vec3& p, double yaw, double tilt) {
     const Leg leg(*this, &TravelBreakdown::set_aside_m);
     auto q = currentQ();
     if (!q) return faultHalt("arm did not report its joint state", q.error());
@@ -1300,14 +1327,14 @@ struct MechanicalSearch::Run {
     }
     bool contact = false;
     const Vec3 rest = p + Vec3(0, 0, kDropClearance_m);
-    if (auto h = moveLinear(topDownPose(rest, yaw), true, &contact)) {
+    if (auto h = moveLinear(graspPose(rest, yaw, tilt), true, &contact)) {
       return during("putting the item back", *h);
     }
     auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
     if (!opened) return faultHalt("gripper fault", opened.error());
     held_hang_m = 0.0;
-    const Vec3 above = p + Vec3(0, 0, e.config_.approach_height_m);
-    if (auto h = moveLinear(topDownPose(above, yaw), true)) {
+    const Vec3 above = p - e.config_.approach_height_m * graspPose(p, yaw, tilt).linear().col(2);
+    if (auto h = moveLinear(graspPose(above, yaw, tilt), true)) {
       return during("the retreat from putting the item back", *h);
     }
     return std::nullopt;

@@ -12,6 +12,12 @@ Pose topDownPose(const Vec3& p_W, double yaw_rad) {
   return T;
 }
 
+Pose graspPose(const Vec3& p_W, double yaw_rad, double tilt_rad) {
+  Pose T = topDownPose(p_W, yaw_rad);
+  T.linear() = T.linear() * Eigen::AngleAxisd(tilt_rad, Vec3::UnitY()).toRotationMatrix();
+  return T;
+}
+
 double yawOf(const Pose& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); }
 
 }  // namespace rfgrasp::geometry

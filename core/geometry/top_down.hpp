@@ -9,6 +9,10 @@ namespace rfgrasp::geometry {
 /// The pose at p_W whose z axis points down and whose x axis lies at yaw_rad about world z.
 Pose topDownPose(const Vec3& p_W, double yaw_rad);
 
+/// topDownPose(p_W, yaw_rad) leaning by tilt_rad about its own y axis at p_W: the tool's top
+/// (its -z side) tips toward the pose's -x for a positive tilt. yawOf gives yaw_rad back.
+Pose graspPose(const Vec3& p_W, double yaw_rad, double tilt_rad);
+
 /// The yaw about world z of a pose's x axis: topDownPose's yaw for a top-down pose.
 double yawOf(const Pose& T);
 

@@ -6,7 +6,8 @@ target_link_libraries(rfgrasp_plugin_loader PUBLIC rfgrasp::plugin_sdk ${CMAKE_D
 add_library(rfgrasp::plugin_loader ALIAS rfgrasp_plugin_loader)
 
 # Test plugins: a minimal planner (v1 and v2), one whose self-test fails, one built for
-# another ABI version, and a grasp policy that always refuses (the engine's e2e tests).
+# another ABI version, and the engine e2e tests' scripted grasp policies (one that always
+# refuses, ones that grasp a wall or lean too far).
 rfgrasp_add_plugin(test_planner_v1 SOURCES test/test_planner.cpp LIBS rfgrasp::config)
 target_compile_definitions(test_planner_v1 PRIVATE TEST_PLANNER_VERSION="1.0.0")
 rfgrasp_add_plugin(test_planner_v2 SOURCES test/test_planner.cpp LIBS rfgrasp::config)
@@ -20,6 +21,7 @@ rfgrasp_add_plugin(test_grasp_refuser SOURCES test/test_grasp_refuser.cpp LIBS f
 rfgrasp_add_plugin(test_grasp_bin_wall SOURCES test/test_grasp_bin_wall.cpp LIBS fmt::fmt)
 rfgrasp_add_plugin(test_grasp_below_rim SOURCES test/test_grasp_below_rim.cpp LIBS fmt::fmt)
 rfgrasp_add_plugin(test_grasp_box_wall SOURCES test/test_grasp_box_wall.cpp LIBS fmt::fmt)
+rfgrasp_add_plugin(test_grasp_overlean SOURCES test/test_grasp_overlean.cpp LIBS fmt::fmt)
 
 rfgrasp_test(plugin_loader_test SOURCES test/plugin_loader_test.cpp LIBS rfgrasp::plugin_loader)
 if(TARGET plugin_loader_test)

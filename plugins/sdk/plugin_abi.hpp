@@ -11,7 +11,8 @@
 
 #include <cstdint>
 
-#define RFGRASP_PLUGIN_ABI_VERSION 3u  // 2: GraspRequest::failed; 3: ::surroundings
+// 2: GraspRequest::failed; 3: GraspRequest::surroundings; 4: GraspDecision::tilt_rad.
+#define RFGRASP_PLUGIN_ABI_VERSION 4u
 #define RFGRASP_PLUGIN_ENTRY_SYMBOL "rfgrasp_plugin_descriptor"
 
 extern "C" {

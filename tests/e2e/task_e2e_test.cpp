@@ -5,11 +5,13 @@
 
 #include <Eigen/Core>
 #include <chrono>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <thread>
 
+#include "core/geometry/top_down.hpp"
 #include "sim/scene/scenario_yaml.hpp"
 #include "tests/e2e/daemon_fixture.hpp"
 
@@ -339,6 +341,20 @@ TEST_F(DaemonE2eTest, AGraspOnSomethingFixedIsLetGoAndReportedImmovable) {
   expectIdleWithoutFault(*daemon_);
 }
 
+TEST_F(DaemonE2eTest, AGraspLeaningBeyondWhatTheEngineExecutesFailsTheTaskAndSaysSo) {
+  PolicyRun run;
+  ASSERT_NO_FATAL_FAILURE(run = retrieveWithPolicy(*daemon_, "libtest_grasp_overlean.so", 3));
+  const json& t = run.task;
+  ASSERT_EQ(t.value("state", ""), "failed") << t.dump(2);
+  EXPECT_NE(t.value("failure_reason", "")
+                .find("its grasp leans 0.9 rad (tilt_rad); the engine "
+                      "executes leans of at most 0.6 rad"),
+            std::string::npos)
+      << t.dump(2);
+  EXPECT_EQ(t["report"]["grasp_attempts"].get<int>(), 0) << "nothing was executed";
+  expectIdleWithoutFault(*daemon_);
+}
+
 // The in-box scenario: the target in an open cardboard box.
 class InBoxE2eTest : public DaemonE2eTest {
  protected:
@@ -386,6 +402,54 @@ TEST_F(InBoxE2eTest, WhatRisesWithTheTargetInItIsPutBackNotSetAside) {
   ASSERT_GE(located.size(), 2u);
   EXPECT_LT((located.back() - located.front()).norm(), 0.03)
       << located.front().transpose() << " -> " << located.back().transpose();
+  expectIdleWithoutFault(*daemon_);
+}
+
+// The beside-wall scenario: a slim target 1 cm from a fixed wall 20 cm tall.
+class BesideWallE2eTest : public DaemonE2eTest {
+ protected:
+  CellOptions cellOptions() const override {
+    CellOptions o;
+    o.scenario = "beside-wall.yaml";
+    return o;
+  }
+};
+
+TEST_F(BesideWallE2eTest, TheGripperLeansAwayFromAWallBesideTheTarget) {
+  // Straight down, the gripper's body meets the wall at every turn of the wrist (the policy's
+  // clearance check; gripper_clearance_test shows it on the same geometry): the target is
+  // grasped leaning away from the wall, and goes into the bin.
+  const std::string target = "3034257BF400B7800000002E";  // beside-wall.yaml's target
+  const sim::Scene scene = loadScene("beside-wall.yaml");
+  ASSERT_EQ(scene.place_bins.size(), 1u);
+  EventRecorder recorder(*daemon_, 300);
+  const std::string id = daemon_->submit({{"kind", "retrieve"}, {"epc", target}});
+  ASSERT_FALSE(id.empty());
+  const json t = daemon_->waitTask(id, 300, finished);
+  const std::vector<client::Event> events = recorder.finish();
+  ASSERT_EQ(t.value("state", ""), "succeeded") << t.dump(2);
+  std::map<int, json> attempts;
+  int success = 0;
+  for (const auto& e : events) {
+    const json data = eventData(e);
+    if (e.type == "cell.fault") ADD_FAILURE() << "a cell fault: " << e.data;
+    if (e.type == "task.grasp_attempt") attempts[data["attempt"].get<int>()] = data;
+    if (e.type == "task.grasp_success") success = data["attempt"].get<int>();
+  }
+  ASSERT_TRUE(attempts.contains(success)) << "no grasp_attempt event for the success";
+  const json& g = attempts[success];
+  const double tilt = g["tilt"].get<double>();
+  EXPECT_GE(std::abs(tilt), 0.3 - 1e-6) << g.dump();
+  // The tool's top (the flange, 0.155 m up its axis from the tcp) stands off the wall's side:
+  // the wall runs along x at y = 0.1385, beyond the target (y = 0.1).
+  const Eigen::Vector3d p(g["p_W"][0], g["p_W"][1], g["p_W"][2]);
+  const geometry::Pose T = geometry::graspPose(p, g["yaw"].get<double>(), tilt);
+  const Eigen::Vector3d flange = T * Eigen::Vector3d(0, 0, -0.155);
+  EXPECT_LT(flange.y(), p.y() - 0.03) << g.dump();
+  EXPECT_NEAR(p.y(), 0.1, 0.02) << g.dump();
+  const auto tags = inventory(*daemon_);
+  ASSERT_TRUE(tags.contains(target)) << json(tags).dump(2);
+  EXPECT_TRUE(insideBin(position(tags.at(target)), scene.place_bins[0]));
   expectIdleWithoutFault(*daemon_);
 }
 

@@ -131,10 +131,13 @@ Expected<GraspOutcome> SimGraspCell::execute(const plugin::GraspDecision& grasp)
   const auto p_target = targetPosition();
   // The yaw as decided, as the engine executes it (the policy turns it by pi where only the
   // other wrist turn keeps the camera clear).
-  const double yaw = grasp.yaw_rad;
-  const Vec3 above = grasp.p_W + Vec3(0, 0, options_.approach_height_m);
+  // A leaning grasp is approached along the tool's axis, leaning from above that line on.
+  const double yaw = grasp.yaw_rad, tilt = grasp.tilt_rad;
+  const Pose at = geometry::graspPose(grasp.p_W, yaw, tilt);
+  const Vec3 above = grasp.p_W - options_.approach_height_m * at.linear().col(2);
   bool ok = carryTo(above, yaw).value_or(false);
-  if (ok) ok = moveTo(topDownPose(grasp.p_W, yaw)).value_or(false);
+  if (ok && tilt != 0.0) ok = moveTo(geometry::graspPose(above, yaw, tilt)).value_or(false);
+  if (ok) ok = moveTo(at).value_or(false);
   if (!ok) {
     out.faulted = true;
     out.note = world_->armFault().active() ? world_->armFault().message : "unreachable";
@@ -142,7 +145,7 @@ Expected<GraspOutcome> SimGraspCell::execute(const plugin::GraspDecision& grasp)
     world_->closeGripper(options_.gripper_force_n, 0.1);
     const Vec3 lift(grasp.p_W.x(), grasp.p_W.y(),
                     std::max(options_.lift_height_m, grasp.p_W.z() + options_.approach_height_m));
-    if (!moveTo(topDownPose(lift, yaw)).value_or(false)) {
+    if (!moveTo(geometry::graspPose(lift, yaw, tilt)).value_or(false)) {
       out.note = "lift stopped";
       out.lift_blocked = true;
     }

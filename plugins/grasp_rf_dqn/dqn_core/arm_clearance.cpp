@@ -12,8 +12,6 @@ namespace rfgrasp::dqn {
 using geometry::Pose;
 using geometry::Vec3;
 
-Pose graspPose(const Vec3& p_W, double yaw_rad) { return geometry::topDownPose(p_W, yaw_rad); }
-
 bool sphereHitsHeightmap(const vision::Heightmaps& maps, const Vec3& center_W, double radius_m) {
   const double res = maps.resolution_m;
   const Vec3 c = center_W - maps.origin_W;  // z: above the table
@@ -47,9 +45,12 @@ Expected<void> ArmClearance::check(const plugin::GraspDecision& grasp) const {
       std::max(0, static_cast<int>(std::floor(options_.column_height_m / options_.step_m + 1e-9)));
   // From the top of the column down, each IK solution seeded by the one above it.
   JointVector q = options_.seed_q;
+  const Pose at = geometry::graspPose(grasp.p_W, grasp.yaw_rad, grasp.tilt_rad);
+  const Vec3 up = -at.linear().col(2);  // from the tcp toward the flange
   for (int k = steps; k >= 0; --k) {
     const double dz = k * options_.step_m;
-    const Pose T = graspPose(grasp.p_W + Vec3(0, 0, dz), grasp.yaw_rad);
+    Pose T = at;
+    T.translation() += dz * up;
     auto next = robot_.inverseKinematicsNearest(T, q);
     if (!next) {
       return fail(ErrorCode::kUnreachable,

@@ -3,10 +3,11 @@
 // top-down grasp. gripper_clearance.hpp checks the fingers, the gripper body and the camera
 // against the crop; the wrist and forearm links hang off to one side above them and, at the
 // bottom of a tall bin or beside a box, meet its walls. The engine reaches a grasp down a
-// vertical column (over the top at the carry height, down to the approach height, down to the
-// grasp; core/engine/mechanical_search.cpp), with IK solutions that continue the arm's home
-// branch. This check places the robot model's collision spheres at the IK solution of a few
-// tcp heights along that column and compares each sphere with the heightmap cells beneath it.
+// column along the tool's axis, vertical unless the grasp leans (over the top at the carry
+// height, to the approach point, down to the grasp; core/engine/mechanical_search.cpp), with
+// IK solutions that continue the arm's home branch. This check places the robot model's
+// collision spheres at the IK solution of a few tcp points along that column and compares each
+// sphere with the heightmap cells beneath it.
 
 #include <string>
 #include <vector>
@@ -22,7 +23,8 @@ struct ArmCheckOptions {
   /// Every sphere is grown by this: the spheres are inscribed in the links' cylinders, and the
   /// heightmap has 2 mm cells and depth noise.
   double margin_m = 0.012;
-  /// The column checked: from the grasp up to this far above it, in steps of step_m.
+  /// The column checked: from the grasp up to this far along the tool's axis, in steps of
+  /// step_m.
   double column_height_m = 0.15;
   double step_m = 0.05;
   /// The IK branch: solutions are taken nearest this configuration (the cell's home), the way
@@ -33,9 +35,6 @@ struct ArmCheckOptions {
   std::vector<std::string> skip_links = {"base_link", "shoulder_link", "gripper_base",
                                          "finger_left", "finger_right", "camera_link"};
 };
-
-/// The tcp pose of a top-down grasp, as GraspDecision defines it: Rz(yaw) Rx(pi) at p_W.
-geometry::Pose graspPose(const geometry::Vec3& p_W, double yaw_rad);
 
 /// Heightmap-side view of one sphere: true when a cell under the sphere (within its grown
 /// radius horizontally) rises into it. Cells outside the heightmap are not known and count as

@@ -101,7 +101,7 @@ Expected<PreparedState> prepareState(const vision::Heightmaps& maps, const Focus
   s.input = makeInput(s.crop, kernel, s.mask, params.mask_inputs && focus.attend);
   if (params.collision_check) {
     s.clear = clearGrasps(s.crop, s.mask, params.grasp_depth_m, params.min_tcp_z_m,
-                          params.collision_clearance_m, params.min_grip_width_m);
+                          params.collision_clearance_m, params.min_grip_width_m, params.leans_rad);
     if (params.container_check && focus.attend) {
       dropContainerGrasps(maps, s.crop, focus.center_W, s.clear);
     }
@@ -348,10 +348,10 @@ plugin::GraspDecision toDecision(const PreparedState& state, const Action& actio
   const std::size_t i =
       (static_cast<std::size_t>(action.rotation) * m.height_px + action.row) * m.width_px +
       action.col;
-  if (i < state.clear.size() && !(state.clear[i] & kClearCameraPlus) &&
-      (state.clear[i] & kClearCameraMinus)) {
-    d.yaw_rad += M_PI;  // the other wrist turn: the camera on the fingers' other side
-  }
+  const std::uint8_t bits = i < state.clear.size() ? state.clear[i] : 0;
+  const bool camera_plus = (bits & kClearCameraPlus) || !(bits & kClearCameraMinus);
+  if (!camera_plus) d.yaw_rad += M_PI;  // the other wrist turn: the camera on the other side
+  d.tilt_rad = tiltOf(leanOf(bits, params.leans_rad), camera_plus);
   d.q_value = action.q;
   d.rotation_index = action.rotation;
   d.row = action.row;
@@ -406,6 +406,7 @@ Expected<void> DqnGraspPolicy::configure(const plugin::GraspContext& context,
       r.number("collision_clearance_m", p.collision_clearance_m, config::inRange(0.0, 0.05));
   p.min_grip_width_m =
       r.number("min_grip_width_m", p.min_grip_width_m, config::inRange(0.0, 0.085));
+  p.leans_rad = r.numbers("leans_rad", p.leans_rad, 0);
   p.container_check = r.boolean("container_check", p.container_check);
   p.arm_check = r.boolean("arm_check", p.arm_check);
   p.arm.margin_m = r.number("arm_clearance_m", p.arm.margin_m, config::inRange(0.0, 0.1));
@@ -424,6 +425,20 @@ Expected<void> DqnGraspPolicy::configure(const plugin::GraspContext& context,
                                          p.color.max_chroma_distance, config::inRange(0.0, 1.0));
   r.finish();
   if (sink.error) return std::unexpected(*sink.error);
+  for (std::size_t k = 0; k < p.leans_rad.size(); ++k) {
+    if (!(p.leans_rad[k] > 0.0 && p.leans_rad[k] <= plugin::kMaxGraspTilt_rad)) {
+      return fail(ErrorCode::kInvalidArgument,
+                  fmt::format("params: leans_rad[{}]: must be in (0, {}] (the engine's largest "
+                              "lean), got {}",
+                              k, plugin::kMaxGraspTilt_rad, p.leans_rad[k]));
+    }
+  }
+  // clearGrasps keeps the lean in three bits of its result.
+  if (p.leans_rad.size() > 3) {
+    return fail(ErrorCode::kInvalidArgument,
+                fmt::format("params: leans_rad: at most 3 leans, got {}", p.leans_rad.size()));
+  }
+  std::ranges::sort(p.leans_rad);
   if (p.crop_px % 8 != 0) {
     return fail(ErrorCode::kInvalidArgument,
                 fmt::format("params: crop_px: must be a multiple of 8, got {}", p.crop_px));

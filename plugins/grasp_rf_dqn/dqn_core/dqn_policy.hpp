@@ -36,6 +36,10 @@ struct PolicyParams {
   /// ... and grasps whose fingers would close on less than this along the closing direction
   /// (air, or a bin's rim: the smallest item is 3 cm across; gripper_clearance.hpp).
   double min_grip_width_m = 0.02;
+  /// ... or, where nothing clears straight down, leaning the gripper about the closing
+  /// direction by one of these (smallest first, either way; GraspDecision::tilt_rad): a wall
+  /// beside the target passes under the leaning body and camera. Empty: straight down only.
+  std::vector<double> leans_rad = {0.3, 0.5};
   /// ... and grasps on the wall of what holds the target (an open box around it): lifting it
   /// would carry the target away (container_check.hpp).
   bool container_check = true;

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 
 #include "plugins/grasp_rf_dqn/dqn_core/q_network.hpp"
 
@@ -21,17 +23,76 @@ double graspHeight(const vision::Heightmaps& crop, int row, int col, double dept
   return std::max(static_cast<double>(top) - depth_m, min_z_m);
 }
 
+double leanOf(std::uint8_t bits, const std::vector<double>& leans_rad) {
+  const int code = bits >> 2;
+  if (code == 0) return 0.0;
+  const std::size_t i = static_cast<std::size_t>((code - 1) / 2);
+  if (i >= leans_rad.size()) return 0.0;
+  return (code - 1) % 2 == 0 ? leans_rad[i] : -leans_rad[i];
+}
+
+std::uint8_t withLean(std::uint8_t camera_bits, int lean_index, bool negative) {
+  return static_cast<std::uint8_t>(camera_bits | ((1 + 2 * lean_index + (negative ? 1 : 0)) << 2));
+}
+
 namespace {
 
 // Odd kernel side in pixels covering `m`.
 int side(double m, double res) { return 2 * static_cast<int>(std::ceil(0.5 * m / res)) + 1; }
 
+// One part of the gripper leaning by `lean` about u (the closing direction) at the tcp: its
+// cross-section across u (c from -half_across to +half_across, h from h0 to h1 above the tcp)
+// turned so that its top moves toward +c for a positive lean. Per row offset across u (2 mm
+// cells, row 0 under the tcp), the part's lowest point above the tcp over that row.
+struct LeaningPart {
+  int first_row = 0;
+  std::vector<double> lowest_m;
+};
+
+LeaningPart leaningPart(double half_across, double h0, double h1, double lean, double res) {
+  const double c = std::cos(lean), s = std::sin(lean);
+  std::vector<std::pair<int, double>> samples;
+  // The outline is enough: a rectangle's lowest point over any line across it lies on it.
+  const double step = 0.25 * res;
+  const auto add = [&](double x, double h) {
+    const double X = x * c + h * s, H = -x * s + h * c;
+    samples.emplace_back(static_cast<int>(std::lround(X / res)), H);
+  };
+  for (double x = -half_across; x <= half_across + 1e-12; x += step) {
+    add(x, h0);
+    add(x, h1);
+  }
+  for (double h = h0; h <= h1 + 1e-12; h += step) {
+    add(-half_across, h);
+    add(half_across, h);
+  }
+  LeaningPart p;
+  int lo = samples.front().first, hi = lo;
+  for (const auto& [r, h] : samples) {
+    lo = std::min(lo, r);
+    hi = std::max(hi, r);
+  }
+  p.first_row = lo;
+  p.lowest_m.assign(static_cast<std::size_t>(hi - lo + 1), std::numeric_limits<double>::infinity());
+  for (const auto& [r, h] : samples) {
+    double& v = p.lowest_m[static_cast<std::size_t>(r - lo)];
+    v = std::min(v, h);
+  }
+  return p;
+}
+
+// The parts of the gripper for one lean: fingers, body and camera.
+struct LeaningGripper {
+  LeaningPart fingers, body, camera;
+};
+
 }  // namespace
 
 std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
                                       const std::vector<std::uint8_t>& mask, double depth_m,
-                                      double min_z_m, double clearance_m,
-                                      double min_grip_width_m, const GripperFootprint& g) {
+                                      double min_z_m, double clearance_m, double min_grip_width_m,
+                                      const std::vector<double>& leans_rad,
+                                      const GripperFootprint& g) {
   const int H = crop.height_px, W = crop.width_px;
   const double res = crop.resolution_m;
   std::vector<std::uint8_t> out(static_cast<std::size_t>(kRotations) * H * W, 0);
@@ -66,7 +127,27 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
   } else {
     known_src = cv::Mat(H, W, CV_8U, cv::Scalar(1));
   }
+  // Leaning: each part over the cells of its extent along u (a 1-row max filter), row by row
+  // across u.
+  const cv::Mat k_finger_u =
+      cv::getStructuringElement(cv::MORPH_RECT, {side(g.finger_thickness_m + m2, res), 1});
+  const cv::Mat k_body_u =
+      cv::getStructuringElement(cv::MORPH_RECT, {side(g.body_along_m + m2, res), 1});
+  const cv::Mat k_camera_u =
+      cv::getStructuringElement(cv::MORPH_RECT, {side(g.camera_along_m + m2, res), 1});
+  std::vector<LeaningGripper> leaning;  // [2 i + s]: the i-th lean, s = 1 its negative
+  for (const double lean : leans_rad) {
+    for (const double l : {lean, -lean}) {
+      const double m = g.lateral_margin_m;
+      leaning.push_back({leaningPart(0.5 * g.finger_width_m + m, 0.0, g.body_above_tcp_m, l, res),
+                         leaningPart(0.5 * g.body_across_m + m, g.body_above_tcp_m,
+                                     g.body_above_tcp_m + g.body_height_m, l, res),
+                         leaningPart(0.5 * g.camera_across_m + m, g.camera_above_tcp_m,
+                                     g.camera_above_tcp_m + g.camera_height_m, l, res)});
+    }
+  }
   cv::Mat rotated, rotated_known, finger_max, body_max, camera_max;
+  cv::Mat finger_u, body_u, camera_u;
   for (int k = 0; k < kRotations; ++k) {
     const double a = rotationAngle(k);
     const double ca = std::cos(a), sa = std::sin(a);
@@ -81,6 +162,11 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
     cv::dilate(rotated, finger_max, k_finger);
     cv::dilate(rotated, body_max, k_body);
     cv::dilate(rotated, camera_max, k_camera);
+    if (!leaning.empty()) {
+      cv::dilate(rotated, finger_u, k_finger_u);
+      cv::dilate(rotated, body_u, k_body_u);
+      cv::dilate(rotated, camera_u, k_camera_u);
+    }
     const auto at = [&](const cv::Mat& m, double x, double y) {
       const int xi = static_cast<int>(std::lround(x)), yi = static_cast<int>(std::lround(y));
       if (xi < 0 || yi < 0 || xi >= W || yi >= H) return 0.0f;  // beyond the crop: the table
@@ -98,12 +184,18 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
                                       at(finger_max, qx - finger_off, qy)) <= zi + clearance_m;
         const bool body = at(body_max, qx, qy) <= zi + g.body_above_tcp_m - clearance_m;
         const double camera_limit = zi + g.camera_above_tcp_m - clearance_m;
+        std::uint8_t upright = 0;
+        if (fingers && body) {
+          if (at(camera_max, qx + camera_off, qy) <= camera_limit) upright |= kClearCameraPlus;
+          if (at(camera_max, qx - camera_off, qy) <= camera_limit) upright |= kClearCameraMinus;
+        }
+        if (upright == 0 && leaning.empty()) continue;
+        // Per line along the closing direction (+x of the rotated image), across the fingers'
+        // width: the extent of what rises above the fingertips, as observed, from the outermost
+        // such pixel on one side to that on the other. The widest line counts (a wall crossed
+        // at a slant is no wider on any one line than its thickness / sin).
         bool grips = true;
-        if (fingers && body && min_grip_px > 0) {
-          // Per line along the closing direction (+x of the rotated image), across the
-          // fingers' width: the extent of what rises above the fingertips, as observed, from the
-          // outermost such pixel on one side to that on the other. The widest line counts (a
-          // wall crossed at a slant is no wider on any one line than its thickness / sin).
+        if (min_grip_px > 0) {
           const int x0 = static_cast<int>(std::lround(qx)), y0 = static_cast<int>(std::lround(qy));
           const float rise = static_cast<float>(zi + kGripRise_m);
           int widest = 0;
@@ -123,10 +215,31 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
           }
           grips = widest >= min_grip_px;
         }
-        std::uint8_t bits = 0;
-        if (fingers && body && grips) {
-          if (at(camera_max, qx + camera_off, qy) <= camera_limit) bits |= kClearCameraPlus;
-          if (at(camera_max, qx - camera_off, qy) <= camera_limit) bits |= kClearCameraMinus;
+        if (!grips) continue;
+        std::uint8_t bits = upright;
+        // Straight down hits something: the leans, smallest first, each both ways. A part
+        // clears where, on every row across u under it, the cells of its extent along u stay
+        // below its lowest point on that row (the fingers, as straight down, by the clearance
+        // above it: their tips stand in what they close on).
+        const auto part_clears = [&](const cv::Mat& m, const LeaningPart& p, double u_off,
+                                     double allowance) {
+          for (std::size_t j = 0; j < p.lowest_m.size(); ++j) {
+            const double y = qy + p.first_row + static_cast<int>(j);
+            if (at(m, qx + u_off, y) > zi + p.lowest_m[j] + allowance) return false;
+          }
+          return true;
+        };
+        for (std::size_t li = 0; bits == 0 && li < leaning.size(); ++li) {
+          const LeaningGripper& lg = leaning[li];
+          if (!part_clears(finger_u, lg.fingers, finger_off, clearance_m) ||
+              !part_clears(finger_u, lg.fingers, -finger_off, clearance_m) ||
+              !part_clears(body_u, lg.body, 0.0, -clearance_m)) {
+            continue;
+          }
+          std::uint8_t cam = 0;
+          if (part_clears(camera_u, lg.camera, camera_off, -clearance_m)) cam |= kClearCameraPlus;
+          if (part_clears(camera_u, lg.camera, -camera_off, -clearance_m)) cam |= kClearCameraMinus;
+          if (cam != 0) bits = withLean(cam, static_cast<int>(li / 2), li % 2 == 1);
         }
         out[(static_cast<std::size_t>(k) * H + r) * W + c] = bits;
       }

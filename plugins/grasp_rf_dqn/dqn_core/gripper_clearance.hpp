@@ -20,9 +20,11 @@ struct GripperFootprint {
   double finger_width_m = 0.022;       ///< across it
   double body_above_tcp_m = 0.065;     ///< the gripper body's underside above the tcp
   double body_along_m = 0.075, body_across_m = 0.090;
+  double body_height_m = 0.090;        ///< up to the flange (what is above: the arm's check)
   double camera_above_tcp_m = 0.1225;  ///< the D415's underside above the tcp
   double camera_offset_m = 0.080;      ///< its centre from the tcp along the closing direction
   double camera_along_m = 0.105, camera_across_m = 0.030;
+  double camera_height_m = 0.025;
   /// Every footprint is grown by this on each side, two of the heightmap's 2 mm cells: the
   /// cells, the depth noise and the physics' contact margins leave no room for a finger that
   /// grazes a wall. Chosen on the grasp bench's training seeds (8000..8049, target success):
@@ -40,6 +42,19 @@ double graspHeight(const vision::Heightmaps& crop, int row, int col, double dept
 /// graspYaw(rotation), or on the -u side, which is that yaw + pi.
 inline constexpr std::uint8_t kClearCameraPlus = 1, kClearCameraMinus = 2;
 
+/// The lean a result's camera bits hold for (bits 2..4: 0 straight down; 1 + 2 i + s the i-th of
+/// clearGrasps' leans_rad, with s = 1 for its negative), in radians about u: positive tips the
+/// tool's top toward the left of u (u turned +90 degrees about world z).
+double leanOf(std::uint8_t bits, const std::vector<double>& leans_rad);
+/// The kClear* bits of a result with the i-th lean (negative: the lean's opposite).
+std::uint8_t withLean(std::uint8_t camera_bits, int lean_index, bool negative);
+
+/// GraspDecision::tilt_rad of a lean about u with the camera on the +u side (`camera_plus`) or
+/// the -u side: the tcp's -x is the left of u in the first case, its right in the second.
+inline double tiltOf(double lean_rad, bool camera_plus) {
+  return camera_plus ? lean_rad : -lean_rad;
+}
+
 /// What rises this far above the fingertips between the open fingers is what they would close on.
 inline constexpr double kGripRise_m = 0.005;
 
@@ -47,12 +62,19 @@ inline constexpr double kGripRise_m = 0.005;
 /// set) and rotation clears the heightmap by `clearance_m`; 0 where it would collide either way,
 /// and 0 where what lies between the open fingers (observed cells kGripRise_m above the tcp,
 /// across the fingers' width) spans less than `min_grip_width_m` along the closing direction:
-/// the fingers
-/// would close on air or on a feature thinner than any item, such as the rim of a bin's wall.
+/// the fingers would close on air or on a feature thinner than any item, such as the rim of a
+/// bin's wall.
+///
+/// Where nothing clears straight down, the gripper leaning about u by each of `leans_rad` in
+/// turn, both ways (smallest first), is checked: the fingers, the body and the camera as boxes
+/// turned about u at the tcp, each over the cells under it no higher than its lowest point there.
+/// The first lean that clears is kept in the result's bits (leanOf). A lean away from a wall
+/// beside the target lifts the body and the camera over it, where straight down they hit it.
 std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
                                       const std::vector<std::uint8_t>& mask, double depth_m,
                                       double min_z_m, double clearance_m,
                                       double min_grip_width_m = 0.0,
+                                      const std::vector<double>& leans_rad = {},
                                       const GripperFootprint& gripper = {});
 
 }  // namespace rfgrasp::dqn

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <filesystem>
 
+#include "core/geometry/top_down.hpp"
 #include "plugins/grasp_rf_dqn/dqn_core/dqn_policy.hpp"
 #include "plugins/loader/plugin_library.hpp"
 
@@ -50,6 +51,21 @@ TEST_P(GraspPluginTest, MissingWeightsAreAClearError) {
   EXPECT_EQ(r.error().code, ErrorCode::kNotFound);
   EXPECT_NE(r.error().message.find(GetParam() + ".pt"), std::string::npos) << r.error().message;
   EXPECT_NE(r.error().message.find("weights"), std::string::npos);
+}
+
+TEST_P(GraspPluginTest, LeansBeyondTheEnginesOrTooManyAreAClearError) {
+  auto p = make();
+  ASSERT_TRUE(p);
+  auto r = p->configure(shippedWeights(), params() + "leans_rad: [0.3, 0.9]\n");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(r.error().message.find("leans_rad[1]: must be in (0, 0.6]"), std::string::npos)
+      << r.error().message;
+  r = p->configure(shippedWeights(), params() + "leans_rad: [0.1, 0.2, 0.3, 0.4]\n");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("at most 3 leans"), std::string::npos) << r.error().message;
+  // None: straight down only.
+  EXPECT_TRUE(p->configure(shippedWeights(), params() + "leans_rad: []\n"));
 }
 
 TEST_P(GraspPluginTest, ShippedWeightsPassTheSelfTest) {
@@ -106,7 +122,8 @@ TEST_P(GraspPluginTest, RefusesWhereTheWristWouldMeetAWall) {
   auto maps = dqn::cannedBlockMaps(block, Vec3(0.05, 0.05, 0.05));
   // A 10 cm column, 40 cm tall, where the wrist's first link is when the tcp grasps the block:
   // every grasp near the block puts that link into it.
-  auto q = robot->inverseKinematicsNearest(dqn::graspPose(block, 0.0), dqn::ArmCheckOptions{}.seed_q);
+  auto q = robot->inverseKinematicsNearest(geometry::topDownPose(block, 0.0),
+                                           dqn::ArmCheckOptions{}.seed_q);
   ASSERT_TRUE(q);
   Vec3 wrist = Vec3::Zero();
   for (const robot::PlacedSphere& s : robot->placedSpheres(*q)) {

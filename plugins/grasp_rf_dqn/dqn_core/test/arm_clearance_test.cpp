@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "core/geometry/top_down.hpp"
 #include "plugins/grasp_rf_dqn/dqn_core/dqn_policy.hpp"
 
 namespace rfgrasp::dqn {
@@ -80,7 +81,7 @@ TEST(ArmClearance, OpenTableClears) {
 // Where the wrist's first link is, with the tcp at a top-down grasp at p (yaw 0) on the
 // check's IK branch: one of the robot's spheres.
 Vec3 wristAtGrasp(const Vec3& p, const ArmCheckOptions& opt) {
-  auto q = cellRobot().inverseKinematicsNearest(graspPose(p, 0.0), opt.seed_q);
+  auto q = cellRobot().inverseKinematicsNearest(geometry::topDownPose(p, 0.0), opt.seed_q);
   EXPECT_TRUE(q);
   Vec3 wrist = Vec3::Zero();
   for (const robot::PlacedSphere& s : cellRobot().placedSpheres(q.value_or(opt.seed_q))) {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/geometry/top_down.hpp"
 #include "plugins/grasp_rf_dqn/dqn_core/dqn_policy.hpp"
 #include "plugins/grasp_rf_dqn/dqn_core/q_network.hpp"
 
@@ -167,6 +168,71 @@ TEST(GripperClearanceTest, ThinRimAndAirAreNotGraspsWhereAnItemIs) {
   t.m.known.assign(t.m.known.size(), 0);
   c = clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance, kMinGrip);
   EXPECT_EQ(t.clear(c, 0, 100, 100), 0);
+}
+
+TEST(GripperClearanceTest, BesideATallWallOnlyALeanAwayFromItClears) {
+  constexpr double kMinGrip = 0.02;
+  const std::vector<double> leans{0.3, 0.5};
+  Table t;
+  // A 4 cm cube, 9 cm tall, at the centre; 1 cm beyond its +y face a wall 20 cm tall, 1 cm
+  // thick, along x: straight down, the gripper's body (9 cm across, 7.5 cm along the closing
+  // direction, 6.5 cm above the fingertips) meets the wall whichever way it turns.
+  t.box(0.18, 0.22, 0.18, 0.22, 0.09f);
+  t.box(0.02, 0.38, 0.23, 0.24, 0.20f);
+  const auto upright = clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance, kMinGrip);
+  for (int k = 0; k < kRotations; ++k) EXPECT_EQ(t.clear(upright, k, 100, 100), 0) << k;
+  const auto c = clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance, kMinGrip, leans);
+  int leaning = 0;
+  for (int k = 0; k < kRotations; ++k) {
+    const std::uint8_t bits = t.clear(c, k, 100, 100);
+    if (bits == 0) continue;
+    ++leaning;
+    const double a = rotationAngle(k), lean = leanOf(bits, leans);
+    // The top tips toward lean * (left of u) = lean * (-sin a, cos a): away from the wall (-y).
+    EXPECT_LT(lean * std::cos(a), 0.0) << "rotation " << k;
+    // The fingers close along the wall: across it, the one beyond the cube stands in the wall.
+    EXPECT_LT(std::abs(std::sin(a)), 0.5) << "rotation " << k;
+  }
+  EXPECT_GT(leaning, 0);
+  // Along x (rotation 0) the smaller lean is enough.
+  EXPECT_DOUBLE_EQ(std::abs(leanOf(t.clear(c, 0, 100, 100), leans)), 0.3);
+  // A lone cube is still grasped straight down.
+  Table lone;
+  lone.box(0.18, 0.22, 0.18, 0.22, 0.09f);
+  const auto l =
+      clearGrasps(lone.m, lone.only(100, 100), kDepth, kMinZ, kClearance, kMinGrip, leans);
+  for (int k = 0; k < kRotations; ++k) {
+    EXPECT_EQ(l.at(static_cast<std::size_t>(k) * 200 * 200 + 100 * 200 + 100),
+              kClearCameraPlus | kClearCameraMinus)
+        << k;
+  }
+}
+
+TEST(GripperClearanceTest, TheDecisionLeansTheToolsTopAwayFromTheWall) {
+  const std::vector<double> leans{0.3, 0.5};
+  Table t;
+  t.box(0.18, 0.22, 0.18, 0.22, 0.09f);
+  t.box(0.02, 0.38, 0.23, 0.24, 0.20f);
+  PreparedState s;
+  s.crop = t.m;
+  s.mask = t.only(100, 100);
+  s.clear = clearGrasps(t.m, s.mask, kDepth, kMinZ, kClearance, 0.02, leans);
+  PolicyParams params;
+  params.leans_rad = leans;
+  for (int k = 0; k < kRotations; ++k) {
+    if (t.clear(s.clear, k, 100, 100) == 0) continue;
+    const plugin::GraspDecision d = toDecision(s, Action{k, 100, 100, 1.0f}, params);
+    EXPECT_NEAR(std::abs(d.tilt_rad), std::abs(leanOf(t.clear(s.clear, k, 100, 100), leans)),
+                1e-12);
+    // The flange, 0.155 m up the tool from the tcp, stands off the wall's side.
+    const geometry::Pose T = geometry::graspPose(d.p_W, d.yaw_rad, d.tilt_rad);
+    const Vec3 flange = T * Vec3(0, 0, -0.155);
+    EXPECT_LT(flange.y(), d.p_W.y() - 0.03) << "rotation " << k;
+    EXPECT_GT(flange.z(), d.p_W.z() + 0.1) << "rotation " << k;
+    // The wrist camera on the side the clearance bits allow: along the wall, not toward it.
+    const Vec3 camera = T * Vec3(0, -0.08, 0.03 - 0.155);
+    EXPECT_LT(camera.y(), 0.23) << "rotation " << k;
+  }
 }
 
 }  // namespace
