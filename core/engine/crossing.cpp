@@ -16,7 +16,8 @@ using geometry::Vec3;
 namespace {
 
 // The joint state at `to` when the tcp follows a straight line there from `from` (joint state
-// q) on one IK branch: checked every 2 cm and every spec.max_turn_step_rad of turn.
+// q) on one IK branch, the elbow bent to spec.elbow's side: checked every 2 cm and every
+// spec.max_turn_step_rad of turn.
 std::optional<JointVector> followLine(const robot::RobotModel& robot, const CrossingSpec& spec,
                                       const JointVector& q, const Pose& from, const Pose& to) {
   const double dist = (to.translation() - from.translation()).norm();
@@ -26,7 +27,7 @@ std::optional<JointVector> followLine(const robot::RobotModel& robot, const Cros
   JointVector prev = q;
   for (int k = 1; k <= n; ++k) {
     const Pose T = geometry::interpolatePose(from, to, static_cast<double>(k) / n);
-    auto next = robot.inverseKinematicsNearest(T, prev);
+    auto next = robot.inverseKinematicsNearest(T, prev, spec.elbow);
     if (!next || (*next - prev).head<5>().cwiseAbs().maxCoeff() > spec.max_joint_step_rad) {
       return std::nullopt;
     }

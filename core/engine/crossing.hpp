@@ -20,6 +20,10 @@ struct CrossingSpec {
   double step_m = 0.05;             ///< the crossing's points, this far apart in x and y
   double max_joint_step_rad = 0.6;  ///< more in 2 cm of the way is another IK branch
   double max_turn_step_rad = 0.25;  ///< the tool's turn is checked at least this finely
+  /// The way the elbow bends at every point (the cell's home side): near full stretch the IK
+  /// solution nearest the arm can be the other side, and following it turns the arm over
+  /// (elbow down, its upper arm then meets the table at the next grasp).
+  robot::RobotModel::ElbowSide elbow = robot::RobotModel::ElbowSide::kPositive;
   /// Where the arm does not reach a point's height with the tool upright, it leans the tool's
   /// top toward the base, by each of these in turn (the first 0: upright where it reaches).
   std::vector<double> tilts_rad = {0.0, 0.2, 0.35};

@@ -402,6 +402,16 @@ struct MechanicalSearch::Run {
     return execute(hw::timeParameterize(*q, goal, e.robot_->limits(), e.config_.velocity_fraction, 30));
   }
 
+  // The arm keeps the way its elbow bends at home (the side every IK solution of the engine's
+  // motions is taken from; crossing.hpp's CrossingSpec::elbow).
+  robot::RobotModel::ElbowSide elbowSide() const {
+    return e.config_.home_q[2] < 0.0 ? robot::RobotModel::ElbowSide::kNegative
+                                     : robot::RobotModel::ElbowSide::kPositive;
+  }
+  Expected<JointVector> ik(const Pose& T, const JointVector& seed) const {
+    return e.robot_->inverseKinematicsNearest(T, seed, elbowSide());
+  }
+
   // A straight line of the tcp to `target` (IK at each waypoint, nearest to the previous).
   std::optional<Halt> moveLinear(const Pose& target, bool tolerate_contact = false,
                                  bool* contact = nullptr, int steps = 12) {
@@ -424,7 +434,7 @@ struct MechanicalSearch::Run {
       const int n = std::max(steps, static_cast<int>(std::ceil(turn / kMaxTurnStep_rad)));
       for (int k = 1; k <= n; ++k) {
         const Pose T = geometry::interpolatePose(start, target, static_cast<double>(k) / n);
-        auto next = e.robot_->inverseKinematicsNearest(T, prev);
+        auto next = ik(T, prev);
         if (!next) {
           return Halt{TaskState::kFailed,
                       fmt::format("cannot reach [{:.3f} {:.3f} {:.3f}]: {}", T.translation().x(),
@@ -458,7 +468,7 @@ struct MechanicalSearch::Run {
   std::optional<Halt> moveTo(const Pose& target) {
     auto q = currentQ();
     if (!q) return faultHalt("arm did not report its joint state", q.error());
-    auto goal = e.robot_->inverseKinematicsNearest(target, *q);
+    auto goal = ik(target, *q);
     if (!goal) {
       return Halt{TaskState::kFailed,
                   fmt::format("cannot reach [{:.3f} {:.3f} {:.3f}]: {}", target.translation().x(),
@@ -1015,8 +1025,7 @@ struct MechanicalSearch::Run {
     const double z_lifted = z0 + e.config_.verification_step_m * (n - 1);
     double z1 = std::max(e.config_.lift_height_m, z0 + e.config_.verification_step_m * n);
     if (auto q_lifted = currentQ()) {
-      while (z1 > z_lifted + 0.02 && !e.robot_->inverseKinematicsNearest(
-                                         graspPose(Vec3(p.x(), p.y(), z1), yaw, tilt), *q_lifted)) {
+      while (z1 > z_lifted + 0.02 && !ik(graspPose(Vec3(p.x(), p.y(), z1), yaw, tilt), *q_lifted)) {
         z1 -= 0.02;
       }
     }
@@ -1099,6 +1108,7 @@ struct MechanicalSearch::Run {
     way.hang_tilt = kHangTilt;
     way.max_joint_step_rad = kMaxArmJointStep_rad;
     way.max_turn_step_rad = kMaxTurnStep_rad;
+    way.elbow = elbowSide();
     return engine::crossWay(*e.robot_, seen, way, from, yaw_from, to, yaw_to, q);
   }
 
@@ -1135,8 +1145,7 @@ struct MechanicalSearch::Run {
     for (double z =
              std::max(e.config_.carry_height_m, heldCarryHeight(seen.along(from, p, radius), true));
          z >= from.z() - 1e-9; z -= 0.05) {
-      if (e.robot_->inverseKinematicsNearest(topDownPose(Vec3(from.x(), from.y(), z), yawOf(now)),
-                                             *q)) {
+      if (ik(topDownPose(Vec3(from.x(), from.y(), z), yawOf(now)), *q)) {
         height = z;
         break;
       }
@@ -1154,7 +1163,7 @@ struct MechanicalSearch::Run {
     // Turning swings what is held around the tcp: only where it clears what stands there.
     double yaw = yawOf(now);
     if (heldCarryHeight(seen.along(from, from, radius), false) <= *height &&
-        e.robot_->inverseKinematicsNearest(topDownPose(top, facing), q_now)) {
+        ik(topDownPose(top, facing), q_now)) {
       if (auto h = moveLinear(topDownPose(top, facing), false, nullptr, 8))
         return std::unexpected(*h);
       if (auto frame = capture(q_now); !frame) return std::unexpected(frame.error());
@@ -1166,7 +1175,7 @@ struct MechanicalSearch::Run {
       if ((stop - top).head<2>().norm() < 0.05) break;
       const auto way = seen.along(top, stop, radius);
       if (way.unseen + way.marked > 0 || heldCarryHeight(way, false) > *height) continue;
-      if (!e.robot_->inverseKinematicsNearest(topDownPose(stop, yaw), q_now)) continue;
+      if (!ik(topDownPose(stop, yaw), q_now)) continue;
       if (auto h = moveLinear(topDownPose(stop, yaw), false, nullptr, 12))
         return std::unexpected(*h);
       if (auto frame = capture(q_now); !frame) return std::unexpected(frame.error());
@@ -1247,7 +1256,7 @@ struct MechanicalSearch::Run {
             shift.head<2>() = shift_m * offset.head<2>().normalized();
           }
           const Vec3 tcp = Vec3(p.x(), p.y(), h) + shift - offset;
-          if (!e.robot_->inverseKinematicsNearest(topDownPose(tcp, yaw), *q)) continue;
+          if (!ik(topDownPose(tcp, yaw), *q)) continue;
           const Pose now = e.robot_->tcpPose(*q);
           if (!crossWay(now.translation(), yawOf(now), tcp, yaw, *q).ok) continue;
           return carryTo(tcp, yaw);
@@ -1297,7 +1306,7 @@ struct MechanicalSearch::Run {
            z > now.translation().z() + 0.02; z -= 0.02) {
         const Pose up =
             topDownPose(Vec3(now.translation().x(), now.translation().y(), z), yawOf(now));
-        if (!e.robot_->inverseKinematicsNearest(up, *q)) continue;
+        if (!ik(up, *q)) continue;
         if (auto hu = moveLinear(up, false, nullptr, 6)) {
           if (hu->cell_fault || hu->state == TaskState::kCanceled) {
             return during("the return home", *hu);
@@ -1419,7 +1428,7 @@ struct MechanicalSearch::Run {
         if (whole_seen && &spot != &spots.front() && area.unseen > area.cells / 10) continue;
         const Vec3 drop = spot + Vec3(0, 0, lift);
         const Vec3 release = releasePoint(drop, underDrop(drop, !whole_seen));
-        if (!e.robot_->inverseKinematicsNearest(topDownPose(release, 0.0), *q) ||
+        if (!ik(topDownPose(release, 0.0), *q) ||
             !crossWay(from, yawOf(now), release, 0.0, *q).ok) {
           continue;
         }

@@ -466,15 +466,32 @@ Expected<std::vector<JointVector>> RobotModel::inverseKinematics(const Pose& T_W
 
 Expected<JointVector> RobotModel::inverseKinematicsNearest(const Pose& T_W_E,
                                                            const JointVector& seed) const {
+  return nearestSolution(T_W_E, seed, std::nullopt);
+}
+
+Expected<JointVector> RobotModel::inverseKinematicsNearest(const Pose& T_W_E,
+                                                           const JointVector& seed,
+                                                           ElbowSide elbow) const {
+  return nearestSolution(T_W_E, seed, elbow);
+}
+
+Expected<JointVector> RobotModel::nearestSolution(const Pose& T_W_E, const JointVector& seed,
+                                                  std::optional<ElbowSide> elbow) const {
   if (!impl_->dh) return std::unexpected(inverseKinematics(T_W_E).error());
   const Pose T_B_F = impl_->T_W_B.inverse() * T_W_E * impl_->T_F_E.inverse();
   auto raw = solveUrIk(*impl_->dh, T_B_F * impl_->T_6_F.inverse(), seed[5]);
   if (!raw) return std::unexpected(raw.error());
   std::optional<JointVector> best;
   double best_d = 0.0;
+  bool other_side = false;
   for (const JointVector& s : *raw) {
     auto q = representativeWithinLimits(s, impl_->limits, seed);
     if (!q) continue;
+    if (elbow && ((*elbow == ElbowSide::kPositive && (*q)[2] < 0.0) ||
+                  (*elbow == ElbowSide::kNegative && (*q)[2] > 0.0))) {
+      other_side = true;
+      continue;
+    }
     JointVector w = *q - seed;
     w[5] *= kLastJointWeight;
     const double d = w.squaredNorm();
@@ -485,7 +502,9 @@ Expected<JointVector> RobotModel::inverseKinematicsNearest(const Pose& T_W_E,
   }
   if (!best) {
     return fail(ErrorCode::kUnreachable,
-                "pose is within reach but every IK solution is outside the joint limits");
+                other_side ? "pose is within reach only with the elbow bent the other way"
+                           : "pose is within reach but every IK solution is outside the joint "
+                             "limits");
   }
   return *best;
 }

@@ -117,6 +117,14 @@ class RobotModel {
   /// full turn where its limit asks for it, is preferred to taking the arm to another branch.
   [[nodiscard]] Expected<JointVector> inverseKinematicsNearest(const geometry::Pose& T_W_E,
                                                                const JointVector& seed) const;
+  /// The way the elbow (q[2]) bends: the sign of its joint.
+  enum class ElbowSide { kPositive, kNegative };
+  /// Same among the solutions whose elbow bends to `elbow`'s side (full stretch, 0, counts as
+  /// either): near full stretch the nearest solution can be the other side, and a motion that
+  /// follows it turns the arm over. kUnreachable where no solution on that side exists.
+  [[nodiscard]] Expected<JointVector> inverseKinematicsNearest(const geometry::Pose& T_W_E,
+                                                               const JointVector& seed,
+                                                               ElbowSide elbow) const;
   /// Same for a target pose of the flange rather than the tcp.
   [[nodiscard]] Expected<std::vector<JointVector>> inverseKinematicsFlange(
       const geometry::Pose& T_W_F) const;
@@ -131,6 +139,8 @@ class RobotModel {
  private:
   struct Impl;
   explicit RobotModel(std::unique_ptr<Impl> impl);
+  Expected<JointVector> nearestSolution(const geometry::Pose& T_W_E, const JointVector& seed,
+                                        std::optional<ElbowSide> elbow) const;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -1,9 +1,11 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <optional>
 #include <random>
 #include <sstream>
 
+#include "core/geometry/top_down.hpp"
 #include "core/robot/robot_model.hpp"
 #include "core/robot/test/robot_test_support.hpp"
 
@@ -138,6 +140,37 @@ TEST_F(UrIkTest, TooCloseToBaseAxisIsUnreachable) {
 }
 
 // With the elbow restricted to [0, pi], only the four elbow-positive branches remain.
+// Near full stretch the elbow-up and elbow-down solutions of a pose lie a few tenths of a
+// radian apart in every joint, and the one nearest a stretched arm can be either: 1 cm below
+// the highest point the arm reaches 0.72 m out, it is the other side. Keeping the elbow's side
+// takes that side's nearest solution, whichever is nearest overall.
+TEST(UrIkElbowTest, NearestOnTheElbowsSideKeepsTheSide) {
+  const RobotModel model = test::loadCellModel();
+  const Pose T = geometry::topDownPose(Vec3(0.719, 0.017, 0.445), 0.0);
+  auto all = model.inverseKinematics(T);
+  ASSERT_TRUE(all);
+  std::optional<JointVector> down;
+  for (const JointVector& q : *all) {
+    if (q[2] < 0.0 && q[1] > -kPi && q[1] < 0.0) down = q;  // elbow down, upper arm up
+  }
+  ASSERT_TRUE(down.has_value());
+  auto nearest = model.inverseKinematicsNearest(T, *down);
+  ASSERT_TRUE(nearest);
+  EXPECT_LT((*nearest)[2], 0.0);
+  const auto up = RobotModel::ElbowSide::kPositive;
+  auto kept = model.inverseKinematicsNearest(T, *down, up);
+  ASSERT_TRUE(kept);
+  EXPECT_GT((*kept)[2], 0.0);
+  EXPECT_LT(((*kept) - *down).head<5>().cwiseAbs().maxCoeff(), 1.0) << "another branch";
+  const auto e = poseError(model.tcpPose(*kept), T);
+  EXPECT_LT(e.translation_m, 1e-9);
+  EXPECT_LT(e.rotation_rad, 1e-9);
+  // The seed's own side, asked for, is the plain nearest.
+  auto same = model.inverseKinematicsNearest(T, *down, RobotModel::ElbowSide::kNegative);
+  ASSERT_TRUE(same);
+  EXPECT_LT((*same - *nearest).cwiseAbs().maxCoeff(), 1e-12);
+}
+
 TEST(UrIkLimitsTest, JointLimitsRemoveSolutions) {
   std::ifstream in(test::cellUrdfPath());
   std::stringstream ss;
