@@ -596,7 +596,10 @@ struct MechanicalSearch::Run {
     // This target's grasps that lifted nothing since the scene last changed (GraspRequest::failed).
     std::vector<plugin::TriedGrasp> failed_grasps;
     std::string last_refusal;  // the grasp policy's last "no safe grasp from here"
-    int grasp_views = 0;       // each one a quarter turn from the last about the target
+    // Grasp views turn a quarter about the target after each refusal and each grasp that got
+    // nothing out (from the same view the policy would see the same); after a lift the scene
+    // changed and the view stays.
+    int view_turn = 0;
     std::optional<Pose> last_view;  // the tcp where the latest grasp decision's frame was taken
     while (out.attempts < spec.max_grasp_attempts) {
       // Exploration (RF-visual servoing) until the planner's stop test fires.
@@ -716,7 +719,7 @@ struct MechanicalSearch::Run {
                                                    e.config_.target_color_tolerance);
         }
         if (look_at) {
-          if (auto h = moveToGraspView(*look_at, grasp_views++)) {
+          if (auto h = moveToGraspView(*look_at, view_turn)) {
             if (h->cell_fault || h->state == TaskState::kCanceled) {
               out.halt = during("the move to the grasp view", *h);
               return out;
@@ -760,6 +763,7 @@ struct MechanicalSearch::Run {
         // task goes back to localizing and exploring, which moves the camera and the RF
         // estimate, instead of failing here.
         ++out.attempts;
+        ++view_turn;
         last_refusal = decision.error().message;
         event("grasp_refused", fmt::format("{{\"attempt\": {}, \"why\": \"{}\"}}",
                                            out.attempts, jsonEscape(last_refusal)));
@@ -864,6 +868,7 @@ struct MechanicalSearch::Run {
             return out;
           }
           failed_grasps.push_back({decision->p_W, yaw, true});
+          ++view_turn;
         } else {
           // Something else came up: put it aside, never into the target bin.
           event("grasped_other", fmt::format("{{\"attempt\": {}}}", out.attempts));
@@ -881,10 +886,12 @@ struct MechanicalSearch::Run {
               return out;
             }
             failed_grasps.push_back({decision->p_W, yaw});
+            ++view_turn;
           }
         }
       } else {
         failed_grasps.push_back({decision->p_W, yaw, result.immovable});
+        ++view_turn;
         event("grasp_failed", fmt::format("{{\"attempt\": {}, \"why\": \"{}\"}}", out.attempts,
                                           jsonEscape(result.note)));
       }
@@ -1221,11 +1228,11 @@ struct MechanicalSearch::Run {
   // The camera straight above `p`, looking down, grasp_view_height_m above the table or lower
   // where the arm cannot reach; the tcp beside it at the camera's offset. The first view puts
   // the camera beyond the tcp as seen from the arm's base (the arm reaches no further over the
-  // scene than the camera looks). Later ones (`turn` > 0, one per refusal) turn the tcp a
-  // quarter turn each about `p` and move the camera kViewShift_m off `p` on its side, so that
-  // it sees down past another side of the walls around the target (further turns where that
-  // one is out of reach; the camera straight above the target again where no shifted view is).
-  // Nothing reachable: a halt without a fault.
+  // scene than the camera looks). With `turn` > 0 (one per refusal or grasp that got nothing
+  // out) the tcp turns a quarter turn each about `p` and the camera moves kViewShift_m off `p`
+  // on its side, so that it sees down past another side of the walls around the target
+  // (further turns where that one is out of reach; the camera straight above the target again
+  // where no shifted view is). Nothing reachable: a halt without a fault.
   std::optional<Halt> moveToGraspView(const Vec3& p, int turn) {
     const Leg leg(*this, &TravelBreakdown::grasp_view_m);
     auto q = currentQ();

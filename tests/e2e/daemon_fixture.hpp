@@ -111,4 +111,16 @@ class DaemonE2eTest : public ::testing::Test {
   std::unique_ptr<Daemon> daemon_;
 };
 
+/// A daemon on one of the hand-written scenes of configs/scenarios (`kScenario`, a file name
+/// there), everything else as configured by default.
+template <const char* kScenario>
+class ScenarioE2eTest : public DaemonE2eTest {
+ protected:
+  CellOptions cellOptions() const override {
+    CellOptions o;
+    o.scenario = kScenario;
+    return o;
+  }
+};
+
 }  // namespace rfgrasp::e2e

@@ -123,10 +123,25 @@ bool inMotion(const json& t) {
 TEST_F(DaemonE2eTest, RetrievePutsTheTargetIntoTheBin) {
   const sim::Scene scene = loadScene("open-block.yaml");
   ASSERT_EQ(scene.place_bins.size(), 1u);
+  EventRecorder recorder(*daemon_, 300);
   const std::string id = daemon_->submit({{"kind", "retrieve"}, {"epc", kTargetEpc}});
   ASSERT_FALSE(id.empty());
   const json t = daemon_->waitTask(id, 300, finished);
+  const std::vector<client::Event> events = recorder.finish();
   ASSERT_EQ(t.value("state", ""), "succeeded") << t.dump(2);
+  // Each decision looks straight down on the target; after a grasp that lifted something the
+  // scene changed, and the next decision looks from the same view (the tag's estimate moves by
+  // millimetres), not from one turned about the target.
+  std::vector<Eigen::Vector3d> views;
+  for (const auto& e : events) {
+    if (e.type != "task.grasp_view") continue;
+    const json data = eventData(e);
+    views.emplace_back(data["camera_p_W"][0], data["camera_p_W"][1], data["camera_p_W"][2]);
+  }
+  ASSERT_GE(views.size(), 2u);
+  for (std::size_t i = 1; i < views.size(); ++i) {
+    EXPECT_LT((views[i] - views[i - 1]).norm(), 0.02) << "views " << i - 1 << " and " << i;
+  }
   const json& r = t["report"];
   EXPECT_GE(r["grasp_attempts"].get<int>(), 1);
   EXPECT_LE(r["grasp_attempts"].get<int>(), 10);  // the default limit
@@ -356,14 +371,8 @@ TEST_F(DaemonE2eTest, AGraspLeaningBeyondWhatTheEngineExecutesFailsTheTaskAndSay
 }
 
 // The in-box scenario: the target in an open cardboard box.
-class InBoxE2eTest : public DaemonE2eTest {
- protected:
-  CellOptions cellOptions() const override {
-    CellOptions o;
-    o.scenario = "in-box.yaml";
-    return o;
-  }
-};
+constexpr char kInBoxScene[] = "in-box.yaml";
+using InBoxE2eTest = ScenarioE2eTest<kInBoxScene>;
 
 TEST_F(InBoxE2eTest, WhatRisesWithTheTargetInItIsPutBackNotSetAside) {
   // A policy that grasps the wall of the box the target lies in: the box comes up, and the
@@ -406,21 +415,15 @@ TEST_F(InBoxE2eTest, WhatRisesWithTheTargetInItIsPutBackNotSetAside) {
 }
 
 // The beside-wall scenario: a slim target 1 cm from a fixed wall 20 cm tall.
-class BesideWallE2eTest : public DaemonE2eTest {
- protected:
-  CellOptions cellOptions() const override {
-    CellOptions o;
-    o.scenario = "beside-wall.yaml";
-    return o;
-  }
-};
+constexpr char kBesideWallScene[] = "beside-wall.yaml";
+using BesideWallE2eTest = ScenarioE2eTest<kBesideWallScene>;
 
 TEST_F(BesideWallE2eTest, TheGripperLeansAwayFromAWallBesideTheTarget) {
   // Straight down, the gripper's body meets the wall at every turn of the wrist (the policy's
   // clearance check; gripper_clearance_test shows it on the same geometry): the target is
   // grasped leaning away from the wall, and goes into the bin.
   const std::string target = "3034257BF400B7800000002E";  // beside-wall.yaml's target
-  const sim::Scene scene = loadScene("beside-wall.yaml");
+  const sim::Scene scene = loadScene(kBesideWallScene);
   ASSERT_EQ(scene.place_bins.size(), 1u);
   EventRecorder recorder(*daemon_, 300);
   const std::string id = daemon_->submit({{"kind", "retrieve"}, {"epc", target}});
