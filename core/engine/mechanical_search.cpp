@@ -1025,7 +1025,10 @@ struct MechanicalSearch::Run {
         g.halt = faultHalt("arm did not report its joint state", q.error());
         return g;
       }
-      g.cycles.push_back({*reads, e.robot_->tcpPose(*q)});
+      // The tcp's frame upright, whatever the lean: the volume where a held tag may be stands
+      // over the fingers as what they hold stands on the table (the lift turns nothing).
+      const Pose tcp = e.robot_->tcpPose(*q);
+      g.cycles.push_back({*reads, topDownPose(tcp.translation(), yawOf(tcp))});
     }
     // Up to the lift height, or as near it as the arm reaches here (the carry goes on from
     // there, as high as it needs and can).
