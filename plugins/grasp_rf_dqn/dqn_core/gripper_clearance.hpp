@@ -66,7 +66,7 @@ inline constexpr double kGripRise_m = 0.005;
 /// bin's wall.
 ///
 /// Where nothing clears straight down, the gripper leaning about u by each of `leans_rad` in
-/// turn, both ways (smallest first), is checked: the fingers, the body and the camera as boxes
+/// the order given (the policy gives them smallest first), each both ways, is checked: the fingers, the body and the camera as boxes
 /// turned about u at the tcp, each over the cells under it no higher than its lowest point there.
 /// The first lean that clears is kept in the result's bits (leanOf). A lean away from a wall
 /// beside the target lifts the body and the camera over it, where straight down they hit it.
