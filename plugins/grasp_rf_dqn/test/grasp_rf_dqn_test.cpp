@@ -105,6 +105,8 @@ TEST_P(GraspPluginTest, DecidesOnACannedBlock) {
   EXPECT_LT(std::abs(d->p_W.y() - block.y()), 0.025 + 0.002);
   EXPECT_GE(d->rotation_index, 0);
   EXPECT_LT(d->rotation_index, 16);
+  // A lone block on the open table clears straight down: no lean.
+  EXPECT_EQ(d->tilt_rad, 0.0);
   // A request without what the policy attends to is refused.
   GraspRequest bare;
   bare.maps = &maps;
