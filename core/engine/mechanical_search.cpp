@@ -600,6 +600,11 @@ struct MechanicalSearch::Run {
     // nothing out (from the same view the policy would see the same); after a lift the scene
     // changed and the view stays.
     int view_turn = 0;
+    // A grasp that got nothing out goes on the record, and the next view turns.
+    const auto gotNothing = [&](const plugin::TriedGrasp& t) {
+      failed_grasps.push_back(t);
+      ++view_turn;
+    };
     std::optional<Pose> last_view;  // the tcp where the latest grasp decision's frame was taken
     while (out.attempts < spec.max_grasp_attempts) {
       // Exploration (RF-visual servoing) until the planner's stop test fires.
@@ -867,8 +872,7 @@ struct MechanicalSearch::Run {
             out.halt = back;
             return out;
           }
-          failed_grasps.push_back({decision->p_W, yaw, true});
-          ++view_turn;
+          gotNothing({decision->p_W, yaw, true});
         } else {
           // Something else came up: put it aside, never into the target bin.
           event("grasped_other", fmt::format("{{\"attempt\": {}}}", out.attempts));
@@ -885,13 +889,11 @@ struct MechanicalSearch::Run {
               out.halt = back;
               return out;
             }
-            failed_grasps.push_back({decision->p_W, yaw});
-            ++view_turn;
+            gotNothing({decision->p_W, yaw});
           }
         }
       } else {
-        failed_grasps.push_back({decision->p_W, yaw, result.immovable});
-        ++view_turn;
+        gotNothing({decision->p_W, yaw, result.immovable});
         event("grasp_failed", fmt::format("{{\"attempt\": {}, \"why\": \"{}\"}}", out.attempts,
                                           jsonEscape(result.note)));
       }
@@ -936,9 +938,8 @@ struct MechanicalSearch::Run {
     // The approach and the retreat run along the tool's axis (vertical unless the grasp leans):
     // the arm arrives upright above that line, leans there, and goes down it.
     const Pose grasp = graspPose(p, yaw, tilt);
-    const Vec3 above = p - e.config_.approach_height_m * grasp.linear().col(2);
-    const Pose over = graspPose(above, yaw, tilt);
-    if (auto h = carryTo(above, yaw)) {
+    const Pose over = geometry::backAlongTool(grasp, e.config_.approach_height_m);
+    if (auto h = carryTo(over.translation(), yaw)) {
       if (h->cell_fault || h->state == TaskState::kCanceled) {
         g.halt = during("the approach to the grasp", *h);
       } else {
@@ -1352,8 +1353,8 @@ struct MechanicalSearch::Run {
     auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
     if (!opened) return faultHalt("gripper fault", opened.error());
     held_hang_m = 0.0;
-    const Vec3 above = p - e.config_.approach_height_m * graspPose(p, yaw, tilt).linear().col(2);
-    if (auto h = moveLinear(graspPose(above, yaw, tilt), true)) {
+    if (auto h = moveLinear(
+            geometry::backAlongTool(graspPose(p, yaw, tilt), e.config_.approach_height_m), true)) {
       return during("the retreat from putting the item back", *h);
     }
     return std::nullopt;

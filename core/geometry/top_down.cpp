@@ -18,6 +18,12 @@ Pose graspPose(const Vec3& p_W, double yaw_rad, double tilt_rad) {
   return T;
 }
 
+Pose backAlongTool(const Pose& T, double d_m) {
+  Pose out = T;
+  out.translation() -= d_m * T.linear().col(2);
+  return out;
+}
+
 double yawOf(const Pose& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); }
 
 }  // namespace rfgrasp::geometry

@@ -13,6 +13,10 @@ Pose topDownPose(const Vec3& p_W, double yaw_rad);
 /// (its -z side) tips toward the pose's -x for a positive tilt. yawOf gives yaw_rad back.
 Pose graspPose(const Vec3& p_W, double yaw_rad, double tilt_rad);
 
+/// T moved d_m back along its own z axis (a tool's approach direction): up the tool, toward the
+/// flange, for d_m > 0. For a top-down pose, d_m straight up.
+Pose backAlongTool(const Pose& T, double d_m);
+
 /// The yaw about world z of a pose's x axis: topDownPose's yaw for a top-down pose.
 double yawOf(const Pose& T);
 

@@ -134,9 +134,9 @@ Expected<GraspOutcome> SimGraspCell::execute(const plugin::GraspDecision& grasp)
   // A leaning grasp is approached along the tool's axis, leaning from above that line on.
   const double yaw = grasp.yaw_rad, tilt = grasp.tilt_rad;
   const Pose at = geometry::graspPose(grasp.p_W, yaw, tilt);
-  const Vec3 above = grasp.p_W - options_.approach_height_m * at.linear().col(2);
-  bool ok = carryTo(above, yaw).value_or(false);
-  if (ok && tilt != 0.0) ok = moveTo(geometry::graspPose(above, yaw, tilt)).value_or(false);
+  const Pose over = geometry::backAlongTool(at, options_.approach_height_m);
+  bool ok = carryTo(over.translation(), yaw).value_or(false);
+  if (ok && tilt != 0.0) ok = moveTo(over).value_or(false);
   if (ok) ok = moveTo(at).value_or(false);
   if (!ok) {
     out.faulted = true;

@@ -46,11 +46,9 @@ Expected<void> ArmClearance::check(const plugin::GraspDecision& grasp) const {
   // From the top of the column down, each IK solution seeded by the one above it.
   JointVector q = options_.seed_q;
   const Pose at = geometry::graspPose(grasp.p_W, grasp.yaw_rad, grasp.tilt_rad);
-  const Vec3 up = -at.linear().col(2);  // from the tcp toward the flange
   for (int k = steps; k >= 0; --k) {
     const double dz = k * options_.step_m;
-    Pose T = at;
-    T.translation() += dz * up;
+    const Pose T = geometry::backAlongTool(at, dz);
     auto next = robot_.inverseKinematicsNearest(T, q);
     if (!next) {
       return fail(ErrorCode::kUnreachable,

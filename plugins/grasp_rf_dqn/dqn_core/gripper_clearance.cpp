@@ -217,7 +217,7 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
         }
         if (!grips) continue;
         std::uint8_t bits = upright;
-        // Straight down hits something: the leans, smallest first, each both ways. A part
+        // Straight down hits something: the leans in the order given, each both ways. A part
         // clears where, on every row across u under it, the cells of its extent along u stay
         // below its lowest point on that row (the fingers, as straight down, by the clearance
         // above it: their tips stand in what they close on).
