@@ -79,24 +79,29 @@ void useGraspPolicy(const Daemon& d, const std::string& library) {
   ASSERT_EQ(r->status, 200) << r->body;
 }
 
-/// A retrieve of the target with the grasp policy `library` and at most `max_attempts`: the
-/// finished task and the events recorded while it ran.
-struct PolicyRun {
+/// A finished task and the events recorded while it ran.
+struct TaskRun {
   json task;
   std::vector<client::Event> events;
 };
-PolicyRun retrieveWithPolicy(const Daemon& d, const std::string& library, int max_attempts,
-                             const std::string& epc = kTargetEpc) {
-  PolicyRun run;
-  useGraspPolicy(d, library);
-  if (::testing::Test::HasFatalFailure()) return run;
+
+/// Submits `request` and waits for the task to finish, recording the events meanwhile.
+TaskRun runTask(const Daemon& d, const json& request) {
+  TaskRun run;
   EventRecorder recorder(d, 300);
-  const std::string id =
-      d.submit({{"kind", "retrieve"}, {"epc", epc}, {"max_grasp_attempts", max_attempts}});
+  const std::string id = d.submit(request);
   EXPECT_FALSE(id.empty());
   if (!id.empty()) run.task = d.waitTask(id, 300, finished);
   run.events = recorder.finish();
   return run;
+}
+
+/// A retrieve of `epc` with the grasp policy `library` and at most `max_attempts`.
+TaskRun retrieveWithPolicy(const Daemon& d, const std::string& library, int max_attempts,
+                           const std::string& epc = kTargetEpc) {
+  useGraspPolicy(d, library);
+  if (::testing::Test::HasFatalFailure()) return {};
+  return runTask(d, {{"kind", "retrieve"}, {"epc", epc}, {"max_grasp_attempts", max_attempts}});
 }
 
 /// An event's data (the envelope's "data"); an empty object where it has none.
@@ -123,11 +128,7 @@ bool inMotion(const json& t) {
 TEST_F(DaemonE2eTest, RetrievePutsTheTargetIntoTheBin) {
   const sim::Scene scene = loadScene("open-block.yaml");
   ASSERT_EQ(scene.place_bins.size(), 1u);
-  EventRecorder recorder(*daemon_, 300);
-  const std::string id = daemon_->submit({{"kind", "retrieve"}, {"epc", kTargetEpc}});
-  ASSERT_FALSE(id.empty());
-  const json t = daemon_->waitTask(id, 300, finished);
-  const std::vector<client::Event> events = recorder.finish();
+  const auto [t, events] = runTask(*daemon_, {{"kind", "retrieve"}, {"epc", kTargetEpc}});
   ASSERT_EQ(t.value("state", ""), "succeeded") << t.dump(2);
   // Each decision looks straight down on the target; after a grasp that lifted something the
   // scene changed, and the next decision looks from the same view (the tag's estimate moves by
@@ -281,7 +282,7 @@ TEST_F(SortE2eTest, SortPlacesEveryItemOfTheClassAndLeavesTheOthers) {
 TEST_F(DaemonE2eTest, GraspPolicyRefusalsCountAsAttemptsAndTheTaskSaysWhy) {
   // A grasp policy that never finds a safe grasp: each refusal is an attempt, the task explores
   // again after it, and the task fails at the limit with the policy's last word.
-  PolicyRun run;
+  TaskRun run;
   ASSERT_NO_FATAL_FAILURE(run = retrieveWithPolicy(*daemon_, "libtest_grasp_refuser.so", 3));
   const json& t = run.task;
   const std::vector<client::Event>& events = run.events;
@@ -332,7 +333,7 @@ TEST_F(DaemonE2eTest, AGraspOnSomethingFixedIsLetGoAndReportedImmovable) {
   // A policy that grasps the place bin's wall: the lift cannot raise it. The engine lets go,
   // backs out and counts a failed attempt (no cell fault, the cell stays usable), and shows the
   // policy that grasp as immovable; the policy then refuses, which ends the task at the limit.
-  PolicyRun run;
+  TaskRun run;
   ASSERT_NO_FATAL_FAILURE(run = retrieveWithPolicy(*daemon_, "libtest_grasp_bin_wall.so", 2));
   const json& t = run.task;
   const std::vector<client::Event>& events = run.events;
@@ -357,7 +358,7 @@ TEST_F(DaemonE2eTest, AGraspOnSomethingFixedIsLetGoAndReportedImmovable) {
 }
 
 TEST_F(DaemonE2eTest, AGraspLeaningBeyondWhatTheEngineExecutesFailsTheTaskAndSaysSo) {
-  PolicyRun run;
+  TaskRun run;
   ASSERT_NO_FATAL_FAILURE(run = retrieveWithPolicy(*daemon_, "libtest_grasp_overlean.so", 3));
   const json& t = run.task;
   ASSERT_EQ(t.value("state", ""), "failed") << t.dump(2);
@@ -380,7 +381,7 @@ TEST_F(InBoxE2eTest, WhatRisesWithTheTargetInItIsPutBackNotSetAside) {
   // box back where it was (setting it aside would carry the target off with it), shows the
   // policy that grasp as not to be repeated, and the policy then refuses.
   const std::string target = "3034257BF400B7800000002C";  // in-box.yaml's target
-  PolicyRun run;
+  TaskRun run;
   ASSERT_NO_FATAL_FAILURE(run =
                               retrieveWithPolicy(*daemon_, "libtest_grasp_box_wall.so", 2, target));
   const json& t = run.task;
@@ -425,11 +426,7 @@ TEST_F(BesideWallE2eTest, TheGripperLeansAwayFromAWallBesideTheTarget) {
   const std::string target = "3034257BF400B7800000002E";  // beside-wall.yaml's target
   const sim::Scene scene = loadScene(kBesideWallScene);
   ASSERT_EQ(scene.place_bins.size(), 1u);
-  EventRecorder recorder(*daemon_, 300);
-  const std::string id = daemon_->submit({{"kind", "retrieve"}, {"epc", target}});
-  ASSERT_FALSE(id.empty());
-  const json t = daemon_->waitTask(id, 300, finished);
-  const std::vector<client::Event> events = recorder.finish();
+  const auto [t, events] = runTask(*daemon_, {{"kind", "retrieve"}, {"epc", target}});
   ASSERT_EQ(t.value("state", ""), "succeeded") << t.dump(2);
   std::map<int, json> attempts;
   int success = 0;
@@ -461,7 +458,7 @@ TEST_F(DaemonE2eTest, AProtectiveStopOnTheWayToAGraspIsBackedOutOfAndTheTaskGoes
   // the fingertips onto the rim and the arm stops. The engine resets the stop, backs the arm
   // out the way it came, reports the contact and counts a failed attempt; the policy, shown
   // that, refuses, and the task ends at the limit with the cell idle, not in a fault.
-  PolicyRun run;
+  TaskRun run;
   ASSERT_NO_FATAL_FAILURE(run = retrieveWithPolicy(*daemon_, "libtest_grasp_below_rim.so", 2));
   const json& t = run.task;
   const std::vector<client::Event>& events = run.events;

@@ -7,13 +7,9 @@
 
 namespace {
 
-class BinWallGraspPolicy final : public rfgrasp::plugin::test::TestGraspPolicy {
- public:
-  rfgrasp::Expected<rfgrasp::plugin::GraspDecision> decide(
-      const rfgrasp::plugin::GraspRequest& request) override {
-    if (auto refused = rfgrasp::plugin::test::refusalOnceImmovable(request)) {
-      return std::unexpected(*refused);
-    }
+class BinWallGraspPolicy final : public rfgrasp::plugin::test::FixedGraspPolicy {
+ protected:
+  rfgrasp::plugin::GraspDecision grasp() const override {
     rfgrasp::plugin::GraspDecision d;
     // 3 cm below the rim (0.15 m), the pads straddling the 6 mm wall; the fingers close along
     // the tcp's y axis, which a yaw of a quarter turn points along world x, across the wall.

@@ -8,13 +8,9 @@
 
 namespace {
 
-class BoxWallGraspPolicy final : public rfgrasp::plugin::test::TestGraspPolicy {
- public:
-  rfgrasp::Expected<rfgrasp::plugin::GraspDecision> decide(
-      const rfgrasp::plugin::GraspRequest& request) override {
-    if (auto refused = rfgrasp::plugin::test::refusalOnceImmovable(request)) {
-      return std::unexpected(*refused);
-    }
+class BoxWallGraspPolicy final : public rfgrasp::plugin::test::FixedGraspPolicy {
+ protected:
+  rfgrasp::plugin::GraspDecision grasp() const override {
     rfgrasp::plugin::GraspDecision d;
     // 3 cm below the rim (0.2 m), 10 cm along the wall from the target (clear of it); the
     // fingers close along the tcp's y axis, which a yaw of a quarter turn points along world x.
