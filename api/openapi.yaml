@@ -81,8 +81,8 @@ paths:
         unfinished tasks, and the newest event id), then the events after Last-Event-ID when that
         header is sent, then live events. Events carry monotonic `id:` lines; types include
         task.created, task.started, task.phase, task.grasp_attempt (attempt, p_W, yaw, tilt:
-        the tool's lean off straight down about the closing direction, 0 for a grasp straight
-        down; q_value), task.grasp_success,
+        the tool's lean off straight down about the closing direction, pitch: its lean about
+        the axis across that, both 0 for a grasp straight down; q_value), task.grasp_success,
         task.grasp_failed, task.grasped_other, task.grasp_refused (the grasp policy found no
         safe grasp from this view; counts as an attempt, the task explores again),
         task.grasp_view (the camera looks straight down on the target before a grasp decision:

@@ -782,12 +782,15 @@ struct MechanicalSearch::Run {
         out.halt = Halt{TaskState::kFailed, "grasp policy: " + decision.error().message, false};
         return out;
       }
-      if (!std::isfinite(decision->tilt_rad) ||
-          std::abs(decision->tilt_rad) > plugin::kMaxGraspTilt_rad + 1e-9) {
+      const geometry::Lean lean{decision->tilt_rad, decision->pitch_rad};
+      if (!std::isfinite(lean.tilt_rad) || !std::isfinite(lean.pitch_rad) ||
+          geometry::leanAngle(lean) > plugin::kMaxGraspTilt_rad + 1e-9) {
         out.halt = Halt{TaskState::kFailed,
-                        fmt::format("grasp policy: its grasp leans {} rad (tilt_rad); the engine "
-                                    "executes leans of at most {} rad",
-                                    decision->tilt_rad, plugin::kMaxGraspTilt_rad),
+                        fmt::format("grasp policy: its grasp leans {:.3f} rad from the vertical "
+                                    "(tilt_rad {}, pitch_rad {}); the engine executes leans of "
+                                    "at most {} rad",
+                                    geometry::leanAngle(lean), lean.tilt_rad, lean.pitch_rad,
+                                    plugin::kMaxGraspTilt_rad),
                         false};
         return out;
       }
@@ -795,13 +798,14 @@ struct MechanicalSearch::Run {
       ++report.grasp_attempts;
       Vec3 p = decision->p_W;
       p.z() = std::max(p.z(), e.config_.table_height_m + 0.008);
-      const double yaw = decision->yaw_rad, tilt = decision->tilt_rad;
+      const double yaw = decision->yaw_rad;
       event("grasp_attempt",
             fmt::format("{{\"attempt\": {}, \"p_W\": [{:.4f}, {:.4f}, {:.4f}], \"yaw\": {:.3f}, "
-                        "\"tilt\": {:.3f}, \"q_value\": {:.4f}}}",
-                        out.attempts, p.x(), p.y(), p.z(), yaw, tilt, decision->q_value));
+                        "\"tilt\": {:.3f}, \"pitch\": {:.3f}, \"q_value\": {:.4f}}}",
+                        out.attempts, p.x(), p.y(), p.z(), yaw, lean.tilt_rad, lean.pitch_rad,
+                        decision->q_value));
       const double reach = vision::connectedReach(*maps, p, kHeldSurfaceDrop_m, kHeldRadiusMax_m);
-      auto result = graspAt(p, yaw, tilt, reach);
+      auto result = graspAt(p, yaw, lean, reach);
       if (result.halt) {
         out.halt = result.halt;
         return out;
@@ -868,7 +872,7 @@ struct MechanicalSearch::Run {
           event("lifted_with_other", fmt::format("{{\"epc\": \"{}\", \"attempt\": {}}}",
                                                  rf::toHex(*along), out.attempts));
           enter(Phase::kPlacing);
-          if (auto back = putBack(p, yaw, tilt)) {
+          if (auto back = putBack(p, yaw, lean)) {
             out.halt = back;
             return out;
           }
@@ -885,7 +889,7 @@ struct MechanicalSearch::Run {
             // Nowhere it can be carried: back where it was lifted from, and another grasp.
             event("set_aside_failed", fmt::format("{{\"attempt\": {}, \"why\": \"{}\"}}",
                                                   out.attempts, jsonEscape(h->reason)));
-            if (auto back = putBack(p, yaw, tilt)) {
+            if (auto back = putBack(p, yaw, lean)) {
               out.halt = back;
               return out;
             }
@@ -924,10 +928,10 @@ struct MechanicalSearch::Run {
       "(a wall or a rim)";
 
   // Approach from above, descend, close, lift with RF read cycles for verification, the tool
-  // leaning by `tilt` about the closing direction (GraspDecision::tilt_rad). What does not come
+  // leaning by `lean` (GraspDecision::tilt_rad, pitch_rad). What does not come
   // up, or a lift out of reach, is let go of: a failed attempt, not the end of the task.
   // `reach`: how far what the fingers close on may span from them (vision::connectedReach).
-  GraspResult graspAt(const Vec3& p, double yaw, double tilt, double reach) {
+  GraspResult graspAt(const Vec3& p, double yaw, const geometry::Lean& lean, double reach) {
     const Leg leg(*this, &TravelBreakdown::grasping_m);
     GraspResult g;
     auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
@@ -937,7 +941,7 @@ struct MechanicalSearch::Run {
     }
     // The approach and the retreat run along the tool's axis (vertical unless the grasp leans):
     // the arm arrives upright above that line, leans there, and goes down it.
-    const Pose grasp = graspPose(p, yaw, tilt);
+    const Pose grasp = graspPose(p, yaw, lean);
     const Pose over = geometry::backAlongTool(grasp, e.config_.approach_height_m);
     if (auto h = carryTo(over.translation(), yaw)) {
       if (h->cell_fault || h->state == TaskState::kCanceled) {
@@ -948,7 +952,7 @@ struct MechanicalSearch::Run {
       }
       return g;
     }
-    if (tilt != 0.0) {
+    if (lean.tilt_rad != 0.0 || lean.pitch_rad != 0.0) {
       if (auto h = moveLinear(over, false, nullptr, 6)) {
         if (h->cell_fault || h->state == TaskState::kCanceled) {
           g.halt = during("the lean over the grasp", *h);
@@ -999,7 +1003,7 @@ struct MechanicalSearch::Run {
     };
     // Up to z: nothing when the tcp got there, else how the grasp ends.
     const auto liftTo = [&](double z, int steps) -> std::optional<GraspResult> {
-      if (auto h = moveLinear(graspPose(Vec3(p.x(), p.y(), z), yaw, tilt), true, &contact, steps)) {
+      if (auto h = moveLinear(graspPose(Vec3(p.x(), p.y(), z), yaw, lean), true, &contact, steps)) {
         if (h->cell_fault || h->state == TaskState::kCanceled) {
           g.halt = during("the lift", *h);
           return g;
@@ -1036,7 +1040,7 @@ struct MechanicalSearch::Run {
     const double z_lifted = z0 + e.config_.verification_step_m * (n - 1);
     double z1 = std::max(e.config_.lift_height_m, z0 + e.config_.verification_step_m * n);
     if (auto q_lifted = currentQ()) {
-      while (z1 > z_lifted + 0.02 && !ik(graspPose(Vec3(p.x(), p.y(), z1), yaw, tilt), *q_lifted)) {
+      while (z1 > z_lifted + 0.02 && !ik(graspPose(Vec3(p.x(), p.y(), z1), yaw, lean), *q_lifted)) {
         z1 -= 0.02;
       }
     }
@@ -1330,12 +1334,12 @@ struct MechanicalSearch::Run {
     return std::nullopt;
   }
 
-  // Lowers what the gripper holds straight back to where the grasp at `p` (leaning by `tilt`)
+  // Lowers what the gripper holds straight back to where the grasp at `p` (leaning by `lean`)
   // lifted it, lets go
   // and rises again; where a carry stopped on the way left it elsewhere, it is first carried
   // back over the spot (as far as that goes). Contact on the way down ends the descent there:
   // what it rested on may have settled.
-  std::optional<Halt> putBack(const Vec3& p, double yaw, double tilt) {
+  std::optional<Halt> putBack(const Vec3& p, double yaw, const geometry::Lean& lean) {
     const Leg leg(*this, &TravelBreakdown::set_aside_m);
     auto q = currentQ();
     if (!q) return faultHalt("arm did not report its joint state", q.error());
@@ -1347,14 +1351,14 @@ struct MechanicalSearch::Run {
     }
     bool contact = false;
     const Vec3 rest = p + Vec3(0, 0, kDropClearance_m);
-    if (auto h = moveLinear(graspPose(rest, yaw, tilt), true, &contact)) {
+    if (auto h = moveLinear(graspPose(rest, yaw, lean), true, &contact)) {
       return during("putting the item back", *h);
     }
     auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
     if (!opened) return faultHalt("gripper fault", opened.error());
     held_hang_m = 0.0;
     if (auto h = moveLinear(
-            geometry::backAlongTool(graspPose(p, yaw, tilt), e.config_.approach_height_m), true)) {
+            geometry::backAlongTool(graspPose(p, yaw, lean), e.config_.approach_height_m), true)) {
       return during("the retreat from putting the item back", *h);
     }
     return std::nullopt;

@@ -1,5 +1,6 @@
 #include "core/geometry/top_down.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace rfgrasp::geometry {
@@ -12,9 +13,15 @@ Pose topDownPose(const Vec3& p_W, double yaw_rad) {
   return T;
 }
 
-Pose graspPose(const Vec3& p_W, double yaw_rad, double tilt_rad) {
+double leanAngle(const Lean& lean) {
+  // The tool's z axis turned by Ry(tilt) Rx(pitch) has cos(tilt) cos(pitch) along the old one.
+  return std::acos(std::clamp(std::cos(lean.tilt_rad) * std::cos(lean.pitch_rad), -1.0, 1.0));
+}
+
+Pose graspPose(const Vec3& p_W, double yaw_rad, const Lean& lean) {
   Pose T = topDownPose(p_W, yaw_rad);
-  T.linear() = T.linear() * Eigen::AngleAxisd(tilt_rad, Vec3::UnitY()).toRotationMatrix();
+  T.linear() = T.linear() * Eigen::AngleAxisd(lean.tilt_rad, Vec3::UnitY()).toRotationMatrix() *
+               Eigen::AngleAxisd(lean.pitch_rad, Vec3::UnitX()).toRotationMatrix();
   return T;
 }
 

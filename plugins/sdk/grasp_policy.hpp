@@ -55,20 +55,25 @@ struct GraspRequest {
 
 /// A grasp from above: the tcp at p_W, pointing down (R = Rz(yaw_rad) Rx(pi)), so the fingers
 /// close along the tcp's y axis, which is at yaw_rad + pi/2 about world z; leaning by tilt_rad
-/// about that axis (R Ry(tilt_rad), geometry::graspPose), which tips the top of the tool toward
-/// the tcp's -x for a positive tilt. A lean lets the gripper's body and camera pass above a
-/// wall beside what the fingers close on. The engine approaches and retreats along the tool's
-/// axis and lifts straight up; it refuses leans beyond kMaxGraspTilt_rad.
+/// about that axis, which tips the top of the tool toward the tcp's -x for a positive tilt, and
+/// then by pitch_rad about the tcp's x axis, which tips it toward the tcp's +y (R Ry(tilt_rad)
+/// Rx(pitch_rad), geometry::graspPose). A tilt lets the gripper's body and camera pass above a
+/// wall beside what the fingers close on; a pitch lifts the far end of the camera over a wall
+/// ahead of it (at the bottom of a bin). The engine approaches and retreats along the tool's
+/// axis and lifts straight up; it refuses a tool axis more than kMaxGraspTilt_rad from the
+/// vertical (geometry::leanAngle).
 struct GraspDecision {
   geometry::Vec3 p_W = geometry::Vec3::Zero();
   double yaw_rad = 0.0;
   double q_value = 0.0;  ///< the policy's value of this action
   int rotation_index = 0;
   int row = 0, col = 0;  ///< heightmap pixel
-  double tilt_rad = 0.0;  ///< 0: straight down
+  double tilt_rad = 0.0;  ///< 0 (with pitch_rad 0): straight down
+  double pitch_rad = 0.0;
 };
 
-/// The largest lean of a GraspDecision the engine executes.
+/// The largest lean of a GraspDecision the engine executes: its tool axis's angle from the
+/// vertical.
 inline constexpr double kMaxGraspTilt_rad = 0.6;
 
 class GraspPolicy {

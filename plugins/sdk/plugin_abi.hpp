@@ -11,8 +11,9 @@
 
 #include <cstdint>
 
-// 2: GraspRequest::failed; 3: GraspRequest::surroundings; 4: GraspDecision::tilt_rad.
-#define RFGRASP_PLUGIN_ABI_VERSION 4u
+// 2: GraspRequest::failed; 3: GraspRequest::surroundings; 4: GraspDecision::tilt_rad;
+// 5: GraspDecision::pitch_rad.
+#define RFGRASP_PLUGIN_ABI_VERSION 5u
 #define RFGRASP_PLUGIN_ENTRY_SYMBOL "rfgrasp_plugin_descriptor"
 
 extern "C" {

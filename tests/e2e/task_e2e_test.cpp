@@ -363,8 +363,8 @@ TEST_F(DaemonE2eTest, AGraspLeaningBeyondWhatTheEngineExecutesFailsTheTaskAndSay
   const json& t = run.task;
   ASSERT_EQ(t.value("state", ""), "failed") << t.dump(2);
   EXPECT_NE(t.value("failure_reason", "")
-                .find("its grasp leans 0.9 rad (tilt_rad); the engine "
-                      "executes leans of at most 0.6 rad"),
+                .find("its grasp leans 0.692 rad from the vertical (tilt_rad 0.5, pitch_rad "
+                      "0.5); the engine executes leans of at most 0.6 rad"),
             std::string::npos)
       << t.dump(2);
   EXPECT_EQ(t["report"]["grasp_attempts"].get<int>(), 0) << "nothing was executed";
@@ -443,7 +443,7 @@ TEST_F(BesideWallE2eTest, TheGripperLeansAwayFromAWallBesideTheTarget) {
   // The tool's top (the flange, 0.155 m up its axis from the tcp) stands off the wall's side:
   // the wall runs along x at y = 0.1385, beyond the target (y = 0.1).
   const Eigen::Vector3d p(g["p_W"][0], g["p_W"][1], g["p_W"][2]);
-  const geometry::Pose T = geometry::graspPose(p, g["yaw"].get<double>(), tilt);
+  const geometry::Pose T = geometry::graspPose(p, g["yaw"].get<double>(), {tilt});
   const Eigen::Vector3d flange = T * Eigen::Vector3d(0, 0, -0.155);
   EXPECT_LT(flange.y(), p.y() - 0.03) << g.dump();
   EXPECT_NEAR(p.y(), 0.1, 0.02) << g.dump();

@@ -132,11 +132,12 @@ Expected<GraspOutcome> SimGraspCell::execute(const plugin::GraspDecision& grasp)
   // The yaw as decided, as the engine executes it (the policy turns it by pi where only the
   // other wrist turn keeps the camera clear).
   // A leaning grasp is approached along the tool's axis, leaning from above that line on.
-  const double yaw = grasp.yaw_rad, tilt = grasp.tilt_rad;
-  const Pose at = geometry::graspPose(grasp.p_W, yaw, tilt);
+  const double yaw = grasp.yaw_rad;
+  const geometry::Lean lean{grasp.tilt_rad, grasp.pitch_rad};
+  const Pose at = geometry::graspPose(grasp.p_W, yaw, lean);
   const Pose over = geometry::backAlongTool(at, options_.approach_height_m);
   bool ok = carryTo(over.translation(), yaw).value_or(false);
-  if (ok && tilt != 0.0) ok = moveTo(over).value_or(false);
+  if (ok && (lean.tilt_rad != 0.0 || lean.pitch_rad != 0.0)) ok = moveTo(over).value_or(false);
   if (ok) ok = moveTo(at).value_or(false);
   if (!ok) {
     out.faulted = true;
@@ -145,7 +146,7 @@ Expected<GraspOutcome> SimGraspCell::execute(const plugin::GraspDecision& grasp)
     world_->closeGripper(options_.gripper_force_n, 0.1);
     const Vec3 lift(grasp.p_W.x(), grasp.p_W.y(),
                     std::max(options_.lift_height_m, grasp.p_W.z() + options_.approach_height_m));
-    if (!moveTo(geometry::graspPose(lift, yaw, tilt)).value_or(false)) {
+    if (!moveTo(geometry::graspPose(lift, yaw, lean)).value_or(false)) {
       out.note = "lift stopped";
       out.lift_blocked = true;
     }

@@ -71,5 +71,31 @@ TEST(TopDownPoseTest, PointsDownAndTurnsAboutWorldZ) {
   }
 }
 
+TEST(GraspPoseTest, ALeanTipsTheToolsTopTheWayItsDocumentSays) {
+  const Vec3 p(0.5, -0.2, 0.3);
+  const double yaw = 0.7, a = 0.4;
+  const Pose up = topDownPose(p, yaw);
+  const Vec3 x = up.linear().col(0), y = up.linear().col(1);
+  // The tool's top: a point up its axis from the tcp.
+  const auto top = [&](const Lean& lean) -> Vec3 {
+    return (backAlongTool(graspPose(p, yaw, lean), 0.1).translation() - p) / 0.1;
+  };
+  EXPECT_TRUE(top({}).isApprox(Vec3::UnitZ(), 1e-12));
+  const Vec3 tilted = top({a, 0.0}), pitched = top({0.0, a});
+  EXPECT_NEAR(tilted.dot(-x), std::sin(a), 1e-12);
+  EXPECT_NEAR(tilted.dot(y), 0.0, 1e-12);
+  EXPECT_NEAR(pitched.dot(y), std::sin(a), 1e-12);
+  EXPECT_NEAR(pitched.dot(x), 0.0, 1e-12);
+  EXPECT_NEAR(pitched.z(), std::cos(a), 1e-12);
+  // The tcp stays where it was, and the closing direction stays level under a tilt.
+  EXPECT_TRUE(graspPose(p, yaw, {a, a}).translation().isApprox(p));
+  EXPECT_NEAR(graspPose(p, yaw, {a, 0.0}).linear().col(1).z(), 0.0, 1e-12);
+  EXPECT_NEAR(yawOf(graspPose(p, yaw, {a, 0.0})), yaw, 1e-12);
+  EXPECT_NEAR(leanAngle({a, 0.0}), a, 1e-12);
+  EXPECT_NEAR(leanAngle({0.0, -a}), a, 1e-12);
+  EXPECT_NEAR(leanAngle({a, a}), std::acos(top({a, a}).z()), 1e-12);
+  EXPECT_GT(leanAngle({a, a}), a);
+}
+
 }  // namespace
 }  // namespace rfgrasp::geometry

@@ -45,7 +45,7 @@ Expected<void> ArmClearance::check(const plugin::GraspDecision& grasp) const {
       std::max(0, static_cast<int>(std::floor(options_.column_height_m / options_.step_m + 1e-9)));
   // From the top of the column down, each IK solution seeded by the one above it.
   JointVector q = options_.seed_q;
-  const Pose at = geometry::graspPose(grasp.p_W, grasp.yaw_rad, grasp.tilt_rad);
+  const Pose at = geometry::graspPose(grasp.p_W, grasp.yaw_rad, {grasp.tilt_rad, grasp.pitch_rad});
   for (int k = steps; k >= 0; --k) {
     const double dz = k * options_.step_m;
     const Pose T = geometry::backAlongTool(at, dz);

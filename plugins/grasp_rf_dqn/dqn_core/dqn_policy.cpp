@@ -306,7 +306,8 @@ Action chooseAction(const QMaps& maps, const PreparedState& state, const PolicyP
   }
   std::sort(order.begin(), order.end(),
             [](const auto& a, const auto& b) { return a.first > b.first; });
-  std::vector<std::int8_t> verdict(plane, -1);  // per pixel: -1 not checked, 0 hits, 1 clears
+  // Per pixel, for its grasps straight down: -1 not checked, 0 hits, 1 clears.
+  std::vector<std::int8_t> verdict(plane, -1);
   int checks = 0;
   Action none;
   none.q = -std::numeric_limits<float>::infinity();
@@ -314,20 +315,22 @@ Action chooseAction(const QMaps& maps, const PreparedState& state, const PolicyP
     const std::size_t pixel = i % plane;
     const Action a{static_cast<int>(i / plane), static_cast<int>(pixel / maps.size_px),
                    static_cast<int>(pixel % maps.size_px), q};
-    if (verdict[pixel] < 0) {
-      if (checks == params.arm_check_pixels) {
-        if (why != nullptr) {
-          *why = fmt::format("{} grasps checked, none clears the arm; the last: {}", checks,
-                             *why);
-        }
-        return none;
-      }
-      ++checks;
-      auto ok = arm->check(toDecision(state, a, params));
-      verdict[pixel] = ok ? 1 : 0;
-      if (!ok && why != nullptr) *why = ok.error().message;
+    const bool leaning = checked && (state.clear[i] >> 2) != 0;
+    if (!leaning && verdict[pixel] >= 0) {
+      if (verdict[pixel] == 1) return a;
+      continue;
     }
-    if (verdict[pixel] == 1) return a;
+    if (checks == params.arm_check_pixels) {
+      if (why != nullptr) {
+        *why = fmt::format("{} grasps checked, none clears the arm; the last: {}", checks, *why);
+      }
+      return none;
+    }
+    ++checks;
+    auto ok = arm->check(toDecision(state, a, params));
+    if (!leaning) verdict[pixel] = ok ? 1 : 0;
+    if (ok) return a;
+    if (why != nullptr) *why = ok.error().message;
   }
   return none;
 }
@@ -352,6 +355,7 @@ plugin::GraspDecision toDecision(const PreparedState& state, const Action& actio
   const bool camera_plus = (bits & kClearCameraPlus) || !(bits & kClearCameraMinus);
   if (!camera_plus) d.yaw_rad += M_PI;  // the other wrist turn: the camera on the other side
   d.tilt_rad = tiltOf(leanOf(bits, params.leans_rad), camera_plus);
+  d.pitch_rad = pitchRadOf(pitchOf(bits, params.leans_rad), camera_plus);
   d.q_value = action.q;
   d.rotation_index = action.rotation;
   d.row = action.row;

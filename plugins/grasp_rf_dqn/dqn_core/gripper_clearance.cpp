@@ -23,16 +23,34 @@ double graspHeight(const vision::Heightmaps& crop, int row, int col, double dept
   return std::max(static_cast<double>(top) - depth_m, min_z_m);
 }
 
-double leanOf(std::uint8_t bits, const std::vector<double>& leans_rad) {
-  const int code = bits >> 2;
+namespace {
+
+// The angle coded in three bits (0: none; 1 + 2 i + s: the i-th of leans_rad, s = 1 negated).
+double angleOfCode(int code, const std::vector<double>& leans_rad) {
   if (code == 0) return 0.0;
   const std::size_t i = static_cast<std::size_t>((code - 1) / 2);
   if (i >= leans_rad.size()) return 0.0;
   return (code - 1) % 2 == 0 ? leans_rad[i] : -leans_rad[i];
 }
 
+int codeOf(int lean_index, bool negative) { return 1 + 2 * lean_index + (negative ? 1 : 0); }
+
+}  // namespace
+
+double leanOf(std::uint8_t bits, const std::vector<double>& leans_rad) {
+  return angleOfCode((bits >> 2) & 7, leans_rad);
+}
+
 std::uint8_t withLean(std::uint8_t camera_bits, int lean_index, bool negative) {
-  return static_cast<std::uint8_t>(camera_bits | ((1 + 2 * lean_index + (negative ? 1 : 0)) << 2));
+  return static_cast<std::uint8_t>(camera_bits | (codeOf(lean_index, negative) << 2));
+}
+
+double pitchOf(std::uint8_t bits, const std::vector<double>& leans_rad) {
+  return angleOfCode((bits >> 5) & 7, leans_rad);
+}
+
+std::uint8_t withPitch(std::uint8_t camera_bits, int lean_index, bool negative) {
+  return static_cast<std::uint8_t>(camera_bits | (codeOf(lean_index, negative) << 5));
 }
 
 namespace {
@@ -40,16 +58,17 @@ namespace {
 // Odd kernel side in pixels covering `m`.
 int side(double m, double res) { return 2 * static_cast<int>(std::ceil(0.5 * m / res)) + 1; }
 
-// One part of the gripper leaning by `lean` about u (the closing direction) at the tcp: its
-// cross-section across u (c from -half_across to +half_across, h from h0 to h1 above the tcp)
-// turned so that its top moves toward +c for a positive lean. Per row offset across u (2 mm
-// cells, row 0 under the tcp), the part's lowest point above the tcp over that row.
+// One part of the gripper leaning by `lean` at the tcp, about u (the closing direction) or about
+// the axis across it: its cross-section in the plane of the lean (x from centre - half to
+// centre + half along that plane's level axis, h from h0 to h1 above the tcp) turned so that its
+// top moves toward +x for a positive lean. Per cell offset along x (2 mm cells, 0 under the
+// tcp), the part's lowest point above the tcp over that offset.
 struct LeaningPart {
-  int first_row = 0;
+  int first = 0;
   std::vector<double> lowest_m;
 };
 
-LeaningPart leaningPart(double half_across, double h0, double h1, double lean, double res) {
+LeaningPart leaningPart(double centre, double half, double h0, double h1, double lean, double res) {
   const double c = std::cos(lean), s = std::sin(lean);
   std::vector<std::pair<int, double>> samples;
   // The outline is enough: a rectangle's lowest point over any line across it lies on it.
@@ -58,13 +77,13 @@ LeaningPart leaningPart(double half_across, double h0, double h1, double lean, d
     const double X = x * c + h * s, H = -x * s + h * c;
     samples.emplace_back(static_cast<int>(std::lround(X / res)), H);
   };
-  for (double x = -half_across; x <= half_across + 1e-12; x += step) {
+  for (double x = centre - half; x <= centre + half + 1e-12; x += step) {
     add(x, h0);
     add(x, h1);
   }
   for (double h = h0; h <= h1 + 1e-12; h += step) {
-    add(-half_across, h);
-    add(half_across, h);
+    add(centre - half, h);
+    add(centre + half, h);
   }
   LeaningPart p;
   int lo = samples.front().first, hi = lo;
@@ -72,7 +91,7 @@ LeaningPart leaningPart(double half_across, double h0, double h1, double lean, d
     lo = std::min(lo, r);
     hi = std::max(hi, r);
   }
-  p.first_row = lo;
+  p.first = lo;
   p.lowest_m.assign(static_cast<std::size_t>(hi - lo + 1), std::numeric_limits<double>::infinity());
   for (const auto& [r, h] : samples) {
     double& v = p.lowest_m[static_cast<std::size_t>(r - lo)];
@@ -81,9 +100,15 @@ LeaningPart leaningPart(double half_across, double h0, double h1, double lean, d
   return p;
 }
 
-// The parts of the gripper for one lean: fingers, body and camera.
+// The parts of the gripper for one lean about u (offsets across u): fingers, body and camera.
 struct LeaningGripper {
   LeaningPart fingers, body, camera;
+};
+
+// The parts for one pitch across u (offsets along u): each finger and each side's camera apart,
+// as they stand at different distances along u.
+struct PitchedGripper {
+  LeaningPart finger_plus, finger_minus, body, camera_plus, camera_minus;
 };
 
 }  // namespace
@@ -135,19 +160,39 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
       cv::getStructuringElement(cv::MORPH_RECT, {side(g.body_along_m + m2, res), 1});
   const cv::Mat k_camera_u =
       cv::getStructuringElement(cv::MORPH_RECT, {side(g.camera_along_m + m2, res), 1});
+  // Pitching: each part over the cells of its extent across u (a 1-column max filter), column
+  // by column along u.
+  const cv::Mat k_finger_v =
+      cv::getStructuringElement(cv::MORPH_RECT, {1, side(g.finger_width_m + m2, res)});
+  const cv::Mat k_body_v =
+      cv::getStructuringElement(cv::MORPH_RECT, {1, side(g.body_across_m + m2, res)});
+  const cv::Mat k_camera_v =
+      cv::getStructuringElement(cv::MORPH_RECT, {1, side(g.camera_across_m + m2, res)});
   std::vector<LeaningGripper> leaning;  // [2 i + s]: the i-th lean, s = 1 its negative
+  std::vector<PitchedGripper> pitched;  // the same for pitches
+  const double margin = g.lateral_margin_m;
+  const double finger_off_m = 0.5 * g.open_width_m + 0.5 * g.finger_thickness_m;
+  const double body_top = g.body_above_tcp_m + g.body_height_m;
+  const double camera_top = g.camera_above_tcp_m + g.camera_height_m;
   for (const double lean : leans_rad) {
     for (const double l : {lean, -lean}) {
-      const double m = g.lateral_margin_m;
-      leaning.push_back({leaningPart(0.5 * g.finger_width_m + m, 0.0, g.body_above_tcp_m, l, res),
-                         leaningPart(0.5 * g.body_across_m + m, g.body_above_tcp_m,
-                                     g.body_above_tcp_m + g.body_height_m, l, res),
-                         leaningPart(0.5 * g.camera_across_m + m, g.camera_above_tcp_m,
-                                     g.camera_above_tcp_m + g.camera_height_m, l, res)});
+      leaning.push_back(
+          {leaningPart(0.0, 0.5 * g.finger_width_m + margin, 0.0, g.body_above_tcp_m, l, res),
+           leaningPart(0.0, 0.5 * g.body_across_m + margin, g.body_above_tcp_m, body_top, l, res),
+           leaningPart(0.0, 0.5 * g.camera_across_m + margin, g.camera_above_tcp_m, camera_top, l,
+                       res)});
+      const double finger_half = 0.5 * g.finger_thickness_m + margin;
+      const double camera_half = 0.5 * g.camera_along_m + margin;
+      pitched.push_back(
+          {leaningPart(finger_off_m, finger_half, 0.0, g.body_above_tcp_m, l, res),
+           leaningPart(-finger_off_m, finger_half, 0.0, g.body_above_tcp_m, l, res),
+           leaningPart(0.0, 0.5 * g.body_along_m + margin, g.body_above_tcp_m, body_top, l, res),
+           leaningPart(g.camera_offset_m, camera_half, g.camera_above_tcp_m, camera_top, l, res),
+           leaningPart(-g.camera_offset_m, camera_half, g.camera_above_tcp_m, camera_top, l, res)});
     }
   }
   cv::Mat rotated, rotated_known, finger_max, body_max, camera_max;
-  cv::Mat finger_u, body_u, camera_u;
+  cv::Mat finger_u, body_u, camera_u, finger_v, body_v, camera_v;
   for (int k = 0; k < kRotations; ++k) {
     const double a = rotationAngle(k);
     const double ca = std::cos(a), sa = std::sin(a);
@@ -166,6 +211,9 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
       cv::dilate(rotated, finger_u, k_finger_u);
       cv::dilate(rotated, body_u, k_body_u);
       cv::dilate(rotated, camera_u, k_camera_u);
+      cv::dilate(rotated, finger_v, k_finger_v);
+      cv::dilate(rotated, body_v, k_body_v);
+      cv::dilate(rotated, camera_v, k_camera_v);
     }
     const auto at = [&](const cv::Mat& m, double x, double y) {
       const int xi = static_cast<int>(std::lround(x)), yi = static_cast<int>(std::lround(y));
@@ -221,11 +269,19 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
         // clears where, on every row across u under it, the cells of its extent along u stay
         // below its lowest point on that row (the fingers, as straight down, by the clearance
         // above it: their tips stand in what they close on).
-        const auto part_clears = [&](const cv::Mat& m, const LeaningPart& p, double u_off,
+        const auto part_clears = [&](const cv::Mat& mx, const LeaningPart& p, double u_off,
                                      double allowance) {
           for (std::size_t j = 0; j < p.lowest_m.size(); ++j) {
-            const double y = qy + p.first_row + static_cast<int>(j);
-            if (at(m, qx + u_off, y) > zi + p.lowest_m[j] + allowance) return false;
+            const double y = qy + p.first + static_cast<int>(j);
+            if (at(mx, qx + u_off, y) > zi + p.lowest_m[j] + allowance) return false;
+          }
+          return true;
+        };
+        // The same for a pitched part, column by column along u.
+        const auto pitched_clears = [&](const cv::Mat& mx, const LeaningPart& p, double allowance) {
+          for (std::size_t j = 0; j < p.lowest_m.size(); ++j) {
+            const double x = qx + p.first + static_cast<int>(j);
+            if (at(mx, x, qy) > zi + p.lowest_m[j] + allowance) return false;
           }
           return true;
         };
@@ -240,6 +296,18 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
           if (part_clears(camera_u, lg.camera, camera_off, -clearance_m)) cam |= kClearCameraPlus;
           if (part_clears(camera_u, lg.camera, -camera_off, -clearance_m)) cam |= kClearCameraMinus;
           if (cam != 0) bits = withLean(cam, static_cast<int>(li / 2), li % 2 == 1);
+        }
+        for (std::size_t li = 0; bits == 0 && li < pitched.size(); ++li) {
+          const PitchedGripper& pg = pitched[li];
+          if (!pitched_clears(finger_v, pg.finger_plus, clearance_m) ||
+              !pitched_clears(finger_v, pg.finger_minus, clearance_m) ||
+              !pitched_clears(body_v, pg.body, -clearance_m)) {
+            continue;
+          }
+          std::uint8_t cam = 0;
+          if (pitched_clears(camera_v, pg.camera_plus, -clearance_m)) cam |= kClearCameraPlus;
+          if (pitched_clears(camera_v, pg.camera_minus, -clearance_m)) cam |= kClearCameraMinus;
+          if (cam != 0) bits = withPitch(cam, static_cast<int>(li / 2), li % 2 == 1);
         }
         out[(static_cast<std::size_t>(k) * H + r) * W + c] = bits;
       }

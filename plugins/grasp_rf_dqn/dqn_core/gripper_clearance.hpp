@@ -49,10 +49,22 @@ double leanOf(std::uint8_t bits, const std::vector<double>& leans_rad);
 /// The kClear* bits of a result with the i-th lean (negative: the lean's opposite).
 std::uint8_t withLean(std::uint8_t camera_bits, int lean_index, bool negative);
 
+/// The pitch a result's camera bits hold for (bits 5..7, coded as leanOf's), in radians about
+/// the axis across u: positive tips the tool's top toward +u, and so lowers the +u end of the
+/// gripper and lifts its -u end. A result holds a lean or a pitch, never both.
+double pitchOf(std::uint8_t bits, const std::vector<double>& leans_rad);
+/// The kClear* bits of a result with the i-th pitch (negative: its opposite).
+std::uint8_t withPitch(std::uint8_t camera_bits, int lean_index, bool negative);
+
 /// GraspDecision::tilt_rad of a lean about u with the camera on the +u side (`camera_plus`) or
 /// the -u side: the tcp's -x is the left of u in the first case, its right in the second.
 inline double tiltOf(double lean_rad, bool camera_plus) {
-  return camera_plus ? lean_rad : -lean_rad;
+  return camera_plus ? lean_rad : 0.0 - lean_rad;  // 0.0 - x: no -0 for no lean
+}
+/// GraspDecision::pitch_rad of a pitch across u (pitchOf), the camera on the +u side or the -u
+/// side: the tcp's +y is -u in the first case, +u in the second.
+inline double pitchRadOf(double pitch_rad, bool camera_plus) {
+  return camera_plus ? 0.0 - pitch_rad : pitch_rad;
 }
 
 /// What rises this far above the fingertips between the open fingers is what they would close on.
@@ -66,10 +78,14 @@ inline constexpr double kGripRise_m = 0.005;
 /// bin's wall.
 ///
 /// Where nothing clears straight down, the gripper leaning about u by each of `leans_rad` in
-/// the order given (the policy gives them smallest first), each both ways, is checked: the fingers, the body and the camera as boxes
-/// turned about u at the tcp, each over the cells under it no higher than its lowest point there.
-/// The first lean that clears is kept in the result's bits (leanOf). A lean away from a wall
-/// beside the target lifts the body and the camera over it, where straight down they hit it.
+/// the order given (the policy gives them smallest first), each both ways, is checked: the
+/// fingers, the body and the camera as boxes turned about u at the tcp, each over the cells
+/// under it no higher than its lowest point there. The first lean that clears is kept in the
+/// result's bits (leanOf). A lean away from a wall beside the target lifts the body and the
+/// camera over it, where straight down they hit it. Where no lean about u clears either, the
+/// same angles are tried as pitches, about the axis across u (pitchOf): the camera reaches
+/// 0.13 m out along u, and at the bottom of a bin its far end meets the wall ahead of it,
+/// which a pitch lifts it over.
 std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
                                       const std::vector<std::uint8_t>& mask, double depth_m,
                                       double min_z_m, double clearance_m,

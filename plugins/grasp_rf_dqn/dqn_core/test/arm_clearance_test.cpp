@@ -6,6 +6,8 @@
 
 #include "core/geometry/top_down.hpp"
 #include "plugins/grasp_rf_dqn/dqn_core/dqn_policy.hpp"
+#include "plugins/grasp_rf_dqn/dqn_core/gripper_clearance.hpp"
+#include "plugins/grasp_rf_dqn/dqn_core/q_network.hpp"
 
 namespace rfgrasp::dqn {
 namespace {
@@ -165,6 +167,50 @@ TEST(ArmClearance, OutOfReachIsUnreachable) {
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, ErrorCode::kUnreachable);
   EXPECT_NE(r.error().message.find("cannot reach"), std::string::npos) << r.error().message;
+}
+
+TEST(ChooseAction, ALeaningGraspIsCheckedByItselfWhereItsPixelFailsStraightDown) {
+  // The wall under the wrist of the grasp straight down at the map's centre pixel, and the
+  // grasp there both straight down (the best Q) and leaning 0.5 rad at every other rotation,
+  // each way in turn (lower Qs). Straight down the wrist meets the wall; the pixel is not
+  // given up for that: a leaning grasp that keeps the arm clear is chosen.
+  const std::vector<double> leans{0.5};
+  PreparedState s;
+  s.crop = flatMaps();
+  const int S = s.crop.width_px;
+  const std::size_t plane = static_cast<std::size_t>(S) * S;
+  const std::size_t pixel = s.crop.index(150, 150);
+  s.mask.assign(plane, 0);
+  s.mask[pixel] = 1;
+  s.clear.assign(kRotations * plane, 0);
+  QMaps q;
+  q.size_px = S;
+  q.q.assign(kRotations * plane, 0.0f);
+  for (int k = 0; k < kRotations; ++k) {
+    s.clear[k * plane + pixel] = k == 0 ? kClearCameraPlus : withLean(kClearCameraPlus, 0, k % 2);
+    q.q[k * plane + pixel] = 1.0f - 0.01f * static_cast<float>(k);
+  }
+  PolicyParams params;
+  params.leans_rad = leans;
+  const plugin::GraspDecision upright = toDecision(s, Action{0, 150, 150, 1.0f}, params);
+  ASSERT_EQ(upright.tilt_rad, 0.0);
+  const Vec3 wrist = wristAtGrasp(upright.p_W, params.arm);
+  raise(s.crop, Vec3(wrist.x(), wrist.y(), 0), 0.005, 0.005, static_cast<float>(wrist.z()));
+  const ArmClearance arm(cellRobot(), s.crop, params.arm);
+  ASSERT_FALSE(arm.check(upright));
+  // The first leaning grasp, in descending Q, that the arm reaches clear of the wall.
+  int expected = -1;
+  for (int k = 1; k < kRotations && expected < 0; ++k) {
+    if (arm.check(toDecision(s, Action{k, 150, 150, 0.0f}, params))) expected = k;
+  }
+  ASSERT_GE(expected, 1) << "no lean clears the wall: the test's scene is wrong";
+  std::string why;
+  const Action a = chooseAction(q, s, params, &arm, &why);
+  ASSERT_TRUE(std::isfinite(a.q)) << why;
+  EXPECT_EQ(a.rotation, expected);
+  EXPECT_EQ(a.row, 150);
+  EXPECT_EQ(a.col, 150);
+  EXPECT_NE(toDecision(s, a, params).tilt_rad, 0.0);
 }
 
 }  // namespace

@@ -225,7 +225,7 @@ TEST(GripperClearanceTest, TheDecisionLeansTheToolsTopAwayFromTheWall) {
     EXPECT_NEAR(std::abs(d.tilt_rad), std::abs(leanOf(t.clear(s.clear, k, 100, 100), leans)),
                 1e-12);
     // The flange, 0.155 m up the tool from the tcp, stands off the wall's side.
-    const geometry::Pose T = geometry::graspPose(d.p_W, d.yaw_rad, d.tilt_rad);
+    const geometry::Pose T = geometry::graspPose(d.p_W, d.yaw_rad, {d.tilt_rad, d.pitch_rad});
     const Vec3 flange = T * Vec3(0, 0, -0.155);
     EXPECT_LT(flange.y(), d.p_W.y() - 0.03) << "rotation " << k;
     EXPECT_GT(flange.z(), d.p_W.z() + 0.1) << "rotation " << k;
@@ -233,6 +233,49 @@ TEST(GripperClearanceTest, TheDecisionLeansTheToolsTopAwayFromTheWall) {
     const Vec3 camera = T * Vec3(0, -0.08, 0.03 - 0.155);
     EXPECT_LT(camera.y(), 0.23) << "rotation " << k;
   }
+}
+
+TEST(GripperClearanceTest, AtTheBottomOfABinAPitchLiftsTheCameraOverItsWall) {
+  const std::vector<double> leans{0.3, 0.5};
+  Table t;
+  // A 4 cm cube, 7 cm tall, in the middle of a bin 18 cm wide inside and 18 cm deep. Straight
+  // down the tcp is at 5 cm, the camera's underside at 17.25 cm, and it reaches 13.25 cm out
+  // along the closing direction: past the wall (9 cm out, 12.7 cm on the diagonal) whichever
+  // way the gripper turns, and leaning about the closing direction only lowers it.
+  t.box(0.18, 0.22, 0.18, 0.22, 0.07f);
+  t.box(0.10, 0.30, 0.10, 0.11, 0.18f);
+  t.box(0.10, 0.30, 0.29, 0.30, 0.18f);
+  t.box(0.10, 0.11, 0.10, 0.30, 0.18f);
+  t.box(0.29, 0.30, 0.10, 0.30, 0.18f);
+  constexpr double kMinGrip = 0.02;
+  const auto upright = clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance, kMinGrip);
+  for (int k = 0; k < kRotations; ++k) EXPECT_EQ(t.clear(upright, k, 100, 100), 0) << k;
+  PreparedState s;
+  s.crop = t.m;
+  s.mask = t.only(100, 100);
+  s.clear = clearGrasps(t.m, s.mask, kDepth, kMinZ, kClearance, kMinGrip, leans);
+  PolicyParams params;
+  params.leans_rad = leans;
+  int pitched = 0;
+  for (int k = 0; k < kRotations; ++k) {
+    const std::uint8_t bits = t.clear(s.clear, k, 100, 100);
+    if (bits == 0) continue;
+    ++pitched;
+    EXPECT_EQ(leanOf(bits, leans), 0.0) << "rotation " << k;
+    EXPECT_NE(pitchOf(bits, leans), 0.0) << "rotation " << k;
+    const plugin::GraspDecision d = toDecision(s, Action{k, 100, 100, 1.0f}, params);
+    EXPECT_EQ(d.tilt_rad, 0.0);
+    EXPECT_NEAR(std::abs(d.pitch_rad), std::abs(pitchOf(bits, leans)), 1e-12);
+    // The camera (on the tool's -y side, its underside 0.1225 m up the tool) has its far end,
+    // 0.1325 m out, above the wall's top, and the flange stays inside the bin.
+    const geometry::Pose T = geometry::graspPose(d.p_W, d.yaw_rad, {d.tilt_rad, d.pitch_rad});
+    const Vec3 far_end = T * Vec3(0, -0.1325, -0.1225);
+    EXPECT_GT(far_end.z(), 0.18 + kClearance) << "rotation " << k;
+    const Vec3 flange = T * Vec3(0, 0, -0.155);
+    EXPECT_LT((flange - Vec3(0.2, 0.2, 0.0)).head<2>().lpNorm<Eigen::Infinity>(), 0.09)
+        << "rotation " << k;
+  }
+  EXPECT_GT(pitched, 0);
 }
 
 }  // namespace
