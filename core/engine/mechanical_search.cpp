@@ -93,6 +93,9 @@ constexpr double kHeldVolumeBelow_m = 0.03;
 constexpr double kMemoryResolution_m = 0.01;
 // Frames taken with something held leave this much around what is held out of the memory.
 constexpr double kHeldViewMargin_m = 0.03;
+// Fingers closed narrower than this hold no item (the thinnest the cell handles is 3 cm across)
+// but a wall or a rim: the wall of a box the target may lie in, whose tag then rises with it.
+constexpr double kThinnestItem_m = 0.015;
 // A carry across a way partly never seen looks along it at most this often (lookAlongTheWay).
 constexpr int kWayLooks = 4;
 // A carry that met something with an item held plans again with the item hanging this much
@@ -819,8 +822,11 @@ struct MechanicalSearch::Run {
         enter(Phase::kVerifying);
         std::optional<hw::Epc> held;
         // A tag that rose with the gripper further from the fingers than a held item's can be:
-        // in or under what the fingers closed on (the box it lies in).
+        // in or under what the fingers closed on (the box it lies in). So is one that rose as
+        // a held item's would, when the fingers hold a wall (narrower than any item): the box's
+        // wall beside the target in it.
         std::optional<hw::Epc> along;
+        const bool wall_held = result.grip_width_m < kThinnestItem_m;
         std::vector<hw::Epc> candidates{target};
         for (const auto& a : also) {
           if (!placed_epcs.contains(rf::toHex(a))) candidates.push_back(a);
@@ -836,11 +842,13 @@ struct MechanicalSearch::Run {
           }
           if (cycles.size() < 2) continue;
           auto v = e.localizer_.verifyHeld(cycles, e.config_.verification);
-          if (v && v->in_hand) {
+          if (v && v->in_hand && !wall_held) {
             held = c;
             break;
           }
-          if (!along) {
+          if (!along && v && v->in_hand) {
+            along = c;
+          } else if (!along) {
             rf::GraspVerificationConfig wide = e.config_.verification;
             wide.hold_volume_E = heldVolume_E();
             if (auto w = e.localizer_.verifyHeld(cycles, wide); w && w->in_hand) along = c;
@@ -921,6 +929,7 @@ struct MechanicalSearch::Run {
     std::string note;  ///< non-empty: nothing held (why)
     bool immovable = false;  ///< the lift was stopped: the fingers closed on something fixed
     std::vector<rf::HeldCycle> cycles;
+    double grip_width_m = 0.0;  ///< the fingers' opening on what they hold
   };
 
   static constexpr const char* kLiftResisted =
@@ -1053,6 +1062,7 @@ struct MechanicalSearch::Run {
     if (!state->object_detected) {
       g.note = "the gripper closed on nothing";
     } else {
+      g.grip_width_m = state->width_m;
       held_hang_m = std::max(0.0, z0 - e.config_.table_height_m);
       held_radius_m = std::clamp(reach + kHeldRadiusMargin_m, kHeldRadiusMin_m, kHeldRadiusMax_m);
     }

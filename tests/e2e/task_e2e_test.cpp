@@ -415,6 +415,42 @@ TEST_F(InBoxE2eTest, WhatRisesWithTheTargetInItIsPutBackNotSetAside) {
   expectIdleWithoutFault(*daemon_);
 }
 
+// The in-low-box scenario: a tall target beside the near wall of a low open box.
+constexpr char kInLowBoxScene[] = "in-low-box.yaml";
+using InLowBoxE2eTest = ScenarioE2eTest<kInLowBoxScene>;
+
+TEST_F(InLowBoxE2eTest, ATagAsNearTheFingersAsAHeldOnesButAWallBetweenThemIsNotHeld) {
+  // A policy that grasps the wall of the low box beside the target: the box comes up, and the
+  // target's tag rises with the gripper within the volume where a held item's tag lies. The
+  // fingers hold 6 mm of cardboard, narrower than any item: the target is not taken for held
+  // (and carried off in its box), the box is put back, and the policy, shown that grasp as not
+  // to be repeated, refuses.
+  const std::string target = "3034257BF400B7800000002F";  // in-low-box.yaml's target
+  TaskRun run;
+  ASSERT_NO_FATAL_FAILURE(
+      run = retrieveWithPolicy(*daemon_, "libtest_grasp_low_box_wall.so", 2, target));
+  const json& t = run.task;
+  ASSERT_EQ(t.value("state", ""), "failed") << t.dump(2);
+  EXPECT_NE(t.value("failure_reason", "").find("test: shown 1 immovable grasps of 1"),
+            std::string::npos)
+      << t.dump(2);
+  EXPECT_EQ(t["report"]["grasps_lifted"].get<int>(), 1) << t.dump(2);
+  EXPECT_EQ(t["report"]["grasp_successes"].get<int>(), 0) << t.dump(2);
+  int along = 0;
+  for (const auto& e : run.events) {
+    if (e.type == "cell.fault") ADD_FAILURE() << "a cell fault: " << e.data;
+    if (e.type == "task.set_aside" || e.type == "task.grasp_success") {
+      ADD_FAILURE() << e.type << ": " << e.data;
+    }
+    if (e.type == "task.lifted_with_other") {
+      ++along;
+      EXPECT_EQ(eventData(e).value("epc", ""), target) << e.data;
+    }
+  }
+  EXPECT_EQ(along, 1);
+  expectIdleWithoutFault(*daemon_);
+}
+
 // The beside-wall scenario: a slim target 1 cm from a fixed wall 20 cm tall.
 constexpr char kBesideWallScene[] = "beside-wall.yaml";
 using BesideWallE2eTest = ScenarioE2eTest<kBesideWallScene>;

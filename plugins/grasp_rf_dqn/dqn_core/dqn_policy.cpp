@@ -6,8 +6,10 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <unordered_map>
 
 #include "core/config/yaml_reader.hpp"
+#include "core/geometry/top_down.hpp"
 #include "core/vision/projection.hpp"
 #include "plugins/grasp_rf_dqn/dqn_core/container_check.hpp"
 #include "plugins/grasp_rf_dqn/dqn_core/gripper_clearance.hpp"
@@ -306,29 +308,46 @@ Action chooseAction(const QMaps& maps, const PreparedState& state, const PolicyP
   }
   std::sort(order.begin(), order.end(),
             [](const auto& a, const auto& b) { return a.first > b.first; });
-  // Per pixel, for its grasps straight down: -1 not checked, 0 hits, 1 clears.
-  std::vector<std::int8_t> verdict(plane, -1);
-  int checks = 0;
+  // The arm's links but the last are placed by the tcp and the tool's axis alone (a turn about
+  // the axis is the last joint's, and that link is round about it): one verdict per pixel and
+  // way the axis leans, the axis's horizontal part to 0.01. Straight down, per pixel.
+  std::unordered_map<std::uint64_t, bool> verdict;
+  const auto wayOf = [&](std::size_t pixel, const plugin::GraspDecision& d) {
+    const geometry::Pose T = geometry::graspPose(d.p_W, d.yaw_rad, {d.tilt_rad, d.pitch_rad});
+    const geometry::Vec3 up = -T.linear().col(2);
+    const auto bin = [](double v) {
+      return static_cast<std::uint64_t>(std::lround(100.0 * v) + 128);
+    };
+    return (static_cast<std::uint64_t>(pixel) << 16) | (bin(up.x()) << 8) | bin(up.y());
+  };
+  int checks = 0, leaning_checks = 0;
   Action none;
   none.q = -std::numeric_limits<float>::infinity();
   for (const auto& [q, i] : order) {
     const std::size_t pixel = i % plane;
     const Action a{static_cast<int>(i / plane), static_cast<int>(pixel / maps.size_px),
                    static_cast<int>(pixel % maps.size_px), q};
-    const bool leaning = checked && (state.clear[i] >> 2) != 0;
-    if (!leaning && verdict[pixel] >= 0) {
-      if (verdict[pixel] == 1) return a;
+    const plugin::GraspDecision d = toDecision(state, a, params);
+    const std::uint64_t way = wayOf(pixel, d);
+    if (const auto known = verdict.find(way); known != verdict.end()) {
+      if (known->second) return a;
       continue;
     }
-    if (checks == params.arm_check_pixels) {
+    // Each kind has its budget: the leaning grasps at a wall's foot are many, and where they
+    // all hit they are not to crowd out the pixels straight down (nor those the others).
+    const bool leaning = d.tilt_rad != 0.0 || d.pitch_rad != 0.0;
+    int& used = leaning ? leaning_checks : checks;
+    if (used == params.arm_check_pixels) {
+      if (checks + leaning_checks < 2 * params.arm_check_pixels) continue;
       if (why != nullptr) {
-        *why = fmt::format("{} grasps checked, none clears the arm; the last: {}", checks, *why);
+        *why = fmt::format("{} grasps checked, none clears the arm; the last: {}",
+                           checks + leaning_checks, *why);
       }
       return none;
     }
-    ++checks;
-    auto ok = arm->check(toDecision(state, a, params));
-    if (!leaning) verdict[pixel] = ok ? 1 : 0;
+    ++used;
+    auto ok = arm->check(d);
+    verdict.emplace(way, ok.has_value());
     if (ok) return a;
     if (why != nullptr) *why = ok.error().message;
   }

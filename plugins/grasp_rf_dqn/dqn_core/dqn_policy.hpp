@@ -47,8 +47,8 @@ struct PolicyParams {
   /// the way down (arm_clearance.hpp; needs the robot model of GraspContext).
   bool arm_check = true;
   ArmCheckOptions arm;
-  /// Arm checks before the policy gives up (chooseAction: a pixel's grasps straight down count
-  /// once, each leaning grasp by itself).
+  /// Arm checks before the policy gives up (chooseAction): this many pixels straight down, and
+  /// this many leaning grasps.
   int arm_check_pixels = 96;
   /// Grasps of the request's `failed` record are not chosen again: no candidate within this
   /// horizontal distance of one, while the surface there is within tried_change_m of what it
@@ -120,11 +120,11 @@ Action bestAction(const QMaps& maps, const std::vector<std::uint8_t>& mask);
 /// among the grasps that clear the heightmap; q is -infinity when there is none.
 Action bestAction(const QMaps& maps, const PreparedState& state);
 /// The best action of a state (as bestAction) whose grasp the arm also reaches clear of the
-/// heightmap: candidates in descending Q, at most params.arm_check_pixels checks. Straight down,
-/// each pixel is checked once (the wrist links' place does not depend on the yaw); a leaning
-/// grasp (a tilt or a pitch, gripper_clearance.hpp) puts them elsewhere for every rotation and
-/// way of leaning, and is checked by itself. Without `arm` it is bestAction. q is -infinity when
-/// none passes; `why` then says what stopped the last one.
+/// heightmap: candidates in descending Q, each pixel checked once per way the tool's axis leans
+/// (the links' place does not depend on the yaw about it): once straight down, and once for each
+/// direction and angle of a leaning grasp (a tilt or a pitch, gripper_clearance.hpp); at most
+/// params.arm_check_pixels checks straight down and as many leaning. Without `arm` it is
+/// bestAction. q is -infinity when none passes; `why` then says what stopped the last one.
 Action chooseAction(const QMaps& maps, const PreparedState& state, const PolicyParams& params,
                     const ArmClearance* arm, std::string* why = nullptr);
 /// max Q over the state's actions as bestAction chooses them (the future value of a state).
