@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <unordered_map>
 
 #include "core/config/yaml_reader.hpp"
@@ -321,35 +322,49 @@ Action chooseAction(const QMaps& maps, const PreparedState& state, const PolicyP
     return (static_cast<std::uint64_t>(pixel) << 16) | (bin(up.x()) << 8) | bin(up.y());
   };
   int checks = 0, leaning_checks = 0;
+  // 1: the action clears the arm; 0: it does not; -1: the budget of its kind is spent.
+  const auto clears = [&](const Action& a) -> int {
+    const plugin::GraspDecision d = toDecision(state, a, params);
+    const std::uint64_t way = wayOf(static_cast<std::size_t>(a.row) * maps.size_px + a.col, d);
+    if (const auto known = verdict.find(way); known != verdict.end()) return known->second;
+    // Each kind has its budget: the leaning grasps at a wall's foot are many, and where they
+    // all hit they are not to crowd out the pixels straight down (nor those the others).
+    int& used = d.tilt_rad != 0.0 || d.pitch_rad != 0.0 ? leaning_checks : checks;
+    if (used == params.arm_check_pixels) return -1;
+    ++used;
+    auto ok = arm->check(d);
+    verdict.emplace(way, ok.has_value());
+    if (!ok && why != nullptr) *why = ok.error().message;
+    return ok ? 1 : 0;
+  };
+  std::optional<LeaningClearance> leaning;
   Action none;
   none.q = -std::numeric_limits<float>::infinity();
   for (const auto& [q, i] : order) {
     const std::size_t pixel = i % plane;
     const Action a{static_cast<int>(i / plane), static_cast<int>(pixel / maps.size_px),
                    static_cast<int>(pixel % maps.size_px), q};
-    const plugin::GraspDecision d = toDecision(state, a, params);
-    const std::uint64_t way = wayOf(pixel, d);
-    if (const auto known = verdict.find(way); known != verdict.end()) {
-      if (known->second) return a;
-      continue;
+    const int verdict_a = clears(a);
+    if (verdict_a == 1) return a;
+    // Straight down the gripper clears and the arm does not: the leans the gripper clears too.
+    if (verdict_a == 0 && checked && (state.clear[i] >> 2) == 0 && !params.leans_rad.empty()) {
+      if (!leaning) {
+        leaning.emplace(state.crop, params.grasp_depth_m, params.min_tcp_z_m,
+                        params.collision_clearance_m, params.leans_rad);
+      }
+      for (const std::uint8_t bits : leaning->leans(a.rotation, a.row, a.col)) {
+        Action leant = a;
+        leant.lean_bits = bits;
+        if (clears(leant) == 1) return leant;
+      }
     }
-    // Each kind has its budget: the leaning grasps at a wall's foot are many, and where they
-    // all hit they are not to crowd out the pixels straight down (nor those the others).
-    const bool leaning = d.tilt_rad != 0.0 || d.pitch_rad != 0.0;
-    int& used = leaning ? leaning_checks : checks;
-    if (used == params.arm_check_pixels) {
-      if (checks + leaning_checks < 2 * params.arm_check_pixels) continue;
+    if (checks + leaning_checks == 2 * params.arm_check_pixels) {
       if (why != nullptr) {
         *why = fmt::format("{} grasps checked, none clears the arm; the last: {}",
                            checks + leaning_checks, *why);
       }
       return none;
     }
-    ++used;
-    auto ok = arm->check(d);
-    verdict.emplace(way, ok.has_value());
-    if (ok) return a;
-    if (why != nullptr) *why = ok.error().message;
   }
   return none;
 }
@@ -370,7 +385,8 @@ plugin::GraspDecision toDecision(const PreparedState& state, const Action& actio
   const std::size_t i =
       (static_cast<std::size_t>(action.rotation) * m.height_px + action.row) * m.width_px +
       action.col;
-  const std::uint8_t bits = i < state.clear.size() ? state.clear[i] : 0;
+  const std::uint8_t bits =
+      action.lean_bits != 0 ? action.lean_bits : (i < state.clear.size() ? state.clear[i] : 0);
   const bool camera_plus = (bits & kClearCameraPlus) || !(bits & kClearCameraMinus);
   if (!camera_plus) d.yaw_rad += M_PI;  // the other wrist turn: the camera on the other side
   d.tilt_rad = tiltOf(leanOf(bits, params.leans_rad), camera_plus);

@@ -112,6 +112,9 @@ Expected<Focus> focusFor(AttentionKind kind, const plugin::GraspRequest& request
 struct Action {
   int rotation = 0, row = 0, col = 0;
   float q = 0.0f;
+  /// Non-zero: the clearance bits (gripper_clearance.hpp) of a lean the grasp clears in too,
+  /// taken instead of the state's (chooseAction, where the arm does not clear it upright).
+  std::uint8_t lean_bits = 0;
 };
 
 /// The best pixel and rotation within the mask.
@@ -123,8 +126,10 @@ Action bestAction(const QMaps& maps, const PreparedState& state);
 /// heightmap: candidates in descending Q, each pixel checked once per way the tool's axis leans
 /// (the links' place does not depend on the yaw about it): once straight down, and once for each
 /// direction and angle of a leaning grasp (a tilt or a pitch, gripper_clearance.hpp); at most
-/// params.arm_check_pixels checks straight down and as many leaning. Without `arm` it is
-/// bestAction. q is -infinity when none passes; `why` then says what stopped the last one.
+/// params.arm_check_pixels checks straight down and as many leaning. A grasp that clears the
+/// gripper straight down but not the arm is tried in each lean its gripper clears too
+/// (LeaningClearance; Action::lean_bits). Without `arm` it is bestAction. q is -infinity when
+/// none passes; `why` then says what stopped the last one.
 Action chooseAction(const QMaps& maps, const PreparedState& state, const PolicyParams& params,
                     const ArmClearance* arm, std::string* why = nullptr);
 /// max Q over the state's actions as bestAction chooses them (the future value of a state).

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <utility>
 
 #include "plugins/grasp_rf_dqn/dqn_core/q_network.hpp"
@@ -113,6 +114,195 @@ struct PitchedGripper {
 
 }  // namespace
 
+// The gripper's parts for every lean and pitch, and the 1-row and 1-column max filters they are
+// checked over, for a crop rotated so that the closing direction runs along +col.
+struct LeaningCheck {
+  const GripperFootprint g;
+  const double res, clearance_m;
+  std::vector<LeaningGripper> leaning;  // [2 i + s]: the i-th lean, s = 1 its negative
+  std::vector<PitchedGripper> pitched;  // the same for pitches
+  cv::Mat k_finger_u, k_body_u, k_camera_u, k_finger_v, k_body_v, k_camera_v;
+  double finger_off, camera_off;  // px along u
+
+  LeaningCheck(const GripperFootprint& gripper, double resolution_m, double clearance,
+               const std::vector<double>& leans_rad)
+      : g(gripper), res(resolution_m), clearance_m(clearance) {
+    const double m = g.lateral_margin_m, m2 = 2.0 * m;
+    // Leaning: each part over the cells of its extent along u (a 1-row max filter), row by
+    // row across u; pitching: over those of its extent across u, column by column along u.
+    const auto rect = [](cv::Point size) {
+      return cv::getStructuringElement(cv::MORPH_RECT, size);
+    };
+    k_finger_u = rect({side(g.finger_thickness_m + m2, res), 1});
+    k_body_u = rect({side(g.body_along_m + m2, res), 1});
+    k_camera_u = rect({side(g.camera_along_m + m2, res), 1});
+    k_finger_v = rect({1, side(g.finger_width_m + m2, res)});
+    k_body_v = rect({1, side(g.body_across_m + m2, res)});
+    k_camera_v = rect({1, side(g.camera_across_m + m2, res)});
+    const double finger_off_m = 0.5 * g.open_width_m + 0.5 * g.finger_thickness_m;
+    finger_off = finger_off_m / res;
+    camera_off = g.camera_offset_m / res;
+    const double body_top = g.body_above_tcp_m + g.body_height_m;
+    const double camera_top = g.camera_above_tcp_m + g.camera_height_m;
+    const double finger_half = 0.5 * g.finger_thickness_m + m;
+    const double camera_half = 0.5 * g.camera_along_m + m;
+    for (const double lean : leans_rad) {
+      for (const double l : {lean, -lean}) {
+        leaning.push_back(
+            {leaningPart(0.0, 0.5 * g.finger_width_m + m, 0.0, g.body_above_tcp_m, l, res),
+             leaningPart(0.0, 0.5 * g.body_across_m + m, g.body_above_tcp_m, body_top, l, res),
+             leaningPart(0.0, 0.5 * g.camera_across_m + m, g.camera_above_tcp_m, camera_top, l,
+                         res)});
+        pitched.push_back(
+            {leaningPart(finger_off_m, finger_half, 0.0, g.body_above_tcp_m, l, res),
+             leaningPart(-finger_off_m, finger_half, 0.0, g.body_above_tcp_m, l, res),
+             leaningPart(0.0, 0.5 * g.body_along_m + m, g.body_above_tcp_m, body_top, l, res),
+             leaningPart(g.camera_offset_m, camera_half, g.camera_above_tcp_m, camera_top, l, res),
+             leaningPart(-g.camera_offset_m, camera_half, g.camera_above_tcp_m, camera_top, l,
+                         res)});
+      }
+    }
+  }
+
+  [[nodiscard]] bool empty() const { return leaning.empty(); }
+
+  // The filtered images of one rotated crop.
+  struct Images {
+    cv::Mat finger_u, body_u, camera_u, finger_v, body_v, camera_v;
+  };
+  [[nodiscard]] Images filter(const cv::Mat& rotated) const {
+    Images im;
+    cv::dilate(rotated, im.finger_u, k_finger_u);
+    cv::dilate(rotated, im.body_u, k_body_u);
+    cv::dilate(rotated, im.camera_u, k_camera_u);
+    cv::dilate(rotated, im.finger_v, k_finger_v);
+    cv::dilate(rotated, im.body_v, k_body_v);
+    cv::dilate(rotated, im.camera_v, k_camera_v);
+    return im;
+  }
+
+  // The leans in which the grasp with its tcp at (qx, qy) of the rotated crop, zi above the
+  // table, clears: tilts in order, then pitches, each as clearGrasps' bits; only the first
+  // unless `all`. A part clears where, on every line across the lean's axis under it, the
+  // cells of its extent along that axis stay below its lowest point on that line (the fingers,
+  // as straight down, by the clearance above it: their tips stand in what they close on).
+  std::vector<std::uint8_t> leans(const Images& im, double qx, double qy, double zi,
+                                  bool all) const {
+    const int W = im.finger_u.cols, H = im.finger_u.rows;
+    const auto at = [&](const cv::Mat& mx, double x, double y) {
+      const int xi = static_cast<int>(std::lround(x)), yi = static_cast<int>(std::lround(y));
+      if (xi < 0 || yi < 0 || xi >= W || yi >= H) return 0.0f;  // beyond the crop: the table
+      return mx.at<float>(yi, xi);
+    };
+    const auto leaning_clears = [&](const cv::Mat& mx, const LeaningPart& p, double u_off,
+                                    double allowance) {
+      for (std::size_t j = 0; j < p.lowest_m.size(); ++j) {
+        const double y = qy + p.first + static_cast<int>(j);
+        if (at(mx, qx + u_off, y) > zi + p.lowest_m[j] + allowance) return false;
+      }
+      return true;
+    };
+    const auto pitched_clears = [&](const cv::Mat& mx, const LeaningPart& p, double allowance) {
+      for (std::size_t j = 0; j < p.lowest_m.size(); ++j) {
+        const double x = qx + p.first + static_cast<int>(j);
+        if (at(mx, x, qy) > zi + p.lowest_m[j] + allowance) return false;
+      }
+      return true;
+    };
+    std::vector<std::uint8_t> out;
+    for (std::size_t li = 0; li < leaning.size() && (all || out.empty()); ++li) {
+      const LeaningGripper& lg = leaning[li];
+      if (!leaning_clears(im.finger_u, lg.fingers, finger_off, clearance_m) ||
+          !leaning_clears(im.finger_u, lg.fingers, -finger_off, clearance_m) ||
+          !leaning_clears(im.body_u, lg.body, 0.0, -clearance_m)) {
+        continue;
+      }
+      std::uint8_t cam = 0;
+      if (leaning_clears(im.camera_u, lg.camera, camera_off, -clearance_m)) cam |= kClearCameraPlus;
+      if (leaning_clears(im.camera_u, lg.camera, -camera_off, -clearance_m)) {
+        cam |= kClearCameraMinus;
+      }
+      if (cam != 0) out.push_back(withLean(cam, static_cast<int>(li / 2), li % 2 == 1));
+    }
+    for (std::size_t li = 0; li < pitched.size() && (all || out.empty()); ++li) {
+      const PitchedGripper& pg = pitched[li];
+      if (!pitched_clears(im.finger_v, pg.finger_plus, clearance_m) ||
+          !pitched_clears(im.finger_v, pg.finger_minus, clearance_m) ||
+          !pitched_clears(im.body_v, pg.body, -clearance_m)) {
+        continue;
+      }
+      std::uint8_t cam = 0;
+      if (pitched_clears(im.camera_v, pg.camera_plus, -clearance_m)) cam |= kClearCameraPlus;
+      if (pitched_clears(im.camera_v, pg.camera_minus, -clearance_m)) cam |= kClearCameraMinus;
+      if (cam != 0) out.push_back(withPitch(cam, static_cast<int>(li / 2), li % 2 == 1));
+    }
+    return out;
+  }
+};
+
+namespace {
+
+// The crop's heights rotated by rotation k about its centre (nearest cell), so that the
+// closing direction runs along +col; and the pixel (r, c) there.
+struct Rotation {
+  cv::Matx23d M;
+  double ca, sa, cx, cy;
+  Rotation(int k, int W, int H)
+      : ca(std::cos(rotationAngle(k))),
+        sa(std::sin(rotationAngle(k))),
+        cx(0.5 * (W - 1)),
+        cy(0.5 * (H - 1)) {
+    // Destination pixel q samples the source at centre + R(a) (q - centre).
+    M = cv::Matx23d(ca, -sa, cx - ca * cx + sa * cy, sa, ca, cy - sa * cx - ca * cy);
+  }
+  void warp(const cv::Mat& src, cv::Mat& dst) const {
+    cv::warpAffine(src, dst, M, src.size(), cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
+                   cv::BORDER_CONSTANT, cv::Scalar(0));
+  }
+  // The pixel in the rotated image: R(a)^T (p - centre) + centre.
+  [[nodiscard]] std::pair<double, double> of(int r, int c) const {
+    const double dx = c - cx, dy = r - cy;
+    return {ca * dx + sa * dy + cx, -sa * dx + ca * dy + cy};
+  }
+};
+
+}  // namespace
+
+struct LeaningClearance::Impl {
+  const vision::Heightmaps& crop;
+  double depth_m, min_z_m;
+  LeaningCheck check;
+  std::vector<std::optional<LeaningCheck::Images>> images;  // per rotation, made when asked
+};
+
+LeaningClearance::LeaningClearance(const vision::Heightmaps& crop, double depth_m, double min_z_m,
+                                   double clearance_m, const std::vector<double>& leans_rad,
+                                   const GripperFootprint& gripper)
+    : impl_(std::make_unique<Impl>(Impl{
+          crop, depth_m, min_z_m, LeaningCheck(gripper, crop.resolution_m, clearance_m, leans_rad),
+          std::vector<std::optional<LeaningCheck::Images>>(kRotations)})) {}
+
+LeaningClearance::~LeaningClearance() = default;
+
+std::vector<std::uint8_t> LeaningClearance::leans(int rotation, int row, int col) {
+  Impl& m = *impl_;
+  const int H = m.crop.height_px, W = m.crop.width_px;
+  if (m.check.empty() || rotation < 0 || rotation >= kRotations || row < 0 || col < 0 || row >= H ||
+      col >= W) {
+    return {};
+  }
+  const Rotation rot(rotation, W, H);
+  auto& im = m.images[static_cast<std::size_t>(rotation)];
+  if (!im) {
+    const cv::Mat height(H, W, CV_32F, const_cast<float*>(m.crop.height_m.data()));
+    cv::Mat rotated;
+    rot.warp(height, rotated);
+    im = m.check.filter(rotated);
+  }
+  const auto [qx, qy] = rot.of(row, col);
+  return m.check.leans(*im, qx, qy, graspHeight(m.crop, row, col, m.depth_m, m.min_z_m), true);
+}
+
 std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
                                       const std::vector<std::uint8_t>& mask, double depth_m,
                                       double min_z_m, double clearance_m, double min_grip_width_m,
@@ -139,7 +329,6 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
       cv::MORPH_RECT, {side(g.camera_along_m + m2, res), side(g.camera_across_m + m2, res)});
   const double finger_off = (0.5 * g.open_width_m + 0.5 * g.finger_thickness_m) / res;
   const double camera_off = g.camera_offset_m / res;
-  const double cx = 0.5 * (W - 1), cy = 0.5 * (H - 1);
   // Between the open fingers' inner faces, across the fingers' width: what they close on.
   const int span = static_cast<int>(std::floor(0.5 * g.open_width_m / res));
   const int half_width = static_cast<int>(std::floor(0.5 * g.finger_width_m / res));
@@ -152,69 +341,17 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
   } else {
     known_src = cv::Mat(H, W, CV_8U, cv::Scalar(1));
   }
-  // Leaning: each part over the cells of its extent along u (a 1-row max filter), row by row
-  // across u.
-  const cv::Mat k_finger_u =
-      cv::getStructuringElement(cv::MORPH_RECT, {side(g.finger_thickness_m + m2, res), 1});
-  const cv::Mat k_body_u =
-      cv::getStructuringElement(cv::MORPH_RECT, {side(g.body_along_m + m2, res), 1});
-  const cv::Mat k_camera_u =
-      cv::getStructuringElement(cv::MORPH_RECT, {side(g.camera_along_m + m2, res), 1});
-  // Pitching: each part over the cells of its extent across u (a 1-column max filter), column
-  // by column along u.
-  const cv::Mat k_finger_v =
-      cv::getStructuringElement(cv::MORPH_RECT, {1, side(g.finger_width_m + m2, res)});
-  const cv::Mat k_body_v =
-      cv::getStructuringElement(cv::MORPH_RECT, {1, side(g.body_across_m + m2, res)});
-  const cv::Mat k_camera_v =
-      cv::getStructuringElement(cv::MORPH_RECT, {1, side(g.camera_across_m + m2, res)});
-  std::vector<LeaningGripper> leaning;  // [2 i + s]: the i-th lean, s = 1 its negative
-  std::vector<PitchedGripper> pitched;  // the same for pitches
-  const double margin = g.lateral_margin_m;
-  const double finger_off_m = 0.5 * g.open_width_m + 0.5 * g.finger_thickness_m;
-  const double body_top = g.body_above_tcp_m + g.body_height_m;
-  const double camera_top = g.camera_above_tcp_m + g.camera_height_m;
-  for (const double lean : leans_rad) {
-    for (const double l : {lean, -lean}) {
-      leaning.push_back(
-          {leaningPart(0.0, 0.5 * g.finger_width_m + margin, 0.0, g.body_above_tcp_m, l, res),
-           leaningPart(0.0, 0.5 * g.body_across_m + margin, g.body_above_tcp_m, body_top, l, res),
-           leaningPart(0.0, 0.5 * g.camera_across_m + margin, g.camera_above_tcp_m, camera_top, l,
-                       res)});
-      const double finger_half = 0.5 * g.finger_thickness_m + margin;
-      const double camera_half = 0.5 * g.camera_along_m + margin;
-      pitched.push_back(
-          {leaningPart(finger_off_m, finger_half, 0.0, g.body_above_tcp_m, l, res),
-           leaningPart(-finger_off_m, finger_half, 0.0, g.body_above_tcp_m, l, res),
-           leaningPart(0.0, 0.5 * g.body_along_m + margin, g.body_above_tcp_m, body_top, l, res),
-           leaningPart(g.camera_offset_m, camera_half, g.camera_above_tcp_m, camera_top, l, res),
-           leaningPart(-g.camera_offset_m, camera_half, g.camera_above_tcp_m, camera_top, l, res)});
-    }
-  }
+  const LeaningCheck leaning(g, res, clearance_m, leans_rad);
   cv::Mat rotated, rotated_known, finger_max, body_max, camera_max;
-  cv::Mat finger_u, body_u, camera_u, finger_v, body_v, camera_v;
+  LeaningCheck::Images leaning_images;
   for (int k = 0; k < kRotations; ++k) {
-    const double a = rotationAngle(k);
-    const double ca = std::cos(a), sa = std::sin(a);
-    // Destination pixel q samples the source at centre + R(a) (q - centre).
-    const cv::Matx23d M(ca, -sa, cx - ca * cx + sa * cy, sa, ca, cy - sa * cx - ca * cy);
-    cv::warpAffine(height, rotated, M, height.size(), cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
-                   cv::BORDER_CONSTANT, cv::Scalar(0));
-    if (min_grip_width_m > 0.0) {
-      cv::warpAffine(known_src, rotated_known, M, height.size(),
-                     cv::INTER_NEAREST | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT, cv::Scalar(0));
-    }
+    const Rotation rot(k, W, H);
+    rot.warp(height, rotated);
+    if (min_grip_width_m > 0.0) rot.warp(known_src, rotated_known);
     cv::dilate(rotated, finger_max, k_finger);
     cv::dilate(rotated, body_max, k_body);
     cv::dilate(rotated, camera_max, k_camera);
-    if (!leaning.empty()) {
-      cv::dilate(rotated, finger_u, k_finger_u);
-      cv::dilate(rotated, body_u, k_body_u);
-      cv::dilate(rotated, camera_u, k_camera_u);
-      cv::dilate(rotated, finger_v, k_finger_v);
-      cv::dilate(rotated, body_v, k_body_v);
-      cv::dilate(rotated, camera_v, k_camera_v);
-    }
+    if (!leaning.empty()) leaning_images = leaning.filter(rotated);
     const auto at = [&](const cv::Mat& m, double x, double y) {
       const int xi = static_cast<int>(std::lround(x)), yi = static_cast<int>(std::lround(y));
       if (xi < 0 || yi < 0 || xi >= W || yi >= H) return 0.0f;  // beyond the crop: the table
@@ -224,9 +361,7 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
       for (int c = 0; c < W; ++c) {
         const std::size_t i = crop.index(r, c);
         if (!mask[i]) continue;
-        // The pixel in the rotated image: R(a)^T (p - centre) + centre.
-        const double dx = c - cx, dy = r - cy;
-        const double qx = ca * dx + sa * dy + cx, qy = -sa * dx + ca * dy + cy;
+        const auto [qx, qy] = rot.of(r, c);
         const double zi = z[i];
         const bool fingers = std::max(at(finger_max, qx + finger_off, qy),
                                       at(finger_max, qx - finger_off, qy)) <= zi + clearance_m;
@@ -265,49 +400,11 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
         }
         if (!grips) continue;
         std::uint8_t bits = upright;
-        // Straight down hits something: the leans in the order given, each both ways. A part
-        // clears where, on every row across u under it, the cells of its extent along u stay
-        // below its lowest point on that row (the fingers, as straight down, by the clearance
-        // above it: their tips stand in what they close on).
-        const auto part_clears = [&](const cv::Mat& mx, const LeaningPart& p, double u_off,
-                                     double allowance) {
-          for (std::size_t j = 0; j < p.lowest_m.size(); ++j) {
-            const double y = qy + p.first + static_cast<int>(j);
-            if (at(mx, qx + u_off, y) > zi + p.lowest_m[j] + allowance) return false;
-          }
-          return true;
-        };
-        // The same for a pitched part, column by column along u.
-        const auto pitched_clears = [&](const cv::Mat& mx, const LeaningPart& p, double allowance) {
-          for (std::size_t j = 0; j < p.lowest_m.size(); ++j) {
-            const double x = qx + p.first + static_cast<int>(j);
-            if (at(mx, x, qy) > zi + p.lowest_m[j] + allowance) return false;
-          }
-          return true;
-        };
-        for (std::size_t li = 0; bits == 0 && li < leaning.size(); ++li) {
-          const LeaningGripper& lg = leaning[li];
-          if (!part_clears(finger_u, lg.fingers, finger_off, clearance_m) ||
-              !part_clears(finger_u, lg.fingers, -finger_off, clearance_m) ||
-              !part_clears(body_u, lg.body, 0.0, -clearance_m)) {
-            continue;
-          }
-          std::uint8_t cam = 0;
-          if (part_clears(camera_u, lg.camera, camera_off, -clearance_m)) cam |= kClearCameraPlus;
-          if (part_clears(camera_u, lg.camera, -camera_off, -clearance_m)) cam |= kClearCameraMinus;
-          if (cam != 0) bits = withLean(cam, static_cast<int>(li / 2), li % 2 == 1);
-        }
-        for (std::size_t li = 0; bits == 0 && li < pitched.size(); ++li) {
-          const PitchedGripper& pg = pitched[li];
-          if (!pitched_clears(finger_v, pg.finger_plus, clearance_m) ||
-              !pitched_clears(finger_v, pg.finger_minus, clearance_m) ||
-              !pitched_clears(body_v, pg.body, -clearance_m)) {
-            continue;
-          }
-          std::uint8_t cam = 0;
-          if (pitched_clears(camera_v, pg.camera_plus, -clearance_m)) cam |= kClearCameraPlus;
-          if (pitched_clears(camera_v, pg.camera_minus, -clearance_m)) cam |= kClearCameraMinus;
-          if (cam != 0) bits = withPitch(cam, static_cast<int>(li / 2), li % 2 == 1);
+        // Straight down hits something: the leans in the order given, each both ways, then the
+        // pitches.
+        if (bits == 0) {
+          const auto first = leaning.leans(leaning_images, qx, qy, zi, false);
+          if (!first.empty()) bits = first.front();
         }
         out[(static_cast<std::size_t>(k) * H + r) * W + c] = bits;
       }

@@ -6,6 +6,7 @@
 // finger into a neighbour or the gripper into a wall.
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "core/vision/heightmap.hpp"
@@ -92,5 +93,29 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
                                       double min_grip_width_m = 0.0,
                                       const std::vector<double>& leans_rad = {},
                                       const GripperFootprint& gripper = {});
+
+/// clearGrasps' leans asked for one grasp at a time, whether or not it clears straight down:
+/// where the arm does not clear a grasp straight down, a lean puts the wrist and the forearm
+/// elsewhere (arm_clearance.hpp). The crop must outlive it; each rotation's filtered images are
+/// made when first asked for and kept.
+class LeaningClearance {
+ public:
+  LeaningClearance(const vision::Heightmaps& crop, double depth_m, double min_z_m,
+                   double clearance_m, const std::vector<double>& leans_rad,
+                   const GripperFootprint& gripper = {});
+  ~LeaningClearance();
+  LeaningClearance(const LeaningClearance&) = delete;
+  LeaningClearance& operator=(const LeaningClearance&) = delete;
+
+  /// Every lean in which the grasp at (rotation, row, col) clears the crop, as clearGrasps'
+  /// bits: the tilts in the order given, each both ways, then the pitches. Empty where none
+  /// does (or without leans). What the fingers would close on is not checked here: it does not
+  /// change with the lean (clearGrasps has checked it where it says the grasp clears).
+  std::vector<std::uint8_t> leans(int rotation, int row, int col);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace rfgrasp::dqn

@@ -169,48 +169,96 @@ TEST(ArmClearance, OutOfReachIsUnreachable) {
   EXPECT_NE(r.error().message.find("cannot reach"), std::string::npos) << r.error().message;
 }
 
-TEST(ChooseAction, ALeaningGraspIsCheckedByItselfWhereItsPixelFailsStraightDown) {
-  // The wall under the wrist of the grasp straight down at the map's centre pixel, and the
-  // grasp there both straight down (the best Q) and leaning 0.5 rad at every other rotation,
-  // each way in turn (lower Qs). Straight down the wrist meets the wall; the pixel is not
-  // given up for that: a leaning grasp that keeps the arm clear is chosen.
-  const std::vector<double> leans{0.5};
+// The wall under the wrist of the grasp straight down at the map's centre pixel: the gripper
+// clears there at every rotation (the wall is far from it), the arm does not.
+struct WallUnderTheWrist {
+  std::vector<double> leans{0.5};
   PreparedState s;
-  s.crop = flatMaps();
-  const int S = s.crop.width_px;
-  const std::size_t plane = static_cast<std::size_t>(S) * S;
-  const std::size_t pixel = s.crop.index(150, 150);
-  s.mask.assign(plane, 0);
-  s.mask[pixel] = 1;
-  s.clear.assign(kRotations * plane, 0);
-  QMaps q;
-  q.size_px = S;
-  q.q.assign(kRotations * plane, 0.0f);
-  for (int k = 0; k < kRotations; ++k) {
-    s.clear[k * plane + pixel] = k == 0 ? kClearCameraPlus : withLean(kClearCameraPlus, 0, k % 2);
-    q.q[k * plane + pixel] = 1.0f - 0.01f * static_cast<float>(k);
-  }
   PolicyParams params;
-  params.leans_rad = leans;
-  const plugin::GraspDecision upright = toDecision(s, Action{0, 150, 150, 1.0f}, params);
-  ASSERT_EQ(upright.tilt_rad, 0.0);
-  const Vec3 wrist = wristAtGrasp(upright.p_W, params.arm);
-  raise(s.crop, Vec3(wrist.x(), wrist.y(), 0), 0.005, 0.005, static_cast<float>(wrist.z()));
-  const ArmClearance arm(cellRobot(), s.crop, params.arm);
-  ASSERT_FALSE(arm.check(upright));
+  QMaps q;
+  std::size_t plane = 0, pixel = 0;
+  WallUnderTheWrist() {
+    params.leans_rad = leans;
+    s.crop = flatMaps();
+    const int S = s.crop.width_px;
+    plane = static_cast<std::size_t>(S) * S;
+    pixel = s.crop.index(150, 150);
+    s.mask.assign(plane, 0);
+    s.mask[pixel] = 1;
+    s.clear.assign(kRotations * plane, 0);
+    q.size_px = S;
+    q.q.assign(kRotations * plane, 0.0f);
+    const plugin::GraspDecision upright = toDecision(s, Action{0, 150, 150, 1.0f}, params);
+    const Vec3 wrist = wristAtGrasp(upright.p_W, params.arm);
+    raise(s.crop, Vec3(wrist.x(), wrist.y(), 0), 0.005, 0.005, static_cast<float>(wrist.z()));
+  }
+};
+
+TEST(ChooseAction, AGraspTheArmDoesNotClearStraightDownIsTriedLeaning) {
+  WallUnderTheWrist w;
+  // Only the grasp straight down at rotation 0 is a candidate.
+  w.s.clear[w.pixel] = kClearCameraPlus | kClearCameraMinus;
+  w.q.q[w.pixel] = 1.0f;
+  const ArmClearance arm(cellRobot(), w.s.crop, w.params.arm);
+  ASSERT_FALSE(arm.check(toDecision(w.s, Action{0, 150, 150, 1.0f}, w.params)));
+  // Every lean the gripper clears in there: the tilts, either way (the table is flat around
+  // the grasp); not the pitches, which at the grasp's height, 1.8 cm, put a fingertip 2.3 cm
+  // lower. The first of them that the arm clears is taken.
+  LeaningClearance leaning(w.s.crop, w.params.grasp_depth_m, w.params.min_tcp_z_m,
+                           w.params.collision_clearance_m, w.leans);
+  const std::vector<std::uint8_t> options = leaning.leans(0, 150, 150);
+  ASSERT_EQ(options.size(), 2u);
+  for (const std::uint8_t bits : options) {
+    EXPECT_DOUBLE_EQ(std::abs(leanOf(bits, w.leans)), 0.5);
+    EXPECT_EQ(pitchOf(bits, w.leans), 0.0);
+  }
+  std::uint8_t expected = 0;
+  for (const std::uint8_t bits : options) {
+    Action a{0, 150, 150, 1.0f};
+    a.lean_bits = bits;
+    if (arm.check(toDecision(w.s, a, w.params))) {
+      expected = bits;
+      break;
+    }
+  }
+  ASSERT_NE(expected, 0) << "no lean clears the wall: the test's scene is wrong";
+  std::string why;
+  const Action a = chooseAction(w.q, w.s, w.params, &arm, &why);
+  ASSERT_TRUE(std::isfinite(a.q)) << why;
+  EXPECT_EQ(a.rotation, 0);
+  EXPECT_EQ(a.lean_bits, expected);
+  const plugin::GraspDecision d = toDecision(w.s, a, w.params);
+  EXPECT_TRUE(d.tilt_rad != 0.0 || d.pitch_rad != 0.0);
+  EXPECT_TRUE(arm.check(d));
+  // Without leans the policy gives up on that grasp.
+  PolicyParams upright_only = w.params;
+  upright_only.leans_rad.clear();
+  EXPECT_FALSE(std::isfinite(chooseAction(w.q, w.s, upright_only, &arm).q));
+}
+
+TEST(ChooseAction, ALeaningGraspIsCheckedByItselfWhereItsPixelFailsStraightDown) {
+  // The pixel's grasps as the clearance check left them: leaning 0.5 rad at every rotation but
+  // the first, each way in turn, in descending Q after the one straight down. That pixel's
+  // failing straight down does not rule out its leaning grasps.
+  WallUnderTheWrist w;
+  for (int k = 1; k < kRotations; ++k) {
+    w.s.clear[k * w.plane + w.pixel] = withLean(kClearCameraPlus, 0, k % 2);
+    w.q.q[k * w.plane + w.pixel] = 1.0f - 0.01f * static_cast<float>(k);
+  }
+  PolicyParams params = w.params;
+  const ArmClearance arm(cellRobot(), w.s.crop, params.arm);
   // The first leaning grasp, in descending Q, that the arm reaches clear of the wall.
   int expected = -1;
   for (int k = 1; k < kRotations && expected < 0; ++k) {
-    if (arm.check(toDecision(s, Action{k, 150, 150, 0.0f}, params))) expected = k;
+    if (arm.check(toDecision(w.s, Action{k, 150, 150, 0.0f}, params))) expected = k;
   }
   ASSERT_GE(expected, 1) << "no lean clears the wall: the test's scene is wrong";
   std::string why;
-  const Action a = chooseAction(q, s, params, &arm, &why);
+  const Action a = chooseAction(w.q, w.s, params, &arm, &why);
   ASSERT_TRUE(std::isfinite(a.q)) << why;
   EXPECT_EQ(a.rotation, expected);
-  EXPECT_EQ(a.row, 150);
-  EXPECT_EQ(a.col, 150);
-  EXPECT_NE(toDecision(s, a, params).tilt_rad, 0.0);
+  EXPECT_EQ(a.lean_bits, 0);
+  EXPECT_NE(toDecision(w.s, a, params).tilt_rad, 0.0);
 }
 
 }  // namespace
