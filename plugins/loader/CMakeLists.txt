@@ -22,7 +22,8 @@ rfgrasp_add_plugin(test_grasp_bin_wall SOURCES test/test_grasp_bin_wall.cpp LIBS
 rfgrasp_add_plugin(test_grasp_below_rim SOURCES test/test_grasp_below_rim.cpp LIBS fmt::fmt)
 rfgrasp_add_plugin(test_grasp_box_wall SOURCES test/test_grasp_box_wall.cpp LIBS fmt::fmt)
 rfgrasp_add_plugin(test_grasp_overlean SOURCES test/test_grasp_overlean.cpp LIBS fmt::fmt)
-rfgrasp_add_plugin(test_grasp_low_box_wall SOURCES test/test_grasp_low_box_wall.cpp LIBS fmt::fmt)
+rfgrasp_add_plugin(test_grasp_low_box_wall SOURCES test/test_grasp_box_wall.cpp LIBS fmt::fmt)
+target_compile_definitions(test_grasp_low_box_wall PRIVATE TEST_GRASP_LOW_BOX=1)
 
 rfgrasp_test(plugin_loader_test SOURCES test/plugin_loader_test.cpp LIBS rfgrasp::plugin_loader)
 if(TARGET plugin_loader_test)

@@ -375,6 +375,32 @@ TEST_F(DaemonE2eTest, AGraspLeaningBeyondWhatTheEngineExecutesFailsTheTaskAndSay
 constexpr char kInBoxScene[] = "in-box.yaml";
 using InBoxE2eTest = ScenarioE2eTest<kInBoxScene>;
 
+/// A task whose scripted policy lifts a box by its wall with the target in it (the box-wall
+/// test policies): the box came up once and was put back as lifted with the target, never
+/// taken for the target held nor set aside, and the policy, shown that grasp as not to be
+/// repeated, refused.
+void expectTheBoxPutBackOnce(const TaskRun& run, const std::string& target) {
+  const json& t = run.task;
+  ASSERT_EQ(t.value("state", ""), "failed") << t.dump(2);
+  EXPECT_NE(t.value("failure_reason", "").find("test: shown 1 immovable grasps of 1"),
+            std::string::npos)
+      << t.dump(2);
+  EXPECT_EQ(t["report"]["grasps_lifted"].get<int>(), 1) << t.dump(2);
+  EXPECT_EQ(t["report"]["grasp_successes"].get<int>(), 0) << t.dump(2);
+  int along = 0;
+  for (const auto& e : run.events) {
+    if (e.type == "cell.fault") ADD_FAILURE() << "a cell fault: " << e.data;
+    if (e.type == "task.set_aside" || e.type == "task.grasp_success") {
+      ADD_FAILURE() << e.type << ": " << e.data;
+    }
+    if (e.type == "task.lifted_with_other") {
+      ++along;
+      EXPECT_EQ(eventData(e).value("epc", ""), target) << e.data;
+    }
+  }
+  EXPECT_EQ(along, 1);
+}
+
 TEST_F(InBoxE2eTest, WhatRisesWithTheTargetInItIsPutBackNotSetAside) {
   // A policy that grasps the wall of the box the target lies in: the box comes up, and the
   // target's tag rises with the gripper though not between the fingers. The engine puts the
@@ -384,30 +410,13 @@ TEST_F(InBoxE2eTest, WhatRisesWithTheTargetInItIsPutBackNotSetAside) {
   TaskRun run;
   ASSERT_NO_FATAL_FAILURE(run =
                               retrieveWithPolicy(*daemon_, "libtest_grasp_box_wall.so", 2, target));
-  const json& t = run.task;
-  ASSERT_EQ(t.value("state", ""), "failed") << t.dump(2);
-  EXPECT_NE(t.value("failure_reason", "").find("test: shown 1 immovable grasps of 1"),
-            std::string::npos)
-      << t.dump(2);
-  EXPECT_EQ(t["report"]["grasps_lifted"].get<int>(), 1) << t.dump(2);
-  EXPECT_EQ(t["report"]["grasp_successes"].get<int>(), 0) << t.dump(2);
-  int along = 0;
+  ASSERT_NO_FATAL_FAILURE(expectTheBoxPutBackOnce(run, target));
   std::vector<Eigen::Vector3d> located;
   for (const auto& e : run.events) {
+    if (e.type != "task.tag_located") continue;
     const json data = eventData(e);
-    if (e.type == "cell.fault") ADD_FAILURE() << "a cell fault: " << e.data;
-    if (e.type == "task.set_aside" || e.type == "task.grasp_success") {
-      ADD_FAILURE() << e.type << ": " << e.data;
-    }
-    if (e.type == "task.lifted_with_other") {
-      ++along;
-      EXPECT_EQ(data.value("epc", ""), target) << e.data;
-    }
-    if (e.type == "task.tag_located") {
-      located.emplace_back(data["p_W"][0], data["p_W"][1], data["p_W"][2]);
-    }
+    located.emplace_back(data["p_W"][0], data["p_W"][1], data["p_W"][2]);
   }
-  EXPECT_EQ(along, 1);
   // Located before the grasp and again after the box was put back: where it was.
   ASSERT_GE(located.size(), 2u);
   EXPECT_LT((located.back() - located.front()).norm(), 0.03)
@@ -429,25 +438,7 @@ TEST_F(InLowBoxE2eTest, ATagAsNearTheFingersAsAHeldOnesButAWallBetweenThemIsNotH
   TaskRun run;
   ASSERT_NO_FATAL_FAILURE(
       run = retrieveWithPolicy(*daemon_, "libtest_grasp_low_box_wall.so", 2, target));
-  const json& t = run.task;
-  ASSERT_EQ(t.value("state", ""), "failed") << t.dump(2);
-  EXPECT_NE(t.value("failure_reason", "").find("test: shown 1 immovable grasps of 1"),
-            std::string::npos)
-      << t.dump(2);
-  EXPECT_EQ(t["report"]["grasps_lifted"].get<int>(), 1) << t.dump(2);
-  EXPECT_EQ(t["report"]["grasp_successes"].get<int>(), 0) << t.dump(2);
-  int along = 0;
-  for (const auto& e : run.events) {
-    if (e.type == "cell.fault") ADD_FAILURE() << "a cell fault: " << e.data;
-    if (e.type == "task.set_aside" || e.type == "task.grasp_success") {
-      ADD_FAILURE() << e.type << ": " << e.data;
-    }
-    if (e.type == "task.lifted_with_other") {
-      ++along;
-      EXPECT_EQ(eventData(e).value("epc", ""), target) << e.data;
-    }
-  }
-  EXPECT_EQ(along, 1);
+  ASSERT_NO_FATAL_FAILURE(expectTheBoxPutBackOnce(run, target));
   expectIdleWithoutFault(*daemon_);
 }
 
