@@ -436,6 +436,8 @@ Expected<void> DqnGraspPolicy::configure(const plugin::GraspContext& context,
   const std::string weights = r.string("weights", default_weights_);
   p.crop_px = r.integer("crop_px", p.crop_px, config::inRange(16, 1024));
   p.mask_side_m = r.number("mask_side_m", p.mask_side_m, config::inRange(0.01, 1.0));
+  p.declutter_mask_side_m =
+      r.number("declutter_mask_side_m", p.declutter_mask_side_m, config::inRange(0.0, 0.5));
   p.sigma_floor_m = r.number("sigma_floor_m", p.sigma_floor_m, config::inRange(0.001, 0.5));
   p.mask_inputs = r.boolean("mask_inputs", p.mask_inputs);
   p.grasp_depth_m = r.number("grasp_depth_m", p.grasp_depth_m, config::inRange(0.0, 0.1));
@@ -500,26 +502,62 @@ void DqnGraspPolicy::configure(const plugin::GraspContext& context, const Policy
   robot_ = context.robot;
 }
 
+namespace {
+
+// One decision within the attention mask that `params` sets; `nothing_clears`: refused because
+// no candidate in the mask clears the gripper (what stands around the target is in the way).
+struct Within {
+  Expected<plugin::GraspDecision> decision;
+  bool nothing_clears = false;
+};
+
+Within decideWithin(QNetwork& net, const plugin::GraspRequest& request, const Focus& focus,
+                    const PolicyParams& params, const ArmClearance* arm) {
+  auto state = prepareState(*request.maps, focus, params);
+  if (!state) return {std::unexpected(state.error())};
+  const bool open_before = std::ranges::any_of(state->mask, [](std::uint8_t v) { return v != 0; });
+  const int tried = excludeTried(*state, request.failed, params);
+  if (open_before && std::ranges::none_of(state->mask, [](std::uint8_t v) { return v != 0; })) {
+    return {fail(ErrorCode::kUnreachable,
+                 fmt::format("every grasp near the target was tried in this task and lifted "
+                             "nothing ({} tried grasps cover the attention mask, and the scene "
+                             "did not change there)",
+                             tried))};
+  }
+  auto q = net.predict(state->input);
+  if (!q) return {std::unexpected(q.error())};
+  std::string why;
+  const Action a = chooseAction(*q, *state, params, arm, &why);
+  if (std::isfinite(a.q)) return {toDecision(*state, a, params)};
+  const std::string excluded =
+      tried > 0 ? fmt::format("; {} tried grasps that lifted nothing are excluded", tried) : "";
+  if (!why.empty()) {
+    return {fail(ErrorCode::kUnreachable,
+                 fmt::format("no grasp near the target keeps the arm clear of what the camera "
+                             "sees: {}{}",
+                             why, excluded))};
+  }
+  if (!state->clear.empty() && std::isfinite(bestAction(*q, state->mask).q)) {
+    return {fail(ErrorCode::kUnreachable,
+                 "no grasp near the target clears what the camera sees (every candidate in the "
+                 "attention mask would drive a finger, the gripper or the camera into "
+                 "something, or close the fingers on air or a thin rim)" +
+                     excluded),
+            true};
+  }
+  return {fail(ErrorCode::kInvalidArgument,
+               "no pixel of the heightmaps lies inside the attention mask")};
+}
+
+}  // namespace
+
 Expected<plugin::GraspDecision> DqnGraspPolicy::decide(const plugin::GraspRequest& request) {
   if (!net_) return fail(ErrorCode::kFailedPrecondition, "the grasp policy is not configured");
   auto focus = focusFor(kind_, request, params_);
   if (!focus) return std::unexpected(focus.error());
-  auto state = prepareState(*request.maps, *focus, params_);
-  if (!state) return std::unexpected(state.error());
   if (request.cancel != nullptr && request.cancel->load()) {
     return fail(ErrorCode::kFailedPrecondition, "grasp decision canceled");
   }
-  const bool open_before = std::ranges::any_of(state->mask, [](std::uint8_t v) { return v != 0; });
-  const int tried = excludeTried(*state, request.failed, params_);
-  if (open_before && std::ranges::none_of(state->mask, [](std::uint8_t v) { return v != 0; })) {
-    return fail(ErrorCode::kUnreachable,
-                fmt::format("every grasp near the target was tried in this task and lifted "
-                            "nothing ({} tried grasps cover the attention mask, and the scene "
-                            "did not change there)",
-                            tried));
-  }
-  auto q = net_->predict(state->input);
-  if (!q) return std::unexpected(q.error());
   std::optional<ArmClearance> arm;
   // The arm's links reach beyond the latest views: they are checked against what the task
   // saw there too.
@@ -527,26 +565,26 @@ Expected<plugin::GraspDecision> DqnGraspPolicy::decide(const plugin::GraspReques
                                           ? withSurroundings(*request.maps, request.surroundings)
                                           : vision::Heightmaps{};
   if (params_.arm_check && robot_) arm.emplace(*robot_, arm_maps, params_.arm);
-  std::string why;
-  const Action a = chooseAction(*q, *state, params_, arm ? &*arm : nullptr, &why);
-  if (!std::isfinite(a.q)) {
-    const std::string excluded =
-        tried > 0 ? fmt::format("; {} tried grasps that lifted nothing are excluded", tried) : "";
-    if (!why.empty()) {
-      return fail(ErrorCode::kUnreachable,
-                  fmt::format("no grasp near the target keeps the arm clear of what the camera "
-                              "sees: {}{}", why, excluded));
-    }
-    if (!state->clear.empty() && std::isfinite(bestAction(*q, state->mask).q)) {
-      return fail(ErrorCode::kUnreachable,
-                  "no grasp near the target clears what the camera sees (every candidate in the "
-                  "attention mask would drive a finger, the gripper or the camera into "
-                  "something, or close the fingers on air or a thin rim)" + excluded);
-    }
-    return fail(ErrorCode::kInvalidArgument,
-                "no pixel of the heightmaps lies inside the attention mask");
+  Within near = decideWithin(*net_, request, *focus, params_, arm ? &*arm : nullptr);
+  if (!near.nothing_clears || !focus->attend ||
+      params_.declutter_mask_side_m <= params_.mask_side_m) {
+    return std::move(near.decision);
   }
-  return toDecision(*state, a, params_);
+  // Nothing near the target clears the gripper: what stands around it is in the way (a
+  // neighbour the body or the camera meets). A grasp within the wider square takes that away,
+  // and the next decision looks again; where none clears there either, the refusal near the
+  // target says why. The crop grows with the square, so that the clearance check sees as far
+  // as the camera reaches from its corners (beyond the crop it would take the table).
+  PolicyParams wide = params_;
+  wide.mask_side_m = params_.declutter_mask_side_m;
+  const GripperFootprint g;
+  const double reach_m = g.camera_offset_m + 0.5 * g.camera_along_m + g.lateral_margin_m;
+  const double half_m = 0.5 * wide.mask_side_m * std::sqrt(2.0) + reach_m;
+  const int needed_px = static_cast<int>(std::ceil(2.0 * half_m / request.maps->resolution_m));
+  wide.crop_px = std::max(params_.crop_px, (needed_px + 7) / 8 * 8);
+  Within around = decideWithin(*net_, request, *focus, wide, arm ? &*arm : nullptr);
+  if (around.decision) return std::move(around.decision);
+  return std::move(near.decision);
 }
 
 Expected<void> DqnGraspPolicy::selfTest() {

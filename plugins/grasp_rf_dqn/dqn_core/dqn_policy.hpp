@@ -25,6 +25,10 @@ enum class AttentionKind {
 struct PolicyParams {
   int crop_px = 224;             ///< network input: 0.448 m at 2 mm (VPG's workspace)
   double mask_side_m = 0.11;     ///< the RF binary mask's square (§V-B footnote 5)
+  /// Where no grasp in that square clears the gripper, one in this wider square is decided (a
+  /// neighbour in the way, to take away), on a crop grown to match; 0 (or no wider than
+  /// mask_side_m): refuse instead.
+  double declutter_mask_side_m = 0.22;
   double sigma_floor_m = 0.01;   ///< smallest kernel spread
   bool mask_inputs = true;       ///< zero the input outside the mask (the paper's crop)
   double grasp_depth_m = 0.02;   ///< tcp this far below the surface at the chosen pixel
@@ -148,7 +152,8 @@ vision::Heightmaps cannedBlockMaps(const geometry::Vec3& block_center_W,
 
 /// The GraspPolicy both plugins export, differing only in their attention.
 /// Parameters (YAML mapping, all optional): weights (path; relative paths resolve in
-/// GraspContext::data_dir; default "<plugin name>.pt"), crop_px, mask_side_m, sigma_floor_m,
+/// GraspContext::data_dir; default "<plugin name>.pt"), crop_px, mask_side_m,
+/// declutter_mask_side_m, sigma_floor_m,
 /// mask_inputs, grasp_depth_m, min_tcp_z_m, collision_check, collision_clearance_m,
 /// min_grip_width_m, container_check, arm_check, arm_clearance_m, arm_seed_q (the cell's home, 6
 /// numbers), arm_column_m, arm_check_pixels, tried_radius_m, tried_change_m, threads,

@@ -15,14 +15,15 @@ using geometry::Vec3;
 
 // Configures `policy` with freshly initialised weights (seed 1; the file is removed once loaded)
 // at a 112 px crop on one thread.
-::testing::AssertionResult configureFresh(DqnGraspPolicy& policy, const std::string& file) {
+::testing::AssertionResult configureFresh(DqnGraspPolicy& policy, const std::string& file,
+                                          const std::string& more_params = "") {
   auto net = QNetwork::create(1);
   if (!net) return ::testing::AssertionFailure() << net.error().message;
   const std::string path = std::filesystem::temp_directory_path().string() + "/" + file;
   if (auto saved = net->save(path); !saved) {
     return ::testing::AssertionFailure() << saved.error().message;
   }
-  auto ok = policy.configure({}, "weights: " + path + "\ncrop_px: 112\nthreads: 1\n");
+  auto ok = policy.configure({}, "weights: " + path + "\ncrop_px: 112\nthreads: 1\n" + more_params);
   std::filesystem::remove(path);
   if (!ok) return ::testing::AssertionFailure() << ok.error().message;
   return ::testing::AssertionSuccess();
@@ -152,6 +153,42 @@ TEST(DqnPolicyTest, DecideWithFreshWeightsLandsInTheMask) {
   ASSERT_TRUE(d) << d.error().message;
   EXPECT_LE(std::abs(d->p_W.x() - 0.6), 0.056);
   EXPECT_LE(std::abs(d->p_W.y() - 0.0), 0.056);
+}
+
+TEST(DqnPolicyTest, WhereNothingNearTheTargetClearsANeighbourInTheWayIsGrasped) {
+  // cannedBlockMaps' 4 cm block between four movable walls 20 cm tall, 3 cm thick and 10 cm
+  // long whose inner faces stand 6 cm from its centre: outside the 11 cm attention square, and
+  // apart at the corners (no box that holds the target). Straight down on the block the wrist
+  // camera (12.25 cm above the fingertips, reaching 13.25 cm out along the closing direction)
+  // meets a wall at every rotation; with no leans (leans_rad: []), nothing near the target
+  // clears. A grasp on a wall, within the 22 cm square, does.
+  auto maps = cannedBlockMaps(Vec3(0.6, 0.0, 0.02), Vec3(0.04, 0.04, 0.04));
+  for (int r = 0; r < maps.height_px; ++r) {
+    for (int c = 0; c < maps.width_px; ++c) {
+      const Vec3 q = maps.pixelCenter_W(r, c) - Vec3(0.6, 0.0, 0.0);
+      const double ring = std::max(std::abs(q.x()), std::abs(q.y()));
+      const bool walls = std::min(std::abs(q.x()), std::abs(q.y())) < 0.05;
+      if (ring >= 0.06 && ring < 0.09 && walls) maps.height_m[maps.index(r, c)] = 0.2f;
+    }
+  }
+  DqnGraspPolicy policy(AttentionKind::kRf, "unused.pt");
+  ASSERT_TRUE(configureFresh(policy, "rfgrasp_fresh_ring.pt", "leans_rad: []\n"));
+  auto d = policy.decide(blockRequest(maps));
+  ASSERT_TRUE(d) << d.error().message;
+  // On a wall: its top 2 cm below the wall's (the pixel's 3 x 3 neighbourhood on it).
+  const double ring = std::max(std::abs(d->p_W.x() - 0.6), std::abs(d->p_W.y()));
+  EXPECT_GT(ring, 0.055) << d->p_W.transpose();
+  EXPECT_LT(ring, 0.095) << d->p_W.transpose();
+  EXPECT_NEAR(d->p_W.z(), 0.18, 0.005) << d->p_W.transpose();
+  // Without the wider square, the policy refuses and says why.
+  DqnGraspPolicy near_only(AttentionKind::kRf, "unused.pt");
+  ASSERT_TRUE(configureFresh(near_only, "rfgrasp_fresh_ring2.pt",
+                             "leans_rad: []\ndeclutter_mask_side_m: 0\n"));
+  auto refused = near_only.decide(blockRequest(maps));
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, ErrorCode::kUnreachable);
+  EXPECT_NE(refused.error().message.find("no grasp near the target clears"), std::string::npos)
+      << refused.error().message;
 }
 
 TEST(DqnPolicyTest, TriedGraspsAreExcludedWhileTheSurfaceStaysPut) {
