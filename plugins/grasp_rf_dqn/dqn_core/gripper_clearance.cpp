@@ -59,6 +59,13 @@ namespace {
 // Odd kernel side in pixels covering `m`.
 int side(double m, double res) { return 2 * static_cast<int>(std::ceil(0.5 * m / res)) + 1; }
 
+// A float image's value at the pixel nearest (x, y) (column, row); 0 beyond it: the table.
+float heightAt(const cv::Mat& m, double x, double y) {
+  const int xi = static_cast<int>(std::lround(x)), yi = static_cast<int>(std::lround(y));
+  if (xi < 0 || yi < 0 || xi >= m.cols || yi >= m.rows) return 0.0f;
+  return m.at<float>(yi, xi);
+}
+
 // One part of the gripper leaning by `lean` at the tcp, about u (the closing direction) or about
 // the axis across it: its cross-section in the plane of the lean (x from centre - half to
 // centre + half along that plane's level axis, h from h0 to h1 above the tcp) turned so that its
@@ -188,12 +195,7 @@ struct LeaningCheck {
   // as straight down, by the clearance above it: their tips stand in what they close on).
   std::vector<std::uint8_t> leans(const Images& im, double qx, double qy, double zi,
                                   bool all) const {
-    const int W = im.finger_u.cols, H = im.finger_u.rows;
-    const auto at = [&](const cv::Mat& mx, double x, double y) {
-      const int xi = static_cast<int>(std::lround(x)), yi = static_cast<int>(std::lround(y));
-      if (xi < 0 || yi < 0 || xi >= W || yi >= H) return 0.0f;  // beyond the crop: the table
-      return mx.at<float>(yi, xi);
-    };
+    const auto at = heightAt;
     const auto leaning_clears = [&](const cv::Mat& mx, const LeaningPart& p, double u_off,
                                     double allowance) {
       for (std::size_t j = 0; j < p.lowest_m.size(); ++j) {
@@ -327,8 +329,6 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
       cv::MORPH_RECT, {side(g.body_along_m + m2, res), side(g.body_across_m + m2, res)});
   const cv::Mat k_camera = cv::getStructuringElement(
       cv::MORPH_RECT, {side(g.camera_along_m + m2, res), side(g.camera_across_m + m2, res)});
-  const double finger_off = (0.5 * g.open_width_m + 0.5 * g.finger_thickness_m) / res;
-  const double camera_off = g.camera_offset_m / res;
   // Between the open fingers' inner faces, across the fingers' width: what they close on.
   const int span = static_cast<int>(std::floor(0.5 * g.open_width_m / res));
   const int half_width = static_cast<int>(std::floor(0.5 * g.finger_width_m / res));
@@ -342,6 +342,7 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
     known_src = cv::Mat(H, W, CV_8U, cv::Scalar(1));
   }
   const LeaningCheck leaning(g, res, clearance_m, leans_rad);
+  const double finger_off = leaning.finger_off, camera_off = leaning.camera_off;  // px along u
   cv::Mat rotated, rotated_known, finger_max, body_max, camera_max;
   LeaningCheck::Images leaning_images;
   for (int k = 0; k < kRotations; ++k) {
@@ -352,11 +353,7 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
     cv::dilate(rotated, body_max, k_body);
     cv::dilate(rotated, camera_max, k_camera);
     if (!leaning.empty()) leaning_images = leaning.filter(rotated);
-    const auto at = [&](const cv::Mat& m, double x, double y) {
-      const int xi = static_cast<int>(std::lround(x)), yi = static_cast<int>(std::lround(y));
-      if (xi < 0 || yi < 0 || xi >= W || yi >= H) return 0.0f;  // beyond the crop: the table
-      return m.at<float>(yi, xi);
-    };
+    const auto at = heightAt;
     for (int r = 0; r < H; ++r) {
       for (int c = 0; c < W; ++c) {
         const std::size_t i = crop.index(r, c);
