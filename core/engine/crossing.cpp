@@ -130,4 +130,17 @@ Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory&
   return out;
 }
 
+bool looksAtWorkspace(const robot::RobotModel& robot, const JointVector& q,
+                      const JointVector& home_q, const geometry::Aabb& workspace_W,
+                      double table_height_m) {
+  if ((q[2] < 0.0) != (home_q[2] < 0.0) || (q[4] < 0.0) != (home_q[4] < 0.0)) return false;
+  const geometry::Pose T_W_C = robot.cameraPose(q);
+  const Vec3 axis = T_W_C.linear().col(2);  // the optical axis
+  if (axis.z() > -std::cos(geometry::kPi / 4)) return false;
+  const Vec3 c = T_W_C.translation();
+  const Vec3 at = c + axis * ((table_height_m - c.z()) / axis.z());
+  return at.x() >= workspace_W.min.x() && at.x() <= workspace_W.max.x() &&
+         at.y() >= workspace_W.min.y() && at.y() <= workspace_W.max.y();
+}
+
 }  // namespace rfgrasp::engine

@@ -63,4 +63,12 @@ Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory&
                   const CrossingSpec& spec, const geometry::Vec3& from, double yaw_from,
                   const geometry::Vec3& to, double yaw_to, const JointVector& q);
 
+/// Whether the arm at `q` is a pose exploration can start from without going home first: on
+/// the branch the engine's motions keep (the elbow and the wrist bend as at `home_q`) and its
+/// camera looking down, no more than 45 degrees off the vertical, at a point of the
+/// workspace's floor (table_height_m, within workspace_W's x and y).
+bool looksAtWorkspace(const robot::RobotModel& robot, const JointVector& q,
+                      const JointVector& home_q, const geometry::Aabb& workspace_W,
+                      double table_height_m);
+
 }  // namespace rfgrasp::engine

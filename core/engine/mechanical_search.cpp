@@ -585,9 +585,16 @@ struct MechanicalSearch::Run {
                       false};
       return out;
     }
-    if (auto h = goHome(); h && !h->contact) {
-      out.halt = h;
-      return out;
+    // Exploration starts from where the arm stands where its camera looks at the workspace
+    // (the paper's trials start from such a pose; its first frame is the initial observation);
+    // from home otherwise.
+    if (auto q = currentQ();
+        !q || !looksAtWorkspace(*e.robot_, *q, e.config_.home_q, e.config_.workspace_W,
+                                e.config_.table_height_m)) {
+      if (auto h = goHome(); h && !h->contact) {
+        out.halt = h;
+        return out;
+      }
     }
 
     auto map = mapping::WorldMap::create(e.config_.map);
@@ -685,9 +692,14 @@ struct MechanicalSearch::Run {
           continue;
         }
         stuck = 0;
+        // Receding horizon: the plan's first steps, then a new frame and a new plan.
+        const std::size_t run =
+            e.config_.servo_waypoints_per_plan > 0
+                ? std::min(clear, static_cast<std::size_t>(e.config_.servo_waypoints_per_plan))
+                : clear;
         hw::JointTrajectory traj;
         traj.points.push_back({*q, 0.0});
-        for (std::size_t i = 0; i < clear; ++i) {
+        for (std::size_t i = 0; i < run; ++i) {
           traj.points.push_back({plan.waypoints[i], (i + 1) * e.config_.step_duration_s});
         }
         if (auto h = execute(traj)) {

@@ -51,6 +51,9 @@ struct EngineConfig {
   double velocity_fraction = 0.5;  ///< of the joint velocity limits for point-to-point moves
   double step_duration_s = 0.5;    ///< per planner waypoint
   int max_servo_steps = 40;        ///< replans per exploration before grasping anyway
+  /// Receding horizon: how many of a plan's waypoints are executed before the next replan
+  /// (0: the whole plan).
+  int servo_waypoints_per_plan = 1;
   double approach_height_m = 0.12; ///< pre-grasp height above the grasp point
   double lift_height_m = 0.25;     ///< tcp height after a grasp
   /// Tcp height while carrying an item to a bin or aside: above the tallest occluder a cell holds

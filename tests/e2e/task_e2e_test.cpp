@@ -156,12 +156,12 @@ TEST_F(DaemonE2eTest, RetrievePutsTheTargetIntoTheBin) {
   for (const auto& [name, m] : parts.items()) sum += m.get<double>();
   EXPECT_NEAR(sum, r["traveled_until_grasp_m"].get<double>(), 1e-6) << r.dump(2);
   EXPECT_GT(parts["grasping_m"].get<double>(), 0.0) << r.dump(2);
-  EXPECT_GT(parts["home_m"].get<double>(), 0.0) << r.dump(2);
+  // The scenario's initial pose looks down at the table: exploration starts there, not home.
   // The block off the target first, then the target: after the first attempt the arm goes
-  // back to the view that attempt was decided from, not home, so the way home is only the
-  // first one, from the initial pose (0.32 m; home and back again would add about 0.8 m).
+  // back to the view that attempt was decided from, not home either (home and back again
+  // would add about 0.8 m).
   EXPECT_GE(r["grasp_attempts"].get<int>(), 2) << r.dump(2);
-  EXPECT_LT(parts["home_m"].get<double>(), 0.5) << r.dump(2);
+  EXPECT_EQ(parts["home_m"].get<double>(), 0.0) << r.dump(2);
   // A retrieval ends with its target: all its exploring came before the grasp.
   EXPECT_NEAR(parts["exploring_m"].get<double>(), r["exploration_m"].get<double>(), 1e-6);
   EXPECT_EQ(parts.size(), 6u) << r.dump(2);
@@ -186,6 +186,39 @@ TEST_F(DaemonE2eTest, RetrievePutsTheTargetIntoTheBin) {
   EXPECT_TRUE(insideBin(position(tags.at(kTargetEpc)), scene.place_bins[0]));
   auto cell = json::parse(daemon_->get("/v1/cell")->body);
   EXPECT_EQ(cell["mode"], "idle") << cell.dump();
+}
+
+/// A planner whose waypoints turn the base joint 0.02 rad each, five to a plan, for three
+/// plans; then it says the tag is in view. The grasp policy refuses.
+class RecedingHorizonE2eTest : public DaemonE2eTest {
+ protected:
+  CellOptions cellOptions() const override {
+    CellOptions o;
+    o.planner = "test_planner_v1";
+    o.planner_params = "{horizon: 5, step_rad: 0.02, steps: 3}";
+    o.grasp_policy = "test_grasp_refuser";
+    return o;
+  }
+};
+
+TEST_F(RecedingHorizonE2eTest, OnlyEachPlansFirstWaypointIsExecutedBeforeTheNextPlan) {
+  const auto [t, events] =
+      runTask(*daemon_, {{"kind", "retrieve"}, {"epc", kTargetEpc}, {"max_grasp_attempts", 1}});
+  ASSERT_EQ(t.value("state", ""), "failed") << t.dump(2);
+  int steps = 0, terminated = 0;
+  for (const auto& e : events) {
+    if (e.type != "task.planner_step") continue;
+    const std::string outcome = eventData(e).value("outcome", "");
+    steps += outcome == "step";
+    terminated += outcome == "terminated";
+  }
+  EXPECT_EQ(steps, 3);
+  EXPECT_EQ(terminated, 1);
+  // Three first waypoints: the base turns 0.06 rad, and the tcp, 0.25 to 1 m from the base's
+  // axis, travels 1.5 to 6 cm. Whole plans would turn it 0.3 rad (7.5 to 30 cm).
+  const double explored = t["report"]["exploration_m"].get<double>();
+  EXPECT_GT(explored, 0.015) << t.dump(2);
+  EXPECT_LT(explored, 0.06) << t.dump(2);
 }
 
 TEST_F(DaemonE2eTest, CancelWhileTheArmMovesStopsItAndFreesTheCell) {

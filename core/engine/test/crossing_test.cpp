@@ -180,5 +180,33 @@ TEST_F(CrossingTest, WhatIsHeldHangsClearOfTheWallAndTooTallAWallIsReported) {
   EXPECT_TRUE(blocked.short_unknown);
 }
 
+TEST_F(CrossingTest, ExplorationStartsWhereTheCameraLooksDownAtTheWorkspace) {
+  const geometry::Aabb workspace{{0.25, -0.6, 0.0}, {1.05, 0.6, 0.4}};
+  // Home, and the simulated scenes' initial pose (the camera looking at the table from its
+  // near edge), both on home's branch.
+  EXPECT_TRUE(looksAtWorkspace(robot_, home_, home_, workspace, 0.0));
+  const JointVector initial =
+      (JointVector() << 3.04, -1.95, 1.65, -1.72, -1.5708, 1.5708).finished();
+  EXPECT_TRUE(looksAtWorkspace(robot_, initial, home_, workspace, 0.0));
+  // The camera turned up to the horizontal by the first wrist joint.
+  JointVector level = home_;
+  level[3] += geometry::kPi / 2;
+  EXPECT_FALSE(looksAtWorkspace(robot_, level, home_, workspace, 0.0));
+  // Looking down, but at the floor beside the table: the arm turned away by its base.
+  JointVector away = home_;
+  away[0] += geometry::kPi / 2;
+  EXPECT_FALSE(looksAtWorkspace(robot_, away, home_, workspace, 0.0));
+  // The same tcp pose on the other wrist branch.
+  const auto solutions = robot_.inverseKinematics(robot_.tcpPose(home_));
+  ASSERT_TRUE(solutions.has_value());
+  int other_branches = 0;
+  for (const JointVector& q : *solutions) {
+    if ((q[4] < 0.0) == (home_[4] < 0.0) && (q[2] < 0.0) == (home_[2] < 0.0)) continue;
+    ++other_branches;
+    EXPECT_FALSE(looksAtWorkspace(robot_, q, home_, workspace, 0.0)) << q.transpose();
+  }
+  EXPECT_GT(other_branches, 0);
+}
+
 }  // namespace
 }  // namespace rfgrasp::engine

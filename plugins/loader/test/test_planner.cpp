@@ -1,4 +1,6 @@
-// A minimal planner for loader tests: stands still (u = 0), with a parameter to validate.
+// A minimal planner for loader and engine tests: stands still (u = 0) by default; with step_rad
+// its waypoints turn the base joint by step_rad more each, and with steps it terminates after
+// that many plans.
 #include "core/config/yaml_reader.hpp"
 #include "plugins/sdk/planner.hpp"
 #include "plugins/sdk/plugin_abi.hpp"
@@ -14,14 +16,23 @@ class TestPlanner final : public rfgrasp::plugin::Planner {
     rfgrasp::config::ErrorSink sink("params");
     rfgrasp::config::MapReader r(sink, *doc, "");
     horizon_ = r.integer("horizon", horizon_, rfgrasp::config::inRange(1, 50));
+    step_rad_ = r.number("step_rad", step_rad_, rfgrasp::config::inRange(-0.1, 0.1));
+    steps_ = r.integer("steps", steps_, rfgrasp::config::inRange(0, 1000));
     r.finish();
     if (sink.error) return std::unexpected(*sink.error);
     return {};
   }
   rfgrasp::plugin::PlanResult plan(const rfgrasp::plugin::PlanRequest& request) override {
     rfgrasp::plugin::PlanResult r;
+    if (steps_ > 0 && planned_ >= steps_) {
+      r.outcome = rfgrasp::plugin::PlanOutcome::kTerminated;
+      r.termination = rfgrasp::plugin::Termination::kTagVisible;
+      return r;
+    }
+    ++planned_;
     r.outcome = rfgrasp::plugin::PlanOutcome::kStep;
     r.waypoints.assign(horizon_, request.snapshot->q);
+    for (int k = 0; k < horizon_; ++k) r.waypoints[k][0] += (k + 1) * step_rad_;
     r.message = TEST_PLANNER_VERSION;
     return r;
   }
@@ -35,6 +46,9 @@ class TestPlanner final : public rfgrasp::plugin::Planner {
 
  private:
   int horizon_ = 5;
+  double step_rad_ = 0.0;
+  int steps_ = 0;
+  int planned_ = 0;  // plans that returned a step
 };
 
 }  // namespace
