@@ -130,6 +130,30 @@ Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory&
   return out;
 }
 
+bool turnClears(const robot::RobotModel& robot, const vision::ElevationMemory& memory,
+                double table_height_m, const Pose& leaned, double yaw, JointVector q,
+                robot::RobotModel::ElbowSide elbow, int checks, double margin_m) {
+  const Pose upright = geometry::topDownPose(leaned.translation(), yaw);
+  const double tallest = memory.maxHeight();
+  for (int k = 0; k <= checks; ++k) {
+    const Pose T = geometry::interpolatePose(upright, leaned, static_cast<double>(k) / checks);
+    auto next = robot.inverseKinematicsNearest(T, q, elbow);
+    if (!next) return false;
+    q = *next;
+    for (const robot::PlacedSphere& sp : robot.placedSpheres(q)) {
+      if (sp.link == "base_link" || sp.link == "shoulder_link") continue;
+      const double r = sp.radius_m + margin_m;
+      const auto area = memory.along(sp.center_W, sp.center_W, r);
+      double under = area.max_height_m;
+      if (area.unseen > 0) {
+        under = std::max(under, std::min(tallest, static_cast<double>(area.unseen_bound_m)));
+      }
+      if (table_height_m + under > sp.center_W.z() - r) return false;
+    }
+  }
+  return true;
+}
+
 bool looksAtWorkspace(const robot::RobotModel& robot, const JointVector& q,
                       const JointVector& home_q, const geometry::Aabb& workspace_W,
                       double table_height_m) {

@@ -63,6 +63,16 @@ Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory&
                   const CrossingSpec& spec, const geometry::Vec3& from, double yaw_from,
                   const geometry::Vec3& to, double yaw_to, const JointVector& q);
 
+/// Whether turning the tool about its tcp from upright (at `yaw`) to `leaned` keeps the arm
+/// clear of what `memory` holds: every collision sphere but the base's and the shoulder's, grown
+/// by margin_m, above the tallest cell under it, at `checks` + 1 points of the turn (IK nearest
+/// q on, on the elbow's side; false where one is out of reach). An unseen cell counts as high
+/// as the rays over it allow, up to the tallest thing seen, as crossWay counts it: the top of
+/// a thin wall is where the camera sees least.
+bool turnClears(const robot::RobotModel& robot, const vision::ElevationMemory& memory,
+                double table_height_m, const geometry::Pose& leaned, double yaw, JointVector q,
+                robot::RobotModel::ElbowSide elbow, int checks, double margin_m);
+
 /// Whether the arm at `q` is a pose exploration can start from without going home first: on
 /// the branch the engine's motions keep (the elbow and the wrist bend as at `home_q`) and its
 /// camera looking down, no more than 45 degrees off the vertical, at a point of the

@@ -110,6 +110,14 @@ constexpr double kMaxArmJointStep_rad = 0.6;
 constexpr double kMinStep_s = 0.04;
 // Grasp views after a refusal: the camera this far off the target (see moveToGraspView).
 constexpr double kViewShift_m = 0.08;
+// A lean over a grasp turns the tool about the tcp; where that turn would sweep the gripper or
+// the camera through what was seen, it is made up to this many steps this far further up the
+// tool's line, each checked at this many points of the turn with the links' spheres grown by
+// the margin.
+constexpr int kLeanRaises = 4;
+constexpr double kLeanRaise_m = 0.04;
+constexpr int kLeanChecks = 6;
+constexpr double kLeanMargin_m = 0.01;
 // Setting aside: no nearer the target than this, so as not to bury it again.
 constexpr double kSetAsideAway_m = 0.25;
 // ... and where nothing seen rises above kFreeHeight_m within what is held plus this margin.
@@ -964,7 +972,27 @@ struct MechanicalSearch::Run {
     // the arm arrives upright above that line, leans there, and goes down it.
     const Pose grasp = graspPose(p, yaw, lean);
     const Pose over = geometry::backAlongTool(grasp, e.config_.approach_height_m);
-    if (auto h = carryTo(over.translation(), yaw)) {
+    const bool leaning = lean.tilt_rad != 0.0 || lean.pitch_rad != 0.0;
+    // Where the tool leans: at the approach point, or higher up its line where the turn there
+    // would meet what was seen (as at the approach point where none is clear).
+    Pose lean_at = over;
+    if (leaning) {
+      auto q = currentQ();
+      if (!q) {
+        g.halt = faultHalt("arm did not report its joint state", q.error());
+        return g;
+      }
+      for (int k = 0; k <= kLeanRaises; ++k) {
+        const Pose at =
+            geometry::backAlongTool(grasp, e.config_.approach_height_m + k * kLeanRaise_m);
+        if (turnClears(*e.robot_, seen, e.config_.table_height_m, at, yaw, *q, elbowSide(),
+                       kLeanChecks, kLeanMargin_m)) {
+          lean_at = at;
+          break;
+        }
+      }
+    }
+    if (auto h = carryTo(lean_at.translation(), yaw)) {
       if (h->cell_fault || h->state == TaskState::kCanceled) {
         g.halt = during("the approach to the grasp", *h);
       } else {
@@ -973,8 +1001,8 @@ struct MechanicalSearch::Run {
       }
       return g;
     }
-    if (lean.tilt_rad != 0.0 || lean.pitch_rad != 0.0) {
-      if (auto h = moveLinear(over, false, nullptr, 6)) {
+    if (leaning) {
+      if (auto h = moveLinear(lean_at, false, nullptr, 6)) {
         if (h->cell_fault || h->state == TaskState::kCanceled) {
           g.halt = during("the lean over the grasp", *h);
         } else {

@@ -180,6 +180,53 @@ TEST_F(CrossingTest, WhatIsHeldHangsClearOfTheWallAndTooTallAWallIsReported) {
   EXPECT_TRUE(blocked.short_unknown);
 }
 
+TEST_F(CrossingTest, ATurnIntoALeanIsClearUnlessWhatStandsUnderALinkReachesIt) {
+  const auto elbow = robot::RobotModel::ElbowSide::kPositive;
+  const Vec3 tcp(0.55, 0.0, 0.2);
+  const double yaw = 0.0;
+  geometry::Pose leaned = geometry::graspPose(tcp, yaw, {0.0, 0.5});
+  const JointVector q0 = seedAt(tcp, yaw);
+  // The bare table: the turn clears, and standing upright too.
+  EXPECT_TRUE(turnClears(robot_, memory_, 0.0, leaned, yaw, q0, elbow, 6, 0.01));
+  // The camera's lowest point once leaned (its far end, tipped down), and a post under it.
+  auto q = robot_.inverseKinematicsNearest(leaned, q0, elbow);
+  ASSERT_TRUE(q.has_value());
+  robot::PlacedSphere low;
+  double low_z = 1e9;
+  for (const auto& sp : robot_.placedSpheres(*q)) {
+    if (sp.link == "camera_link" && sp.center_W.z() - sp.radius_m < low_z) {
+      low_z = sp.center_W.z() - sp.radius_m;
+      low = sp;
+    }
+  }
+  ASSERT_LT(low_z, 1.0);
+  const Vec3 post(low.center_W.x(), low.center_W.y(), 0.0);
+  // How high a post there may stand under the arm at joint state q: under the lowest sphere,
+  // grown by the 1 cm margin, whose disc reaches it (and the 1 cm cell it marks).
+  const auto room = [&](const JointVector& at) {
+    double z = 1e9;
+    for (const auto& sp : robot_.placedSpheres(at)) {
+      if (sp.link == "base_link" || sp.link == "shoulder_link") continue;
+      const double r = sp.radius_m + 0.01;
+      if ((sp.center_W - post).head<2>().norm() <= r + 0.015) z = std::min(z, sp.center_W.z() - r);
+    }
+    return z;
+  };
+  const double leaned_room = room(*q);
+  auto upright_q = robot_.inverseKinematicsNearest(geometry::topDownPose(tcp, yaw), q0, elbow);
+  ASSERT_TRUE(upright_q.has_value());
+  // Upright, the camera stands higher there: the turn is what brings it down.
+  ASSERT_GT(room(*upright_q), leaned_room + 0.02);
+  // 3 cm short of what the leaned arm leaves: clear.
+  memory_.markOccupied(post, 0.01, static_cast<float>(leaned_room - 0.03));
+  EXPECT_TRUE(turnClears(robot_, memory_, 0.0, leaned, yaw, q0, elbow, 6, 0.01));
+  // 1 cm into it: the turn meets the post; standing upright there does not.
+  memory_.markOccupied(post, 0.01, static_cast<float>(leaned_room + 0.01));
+  EXPECT_FALSE(turnClears(robot_, memory_, 0.0, leaned, yaw, q0, elbow, 6, 0.01));
+  EXPECT_TRUE(
+      turnClears(robot_, memory_, 0.0, geometry::topDownPose(tcp, yaw), yaw, q0, elbow, 6, 0.01));
+}
+
 TEST_F(CrossingTest, ExplorationStartsWhereTheCameraLooksDownAtTheWorkspace) {
   const geometry::Aabb workspace{{0.25, -0.6, 0.0}, {1.05, 0.6, 0.4}};
   // Home, and the simulated scenes' initial pose (the camera looking at the table from its
