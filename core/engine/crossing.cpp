@@ -36,6 +36,14 @@ std::optional<JointVector> followLine(const robot::RobotModel& robot, const Cros
   return prev;
 }
 
+// The height of what may stand in `area`: its seen cells' tallest, and an unseen cell as high
+// as the rays that passed over it allow, up to the tallest thing seen (`tallest_seen`).
+double heightWithUnseen(const vision::ElevationMemory::Area& area, double tallest_seen) {
+  const double seen_top = area.max_height_m;
+  if (area.unseen == 0) return seen_top;
+  return std::max(seen_top, std::min(tallest_seen, static_cast<double>(area.unseen_bound_m)));
+}
+
 }  // namespace
 
 Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory& memory,
@@ -76,10 +84,7 @@ Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory&
       const double s = std::sin(tilt);
       const auto area = memory.along(at(i - 1), at(i + 1), spec.radius_m + spec.hang_m * s);
       const double seen_top = area.max_height_m;
-      const double any_top =
-          area.unseen > 0
-              ? std::max(seen_top, std::min(tallest_seen, static_cast<double>(area.unseen_bound_m)))
-              : seen_top;
+      const double any_top = heightWithUnseen(area, tallest_seen);
       const double dip = spec.radius_m * s;
       const double under = held ? any_top : seen_top;
       const double need = spec.table_height_m + under + spec.hang_m + spec.clearance_m + dip;
@@ -143,11 +148,7 @@ bool turnClears(const robot::RobotModel& robot, const vision::ElevationMemory& m
     for (const robot::PlacedSphere& sp : robot.placedSpheres(q)) {
       if (sp.link == "base_link" || sp.link == "shoulder_link") continue;
       const double r = sp.radius_m + margin_m;
-      const auto area = memory.along(sp.center_W, sp.center_W, r);
-      double under = area.max_height_m;
-      if (area.unseen > 0) {
-        under = std::max(under, std::min(tallest, static_cast<double>(area.unseen_bound_m)));
-      }
+      const double under = heightWithUnseen(memory.along(sp.center_W, sp.center_W, r), tallest);
       if (table_height_m + under > sp.center_W.z() - r) return false;
     }
   }

@@ -184,7 +184,7 @@ TEST_F(CrossingTest, ATurnIntoALeanIsClearUnlessWhatStandsUnderALinkReachesIt) {
   const auto elbow = robot::RobotModel::ElbowSide::kPositive;
   const Vec3 tcp(0.55, 0.0, 0.2);
   const double yaw = 0.0;
-  geometry::Pose leaned = geometry::graspPose(tcp, yaw, {0.0, 0.5});
+  const geometry::Pose leaned = geometry::graspPose(tcp, yaw, {0.0, 0.5});
   const JointVector q0 = seedAt(tcp, yaw);
   // The bare table: the turn clears, and standing upright too.
   EXPECT_TRUE(turnClears(robot_, memory_, 0.0, leaned, yaw, q0, elbow, 6, 0.01));
