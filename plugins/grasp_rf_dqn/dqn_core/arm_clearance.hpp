@@ -20,9 +20,12 @@
 namespace rfgrasp::dqn {
 
 struct ArmCheckOptions {
-  /// Every sphere is grown by this: the spheres are inscribed in the links' cylinders, and the
-  /// heightmap has 2 mm cells and depth noise.
-  double margin_m = 0.012;
+  /// Every sphere is grown by this, for the heightmap's sake: its 2 mm cells, depth noise and
+  /// heights fused over frames. The links need none: their spheres cover the URDF's collision
+  /// shapes (RobotModel's cover, bulging up to 6 mm past a cylinder between two spheres), and
+  /// those shapes are larger than the arm (the forearm's cylinder has a 5 cm radius, its tube
+  /// 4.3 cm).
+  double margin_m = 0.006;
   /// The column checked: from the grasp up to this far along the tool's axis, in steps of
   /// step_m.
   double column_height_m = 0.15;

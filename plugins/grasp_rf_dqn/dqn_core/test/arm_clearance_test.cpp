@@ -158,6 +158,35 @@ TEST(ArmClearance, AWallOutOfTheLatestViewsIsTakenFromTheSurroundings) {
   EXPECT_EQ(withSurroundings(m, nullptr).height_m, m.height_m);
 }
 
+// The margin is the heightmap's, not the links': the spheres already cover the links'
+// collision shapes. A wall that stays 1 cm under the wrist's sphere (so 1 cm or more under the
+// link's cylinder) leaves the grasp to the arm; one within the margin of it does not.
+TEST(ArmClearance, AWallACentimetreUnderTheWristsSphereClears) {
+  plugin::GraspDecision d;
+  d.p_W = Vec3(0.6, 0.0, 0.02);
+  const ArmCheckOptions opt;
+  auto q = cellRobot().inverseKinematicsNearest(geometry::topDownPose(d.p_W, 0.0), opt.seed_q);
+  ASSERT_TRUE(q);
+  double lowest = 1.0;
+  Vec3 under = Vec3::Zero();
+  for (const robot::PlacedSphere& s : cellRobot().placedSpheres(*q)) {
+    if (s.link == "wrist_1_link" && s.center_W.z() - s.radius_m < lowest) {
+      lowest = s.center_W.z() - s.radius_m;
+      under = s.center_W;
+    }
+  }
+  ASSERT_LT(lowest, 1.0);
+  const auto wallTo = [&](double top_m) {
+    vision::Heightmaps m = flatMaps();
+    raise(m, Vec3(under.x(), under.y(), 0), 0.005, 0.005, static_cast<float>(top_m));
+    return ArmClearance(cellRobot(), m, opt).check(d);
+  };
+  EXPECT_TRUE(wallTo(lowest - 0.010)) << wallTo(lowest - 0.010).error().message;
+  auto r = wallTo(lowest - opt.margin_m + 0.002);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("wrist_1_link"), std::string::npos) << r.error().message;
+}
+
 TEST(ArmClearance, OutOfReachIsUnreachable) {
   const vision::Heightmaps m = flatMaps();
   const ArmClearance arm(cellRobot(), m);
