@@ -3,10 +3,14 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <array>
+#include <vector>
+
 #include "core/geometry/top_down.hpp"
 #include "core/rf/epc.hpp"
 #include "sim/scene/generator.hpp"
 #include "sim/scene/scenario_yaml.hpp"
+#include "sim/world/fixed_clearance.hpp"
 
 namespace rfgrasp::daemon {
 
@@ -98,9 +102,50 @@ void keepCellLayout(const config::CellConfig& cfg, const robot::RobotModel& robo
   options.keep_clear.push_back({p.x(), p.y(), kSetAsideClearRadius_m});
   // Above the approach: the lift after the grasp goes higher still.
   const double approach_m = engine::EngineConfig{}.approach_height_m + 0.05;
-  options.reachable = [&robot, home = cfg.robot.home_q_rad, approach_m](const geometry::Vec3& p_W) {
-    return reachableFromAbove(robot, home, p_W, approach_m);
+  options.reachable = [&robot, home = cfg.robot.home_q_rad, approach_m](const geometry::Vec3& p_W,
+                                                                        const sim::Scene& scene) {
+    return reachableFromAbove(robot, home, p_W, approach_m) &&
+           graspableAmongFixed(robot, home, p_W, approach_m, scene);
   };
+}
+
+bool graspableAmongFixed(const robot::RobotModel& robot, const JointVector& seed_q,
+                         const geometry::Vec3& top_W, double approach_m, const sim::Scene& scene) {
+  const sim::FixedClearance fixed(scene, robot);
+  // The policies' grasps: the tcp 2 cm into the item (never under 1.8 cm above the table).
+  constexpr double kDepth_m = 0.02, kMinTcpZ_m = 0.018, kOffset_m = 0.01;
+  constexpr std::array<double, 4> kColumn_m = {1.0, 0.6, 0.3, 0.0};  // of approach_m, from the top
+  std::vector<geometry::Lean> leans = {{0.0, 0.0}};
+  for (double a : {0.3, 0.5}) {
+    for (double s : {1.0, -1.0}) {
+      leans.push_back({s * a, 0.0});
+      leans.push_back({0.0, s * a});
+    }
+  }
+  const geometry::Vec3 centre(top_W.x(), top_W.y(), std::max(top_W.z() - kDepth_m, kMinTcpZ_m));
+  const std::array<geometry::Vec3, 5> offsets = {
+      geometry::Vec3::Zero(), geometry::Vec3(kOffset_m, 0, 0), geometry::Vec3(-kOffset_m, 0, 0),
+      geometry::Vec3(0, kOffset_m, 0), geometry::Vec3(0, -kOffset_m, 0)};
+  for (const geometry::Lean& lean : leans) {
+    for (const geometry::Vec3& off : offsets) {
+      for (int k = 0; k < 16; ++k) {
+        const geometry::Pose at = geometry::graspPose(centre + off, k * geometry::kPi / 8, lean);
+        JointVector q = seed_q;
+        bool clear = true;
+        for (double f : kColumn_m) {
+          auto next =
+              robot.inverseKinematicsNearest(geometry::backAlongTool(at, f * approach_m), q);
+          if (!next || fixed.distance(*next, 0.01) <= 0.0) {
+            clear = false;
+            break;
+          }
+          q = *next;
+        }
+        if (clear) return true;
+      }
+    }
+  }
+  return false;
 }
 
 bool reachableFromAbove(const robot::RobotModel& robot, const JointVector& seed_q,

@@ -50,8 +50,9 @@ geometry::Vec3 setAsidePlace(const config::CellConfig& cfg);
 /// The generator's settings for a cell's scenes: the set-aside place kept clear, as a cell's
 /// layout keeps it, within kSetAsideClearRadius_m (room for an item; what spans more, such as
 /// an open box lifted by one wall, goes where the camera saw room for it); and the target where
-/// `robot` reaches it straight from above, from the engine's approach height (reachableFromAbove).
-/// `robot` must outlive the use of `options`.
+/// `robot` reaches it straight from above, from the engine's approach height (reachableFromAbove),
+/// and where some grasp of it keeps the arm clear of what it cannot push away
+/// (graspableAmongFixed). `robot` must outlive the use of `options`.
 inline constexpr double kSetAsideClearRadius_m = 0.10;
 void keepCellLayout(const config::CellConfig& cfg, const robot::RobotModel& robot,
                     sim::GeneratorOptions& options);
@@ -60,6 +61,16 @@ void keepCellLayout(const config::CellConfig& cfg, const robot::RobotModel& robo
 /// least (of 8 over half a turn: the gripper is symmetric).
 bool reachableFromAbove(const robot::RobotModel& robot, const JointVector& seed_q,
                         const geometry::Vec3& p_W, double approach_m);
+
+/// Whether some grasp of an item whose top is at top_W keeps every link of the arm (its URDF
+/// collision shapes, as the simulated arm has them) clear of the fixed occluders and bins of
+/// `scene`, all the way down the grasp's column from approach_m up the tool's line: 2 cm below
+/// the top at its centre or 1 cm to a side, at 16 yaws over a full turn (the camera sits to one
+/// side), straight down or leaning as the grasp policies lean (0.3 and 0.5 rad each way about
+/// either axis). A target behind a tall wall or at the bottom of a deep bin, where every such
+/// grasp drives the wrist or the forearm into a wall, is one no system could pick.
+bool graspableAmongFixed(const robot::RobotModel& robot, const JointVector& seed_q,
+                         const geometry::Vec3& top_W, double approach_m, const sim::Scene& scene);
 
 /// The engine's settings for a cell (bins from the scene when simulated).
 engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scene* scene);

@@ -554,9 +554,9 @@ std::optional<Scene> attemptOcclusion(Builder& b, const GeneratorOptions& opt, c
     // With an occluder, the occluder alone must already hide part (or all) of the target; and
     // the arm must reach it.
     const Object& o = b.scene().objects[*idx];
-    const bool ok =
-        (m == 0 || b.occlusionHolds(*idx, opt.occlusion, 0.8, T_W_judge)) &&
-        (!opt.reachable || opt.reachable(o.T_W_O * Vec3(0, 0, localHalfExtents(o.shape).z())));
+    const bool ok = (m == 0 || b.occlusionHolds(*idx, opt.occlusion, 0.8, T_W_judge)) &&
+                    (!opt.reachable ||
+                     opt.reachable(o.T_W_O * Vec3(0, 0, localHalfExtents(o.shape).z()), b.scene()));
     if (ok) {
       target = idx;
     } else {

@@ -73,9 +73,10 @@ struct GeneratorOptions {
   bool metal_occluders = true;
   /// No occluder, bin or object covers any of these.
   std::vector<ClearArea> keep_clear;
-  /// Whether the arm can pick an item whose top is at p_W (world): a kOcclusion target is put
-  /// only where it holds (the paper's targets are kinematically reachable). Empty: anywhere.
-  std::function<bool(const Vec3& p_W)> reachable;
+  /// Whether the arm can pick an item whose top is at p_W (world) in `scene`, the layout as
+  /// generated so far (its occluders and bins placed): a kOcclusion target is put only where it
+  /// holds (the paper's targets are ones its arm can pick). Empty: anywhere.
+  std::function<bool(const Vec3& p_W, const Scene& scene)> reachable;
 
   GeneratorOptions();
 };

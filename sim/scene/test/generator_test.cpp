@@ -120,6 +120,32 @@ TEST(GeneratorTest, KeepsClearAreasClear) {
   EXPECT_GT(covered_without, 0) << "no layout reached the corner anyway: the test shows nothing";
 }
 
+TEST(GeneratorTest, TheTargetGoesOnlyWhereTheReachCheckSaysWithTheLayoutPlacedSoFar) {
+  for (std::uint64_t seed = 9300; seed < 9305; ++seed) {
+    GeneratorOptions opt;
+    opt.num_occluders = 3;
+    opt.seed = seed;
+    auto free_layout = generateScenario(opt);
+    ASSERT_TRUE(free_layout) << free_layout.error().message;
+    const Object* first = free_layout->findObject("target");
+    ASSERT_NE(first, nullptr);
+    // Nowhere within 5 cm of where the target went without the check; the check is asked with
+    // the occluders and the bin placed.
+    const Eigen::Vector2d before = first->T_W_O.translation().head<2>();
+    std::size_t occluders_seen = 0;
+    opt.reachable = [&](const Vec3& p_W, const Scene& scene) {
+      occluders_seen = scene.occluders.size();
+      return (p_W.head<2>() - before).norm() > 0.05 && !scene.place_bins.empty();
+    };
+    auto checked = generateScenario(opt);
+    ASSERT_TRUE(checked) << checked.error().message;
+    EXPECT_EQ(occluders_seen, 3u) << "seed " << seed;
+    const Object* t = checked->findObject("target");
+    ASSERT_NE(t, nullptr);
+    EXPECT_GT((t->T_W_O.translation().head<2>() - before).norm(), 0.05) << "seed " << seed;
+  }
+}
+
 TEST(GeneratorTest, RejectsImpossibleOptions) {
   GeneratorOptions opt;
   opt.num_occluders = 6;

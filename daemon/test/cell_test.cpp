@@ -1,0 +1,70 @@
+#include "daemon/cell.hpp"
+
+#include <gtest/gtest.h>
+
+#include "core/geometry/pose.hpp"
+#include "core/robot/test/robot_test_support.hpp"
+#include "sim/world/fixed_clearance.hpp"
+
+namespace rfgrasp::daemon {
+namespace {
+
+using geometry::Vec3;
+
+const robot::RobotModel& cellRobot() {
+  static const robot::RobotModel model = robot::test::loadCellModel();
+  return model;
+}
+
+JointVector homeQ() {
+  JointVector q;
+  q << geometry::kPi, -1.2, 1.0, -1.37, -1.57, 0.0;
+  return q;
+}
+
+// A bin of the given outer size centred at (x, y) on the table.
+sim::Scene binAt(double x, double y, const Vec3& size, bool fixed) {
+  sim::Scene s;
+  sim::Occluder bin;
+  bin.name = "bin";
+  bin.kind = sim::OccluderKind::kBin;
+  bin.size_m = size;
+  bin.wall_thickness_m = 0.008;
+  bin.T_W_O = geometry::poseFromXyzRpy(Vec3(x, y, 0.0), {0, 0, 0});
+  bin.fixed = fixed;
+  s.occluders.push_back(bin);
+  return s;
+}
+
+constexpr double kApproach_m = 0.17;
+
+TEST(GraspableAmongFixedTest, AnItemAtTheBottomOfADeepNarrowBinIsNotWhereItCanBePushedFree) {
+  // A 4 cm item on the floor of a bin 20 x 20 cm and 30 cm deep: the gripper fits, the wrist
+  // and the forearm do not go down into it with it.
+  const Vec3 top(0.6, 0.0, 0.008 + 0.04);
+  EXPECT_TRUE(graspableAmongFixed(cellRobot(), homeQ(), top, kApproach_m, sim::Scene{}));
+  EXPECT_FALSE(graspableAmongFixed(cellRobot(), homeQ(), top, kApproach_m,
+                                   binAt(0.6, 0.0, Vec3(0.2, 0.2, 0.3), true)));
+  // A bin the arm can push aside does not stop it; nor a shallow one.
+  EXPECT_TRUE(graspableAmongFixed(cellRobot(), homeQ(), top, kApproach_m,
+                                  binAt(0.6, 0.0, Vec3(0.2, 0.2, 0.3), false)));
+  EXPECT_TRUE(graspableAmongFixed(cellRobot(), homeQ(), top, kApproach_m,
+                                  binAt(0.6, 0.0, Vec3(0.2, 0.2, 0.12), true)));
+}
+
+TEST(GraspableAmongFixedTest, ACellsScenesPutTargetsOnlyWhereSuchAGraspExists) {
+  const auto cfg =
+      config::loadCellConfig(std::string(RFGRASP_SOURCE_DIR) + "/configs/cells/sim-default.yaml");
+  ASSERT_TRUE(cfg) << cfg.error().message;
+  sim::GeneratorOptions g;
+  keepCellLayout(*cfg, cellRobot(), g);
+  ASSERT_TRUE(g.reachable);
+  const Vec3 top(0.6, 0.0, 0.008 + 0.04);
+  EXPECT_TRUE(g.reachable(top, sim::Scene{}));
+  EXPECT_FALSE(g.reachable(top, binAt(0.6, 0.0, Vec3(0.2, 0.2, 0.3), true)));
+  // Out of the arm's reach, however open the table.
+  EXPECT_FALSE(g.reachable(Vec3(1.3, 0.0, 0.04), sim::Scene{}));
+}
+
+}  // namespace
+}  // namespace rfgrasp::daemon
