@@ -53,7 +53,7 @@ struct PolicyParams {
   ArmCheckOptions arm;
   /// Arm checks before the policy gives up (chooseAction): this many pixels straight down, and
   /// this many leaning grasps.
-  int arm_check_pixels = 96;
+  int arm_check_pixels = 600;
   /// Grasps of the request's `failed` record are not chosen again: no candidate within this
   /// horizontal distance of one, while the surface there is within tried_change_m of what it
   /// was (where it moved, the scene changed and the place is worth another try). 0: the

@@ -115,7 +115,7 @@ TEST_P(GraspPluginTest, DecidesOnACannedBlock) {
   EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
 }
 
-TEST_P(GraspPluginTest, RefusesWhereTheWristWouldMeetAWall) {
+TEST_P(GraspPluginTest, RefusesWhereTheWristWouldMeetAWallUnlessALeanClearsIt) {
   auto loaded = robot::RobotModel::loadFile(std::string(RFGRASP_SOURCE_DIR) +
                                             "/configs/robots/ur5e_cell.urdf");
   ASSERT_TRUE(loaded) << loaded.error().message;
@@ -123,7 +123,7 @@ TEST_P(GraspPluginTest, RefusesWhereTheWristWouldMeetAWall) {
   const Vec3 block(0.7, -0.05, 0.025);
   auto maps = dqn::cannedBlockMaps(block, Vec3(0.05, 0.05, 0.05));
   // A 10 cm column, 40 cm tall, where the wrist's first link is when the tcp grasps the block:
-  // every grasp near the block puts that link into it.
+  // every grasp near the block straight down puts that link into it.
   auto q = robot->inverseKinematicsNearest(geometry::topDownPose(block, 0.0),
                                            dqn::ArmCheckOptions{}.seed_q);
   ASSERT_TRUE(q);
@@ -148,11 +148,31 @@ TEST_P(GraspPluginTest, RefusesWhereTheWristWouldMeetAWall) {
   {
     auto p = make();
     ASSERT_TRUE(p);
-    ASSERT_TRUE(p->configure(with_robot, params()));
+    ASSERT_TRUE(p->configure(with_robot, params() + "leans_rad: []\n"));
     auto d = p->decide(req);
     ASSERT_FALSE(d) << "grasp at " << d->p_W.transpose();
     EXPECT_EQ(d.error().code, ErrorCode::kUnreachable);
     EXPECT_NE(d.error().message.find("arm"), std::string::npos) << d.error().message;
+  }
+  {
+    // Leaning, the wrist swings out of the column: the grasp leans, and no sphere of the
+    // wrist's first link is within its radius of the column there.
+    auto p = make();
+    ASSERT_TRUE(p);
+    ASSERT_TRUE(p->configure(with_robot, params()));
+    auto d = p->decide(req);
+    ASSERT_TRUE(d) << d.error().message;
+    EXPECT_GT(std::abs(d->tilt_rad) + std::abs(d->pitch_rad), 0.0);
+    auto leant = robot->inverseKinematicsNearest(
+        geometry::graspPose(d->p_W, d->yaw_rad, {d->tilt_rad, d->pitch_rad}),
+        dqn::ArmCheckOptions{}.seed_q);
+    ASSERT_TRUE(leant);
+    for (const robot::PlacedSphere& s : robot->placedSpheres(*leant)) {
+      if (s.link != "wrist_1_link") continue;
+      const Vec3 off = s.center_W - wrist;
+      EXPECT_GT(std::max(std::abs(off.x()), std::abs(off.y())) - 0.05, s.radius_m)
+          << "a wrist sphere at " << s.center_W.transpose();
+    }
   }
   {
     // The same policy with the arm check off grasps into the wall's shadow.
