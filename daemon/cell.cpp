@@ -114,7 +114,8 @@ bool graspableAmongFixed(const robot::RobotModel& robot, const JointVector& seed
   const sim::FixedClearance fixed(scene, robot);
   // The policies' grasps: the tcp 2 cm into the item (never under 1.8 cm above the table).
   constexpr double kDepth_m = 0.02, kMinTcpZ_m = 0.018, kOffset_m = 0.01;
-  constexpr std::array<double, 4> kColumn_m = {1.0, 0.6, 0.3, 0.0};  // of approach_m, from the top
+  // Down the column from approach_m, as fractions of it.
+  constexpr std::array<double, 4> kColumn = {1.0, 0.6, 0.3, 0.0};
   std::vector<geometry::Lean> leans = {{0.0, 0.0}};
   for (double a : {0.3, 0.5}) {
     for (double s : {1.0, -1.0}) {
@@ -132,7 +133,7 @@ bool graspableAmongFixed(const robot::RobotModel& robot, const JointVector& seed
         const geometry::Pose at = geometry::graspPose(centre + off, k * geometry::kPi / 8, lean);
         JointVector q = seed_q;
         bool clear = true;
-        for (double f : kColumn_m) {
+        for (double f : kColumn) {
           auto next =
               robot.inverseKinematicsNearest(geometry::backAlongTool(at, f * approach_m), q);
           if (!next || fixed.distance(*next, 0.01) <= 0.0) {

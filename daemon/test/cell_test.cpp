@@ -4,7 +4,6 @@
 
 #include "core/geometry/pose.hpp"
 #include "core/robot/test/robot_test_support.hpp"
-#include "sim/world/fixed_clearance.hpp"
 
 namespace rfgrasp::daemon {
 namespace {
@@ -38,7 +37,7 @@ sim::Scene binAt(double x, double y, const Vec3& size, bool fixed) {
 
 constexpr double kApproach_m = 0.17;
 
-TEST(GraspableAmongFixedTest, AnItemAtTheBottomOfADeepNarrowBinIsNotWhereItCanBePushedFree) {
+TEST(GraspableAmongFixedTest, AnItemDeepInANarrowFixedBinIsNotGraspable) {
   // A 4 cm item on the floor of a bin 20 x 20 cm and 30 cm deep: the gripper fits, the wrist
   // and the forearm do not go down into it with it.
   const Vec3 top(0.6, 0.0, 0.008 + 0.04);
