@@ -4,26 +4,17 @@
 #include <BulletCollision/NarrowPhaseCollision/btGjkPairDetector.h>
 #include <BulletCollision/NarrowPhaseCollision/btPointCollector.h>
 #include <BulletCollision/NarrowPhaseCollision/btVoronoiSimplexSolver.h>
-#include <btBulletCollisionCommon.h>
 
-#include <Eigen/Geometry>
 #include <algorithm>
+
+#include "sim/world/bullet_shapes.hpp"
 
 namespace rfgrasp::sim {
 
 namespace {
 
-using geometry::Pose;
-using geometry::Vec3;
-
-// Small, as in the world: Bullet's default 4 cm would round a 6 mm wall away.
-constexpr double kShapeMargin_m = 0.0005;
-
-btTransform toBt(const Pose& T) {
-  const Eigen::Quaterniond q(T.linear());
-  const Vec3& p = T.translation();
-  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), btVector3(p.x(), p.y(), p.z()));
-}
+using bullet::makeShape;
+using bullet::toBt;
 
 struct Placed {
   std::string name;
@@ -51,9 +42,7 @@ struct FixedClearance::Impl {
     for (const BoxPart& part : occluderParts(o)) {
       Placed p;
       p.name = name;
-      p.shape = std::make_unique<btBoxShape>(
-          btVector3(0.5 * part.size_m.x(), 0.5 * part.size_m.y(), 0.5 * part.size_m.z()));
-      p.shape->setMargin(kShapeMargin_m);
+      p.shape = makeShape(Box{part.size_m});
       p.T = toBt(o.T_W_O * part.T_O_P);
       p.shape->getAabb(p.T, p.lo, p.hi);
       fixed.push_back(std::move(p));
@@ -71,20 +60,7 @@ FixedClearance::FixedClearance(const Scene& scene, const robot::RobotModel& robo
     Impl::Link l;
     l.name = s.link;
     l.T_L_S = s.T_L_S;
-    switch (s.kind) {
-      case robot::CollisionShape::Kind::kBox:
-        l.shape = std::make_unique<btBoxShape>(
-            btVector3(0.5 * s.size_m.x(), 0.5 * s.size_m.y(), 0.5 * s.size_m.z()));
-        break;
-      case robot::CollisionShape::Kind::kCylinder:
-        l.shape = std::make_unique<btCylinderShapeZ>(
-            btVector3(s.size_m.x(), s.size_m.y(), 0.5 * s.size_m.z()));
-        break;
-      case robot::CollisionShape::Kind::kSphere:
-        l.shape = std::make_unique<btSphereShape>(s.size_m.x());
-        break;
-    }
-    if (s.kind != robot::CollisionShape::Kind::kSphere) l.shape->setMargin(kShapeMargin_m);
+    l.shape = makeShape(bullet::armShape(s));
     impl_->links.push_back(std::move(l));
   }
 }

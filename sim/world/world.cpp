@@ -9,6 +9,7 @@
 #include <set>
 
 #include "core/hw/trajectory.hpp"
+#include "sim/world/bullet_shapes.hpp"
 
 namespace rfgrasp::sim {
 
@@ -30,38 +31,18 @@ namespace {
 constexpr double kWithdrawSlack_m = 0.0005;  // contact-depth jitter between physics steps
 constexpr double kPressingIn_m_s = 1e-3;     // slower than this into a contact is not pressing
 constexpr double kPinchSlip_m = 0.003;       // the tcp may move this far pinching a fixed body
-constexpr double kMargin = 0.0005;  // Bullet's default 4 cm margin would swallow 3 cm objects
 constexpr int kArmGroup = 1 << 6;
 
-btVector3 toBt(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
-Vec3 fromBt(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+using bullet::makeShape;
+using bullet::toBt;
 
-btTransform toBt(const Pose& T) {
-  const Eigen::Quaterniond q(T.linear());
-  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), toBt(T.translation()));
-}
+Vec3 fromBt(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 Pose fromBt(const btTransform& t) {
   const btQuaternion q = t.getRotation();
   Pose T = Pose::Identity();
   T.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix();
   T.translation() = fromBt(t.getOrigin());
   return T;
-}
-
-std::unique_ptr<btCollisionShape> makeShape(const Shape& shape) {
-  std::unique_ptr<btCollisionShape> s;
-  if (const auto* b = std::get_if<Box>(&shape)) {
-    s = std::make_unique<btBoxShape>(toBt(0.5 * b->size_m));
-  } else if (const auto* c = std::get_if<Cylinder>(&shape)) {
-    s = std::make_unique<btCylinderShapeZ>(btVector3(c->radius_m, c->radius_m, 0.5 * c->height_m));
-  } else if (const auto* sp = std::get_if<Sphere>(&shape)) {
-    s = std::make_unique<btSphereShape>(sp->radius_m);
-  } else {
-    const auto& cap = std::get<Capsule>(shape);
-    s = std::make_unique<btCapsuleShapeZ>(cap.radius_m, cap.length_m);
-  }
-  if (!std::holds_alternative<Sphere>(shape)) s->setMargin(kMargin);
-  return s;
 }
 
 double frictionOf(Material m) {
@@ -506,11 +487,7 @@ Expected<std::unique_ptr<World>> World::create(const Scene& scene,
     if (auto T = robot.linkPose(scene.initial_q, s.link); !T) {
       return std::unexpected(T.error().withContext("arm link"));
     }
-    Shape shape = Sphere{s.size_m.x()};
-    if (s.kind == robot::CollisionShape::Kind::kBox) shape = Box{s.size_m};
-    if (s.kind == robot::CollisionShape::Kind::kCylinder) {
-      shape = Cylinder{s.size_m.x(), s.size_m.z()};
-    }
+    const Shape shape = bullet::armShape(s);
     auto b = std::make_unique<Impl::Body>();
     b->name = s.link;
     b->group = "arm";
