@@ -112,6 +112,12 @@ struct World::Impl {
     Vec3 tcp_W;
   };
   std::optional<Pinch> pinched;
+  /// The gripper closed and holds nothing (its fingers stopped on different bodies, or one on
+  /// a fixed wall): like a force-controlled gripper, a finger whose contact goes (the arm
+  /// lifts away from it) closes on, by squeeze_step_m each step, and both stopping on one
+  /// movable body hold it (squeeze). Opening, holding, or both fingers closed fully end it.
+  bool squeezing = false;
+  double squeeze_step_m = 1e-4;
 
   Impl(const Scene& s, const robot::RobotModel& r, const WorldOptions& o)
       : scene(s), robot(r), options(o) {
@@ -399,7 +405,36 @@ struct World::Impl {
     return time_s - start;
   }
 
+  // The movable group both fingers touch, welded to the gripper; none where they touch no
+  // movable body in common.
+  std::optional<std::string> holdWhatBothTouch(const std::set<int>& left,
+                                               const std::set<int>& right) {
+    std::set<std::string> groups_right;
+    for (int i : right) {
+      if (bodies[i]->movable) groups_right.insert(bodies[i]->group);
+    }
+    for (int i : left) {
+      if (bodies[i]->movable && groups_right.contains(bodies[i]->group)) {
+        weld(bodies[i]->group);
+        return bodies[i]->group;
+      }
+    }
+    return std::nullopt;
+  }
+
+  // One step of a closed gripper that holds nothing (see squeezing).
+  void squeeze() {
+    if (!squeezing) return;
+    const std::set<int> left = fingerContacts(finger_left), right = fingerContacts(finger_right);
+    const double full = options.finger_max_travel_m;
+    if (left.empty()) travel_left = std::min(full, travel_left + squeeze_step_m);
+    if (right.empty()) travel_right = std::min(full, travel_right + squeeze_step_m);
+    if (!left.empty() && !right.empty() && holdWhatBothTouch(left, right)) squeezing = false;
+    if (travel_left >= full && travel_right >= full) squeezing = false;
+  }
+
   void release() {
+    squeezing = false;
     pinched.reset();
     if (!held_group) return;
     for (auto& b : bodies) {
@@ -680,6 +715,7 @@ Expected<hw::ExecutionResult> World::followTrajectory(const hw::JointTrajectory&
     w.arm.q += v_cmd * dt;
     w.placeArm();
     w.stepPhysics();
+    w.squeeze();
     t += dt;
     if (auto f = w.armCollision()) {
       w.arm.qd.setZero();
@@ -731,21 +767,8 @@ GripperResult World::closeGripper(double force_n, double speed_m_s) {
     }
   }
   GripperResult r;
-  std::set<std::string> groups_left, groups_right;
   // Only what can move is held; a finger against a fixed wall just stops there.
-  for (int i : touched_left) {
-    if (w.bodies[i]->movable) groups_left.insert(w.bodies[i]->group);
-  }
-  for (int i : touched_right) {
-    if (w.bodies[i]->movable) groups_right.insert(w.bodies[i]->group);
-  }
-  for (const auto& g : groups_left) {
-    if (groups_right.contains(g)) {
-      w.weld(g);
-      r.held_group = g;
-      break;
-    }
-  }
+  r.held_group = w.holdWhatBothTouch(touched_left, touched_right);
   if (!r.held_group) {
     // Fingers closed on one fixed thing pinch it, across one wall or across a corner where two
     // of its walls meet (a bin's walls are bodies of one group, as rigid as one).
@@ -759,6 +782,9 @@ GripperResult World::closeGripper(double force_n, double speed_m_s) {
       break;
     }
   }
+  const double full = w.options.finger_max_travel_m;
+  w.squeezing = !r.held_group && !w.pinched && (w.travel_left < full || w.travel_right < full);
+  w.squeeze_step_m = step_travel;
   r.state = w.gripperState();
   return r;
 }

@@ -9,7 +9,10 @@
 //  - A closing finger stops at its first contact with a movable body. When both fingers stop on
 //    the same body (or on cells of the same cover), that body is welded to the gripper: it
 //    becomes kinematic and moves rigidly with the tcp until the gripper opens. A finger that
-//    closes on nothing, or fingers stopped on two different bodies, hold nothing.
+//    closes on nothing, or fingers stopped on two different bodies, hold nothing; such a
+//    gripper squeezes on as the arm moves, as one under force does: a finger whose contact is
+//    gone closes further, and where both then stop on one movable body, it is held (else the
+//    fingers close fully, and the gripper reports no object).
 //  - A cover is a grid of light tiles that drape by gravity; grasping any tile lifts the
 //    whole sheet (the tiles keep their relative poses), exposing what lay beneath.
 //  - The arm's links are their URDF collision shapes (boxes, cylinders, spheres: what the

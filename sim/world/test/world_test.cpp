@@ -225,6 +225,31 @@ TEST_F(WorldTest, AStoppedArmMayWithdrawButNotPressFurther) {
   EXPECT_NEAR(robot_.tcpPose(w->armState().q).translation().z(), stopped_z, 2e-3);
 }
 
+TEST_F(WorldTest, FingersStoppedOnTwoBodiesCloseOnOnceTheArmLiftsAwayFromOne) {
+  // A block on a wider one, set off to one side: closing just under where they meet, one
+  // finger stops on the lower block and the other on the upper one, so nothing is held yet.
+  // As the arm lifts, the finger on the upper block loses it and closes on, as a gripper
+  // under force does, onto the lower block: that one is held, and comes up with the upper one
+  // on it.
+  Scene s;
+  s.objects.push_back(block("lower", Vec3(0.06, 0.06, 0.05), {0.6, 0.0, 0.025}));
+  s.objects.push_back(block("upper", Vec3(0.06, 0.04, 0.04), {0.6, 0.015, 0.07}));
+  auto w = make(s);
+  ASSERT_TRUE(w);
+  moveTo(*w, topDown({0.6, 0.0, 0.2}));
+  ASSERT_EQ(moveTo(*w, topDown({0.6, 0.0, 0.045})).status, hw::ExecutionResult::Status::kCompleted);
+  const GripperResult g = w->closeGripper(40.0, 0.1);
+  EXPECT_FALSE(g.held_group.has_value());
+  EXPECT_TRUE(g.state.object_detected);  // stopped on the blocks
+  EXPECT_GT(g.state.width_m, 0.062);     // wider than the lower block: on the upper one too
+  moveTo(*w, topDown({0.6, 0.0, 0.25}));
+  ASSERT_TRUE(w->heldGroup().has_value());
+  EXPECT_EQ(*w->heldGroup(), "lower");
+  EXPECT_TRUE(w->gripperState().object_detected);
+  EXPECT_NEAR(w->gripperState().width_m, 0.06, 4e-3);
+  EXPECT_GT(w->objectPose("lower")->translation().z(), 0.15);
+}
+
 TEST_F(WorldTest, FingersClosedAcrossAFixedBinsCornerPinchIt) {
   // A fixed bin, 20 x 20 x 15 cm, at (0.6, 0): its +x and +y walls meet at (0.7, 0.1).
   Scene s;
