@@ -88,6 +88,7 @@ engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scen
     }
   }
   e.set_aside_p_W = setAsidePlace(cfg);
+  e.set_aside_nearest = cfg.workspace.set_aside_nearest;
   return e;
 }
 

@@ -45,6 +45,10 @@ workspace:
   min_W: [0.25, -0.6, 0.0]
   max_W: [1.05, 0.6, 0.4]
   table_height_m: 0.0
+  # Items lifted that are not the target: put down on the seen free spot nearest the grasp, at
+  # least 25 cm from the target (nearest), or in the corner the cell keeps clear, at min x and
+  # max y (corner).
+  set_aside: nearest
 
 plugins:
   dir: ../../build/plugins   # where the plugin shared objects are built

@@ -166,6 +166,8 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
     b.max = ws.vec3("max_W", b.max);
     if (!b.valid()) ws.report("max_W", "expected every coordinate above min_W's");
     cfg.workspace.table_height_m = ws.number("table_height_m", cfg.workspace.table_height_m);
+    cfg.workspace.set_aside_nearest =
+        ws.choice("set_aside", "nearest", {"nearest", "corner"}) == "nearest";
     ws.finish();
   }
   {

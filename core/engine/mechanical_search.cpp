@@ -1457,12 +1457,13 @@ struct MechanicalSearch::Run {
                                     kDropClearance_m));
   }
 
-  // Puts what the gripper holds down away from the target (at least kSetAsideAway_m from it):
-  // at the configured place or else the nearest spot of the workspace where the camera saw
-  // nothing standing within reach of what is held; where it saw no such spot whole, the
-  // nearest whose seen part is clear (the configured place first: the cell's layout keeps it
-  // clear). Spots with no way over within the arm's reach (crossWay, as the carry will go) are
-  // passed over.
+  // Puts what the gripper holds down away from the target (at least kSetAsideAway_m from it),
+  // on a spot of the workspace where the camera saw nothing standing within reach of what is
+  // held: the one nearest the tcp (set_aside_nearest: the shortest carry) or else the configured
+  // place first and then the spot nearest it. The configured place counts as seen (the cell's
+  // layout keeps it clear); where no spot was seen whole, the nearest whose seen part is clear.
+  // Spots with no way over within the arm's reach (crossWay, as the carry will go) are passed
+  // over.
   std::optional<Halt> setAside(const Vec3& target_W) {
     const Leg leg(*this, &TravelBreakdown::set_aside_m);
     const double lift = e.config_.approach_height_m + 0.05;
@@ -1478,9 +1479,13 @@ struct MechanicalSearch::Run {
         spots.emplace_back(x, y, preferred.z());
       }
     }
-    std::stable_sort(spots.begin() + 1, spots.end(), [&](const Vec3& a, const Vec3& b) {
-      return (a - preferred).head<2>().norm() < (b - preferred).head<2>().norm();
-    });
+    // Nearest first: to the tcp (the shortest carry), or to the configured place, which then
+    // comes first of all.
+    const Vec3 near = e.config_.set_aside_nearest ? from : preferred;
+    std::stable_sort(spots.begin() + (e.config_.set_aside_nearest ? 0 : 1), spots.end(),
+                     [&](const Vec3& a, const Vec3& b) {
+                       return (a - near).head<2>().norm() < (b - near).head<2>().norm();
+                     });
     const double footprint = heldRadius() + kSetAsideMargin_m;
     for (const bool whole_seen : {true, false}) {
       for (const Vec3& spot : spots) {
@@ -1490,7 +1495,7 @@ struct MechanicalSearch::Run {
         if (area.max_height_m > kFreeHeight_m) continue;
         // The configured place needs no look (the cell's layout keeps it clear); another spot
         // does, up to the shadows of a few cells.
-        if (whole_seen && &spot != &spots.front() && area.unseen > area.cells / 10) continue;
+        if (whole_seen && spot != preferred && area.unseen > area.cells / 10) continue;
         const Vec3 drop = spot + Vec3(0, 0, lift);
         const Vec3 release = releasePoint(drop, underDrop(drop, !whole_seen));
         if (!ik(topDownPose(release, 0.0), *q) ||

@@ -79,7 +79,12 @@ struct EngineConfig {
   // Places.
   std::map<std::string, geometry::Vec3> bins;  ///< name -> drop point (tcp) above the bin
   std::string default_bin;
-  geometry::Vec3 set_aside_p_W = geometry::Vec3(0.35, -0.5, 0.0);  ///< where other items go
+  /// Where other items go: the configured place (kept clear by the cell's layout) or, with
+  /// set_aside_nearest, the free spot nearest the grasp that the camera saw whole, the place
+  /// among them (either way at least 25 cm from the target, off the bins, and only where the
+  /// carry has a way over within the arm's reach).
+  geometry::Vec3 set_aside_p_W = geometry::Vec3(0.35, -0.5, 0.0);
+  bool set_aside_nearest = true;
 
   /// Colour-attention baselines only: the target's colour (linear RGB) and how close a pixel's
   /// colour must be to count (the planner stops on the count; the policy attends to it).

@@ -143,6 +143,19 @@ TEST_F(DaemonE2eTest, RetrievePutsTheTargetIntoTheBin) {
   for (std::size_t i = 1; i < views.size(); ++i) {
     EXPECT_LT((views[i] - views[i - 1]).norm(), 0.02) << "views " << i - 1 << " and " << i;
   }
+  // The red block off the target went down on a free spot near where it was lifted, at least
+  // 25 cm from the target (the config's `set_aside: nearest`), not in the corner the cell keeps
+  // clear, 0.59 m from it.
+  int set_aside = 0;
+  for (const auto& e : events) {
+    if (e.type != "task.set_aside") continue;
+    ++set_aside;
+    const json data = eventData(e);
+    const Eigen::Vector2d p(data["p_W"][0], data["p_W"][1]);
+    EXPECT_GE((p - Eigen::Vector2d(0.66, 0.0)).norm(), 0.25) << e.data;
+    EXPECT_LT((p - Eigen::Vector2d(0.64, 0.015)).norm(), 0.35) << e.data;
+  }
+  EXPECT_GE(set_aside, 1);
   const json& r = t["report"];
   EXPECT_GE(r["grasp_attempts"].get<int>(), 1);
   EXPECT_LE(r["grasp_attempts"].get<int>(), 10);  // the default limit

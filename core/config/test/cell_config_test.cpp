@@ -42,6 +42,10 @@ TEST(CellConfigTest, EmptyFileTakesDefaults) {
   auto cfg = parse("");
   ASSERT_TRUE(cfg) << cfg.error().message;
   EXPECT_EQ(cfg->camera.intrinsics.height_px, 480);
+  EXPECT_TRUE(cfg->workspace.set_aside_nearest);
+  auto corner = parse("workspace: {set_aside: corner}");
+  ASSERT_TRUE(corner) << corner.error().message;
+  EXPECT_FALSE(corner->workspace.set_aside_nearest);
   ASSERT_EQ(cfg->rf.antennas.size(), 4u);
   // Default antennas: ports 1 and 4 sit 16 cm below the base, 2 and 3 on 25 cm masts; all look
   // at the table centre.
@@ -84,6 +88,8 @@ TEST(CellConfigTest, ErrorsNameFileKeyAndExpectation) {
             "test.yaml: robot.urdf: no such file '" + kBase + "/missing.urdf'");
   EXPECT_EQ(errorOf("workspace: {min_W: [0, 0, 0], max_W: [1, -1, 1]}"),
             "test.yaml: workspace.max_W: expected every coordinate above min_W's");
+  EXPECT_EQ(errorOf("workspace: {set_aside: floor}"),
+            "test.yaml: workspace.set_aside: expected one of nearest, corner, got 'floor'");
   EXPECT_EQ(errorOf("rf: {antennas: [{port: 1}, {port: 1}, {port: 2}]}"),
             "test.yaml: rf.antennas[1].port: port 1 is used twice");
   EXPECT_EQ(errorOf("rf: {antennas: [{port: 1}, {port: 2}]}"),
