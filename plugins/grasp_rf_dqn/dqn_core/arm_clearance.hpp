@@ -5,9 +5,10 @@
 // bottom of a tall bin or beside a box, meet its walls. The engine reaches a grasp down a
 // column along the tool's axis, vertical unless the grasp leans (over the top at the carry
 // height, to the approach point, down to the grasp; core/engine/mechanical_search.cpp), with
-// IK solutions that continue the arm's home branch. This check places the robot model's
-// collision spheres at the IK solution of a few tcp points along that column and compares each
-// sphere with the heightmap cells beneath it.
+// IK solutions that continue the arm's home branch. This check places the links' URDF collision
+// shapes at the IK solution of a few tcp points along that column and compares each with the
+// heightmap cells beneath it: a cylinder exactly (its lowest point over each cell), any other
+// shape by the robot model's spheres, which cover it.
 
 #include <string>
 #include <vector>
@@ -20,11 +21,13 @@
 namespace rfgrasp::dqn {
 
 struct ArmCheckOptions {
-  /// Every sphere is grown by this, for the heightmap's sake: its 2 mm cells, depth noise and
-  /// heights fused over frames. The links need none: their spheres cover the URDF's collision
-  /// shapes (RobotModel's cover, bulging up to 6 mm past a cylinder between two spheres), and
-  /// those shapes are larger than the arm (the forearm's cylinder has a 5 cm radius, its tube
-  /// 4.3 cm).
+  /// Every link is grown by this, for the heightmap's sake: the top of a thin wall seen from
+  /// above comes out low or in gaps (its edge pixels mix with the floor beyond), and heights
+  /// are fused over frames; the 2 mm cells themselves are accounted for exactly, each by its
+  /// whole footprint. The links need none: their URDF collision shapes, which the check uses as
+  /// they are, are larger than the arm (the forearm's cylinder has a 5 cm radius, its tube
+  /// 4.3 cm). At 3 mm, a forearm that the check passed met a bin's 8 mm wall 4 mm deep (Table I
+  /// seed 9408).
   double margin_m = 0.006;
   /// The column checked: from the grasp up to this far along the tool's axis, in steps of
   /// step_m.
@@ -45,8 +48,15 @@ struct ArmCheckOptions {
 bool sphereHitsHeightmap(const vision::Heightmaps& maps, const geometry::Vec3& center_W,
                          double radius_m);
 
-/// The check for one request: the heightmaps' highest point is found once, so spheres well
-/// above everything cost nothing.
+/// Heightmap-side view of one cylinder (axis from `a_W` along unit `u` for `length_m`, radius
+/// `radius_m`, flat ends): true when a cell rises into it, that is, reaches the cylinder's
+/// lowest point over some point of the cell. Cells outside the heightmap count as clear.
+bool cylinderHitsHeightmap(const vision::Heightmaps& maps, const geometry::Vec3& a_W,
+                           const geometry::Vec3& u, double length_m, double radius_m);
+
+/// The check for one request: the heightmaps' highest point, and that of each block of 8 x 8
+/// cells, are found once, so links well above everything cost nothing and a link over a wall
+/// looks only at the cells of the wall's blocks.
 class ArmClearance {
  public:
   ArmClearance(const robot::RobotModel& robot, const vision::Heightmaps& maps,
@@ -56,10 +66,19 @@ class ArmClearance {
   [[nodiscard]] Expected<void> check(const plugin::GraspDecision& grasp) const;
 
  private:
+  struct Cylinder {
+    std::string link;
+    geometry::Pose T_L_S;  ///< the shape in its link's frame, axis along z, centred
+    double radius_m = 0.0, length_m = 0.0;
+  };
   const robot::RobotModel& robot_;
   const vision::Heightmaps& maps_;
   ArmCheckOptions options_;
   double top_m_ = 0.0;  ///< highest cell above the table
+  std::vector<float> block_top_m_;  ///< highest cell of each block (kBlock x kBlock cells)
+  int block_cols_ = 0;
+  std::vector<Cylinder> cylinders_;        ///< the checked links' cylinders
+  std::vector<std::string> sphere_links_;  ///< checked links with other shapes: their spheres
 };
 
 }  // namespace rfgrasp::dqn

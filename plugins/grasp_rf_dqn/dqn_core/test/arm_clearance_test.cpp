@@ -158,33 +158,70 @@ TEST(ArmClearance, AWallOutOfTheLatestViewsIsTakenFromTheSurroundings) {
   EXPECT_EQ(withSurroundings(m, nullptr).height_m, m.height_m);
 }
 
-// The margin is the heightmap's, not the links': the spheres already cover the links'
-// collision shapes. A wall that stays 1 cm under the wrist's sphere (so 1 cm or more under the
-// link's cylinder) leaves the grasp to the arm; one within the margin of it does not.
-TEST(ArmClearance, AWallACentimetreUnderTheWristsSphereClears) {
+// The margin is the heightmap's, not the links': the check takes the links' URDF cylinders as
+// they are. A wall a few millimetres under the wrist's cylinder (more than the margin and a
+// cell's half diagonal) leaves the grasp to the arm; one within the margin of it does not.
+TEST(ArmClearance, AWallJustUnderTheWristsCylinderClears) {
   plugin::GraspDecision d;
   d.p_W = Vec3(0.6, 0.0, 0.02);
   const ArmCheckOptions opt;
   auto q = cellRobot().inverseKinematicsNearest(geometry::topDownPose(d.p_W, 0.0), opt.seed_q);
   ASSERT_TRUE(q);
-  double lowest = 1.0;
-  Vec3 under = Vec3::Zero();
-  for (const robot::PlacedSphere& s : cellRobot().placedSpheres(*q)) {
-    if (s.link == "wrist_1_link" && s.center_W.z() - s.radius_m < lowest) {
-      lowest = s.center_W.z() - s.radius_m;
-      under = s.center_W;
-    }
+  // The wrist's first link: straight down its axis lies level, its lowest line R under it.
+  const robot::CollisionShape* wrist = nullptr;
+  for (const auto& s : cellRobot().collisionShapes()) {
+    if (s.link == "wrist_1_link") wrist = &s;
   }
-  ASSERT_LT(lowest, 1.0);
+  ASSERT_NE(wrist, nullptr);
+  ASSERT_EQ(wrist->kind, robot::CollisionShape::Kind::kCylinder);
+  const geometry::Pose T = *cellRobot().linkPose(*q, "wrist_1_link") * wrist->T_L_S;
+  ASSERT_LT(std::abs(T.linear().col(2).z()), 1e-6);
+  const Vec3 under = T.translation() - Vec3(0, 0, wrist->size_m.x());  // the lowest line's middle
   const auto wallTo = [&](double top_m) {
     vision::Heightmaps m = flatMaps();
     raise(m, Vec3(under.x(), under.y(), 0), 0.005, 0.005, static_cast<float>(top_m));
     return ArmClearance(cellRobot(), m, opt).check(d);
   };
-  EXPECT_TRUE(wallTo(lowest - 0.010)) << wallTo(lowest - 0.010).error().message;
-  auto r = wallTo(lowest - opt.margin_m + 0.002);
+  const double grow = opt.margin_m + 0.002 * std::sqrt(0.5);
+  EXPECT_TRUE(wallTo(under.z() - grow - 0.001)) << wallTo(under.z() - grow - 0.001).error().message;
+  auto r = wallTo(under.z() - opt.margin_m + 0.001);
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("wrist_1_link"), std::string::npos) << r.error().message;
+}
+
+// A cylinder of 5 cm radius lying along x, its axis 10 cm above the table from x = 0.5 to 0.7:
+// exact answers beneath it, beside it and beyond its flat ends (where a cover of spheres would
+// bulge out by centimetres).
+TEST(CylinderHitsHeightmap, ExactAnswersBelowBesideAndBeyondItsEnds) {
+  const Vec3 a(0.5, 0.001, 0.10), u(1, 0, 0);  // the axis over the centres of a row of cells
+  const double grow = 0.002 * std::sqrt(0.5);  // every cell by its whole footprint
+  const auto column = [&](const Vec3& at, double h) {
+    vision::Heightmaps m = flatMaps();
+    raise(m, at, 0.0005, 0.0005, static_cast<float>(h));  // the one cell whose centre is `at`
+    return cylinderHitsHeightmap(m, a, u, 0.2, 0.05);
+  };
+  // Under the middle: up to the cylinder's underside, 5 cm.
+  EXPECT_FALSE(column(Vec3(0.601, 0.001, 0), 0.05 - grow - 0.0005));
+  EXPECT_TRUE(column(Vec3(0.601, 0.001, 0), 0.05 - grow + 0.0005));
+  EXPECT_TRUE(column(Vec3(0.601, 0.001, 0), 0.3));
+  // 3 cm to the side, the underside is at 10 - sqrt(5^2 - 3^2) = 6 cm.
+  EXPECT_FALSE(column(Vec3(0.601, 0.031, 0), 0.06 - 0.003));
+  EXPECT_TRUE(column(Vec3(0.601, 0.031, 0), 0.06));
+  // Beside it and beyond its end, a tall column clears.
+  EXPECT_FALSE(column(Vec3(0.601, 0.057, 0), 0.3));
+  EXPECT_FALSE(column(Vec3(0.705, 0.001, 0), 0.3));
+  EXPECT_TRUE(column(Vec3(0.699, 0.001, 0), 0.3));
+  // Tilted 45 degrees down toward +x: over the lower end the underside is at the end's rim.
+  const Vec3 tilted = Vec3(1, 0, -1).normalized();
+  vision::Heightmaps m = flatMaps();
+  const Vec3 a2(0.5, 0.001, 0.25);
+  const Vec3 low_end = a2 + 0.1 * tilted;                          // the axis ends at z = 0.179
+  const Vec3 rim = low_end + 0.05 * Vec3(-1, 0, -1).normalized();  // the lowest point
+  const double rim_z = rim.z();
+  raise(m, Vec3(rim.x(), rim.y(), 0), 0.0005, 0.0005, static_cast<float>(rim_z - 0.004));
+  EXPECT_FALSE(cylinderHitsHeightmap(m, a2, tilted, 0.1, 0.05));
+  raise(m, Vec3(rim.x(), rim.y(), 0), 0.0005, 0.0005, static_cast<float>(rim_z));
+  EXPECT_TRUE(cylinderHitsHeightmap(m, a2, tilted, 0.1, 0.05));
 }
 
 TEST(ArmClearance, OutOfReachIsUnreachable) {
