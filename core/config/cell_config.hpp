@@ -61,10 +61,10 @@ struct RfConfig {
 struct WorkspaceConfig {
   geometry::Aabb bounds_W{{0.25, -0.6, 0.0}, {1.05, 0.6, 0.4}};  ///< above the table
   double table_height_m = 0.0;
-  /// Where items that are not the target are put down: on the free spot nearest the grasp
-  /// (true: `set_aside: nearest`), or in the workspace's corner nearest the robot on +y, which
-  /// the cell keeps clear (`set_aside: corner`), and only where that is not free on the spot
-  /// nearest it.
+  /// Where items that are not the target are put down: on the seen free spot nearest the grasp
+  /// (true: `set_aside: nearest`), or (`set_aside: corner`) in the workspace's corner at its
+  /// least x and greatest y, which the cell keeps clear, and where that is not free, on the
+  /// free spot nearest it.
   bool set_aside_nearest = true;
 };
 
