@@ -10,16 +10,8 @@ namespace {
 
 using geometry::Vec3;
 
-const robot::RobotModel& cellRobot() {
-  static const robot::RobotModel model = robot::test::loadCellModel();
-  return model;
-}
-
-JointVector homeQ() {
-  JointVector q;
-  q << geometry::kPi, -1.2, 1.0, -1.37, -1.57, 0.0;
-  return q;
-}
+using robot::test::cellHomeQ;
+using robot::test::cellModel;
 
 // A bin of the given outer size centred at (x, y) on the table.
 sim::Scene binAt(double x, double y, const Vec3& size, bool fixed) {
@@ -41,13 +33,13 @@ TEST(GraspableAmongFixedTest, AnItemDeepInANarrowFixedBinIsNotGraspable) {
   // A 4 cm item on the floor of a bin 20 x 20 cm and 30 cm deep: the gripper fits, the wrist
   // and the forearm do not go down into it with it.
   const Vec3 top(0.6, 0.0, 0.008 + 0.04);
-  EXPECT_TRUE(graspableAmongFixed(cellRobot(), homeQ(), top, kApproach_m, sim::Scene{}));
-  EXPECT_FALSE(graspableAmongFixed(cellRobot(), homeQ(), top, kApproach_m,
+  EXPECT_TRUE(graspableAmongFixed(cellModel(), cellHomeQ(), top, kApproach_m, sim::Scene{}));
+  EXPECT_FALSE(graspableAmongFixed(cellModel(), cellHomeQ(), top, kApproach_m,
                                    binAt(0.6, 0.0, Vec3(0.2, 0.2, 0.3), true)));
   // A bin the arm can push aside does not stop it; nor a shallow one.
-  EXPECT_TRUE(graspableAmongFixed(cellRobot(), homeQ(), top, kApproach_m,
+  EXPECT_TRUE(graspableAmongFixed(cellModel(), cellHomeQ(), top, kApproach_m,
                                   binAt(0.6, 0.0, Vec3(0.2, 0.2, 0.3), false)));
-  EXPECT_TRUE(graspableAmongFixed(cellRobot(), homeQ(), top, kApproach_m,
+  EXPECT_TRUE(graspableAmongFixed(cellModel(), cellHomeQ(), top, kApproach_m,
                                   binAt(0.6, 0.0, Vec3(0.2, 0.2, 0.12), true)));
 }
 
@@ -56,7 +48,7 @@ TEST(GraspableAmongFixedTest, ACellsScenesPutTargetsOnlyWhereSuchAGraspExists) {
       config::loadCellConfig(std::string(RFGRASP_SOURCE_DIR) + "/configs/cells/sim-default.yaml");
   ASSERT_TRUE(cfg) << cfg.error().message;
   sim::GeneratorOptions g;
-  keepCellLayout(*cfg, cellRobot(), g);
+  keepCellLayout(*cfg, cellModel(), g);
   ASSERT_TRUE(g.reachable);
   const Vec3 top(0.6, 0.0, 0.008 + 0.04);
   EXPECT_TRUE(g.reachable(top, sim::Scene{}));

@@ -73,10 +73,11 @@ std::optional<double> lowestOnLine(double x, double y, const Vec3& a, const Vec3
   return a.z() + lo;
 }
 
-// cylinderHitsHeightmap, with the highest cell of each kBlock x kBlock block (block_top over
-// block_cols columns of blocks) to pass over the blocks that stay below the cylinder; none:
-// every cell is looked at.
-bool cylinderHits(const vision::Heightmaps& maps, const std::vector<float>* block_top,
+// cylinderHitsHeightmap, with the maps' highest cell (`top_m`) to pass over a cylinder that
+// stays above everything, and the highest cell of each kBlock x kBlock block (block_top over
+// block_cols columns of blocks) to pass over the blocks that stay below it; none: every cell
+// is looked at.
+bool cylinderHits(const vision::Heightmaps& maps, double top_m, const std::vector<float>* block_top,
                   int block_cols, const Vec3& a, const Vec3& u, double L, double R) {
   const double res = maps.resolution_m;
   // Tested at each cell's centre, the cylinder grown by the cell's half diagonal at its sides
@@ -87,6 +88,7 @@ bool cylinderHits(const vision::Heightmaps& maps, const std::vector<float>* bloc
   const Vec3 b_g = a_g + L_g * u;
   const auto reach = [&](int k) { return R_g * std::sqrt(std::max(0.0, 1.0 - u[k] * u[k])); };
   const double z_low = std::min(a_g.z(), b_g.z()) - reach(2) - maps.origin_W.z();
+  if (z_low > top_m) return false;
   const Vec3 lo = a_g.cwiseMin(b_g) - maps.origin_W, hi = a_g.cwiseMax(b_g) - maps.origin_W;
   const int c0 = std::max(0, static_cast<int>(std::floor((lo.x() - reach(0)) / res)));
   const int c1 =
@@ -115,7 +117,8 @@ bool cylinderHits(const vision::Heightmaps& maps, const std::vector<float>* bloc
 
 bool cylinderHitsHeightmap(const vision::Heightmaps& maps, const Vec3& a_W, const Vec3& u,
                            double length_m, double radius_m) {
-  return cylinderHits(maps, nullptr, 0, a_W, u.normalized(), length_m, radius_m);
+  return cylinderHits(maps, std::numeric_limits<double>::infinity(), nullptr, 0, a_W,
+                      u.normalized(), length_m, radius_m);
 }
 
 ArmClearance::ArmClearance(const robot::RobotModel& robot, const vision::Heightmaps& maps,
@@ -176,10 +179,9 @@ Expected<void> ArmClearance::check(const plugin::GraspDecision& grasp) const {
       const Vec3 u = T_W_S.linear().col(2);
       const double R = cyl.radius_m + m, L = cyl.length_m + 2.0 * m;
       const Vec3 a = T_W_S.translation() - 0.5 * L * u;
-      const double lowest =
-          std::min(a.z(), a.z() + L * u.z()) - R * std::sqrt(std::max(0.0, 1.0 - u.z() * u.z()));
-      if (lowest - maps_.origin_W.z() - maps_.resolution_m > top_m_) continue;
-      if (cylinderHits(maps_, &block_top_m_, block_cols_, a, u, L, R)) return meets(cyl.link);
+      if (cylinderHits(maps_, top_m_, &block_top_m_, block_cols_, a, u, L, R)) {
+        return meets(cyl.link);
+      }
     }
     if (sphere_links_.empty()) continue;
     for (const robot::PlacedSphere& s : robot_.placedSpheres(q)) {

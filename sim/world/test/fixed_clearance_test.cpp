@@ -11,27 +11,17 @@
 namespace rfgrasp::sim {
 namespace {
 
-using geometry::kPi;
-
-const robot::RobotModel& cellRobot() {
-  static const robot::RobotModel model = robot::test::loadCellModel();
-  return model;
-}
-
-JointVector homeQ() {
-  JointVector q;
-  q << kPi, -1.2, 1.0, -1.37, -1.57, 0.0;
-  return q;
-}
+using robot::test::cellHomeQ;
+using robot::test::cellModel;
 
 // The lowest point of the arm's collision shapes within 15 cm of the tcp (the tool's, not the
 // base's on the table) at q, and the link it belongs to.
 std::pair<double, std::string> lowestPoint(const JointVector& q) {
-  const Vec3 tcp = cellRobot().tcpPose(q).translation();
+  const Vec3 tcp = cellModel().tcpPose(q).translation();
   double lowest = 1e9;
   std::string link;
-  for (const robot::CollisionShape& s : cellRobot().collisionShapes()) {
-    const Pose T = *cellRobot().linkPose(q, s.link) * s.T_L_S;
+  for (const robot::CollisionShape& s : cellModel().collisionShapes()) {
+    const Pose T = *cellModel().linkPose(q, s.link) * s.T_L_S;
     if ((T.translation() - tcp).head<2>().norm() > 0.15) continue;
     double z = 1e9;
     if (s.kind == robot::CollisionShape::Kind::kBox) {
@@ -58,7 +48,7 @@ std::pair<double, std::string> lowestPoint(const JointVector& q) {
 
 // A 40 x 40 cm plate, 1 cm thick, its top at top_m, centred under the tcp.
 Scene plateUnderTheTool(double top_m, bool fixed) {
-  const Vec3 tcp = cellRobot().tcpPose(homeQ()).translation();
+  const Vec3 tcp = cellModel().tcpPose(cellHomeQ()).translation();
   Scene s;
   Occluder plate;
   plate.name = "plate";
@@ -71,34 +61,34 @@ Scene plateUnderTheTool(double top_m, bool fixed) {
 }
 
 TEST(FixedClearanceTest, TheDistanceToAFixedPlateUnderTheToolIsExact) {
-  const auto [lowest, link] = lowestPoint(homeQ());
+  const auto [lowest, link] = lowestPoint(cellHomeQ());
   ASSERT_LT(lowest, 1.0);
   {
-    const FixedClearance c(plateUnderTheTool(lowest - 0.03, true), cellRobot());
-    EXPECT_NEAR(c.distance(homeQ()), 0.03, 0.0015);
+    const FixedClearance c(plateUnderTheTool(lowest - 0.03, true), cellModel());
+    EXPECT_NEAR(c.distance(cellHomeQ()), 0.03, 0.0015);
     EXPECT_EQ(c.nearestLink(), link);
     EXPECT_EQ(c.nearestBody(), "plate");
   }
   {
     // 5 mm into it: how deep, negative.
-    const FixedClearance c(plateUnderTheTool(lowest + 0.005, true), cellRobot());
-    EXPECT_NEAR(c.distance(homeQ()), -0.005, 0.0015);
+    const FixedClearance c(plateUnderTheTool(lowest + 0.005, true), cellModel());
+    EXPECT_NEAR(c.distance(cellHomeQ()), -0.005, 0.0015);
   }
   {
     // Further than asked about: the bound comes back, and no link is named.
-    const FixedClearance c(plateUnderTheTool(lowest - 0.08, true), cellRobot());
-    EXPECT_DOUBLE_EQ(c.distance(homeQ(), 0.05), 0.05);
+    const FixedClearance c(plateUnderTheTool(lowest - 0.08, true), cellModel());
+    EXPECT_DOUBLE_EQ(c.distance(cellHomeQ(), 0.05), 0.05);
     EXPECT_TRUE(c.nearestLink().empty());
   }
 }
 
 TEST(FixedClearanceTest, WhatTheArmCanPushAwayDoesNotCountAndPlaceBinsDo) {
-  const auto [lowest, link] = lowestPoint(homeQ());
+  const auto [lowest, link] = lowestPoint(cellHomeQ());
   const Scene loose = plateUnderTheTool(lowest + 0.005, false);
-  EXPECT_DOUBLE_EQ(FixedClearance(loose, cellRobot()).distance(homeQ(), 0.05), 0.05);
+  EXPECT_DOUBLE_EQ(FixedClearance(loose, cellModel()).distance(cellHomeQ(), 0.05), 0.05);
   Scene bins;
   bins.place_bins = loose.occluders;  // a place bin is fixed whatever its flag says
-  EXPECT_LT(FixedClearance(bins, cellRobot()).distance(homeQ(), 0.05), 0.0);
+  EXPECT_LT(FixedClearance(bins, cellModel()).distance(cellHomeQ(), 0.05), 0.0);
 }
 
 }  // namespace

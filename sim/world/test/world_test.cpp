@@ -15,11 +15,7 @@ namespace {
 
 using geometry::kPi;
 
-JointVector homeQ() {
-  JointVector q;
-  q << kPi, -1.2, 1.0, -1.37, -1.57, 0.0;
-  return q;
-}
+using robot::test::cellHomeQ;
 
 Object block(const std::string& name, const Vec3& size, const Vec3& center, double mass = 0.1) {
   Object o;
@@ -40,7 +36,7 @@ class WorldTest : public ::testing::Test {
  protected:
   std::unique_ptr<World> make(Scene scene) {
     scene.name = "test";
-    scene.initial_q = homeQ();
+    scene.initial_q = cellHomeQ();
     // A valid scene names a tagged target; tag the first object unless the test did.
     if (scene.targets.empty()) {
       if (scene.objects.empty()) {
@@ -356,8 +352,8 @@ TEST_F(WorldTest, TheGripperBodyIsItsBoxNotItsSphereCover) {
   ASSERT_EQ(body->kind, robot::CollisionShape::Kind::kBox);
   const double half_x = 0.5 * body->size_m.x();
   double bulge = 0.0;  // how far the sphere cover reaches past the box's +x face
-  const Pose T_W_E = robot_.tcpPose(homeQ());
-  for (const auto& sp : robot_.placedSpheres(homeQ())) {
+  const Pose T_W_E = robot_.tcpPose(cellHomeQ());
+  for (const auto& sp : robot_.placedSpheres(cellHomeQ())) {
     if (sp.link != "gripper_base") continue;
     const Vec3 p_E = T_W_E.inverse() * sp.center_W;
     bulge = std::max(bulge, std::abs(p_E.x()) + sp.radius_m - half_x);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/geometry/top_down.hpp"
+#include "core/robot/test/robot_test_support.hpp"
 #include "plugins/grasp_rf_dqn/dqn_core/dqn_policy.hpp"
 #include "plugins/grasp_rf_dqn/dqn_core/gripper_clearance.hpp"
 #include "plugins/grasp_rf_dqn/dqn_core/q_network.hpp"
@@ -35,15 +36,7 @@ void raise(vision::Heightmaps& m, const Vec3& c, double half_x, double half_y, f
   }
 }
 
-const robot::RobotModel& cellRobot() {
-  static const robot::RobotModel model = [] {
-    auto m = robot::RobotModel::loadFile(std::string(RFGRASP_SOURCE_DIR) +
-                                         "/configs/robots/ur5e_cell.urdf");
-    if (!m) throw std::runtime_error(m.error().message);
-    return std::move(*m);
-  }();
-  return model;
-}
+using robot::test::cellModel;
 
 TEST(SphereHitsHeightmap, ExactAnswersBelowAndBeside) {
   vision::Heightmaps m = flatMaps();
@@ -74,7 +67,7 @@ TEST(SphereHitsHeightmap, CellsOutsideTheMapAreTable) {
 
 TEST(ArmClearance, OpenTableClears) {
   const vision::Heightmaps m = flatMaps();
-  const ArmClearance arm(cellRobot(), m);
+  const ArmClearance arm(cellModel(), m);
   plugin::GraspDecision d;
   d.p_W = Vec3(0.6, 0.0, 0.02);
   EXPECT_TRUE(arm.check(d)) << arm.check(d).error().message;
@@ -83,10 +76,10 @@ TEST(ArmClearance, OpenTableClears) {
 // Where the wrist's first link is, with the tcp at a top-down grasp at p (yaw 0) on the
 // check's IK branch: one of the robot's spheres.
 Vec3 wristAtGrasp(const Vec3& p, const ArmCheckOptions& opt) {
-  auto q = cellRobot().inverseKinematicsNearest(geometry::topDownPose(p, 0.0), opt.seed_q);
+  auto q = cellModel().inverseKinematicsNearest(geometry::topDownPose(p, 0.0), opt.seed_q);
   EXPECT_TRUE(q);
   Vec3 wrist = Vec3::Zero();
-  for (const robot::PlacedSphere& s : cellRobot().placedSpheres(q.value_or(opt.seed_q))) {
+  for (const robot::PlacedSphere& s : cellModel().placedSpheres(q.value_or(opt.seed_q))) {
     if (s.link == "wrist_1_link") wrist = s.center_W;
   }
   return wrist;
@@ -104,7 +97,7 @@ TEST(ArmClearance, AWallUnderTheWristIsFoundAndNamed) {
   // more from the tcp), the wrist does not.
   vision::Heightmaps m = flatMaps();
   raise(m, Vec3(wrist.x(), wrist.y(), 0), 0.005, 0.005, static_cast<float>(wrist.z()));
-  const ArmClearance arm(cellRobot(), m, opt);
+  const ArmClearance arm(cellModel(), m, opt);
   auto r = arm.check(d);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, ErrorCode::kUnreachable);
@@ -113,7 +106,7 @@ TEST(ArmClearance, AWallUnderTheWristIsFoundAndNamed) {
   vision::Heightmaps mirrored = flatMaps();
   raise(mirrored, Vec3(2 * d.p_W.x() - wrist.x(), 2 * d.p_W.y() - wrist.y(), 0), 0.005, 0.005,
         static_cast<float>(wrist.z()));
-  const ArmClearance arm2(cellRobot(), mirrored, opt);
+  const ArmClearance arm2(cellModel(), mirrored, opt);
   EXPECT_TRUE(arm2.check(d)) << arm2.check(d).error().message;
 }
 
@@ -142,18 +135,18 @@ TEST(ArmClearance, AWallOutOfTheLatestViewsIsTakenFromTheSurroundings) {
   const int wc = static_cast<int>(std::floor((wrist.x() - 0.25) / 0.01));
   const int wr = static_cast<int>(std::floor((wrist.y() + 0.6) / 0.01));
   seen.height_m[seen.index(wr, wc)] = static_cast<float>(wrist.z());
-  EXPECT_TRUE(ArmClearance(cellRobot(), m, opt).check(d));
+  EXPECT_TRUE(ArmClearance(cellModel(), m, opt).check(d));
   const vision::Heightmaps with = withSurroundings(m, &seen);
-  auto r = ArmClearance(cellRobot(), with, opt).check(d);
+  auto r = ArmClearance(cellModel(), with, opt).check(d);
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("wrist_1_link"), std::string::npos) << r.error().message;
   // Only cells the latest views did not observe take it: seen now, the table stands.
   m.known.assign(m.known.size(), 1);
-  EXPECT_TRUE(ArmClearance(cellRobot(), withSurroundings(m, &seen), opt).check(d));
+  EXPECT_TRUE(ArmClearance(cellModel(), withSurroundings(m, &seen), opt).check(d));
   // Nor what the surroundings never saw.
   seen.known[seen.index(wr, wc)] = 0;
   for (std::size_t i = 0; i < m.known.size(); ++i) m.known[i] = 0;
-  EXPECT_TRUE(ArmClearance(cellRobot(), withSurroundings(m, &seen), opt).check(d));
+  EXPECT_TRUE(ArmClearance(cellModel(), withSurroundings(m, &seen), opt).check(d));
   // No surroundings: the maps as they are.
   EXPECT_EQ(withSurroundings(m, nullptr).height_m, m.height_m);
 }
@@ -165,22 +158,22 @@ TEST(ArmClearance, AWallJustUnderTheWristsCylinderClears) {
   plugin::GraspDecision d;
   d.p_W = Vec3(0.6, 0.0, 0.02);
   const ArmCheckOptions opt;
-  auto q = cellRobot().inverseKinematicsNearest(geometry::topDownPose(d.p_W, 0.0), opt.seed_q);
+  auto q = cellModel().inverseKinematicsNearest(geometry::topDownPose(d.p_W, 0.0), opt.seed_q);
   ASSERT_TRUE(q);
   // The wrist's first link: straight down its axis lies level, its lowest line R under it.
   const robot::CollisionShape* wrist = nullptr;
-  for (const auto& s : cellRobot().collisionShapes()) {
+  for (const auto& s : cellModel().collisionShapes()) {
     if (s.link == "wrist_1_link") wrist = &s;
   }
   ASSERT_NE(wrist, nullptr);
   ASSERT_EQ(wrist->kind, robot::CollisionShape::Kind::kCylinder);
-  const geometry::Pose T = *cellRobot().linkPose(*q, "wrist_1_link") * wrist->T_L_S;
+  const geometry::Pose T = *cellModel().linkPose(*q, "wrist_1_link") * wrist->T_L_S;
   ASSERT_LT(std::abs(T.linear().col(2).z()), 1e-6);
   const Vec3 under = T.translation() - Vec3(0, 0, wrist->size_m.x());  // the lowest line's middle
   const auto wallTo = [&](double top_m) {
     vision::Heightmaps m = flatMaps();
     raise(m, Vec3(under.x(), under.y(), 0), 0.005, 0.005, static_cast<float>(top_m));
-    return ArmClearance(cellRobot(), m, opt).check(d);
+    return ArmClearance(cellModel(), m, opt).check(d);
   };
   const double grow = opt.margin_m + 0.002 * std::sqrt(0.5);
   EXPECT_TRUE(wallTo(under.z() - grow - 0.001)) << wallTo(under.z() - grow - 0.001).error().message;
@@ -226,7 +219,7 @@ TEST(CylinderHitsHeightmap, ExactAnswersBelowBesideAndBeyondItsEnds) {
 
 TEST(ArmClearance, OutOfReachIsUnreachable) {
   const vision::Heightmaps m = flatMaps();
-  const ArmClearance arm(cellRobot(), m);
+  const ArmClearance arm(cellModel(), m);
   plugin::GraspDecision d;
   d.p_W = Vec3(1.6, 0.0, 0.02);
   auto r = arm.check(d);
@@ -265,7 +258,7 @@ TEST(ChooseAction, AGraspTheArmDoesNotClearStraightDownIsTriedLeaning) {
   // Only the grasp straight down at rotation 0 is a candidate.
   w.s.clear[w.pixel] = kClearCameraPlus | kClearCameraMinus;
   w.q.q[w.pixel] = 1.0f;
-  const ArmClearance arm(cellRobot(), w.s.crop, w.params.arm);
+  const ArmClearance arm(cellModel(), w.s.crop, w.params.arm);
   ASSERT_FALSE(arm.check(toDecision(w.s, Action{0, 150, 150, 1.0f}, w.params)));
   // Every lean the gripper clears in there: the tilts, either way (the table is flat around
   // the grasp); not the pitches, which at the grasp's height, 1.8 cm, put a fingertip 2.3 cm
@@ -312,7 +305,7 @@ TEST(ChooseAction, ALeaningGraspIsCheckedByItselfWhereItsPixelFailsStraightDown)
     w.q.q[k * w.plane + w.pixel] = 1.0f - 0.01f * static_cast<float>(k);
   }
   PolicyParams params = w.params;
-  const ArmClearance arm(cellRobot(), w.s.crop, params.arm);
+  const ArmClearance arm(cellModel(), w.s.crop, params.arm);
   // The first leaning grasp, in descending Q, that the arm reaches clear of the wall.
   int expected = -1;
   for (int k = 1; k < kRotations && expected < 0; ++k) {
