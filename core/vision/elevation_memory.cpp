@@ -49,11 +49,39 @@ Expected<void> ElevationMemory::observe(const hw::RgbdFrame& frame, std::optiona
           (map_.pixelCenter_W(row, col) - hidden->center_W).head<2>().norm() <= hidden->radius_m) {
         continue;
       }
+      // Lower than before: only where the frame's rays pass through where the old top was.
+      // Else the frame saw part of the cell below its top (the top out of the image, or hidden
+      // behind something nearer the camera): a wall at the edge of a view shows only its foot.
+      if (map_.known[i] == kSeen && seen->height_m[i] < map_.height_m[i] - kLowerEvidence_m &&
+          !freeAt(frame, row, col, map_.height_m[i])) {
+        continue;
+      }
       map_.known[i] = kSeen;
       map_.height_m[i] = seen->height_m[i];
     }
   }
   return {};
+}
+
+bool ElevationMemory::freeAt(const hw::RgbdFrame& frame, int row, int col, float height_m) const {
+  const auto& k = frame.intrinsics;
+  const geometry::Pose T_C_W = frame.T_W_C.inverse();
+  const Vec3 c = map_.pixelCenter_W(row, col);
+  const double z = map_.origin_W.z() + height_m;
+  // The cell's centre and four points near its corners, at the old top's height.
+  const double a = 0.4 * map_.resolution_m;
+  for (const auto& [dx, dy] :
+       std::array<std::pair<double, double>, 5>{{{0.0, 0.0}, {-a, -a}, {a, -a}, {-a, a}, {a, a}}}) {
+    const Vec3 p_C = T_C_W * Vec3(c.x() + dx, c.y() + dy, z);
+    if (p_C.z() <= k.depth_min_m) return false;
+    const long u = std::lround(k.fx_px * p_C.x() / p_C.z() + k.cx_px);
+    const long v = std::lround(k.fy_px * p_C.y() / p_C.z() + k.cy_px);
+    if (u < 0 || v < 0 || u >= k.width_px || v >= k.height_px) return false;
+    const float d = frame.depth_m[static_cast<std::size_t>(v) * k.width_px + u];
+    if (!(d >= k.depth_min_m && d <= k.depth_max_m)) return false;
+    if (d < p_C.z() + kLowerEvidence_m) return false;
+  }
+  return true;
 }
 
 void ElevationMemory::carve(const hw::RgbdFrame& frame) {

@@ -2,7 +2,10 @@
 // What the wrist camera has seen of the table over a task: a coarse 2.5-D elevation map (as a
 // mobile robot keeps of the terrain it drives over) holding each cell's height above the table
 // at its latest observation. A frame overwrites the cells it sees, so something taken away is
-// gone once the camera looks there again; cells it does not see keep what was seen before.
+// gone once the camera looks there again; cells it does not see keep what was seen before. A
+// frame that sees a cell lower than before lowers it only where its rays pass through where
+// the old top was: a frame whose edge cuts across a wall sees the wall's foot, not its top, and
+// that is no evidence that the top is gone.
 //
 // The engine carries and sets aside what the gripper holds by it: a grasp decision's heightmaps
 // show only what the latest few views saw, and a bin or a wall out of those views is still there.
@@ -37,7 +40,8 @@ class ElevationMemory {
 
   /// Overwrites every cell that a point of `frame` falls into with that frame's highest point
   /// there, except the cells within `hidden` (where what the gripper holds hangs in view: the
-  /// frame shows it, not what stands under it). A frame that sees none of the grid changes
+  /// frame shows it, not what stands under it) and seen cells it sees lower where its rays do
+  /// not pass through the old top (freeAt). A frame that sees none of the grid changes
   /// nothing. Every kRayStride-th pixel's ray also bounds the cells it passes over, up to
   /// kRayStop_m short of its surface. kInvalidArgument for a frame whose buffers do not match
   /// its intrinsics.
@@ -78,11 +82,18 @@ class ElevationMemory {
   static constexpr std::uint8_t kMarked = 2;  ///< height guessed by markOccupied
   static constexpr int kRayStride = 4;
   static constexpr double kRayStop_m = 0.02;  ///< for depth noise at the surface
+  /// A seen cell comes down only where the frame's rays pass at least this far beyond where its
+  /// old top was (freeAt); seen lower with no such evidence, it keeps that top.
+  static constexpr double kLowerEvidence_m = 0.01;
 
  private:
   explicit ElevationMemory(const HeightmapSpec& spec);
 
   void carve(const hw::RgbdFrame& frame);
+  // Whether the frame's rays to the cell's centre and near its corners, at `height_m` above
+  // the table, all reach kLowerEvidence_m beyond it: nothing stands there that high any more.
+  // False where one of those points lies out of the image or its pixel has no depth.
+  [[nodiscard]] bool freeAt(const hw::RgbdFrame& frame, int row, int col, float height_m) const;
 
   HeightmapSpec spec_;
   Heightmaps map_;  // height_m and known only

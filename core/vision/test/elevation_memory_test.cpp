@@ -77,6 +77,36 @@ TEST_F(ElevationMemoryTest, ALaterViewOverwritesOnlyTheCellsItSees) {
               0.12, 1e-5);
 }
 
+TEST_F(ElevationMemoryTest, AViewWhoseEdgeCutsAcrossAWallKeepsItsTop) {
+  // A wall 25 cm tall, 1 cm thick, 1.3 cm beside the camera's axis in x.
+  BoxScene wall;
+  wall.min = Vec3(0.643, -0.02, 0.0);
+  wall.max = Vec3(0.653, 0.06, 0.25);
+  const Vec3 at(0.645, 0.025, 0.0);  // a cell's centre, on the wall
+  ASSERT_TRUE(memory_.observe(renderTopDown(wall, eye_)));
+  ASSERT_NEAR(memory_.along(at, at, 0.001).max_height_m, 0.25, 1e-5);
+  // A narrow view (96 px at f = 900 from 0.45 m) sees the wall's face up to about 0.21 m; its
+  // top lies out of the image. The memory keeps the top.
+  const hw::RgbdFrame narrow = renderTopDown(wall, eye_, 96, 72, 900.0);
+  ASSERT_TRUE(memory_.observe(narrow));
+  EXPECT_NEAR(memory_.along(at, at, 0.001).max_height_m, 0.25, 1e-5);
+  // Without the rule that view would have set the cell to what it saw of the face.
+  ElevationMemory fresh = *ElevationMemory::create(coarseSpec());
+  ASSERT_TRUE(fresh.observe(narrow));
+  const float face = fresh.along(at, at, 0.001).max_height_m;
+  EXPECT_GT(face, 0.15f);
+  EXPECT_LT(face, 0.22f);
+  // Taken away, the wall stays remembered from a view that cannot see where its top was, and is
+  // gone from one that does.
+  BoxScene gone;
+  gone.min = Vec3(5, 5, 0);
+  gone.max = Vec3(5.1, 5.1, 0.1);
+  ASSERT_TRUE(memory_.observe(renderTopDown(gone, eye_, 96, 72, 900.0)));
+  EXPECT_NEAR(memory_.along(at, at, 0.001).max_height_m, 0.25, 1e-5);
+  ASSERT_TRUE(memory_.observe(renderTopDown(gone, eye_)));
+  EXPECT_NEAR(memory_.along(at, at, 0.001).max_height_m, 0.0, 1e-5);
+}
+
 TEST_F(ElevationMemoryTest, AViewOffTheGridChangesNothing) {
   ASSERT_TRUE(memory_.observe(renderTopDown(box_, eye_)));
   ASSERT_TRUE(memory_.observe(renderTopDown(box_, Vec3(3.0, 3.0, 0.45))));
