@@ -139,18 +139,25 @@ bool turnClears(const robot::RobotModel& robot, const vision::ElevationMemory& m
                 double table_height_m, const Pose& leaned, double yaw, JointVector q,
                 robot::RobotModel::ElbowSide elbow, int checks, double margin_m) {
   const Pose upright = geometry::topDownPose(leaned.translation(), yaw);
-  const double tallest = memory.maxHeight();
   for (int k = 0; k <= checks; ++k) {
     const Pose T = geometry::interpolatePose(upright, leaned, static_cast<double>(k) / checks);
     auto next = robot.inverseKinematicsNearest(T, q, elbow);
     if (!next) return false;
     q = *next;
-    for (const robot::PlacedSphere& sp : robot.placedSpheres(q)) {
-      if (sp.link == "base_link" || sp.link == "shoulder_link") continue;
-      const double r = sp.radius_m + margin_m;
-      const double under = heightWithUnseen(memory.along(sp.center_W, sp.center_W, r), tallest);
-      if (table_height_m + under > sp.center_W.z() - r) return false;
-    }
+    if (!armClears(robot, memory, table_height_m, q, margin_m, true)) return false;
+  }
+  return true;
+}
+
+bool armClears(const robot::RobotModel& robot, const vision::ElevationMemory& memory,
+               double table_height_m, const JointVector& q, double margin_m, bool count_unseen) {
+  const double tallest = memory.maxHeight();
+  for (const robot::PlacedSphere& sp : robot.placedSpheres(q)) {
+    if (sp.link == "base_link" || sp.link == "shoulder_link") continue;
+    const double r = sp.radius_m + margin_m;
+    const auto area = memory.along(sp.center_W, sp.center_W, r);
+    const double under = count_unseen ? heightWithUnseen(area, tallest) : area.max_height_m;
+    if (table_height_m + under > sp.center_W.z() - r) return false;
   }
   return true;
 }

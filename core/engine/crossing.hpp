@@ -73,6 +73,12 @@ bool turnClears(const robot::RobotModel& robot, const vision::ElevationMemory& m
                 double table_height_m, const geometry::Pose& leaned, double yaw, JointVector q,
                 robot::RobotModel::ElbowSide elbow, int checks, double margin_m);
 
+/// Whether the arm at `q` keeps clear of what `memory` holds: every collision sphere but the
+/// base's and the shoulder's, grown by margin_m, above the tallest cell under it. With
+/// `count_unseen`, an unseen cell counts as turnClears counts it; else only what was seen
+/// counts (as a crossing counts it for the empty gripper).
+bool armClears(const robot::RobotModel& robot, const vision::ElevationMemory& memory,
+               double table_height_m, const JointVector& q, double margin_m, bool count_unseen);
 /// Whether the arm at `q` is a pose exploration can start from without going home first: on
 /// the branch the engine's motions keep (the elbow and the wrist bend as at `home_q`) and its
 /// camera looking down, no more than 45 degrees off the vertical, at a point of the

@@ -117,6 +117,8 @@ constexpr double kViewShift_m = 0.08;
 constexpr int kLeanRaises = 4;
 constexpr double kLeanRaise_m = 0.04;
 constexpr int kLeanChecks = 6;
+// A grasp view's arm stands this far clear of what was seen (moveToGraspView).
+constexpr double kViewMargin_m = 0.02;
 constexpr double kLeanMargin_m = 0.01;
 // Setting aside: no nearer the target than this, so as not to bury it again.
 constexpr double kSetAsideAway_m = 0.25;
@@ -1321,7 +1323,13 @@ struct MechanicalSearch::Run {
             shift.head<2>() = shift_m * offset.head<2>().normalized();
           }
           const Vec3 tcp = Vec3(p.x(), p.y(), h) + shift - offset;
-          if (!ik(topDownPose(tcp, yaw), *q)) continue;
+          // Low views (far out, where the arm reaches no higher) can put the fingers on a
+          // bin's rim: the arm there must stand clear of what was seen.
+          auto q_view = ik(topDownPose(tcp, yaw), *q);
+          if (!q_view || !armClears(*e.robot_, seen, e.config_.table_height_m, *q_view,
+                                    kViewMargin_m, false)) {
+            continue;
+          }
           const Pose now = e.robot_->tcpPose(*q);
           if (!crossWay(now.translation(), yawOf(now), tcp, yaw, *q).ok) continue;
           return carryTo(tcp, yaw);

@@ -6,6 +6,7 @@
 
 #include "core/geometry/top_down.hpp"
 #include "core/robot/test/robot_test_support.hpp"
+#include "core/vision/test/top_down_scene.hpp"
 
 namespace rfgrasp::engine {
 namespace {
@@ -225,6 +226,27 @@ TEST_F(CrossingTest, ATurnIntoALeanIsClearUnlessWhatStandsUnderALinkReachesIt) {
   EXPECT_FALSE(turnClears(robot_, memory_, 0.0, leaned, yaw, q0, elbow, 6, 0.01));
   EXPECT_TRUE(
       turnClears(robot_, memory_, 0.0, geometry::topDownPose(tcp, yaw), yaw, q0, elbow, 6, 0.01));
+}
+
+TEST_F(CrossingTest, AnArmStandsClearUnlessWhatWasSeenUnderItReachesItsSpheres) {
+  const Vec3 tcp(0.6, 0.1, 0.25);
+  const JointVector q = seedAt(tcp, 0.0);
+  EXPECT_TRUE(armClears(robot_, memory_, 0.0, q, 0.02, true));
+  // A rim under the fingers: 3 cm below the tcp clears with a 2 cm margin, 1 cm below does not
+  // (the fingertips' spheres reach about the tcp).
+  memory_.markOccupied(Vec3(tcp.x(), tcp.y(), 0.0), 0.06, static_cast<float>(tcp.z() - 0.06));
+  EXPECT_TRUE(armClears(robot_, memory_, 0.0, q, 0.02, false));
+  memory_.markOccupied(Vec3(tcp.x(), tcp.y(), 0.0), 0.06, static_cast<float>(tcp.z() - 0.01));
+  EXPECT_FALSE(armClears(robot_, memory_, 0.0, q, 0.02, false));
+  // Never seen there, with a taller box seen elsewhere: clear unless the unseen counts as tall.
+  vision::ElevationMemory unseen = makeMemory();
+  vision::testing::BoxScene tall;
+  tall.min = Vec3(0.9, -0.5, 0.0);
+  tall.max = Vec3(0.95, -0.45, 0.3);
+  ASSERT_TRUE(unseen.observe(vision::testing::renderTopDown(tall, Vec3(0.92, -0.47, 0.6))));
+  ASSERT_NEAR(unseen.maxHeight(), 0.3, 1e-5);
+  EXPECT_TRUE(armClears(robot_, unseen, 0.0, q, 0.02, false));
+  EXPECT_FALSE(armClears(robot_, unseen, 0.0, q, 0.02, true));
 }
 
 TEST_F(CrossingTest, ExplorationStartsWhereTheCameraLooksDownAtTheWorkspace) {
