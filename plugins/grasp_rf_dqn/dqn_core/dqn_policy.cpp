@@ -18,6 +18,14 @@
 namespace rfgrasp::dqn {
 
 namespace {
+
+// The gripper the clearance checks place: the cell's, reached as the params say.
+GripperFootprint footprintOf(const PolicyParams& params) {
+  GripperFootprint g;
+  g.lean_approach_m = params.lean_approach_m;
+  return g;
+}
+
 constexpr float kColorMean[3] = {0.485f, 0.456f, 0.406f};
 constexpr float kColorStd[3] = {0.229f, 0.224f, 0.225f};
 constexpr float kDepthMean_m = 0.01f;
@@ -104,7 +112,8 @@ Expected<PreparedState> prepareState(const vision::Heightmaps& maps, const Focus
   s.input = makeInput(s.crop, kernel, s.mask, params.mask_inputs && focus.attend);
   if (params.collision_check) {
     s.clear = clearGrasps(s.crop, s.mask, params.grasp_depth_m, params.min_tcp_z_m,
-                          params.collision_clearance_m, params.min_grip_width_m, params.leans_rad);
+                          params.collision_clearance_m, params.min_grip_width_m, params.leans_rad,
+                          footprintOf(params));
     if (params.container_check && focus.attend) {
       dropContainerGrasps(maps, s.crop, focus.center_W, s.clear);
     }
@@ -350,7 +359,7 @@ Action chooseAction(const QMaps& maps, const PreparedState& state, const PolicyP
     if (verdict_a == 0 && checked && (state.clear[i] >> 2) == 0 && !params.leans_rad.empty()) {
       if (!leaning) {
         leaning.emplace(state.crop, params.grasp_depth_m, params.min_tcp_z_m,
-                        params.collision_clearance_m, params.leans_rad);
+                        params.collision_clearance_m, params.leans_rad, footprintOf(params));
       }
       for (const std::uint8_t bits : leaning->leans(a.rotation, a.row, a.col)) {
         Action leant = a;
@@ -448,6 +457,7 @@ Expected<void> DqnGraspPolicy::configure(const plugin::GraspContext& context,
   p.min_grip_width_m =
       r.number("min_grip_width_m", p.min_grip_width_m, config::inRange(0.0, 0.085));
   p.leans_rad = r.numbers("leans_rad", p.leans_rad, 0);
+  p.lean_approach_m = r.number("lean_approach_m", p.lean_approach_m, config::inRange(0.0, 0.5));
   p.container_check = r.boolean("container_check", p.container_check);
   p.arm_check = r.boolean("arm_check", p.arm_check);
   p.arm.margin_m = r.number("arm_clearance_m", p.arm.margin_m, config::inRange(0.0, 0.1));

@@ -12,6 +12,7 @@
 #include "core/vision/attention.hpp"
 #include "core/vision/heightmap.hpp"
 #include "plugins/grasp_rf_dqn/dqn_core/arm_clearance.hpp"
+#include "plugins/grasp_rf_dqn/dqn_core/gripper_clearance.hpp"
 #include "plugins/grasp_rf_dqn/dqn_core/q_network.hpp"
 #include "plugins/sdk/grasp_policy.hpp"
 
@@ -44,6 +45,9 @@ struct PolicyParams {
   /// direction by one of these (smallest first, either way; GraspDecision::tilt_rad): a wall
   /// beside the target passes under the leaning body and camera. Empty: straight down only.
   std::vector<double> leans_rad = {0.3, 0.5};
+  /// A leaning grasp is checked over its whole approach, this far back along the tool's axis
+  /// (the engine's approach_height_m; GripperFootprint::lean_approach_m).
+  double lean_approach_m = GripperFootprint{}.lean_approach_m;
   /// ... and grasps on the wall of what holds the target (an open box around it): lifting it
   /// would carry the target away (container_check.hpp).
   bool container_check = true;
@@ -155,9 +159,9 @@ vision::Heightmaps cannedBlockMaps(const geometry::Vec3& block_center_W,
 /// GraspContext::data_dir; default "<plugin name>.pt"), crop_px, mask_side_m,
 /// declutter_mask_side_m, sigma_floor_m,
 /// mask_inputs, grasp_depth_m, min_tcp_z_m, collision_check, collision_clearance_m,
-/// min_grip_width_m, container_check, arm_check, arm_clearance_m, arm_seed_q (the cell's home, 6
-/// numbers), arm_column_m, arm_check_pixels, tried_radius_m, tried_change_m, threads,
-/// color_min_pixels, color_max_chroma_distance.
+/// min_grip_width_m, leans_rad, lean_approach_m, container_check, arm_check, arm_clearance_m,
+/// arm_seed_q (the cell's home, 6 numbers), arm_column_m, arm_check_pixels, tried_radius_m,
+/// tried_change_m, threads, color_min_pixels, color_max_chroma_distance.
 class DqnGraspPolicy : public plugin::GraspPolicy {
  public:
   DqnGraspPolicy(AttentionKind kind, std::string default_weights);

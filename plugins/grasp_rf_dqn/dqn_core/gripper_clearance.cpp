@@ -74,6 +74,7 @@ float heightAt(const cv::Mat& m, double x, double y) {
 struct LeaningPart {
   int first = 0;
   std::vector<double> lowest_m;
+  std::vector<int> order;  // offsets by lowest_m, lowest first
 };
 
 LeaningPart leaningPart(double centre, double half, double h0, double h1, double lean, double res) {
@@ -105,6 +106,10 @@ LeaningPart leaningPart(double centre, double half, double h0, double h1, double
     double& v = p.lowest_m[static_cast<std::size_t>(r - lo)];
     v = std::min(v, h);
   }
+  p.order.resize(p.lowest_m.size());
+  for (std::size_t j = 0; j < p.order.size(); ++j) p.order[j] = static_cast<int>(j);
+  std::stable_sort(p.order.begin(), p.order.end(),
+                   [&](int a, int b) { return p.lowest_m[a] < p.lowest_m[b]; });
   return p;
 }
 
@@ -149,20 +154,23 @@ struct LeaningCheck {
     const double finger_off_m = 0.5 * g.open_width_m + 0.5 * g.finger_thickness_m;
     finger_off = finger_off_m / res;
     camera_off = g.camera_offset_m / res;
-    const double body_top = g.body_above_tcp_m + g.body_height_m;
-    const double camera_top = g.camera_above_tcp_m + g.camera_height_m;
+    // Each part swept up its own axis by the approach: the same cross-section, that much taller.
+    const double up = g.lean_approach_m;
+    const double finger_top = g.body_above_tcp_m + up;
+    const double body_top = g.body_above_tcp_m + g.body_height_m + up;
+    const double camera_top = g.camera_above_tcp_m + g.camera_height_m + up;
     const double finger_half = 0.5 * g.finger_thickness_m + m;
     const double camera_half = 0.5 * g.camera_along_m + m;
     for (const double lean : leans_rad) {
       for (const double l : {lean, -lean}) {
         leaning.push_back(
-            {leaningPart(0.0, 0.5 * g.finger_width_m + m, 0.0, g.body_above_tcp_m, l, res),
+            {leaningPart(0.0, 0.5 * g.finger_width_m + m, 0.0, finger_top, l, res),
              leaningPart(0.0, 0.5 * g.body_across_m + m, g.body_above_tcp_m, body_top, l, res),
              leaningPart(0.0, 0.5 * g.camera_across_m + m, g.camera_above_tcp_m, camera_top, l,
                          res)});
         pitched.push_back(
-            {leaningPart(finger_off_m, finger_half, 0.0, g.body_above_tcp_m, l, res),
-             leaningPart(-finger_off_m, finger_half, 0.0, g.body_above_tcp_m, l, res),
+            {leaningPart(finger_off_m, finger_half, 0.0, finger_top, l, res),
+             leaningPart(-finger_off_m, finger_half, 0.0, finger_top, l, res),
              leaningPart(0.0, 0.5 * g.body_along_m + m, g.body_above_tcp_m, body_top, l, res),
              leaningPart(g.camera_offset_m, camera_half, g.camera_above_tcp_m, camera_top, l, res),
              leaningPart(-g.camera_offset_m, camera_half, g.camera_above_tcp_m, camera_top, l,
@@ -176,6 +184,7 @@ struct LeaningCheck {
   // The filtered images of one rotated crop.
   struct Images {
     cv::Mat finger_u, body_u, camera_u, finger_v, body_v, camera_v;
+    double top = 0.0;  // the highest cell: a part's rest above it clears
   };
   [[nodiscard]] Images filter(const cv::Mat& rotated) const {
     Images im;
@@ -185,6 +194,7 @@ struct LeaningCheck {
     cv::dilate(rotated, im.finger_v, k_finger_v);
     cv::dilate(rotated, im.body_v, k_body_v);
     cv::dilate(rotated, im.camera_v, k_camera_v);
+    cv::minMaxLoc(rotated, nullptr, &im.top);
     return im;
   }
 
@@ -196,18 +206,22 @@ struct LeaningCheck {
   std::vector<std::uint8_t> leans(const Images& im, double qx, double qy, double zi,
                                   bool all) const {
     const auto at = heightAt;
+    // The part's lowest points first: once a point stands above the highest cell, so do the
+    // rest (most of a part swept up its approach does).
     const auto leaning_clears = [&](const cv::Mat& mx, const LeaningPart& p, double u_off,
                                     double allowance) {
-      for (std::size_t j = 0; j < p.lowest_m.size(); ++j) {
-        const double y = qy + p.first + static_cast<int>(j);
-        if (at(mx, qx + u_off, y) > zi + p.lowest_m[j] + allowance) return false;
+      for (const int j : p.order) {
+        const double z = zi + p.lowest_m[j] + allowance;
+        if (z >= im.top) return true;
+        if (at(mx, qx + u_off, qy + p.first + j) > z) return false;
       }
       return true;
     };
     const auto pitched_clears = [&](const cv::Mat& mx, const LeaningPart& p, double allowance) {
-      for (std::size_t j = 0; j < p.lowest_m.size(); ++j) {
-        const double x = qx + p.first + static_cast<int>(j);
-        if (at(mx, x, qy) > zi + p.lowest_m[j] + allowance) return false;
+      for (const int j : p.order) {
+        const double z = zi + p.lowest_m[j] + allowance;
+        if (z >= im.top) return true;
+        if (at(mx, qx + p.first + j, qy) > z) return false;
       }
       return true;
     };

@@ -31,6 +31,12 @@ struct GripperFootprint {
   /// grazes a wall. Chosen on the grasp bench's training seeds (8000..8049, target success):
   /// 2 mm 0.88, 3 mm 0.88, 4 mm 0.90, 6 mm 0.82.
   double lateral_margin_m = 0.004;
+  /// A leaning grasp is reached down the tool's leaned axis from this far back (the engine's
+  /// approach height), so each part of a leaning gripper is checked over the whole of that line:
+  /// the part as it stands at the grasp and everything it passes through above it along the
+  /// axis. Straight down, what the parts pass through above the grasp stands higher than they
+  /// do there, and the grasp's own check covers it.
+  double lean_approach_m = 0.12;
 };
 
 /// Tcp height above the table of a grasp at a pixel: `depth_m` below the highest point of its

@@ -66,6 +66,11 @@ TEST_P(GraspPluginTest, LeansBeyondTheEnginesOrTooManyAreAClearError) {
   EXPECT_NE(r.error().message.find("at most 3 leans"), std::string::npos) << r.error().message;
   // None: straight down only.
   EXPECT_TRUE(p->configure(shippedWeights(), params() + "leans_rad: []\n"));
+  // Their approach: a length along the tool's axis, half a metre at most.
+  r = p->configure(shippedWeights(), params() + "lean_approach_m: 0.8\n");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("lean_approach_m"), std::string::npos) << r.error().message;
+  EXPECT_TRUE(p->configure(shippedWeights(), params() + "lean_approach_m: 0.2\n"));
 }
 
 TEST_P(GraspPluginTest, ShippedWeightsPassTheSelfTest) {

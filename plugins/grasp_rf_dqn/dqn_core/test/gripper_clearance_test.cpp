@@ -250,10 +250,18 @@ TEST(GripperClearanceTest, AtTheBottomOfABinAPitchLiftsTheCameraOverItsWall) {
   constexpr double kMinGrip = 0.02;
   const auto upright = clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance, kMinGrip);
   for (int k = 0; k < kRotations; ++k) EXPECT_EQ(t.clear(upright, k, 100, 100), 0) << k;
+  // Reached down its axis from the engine's approach height, a pitched gripper's lower finger
+  // starts out beyond the wall, below its top, and comes in through it: no grasp clears.
+  const auto approached =
+      clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance, kMinGrip, leans);
+  for (int k = 0; k < kRotations; ++k) EXPECT_EQ(t.clear(approached, k, 100, 100), 0) << k;
+  // At the grasp itself a pitch lifts the camera over the wall.
+  GripperFootprint at_grasp;
+  at_grasp.lean_approach_m = 0.0;
   PreparedState s;
   s.crop = t.m;
   s.mask = t.only(100, 100);
-  s.clear = clearGrasps(t.m, s.mask, kDepth, kMinZ, kClearance, kMinGrip, leans);
+  s.clear = clearGrasps(t.m, s.mask, kDepth, kMinZ, kClearance, kMinGrip, leans, at_grasp);
   PolicyParams params;
   params.leans_rad = leans;
   int pitched = 0;
