@@ -232,7 +232,7 @@ TEST_F(CrossingTest, AnArmStandsClearUnlessWhatWasSeenUnderItReachesItsSpheres) 
   const Vec3 tcp(0.6, 0.1, 0.25);
   const JointVector q = seedAt(tcp, 0.0);
   EXPECT_TRUE(armClears(robot_, memory_, 0.0, q, 0.02, true));
-  // A rim under the fingers: 3 cm below the tcp clears with a 2 cm margin, 1 cm below does not
+  // A rim under the gripper: 6 cm below the tcp clears with a 2 cm margin, 1 cm below does not
   // (the fingertips' spheres reach about the tcp).
   memory_.markOccupied(Vec3(tcp.x(), tcp.y(), 0.0), 0.06, static_cast<float>(tcp.z() - 0.06));
   EXPECT_TRUE(armClears(robot_, memory_, 0.0, q, 0.02, false));
