@@ -71,7 +71,9 @@ vision::Heightmaps withSurroundings(const vision::Heightmaps& maps,
       const int sr = static_cast<int>(std::floor(q.y() / s.resolution_m));
       if (sc < 0 || sr < 0 || sc >= s.width_px || sr >= s.height_px) continue;
       const std::size_t j = s.index(sr, sc);
-      if (s.known[j] == 1) out.height_m[i] = std::max(out.height_m[i], s.height_m[j]);
+      // What a frame saw beats the fill, which is only the mean of the cells around: in a tall
+      // wall's shadow it spreads the wall's top over the floor behind it.
+      if (s.known[j] == 1) out.height_m[i] = s.height_m[j];
     }
   }
   return out;

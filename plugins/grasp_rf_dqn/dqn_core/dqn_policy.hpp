@@ -91,10 +91,11 @@ QInput makeInput(const vision::Heightmaps& crop, const std::vector<float>& kerne
                  const std::vector<std::uint8_t>& mask, bool mask_inputs);
 
 /// `maps` where a cell was not observed (known 0) and `surroundings` (another grid: the
-/// request's GraspRequest::surroundings) saw it (known 1): no lower than what it saw there.
+/// request's GraspRequest::surroundings) saw it (known 1): what it saw there, not the fill.
 /// What the latest views left out, a wall or a bin seen earlier in the task, stands there for
-/// the arm's check (arm_clearance.hpp), whose links reach beyond the views. maps itself where
-/// surroundings is null or empty.
+/// the arm's check (arm_clearance.hpp), whose links reach beyond the views; and the floor the
+/// task saw behind a wall is floor, not the fill's slope down from the wall's top. maps itself
+/// where surroundings is null or empty.
 vision::Heightmaps withSurroundings(const vision::Heightmaps& maps,
                                     const vision::Heightmaps* surroundings);
 

@@ -154,6 +154,40 @@ TEST(ArmClearance, AWallOutOfTheLatestViewsIsTakenFromTheSurroundings) {
 // The margin is the heightmap's, not the links': the check takes the links' URDF cylinders as
 // they are. A wall a few millimetres under the wrist's cylinder (more than the margin and a
 // cell's half diagonal) leaves the grasp to the arm; one within the margin of it does not.
+// Behind a tall wall the latest views see nothing, and the fill slopes down from the wall's
+// top over the floor there; where a frame earlier in the task saw that floor, the floor stands.
+TEST(ArmClearance, TheFloorTheTaskSawBeatsTheFillOfAWallsShadow) {
+  plugin::GraspDecision d;
+  d.p_W = Vec3(0.6, 0.0, 0.02);
+  ArmCheckOptions opt;
+  const Vec3 wrist = wristAtGrasp(d.p_W, opt);
+  vision::Heightmaps m = flatMaps();
+  for (int r = 0; r < m.height_px; ++r) {
+    for (int c = 0; c < m.width_px; ++c) {
+      const Vec3 p = m.pixelCenter_W(r, c) - wrist;
+      if (std::abs(p.x()) < 0.03 && std::abs(p.y()) < 0.03) {
+        m.known[m.index(r, c)] = 0;
+        m.height_m[m.index(r, c)] = static_cast<float>(wrist.z());  // the fill
+      }
+    }
+  }
+  EXPECT_FALSE(ArmClearance(cellModel(), m, opt).check(d));
+  vision::Heightmaps seen;
+  seen.origin_W = Vec3(0.25, -0.6, 0.0);
+  seen.resolution_m = 0.01;
+  seen.width_px = 80;
+  seen.height_px = 120;
+  seen.height_m.assign(80 * 120, 0.0f);
+  seen.known.assign(80 * 120, 1);
+  const vision::Heightmaps with = withSurroundings(m, &seen);
+  EXPECT_TRUE(ArmClearance(cellModel(), with, opt).check(d));
+  // Where the task saw nothing either, the fill stays.
+  seen.known.assign(seen.known.size(), 0);
+  auto r = ArmClearance(cellModel(), withSurroundings(m, &seen), opt).check(d);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("wrist_1_link"), std::string::npos) << r.error().message;
+}
+
 TEST(ArmClearance, AWallJustUnderTheWristsCylinderClears) {
   plugin::GraspDecision d;
   d.p_W = Vec3(0.6, 0.0, 0.02);
