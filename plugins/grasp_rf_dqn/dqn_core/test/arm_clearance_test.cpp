@@ -36,6 +36,33 @@ void raise(vision::Heightmaps& m, const Vec3& c, double half_x, double half_y, f
   }
 }
 
+// Marks every cell whose centre lies within `half` (x, y) of `c` as not observed by the
+// latest views, filled with `fill`.
+void unobserve(vision::Heightmaps& m, const Vec3& c, double half, float fill) {
+  for (int r = 0; r < m.height_px; ++r) {
+    for (int col = 0; col < m.width_px; ++col) {
+      const Vec3 p = m.pixelCenter_W(r, col) - c;
+      if (std::abs(p.x()) < half && std::abs(p.y()) < half) {
+        m.known[m.index(r, col)] = 0;
+        m.height_m[m.index(r, col)] = fill;
+      }
+    }
+  }
+}
+
+// What a task saw of the table on its own 1 cm grid (the engine's elevation memory over the
+// workspace): every cell seen, at the table.
+vision::Heightmaps seenTable() {
+  vision::Heightmaps seen;
+  seen.origin_W = Vec3(0.25, -0.6, 0.0);
+  seen.resolution_m = 0.01;
+  seen.width_px = 80;
+  seen.height_px = 120;
+  seen.height_m.assign(80 * 120, 0.0f);
+  seen.known.assign(80 * 120, 1);
+  return seen;
+}
+
 using robot::test::cellModel;
 
 TEST(SphereHitsHeightmap, ExactAnswersBelowAndBeside) {
@@ -119,19 +146,8 @@ TEST(ArmClearance, AWallOutOfTheLatestViewsIsTakenFromTheSurroundings) {
   // The latest views did not see around the wrist (filled as table); a frame earlier in the
   // task saw a wall there as tall as the wrist's centre, on the task's 1 cm grid.
   vision::Heightmaps m = flatMaps();
-  for (int r = 0; r < m.height_px; ++r) {
-    for (int c = 0; c < m.width_px; ++c) {
-      const Vec3 p = m.pixelCenter_W(r, c) - wrist;
-      if (std::abs(p.x()) < 0.03 && std::abs(p.y()) < 0.03) m.known[m.index(r, c)] = 0;
-    }
-  }
-  vision::Heightmaps seen;
-  seen.origin_W = Vec3(0.25, -0.6, 0.0);
-  seen.resolution_m = 0.01;
-  seen.width_px = 80;
-  seen.height_px = 120;
-  seen.height_m.assign(80 * 120, 0.0f);
-  seen.known.assign(80 * 120, 1);
+  unobserve(m, wrist, 0.03, 0.0f);
+  vision::Heightmaps seen = seenTable();
   const int wc = static_cast<int>(std::floor((wrist.x() - 0.25) / 0.01));
   const int wr = static_cast<int>(std::floor((wrist.y() + 0.6) / 0.01));
   seen.height_m[seen.index(wr, wc)] = static_cast<float>(wrist.z());
@@ -151,9 +167,6 @@ TEST(ArmClearance, AWallOutOfTheLatestViewsIsTakenFromTheSurroundings) {
   EXPECT_EQ(withSurroundings(m, nullptr).height_m, m.height_m);
 }
 
-// The margin is the heightmap's, not the links': the check takes the links' URDF cylinders as
-// they are. A wall a few millimetres under the wrist's cylinder (more than the margin and a
-// cell's half diagonal) leaves the grasp to the arm; one within the margin of it does not.
 // Behind a tall wall the latest views see nothing, and the fill slopes down from the wall's
 // top over the floor there; where a frame earlier in the task saw that floor, the floor stands.
 TEST(ArmClearance, TheFloorTheTaskSawBeatsTheFillOfAWallsShadow) {
@@ -162,23 +175,9 @@ TEST(ArmClearance, TheFloorTheTaskSawBeatsTheFillOfAWallsShadow) {
   ArmCheckOptions opt;
   const Vec3 wrist = wristAtGrasp(d.p_W, opt);
   vision::Heightmaps m = flatMaps();
-  for (int r = 0; r < m.height_px; ++r) {
-    for (int c = 0; c < m.width_px; ++c) {
-      const Vec3 p = m.pixelCenter_W(r, c) - wrist;
-      if (std::abs(p.x()) < 0.03 && std::abs(p.y()) < 0.03) {
-        m.known[m.index(r, c)] = 0;
-        m.height_m[m.index(r, c)] = static_cast<float>(wrist.z());  // the fill
-      }
-    }
-  }
+  unobserve(m, wrist, 0.03, static_cast<float>(wrist.z()));  // the fill at the wrist's height
   EXPECT_FALSE(ArmClearance(cellModel(), m, opt).check(d));
-  vision::Heightmaps seen;
-  seen.origin_W = Vec3(0.25, -0.6, 0.0);
-  seen.resolution_m = 0.01;
-  seen.width_px = 80;
-  seen.height_px = 120;
-  seen.height_m.assign(80 * 120, 0.0f);
-  seen.known.assign(80 * 120, 1);
+  vision::Heightmaps seen = seenTable();
   const vision::Heightmaps with = withSurroundings(m, &seen);
   EXPECT_TRUE(ArmClearance(cellModel(), with, opt).check(d));
   // Where the task saw nothing either, the fill stays.
@@ -188,6 +187,9 @@ TEST(ArmClearance, TheFloorTheTaskSawBeatsTheFillOfAWallsShadow) {
   EXPECT_NE(r.error().message.find("wrist_1_link"), std::string::npos) << r.error().message;
 }
 
+// The margin is the heightmap's, not the links': the check takes the links' URDF cylinders as
+// they are. A wall a few millimetres under the wrist's cylinder (more than the margin and a
+// cell's half diagonal) leaves the grasp to the arm; one within the margin of it does not.
 TEST(ArmClearance, AWallJustUnderTheWristsCylinderClears) {
   plugin::GraspDecision d;
   d.p_W = Vec3(0.6, 0.0, 0.02);
