@@ -93,7 +93,7 @@ paths:
         (a wanted tag rose with the gripper but not between the fingers, in or under what was
         grasped: that is put back where it was, and the grasp is not tried again; epc,
         attempt), task.tag_located (the target located, again after every attempt: epc, p_W,
-        sigma_m),
+        sigma_m, windows: read windows the fix took, reads),
         task.carry_look (part of the way to where the held item goes was never seen, or only
         guessed where something was put down, and the crossing it would need is out of reach:
         the camera looks along the way first; from, to, unknown_cells), task.planner_path_cut

@@ -79,7 +79,11 @@ engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scen
   e.table_height_m = cfg.workspace.table_height_m;
   e.map.workspace_W = cfg.workspace.bounds_W;
   e.map.table_height_m = cfg.workspace.table_height_m;
-  e.read_cycle_s = cfg.rf.read_cycle_s;
+  e.localize.cycle_s = cfg.rf.read_cycle_s;
+  e.localize.min_reads = cfg.rf.min_reads;
+  e.localize.window_s = cfg.rf.window_s;
+  e.localize.confident_sigma_m = cfg.rf.confident_sigma_m;
+  e.localize.max_windows = cfg.rf.max_windows;
   if (scene != nullptr) {
     for (const auto& bin : scene->place_bins) {
       // Drop point: above the bin's centre, clear of its rim.

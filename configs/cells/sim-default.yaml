@@ -34,6 +34,9 @@ rf:
   # Omit `antennas` to use exactly this default; list {port, pose: {xyz, rpy}} to override.
   channels: {first_hz: 902.75e6, spacing_hz: 500.0e3, count: 50}
   read_cycle_s: 0.5
+  # A fix: 1200 reads of the tag make a window (at most 8 s; none: not in the cell); a fix whose
+  # rms sigma is above 5 mm reads another window and locates with all of them, up to 3.
+  fix: {min_reads: 1200, window_s: 8.0, confident_sigma_m: 0.005, max_windows: 3}
   # Tags at known places (one on the table, two on posts) read at start-up calibrate the
   # antennas' phase offsets and the table's reflection; the simulated installer then removes them.
   reference_tags:

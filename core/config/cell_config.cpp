@@ -141,6 +141,16 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
     r.channel_count = ch.integer("count", r.channel_count, inRange(1, 100));
     ch.finish();
     r.read_cycle_s = rf.number("read_cycle_s", r.read_cycle_s, positive());
+    MapReader fix = rf.child("fix");
+    r.min_reads = fix.integer("min_reads", r.min_reads, inRange(1, 1000000));
+    r.window_s = fix.number("window_s", r.window_s, positive());
+    r.confident_sigma_m = fix.number("confident_sigma_m", r.confident_sigma_m, inRange(0.0, 1.0));
+    r.max_windows = fix.integer("max_windows", r.max_windows, inRange(1, 20));
+    fix.finish();
+    if (r.window_s < r.read_cycle_s) {
+      fix.report("window_s", fmt::format("must be at least read_cycle_s ({} s), got {} s",
+                                         r.read_cycle_s, r.window_s));
+    }
     for (const auto& [path, node] : rf.sequence("reference_tags")) {
       MapReader ref(sink, node, path);
       RfConfig::ReferenceTag t;

@@ -47,6 +47,13 @@ struct RfConfig {
   double channel_spacing_hz = 500e3;
   int channel_count = 50;
   double read_cycle_s = 0.5;
+  /// A tag's fix: reads of it that make one read window, and the longest window (none within
+  /// it: the tag is not in the cell). A fix whose rms sigma is above `confident_sigma_m` gets
+  /// another window, located with the ones before, up to `max_windows`.
+  int min_reads = 1200;
+  double window_s = 8.0;
+  double confident_sigma_m = 0.005;
+  int max_windows = 3;
   /// Tags at known places, read at start-up to calibrate the antennas' phase offsets and the
   /// table's reflection (references at several heights make the reflection observable).
   struct ReferenceTag {

@@ -520,40 +520,28 @@ struct MechanicalSearch::Run {
     return reads;
   }
 
-  void located(const hw::Epc& epc, const rf::TagEstimate& est) {
+  void located(const hw::Epc& epc, const rf::Fix& fix) {
+    const rf::TagEstimate& est = fix.estimate;
     event("tag_located", fmt::format("{{\"epc\": \"{}\", \"p_W\": [{:.4f}, {:.4f}, {:.4f}], "
-                                     "\"sigma_m\": {:.4f}}}",
+                                     "\"sigma_m\": {:.4f}, \"windows\": {}, \"reads\": {}}}",
                                      rf::toHex(epc), est.p_W.x(), est.p_W.y(), est.p_W.z(),
-                                     std::sqrt(est.Sigma_p.trace() / 3.0)));
+                                     rf::rmsSigma(est), fix.windows, est.read_count));
   }
 
   // Locates `epc` again into `est` (a tag_located event); where it has no reads now, `est`
   // stays as it was.
   void relocalize(const hw::Epc& epc, rf::TagEstimate& est) {
     if (auto again = localize(epc)) {
-      est = *again;
-      located(epc, est);
+      est = again->estimate;
+      located(epc, *again);
     }
   }
 
-  // Gathers reads of `epc` in cycles until there are enough (or the window ends), then locates.
-  Expected<rf::TagEstimate> localize(const hw::Epc& epc) {
-    std::vector<hw::TagRead> mine;
-    for (double t = 0.0; t < e.config_.localize_window_s &&
-                         static_cast<int>(mine.size()) < e.config_.localize_min_reads;
-         t += e.config_.read_cycle_s) {
-      auto reads = read(e.config_.read_cycle_s);
-      if (!reads) return std::unexpected(reads.error());
-      for (const auto& r : *reads) {
-        if (r.epc == epc) mine.push_back(r);
-      }
-      if (cancel.load()) break;
-    }
-    if (mine.empty()) {
-      return fail(ErrorCode::kNotFound,
-                  fmt::format("no reads in {:.0f} s", e.config_.localize_window_s));
-    }
-    return e.localizer_.localize(mine);
+  // Gathers reads of `epc` into a fix as the read plan says.
+  Expected<rf::Fix> localize(const hw::Epc& epc) {
+    return rf::locateTag(
+        e.localizer_, epc, [&](double duration_s) { return read(duration_s); }, e.config_.localize,
+        &cancel);
   }
 
   belief::TagBelief belief(const rf::TagEstimate& t) const {
@@ -574,19 +562,20 @@ struct MechanicalSearch::Run {
                       std::set<std::string>& placed_epcs) {
     Attempt out;
     enter(Phase::kLocalizing);
-    auto est = localize(target);
-    if (!est) {
-      if (est.error().code == ErrorCode::kUnavailable) {
-        out.halt = faultHalt("RF reader without reads", est.error());
+    auto fix = localize(target);
+    if (!fix) {
+      if (fix.error().code == ErrorCode::kUnavailable) {
+        out.halt = faultHalt("RF reader without reads", fix.error());
       } else {
         out.halt = Halt{TaskState::kFailed,
                         fmt::format("tag {} is not seen by the reader ({}); is it in the cell?",
-                                    rf::toHex(target), est.error().message),
+                                    rf::toHex(target), fix.error().message),
                         false};
       }
       return out;
     }
-    located(target, *est);
+    located(target, *fix);
+    rf::TagEstimate est = fix->estimate;
     // Each slot is taken once per target (a hot swap applies from the next one on).
     auto planner = e.planner_ ? e.planner_() : nullptr;
     if (!planner) {
@@ -652,13 +641,13 @@ struct MechanicalSearch::Run {
         frames.push_back(*frame);
         if (frames.size() > 4) frames.erase(frames.begin());
         if (step > 0 && step % 4 == 0) {
-          relocalize(target, *est);
+          relocalize(target, est);
         }
         mapping::SnapshotInputs in;
         in.q = *q;
         in.T_W_C = T_W_C;
         in.intrinsics = frame->intrinsics;
-        in.tag = belief(*est);
+        in.tag = belief(est);
         auto snap = mapping::makeWorldSnapshot(*map, in);
         if (!snap) {
           out.halt = Halt{TaskState::kFailed, "world snapshot: " + snap.error().message, false};
@@ -742,7 +731,7 @@ struct MechanicalSearch::Run {
       if (e.config_.grasp_view_height_m > 0.0) {
         // The RF policy looks where the tag is; the colour baseline where it sees the colour
         // (no RF), and from where exploration ended when it sees none.
-        std::optional<Vec3> look_at = est->p_W;
+        std::optional<Vec3> look_at = est.p_W;
         if (e.config_.target_color) {
           look_at = frames.empty() ? std::nullopt
                                    : colorCentroid(frames.back(), *e.config_.target_color,
@@ -782,7 +771,7 @@ struct MechanicalSearch::Run {
       plugin::GraspRequest greq;
       greq.maps = &*maps;
       greq.surroundings = &seen.map();
-      greq.tag = belief(*est);
+      greq.tag = belief(est);
       greq.target_color = e.config_.target_color;
       greq.gripper_max_width_m = e.dev_.gripper.maxWidth_m();
       greq.cancel = &cancel;
@@ -800,7 +789,7 @@ struct MechanicalSearch::Run {
         if (out.attempts >= spec.max_grasp_attempts) break;
         map->reset();
         enter(Phase::kLocalizing);
-        relocalize(target, *est);
+        relocalize(target, est);
         continue;
       }
       if (!decision) {
@@ -911,7 +900,7 @@ struct MechanicalSearch::Run {
           // Something else came up: put it aside, never into the target bin.
           event("grasped_other", fmt::format("{{\"attempt\": {}}}", out.attempts));
           enter(Phase::kPlacing);
-          if (auto h = setAside(est->p_W)) {
+          if (auto h = setAside(est.p_W)) {
             if (h->cell_fault || h->state == TaskState::kCanceled) {
               out.halt = h;
               return out;
@@ -938,7 +927,7 @@ struct MechanicalSearch::Run {
       // The scene changed: map afresh and re-localize (the target may have moved).
       map->reset();
       enter(Phase::kLocalizing);
-      relocalize(target, *est);
+      relocalize(target, est);
     }
     out.reason = fmt::format("grasp limit reached: {} attempts without a verified grasp of {}",
                              out.attempts, rf::toHex(target));
@@ -1592,7 +1581,7 @@ struct MechanicalSearch::Run {
       return Halt{TaskState::kFailed, fmt::format("no bin '{}' in this cell", spec.bin), false};
     }
     enter(Phase::kLocalizing);
-    auto reads = read(e.config_.localize_window_s / 2);
+    auto reads = read(e.config_.localize.window_s / 2);
     if (!reads) return faultHalt("RF reader without reads", reads.error());
     const rf::Inventory inv = rf::takeInventory(*reads, e.localizer_, &e.catalog_);
     std::vector<hw::Epc> targets;
@@ -1638,7 +1627,7 @@ struct MechanicalSearch::Run {
 
   std::optional<Halt> inventory() {
     enter(Phase::kLocalizing);
-    auto reads = read(e.config_.localize_window_s / 2);
+    auto reads = read(e.config_.localize.window_s / 2);
     if (!reads) return faultHalt("RF reader without reads", reads.error());
     const rf::Inventory inv = rf::takeInventory(*reads, e.localizer_, &e.catalog_);
     for (const auto& item : inv.items) {

@@ -17,6 +17,7 @@
 #include "core/hw/interfaces.hpp"
 #include "core/mapping/world_map.hpp"
 #include "core/rf/catalog.hpp"
+#include "core/rf/fix.hpp"
 #include "core/rf/localizer.hpp"
 #include "core/robot/robot_model.hpp"
 #include "plugins/sdk/grasp_policy.hpp"
@@ -38,10 +39,9 @@ struct EngineConfig {
   mapping::MapConfig map;
 
   // RF. The band is narrow, so a centimetre fix needs about a thousand reads of the tag: reads
-  // are gathered in cycles until there are enough, within a window.
-  double read_cycle_s = 1.0;
-  int localize_min_reads = 1200;
-  double localize_window_s = 8.0;  ///< no reads of the tag within it: not in the cell
+  // are gathered in cycles until a window holds enough, and a fix that is not confident gets
+  // more windows (no reads of the tag within the first: not in the cell).
+  rf::ReadPlan localize{.cycle_s = 1.0};
   rf::GraspVerificationConfig verification;
   int verification_cycles = 3;        ///< read cycles during the lift (at 0, 6, 12 cm)
   double verification_step_m = 0.06;

@@ -4,14 +4,15 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cmath>
+#include <ctime>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <random>
 
 #include "core/rf/epc.hpp"
+#include "core/rf/fix.hpp"
 #include "core/rf/localizer.hpp"
 #include "core/rf/tracking.hpp"
 #include "sim/rf/rf_channel.hpp"
@@ -211,6 +212,7 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
 
   std::mt19937_64 rng(opt.seed * 0x9E3779B97F4A7C15ull + 17);
   std::vector<double> err, err_occluded, times, cpu_times, base_err, base_times, reads_per_tag, windows;
+  std::vector<double> fix_err, fix_windows;
   std::array<std::vector<double>, 4> err_scene;
   int not_seen = 0, base_not_seen = 0, consistent = 0;
   int hand_total = 0, hand_correct = 0, false_pos = 0, false_neg = 0, hand_inconclusive = 0;
@@ -249,6 +251,20 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
       if (e.dot(ours.estimate->Sigma_p.ldlt().solve(e)) <= 11.34) ++consistent;
     } else {
       ++not_seen;
+    }
+    // The engine's fix, on fresh reads of the same placement.
+    const rf::ReadPlan plan{.cycle_s = opt.cycle_s,
+                            .min_reads = opt.min_reads,
+                            .window_s = opt.max_window_s,
+                            .confident_sigma_m = opt.confident_sigma_m,
+                            .max_windows = opt.max_windows};
+    const auto fix = rf::locateTag(
+        *localizer, trial.target.epc, [&](double d) { return channel->readCycle(d); }, plan);
+    if (fix) {
+      fix_err.push_back((fix->estimate.p_W - truth).norm());
+      fix_windows.push_back(fix->windows);
+    } else if (fix.error().code != ErrorCode::kNotFound) {
+      return std::unexpected(fix.error());
     }
     const Timed base = timedLocalize(*baseline, mine);
     if (base.estimate) {
@@ -350,6 +366,21 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
   j["in_hand_median_time_ms"] = number(percentile(verify_times, 0.5));
   // The per-cycle Mahalanobis test on tracked estimates (rf::inHand), for comparison.
   j["in_hand_track_test_accuracy"] = static_cast<double>(track_correct) / hand_total;
+  // Estimates more than 5 cm off: a wrong ranging basin, not noise.
+  const auto misses = [](const std::vector<double>& e) {
+    return std::ranges::count_if(e, [](double v) { return v > 0.05; });
+  };
+  j["misses_over_5cm"] = misses(err);
+  double windows_sum = 0.0;
+  for (const double w : fix_windows) windows_sum += w;
+  j["fix"] = {{"confident_sigma_m", opt.confident_sigma_m},
+              {"max_windows", opt.max_windows},
+              {"median_error_m", number(percentile(fix_err, 0.5))},
+              {"p90_error_m", number(percentile(fix_err, 0.9))},
+              {"max_error_m", number(percentile(fix_err, 1.0))},
+              {"misses_over_5cm", misses(fix_err)},
+              {"mean_windows",
+               number(fix_windows.empty() ? std::nan("") : windows_sum / fix_windows.size())}};
   j["baseline"] = {{"name", "uncalibrated: one unknown phase per tag and antenna, ranging from "
                             "the phase slope across channels"},
                    {"median_error_m", number(base_median)},
@@ -373,6 +404,10 @@ void addRfCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--cycle", opt->cycle_s, "read cycle while accumulating a tag's reads, s");
   cmd->add_option("--min-reads", opt->min_reads, "reads of the target to collect before locating");
   cmd->add_option("--max-window", opt->max_window_s, "longest read window per localization, s");
+  cmd->add_option("--confident-sigma", opt->confident_sigma_m,
+                  "the engine's fix: rms sigma above which another window is read, m");
+  cmd->add_option("--max-windows", opt->max_windows, "the engine's fix: windows at most")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--verify-cycle", opt->verify_cycle_s,
                   "read cycle per lift step of the in-hand verification, s");
   cmd->callback([opt, &exit_code]() {

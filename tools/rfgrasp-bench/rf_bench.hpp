@@ -22,6 +22,10 @@ struct RfBenchOptions {
   int min_reads = 1200;
   double max_window_s = 8.0;
   double verify_cycle_s = 1.0;  ///< read cycle per step of the in-hand verification lift
+  /// The engine's fix (rf::locateTag), measured beside the single window on fresh reads of each
+  /// placement: more windows while its rms sigma is above `confident_sigma_m`.
+  double confident_sigma_m = 0.005;
+  int max_windows = 3;
 };
 
 /// Runs the benchmark and returns the report as JSON text (pretty or compact).

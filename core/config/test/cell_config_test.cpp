@@ -36,6 +36,26 @@ TEST(CellConfigTest, SimDefaultLoads) {
   EXPECT_EQ(cfg->robot.contact_recoveries, 2);
   ASSERT_EQ(cfg->rf.reference_tags.size(), 3u);
   EXPECT_NEAR(cfg->rf.reference_tags[2].p_W.z(), 0.22, 1e-12);
+  EXPECT_EQ(cfg->rf.min_reads, 1200);
+  EXPECT_DOUBLE_EQ(cfg->rf.window_s, 8.0);
+  EXPECT_DOUBLE_EQ(cfg->rf.confident_sigma_m, 0.005);
+  EXPECT_EQ(cfg->rf.max_windows, 3);
+}
+
+TEST(CellConfigTest, TheFixPlanIsRead) {
+  auto cfg =
+      parse("rf: {fix: {min_reads: 600, window_s: 4, confident_sigma_m: 0.01, max_windows: 1}}");
+  ASSERT_TRUE(cfg) << cfg.error().message;
+  EXPECT_EQ(cfg->rf.min_reads, 600);
+  EXPECT_DOUBLE_EQ(cfg->rf.window_s, 4.0);
+  EXPECT_DOUBLE_EQ(cfg->rf.confident_sigma_m, 0.01);
+  EXPECT_EQ(cfg->rf.max_windows, 1);
+  EXPECT_EQ(errorOf("rf: {fix: {max_windows: 0}}"),
+            "test.yaml: rf.fix.max_windows: expected a number in [1, 20], got '0'");
+  EXPECT_EQ(errorOf("rf: {read_cycle_s: 1.0, fix: {window_s: 0.5}}"),
+            "test.yaml: rf.fix.window_s: must be at least read_cycle_s (1 s), got 0.5 s");
+  const std::string unknown = errorOf("rf: {fix: {min_read: 600}}");
+  EXPECT_NE(unknown.find("test.yaml: rf.fix.min_read: unknown key"), std::string::npos) << unknown;
 }
 
 TEST(CellConfigTest, EmptyFileTakesDefaults) {
