@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include "core/rf/epc.hpp"
 #include "daemon/cell.hpp"
 #include "daemon/plugin_host.hpp"
+#include "sim/drivers/sim_cell.hpp"
 #include "sim/scene/scenario_yaml.hpp"
 
 namespace rfgrasp::bench {
@@ -48,6 +50,10 @@ Expected<sim::Scene> trialScene(const TrialSpec& spec, const TrialEnvironment& e
 }
 
 namespace {
+
+// A target dropped into the bin may still be falling when the task ends: up to this far above
+// the rim, over the bin's footprint, it is in.
+constexpr double kInBinAbove_m = 0.25;
 
 // The task's phases and events, one line each, into the trial's log (its stdout).
 class LogObserver final : public engine::TaskObserver {
@@ -90,6 +96,30 @@ Expected<std::string> writeSortCatalog(const sim::Scene& scene, const std::strin
 }
 
 }  // namespace
+
+InBin targetsInBin(const sim::Occluder& bin, const sim::GroundTruth& truth,
+                   const std::vector<std::string>& names) {
+  InBin out;
+  const geometry::Pose T_O_W = bin.T_W_O.inverse();
+  for (const std::string& name : names) {
+    const auto body =
+        std::ranges::find_if(truth.bodies, [&](const sim::BodyState& b) { return b.name == name; });
+    if (body == truth.bodies.end()) {
+      if (out.outside.empty()) out.outside = fmt::format("'{}' is not in the world", name);
+      continue;
+    }
+    const geometry::Vec3 p_W = body->T_W_B.translation();
+    const geometry::Vec3 p_O = T_O_W * p_W;
+    if (std::abs(p_O.x()) < 0.5 * bin.size_m.x() && std::abs(p_O.y()) < 0.5 * bin.size_m.y() &&
+        p_O.z() > 0.0 && p_O.z() < bin.size_m.z() + kInBinAbove_m) {
+      ++out.count;
+    } else if (out.outside.empty()) {
+      out.outside = fmt::format("'{}' lies at [{:.3f} {:.3f} {:.3f}], not in bin '{}'", name,
+                                p_W.x(), p_W.y(), p_W.z(), bin.name);
+    }
+  }
+  return out;
+}
 
 TrialResult runTrial(const TrialSpec& spec, const TrialEnvironment& env) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -179,8 +209,26 @@ TrialResult runTrial(const TrialSpec& spec, const TrialEnvironment& env) {
   for (const engine::ItemReport& item : report.items) {
     if (item.placed) ++res.targets_placed;
   }
-  res.succeeded = report.state == engine::TaskState::kSucceeded && res.targets_placed >= res.targets;
-  return finish(engine::toString(report.state), report.failure_reason);
+  const bool reported =
+      report.state == engine::TaskState::kSucceeded && res.targets_placed >= res.targets;
+  // The engine's word is checked against the simulator's truth: a target counts where it lies
+  // in the bin the task puts it in (the cell's first), not where the task believes it put it (a
+  // grasp can lift the box a target lies in, and RF then takes the box for the target).
+  std::string reason = report.failure_reason;
+  if ((*cell)->sim && !scene->place_bins.empty()) {
+    const InBin in =
+        targetsInBin(scene->place_bins.front(), (*cell)->sim->groundTruth(),
+                     sort ? scene->targets : std::vector<std::string>{scene->targets.front()});
+    res.targets_in_bin = in.count;
+    if (reported && res.targets_in_bin < res.targets) {
+      reason = fmt::format("the task reported {} placed, but the simulator says otherwise: {}",
+                           sort ? "every target" : "the target", in.outside);
+    }
+  } else {
+    res.targets_in_bin = res.targets_placed;
+  }
+  res.succeeded = reported && res.targets_in_bin >= res.targets;
+  return finish(engine::toString(report.state), reason);
 }
 
 json toJson(const TrialResult& r) {
@@ -207,6 +255,7 @@ json toJson(const TrialResult& r) {
             {"explored", r.explored},
             {"targets", r.targets},
             {"targets_placed", r.targets_placed},
+            {"targets_in_bin", r.targets_in_bin},
             {"wall_s", r.wall_s}};
   if (s.m >= 0) j["m"] = s.m, j["n"] = s.n;
   if (!s.scenario_file.empty()) j["scenario_file"] = s.scenario_file;
@@ -248,6 +297,7 @@ Expected<TrialResult> trialFromJson(const json& j) {
     r.explored = j.at("explored").get<bool>();
     r.targets = j.at("targets").get<int>();
     r.targets_placed = j.at("targets_placed").get<int>();
+    r.targets_in_bin = j.value("targets_in_bin", r.targets_placed);
     r.wall_s = j.at("wall_s").get<double>();
     return r;
   } catch (const json::exception& e) {

@@ -8,12 +8,17 @@
 #include <memory>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
+#include <vector>
 
 #include "core/config/cell_config.hpp"
 #include "core/engine/task.hpp"
 #include "core/robot/robot_model.hpp"
 #include "sim/scene/generator.hpp"
 #include "sim/scene/scene.hpp"
+
+namespace rfgrasp::sim {
+struct GroundTruth;
+}  // namespace rfgrasp::sim
 
 namespace rfgrasp::bench {
 
@@ -52,7 +57,8 @@ struct TrialResult {
   int grasps_lifted = 0;    ///< grasps that held anything (the paper's successful grasps)
   bool explored = false;  ///< exploration ended and grasping began (the efficiency's trials)
   int targets = 0;        ///< items the task is about (sort: all of the class)
-  int targets_placed = 0;
+  int targets_placed = 0;  ///< as the task reported
+  int targets_in_bin = 0;  ///< as the simulator has them when the task ends
   double wall_s = 0.0;
 };
 
@@ -65,6 +71,16 @@ struct TrialEnvironment {
 
 /// The trial's scene: generated from (kind, M, N, occlusion, seed), or the scenario file.
 Expected<sim::Scene> trialScene(const TrialSpec& spec, const TrialEnvironment& env);
+
+/// Where the simulator has a task's targets when it ends: how many lie in `bin` (over its
+/// footprint, from its floor up to 25 cm above its rim, for one still falling), and where the
+/// first of the others is (empty when all are in).
+struct InBin {
+  int count = 0;
+  std::string outside;
+};
+InBin targetsInBin(const sim::Occluder& bin, const sim::GroundTruth& truth,
+                   const std::vector<std::string>& names);
 
 /// Runs one trial in this process (the benchmark runs each in a child process, so that a crash
 /// or an overrun is recorded as that trial's failure). Errors of set-up are failures with

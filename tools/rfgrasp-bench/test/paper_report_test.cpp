@@ -6,7 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sim/drivers/sim_cell.hpp"
 #include "tools/rfgrasp-bench/paper_bench.hpp"
+#include "tools/rfgrasp-bench/paper_trial.hpp"
 
 namespace rfgrasp::bench {
 namespace {
@@ -180,6 +182,52 @@ TEST(PaperReportTest, TrialRecordsRoundTrip) {
   EXPECT_DOUBLE_EQ(back->until_grasp.grasping_m, 2.0);
   EXPECT_DOUBLE_EQ(back->until_grasp.exploring_m, 0.0);
   EXPECT_FALSE(trialFromJson(nlohmann::json{{"index", 1}}));
+  // What the simulator had in the bin travels too.
+  r.targets_placed = 1;
+  r.targets_in_bin = 0;
+  const auto truth = trialFromJson(toJson(r));
+  ASSERT_TRUE(truth);
+  EXPECT_EQ(truth->targets_placed, 1);
+  EXPECT_EQ(truth->targets_in_bin, 0);
+}
+
+TEST(PaperTrialTest, ATargetCountsWhereTheSimulatorHasItInTheBin) {
+  // A 24 x 30 x 15 cm bin at (0.4, -0.4), turned a quarter: its 30 cm side runs along world x.
+  sim::Occluder bin;
+  bin.name = "place_bin";
+  bin.kind = sim::OccluderKind::kBin;
+  bin.size_m = geometry::Vec3(0.24, 0.30, 0.15);
+  bin.T_W_O = geometry::Pose::Identity();
+  bin.T_W_O.linear() = Eigen::AngleAxisd(M_PI / 2, geometry::Vec3::UnitZ()).toRotationMatrix();
+  bin.T_W_O.translation() = geometry::Vec3(0.4, -0.4, 0.0);
+  const auto at = [](const std::string& name, const geometry::Vec3& p) {
+    sim::BodyState b;
+    b.name = name;
+    b.group = name;
+    b.T_W_B.translation() = p;
+    return b;
+  };
+  sim::GroundTruth truth;
+  truth.bodies = {
+      at("in", {0.52, -0.4, 0.03}),       // 12 cm along world x: inside the 30 cm side
+      at("falling", {0.4, -0.3, 0.35}),   // over the footprint, 20 cm above the rim
+      at("beside", {0.4, -0.26, 0.03}),   // 14 cm along world y: beyond the 24 cm side
+      at("too_high", {0.4, -0.4, 0.45}),  // 30 cm above the rim: held, not dropped
+      at("under", {0.4, -0.4, -0.02}),    // below the table
+  };
+  const auto one = [&](const std::string& name) { return targetsInBin(bin, truth, {name}); };
+  EXPECT_EQ(one("in").count, 1);
+  EXPECT_EQ(one("in").outside, "");
+  EXPECT_EQ(one("falling").count, 1);
+  EXPECT_EQ(one("beside").count, 0);
+  EXPECT_EQ(one("beside").outside, "'beside' lies at [0.400 -0.260 0.030], not in bin 'place_bin'");
+  EXPECT_EQ(one("too_high").count, 0);
+  EXPECT_EQ(one("under").count, 0);
+  EXPECT_EQ(one("gone").outside, "'gone' is not in the world");
+  // Several: the count, and where the first that is not in lies.
+  const InBin all = targetsInBin(bin, truth, {"in", "beside", "falling", "under"});
+  EXPECT_EQ(all.count, 2);
+  EXPECT_EQ(all.outside, "'beside' lies at [0.400 -0.260 0.030], not in bin 'place_bin'");
 }
 
 TEST(PaperPlanTest, TableOneHasSixScenariosForBothSystemsOnSharedSeeds) {
