@@ -92,8 +92,11 @@ paths:
         task.set_aside (where what came up by mistake was let go: p_W), task.lifted_with_other
         (a wanted tag rose with the gripper but not between the fingers, in or under what was
         grasped: that is put back where it was, and the grasp is not tried again; epc,
-        attempt), task.tag_located (the target located, again after every attempt: epc, p_W,
-        sigma_m, windows: read windows the fix took, reads),
+        attempt), task.tag_located (the target located, again after every attempt, and each
+        placed tag after its drop: epc, p_W, sigma_m, windows: read windows the fix took,
+        reads), task.place_missed (a placed tag is not found where it was put: it fell out of
+        what was carried, or off the bin's rim; the task searches for it again from where it is:
+        epc, attempt, p_W, goal),
         task.carry_look (part of the way to where the held item goes was never seen, or only
         guessed where something was put down, and the crossing it would need is out of reach:
         the camera looks along the way first; from, to, unknown_cells), task.planner_path_cut

@@ -6,12 +6,12 @@ add_library(rfgrasp::engine_types ALIAS rfgrasp_engine_types)
 
 rfgrasp_test(engine_types_test SOURCES test/task_test.cpp LIBS rfgrasp::engine_types)
 
-add_library(rfgrasp_engine mechanical_search.cpp arm_sweep.cpp crossing.cpp)
+add_library(rfgrasp_engine mechanical_search.cpp arm_sweep.cpp crossing.cpp place_goal.cpp)
 target_link_libraries(rfgrasp_engine
   PUBLIC rfgrasp::engine_types rfgrasp::hw rfgrasp::robot rfgrasp::rf rfgrasp::mapping
          rfgrasp::vision rfgrasp::plugin_sdk
   PRIVATE rfgrasp_build_flags)
 add_library(rfgrasp::engine ALIAS rfgrasp_engine)
 
-rfgrasp_test(engine_test SOURCES test/arm_sweep_test.cpp test/crossing_test.cpp
+rfgrasp_test(engine_test SOURCES test/arm_sweep_test.cpp test/crossing_test.cpp test/place_goal_test.cpp
              LIBS rfgrasp::engine)

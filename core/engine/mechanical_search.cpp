@@ -10,6 +10,7 @@
 
 #include "core/engine/arm_sweep.hpp"
 #include "core/engine/crossing.hpp"
+#include "core/engine/place_goal.hpp"
 #include "core/geometry/top_down.hpp"
 #include "core/hw/trajectory.hpp"
 #include "core/mapping/snapshot.hpp"
@@ -127,6 +128,11 @@ constexpr double kSetAsideMargin_m = 0.02;
 constexpr double kFreeHeight_m = 0.02;
 // The cell's bins stand within this of their drop points (EngineConfig::bins).
 constexpr double kBinRadius_m = 0.2;
+// A placed tag's fix may lie this many of its rms sigmas beyond the place's reach and still
+// count as there.
+constexpr double kPlaceSigmas = 3.0;
+// A tag put down at a place position is found this far from it at most (the item's size).
+constexpr double kPlacePositionReach_m = 0.1;
 }  // namespace
 
 namespace {
@@ -559,7 +565,7 @@ struct MechanicalSearch::Run {
   // Explores and grasps until `target` (or, for sort, any of `also`) is in hand and placed.
   Attempt retrieveOne(const hw::Epc& target, const std::vector<hw::Epc>& also,
                       const std::function<std::optional<Halt>(const hw::Epc&)>& place,
-                      std::set<std::string>& placed_epcs) {
+                      const PlaceGoal& goal, std::set<std::string>& placed_epcs) {
     Attempt out;
     enter(Phase::kLocalizing);
     auto fix = localize(target);
@@ -877,6 +883,28 @@ struct MechanicalSearch::Run {
           if (auto h = place(*held)) {
             out.halt = h;
             return out;
+          }
+          // The tag is located where it was put (the paper's sort ends once every target is
+          // located in the bin): what came up may have been the box the tag lay in, and a tag
+          // can fall out of it, or off the rim, on the way. Where the reader does not hear it
+          // now (a metal bin), the drop stands.
+          auto there = localize(*held);
+          if (there) located(*held, *there);
+          if (there && !atGoal(there->estimate, goal, kPlaceSigmas)) {
+            event("place_missed",
+                  fmt::format("{{\"epc\": \"{}\", \"attempt\": {}, \"p_W\": [{:.4f}, {:.4f}, "
+                              "{:.4f}], \"goal\": \"{}\"}}",
+                              rf::toHex(*held), out.attempts, there->estimate.p_W.x(),
+                              there->estimate.p_W.y(), there->estimate.p_W.z(),
+                              jsonEscape(goal.name)));
+            if (*held == target) {
+              target_grasped = false;
+              est = there->estimate;
+            }
+            // The scene changed where it fell: map afresh, and search again from here.
+            failed_grasps.clear();
+            map->reset();
+            continue;
           }
           placed_epcs.insert(rf::toHex(*held));
           if (*held == target) {
@@ -1524,6 +1552,13 @@ struct MechanicalSearch::Run {
     return false;
   }
 
+  // Where a tag dropped into a bin is found (the bin is checked to exist before the task).
+  PlaceGoal binGoalOf(const std::string& bin_name) const {
+    const std::string name = bin_name.empty() ? e.config_.default_bin : bin_name;
+    const auto it = e.config_.bins.find(name);
+    return binGoal(name, it == e.config_.bins.end() ? Vec3::Zero() : it->second, kBinRadius_m);
+  }
+
   std::optional<Halt> placeInBin(const std::string& bin_name) {
     const Leg leg(*this, &TravelBreakdown::placing_m);
     const std::string name = bin_name.empty() ? e.config_.default_bin : bin_name;
@@ -1567,7 +1602,9 @@ struct MechanicalSearch::Run {
     auto place = [&](const hw::Epc&) {
       return spec.place_p_W ? placeAt(*spec.place_p_W) : placeInBin(spec.bin);
     };
-    Attempt a = retrieveOne(*epc, {}, place, placed);
+    const PlaceGoal goal =
+        spec.place_p_W ? positionGoal(*spec.place_p_W, kPlacePositionReach_m) : binGoalOf(spec.bin);
+    Attempt a = retrieveOne(*epc, {}, place, goal, placed);
     report.items.push_back({spec.epc_hex, a.placed, a.attempts, a.placed ? "" : a.reason});
     if (a.halt) return a.halt;
     if (!a.placed) return Halt{TaskState::kFailed, a.reason, false};
@@ -1595,6 +1632,7 @@ struct MechanicalSearch::Run {
     event("sort_targets", fmt::format("{{\"count\": {}}}", targets.size()));
     std::set<std::string> placed;
     auto place = [&](const hw::Epc&) { return placeInBin(spec.bin); };
+    const PlaceGoal goal = binGoalOf(spec.bin);
     std::vector<std::string> missing;
     for (const auto& t : targets) {
       const std::string hex = rf::toHex(t);
@@ -1602,7 +1640,7 @@ struct MechanicalSearch::Run {
         report.items.push_back({hex, true, 0, ""});
         continue;
       }
-      Attempt a = retrieveOne(t, targets, place, placed);
+      Attempt a = retrieveOne(t, targets, place, goal, placed);
       report.items.push_back({hex, a.placed, a.attempts, a.placed ? "" : a.reason});
       if (a.halt) return a.halt;
       if (!a.placed) missing.push_back(hex);

@@ -197,6 +197,19 @@ TEST_F(DaemonE2eTest, RetrievePutsTheTargetIntoTheBin) {
   ASSERT_TRUE(tags.contains(kTargetEpc)) << "the target's tag is no longer read; the reader sees "
                                          << json(tags).dump(2) << "\nretrieve: " << t.dump(2);
   EXPECT_TRUE(insideBin(position(tags.at(kTargetEpc)), scene.place_bins[0]));
+  // ... where the task itself located it after the drop, before it said it placed it.
+  std::optional<Eigen::Vector3d> after_drop;
+  bool dropped = false;
+  for (const auto& e : events) {
+    EXPECT_NE(e.type, "task.place_missed") << e.data;
+    if (e.type == "task.grasp_success") dropped = true;
+    if (dropped && e.type == "task.tag_located" && !after_drop) {
+      const json data = eventData(e);
+      after_drop = Eigen::Vector3d(data["p_W"][0], data["p_W"][1], data["p_W"][2]);
+    }
+  }
+  ASSERT_TRUE(after_drop.has_value()) << "no tag_located after the grasp that held the target";
+  EXPECT_TRUE(insideBin(*after_drop, scene.place_bins[0])) << after_drop->transpose();
   auto cell = json::parse(daemon_->get("/v1/cell")->body);
   EXPECT_EQ(cell["mode"], "idle") << cell.dump();
 }
