@@ -5,7 +5,7 @@
 //
 // Why: one window of phase reads (about 1200 over 25 MHz of hops) now and then settles in the
 // wrong ranging basin, 10-27 cm off: 15 of 1080 windows over the Table I scenes of seeds
-// 9000-11000 (behind metal walls, under piles). Such a fix said so through its covariance (rms
+// 9000-11000 (in boxes, behind walls, under piles). Such a fix said so through its covariance (rms
 // sigma 7-68 mm; a good one sits at the 3 mm floor), and the reads of two or more windows
 // located together missed in none of those scenes. Where the geometry itself is poor (few
 // antennas hear the tag) more reads do not help: the fix mostly stays unconfident, and now and
