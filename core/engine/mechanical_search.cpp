@@ -1552,16 +1552,21 @@ struct MechanicalSearch::Run {
     return false;
   }
 
+  // The bin a task names, or the cell's default where it names none.
+  const std::string& binNameOf(const std::string& bin_name) const {
+    return bin_name.empty() ? e.config_.default_bin : bin_name;
+  }
+
   // Where a tag dropped into a bin is found (the bin is checked to exist before the task).
   PlaceGoal binGoalOf(const std::string& bin_name) const {
-    const std::string name = bin_name.empty() ? e.config_.default_bin : bin_name;
+    const std::string& name = binNameOf(bin_name);
     const auto it = e.config_.bins.find(name);
     return binGoal(name, it == e.config_.bins.end() ? Vec3::Zero() : it->second, kBinRadius_m);
   }
 
   std::optional<Halt> placeInBin(const std::string& bin_name) {
     const Leg leg(*this, &TravelBreakdown::placing_m);
-    const std::string name = bin_name.empty() ? e.config_.default_bin : bin_name;
+    const std::string& name = binNameOf(bin_name);
     auto it = e.config_.bins.find(name);
     if (it == e.config_.bins.end()) {
       return Halt{TaskState::kFailed,
@@ -1590,7 +1595,7 @@ struct MechanicalSearch::Run {
       return Halt{TaskState::kFailed, "place_position is outside the cell's workspace", false};
     }
     if (!spec.place_p_W) {
-      const std::string name = spec.bin.empty() ? e.config_.default_bin : spec.bin;
+      const std::string& name = binNameOf(spec.bin);
       if (!e.config_.bins.contains(name)) {
         return Halt{TaskState::kFailed,
                     name.empty() ? "no bin given and the cell has no default bin"
@@ -1614,7 +1619,7 @@ struct MechanicalSearch::Run {
   }
 
   std::optional<Halt> sort() {
-    if (!e.config_.bins.contains(spec.bin.empty() ? e.config_.default_bin : spec.bin)) {
+    if (!e.config_.bins.contains(binNameOf(spec.bin))) {
       return Halt{TaskState::kFailed, fmt::format("no bin '{}' in this cell", spec.bin), false};
     }
     enter(Phase::kLocalizing);
