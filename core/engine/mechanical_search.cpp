@@ -783,6 +783,43 @@ struct MechanicalSearch::Run {
       greq.cancel = &cancel;
       greq.failed = failed_grasps;
       auto decision = policy->decide(greq);
+      if (decision && e.config_.grasp_view_height_m > 0.0 && e.config_.grasp_site_view_m > 0.0) {
+        const Vec3 camera = frames.back().T_W_C.translation();
+        const double off_m = (decision->p_W - camera).head<2>().norm();
+        if (off_m > e.config_.grasp_site_view_m) {
+          // Decided from cells seen at a slant: look at the grasp's site from above first.
+          if (auto h = moveToGraspView(decision->p_W, 0)) {
+            if (h->cell_fault || h->state == TaskState::kCanceled) {
+              out.halt = during("the move to the grasp's site", *h);
+              return out;
+            }
+            event("grasp_view_unreachable",
+                  fmt::format("{{\"why\": \"{}\"}}", jsonEscape(h->reason)));
+          } else {
+            JointVector q_now;
+            auto frame = capture(q_now);
+            if (!frame) {
+              out.halt = frame.error();
+              return out;
+            }
+            last_view = e.robot_->tcpPose(q_now);
+            const Vec3 c = frame->T_W_C.translation();
+            event("grasp_site_view",
+                  fmt::format("{{\"camera_p_W\": [{:.4f}, {:.4f}, {:.4f}], \"site_p_W\": [{:.4f}, "
+                              "{:.4f}, {:.4f}], \"off_m\": {:.3f}}}",
+                              c.x(), c.y(), c.z(), decision->p_W.x(), decision->p_W.y(),
+                              decision->p_W.z(), off_m));
+            frames.push_back(*frame);
+            maps = vision::buildHeightmaps(frames, vision::HeightmapSpec::tableWorkspace());
+            if (!maps) {
+              out.halt = Halt{TaskState::kFailed, "heightmaps: " + maps.error().message, false};
+              return out;
+            }
+            greq.maps = &*maps;
+            decision = policy->decide(greq);
+          }
+        }
+      }
       if (!decision && decision.error().code == ErrorCode::kUnreachable) {
         // No safe grasp from this view: it counts as an attempt (nothing is executed), and the
         // task goes back to localizing and exploring, which moves the camera and the RF

@@ -7,7 +7,7 @@ add_library(rfgrasp::plugin_loader ALIAS rfgrasp_plugin_loader)
 
 # Test plugins: a minimal planner (v1 and v2), one whose self-test fails, one built for
 # another ABI version, and the engine e2e tests' scripted grasp policies (one that always
-# refuses, ones that grasp a wall or lean too far).
+# refuses, ones that grasp a wall, lean too far or grasp far from where the camera looked).
 rfgrasp_add_plugin(test_planner_v1 SOURCES test/test_planner.cpp LIBS rfgrasp::config)
 target_compile_definitions(test_planner_v1 PRIVATE TEST_PLANNER_VERSION="1.0.0")
 rfgrasp_add_plugin(test_planner_v2 SOURCES test/test_planner.cpp LIBS rfgrasp::config)
@@ -22,6 +22,7 @@ rfgrasp_add_plugin(test_grasp_bin_wall SOURCES test/test_grasp_bin_wall.cpp LIBS
 rfgrasp_add_plugin(test_grasp_below_rim SOURCES test/test_grasp_below_rim.cpp LIBS fmt::fmt)
 rfgrasp_add_plugin(test_grasp_box_wall SOURCES test/test_grasp_box_wall.cpp LIBS fmt::fmt)
 rfgrasp_add_plugin(test_grasp_overlean SOURCES test/test_grasp_overlean.cpp LIBS fmt::fmt)
+rfgrasp_add_plugin(test_grasp_far SOURCES test/test_grasp_far.cpp LIBS fmt::fmt)
 rfgrasp_add_plugin(test_grasp_low_box_wall SOURCES test/test_grasp_box_wall.cpp LIBS fmt::fmt)
 target_compile_definitions(test_grasp_low_box_wall PRIVATE TEST_GRASP_LOW_BOX=1)
 

@@ -12,7 +12,7 @@ if(TARGET daemon_e2e_test)
   add_dependencies(daemon_e2e_test rfgraspd planner_rf_gbsp grasp_rf_dqn test_plugin_wrong_abi
                    test_planner_v1 test_planner_v2 test_planner_bad_selftest test_grasp_refuser
                    test_grasp_bin_wall test_grasp_below_rim test_grasp_box_wall
-                   test_grasp_overlean test_grasp_low_box_wall)
+                   test_grasp_overlean test_grasp_low_box_wall test_grasp_far)
   target_compile_definitions(daemon_e2e_test PRIVATE RFGRASPD_PATH="$<TARGET_FILE:rfgraspd>"
                                                      RFGRASP_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
 endif()

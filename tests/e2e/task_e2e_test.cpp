@@ -388,6 +388,41 @@ TEST_F(DaemonE2eTest, GraspPolicyRefusalsCountAsAttemptsAndTheTaskSaysWhy) {
   }
 }
 
+TEST_F(DaemonE2eTest, AGraspFarFromTheViewIsLookedAtFromAboveAndDecidedAgain) {
+  // A policy whose first grasp lies 20 cm beside the tag, and which refuses after: the engine
+  // does not make that grasp, but looks straight down on its site and asks again, and the
+  // second answer (the refusal) is the one that counts.
+  TaskRun run;
+  ASSERT_NO_FATAL_FAILURE(run = retrieveWithPolicy(*daemon_, "libtest_grasp_far.so", 1));
+  const json& t = run.task;
+  ASSERT_EQ(t.value("state", ""), "failed") << t.dump(2);
+  const std::string why = t.value("failure_reason", "");
+  EXPECT_NE(why.find("the grasp policy last said: test: decision 2 refused"), std::string::npos)
+      << why;
+  EXPECT_EQ(t["report"]["grasp_attempts"].get<int>(), 0) << "nothing was executed";
+  std::optional<Eigen::Vector3d> tag;
+  int site_views = 0;
+  for (const auto& e : run.events) {
+    const json data = eventData(e);
+    if (e.type == "task.grasp_attempt") ADD_FAILURE() << "a grasp was made: " << e.data;
+    if (e.type == "task.tag_located" && !tag) {
+      tag = Eigen::Vector3d(data["p_W"][0], data["p_W"][1], data["p_W"][2]);
+    }
+    if (e.type != "task.grasp_site_view") continue;
+    ++site_views;
+    ASSERT_TRUE(tag);
+    const Eigen::Vector3d site(data["site_p_W"][0], data["site_p_W"][1], data["site_p_W"][2]);
+    const Eigen::Vector3d camera(data["camera_p_W"][0], data["camera_p_W"][1],
+                                 data["camera_p_W"][2]);
+    EXPECT_LT((site - *tag - Eigen::Vector3d(0, 0.2, 0)).head<2>().norm(), 1e-3) << e.data;
+    EXPECT_NEAR(data["off_m"].get<double>(), 0.2, 0.03) << e.data;
+    EXPECT_LT((camera - site).head<2>().norm(), 0.02) << e.data;  // straight above the site
+    EXPECT_NEAR(camera.z(), 0.6, 0.06) << e.data;
+  }
+  EXPECT_EQ(site_views, 1);
+  expectIdleWithoutFault(*daemon_);
+}
+
 TEST_F(DaemonE2eTest, AGraspOnSomethingFixedIsLetGoAndReportedImmovable) {
   // A policy that grasps the place bin's wall: the lift cannot raise it. The engine lets go,
   // backs out and counts a failed attempt (no cell fault, the cell stays usable), and shows the
