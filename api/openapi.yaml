@@ -89,8 +89,9 @@ paths:
         camera_p_W, tcp_yaw), task.grasp_site_view (the policy's grasp lies far off that view,
         so the camera looks straight down on its site too and the policy decides again from
         both: camera_p_W, site_p_W, off_m), task.grasp_view_unreachable (no such view in reach;
-        the decision uses the current one), task.set_aside_failed (what came up by mistake cannot be carried
-        anywhere in reach: it is put back where it was lifted from and the task grasps again),
+        the decision uses the current one), task.set_aside_failed (what came up by mistake
+        cannot be carried anywhere in reach: it is put back where it was lifted from and the
+        task grasps again),
         task.set_aside (where what came up by mistake was let go: p_W), task.lifted_with_other
         (a wanted tag rose with the gripper but not between the fingers, in or under what was
         grasped: that is put back where it was, and the grasp is not tried again; epc,

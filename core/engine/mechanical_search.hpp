@@ -69,9 +69,9 @@ struct EngineConfig {
   /// looked at again before it is made: the camera goes straight above it (as for the grasp
   /// view), and the policy decides again from that frame with the others. Far off the view,
   /// cells are seen at a slant or not at all (beside walls, in their shadows, past the field
-  /// of view): on Table I's tuning seeds 5000..5509, grasps 15-30 cm off the view's centre hit
-  /// something on the way down 31-46% of the time, those within 5 cm 3% and those 5-15 cm off
-  /// 9-13% (where a second look found more reasons to refuse than grasps it saved). 0: never.
+  /// of view): on Table I's tuning seeds 5000..5509, grasps 15 cm or more off the view's centre
+  /// hit something on the way down 31-46% of the time, those within 5 cm 3% and those 5-15 cm
+  /// off 9-13% (where a second look found more reasons to refuse than grasps it saved). 0: never.
   double grasp_site_view_m = 0.15;
   /// Protective stops (never an e-stop or another fault) per task that the arm backs out of and
   /// the task goes on from: the fault is reset, the arm goes back the way it came, the task
