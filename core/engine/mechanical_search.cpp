@@ -753,25 +753,39 @@ struct MechanicalSearch::Run {
           }
         }
       }
-      {
+      // A frame from where the arm stands joins the decision's frames (the attempt returns
+      // there after), and the heightmaps are built again from them all.
+      const auto frameHere = [&]() -> std::optional<Halt> {
         JointVector q_now;
         auto frame = capture(q_now);
-        if (!frame) {
-          out.halt = frame.error();
-          return out;
-        }
+        if (!frame) return frame.error();
         last_view = e.robot_->tcpPose(q_now);
-        if (e.config_.grasp_view_height_m > 0.0) {
-          const Vec3 c = frame->T_W_C.translation();
-          event("grasp_view",
-                fmt::format("{{\"camera_p_W\": [{:.4f}, {:.4f}, {:.4f}], \"tcp_yaw\": {:.3f}}}",
-                            c.x(), c.y(), c.z(), yawOf(e.robot_->tcpPose(q_now))));
+        frames.push_back(*std::move(frame));
+        return std::nullopt;
+      };
+      std::expected<vision::Heightmaps, Halt> maps;
+      const auto mapFrames = [&] {
+        auto built = vision::buildHeightmaps(frames, vision::HeightmapSpec::tableWorkspace());
+        if (built) {
+          maps = *std::move(built);
+        } else {
+          maps = std::unexpected(
+              Halt{TaskState::kFailed, "heightmaps: " + built.error().message, false});
         }
-        frames.push_back(*frame);
+      };
+      if (auto h = frameHere()) {
+        out.halt = h;
+        return out;
       }
-      auto maps = vision::buildHeightmaps(frames, vision::HeightmapSpec::tableWorkspace());
+      if (e.config_.grasp_view_height_m > 0.0) {
+        const Vec3 c = frames.back().T_W_C.translation();
+        event("grasp_view",
+              fmt::format("{{\"camera_p_W\": [{:.4f}, {:.4f}, {:.4f}], \"tcp_yaw\": {:.3f}}}",
+                          c.x(), c.y(), c.z(), yawOf(*last_view)));
+      }
+      mapFrames();
       if (!maps) {
-        out.halt = Halt{TaskState::kFailed, "heightmaps: " + maps.error().message, false};
+        out.halt = maps.error();
         return out;
       }
       plugin::GraspRequest greq;
@@ -796,23 +810,19 @@ struct MechanicalSearch::Run {
             event("grasp_view_unreachable",
                   fmt::format("{{\"why\": \"{}\"}}", jsonEscape(h->reason)));
           } else {
-            JointVector q_now;
-            auto frame = capture(q_now);
-            if (!frame) {
-              out.halt = frame.error();
+            if (auto h2 = frameHere()) {
+              out.halt = h2;
               return out;
             }
-            last_view = e.robot_->tcpPose(q_now);
-            const Vec3 c = frame->T_W_C.translation();
+            const Vec3 c = frames.back().T_W_C.translation();
             event("grasp_site_view",
                   fmt::format("{{\"camera_p_W\": [{:.4f}, {:.4f}, {:.4f}], \"site_p_W\": [{:.4f}, "
                               "{:.4f}, {:.4f}], \"off_m\": {:.3f}}}",
                               c.x(), c.y(), c.z(), decision->p_W.x(), decision->p_W.y(),
                               decision->p_W.z(), off_m));
-            frames.push_back(*frame);
-            maps = vision::buildHeightmaps(frames, vision::HeightmapSpec::tableWorkspace());
+            mapFrames();
             if (!maps) {
-              out.halt = Halt{TaskState::kFailed, "heightmaps: " + maps.error().message, false};
+              out.halt = maps.error();
               return out;
             }
             greq.maps = &*maps;
