@@ -4,6 +4,8 @@
 #include <spdlog/spdlog.h>
 
 #include <array>
+#include <cmath>
+#include <limits>
 #include <vector>
 
 #include "core/geometry/top_down.hpp"
@@ -105,8 +107,7 @@ void keepCellLayout(const config::CellConfig& cfg, const robot::RobotModel& robo
                     sim::GeneratorOptions& options) {
   const geometry::Vec3 p = setAsidePlace(cfg);
   options.keep_clear.push_back({p.x(), p.y(), kSetAsideClearRadius_m});
-  // Above the approach: the lift after the grasp goes higher still.
-  const double approach_m = engine::EngineConfig{}.approach_height_m + 0.05;
+  const double approach_m = layoutColumn_m();
   options.reachable = [&robot, home = cfg.robot.home_q_rad, approach_m](const geometry::Vec3& p_W,
                                                                         const sim::Scene& scene) {
     return reachableFromAbove(robot, home, p_W, approach_m) &&
@@ -114,9 +115,16 @@ void keepCellLayout(const config::CellConfig& cfg, const robot::RobotModel& robo
   };
 }
 
-bool graspableAmongFixed(const robot::RobotModel& robot, const JointVector& seed_q,
-                         const geometry::Vec3& top_W, double approach_m, const sim::Scene& scene) {
-  const sim::FixedClearance fixed(scene, robot);
+namespace {
+
+// Over the grasps graspableAmongFixed names, the largest of each one's least distance between
+// the arm and the fixed bodies down its column (each distance capped at beyond_m); -infinity
+// where the arm reaches none of them. A grasp is given up at the first pose no further than
+// max(floor_m, the best so far), and the scan ends at the first grasp that keeps stop_m.
+double bestColumnClearance(const robot::RobotModel& robot, const JointVector& seed_q,
+                           const geometry::Vec3& top_W, double approach_m,
+                           const sim::FixedClearance& fixed, double beyond_m, double floor_m,
+                           double stop_m) {
   // The policies' grasps: the tcp 2 cm into the item (never under 1.8 cm above the table).
   constexpr double kDepth_m = 0.02, kMinTcpZ_m = 0.018, kOffset_m = 0.01;
   // Down the column from approach_m, as fractions of it.
@@ -132,26 +140,64 @@ bool graspableAmongFixed(const robot::RobotModel& robot, const JointVector& seed
   const std::array<geometry::Vec3, 5> offsets = {
       geometry::Vec3::Zero(), geometry::Vec3(kOffset_m, 0, 0), geometry::Vec3(-kOffset_m, 0, 0),
       geometry::Vec3(0, kOffset_m, 0), geometry::Vec3(0, -kOffset_m, 0)};
+  double best = -std::numeric_limits<double>::infinity();
   for (const geometry::Lean& lean : leans) {
     for (const geometry::Vec3& off : offsets) {
       for (int k = 0; k < 16; ++k) {
         const geometry::Pose at = geometry::graspPose(centre + off, k * geometry::kPi / 8, lean);
         JointVector q = seed_q;
-        bool clear = true;
+        double least = beyond_m;
+        bool whole = true;
         for (double f : kColumn) {
           auto next =
               robot.inverseKinematicsNearest(geometry::backAlongTool(at, f * approach_m), q);
-          if (!next || fixed.distance(*next, 0.01) <= 0.0) {
-            clear = false;
+          if (next) least = std::min(least, fixed.distance(*next, beyond_m));
+          if (!next || least <= std::max(floor_m, best)) {
+            whole = false;
             break;
           }
           q = *next;
         }
-        if (clear) return true;
+        if (!whole) continue;
+        best = least;
+        if (best >= stop_m) return best;
       }
     }
   }
-  return false;
+  return best;
+}
+
+}  // namespace
+
+bool graspableAmongFixed(const robot::RobotModel& robot, const JointVector& seed_q,
+                         const geometry::Vec3& top_W, double approach_m, const sim::Scene& scene) {
+  const sim::FixedClearance fixed(scene, robot);
+  // Any distance above 0 will do: the first such grasp ends the scan.
+  return bestColumnClearance(robot, seed_q, top_W, approach_m, fixed, 0.01, 0.0,
+                             std::numeric_limits<double>::min()) > 0.0;
+}
+
+double layoutColumn_m() {
+  // Above the approach: the lift after the grasp goes higher still.
+  return engine::EngineConfig{}.approach_height_m + 0.05;
+}
+
+std::optional<double> fixedGraspClearance(const robot::RobotModel& robot, const JointVector& seed_q,
+                                          const geometry::Vec3& top_W, double approach_m,
+                                          const sim::Scene& scene, double beyond_m) {
+  const sim::FixedClearance fixed(scene, robot);
+  const double best = bestColumnClearance(robot, seed_q, top_W, approach_m, fixed, beyond_m,
+                                          -std::numeric_limits<double>::infinity(), beyond_m);
+  if (!std::isfinite(best)) return std::nullopt;
+  return best;
+}
+
+std::optional<double> objectFixedClearance(const config::CellConfig& cfg,
+                                           const robot::RobotModel& robot, const sim::Scene& scene,
+                                           const sim::Object& object) {
+  const geometry::Vec3 top =
+      object.T_W_O * geometry::Vec3(0, 0, sim::localHalfExtents(object.shape).z());
+  return fixedGraspClearance(robot, cfg.robot.home_q_rad, top, layoutColumn_m(), scene);
 }
 
 bool reachableFromAbove(const robot::RobotModel& robot, const JointVector& seed_q,

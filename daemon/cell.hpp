@@ -72,6 +72,27 @@ bool reachableFromAbove(const robot::RobotModel& robot, const JointVector& seed_
 bool graspableAmongFixed(const robot::RobotModel& robot, const JointVector& seed_q,
                          const geometry::Vec3& top_W, double approach_m, const sim::Scene& scene);
 
+/// How high above a grasp keepCellLayout's checks go up its column: above the engine's
+/// approach height, since the lift after the grasp goes higher still.
+double layoutColumn_m();
+
+/// How far from the fixed occluders and bins of `scene` the best of those grasps keeps the arm:
+/// over the grasps, the largest of each one's least distance between a link and a fixed body
+/// down its column, capped at beyond_m; negative where every grasp drives a link into one (the
+/// least overlap); empty where the arm reaches none of them. graspableAmongFixed holds where
+/// this is above 0. What a scene leaves here is the room a grasp policy has for its own safety
+/// margin against what it saw: a target whose only clear grasps pass millimetres from a wall
+/// is at the edge of what any system can pick.
+std::optional<double> fixedGraspClearance(const robot::RobotModel& robot, const JointVector& seed_q,
+                                          const geometry::Vec3& top_W, double approach_m,
+                                          const sim::Scene& scene, double beyond_m = 0.05);
+
+/// fixedGraspClearance of an object of `scene` as keepCellLayout has the generator check a
+/// target: at the object's top, from the cell's home, layoutColumn_m() up the column.
+std::optional<double> objectFixedClearance(const config::CellConfig& cfg,
+                                           const robot::RobotModel& robot, const sim::Scene& scene,
+                                           const sim::Object& object);
+
 /// The engine's settings for a cell (bins from the scene when simulated).
 engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scene* scene);
 

@@ -43,6 +43,37 @@ TEST(GraspableAmongFixedTest, AnItemDeepInANarrowFixedBinIsNotGraspable) {
                                   binAt(0.6, 0.0, Vec3(0.2, 0.2, 0.12), true)));
 }
 
+TEST(FixedGraspClearanceTest, MeasuresTheRoomOfTheBestGraspAndAgreesWithGraspable) {
+  const Vec3 top(0.6, 0.0, 0.008 + 0.04);
+  // Nothing fixed: the cap.
+  const auto free = fixedGraspClearance(cellModel(), cellHomeQ(), top, kApproach_m, sim::Scene{});
+  ASSERT_TRUE(free);
+  EXPECT_DOUBLE_EQ(*free, 0.05);
+  EXPECT_DOUBLE_EQ(
+      *fixedGraspClearance(cellModel(), cellHomeQ(), top, kApproach_m, sim::Scene{}, 0.02), 0.02);
+  // Fixed bins 30 cm deep around it, wide to narrow: some room, then none; graspableAmongFixed
+  // holds exactly where some is left.
+  std::vector<double> room;
+  for (double side : {0.45, 0.34, 0.28, 0.24, 0.20}) {
+    const sim::Scene bin = binAt(0.6, 0.0, Vec3(side, side, 0.3), true);
+    const auto c = fixedGraspClearance(cellModel(), cellHomeQ(), top, kApproach_m, bin);
+    ASSERT_TRUE(c) << side;
+    EXPECT_EQ(graspableAmongFixed(cellModel(), cellHomeQ(), top, kApproach_m, bin), *c > 0.0)
+        << side;
+    room.push_back(*c);
+  }
+  EXPECT_GT(room.front(), 0.0);
+  EXPECT_LT(room.front(), 0.05);  // the wide bin's walls still come within 5 cm
+  EXPECT_LT(room.back(), 0.0);    // the narrow one of the test above: every grasp meets it
+  // A bin the arm can push aside is not counted.
+  EXPECT_DOUBLE_EQ(*fixedGraspClearance(cellModel(), cellHomeQ(), top, kApproach_m,
+                                        binAt(0.6, 0.0, Vec3(0.2, 0.2, 0.3), false)),
+                   0.05);
+  // Out of the arm's reach: no grasp to measure.
+  EXPECT_FALSE(fixedGraspClearance(cellModel(), cellHomeQ(), Vec3(1.6, 0.0, 0.05), kApproach_m,
+                                   sim::Scene{}));
+}
+
 TEST(GraspableAmongFixedTest, ACellsScenesPutTargetsOnlyWhereSuchAGraspExists) {
   const auto cfg =
       config::loadCellConfig(std::string(RFGRASP_SOURCE_DIR) + "/configs/cells/sim-default.yaml");

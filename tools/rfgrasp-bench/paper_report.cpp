@@ -60,6 +60,10 @@ PaperSummary summarize(const std::vector<TrialResult>& results, double wall_tota
       continue;
     }
     ++c.trials;
+    if (!r.succeeded) {
+      out.failed.push_back({r.spec.suite, r.spec.scenario, r.spec.system, r.spec.seed,
+                            r.grasp_attempts, r.state, r.failure_reason, r.target_clearance_m});
+    }
     wall[it->second].push_back(r.wall_s);
     if (r.succeeded) {
       ++c.completed;
@@ -95,6 +99,20 @@ PaperSummary summarize(const std::vector<TrialResult>& results, double wall_tota
   }
   for (auto& [sys, s] : out.systems) {
     s.grasp_efficiency = s.grasps ? static_cast<double>(s.successful_grasps) / s.grasps : 0.0;
+  }
+  // Table I's completion by the room its scenes leave a grasp of the target.
+  for (System sys : {System::kRfGrasp, System::kBaseline}) {
+    for (std::size_t b = 0; b + 1 < kClearanceEdges_m.size(); ++b) {
+      ClearanceBand band{kClearanceEdges_m[b], kClearanceEdges_m[b + 1], sys, 0, 0};
+      for (const TrialResult& r : results) {
+        if (r.spec.suite != "table1" || r.skipped || r.spec.system != sys) continue;
+        const double c = r.target_clearance_m.value_or(-1e9);
+        if (c < band.from_m || c >= band.to_m) continue;
+        ++band.trials;
+        if (r.succeeded) ++band.completed;
+      }
+      if (band.trials > 0) out.clearance.push_back(band);
+    }
   }
   // Scenes both systems completed, by (M, seed): each system's distance there.
   std::map<std::pair<int, std::uint64_t>, std::map<System, double>> done;
@@ -203,9 +221,30 @@ json toJson(const PaperSummary& s) {
                       {"rf_grasp_mean_m", p.rf_grasp_mean_m},
                       {"baseline_mean_m", p.baseline_mean_m}});
   }
+  json failed = json::array();
+  for (const auto& f : s.failed) {
+    failed.push_back({{"suite", f.suite},
+                      {"scenario", f.scenario},
+                      {"system", toString(f.system)},
+                      {"seed", f.seed},
+                      {"attempts", f.attempts},
+                      {"state", f.state},
+                      {"failure_reason", f.reason},
+                      {"target_clearance_m",
+                       f.target_clearance_m ? json(*f.target_clearance_m) : json(nullptr)}});
+  }
+  json bands = json::array();
+  for (const auto& b : s.clearance) {
+    json j = {{"system", toString(b.system)}, {"trials", b.trials}, {"completed", b.completed}};
+    j["from_m"] = b.from_m > -1e8 ? json(b.from_m) : json(nullptr);
+    j["to_m"] = b.to_m < 1e8 ? json(b.to_m) : json(nullptr);
+    bands.push_back(j);
+  }
   return {{"scenarios", scen},
           {"table1", systems},
           {"paired_distance", paired},
+          {"completion_by_clearance", bands},
+          {"failed", failed},
           {"targets", targets},
           {"wall_total_s", s.wall_total_s}};
 }
@@ -329,6 +368,43 @@ std::string table1Markdown(const PaperSummary& s) {
                                      : "-");
   }
   if (any_files) md += files;
+
+  if (!s.clearance.empty()) {
+    md +=
+        "\n## Completion by the room a grasp has\n\n"
+        "Table I trials by how far the best grasp of the target can keep the arm from the "
+        "scene's fixed walls and bins, all the way down its column (straight down or leaning "
+        "0.3 or 0.5 rad, at its centre or 1 cm aside, 16 yaws; the arm's own collision shapes "
+        "against the true geometry). A grasp policy keeps its own safety margin against what "
+        "the camera saw, so where the room is a few millimetres, no grasp it can trust is "
+        "left.\n\n| System | room | completed |\n|---|---|---|\n";
+    for (const auto& b : s.clearance) {
+      const std::string band =
+          b.to_m <= 0.0     ? std::string("none (every grasp meets a fixed body)")
+          : b.from_m <= 0.0 ? fmt::format("under {:.0f} mm", 1000.0 * b.to_m)
+          : b.to_m > 1e8    ? fmt::format("{:.0f} mm or more", 1000.0 * b.from_m)
+                            : fmt::format("{:.0f}-{:.0f} mm", 1000.0 * b.from_m, 1000.0 * b.to_m);
+      md +=
+          fmt::format("| {} | {} | {}/{} |\n", displayName(b.system), band, b.completed, b.trials);
+    }
+  }
+  if (!s.failed.empty()) {
+    md +=
+        "\n## Failed trials\n\n| Suite | Scenario | Seed | System | grasp attempts | room "
+        "| why |\n|---|---|---|---|---|---|---|\n";
+    for (const auto& f : s.failed) {
+      const std::string room =
+          !f.target_clearance_m ? std::string("-")
+          : *f.target_clearance_m < 0
+              ? fmt::format("overlaps {:.1f} mm", -1000.0 * *f.target_clearance_m)
+              : fmt::format("{:.1f} mm", 1000.0 * *f.target_clearance_m);
+      std::string why = f.reason.empty() ? f.state : f.reason;
+      std::ranges::replace(why, '|', '/');
+      std::ranges::replace(why, '\n', ' ');
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", f.suite, f.scenario, f.seed,
+                        displayName(f.system), f.attempts, room, why);
+    }
+  }
 
   md += "\n## Targets\n\n";
   for (const auto& t : s.targets) {

@@ -3,9 +3,11 @@
 // benchmark writes: results.json, table1.md (Table I's layout, the paper's numbers beside ours)
 // and fig6.png (Fig. 6: traveled distance per M with error bars, both systems).
 
-#include <nlohmann/json_fwd.hpp>
-
+#include <array>
+#include <cstdint>
 #include <map>
+#include <nlohmann/json_fwd.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,11 +57,36 @@ struct PairedDistance {
   double rf_grasp_mean_m = 0.0, baseline_mean_m = 0.0;
 };
 
+/// A trial that did not complete, as the report lists it.
+struct FailedTrial {
+  std::string suite, scenario;
+  System system = System::kRfGrasp;
+  std::uint64_t seed = 0;
+  int attempts = 0;
+  std::string state, reason;
+  std::optional<double> target_clearance_m;  ///< TrialResult::target_clearance_m
+};
+
+/// Table I trials of one system by how much room the scene leaves a grasp of the target: the
+/// target's clearance from the fixed bodies (TrialResult::target_clearance_m) in
+/// [from_m, to_m).
+struct ClearanceBand {
+  double from_m = 0.0, to_m = 0.0;
+  System system = System::kRfGrasp;
+  int trials = 0, completed = 0;
+};
+
+/// The bands' edges: no grasp clear of the fixed bodies at all, then under 1 cm, 1-2 cm,
+/// 2-5 cm and 5 cm or more (objectFixedClearance's cap).
+inline constexpr std::array<double, 6> kClearanceEdges_m = {-1e9, 0.0, 0.01, 0.02, 0.05, 1e9};
+
 struct PaperSummary {
   std::vector<ScenarioSummary> scenarios;  ///< in first-seen order of the trials
   std::vector<PairedDistance> paired;      ///< by M, those with at least one pair
   std::map<System, SystemSummary> systems;  ///< table1 trials only
   std::vector<TargetCheck> targets;
+  std::vector<FailedTrial> failed;       ///< in the trials' order
+  std::vector<ClearanceBand> clearance;  ///< table1, per system, the bands that hold trials
   double wall_total_s = 0.0;
 };
 
@@ -70,7 +97,8 @@ PaperSummary summarize(const std::vector<TrialResult>& results, double wall_tota
 
 nlohmann::json toJson(const PaperSummary& summary);
 /// Table I's layout with the paper's rows beside ours, then traveled distance (Fig. 6's data),
-/// grasp efficiency, the generalized tasks and the targets.
+/// grasp efficiency, the generalized tasks, completion by the room the scenes leave a grasp,
+/// the failed trials and the targets.
 std::string table1Markdown(const PaperSummary& summary);
 /// Fig. 6: mean traveled distance until grasp per M, both systems, standard deviation bars.
 Expected<void> writeFig6Png(const PaperSummary& summary, const std::string& path);

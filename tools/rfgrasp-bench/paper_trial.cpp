@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "api/codecs.hpp"
@@ -134,6 +136,16 @@ TrialResult runTrial(const TrialSpec& spec, const TrialEnvironment& env) {
   auto scene = trialScene(spec, env);
   if (!scene) return finish("error", scene.error().message);
   if (scene->targets.empty()) return finish("error", "the scene names no target");
+  for (const std::string& name : scene->targets) {
+    const sim::Object* t = scene->findObject(name);
+    if (t == nullptr) continue;
+    const auto c = daemon::objectFixedClearance(env.cell, *env.robot, *scene, *t);
+    const double v = c.value_or(-std::numeric_limits<double>::infinity());
+    if (!res.target_clearance_m || v < *res.target_clearance_m) res.target_clearance_m = v;
+  }
+  if (res.target_clearance_m && !std::isfinite(*res.target_clearance_m)) {
+    res.target_clearance_m.reset();
+  }
 
   config::CellConfig cfg = env.cell;
   cfg.sim_seed = spec.seed;
@@ -260,6 +272,7 @@ json toJson(const TrialResult& r) {
   if (s.m >= 0) j["m"] = s.m, j["n"] = s.n;
   if (!s.scenario_file.empty()) j["scenario_file"] = s.scenario_file;
   if (r.skipped) j["skip_reason"] = r.skip_reason;
+  j["target_clearance_m"] = r.target_clearance_m ? json(*r.target_clearance_m) : json(nullptr);
   return j;
 }
 
@@ -299,6 +312,9 @@ Expected<TrialResult> trialFromJson(const json& j) {
     r.targets_placed = j.at("targets_placed").get<int>();
     r.targets_in_bin = j.value("targets_in_bin", r.targets_placed);
     r.wall_s = j.at("wall_s").get<double>();
+    if (const auto c = j.find("target_clearance_m"); c != j.end() && c->is_number()) {
+      r.target_clearance_m = c->get<double>();
+    }
     return r;
   } catch (const json::exception& e) {
     return fail(ErrorCode::kInvalidArgument, fmt::format("a trial record: {}", e.what()));

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <nlohmann/json_fwd.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,10 @@ struct TrialResult {
   int targets = 0;        ///< items the task is about (sort: all of the class)
   int targets_placed = 0;  ///< as the task reported
   int targets_in_bin = 0;  ///< as the simulator has them when the task ends
+  /// How far the best grasp of the target (the least so over a sort's targets) can keep the
+  /// arm from the scene's fixed occluders and bins (daemon::objectFixedClearance); empty where
+  /// no grasp of it is in reach or the trial ended before its scene was built.
+  std::optional<double> target_clearance_m;
   double wall_s = 0.0;
 };
 

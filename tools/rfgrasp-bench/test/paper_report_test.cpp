@@ -191,6 +191,67 @@ TEST(PaperReportTest, TrialRecordsRoundTrip) {
   EXPECT_EQ(truth->targets_in_bin, 0);
 }
 
+TEST(PaperReportTest, FailedTrialsAreListedWithTheRoomTheirScenesLeaveAGrasp) {
+  std::vector<TrialResult> results = {
+      trial(5, System::kRfGrasp, true, 2.0, 1, 1, 1),
+      trial(5, System::kRfGrasp, false, 6.0, 10, 2, 0),
+      trial(5, System::kRfGrasp, true, 3.0, 2, 2, 1),
+      trial(5, System::kBaseline, false, 4.0, 3, 1, 0),
+      trial(5, System::kBaseline, true, 5.0, 2, 2, 1),
+  };
+  results[0].target_clearance_m = 0.05;   // the cap: 5 cm or more
+  results[1].target_clearance_m = 0.004;  // under 1 cm
+  results[1].spec.seed = 9507;
+  results[1].failure_reason = "grasp limit reached: the arm | the wall";
+  results[2].target_clearance_m = 0.012;   // 1-2 cm
+  results[3].target_clearance_m = -0.003;  // every grasp meets a fixed body
+  results[3].spec.seed = 9508;
+  // results[4]: no clearance on record (the band of none)
+  const PaperSummary s = summarize(results, 1.0);
+  ASSERT_EQ(s.failed.size(), 2u);
+  EXPECT_EQ(s.failed[0].seed, 9507u);
+  EXPECT_EQ(s.failed[0].system, System::kRfGrasp);
+  EXPECT_EQ(s.failed[0].attempts, 10);
+  EXPECT_DOUBLE_EQ(*s.failed[0].target_clearance_m, 0.004);
+  EXPECT_EQ(s.failed[1].seed, 9508u);
+
+  const auto band = [&](System sys, double from) -> const ClearanceBand* {
+    for (const auto& b : s.clearance) {
+      if (b.system == sys && b.from_m == from) return &b;
+    }
+    return nullptr;
+  };
+  ASSERT_EQ(s.clearance.size(), 4u);  // the bands that hold trials only
+  ASSERT_TRUE(band(System::kRfGrasp, 0.0));
+  EXPECT_EQ(band(System::kRfGrasp, 0.0)->trials, 1);
+  EXPECT_EQ(band(System::kRfGrasp, 0.0)->completed, 0);
+  EXPECT_EQ(band(System::kRfGrasp, 0.01)->completed, 1);
+  EXPECT_EQ(band(System::kRfGrasp, 0.05)->completed, 1);
+  // The overlap and the trial without a clearance share the lowest band.
+  EXPECT_EQ(band(System::kBaseline, -1e9)->trials, 2);
+  EXPECT_EQ(band(System::kBaseline, -1e9)->completed, 1);
+
+  const std::string md = table1Markdown(s);
+  EXPECT_NE(md.find("| RF-Grasp | under 10 mm | 0/1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| RF-Grasp | 10-20 mm | 1/1 |"), std::string::npos);
+  EXPECT_NE(md.find("| RF-Grasp | 50 mm or more | 1/1 |"), std::string::npos);
+  EXPECT_NE(md.find("| Baseline | none (every grasp meets a fixed body) | 1/2 |"),
+            std::string::npos);
+  // A reason's own bars do not break the table.
+  EXPECT_NE(md.find("| table1 | M=5 | 9507 | RF-Grasp | 10 | 4.0 mm | grasp limit reached: the "
+                    "arm / the wall |"),
+            std::string::npos);
+  EXPECT_NE(md.find("| 9508 | Baseline | 3 | overlaps 3.0 mm |"), std::string::npos);
+  const auto j = toJson(s);
+  EXPECT_EQ(j["failed"].size(), 2u);
+  EXPECT_TRUE(j["completion_by_clearance"][0]["from_m"].is_number());
+  // A record carries its clearance, or null.
+  const auto back = trialFromJson(bench::toJson(results[1]));
+  ASSERT_TRUE(back);
+  EXPECT_DOUBLE_EQ(*back->target_clearance_m, 0.004);
+  EXPECT_FALSE(trialFromJson(bench::toJson(results[4]))->target_clearance_m);
+}
+
 TEST(PaperTrialTest, ATargetCountsWhereTheSimulatorHasItInTheBin) {
   // A 24 x 30 x 15 cm bin at (0.4, -0.4), turned a quarter: its 30 cm side runs along world x.
   sim::Occluder bin;
