@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <vector>
 
 #include "core/geometry/top_down.hpp"
@@ -117,16 +118,19 @@ void keepCellLayout(const config::CellConfig& cfg, const robot::RobotModel& robo
 
 namespace {
 
-// Over the grasps graspableAmongFixed names, the largest of each one's least distance between
-// the arm and the fixed bodies down its column (each distance capped at beyond_m); -infinity
-// where the arm reaches none of them. A grasp is given up at the first pose no further than
-// max(floor_m, the best so far), and the scan ends at the first grasp that keeps stop_m.
+// Over the grasps of an item whose top is at top_W that the policies make (the tcp 2 cm into
+// the item, never under 1.8 cm above the table; straight down or leaning 0.3 and 0.5 rad each
+// way about either axis; 16 yaws over a full turn), at each of `offsets` from the top's centre:
+// the largest of each one's least distance between the arm and the fixed bodies down its column
+// (each distance capped at beyond_m); -infinity where the arm reaches none of them. A grasp is
+// given up at the first pose no further than max(floor_m, the best so far), and the scan ends
+// at the first grasp that keeps stop_m.
 double bestColumnClearance(const robot::RobotModel& robot, const JointVector& seed_q,
                            const geometry::Vec3& top_W, double approach_m,
+                           std::span<const geometry::Vec3> offsets,
                            const sim::FixedClearance& fixed, double beyond_m, double floor_m,
                            double stop_m) {
-  // The policies' grasps: the tcp 2 cm into the item (never under 1.8 cm above the table).
-  constexpr double kDepth_m = 0.02, kMinTcpZ_m = 0.018, kOffset_m = 0.01;
+  constexpr double kDepth_m = 0.02, kMinTcpZ_m = 0.018;
   // Down the column from approach_m, as fractions of it.
   constexpr std::array<double, 4> kColumn = {1.0, 0.6, 0.3, 0.0};
   std::vector<geometry::Lean> leans = {{0.0, 0.0}};
@@ -137,9 +141,6 @@ double bestColumnClearance(const robot::RobotModel& robot, const JointVector& se
     }
   }
   const geometry::Vec3 centre(top_W.x(), top_W.y(), std::max(top_W.z() - kDepth_m, kMinTcpZ_m));
-  const std::array<geometry::Vec3, 5> offsets = {
-      geometry::Vec3::Zero(), geometry::Vec3(kOffset_m, 0, 0), geometry::Vec3(-kOffset_m, 0, 0),
-      geometry::Vec3(0, kOffset_m, 0), geometry::Vec3(0, -kOffset_m, 0)};
   double best = -std::numeric_limits<double>::infinity();
   for (const geometry::Lean& lean : leans) {
     for (const geometry::Vec3& off : offsets) {
@@ -172,8 +173,13 @@ double bestColumnClearance(const robot::RobotModel& robot, const JointVector& se
 bool graspableAmongFixed(const robot::RobotModel& robot, const JointVector& seed_q,
                          const geometry::Vec3& top_W, double approach_m, const sim::Scene& scene) {
   const sim::FixedClearance fixed(scene, robot);
-  // Any distance above 0 will do: the first such grasp ends the scan.
-  return bestColumnClearance(robot, seed_q, top_W, approach_m, fixed, 0.01, 0.0,
+  // At the centre or 1 cm to a side; any distance above 0 will do: the first such grasp ends
+  // the scan.
+  constexpr double d = 0.01;
+  const std::array<geometry::Vec3, 5> offsets = {geometry::Vec3::Zero(), geometry::Vec3(d, 0, 0),
+                                                 geometry::Vec3(-d, 0, 0), geometry::Vec3(0, d, 0),
+                                                 geometry::Vec3(0, -d, 0)};
+  return bestColumnClearance(robot, seed_q, top_W, approach_m, offsets, fixed, 0.01, 0.0,
                              std::numeric_limits<double>::min()) > 0.0;
 }
 
@@ -186,8 +192,15 @@ std::optional<double> fixedGraspClearance(const robot::RobotModel& robot, const 
                                           const geometry::Vec3& top_W, double approach_m,
                                           const sim::Scene& scene, double beyond_m) {
   const sim::FixedClearance fixed(scene, robot);
-  const double best = bestColumnClearance(robot, seed_q, top_W, approach_m, fixed, beyond_m,
-                                          -std::numeric_limits<double>::infinity(), beyond_m);
+  // Over the top: a 5 x 5 grid 1 cm apart about its centre (the items' tops are 3 cm across
+  // and more).
+  std::vector<geometry::Vec3> offsets;
+  for (int i = -2; i <= 2; ++i) {
+    for (int j = -2; j <= 2; ++j) offsets.emplace_back(0.01 * i, 0.01 * j, 0.0);
+  }
+  const double best =
+      bestColumnClearance(robot, seed_q, top_W, approach_m, offsets, fixed, beyond_m,
+                          -std::numeric_limits<double>::infinity(), beyond_m);
   if (!std::isfinite(best)) return std::nullopt;
   return best;
 }

@@ -76,13 +76,15 @@ bool graspableAmongFixed(const robot::RobotModel& robot, const JointVector& seed
 /// approach height, since the lift after the grasp goes higher still.
 double layoutColumn_m();
 
-/// How far from the fixed occluders and bins of `scene` the best of those grasps keeps the arm:
-/// over the grasps, the largest of each one's least distance between a link and a fixed body
-/// down its column, capped at beyond_m; negative where every grasp drives a link into one (the
-/// least overlap); empty where the arm reaches none of them. graspableAmongFixed holds where
-/// this is above 0. What a scene leaves here is the room a grasp policy has for its own safety
-/// margin against what it saw: a target whose only clear grasps pass millimetres from a wall
-/// is at the edge of what any system can pick.
+/// How far from the fixed occluders and bins of `scene` the best grasp of the item keeps the
+/// arm: over grasps as graspableAmongFixed tries them but at a 5 x 5 grid of points 1 cm apart
+/// about the top's centre (the policies grasp anywhere on the top), the largest of each one's
+/// least distance between a link and a fixed body down its column, capped at beyond_m; negative
+/// where every grasp drives a link into one (the least overlap); empty where the arm reaches
+/// none of them. Above 0 wherever graspableAmongFixed holds (its grasps are among these). What a
+/// scene leaves here is the room a grasp policy has for its own safety margin against what it saw:
+/// a target whose only clear grasps pass millimetres from a wall is at the edge of what any system
+/// can pick.
 std::optional<double> fixedGraspClearance(const robot::RobotModel& robot, const JointVector& seed_q,
                                           const geometry::Vec3& top_W, double approach_m,
                                           const sim::Scene& scene, double beyond_m = 0.05);

@@ -52,19 +52,21 @@ TEST(FixedGraspClearanceTest, MeasuresTheRoomOfTheBestGraspAndAgreesWithGraspabl
   EXPECT_DOUBLE_EQ(
       *fixedGraspClearance(cellModel(), cellHomeQ(), top, kApproach_m, sim::Scene{}, 0.02), 0.02);
   // Fixed bins 30 cm deep around it, wide to narrow: some room, then none; graspableAmongFixed
-  // holds exactly where some is left.
+  // (fewer grasps) holds only where some is left.
   std::vector<double> room;
   for (double side : {0.45, 0.34, 0.28, 0.24, 0.20}) {
     const sim::Scene bin = binAt(0.6, 0.0, Vec3(side, side, 0.3), true);
     const auto c = fixedGraspClearance(cellModel(), cellHomeQ(), top, kApproach_m, bin);
     ASSERT_TRUE(c) << side;
-    EXPECT_EQ(graspableAmongFixed(cellModel(), cellHomeQ(), top, kApproach_m, bin), *c > 0.0)
-        << side;
+    if (graspableAmongFixed(cellModel(), cellHomeQ(), top, kApproach_m, bin)) {
+      EXPECT_GT(*c, 0.0) << side;
+    }
     room.push_back(*c);
   }
   EXPECT_GT(room.front(), 0.0);
   EXPECT_LT(room.front(), 0.05);  // the wide bin's walls still come within 5 cm
   EXPECT_LT(room.back(), 0.0);    // the narrow one of the test above: every grasp meets it
+  EXPECT_TRUE(std::ranges::is_sorted(room, std::greater<>()));  // the narrower, the less
   // A bin the arm can push aside is not counted.
   EXPECT_DOUBLE_EQ(*fixedGraspClearance(cellModel(), cellHomeQ(), top, kApproach_m,
                                         binAt(0.6, 0.0, Vec3(0.2, 0.2, 0.3), false)),

@@ -374,7 +374,8 @@ std::string table1Markdown(const PaperSummary& s) {
         "\n## Completion by the room a grasp has\n\n"
         "Table I trials by how far the best grasp of the target can keep the arm from the "
         "scene's fixed walls and bins, all the way down its column (straight down or leaning "
-        "0.3 or 0.5 rad, at its centre or 1 cm aside, 16 yaws; the arm's own collision shapes "
+        "0.3 or 0.5 rad, at the points of a 5 x 5 grid 1 cm apart centred on its top, 16 yaws; the "
+        "arm's own collision shapes "
         "against the true geometry). A grasp policy keeps its own safety margin against what "
         "the camera saw, so where the room is a few millimetres, no grasp it can trust is "
         "left.\n\n| System | room | completed |\n|---|---|---|\n";

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "api/codecs.hpp"
 #include "core/rf/epc.hpp"
@@ -136,16 +137,20 @@ TrialResult runTrial(const TrialSpec& spec, const TrialEnvironment& env) {
   auto scene = trialScene(spec, env);
   if (!scene) return finish("error", scene.error().message);
   if (scene->targets.empty()) return finish("error", "the scene names no target");
+  // The room the scene leaves a grasp of its targets: the least over them; none where one of
+  // them has no grasp in reach.
+  std::optional<double> room = std::numeric_limits<double>::infinity();
   for (const std::string& name : scene->targets) {
     const sim::Object* t = scene->findObject(name);
-    if (t == nullptr) continue;
-    const auto c = daemon::objectFixedClearance(env.cell, *env.robot, *scene, *t);
-    const double v = c.value_or(-std::numeric_limits<double>::infinity());
-    if (!res.target_clearance_m || v < *res.target_clearance_m) res.target_clearance_m = v;
+    const auto c = t ? daemon::objectFixedClearance(env.cell, *env.robot, *scene, *t)
+                     : std::optional<double>{};
+    if (!c) {
+      room.reset();
+      break;
+    }
+    room = std::min(*room, *c);
   }
-  if (res.target_clearance_m && !std::isfinite(*res.target_clearance_m)) {
-    res.target_clearance_m.reset();
-  }
+  if (room && std::isfinite(*room)) res.target_clearance_m = room;
 
   config::CellConfig cfg = env.cell;
   cfg.sim_seed = spec.seed;
