@@ -192,8 +192,9 @@ std::optional<double> fixedGraspClearance(const robot::RobotModel& robot, const 
                                           const geometry::Vec3& top_W, double approach_m,
                                           const sim::Scene& scene, double beyond_m) {
   const sim::FixedClearance fixed(scene, robot);
-  // Over the top: a 5 x 5 grid 1 cm apart about its centre (the items' tops are 3 cm across
-  // and more).
+  // Grasp points within 2 cm of the top's centre in x and y, 1 cm apart: the policies grasp
+  // anywhere on a top, and the larger ones reach that far (on the smallest, 3 cm across, the
+  // outer points lie off it, so the room can come out more than a grasp of it has).
   std::vector<geometry::Vec3> offsets;
   for (int i = -2; i <= 2; ++i) {
     for (int j = -2; j <= 2; ++j) offsets.emplace_back(0.01 * i, 0.01 * j, 0.0);
