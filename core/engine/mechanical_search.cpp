@@ -763,15 +763,12 @@ struct MechanicalSearch::Run {
         frames.push_back(*std::move(frame));
         return std::nullopt;
       };
-      std::expected<vision::Heightmaps, Halt> maps;
-      const auto mapFrames = [&] {
+      vision::Heightmaps maps;
+      const auto mapFrames = [&]() -> std::optional<Halt> {
         auto built = vision::buildHeightmaps(frames, vision::HeightmapSpec::tableWorkspace());
-        if (built) {
-          maps = *std::move(built);
-        } else {
-          maps = std::unexpected(
-              Halt{TaskState::kFailed, "heightmaps: " + built.error().message, false});
-        }
+        if (!built) return Halt{TaskState::kFailed, "heightmaps: " + built.error().message, false};
+        maps = *std::move(built);
+        return std::nullopt;
       };
       if (auto h = frameHere()) {
         out.halt = h;
@@ -783,13 +780,12 @@ struct MechanicalSearch::Run {
               fmt::format("{{\"camera_p_W\": [{:.4f}, {:.4f}, {:.4f}], \"tcp_yaw\": {:.3f}}}",
                           c.x(), c.y(), c.z(), yawOf(*last_view)));
       }
-      mapFrames();
-      if (!maps) {
-        out.halt = maps.error();
+      if (auto h = mapFrames()) {
+        out.halt = h;
         return out;
       }
       plugin::GraspRequest greq;
-      greq.maps = &*maps;
+      greq.maps = &maps;
       greq.surroundings = &seen.map();
       greq.tag = belief(est);
       greq.target_color = e.config_.target_color;
@@ -820,12 +816,10 @@ struct MechanicalSearch::Run {
                               "{:.4f}, {:.4f}], \"off_m\": {:.3f}}}",
                               c.x(), c.y(), c.z(), decision->p_W.x(), decision->p_W.y(),
                               decision->p_W.z(), off_m));
-            mapFrames();
-            if (!maps) {
-              out.halt = maps.error();
+            if (auto h3 = mapFrames()) {
+              out.halt = h3;
               return out;
             }
-            greq.maps = &*maps;
             decision = policy->decide(greq);
           }
         }
@@ -871,7 +865,7 @@ struct MechanicalSearch::Run {
                         "\"tilt\": {:.3f}, \"pitch\": {:.3f}, \"q_value\": {:.4f}}}",
                         out.attempts, p.x(), p.y(), p.z(), yaw, lean.tilt_rad, lean.pitch_rad,
                         decision->q_value));
-      const double reach = vision::connectedReach(*maps, p, kHeldSurfaceDrop_m, kHeldRadiusMax_m);
+      const double reach = vision::connectedReach(maps, p, kHeldSurfaceDrop_m, kHeldRadiusMax_m);
       auto result = graspAt(p, yaw, lean, reach);
       if (result.halt) {
         out.halt = result.halt;
