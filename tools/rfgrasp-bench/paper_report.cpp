@@ -102,33 +102,49 @@ PaperSummary summarize(const std::vector<TrialResult>& results, double wall_tota
   }
   // Table I's completion by the room its scenes leave a grasp of the target.
   for (System sys : {System::kRfGrasp, System::kBaseline}) {
+    std::vector<ClearanceBand> bands;
     for (std::size_t b = 0; b + 1 < kClearanceEdges_m.size(); ++b) {
-      ClearanceBand band{kClearanceEdges_m[b], kClearanceEdges_m[b + 1], sys, 0, 0};
-      for (const TrialResult& r : results) {
-        if (r.spec.suite != "table1" || r.skipped || r.spec.system != sys) continue;
-        const double c = r.target_clearance_m.value_or(-1e9);
-        if (c < band.from_m || c >= band.to_m) continue;
-        ++band.trials;
-        if (r.succeeded) ++band.completed;
-      }
-      if (band.trials > 0) out.clearance.push_back(band);
+      bands.push_back({kClearanceEdges_m[b], kClearanceEdges_m[b + 1], sys, 0, 0});
+    }
+    bands.push_back({0.0, 0.0, sys, 0, 0, false});
+    for (const TrialResult& r : results) {
+      if (r.spec.suite != "table1" || r.skipped || r.spec.system != sys) continue;
+      // A room within the edges lies in the band below the first edge above it; no room (or
+      // not a number, which no comparison holds for) in the last, the unmeasured.
+      const std::optional<double> c = r.target_clearance_m;
+      const bool measured = c && *c >= kClearanceEdges_m.front() && *c < kClearanceEdges_m.back();
+      ClearanceBand& band =
+          measured ? bands[static_cast<std::size_t>(
+                         std::upper_bound(kClearanceEdges_m.begin(), kClearanceEdges_m.end(), *c) -
+                         kClearanceEdges_m.begin() - 1)]
+                   : bands.back();
+      ++band.trials;
+      if (r.succeeded) ++band.completed;
+    }
+    for (const ClearanceBand& b : bands) {
+      if (b.trials > 0) out.clearance.push_back(b);
     }
   }
   // Scenes both systems completed, by (M, seed): each system's distance there.
-  std::map<std::pair<int, std::uint64_t>, std::map<System, double>> done;
+  std::map<std::pair<int, std::uint64_t>, std::map<System, const TrialResult*>> done;
   for (const TrialResult& r : results) {
     if (r.spec.suite == "table1" && !r.skipped && r.succeeded) {
-      done[{r.spec.m, r.spec.seed}][r.spec.system] = r.traveled_until_grasp_m;
+      done[{r.spec.m, r.spec.seed}][r.spec.system] = &r;
     }
   }
   for (const auto& [scene, by_system] : done) {
     if (by_system.size() < 2) continue;
     if (out.paired.empty() || out.paired.back().m != scene.first) {
-      out.paired.push_back(PairedDistance{scene.first, 0, 0.0, 0.0});
+      out.paired.push_back(PairedDistance{.m = scene.first});
     }
     PairedDistance& p = out.paired.back();
-    p.rf_grasp_mean_m += (by_system.at(System::kRfGrasp) - p.rf_grasp_mean_m) / (p.pairs + 1);
-    p.baseline_mean_m += (by_system.at(System::kBaseline) - p.baseline_mean_m) / (p.pairs + 1);
+    const TrialResult& rf = *by_system.at(System::kRfGrasp);
+    const TrialResult& base = *by_system.at(System::kBaseline);
+    const double k = p.pairs + 1;
+    p.rf_grasp_mean_m += (rf.traveled_until_grasp_m - p.rf_grasp_mean_m) / k;
+    p.baseline_mean_m += (base.traveled_until_grasp_m - p.baseline_mean_m) / k;
+    p.rf_grasp_exploring_m += (rf.until_grasp.exploring_m - p.rf_grasp_exploring_m) / k;
+    p.baseline_exploring_m += (base.until_grasp.exploring_m - p.baseline_exploring_m) / k;
     ++p.pairs;
   }
 
@@ -219,7 +235,9 @@ json toJson(const PaperSummary& s) {
     paired.push_back({{"m", p.m},
                       {"pairs", p.pairs},
                       {"rf_grasp_mean_m", p.rf_grasp_mean_m},
-                      {"baseline_mean_m", p.baseline_mean_m}});
+                      {"baseline_mean_m", p.baseline_mean_m},
+                      {"rf_grasp_exploring_m", p.rf_grasp_exploring_m},
+                      {"baseline_exploring_m", p.baseline_exploring_m}});
   }
   json failed = json::array();
   for (const auto& f : s.failed) {
@@ -235,9 +253,12 @@ json toJson(const PaperSummary& s) {
   }
   json bands = json::array();
   for (const auto& b : s.clearance) {
-    json j = {{"system", toString(b.system)}, {"trials", b.trials}, {"completed", b.completed}};
-    j["from_m"] = b.from_m > -1e8 ? json(b.from_m) : json(nullptr);
-    j["to_m"] = b.to_m < 1e8 ? json(b.to_m) : json(nullptr);
+    json j = {{"system", toString(b.system)},
+              {"trials", b.trials},
+              {"completed", b.completed},
+              {"measured", b.measured}};
+    j["from_m"] = b.measured && b.from_m > -1e8 ? json(b.from_m) : json(nullptr);
+    j["to_m"] = b.measured && b.to_m < 1e8 ? json(b.to_m) : json(nullptr);
     bands.push_back(j);
   }
   return {{"scenarios", scen},
@@ -290,12 +311,18 @@ std::string table1Markdown(const PaperSummary& s) {
     md +=
         "\nOn the scenes both systems completed (same M and seed), RF-Grasp's mean traveled "
         "distance against the baseline's (each row above averages over different scenes "
-        "where one system completes only some):\n\n| M | scenes | RF-Grasp (m) | Baseline (m) "
-        "| ratio |\n|---|---|---|---|---|\n";
+        "where one system completes only some). Of each, the part spent exploring, the only "
+        "part the planner's RF guidance changes (the grasping runs through the same engine); "
+        "the last column is the ratio had the two grasped alike, the baseline's grasping with "
+        "RF-Grasp's exploring:\n\n| M | scenes | RF-Grasp (m) | Baseline (m) | ratio | "
+        "RF-Grasp exploring (m) | Baseline exploring (m) | ratio, grasping alike |\n"
+        "|---|---|---|---|---|---|---|---|\n";
     for (const auto& p : s.paired) {
-      md +=
-          fmt::format("| {} | {} | {:.2f} | {:.2f} | {:.0f}% |\n", p.m, p.pairs, p.rf_grasp_mean_m,
-                      p.baseline_mean_m, 100.0 * p.rf_grasp_mean_m / p.baseline_mean_m);
+      const double alike = p.baseline_mean_m - p.baseline_exploring_m + p.rf_grasp_exploring_m;
+      md += fmt::format("| {} | {} | {:.2f} | {:.2f} | {:.0f}% | {:.2f} | {:.2f} | {:.0f}% |\n",
+                        p.m, p.pairs, p.rf_grasp_mean_m, p.baseline_mean_m,
+                        100.0 * p.rf_grasp_mean_m / p.baseline_mean_m, p.rf_grasp_exploring_m,
+                        p.baseline_exploring_m, 100.0 * alike / p.baseline_mean_m);
     }
   }
 
@@ -381,7 +408,8 @@ std::string table1Markdown(const PaperSummary& s) {
         "left.\n\n| System | room | completed |\n|---|---|---|\n";
     for (const auto& b : s.clearance) {
       const std::string band =
-          b.to_m <= 0.0     ? std::string("none (every grasp meets a fixed body)")
+          !b.measured       ? std::string("not measured (no grasp in reach, or no scene built)")
+          : b.to_m <= 0.0   ? std::string("none (every grasp meets a fixed body)")
           : b.from_m <= 0.0 ? fmt::format("under {:.0f} mm", 1000.0 * b.to_m)
           : b.to_m > 1e8    ? fmt::format("{:.0f} mm or more", 1000.0 * b.from_m)
                             : fmt::format("{:.0f}-{:.0f} mm", 1000.0 * b.from_m, 1000.0 * b.to_m);

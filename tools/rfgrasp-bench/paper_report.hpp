@@ -50,11 +50,14 @@ struct TargetCheck {
 
 /// Traveled distance over the table1 scenes (same M and seed) that both systems completed:
 /// each system's mean over completed trials compares different scenes where one system
-/// completes only the easier ones.
+/// completes only the easier ones. The exploring part (TravelBreakdown::exploring_m) is the
+/// only one the RF guidance of the planner changes; the rest is the grasping, through the
+/// same engine.
 struct PairedDistance {
   int m = 0;
   int pairs = 0;
   double rf_grasp_mean_m = 0.0, baseline_mean_m = 0.0;
+  double rf_grasp_exploring_m = 0.0, baseline_exploring_m = 0.0;  ///< means, as above
 };
 
 /// A trial that did not complete, as the report lists it.
@@ -69,11 +72,13 @@ struct FailedTrial {
 
 /// Table I trials of one system by how much room the scene leaves a grasp of the target: the
 /// target's clearance from the fixed bodies (TrialResult::target_clearance_m) in
-/// [from_m, to_m).
+/// [from_m, to_m); or, with measured false, the trials that have none on record (no grasp in
+/// reach, or the trial ended before its scene was built).
 struct ClearanceBand {
   double from_m = 0.0, to_m = 0.0;
   System system = System::kRfGrasp;
   int trials = 0, completed = 0;
+  bool measured = true;
 };
 
 /// The bands' edges: no grasp clear of the fixed bodies at all, then under 1 cm, 1-2 cm,

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "sim/drivers/sim_cell.hpp"
@@ -102,11 +103,15 @@ TEST(PaperReportTest, PairedDistanceComparesOnlyTheScenesBothSystemsCompleted) {
     r.spec.seed = seed;
     return r;
   };
+  const auto explored = [](TrialResult r, double exploring_m) {
+    r.until_grasp.exploring_m = exploring_m;
+    return r;
+  };
   TrialResult skipped = on(trial(4, System::kBaseline, false, 0, 0, 0, 0, false), 4);
   skipped.skipped = true;
   const std::vector<TrialResult> results = {
-      on(trial(4, System::kRfGrasp, true, 2.0, 1, 1, 1), 1),
-      on(trial(4, System::kBaseline, true, 6.0, 2, 1, 1), 1),
+      explored(on(trial(4, System::kRfGrasp, true, 2.0, 1, 1, 1), 1), 0.2),
+      explored(on(trial(4, System::kBaseline, true, 6.0, 2, 1, 1), 1), 1.0),
       on(trial(4, System::kRfGrasp, true, 4.0, 1, 1, 1), 2),
       on(trial(4, System::kBaseline, true, 4.0, 1, 1, 1), 2),
       // Only one system completed these: not compared.
@@ -122,11 +127,16 @@ TEST(PaperReportTest, PairedDistanceComparesOnlyTheScenesBothSystemsCompleted) {
   EXPECT_EQ(s.paired[0].pairs, 2);
   EXPECT_DOUBLE_EQ(s.paired[0].rf_grasp_mean_m, 3.0);
   EXPECT_DOUBLE_EQ(s.paired[0].baseline_mean_m, 5.0);
+  EXPECT_DOUBLE_EQ(s.paired[0].rf_grasp_exploring_m, 0.1);
+  EXPECT_DOUBLE_EQ(s.paired[0].baseline_exploring_m, 0.5);
   // The per-scenario means still take every completed trial: RF-Grasp 23/4 m at M=4.
   EXPECT_DOUBLE_EQ(s.scenarios[0].traveled_mean_m, 23.0 / 4.0);
-  EXPECT_NE(table1Markdown(s).find("| 4 | 2 | 3.00 | 5.00 | 60% |"), std::string::npos)
+  // Had they grasped alike: 5.0 - 0.5 + 0.1 = 4.6 m, 92% of the baseline's.
+  EXPECT_NE(table1Markdown(s).find("| 4 | 2 | 3.00 | 5.00 | 60% | 0.10 | 0.50 | 92% |"),
+            std::string::npos)
       << table1Markdown(s);
   EXPECT_EQ(toJson(s)["paired_distance"][0]["pairs"], 2);
+  EXPECT_DOUBLE_EQ(toJson(s)["paired_distance"][0]["baseline_exploring_m"].get<double>(), 0.5);
 }
 
 TEST(PaperReportTest, WhereTheDistanceWentIsAveragedOverCompletedTrials) {
@@ -206,7 +216,7 @@ TEST(PaperReportTest, FailedTrialsAreListedWithTheRoomTheirScenesLeaveAGrasp) {
   results[2].target_clearance_m = 0.012;   // 1-2 cm
   results[3].target_clearance_m = -0.003;  // every grasp meets a fixed body
   results[3].spec.seed = 9508;
-  // results[4]: no clearance on record (the band of none)
+  // results[4]: no clearance on record (a band of its own)
   const PaperSummary s = summarize(results, 1.0);
   ASSERT_EQ(s.failed.size(), 2u);
   EXPECT_EQ(s.failed[0].seed, 9507u);
@@ -217,25 +227,33 @@ TEST(PaperReportTest, FailedTrialsAreListedWithTheRoomTheirScenesLeaveAGrasp) {
 
   const auto band = [&](System sys, double from) -> const ClearanceBand* {
     for (const auto& b : s.clearance) {
-      if (b.system == sys && b.from_m == from) return &b;
+      if (b.measured && b.system == sys && b.from_m == from) return &b;
     }
     return nullptr;
   };
-  ASSERT_EQ(s.clearance.size(), 4u);  // the bands that hold trials only
+  ASSERT_EQ(s.clearance.size(), 5u);  // the bands that hold trials only
   ASSERT_TRUE(band(System::kRfGrasp, 0.0));
   EXPECT_EQ(band(System::kRfGrasp, 0.0)->trials, 1);
   EXPECT_EQ(band(System::kRfGrasp, 0.0)->completed, 0);
   EXPECT_EQ(band(System::kRfGrasp, 0.01)->completed, 1);
   EXPECT_EQ(band(System::kRfGrasp, 0.05)->completed, 1);
-  // The overlap and the trial without a clearance share the lowest band.
-  EXPECT_EQ(band(System::kBaseline, -1e9)->trials, 2);
-  EXPECT_EQ(band(System::kBaseline, -1e9)->completed, 1);
+  // The overlap has the lowest band; the trial without a clearance is counted apart.
+  EXPECT_EQ(band(System::kBaseline, -1e9)->trials, 1);
+  EXPECT_EQ(band(System::kBaseline, -1e9)->completed, 0);
+  const auto unmeasured = std::find_if(s.clearance.begin(), s.clearance.end(),
+                                       [](const ClearanceBand& b) { return !b.measured; });
+  ASSERT_NE(unmeasured, s.clearance.end());
+  EXPECT_EQ(unmeasured->system, System::kBaseline);
+  EXPECT_EQ(unmeasured->trials, 1);
+  EXPECT_EQ(unmeasured->completed, 1);
 
   const std::string md = table1Markdown(s);
   EXPECT_NE(md.find("| RF-Grasp | under 10 mm | 0/1 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| RF-Grasp | 10-20 mm | 1/1 |"), std::string::npos);
   EXPECT_NE(md.find("| RF-Grasp | 50 mm or more | 1/1 |"), std::string::npos);
-  EXPECT_NE(md.find("| Baseline | none (every grasp meets a fixed body) | 1/2 |"),
+  EXPECT_NE(md.find("| Baseline | none (every grasp meets a fixed body) | 0/1 |"),
+            std::string::npos);
+  EXPECT_NE(md.find("| Baseline | not measured (no grasp in reach, or no scene built) | 1/1 |"),
             std::string::npos);
   // A reason's own bars do not break the table.
   EXPECT_NE(md.find("| table1 | M=5 | 9507 | RF-Grasp | 10 | 4.0 mm | grasp limit reached: the "
@@ -245,11 +263,21 @@ TEST(PaperReportTest, FailedTrialsAreListedWithTheRoomTheirScenesLeaveAGrasp) {
   const auto j = toJson(s);
   EXPECT_EQ(j["failed"].size(), 2u);
   EXPECT_TRUE(j["completion_by_clearance"][0]["from_m"].is_number());
+  EXPECT_TRUE(j["completion_by_clearance"][0]["measured"].get<bool>());
+  EXPECT_FALSE(j["completion_by_clearance"].back()["measured"].get<bool>());
+  EXPECT_TRUE(j["completion_by_clearance"].back()["from_m"].is_null());
   // A record carries its clearance, or null.
   const auto back = trialFromJson(bench::toJson(results[1]));
   ASSERT_TRUE(back);
   EXPECT_DOUBLE_EQ(*back->target_clearance_m, 0.004);
   EXPECT_FALSE(trialFromJson(bench::toJson(results[4]))->target_clearance_m);
+  // A room that is not a number is counted with the unmeasured, never dropped.
+  std::vector<TrialResult> odd = {trial(5, System::kRfGrasp, true, 1.0, 1, 1, 1)};
+  odd[0].target_clearance_m = std::nan("");
+  const PaperSummary so = summarize(odd, 1.0);
+  ASSERT_EQ(so.clearance.size(), 1u);
+  EXPECT_FALSE(so.clearance[0].measured);
+  EXPECT_EQ(so.clearance[0].trials, 1);
 }
 
 TEST(PaperTrialTest, ATargetCountsWhereTheSimulatorHasItInTheBin) {
