@@ -56,22 +56,32 @@ Expected<Authorizer> Authorizer::fromFile(const std::string& path) {
 
 std::optional<Principal> Authorizer::authenticate(const std::string& authorization) const {
   if (!enabled_) return Principal{"anonymous", Role::kAdmin};
-  constexpr std::string_view kPrefix = "Bearer ";
-  if (authorization.size() <= kPrefix.size() ||
-      authorization.compare(0, kPrefix.size(), kPrefix) != 0) {
-    return std::nullopt;
-  }
-  const std::string token = authorization.substr(kPrefix.size());
-  for (const auto& e : entries_) {
-    // Compare in constant time for equal lengths so that timing does not leak the token.
-    if (e.token.size() != token.size()) continue;
-    unsigned char diff = 0;
-    for (std::size_t i = 0; i < token.size(); ++i) {
-      diff |= static_cast<unsigned char>(e.token[i] ^ token[i]);
+  // RFC 7235: the scheme is case-insensitive and one or more spaces follow it.
+  constexpr std::string_view kScheme = "bearer";
+  if (authorization.size() <= kScheme.size()) return std::nullopt;
+  for (std::size_t i = 0; i < kScheme.size(); ++i) {
+    const char c = authorization[i];
+    if ((c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c) != kScheme[i]) {
+      return std::nullopt;
     }
-    if (diff == 0) return e.principal;
   }
-  return std::nullopt;
+  std::size_t start = kScheme.size();
+  if (authorization[start] != ' ') return std::nullopt;
+  while (start < authorization.size() && authorization[start] == ' ') ++start;
+  const std::string_view token(authorization.data() + start, authorization.size() - start);
+  if (token.empty()) return std::nullopt;
+  // Every entry is compared, each over the whole presented token and with its length folded
+  // in, so that the time taken says neither which entry nor how many characters matched, nor
+  // how long a stored token is (tokens are at least 8 characters: never empty).
+  std::optional<Principal> found;
+  for (const auto& e : entries_) {
+    std::size_t diff = e.token.size() ^ token.size();
+    for (std::size_t i = 0; i < token.size(); ++i) {
+      diff |= static_cast<unsigned char>(e.token[i % e.token.size()] ^ token[i]);
+    }
+    if (diff == 0 && !found) found = e.principal;
+  }
+  return found;
 }
 
 }  // namespace rfgrasp::api

@@ -33,7 +33,35 @@ Expected<geometry::Vec3> vec3From(const json& j, const char* field) {
   return geometry::Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
 }
 
+// An integer field within [lo, hi]. JSON numbers past int64 (or fractional ones) are refused
+// before any conversion, so that nothing is truncated on the way in.
+Expected<void> integerField(const json& j, const char* field, std::int64_t lo, std::int64_t hi,
+                            const char* meaning, int& out) {
+  if (!j.contains(field)) return {};
+  const json& v = j[field];
+  auto outOfRange = [&] {
+    return fail(ErrorCode::kInvalidArgument,
+                fmt::format("{}: expected an integer in [{}, {}]{}{}", field, lo, hi,
+                            *meaning ? " " : "", meaning));
+  };
+  if (v.is_number_unsigned()) {
+    if (v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi)) return outOfRange();
+  } else if (!v.is_number_integer()) {
+    return outOfRange();
+  }
+  const std::int64_t x = v.get<std::int64_t>();
+  if (x < lo || x > hi) return outOfRange();
+  out = static_cast<int>(x);
+  return {};
+}
+
 }  // namespace
+
+std::string dumpJson(const json& j) {
+  // Text that is not UTF-8 (an echoed header, a journaled key from an older build) is served
+  // with U+FFFD in its place rather than thrown on.
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
 
 Expected<engine::TaskSpec> taskSpecFromJson(const json& j) {
   if (!j.is_object()) {
@@ -68,6 +96,9 @@ Expected<engine::TaskSpec> taskSpecFromJson(const json& j) {
       return fail(ErrorCode::kInvalidArgument, fmt::format("{}: expected a string", field));
     }
     out = j[field].get<std::string>();
+    if (out.size() > 128) {
+      return fail(ErrorCode::kInvalidArgument, fmt::format("{}: at most 128 characters", field));
+    }
     return {};
   };
   for (auto [field, out] : {std::pair{"epc", &s.epc_hex}, std::pair{"class", &s.class_name},
@@ -80,17 +111,15 @@ Expected<engine::TaskSpec> taskSpecFromJson(const json& j) {
     if (!p) return std::unexpected(p.error());
     s.place_p_W = *p;
   }
-  if (j.contains("priority")) {
-    if (!j["priority"].is_number_integer()) {
-      return fail(ErrorCode::kInvalidArgument, "priority: expected an integer (higher runs first)");
-    }
-    s.priority = j["priority"].get<int>();
+  if (auto ok = integerField(j, "priority", engine::kMinPriority, engine::kMaxPriority,
+                             "(higher runs first)", s.priority);
+      !ok) {
+    return std::unexpected(ok.error());
   }
-  if (j.contains("max_grasp_attempts")) {
-    if (!j["max_grasp_attempts"].is_number_integer()) {
-      return fail(ErrorCode::kInvalidArgument, "max_grasp_attempts: expected an integer");
-    }
-    s.max_grasp_attempts = j["max_grasp_attempts"].get<int>();
+  if (auto ok = integerField(j, "max_grasp_attempts", engine::kMinGraspAttempts,
+                             engine::kMaxGraspAttempts, "", s.max_grasp_attempts);
+      !ok) {
+    return std::unexpected(ok.error());
   }
   if (j.contains("max_exploration_m")) {
     if (!j["max_exploration_m"].is_number()) {
@@ -221,6 +250,7 @@ json toJson(const TaskRecord& t) {
   if (!t.finished_at.empty()) j["finished_at"] = t.finished_at;
   if (!t.report.failure_reason.empty()) j["failure_reason"] = t.report.failure_reason;
   if (t.idempotency_key) j["idempotency_key"] = *t.idempotency_key;
+  if (!t.requeued_from.empty()) j["requeued_from"] = t.requeued_from;
   return j;
 }
 
@@ -256,8 +286,8 @@ json toJson(const SwapView& s) {
 }
 
 std::string problemJson(int status, const std::string& title, const std::string& detail) {
-  return json{{"type", "about:blank"}, {"title", title}, {"status", status}, {"detail", detail}}
-      .dump();
+  return dumpJson(
+      json{{"type", "about:blank"}, {"title", title}, {"status", status}, {"detail", detail}});
 }
 
 int httpStatus(ErrorCode code) {
@@ -270,12 +300,15 @@ int httpStatus(ErrorCode code) {
     case ErrorCode::kUnavailable: return 503;
     case ErrorCode::kIo: return 500;
     case ErrorCode::kInternal: return 500;
+    case ErrorCode::kResourceExhausted: return 429;
+    case ErrorCode::kRejected: return 400;
   }
   return 500;
 }
 
-std::string nowRfc3339() {
-  const auto now = std::chrono::system_clock::now();
+std::string nowRfc3339() { return rfc3339(std::chrono::system_clock::now()); }
+
+std::string rfc3339(std::chrono::system_clock::time_point now) {
   const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch());
   const std::time_t secs = static_cast<std::time_t>(ms.count() / 1000);
   std::tm tm{};

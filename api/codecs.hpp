@@ -2,6 +2,7 @@
 // JSON codecs of the API's resources (nlohmann-json). Parsing a client's request validates it:
 // an error names the field and what it must be.
 
+#include <chrono>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 
@@ -28,13 +29,19 @@ nlohmann::json toJson(const PluginStatus& plugin);
 nlohmann::json toJson(const SwapView& swap);
 nlohmann::json toJson(const engine::InventoryEntry& tag);
 
+/// Serializes for the wire: invalid UTF-8 in strings becomes U+FFFD instead of an exception.
+/// Everything the API and the journal write goes through this.
+std::string dumpJson(const nlohmann::json& j);
+
 /// An RFC 7807 problem document: {"type", "title", "status", "detail"}.
 std::string problemJson(int status, const std::string& title, const std::string& detail);
 
-/// HTTP status for an error code (400, 404, 409, 422, 503, 500, ...).
+/// HTTP status for an error code (400, 404, 409, 422, 429, 503, 500, ...).
 int httpStatus(ErrorCode code);
 
 /// Current UTC time in RFC 3339 with milliseconds.
 std::string nowRfc3339();
+/// A time in the same form (the journal compares these as text).
+std::string rfc3339(std::chrono::system_clock::time_point t);
 
 }  // namespace rfgrasp::api

@@ -1,8 +1,15 @@
 #pragma once
 // The HTTP/1.1 server (Boost.Beast): REST routes through api::Router and the server-sent event
-// stream GET /v1/events (monotonic ids; a `snapshot` event first on every (re)subscribe, then the
-// events after Last-Event-ID, then live events; a comment line every 15 s keeps proxies open).
-// Listens on TCP and optionally on a Unix socket. Beast stays inside http_server.cpp.
+// stream GET /v1/events (monotonic ids; a `snapshot` event first on every (re)subscribe, then
+// every event after Last-Event-ID, paged from the journal with no gap, then live events; a
+// comment line every 15 s keeps proxies open). Listens on TCP and optionally on a Unix socket.
+// Beast stays inside http_server.cpp.
+//
+// Threads: the I/O threads only read, write and time out connections, and answer
+// POST /v1/cell/estop themselves; every other request runs on a pool of handler threads, so an
+// e-stop never waits behind a plugin load or a journal write. Limits (ServerOptions) bound what
+// one client can hold: connections, event streams, header size, the time to send a request,
+// the idle time of a kept-alive connection, and how far an event stream may fall behind.
 
 #include <memory>
 #include <string>
@@ -15,10 +22,29 @@ namespace rfgrasp::api {
 struct ServerOptions {
   std::string listen = "127.0.0.1:8080";  ///< HOST:PORT; port 0 picks a free one
   std::string unix_socket;                 ///< empty: none
-  int threads = 2;
-  std::size_t max_body_bytes = 1 << 20;
+  int threads = 2;                         ///< handler threads
+  int io_threads = 1;
+  std::size_t max_body_bytes = 1 << 20;    ///< past it: 413
+  std::size_t max_header_bytes = 16384;    ///< request line and headers; past it: 431
+  int max_connections = 256;               ///< past it: 503 and close
+  int max_event_streams = 64;              ///< past it: 503
+  double header_timeout_s = 10.0;          ///< first byte to the end of the headers; then 408
+  double body_timeout_s = 30.0;            ///< the end of the headers to the end of the body
+  double idle_timeout_s = 60.0;            ///< a kept-alive connection waiting for a request
+  std::size_t stream_queue_events = 4096;  ///< an event stream this far behind is closed
   double heartbeat_s = 15.0;
 };
+
+/// What the server makes of the bytes of one request, without a socket (the HTTP fuzz target
+/// and the sessions share it): the request, or the refusal the server sends, or neither while
+/// the bytes end before the request does.
+struct ParsedRequest {
+  std::optional<HttpRequest> request;
+  std::optional<HttpResponse> refusal;
+  bool head = false;        ///< a HEAD request: the answer carries no body
+  bool keep_alive = false;
+};
+ParsedRequest parseRequest(const std::string& bytes, const ServerOptions& limits);
 
 class HttpServer {
  public:
@@ -30,6 +56,8 @@ class HttpServer {
 
   /// The TCP port actually bound.
   [[nodiscard]] int port() const;
+  /// The listener's state (what /healthz reports): accepting is false while accept() fails.
+  [[nodiscard]] ListenerHealth health() const;
   /// Stops accepting, closes every connection (event streams included) and joins the threads.
   void stop();
 

@@ -21,6 +21,7 @@ struct TaskRecord {
   engine::TaskReport report;
   std::optional<std::string> idempotency_key;
   std::string request_fingerprint;  ///< hash of the request body, to detect key reuse
+  std::string requeued_from;        ///< the task this one requeues; empty for a submitted one
   bool cancel_requested = false;
 };
 

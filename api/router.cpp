@@ -1,9 +1,11 @@
 #include "api/router.hpp"
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
+#include <charconv>
 #include <nlohmann/json.hpp>
-#include <regex>
+#include <vector>
 
 #include "api/codecs.hpp"
 
@@ -26,21 +28,28 @@ const char* titleFor(int status) {
     case 405: return "Method Not Allowed";
     case 409: return "Conflict";
     case 422: return "Unprocessable Content";
+    case 429: return "Too Many Requests";
     case 503: return "Service Unavailable";
     default: return "Internal Server Error";
   }
 }
 
 HttpResponse ok(const json& body, int status = 200) {
-  return HttpResponse{status, "application/json", body.dump(), {}};
+  return HttpResponse{status, "application/json", dumpJson(body), {}};
+}
+
+int hexValue(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
 }
 
 std::string percentDecode(const std::string& s) {
   std::string out;
   for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%' && i + 2 < s.size() && std::isxdigit(static_cast<unsigned char>(s[i + 1])) &&
-        std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
-      out.push_back(static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16)));
+    if (s[i] == '%' && i + 2 < s.size() && hexValue(s[i + 1]) >= 0 && hexValue(s[i + 2]) >= 0) {
+      out.push_back(static_cast<char>(hexValue(s[i + 1]) * 16 + hexValue(s[i + 2])));
       i += 2;
     } else {
       out.push_back(s[i] == '+' ? ' ' : s[i]);
@@ -51,13 +60,46 @@ std::string percentDecode(const std::string& s) {
 
 // FNV-1a over the canonical JSON of the request: equal requests have equal fingerprints.
 std::string fingerprint(const engine::TaskSpec& spec) {
-  const std::string canonical = toJson(spec).dump();
+  const std::string canonical = dumpJson(toJson(spec));
   std::uint64_t h = 1469598103934665603ull;
   for (unsigned char c : canonical) {
     h ^= c;
     h *= 1099511628211ull;
   }
   return fmt::format("{:016x}", h);
+}
+
+// "/v1/tasks/t-3/cancel" -> {"v1", "tasks", "t-3", "cancel"}; empty segments (a trailing or
+// doubled slash) are kept, so that such a path matches no route.
+std::vector<std::string> segments(const std::string& path) {
+  std::vector<std::string> out;
+  if (path.empty() || path[0] != '/') return out;
+  std::size_t start = 1;
+  while (true) {
+    const auto slash = path.find('/', start);
+    out.push_back(path.substr(start, slash == std::string::npos ? std::string::npos : slash - start));
+    if (slash == std::string::npos) break;
+    start = slash + 1;
+  }
+  return out;
+}
+
+// Ids and slot names are short ASCII words; anything else names nothing here.
+bool isName(const std::string& s) {
+  if (s.empty() || s.size() > 64) return false;
+  for (char c : s) {
+    const bool word = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                      c == '-' || c == '_' || c == '.';
+    if (!word) return false;
+  }
+  return true;
+}
+
+std::optional<long long> parseInteger(const std::string& s) {
+  long long v = 0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || end != s.data() + s.size() || s.empty()) return std::nullopt;
+  return v;
 }
 
 }  // namespace
@@ -88,6 +130,12 @@ std::pair<std::string, std::map<std::string, std::string>> splitTarget(const std
   return {target.substr(0, q), params};
 }
 
+std::optional<std::int64_t> parseEventId(const std::string& value) {
+  auto v = parseInteger(value);
+  if (!v || *v < 0) return std::nullopt;
+  return *v;
+}
+
 std::optional<HttpResponse> Router::authorize(const HttpRequest& request, Role needed) {
   auto who = auth_.authenticate(request.header("authorization"));
   if (!who) {
@@ -106,23 +154,58 @@ std::optional<HttpResponse> Router::authorize(const HttpRequest& request, Role n
 }
 
 std::optional<HttpResponse> Router::authorizeEvents(const HttpRequest& request) {
+  if (auto refused = guard_.check(request, false)) return refused;
   return authorize(request, Role::kViewer);
 }
 
-HttpResponse Router::handle(const HttpRequest& req) {
+bool Router::isEmergencyStop(const HttpRequest& request) {
+  return request.method == "POST" && splitTarget(request.target).first == "/v1/cell/estop";
+}
+
+HttpResponse Router::handle(const HttpRequest& request) {
+  try {
+    return route(request);
+  } catch (const std::exception& e) {
+    spdlog::error("{} {}: the handler threw: {}", clip(request.method, 16),
+                  clip(splitTarget(request.target).first), e.what());
+  } catch (...) {
+    spdlog::error("{} {}: the handler threw", clip(request.method, 16),
+                  clip(splitTarget(request.target).first));
+  }
+  return problem(500, "Internal Server Error",
+                 "the daemon failed to answer this request (see its log); nothing was changed "
+                 "unless a later GET shows it");
+}
+
+HttpResponse Router::route(const HttpRequest& req) {
   const auto [path, params] = splitTarget(req.target);
-  const std::string& m = req.method;
+  // HEAD is GET without the body; the server drops the body and keeps its length.
+  const std::string m = req.method == "HEAD" ? "GET" : req.method;
+  if (auto refused = guard_.check(req, m == "POST" && !isEmergencyStop(req))) return *refused;
   auto methodNotAllowed = [&](const std::string& allow) {
     HttpResponse r = problem(405, "Method Not Allowed",
-                             fmt::format("{} does not accept {}; use {}", path, m, allow));
+                             fmt::format("{} does not accept {}; use {}", clip(path),
+                                         clip(req.method, 16), allow));
     r.headers["Allow"] = allow;
     return r;
   };
+  const std::vector<std::string> seg = segments(path);
 
   if (path == "/healthz") {
     if (m != "GET") return methodNotAllowed("GET");
-    return service_.live() ? ok(json{{"status", "ok"}})
-                           : problem(503, "Service Unavailable", "the daemon is shutting down");
+    if (!service_.live()) return problem(503, "Service Unavailable", "the daemon is shutting down");
+    json body{{"status", "ok"}};
+    if (probe_) {
+      const ListenerHealth h = probe_();
+      body["listener"] = {{"accepting", h.accepting},     {"accept_errors", h.accept_errors},
+                          {"connections", h.connections}, {"event_streams", h.event_streams}};
+      if (!h.last_error.empty()) body["listener"]["last_error"] = h.last_error;
+      if (!h.accepting) {
+        return problem(503, "Service Unavailable",
+                       fmt::format("the listener cannot accept connections: {}", h.last_error));
+      }
+    }
+    return ok(body);
   }
   if (path == "/readyz") {
     if (m != "GET") return methodNotAllowed("GET");
@@ -134,26 +217,23 @@ HttpResponse Router::handle(const HttpRequest& req) {
     return HttpResponse{200, "text/plain; version=0.0.4", service_.metrics(), {}};
   }
   if (path == "/v1/openapi.yaml") {
+    if (m != "GET") return methodNotAllowed("GET");
     return HttpResponse{200, "application/yaml", openapi_, {}};
   }
-
-  static const std::regex kTask("^/v1/tasks/([^/]+)$");
-  static const std::regex kTaskAction("^/v1/tasks/([^/]+)/(cancel|requeue)$");
-  static const std::regex kReload("^/v1/plugins/([^/]+)/reload$");
-  std::smatch match;
 
   if (path == "/v1/tasks") {
     if (m == "POST") {
       if (auto denied = authorize(req, Role::kOperator)) return *denied;
-      auto spec = parseTaskRequest(req.body);
-      if (!spec) return problemFrom(spec.error());
       std::optional<std::string> key;
-      if (const std::string k = req.header("idempotency-key"); !k.empty()) {
-        if (k.size() > 200) {
-          return problem(400, "Bad Request", "Idempotency-Key: at most 200 characters");
+      if (req.has("idempotency-key")) {
+        const std::string k = req.header("idempotency-key");
+        if (k.empty() || k.size() > 200) {
+          return problem(400, "Bad Request", "Idempotency-Key: 1 to 200 printable ASCII characters");
         }
         key = k;
       }
+      auto spec = parseTaskRequest(req.body);
+      if (!spec) return problemFrom(spec.error());
       auto r = service_.submit(*spec, key, fingerprint(*spec));
       if (!r) return problemFrom(r.error());
       HttpResponse resp = ok(toJson(r->task), r->created ? 201 : 200);
@@ -169,19 +249,16 @@ HttpResponse Router::handle(const HttpRequest& req) {
           return problem(400, "Bad Request",
                          fmt::format("state: expected queued, running, succeeded, failed, "
                                      "canceled or interrupted, got '{}'",
-                                     it->second));
+                                     clip(it->second)));
         }
       }
       int limit = 100;
       if (auto it = params.find("limit"); it != params.end()) {
-        try {
-          limit = std::stoi(it->second);
-        } catch (...) {
-          limit = -1;
-        }
-        if (limit < 1 || limit > 1000) {
+        const auto v = parseInteger(it->second);
+        if (!v || *v < 1 || *v > 1000) {
           return problem(400, "Bad Request", "limit: expected an integer in [1, 1000]");
         }
+        limit = static_cast<int>(*v);
       }
       auto r = service_.tasks(state, limit);
       if (!r) return problemFrom(r.error());
@@ -191,18 +268,27 @@ HttpResponse Router::handle(const HttpRequest& req) {
     }
     return methodNotAllowed("GET, POST");
   }
-  if (std::regex_match(path, match, kTaskAction)) {
+  if (seg.size() == 4 && seg[0] == "v1" && seg[1] == "tasks" &&
+      (seg[3] == "cancel" || seg[3] == "requeue")) {
     if (m != "POST") return methodNotAllowed("POST");
     if (auto denied = authorize(req, Role::kOperator)) return *denied;
-    const std::string id = match[1];
-    auto r = match[2] == "cancel" ? service_.cancel(id) : service_.requeue(id);
+    if (!isName(seg[2])) return problem(404, "Not Found", fmt::format("no task '{}'", clip(seg[2])));
+    if (seg[3] == "cancel") {
+      auto r = service_.cancel(seg[2]);
+      if (!r) return problemFrom(r.error());
+      return ok(toJson(*r));
+    }
+    auto r = service_.requeue(seg[2]);
     if (!r) return problemFrom(r.error());
-    return ok(toJson(*r), match[2] == "requeue" ? 201 : 200);
+    HttpResponse resp = ok(toJson(r->task), r->created ? 201 : 200);
+    resp.headers["Location"] = "/v1/tasks/" + r->task.id;
+    return resp;
   }
-  if (std::regex_match(path, match, kTask)) {
+  if (seg.size() == 3 && seg[0] == "v1" && seg[1] == "tasks") {
     if (m != "GET") return methodNotAllowed("GET");
     if (auto denied = authorize(req, Role::kViewer)) return *denied;
-    auto r = service_.task(match[1]);
+    if (!isName(seg[2])) return problem(404, "Not Found", fmt::format("no task '{}'", clip(seg[2])));
+    auto r = service_.task(seg[2]);
     if (!r) return problemFrom(r.error());
     return ok(toJson(*r));
   }
@@ -222,23 +308,23 @@ HttpResponse Router::handle(const HttpRequest& req) {
     if (!r) return problemFrom(r.error());
     return ok(toJson(*r));
   }
-  if (path == "/v1/cell/estop" || path == "/v1/cell/reset") {
+  if (path == "/v1/cell/estop") {
     if (m != "POST") return methodNotAllowed("POST");
     if (auto denied = authorize(req, Role::kOperator)) return *denied;
-    Expected<CellStatus> r = fail(ErrorCode::kInternal, "unreachable");
-    if (path == "/v1/cell/estop") {
-      std::string reason = "e-stop requested over the API";
-      if (!req.body.empty()) {
-        json b = json::parse(req.body, nullptr, false);
-        if (b.is_discarded() || !b.is_object()) {
-          return problem(400, "Bad Request", "the body must be a JSON object, e.g. {\"reason\": \"...\"}");
-        }
-        if (b.contains("reason") && b["reason"].is_string()) reason = b["reason"].get<std::string>();
-      }
-      r = service_.emergencyStop(reason);
-    } else {
-      r = service_.reset();
+    // Whatever the body, the cell stops: a reason is taken where one can be read.
+    std::string reason = "e-stop requested over the API";
+    const json b = json::parse(req.body, nullptr, false);
+    if (!b.is_discarded() && b.is_object() && b.contains("reason") && b["reason"].is_string()) {
+      if (const auto text = b["reason"].get<std::string>(); !text.empty()) reason = clip(text, 500);
     }
+    auto r = service_.emergencyStop(reason);
+    if (!r) return problemFrom(r.error());
+    return ok(toJson(*r));
+  }
+  if (path == "/v1/cell/reset") {
+    if (m != "POST") return methodNotAllowed("POST");
+    if (auto denied = authorize(req, Role::kOperator)) return *denied;
+    auto r = service_.reset();
     if (!r) return problemFrom(r.error());
     return ok(toJson(*r));
   }
@@ -254,25 +340,29 @@ HttpResponse Router::handle(const HttpRequest& req) {
     for (const auto& x : *s) swaps.push_back(toJson(x));
     return ok(json{{"plugins", slots}, {"swaps", swaps}});
   }
-  if (std::regex_match(path, match, kReload)) {
+  if (seg.size() == 4 && seg[0] == "v1" && seg[1] == "plugins" && seg[3] == "reload") {
     if (m != "POST") return methodNotAllowed("POST");
     if (auto denied = authorize(req, Role::kAdmin)) return *denied;
     std::string file;
     if (!req.body.empty()) {
-      json b = json::parse(req.body, nullptr, false);
+      const json b = json::parse(req.body, nullptr, false);
       if (b.is_discarded() || !b.is_object() || (b.contains("path") && !b["path"].is_string())) {
-        return problem(400, "Bad Request", "the body must be {\"path\": \"/path/to/plugin.so\"} or empty");
+        return problem(400, "Bad Request",
+                       "the body must be {\"path\": \"<a file in the plugin folder>\"} or empty");
       }
       file = b.value("path", std::string());
     }
-    auto r = service_.reloadPlugin(match[1], file);
+    if (!isName(seg[2])) {
+      return problem(404, "Not Found",
+                     fmt::format("no plugin slot '{}'; the slots are planner and grasp_policy",
+                                 clip(seg[2])));
+    }
+    auto r = service_.reloadPlugin(seg[2], file);
     if (!r) return problemFrom(r.error());
     return ok(toJson(*r));
   }
-  if (path == "/v1/events") {
-    return problem(400, "Bad Request", "GET /v1/events is a server-sent event stream");
-  }
-  return problem(404, "Not Found", fmt::format("no route {} {}", m, path));
+  if (path == "/v1/events") return methodNotAllowed("GET");
+  return problem(404, "Not Found", fmt::format("no route {} {}", clip(req.method, 16), clip(path)));
 }
 
 }  // namespace rfgrasp::api

@@ -1,51 +1,62 @@
 #pragma once
 // REST routing over a Service, independent of the socket library: a request in, a response out.
 // The HTTP server (http_server.cpp) adapts Beast to this and handles the event stream itself.
-// Errors are application/problem+json (RFC 7807).
+// Errors are application/problem+json (RFC 7807). No request makes handle() throw: whatever a
+// handler throws is logged and answered 500, and the router goes on.
 
+#include <atomic>
+#include <functional>
 #include <map>
+#include <optional>
 #include <string>
 
 #include "api/auth.hpp"
+#include "api/http_types.hpp"
+#include "api/request_guard.hpp"
 #include "api/service.hpp"
 
 namespace rfgrasp::api {
 
-struct HttpRequest {
-  std::string method;  ///< "GET", "POST", ...
-  std::string target;  ///< path and query, e.g. "/v1/tasks?state=queued"
-  std::map<std::string, std::string> headers;  ///< names in lower case
-  std::string body;
-  [[nodiscard]] std::string header(const std::string& lower_name) const {
-    auto it = headers.find(lower_name);
-    return it == headers.end() ? std::string() : it->second;
-  }
-};
-
-struct HttpResponse {
-  int status = 200;
-  std::string content_type = "application/json";
-  std::string body;
-  std::map<std::string, std::string> headers;
+/// How the listener is doing, for /healthz (the HTTP server reports it).
+struct ListenerHealth {
+  bool accepting = true;      ///< false while accept() fails (out of file descriptors)
+  long accept_errors = 0;     ///< since start
+  std::string last_error;
+  int connections = 0;
+  int event_streams = 0;
 };
 
 class Router {
  public:
-  Router(Service& service, Authorizer auth, std::string openapi_yaml)
-      : service_(service), auth_(std::move(auth)), openapi_(std::move(openapi_yaml)) {}
+  Router(Service& service, Authorizer auth, std::string openapi_yaml, GuardOptions guard = {})
+      : service_(service),
+        auth_(std::move(auth)),
+        openapi_(std::move(openapi_yaml)),
+        guard_(std::move(guard)) {}
 
+  /// Answers one request; never throws.
   HttpResponse handle(const HttpRequest& request);
 
-  /// For the event stream: authorizes a GET /v1/events (viewer); an error response or empty.
+  /// For the event stream: the guard and a viewer's token for GET /v1/events; an error
+  /// response or empty.
   std::optional<HttpResponse> authorizeEvents(const HttpRequest& request);
+
+  /// Whether `request` is POST /v1/cell/estop: the server answers it on a path of its own.
+  static bool isEmergencyStop(const HttpRequest& request);
+
+  /// What /healthz says of the listener (set by the server; none: not reported).
+  void setListenerProbe(std::function<ListenerHealth()> probe) { probe_ = std::move(probe); }
 
   [[nodiscard]] Service& service() { return service_; }
 
  private:
+  HttpResponse route(const HttpRequest& request);
   std::optional<HttpResponse> authorize(const HttpRequest& request, Role needed);
   Service& service_;
   Authorizer auth_;
   std::string openapi_;
+  RequestGuard guard_;
+  std::function<ListenerHealth()> probe_;
 };
 
 HttpResponse problem(int status, const std::string& title, const std::string& detail);
@@ -53,5 +64,8 @@ HttpResponse problemFrom(const Error& e);
 
 /// Splits "/a/b?x=1&y=2" into path and decoded query parameters.
 std::pair<std::string, std::map<std::string, std::string>> splitTarget(const std::string& target);
+
+/// A Last-Event-ID header value: a non-negative decimal id; empty when it is not one.
+std::optional<std::int64_t> parseEventId(const std::string& value);
 
 }  // namespace rfgrasp::api

@@ -38,8 +38,9 @@ class Service {
                                                   int limit) = 0;
   /// Cancels a queued or running task; kFailedPrecondition (naming its state) when finished.
   virtual Expected<TaskRecord> cancel(const std::string& id) = 0;
-  /// Queues an interrupted or failed task again, as a new task that refers to it.
-  virtual Expected<TaskRecord> requeue(const std::string& id) = 0;
+  /// Queues an interrupted, failed or canceled task again, as a new task that refers to it.
+  /// Idempotent: a second requeue of the same task answers the first one's (created = false).
+  virtual Expected<SubmitResult> requeue(const std::string& id) = 0;
 
   virtual Expected<std::vector<engine::InventoryEntry>> tags() = 0;
   virtual Expected<CellStatus> cell() = 0;
@@ -53,8 +54,11 @@ class Service {
 
   /// The newest event's id (0 when none).
   virtual Expected<std::int64_t> lastEventId() = 0;
-  /// Events after `after_id` (for Last-Event-ID resume), oldest first.
-  virtual Expected<std::vector<EventRecord>> eventsAfter(std::int64_t after_id) = 0;
+  /// At most `limit` events after `after_id` (for Last-Event-ID resume), oldest first; a
+  /// reader pages on from the last one's id until a page comes back short.
+  virtual Expected<std::vector<EventRecord>> eventsAfter(std::int64_t after_id, int limit = 1000) = 0;
+  /// The oldest event still kept (0 when none): older ones were pruned.
+  virtual Expected<std::int64_t> firstEventId() = 0;
   /// Calls `on_event` (from the daemon's threads) for every event appended from now on.
   virtual std::unique_ptr<Subscription> subscribe(std::function<void(const EventRecord&)> on_event) = 0;
 

@@ -2,7 +2,7 @@
 find_package(SQLite3 REQUIRED)
 find_package(spdlog REQUIRED)
 
-add_library(rfgrasp_daemon_core journal.cpp task_service.cpp)
+add_library(rfgrasp_daemon_core journal.cpp task_service.cpp data_dir_lock.cpp)
 target_link_libraries(rfgrasp_daemon_core PUBLIC rfgrasp::api_codecs rfgrasp::api
                                           PRIVATE SQLite::SQLite3 spdlog::spdlog rfgrasp_build_flags)
 add_library(rfgrasp::daemon_core ALIAS rfgrasp_daemon_core)
@@ -32,6 +32,7 @@ foreach(p planner_rf_gbsp grasp_rf_dqn planner_gbsp grasp_color_dqn)
 endforeach()
 
 rfgrasp_test(daemon_test SOURCES test/journal_test.cpp test/task_service_test.cpp
+                                 test/task_service_hardening_test.cpp test/data_dir_lock_test.cpp
              LIBS rfgrasp::daemon_core)
 rfgrasp_test(daemon_cell_test SOURCES test/cell_test.cpp LIBS rfgrasp_daemon)
 rfgrasp_test(daemon_dds_test SOURCES test/dds_bridge_test.cpp

@@ -8,17 +8,51 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "api/codecs.hpp"
 #include "api/http_server.hpp"
 #include "api/openapi_text.hpp"
+#include "api/request_guard.hpp"
 #include "daemon/cell.hpp"
+#include "daemon/data_dir_lock.hpp"
 #include "daemon/dds_bridge.hpp"
 #include "daemon/journal.hpp"
 #include "daemon/task_service.hpp"
 
 namespace rfgrasp::daemon {
+
+namespace {
+
+TaskServiceOptions taskServiceOptions(const config::CellConfig& cfg) {
+  TaskServiceOptions t;
+  t.cell_name = cfg.name;
+  t.hardware = config::toString(cfg.hardware);
+  t.max_queued_tasks = cfg.api.limits.max_queued_tasks;
+  t.event_retention_s = cfg.api.retention.events_s;
+  t.max_events = cfg.api.retention.max_events;
+  t.key_retention_s = cfg.api.retention.idempotency_keys_s;
+  t.prune_period_s = cfg.api.retention.prune_period_s;
+  return t;
+}
+
+api::ServerOptions serverOptions(const config::ApiConfig& a) {
+  api::ServerOptions so;
+  so.listen = a.listen;
+  so.unix_socket = a.unix_socket;
+  so.max_connections = a.limits.max_connections;
+  so.max_event_streams = a.limits.max_event_subscribers;
+  so.header_timeout_s = a.limits.header_timeout_s;
+  so.body_timeout_s = a.limits.body_timeout_s;
+  so.idle_timeout_s = a.limits.idle_timeout_s;
+  so.max_header_bytes = static_cast<std::size_t>(a.limits.max_header_bytes);
+  so.max_body_bytes = static_cast<std::size_t>(a.limits.max_body_bytes);
+  so.stream_queue_events = static_cast<std::size_t>(a.limits.subscriber_queue_events);
+  return so;
+}
+
+}  // namespace
 
 int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
@@ -37,6 +71,18 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
     spdlog::critical("cannot create the data folder '{}': {}", o.data_dir, ec.message());
     return 2;
   }
+  // One daemon per data folder: taken before anything in it is read or written.
+  auto lock = DataDirLock::acquire(o.data_dir);
+  if (!lock) {
+    spdlog::critical("{}", lock.error().message);
+    return 2;
+  }
+  // Private plugin copies of an earlier run (one killed before it could unload them): with the
+  // lock held no live daemon owns them.
+  const auto copy_dir = std::filesystem::path(o.data_dir) / "plugin-copies";
+  if (const auto removed = std::filesystem::remove_all(copy_dir, ec); removed > 1 && !ec) {
+    spdlog::info("removed {} stale plugin copies from {}", removed - 1, copy_dir.string());
+  }
   auto journal = Journal::open((std::filesystem::path(o.data_dir) / "journal.db").string());
   if (!journal) {
     spdlog::critical("{}", journal.error().message);
@@ -54,11 +100,18 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
     return 2;
   }
   if (!auth->enabled()) {
-    spdlog::warn("no --auth token file: the API is open to every local caller (admin role)");
+    if (!api::isLoopbackListen(cfg->api.listen)) {
+      spdlog::critical("without --auth the API serves loopback only, but api.listen is '{}'; "
+                       "listen on 127.0.0.1 or give an --auth token file",
+                       cfg->api.listen);
+      return 2;
+    }
+    spdlog::warn("no --auth token file: the API is open to every local caller (admin role); "
+                 "browser requests from other sites are refused");
   }
 
   const PluginHostOptions po =
-      pluginHostOptions(*cfg, (std::filesystem::path(o.data_dir) / "plugin-copies").string());
+      pluginHostOptions(*cfg, copy_dir.string());
   Journal& j = **journal;
   PluginHost plugins(*robot, po, [&j](const plugin::SwapRecord& r) {
     api::SwapView v;
@@ -83,7 +136,7 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
     return 2;
   }
   TaskService service(j, *(*cell)->engine, *(*cell)->control, plugins,
-                      TaskServiceOptions{cfg->name, config::toString(cfg->hardware)});
+                      taskServiceOptions(*cfg));
   if (auto ok = service.start(); !ok) {
     spdlog::critical("{}", ok.error().message);
     return 1;
@@ -109,11 +162,12 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
                    bridge.error().message);
     }
   }
-  api::Router router(service, *auth, std::string(api::kOpenApiYaml));
-  api::ServerOptions so;
-  so.listen = cfg->api.listen;
-  so.unix_socket = cfg->api.unix_socket;
-  auto server = api::HttpServer::start(router, so);
+  api::GuardOptions guard;
+  guard.enabled = !auth->enabled() || cfg->api.browser_guard;  // open mode: always
+  guard.listen_host = api::listenHost(cfg->api.listen);
+  guard.allowed_hosts = cfg->api.allowed_hosts;
+  api::Router router(service, *auth, std::string(api::kOpenApiYaml), guard);
+  auto server = api::HttpServer::start(router, serverOptions(cfg->api));
   if (!server) {
     spdlog::critical("{}", server.error().message);
     service.shutdown("could not start the HTTP server");
@@ -121,14 +175,16 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
   }
   if (auto ok = plugins.startWatching([&service](const std::string& slot,
                                                  const Expected<api::PluginStatus>& r) {
+        // The plugin's own strings go through the JSON library: a version may hold quotes.
         if (r) {
           service.publish("plugin.swapped", "",
-                          fmt::format("{{\"slot\": \"{}\", \"version\": \"{}\", \"trigger\": "
-                                      "\"file\"}}",
-                                      slot, r->version));
+                          api::dumpJson(nlohmann::json{
+                              {"slot", slot}, {"version", r->version}, {"trigger", "file"}}));
         } else {
           service.publish("plugin.reload_failed", "",
-                          fmt::format("{{\"slot\": \"{}\", \"trigger\": \"file\"}}", slot));
+                          api::dumpJson(nlohmann::json{{"slot", slot},
+                                                       {"reason", r.error().message},
+                                                       {"trigger", "file"}}));
         }
       });
       !ok) {
@@ -148,7 +204,9 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
   if (sd_watchdog_enabled(0, &usec) > 0 && usec > 0) {
     watchdog = std::thread([&] {
       while (running) {
-        if (service.live()) sd_notify(0, "WATCHDOG=1");
+        // A listener that cannot accept (out of descriptors) is deaf, e-stops included: let
+        // the watchdog restart the daemon rather than feed it.
+        if (service.live() && (*server)->health().accepting) sd_notify(0, "WATCHDOG=1");
         std::this_thread::sleep_for(std::chrono::microseconds(usec / 2));
       }
     });

@@ -55,7 +55,7 @@ class Statement {
 
 constexpr const char* kTaskColumns =
     "id, seq, state, phase, spec_json, report_json, created_at, started_at, finished_at, "
-    "idempotency_key, request_fingerprint, cancel_requested";
+    "idempotency_key, request_fingerprint, cancel_requested, requeued_from";
 
 Expected<api::TaskRecord> readTask(const Statement& s) {
   api::TaskRecord t;
@@ -78,6 +78,7 @@ Expected<api::TaskRecord> readTask(const Statement& s) {
   if (!s.isNull(9)) t.idempotency_key = s.text(9);
   t.request_fingerprint = s.text(10);
   t.cancel_requested = s.integer(11) != 0;
+  t.requeued_from = s.text(12);
   return t;
 }
 
@@ -112,10 +113,28 @@ Expected<std::unique_ptr<Journal>> Journal::open(const std::string& path) {
            "  data_json TEXT NOT NULL, at TEXT NOT NULL);",
            "CREATE TABLE IF NOT EXISTS swaps ("
            "  id INTEGER PRIMARY KEY AUTOINCREMENT, slot TEXT, path TEXT, from_version TEXT,"
-           "  to_version TEXT, ok INTEGER, stage TEXT, message TEXT, at TEXT);"}) {
+           "  to_version TEXT, ok INTEGER, stage TEXT, message TEXT, at TEXT);",
+           "CREATE TABLE IF NOT EXISTS cell_state ("
+           "  key TEXT PRIMARY KEY, value TEXT NOT NULL, at TEXT NOT NULL);"}) {
     if (auto ok = j->exec(sql); !ok) {
       return std::unexpected(ok.error().withContext(path));
     }
+  }
+  // Journals written before requeues were idempotent lack the column.
+  bool has_requeued_from = false;
+  {
+    Statement cols(db, "PRAGMA table_info(tasks)");
+    while (cols.step() == SQLITE_ROW) has_requeued_from |= cols.text(1) == "requeued_from";
+  }
+  if (!has_requeued_from) {
+    if (auto ok = j->exec("ALTER TABLE tasks ADD COLUMN requeued_from TEXT;"); !ok) {
+      return std::unexpected(ok.error().withContext(path));
+    }
+  }
+  if (auto ok = j->exec("CREATE UNIQUE INDEX IF NOT EXISTS tasks_by_requeued_from ON "
+                        "tasks(requeued_from);");
+      !ok) {
+    return std::unexpected(ok.error().withContext(path));
   }
   return j;
 }
@@ -132,33 +151,53 @@ Expected<void> Journal::exec(const std::string& sql) {
   return {};
 }
 
-Expected<Journal::InsertResult> Journal::insertTask(api::TaskRecord task) {
+Expected<Journal::InsertResult> Journal::insertTask(api::TaskRecord task, int max_queued) {
   std::lock_guard lock(mutex_);
-  if (task.idempotency_key) {
-    Statement q(db_, fmt::format("SELECT {} FROM tasks WHERE idempotency_key = ?1", kTaskColumns)
-                         .c_str());
-    q.bind(1, *task.idempotency_key);
+  // The same request again (a reused key, a second requeue of one task) is answered with the
+  // task the first one made.
+  for (const auto& [column, value] :
+       {std::pair{"idempotency_key", task.idempotency_key.value_or("")},
+        std::pair{"requeued_from", task.requeued_from}}) {
+    if (value.empty()) continue;
+    Statement q(db_, fmt::format("SELECT {} FROM tasks WHERE {} = ?1", kTaskColumns, column).c_str());
+    q.bind(1, value);
     if (q.step() == SQLITE_ROW) {
       auto existing = readTask(q);
       if (!existing) return std::unexpected(existing.error());
       return InsertResult{*existing, false};
     }
   }
+  if (max_queued > 0) {
+    Statement c(db_, "SELECT COUNT(*) FROM tasks WHERE state = 'queued'");
+    if (c.step() != SQLITE_ROW) return std::unexpected(c.error("counting queued tasks"));
+    if (c.integer(0) >= max_queued) {
+      return fail(ErrorCode::kResourceExhausted,
+                  fmt::format("the queue is full ({} tasks queued, api.limits.max_queued_tasks); "
+                              "retry once some have run",
+                              c.integer(0)));
+    }
+  }
   if (auto ok = exec("BEGIN IMMEDIATE;"); !ok) return std::unexpected(ok.error());
   Statement ins(db_,
                 "INSERT INTO tasks (state, phase, priority, spec_json, report_json, created_at, "
-                "idempotency_key, request_fingerprint) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
+                "idempotency_key, request_fingerprint, requeued_from) VALUES (?1, ?2, ?3, ?4, ?5, "
+                "?6, ?7, ?8, ?9)");
   ins.bind(1, std::string(engine::toString(task.state)))
       .bind(2, std::string(engine::toString(task.phase)))
       .bind(3, static_cast<std::int64_t>(task.spec.priority))
-      .bind(4, api::toJson(task.spec).dump())
-      .bind(5, api::toJson(task.report).dump())
+      .bind(4, api::dumpJson(api::toJson(task.spec)))
+      .bind(5, api::dumpJson(api::toJson(task.report)))
       .bind(6, task.created_at)
       .bind(8, task.request_fingerprint);
   if (task.idempotency_key) {
     ins.bind(7, *task.idempotency_key);
   } else {
     ins.bindNull(7);
+  }
+  if (!task.requeued_from.empty()) {
+    ins.bind(9, task.requeued_from);
+  } else {
+    ins.bindNull(9);
   }
   if (ins.step() != SQLITE_DONE) {
     auto e = ins.error("inserting a task");
@@ -185,7 +224,7 @@ Expected<void> Journal::updateTask(const api::TaskRecord& t) {
               "finished_at = ?5, cancel_requested = ?6 WHERE id = ?7");
   s.bind(1, std::string(engine::toString(t.state)))
       .bind(2, std::string(engine::toString(t.phase)))
-      .bind(3, api::toJson(t.report).dump())
+      .bind(3, api::dumpJson(api::toJson(t.report)))
       .bind(4, t.started_at)
       .bind(5, t.finished_at)
       .bind(6, static_cast<std::int64_t>(t.cancel_requested ? 1 : 0))
@@ -268,6 +307,58 @@ Expected<std::int64_t> Journal::lastEventId() {
   Statement q(db_, "SELECT COALESCE(MAX(id), 0) FROM events");
   if (q.step() != SQLITE_ROW) return std::unexpected(q.error("reading the last event id"));
   return q.integer(0);
+}
+
+Expected<std::int64_t> Journal::firstEventId() {
+  std::lock_guard lock(mutex_);
+  Statement q(db_, "SELECT COALESCE(MIN(id), 0) FROM events");
+  if (q.step() != SQLITE_ROW) return std::unexpected(q.error("reading the first event id"));
+  return q.integer(0);
+}
+
+Expected<void> Journal::setEstopLatch(const std::string& reason, const std::string& at) {
+  std::lock_guard lock(mutex_);
+  Statement s(db_, "INSERT INTO cell_state (key, value, at) VALUES ('estop', ?1, ?2) "
+                   "ON CONFLICT(key) DO UPDATE SET value = excluded.value, at = excluded.at");
+  s.bind(1, reason).bind(2, at);
+  if (s.step() != SQLITE_DONE) return std::unexpected(s.error("latching the e-stop"));
+  return {};
+}
+
+Expected<void> Journal::clearEstopLatch() {
+  std::lock_guard lock(mutex_);
+  Statement s(db_, "DELETE FROM cell_state WHERE key = 'estop'");
+  if (s.step() != SQLITE_DONE) return std::unexpected(s.error("clearing the e-stop latch"));
+  return {};
+}
+
+Expected<std::optional<std::string>> Journal::estopLatch() {
+  std::lock_guard lock(mutex_);
+  Statement q(db_, "SELECT value FROM cell_state WHERE key = 'estop'");
+  if (q.step() == SQLITE_ROW) return std::optional<std::string>(q.text(0));
+  return std::optional<std::string>{};
+}
+
+Expected<Journal::Pruned> Journal::prune(const std::string& events_before, int max_events,
+                                         const std::string& keys_before) {
+  std::lock_guard lock(mutex_);
+  Pruned out;
+  Statement old(db_,
+                "DELETE FROM events WHERE at < ?1 AND task_id NOT IN "
+                "(SELECT id FROM tasks WHERE state IN ('queued', 'running'))");
+  old.bind(1, events_before);
+  if (old.step() != SQLITE_DONE) return std::unexpected(old.error("pruning old events"));
+  out.events += sqlite3_changes(db_);
+  Statement many(db_, "DELETE FROM events WHERE id <= (SELECT MAX(id) FROM events) - ?1");
+  many.bind(1, static_cast<std::int64_t>(max_events));
+  if (many.step() != SQLITE_DONE) return std::unexpected(many.error("pruning excess events"));
+  out.events += sqlite3_changes(db_);
+  Statement keys(db_, "UPDATE tasks SET idempotency_key = NULL WHERE idempotency_key IS NOT NULL "
+                      "AND created_at < ?1");
+  keys.bind(1, keys_before);
+  if (keys.step() != SQLITE_DONE) return std::unexpected(keys.error("pruning idempotency keys"));
+  out.keys = sqlite3_changes(db_);
+  return out;
 }
 
 Expected<std::vector<api::TaskRecord>> Journal::interruptRunningTasks(const std::string& reason) {

@@ -31,7 +31,10 @@ class Journal {
     api::TaskRecord task;
     bool created = true;
   };
-  Expected<InsertResult> insertTask(api::TaskRecord task);
+  /// A task that requeues another (`requeued_from` set) is inserted once: a second requeue of
+  /// the same task returns the first one's, as a reused key does. With `max_queued` > 0, a new
+  /// task is refused (kResourceExhausted) while that many are queued.
+  Expected<InsertResult> insertTask(api::TaskRecord task, int max_queued = 0);
   Expected<void> updateTask(const api::TaskRecord& task);
   Expected<std::optional<api::TaskRecord>> task(const std::string& id);
   /// Tasks, newest first; `state` filters when set.
@@ -45,6 +48,26 @@ class Journal {
   /// Events with id > after_id, oldest first.
   Expected<std::vector<api::EventRecord>> eventsAfter(std::int64_t after_id, int limit = 1000);
   Expected<std::int64_t> lastEventId();
+  /// The oldest event kept (0 when none).
+  Expected<std::int64_t> firstEventId();
+
+  /// The e-stop latch: set the moment an e-stop is accepted, cleared by a reset; a daemon that
+  /// starts with it set comes up stopped.
+  Expected<void> setEstopLatch(const std::string& reason, const std::string& at);
+  Expected<void> clearEstopLatch();
+  /// The latched e-stop's reason, or empty when none is latched.
+  Expected<std::optional<std::string>> estopLatch();
+
+  /// What pruning removed.
+  struct Pruned {
+    long events = 0;
+    long keys = 0;
+  };
+  /// Removes the events older than `events_before` (RFC 3339) except those of queued and
+  /// running tasks, the oldest events past the newest `max_events`, and the idempotency keys of
+  /// tasks created before `keys_before` (the tasks stay).
+  Expected<Pruned> prune(const std::string& events_before, int max_events,
+                         const std::string& keys_before);
 
   /// At start-up: every task still marked running is set to interrupted (its report says so).
   Expected<std::vector<api::TaskRecord>> interruptRunningTasks(const std::string& reason);

@@ -49,8 +49,57 @@ Expected<void> PluginHost::loadConfigured() {
   return {};
 }
 
+Expected<std::string> PluginHost::resolve(const std::string& requested) const {
+  namespace fs = std::filesystem;
+  auto refused = [&] {
+    // The same words whatever the reason, and nothing read but the plugin folder's own path
+    // (a caller learns nothing of files elsewhere).
+    return fail(ErrorCode::kRejected,
+                fmt::format("path: plugins load only from the plugin folder '{}'; give the name "
+                            "of a file in it",
+                            options_.plugin_dir));
+  };
+  if (options_.plugin_dir.empty() || requested.empty() || requested.size() > 4096 ||
+      requested.find('\0') != std::string::npos) {
+    return refused();
+  }
+  std::error_code ec;
+  const fs::path dir = fs::canonical(options_.plugin_dir, ec);
+  if (ec) return refused();
+  const fs::path asked(requested);
+  if (!asked.is_absolute() && requested.find('/') != std::string::npos) return refused();
+  const fs::path joined = asked.is_absolute() ? asked : dir / asked;
+  // Only a path whose lexical form already lies in the folder is resolved on disk at all.
+  const fs::path lexical = joined.lexically_normal();
+  if (!lexical.has_filename() || lexical.filename() == "." || lexical.filename() == "..") {
+    return refused();
+  }
+  auto inside = [&](const fs::path& p) {
+    auto d = dir.begin();
+    auto q = p.begin();
+    for (; d != dir.end(); ++d, ++q) {
+      if (q == p.end() || *d != *q) return false;
+    }
+    return q != p.end() && std::next(q) == p.end();  // a file directly in the folder
+  };
+  if (!inside(lexical)) return refused();
+  // Symlinks are followed: the file they name must lie in the folder too.
+  const fs::path real = fs::weakly_canonical(lexical, ec);
+  if (ec || !inside(real)) return refused();
+  return lexical.string();
+}
+
 Expected<api::PluginStatus> PluginHost::reload(const std::string& slot, const std::string& path) {
-  const std::string file = path.empty() ? fileFor(slot) : path;
+  if (slot != "planner" && slot != "grasp_policy") {
+    return fail(ErrorCode::kNotFound,
+                fmt::format("no plugin slot '{}'; the slots are planner and grasp_policy", slot));
+  }
+  std::string file = fileFor(slot);
+  if (!path.empty()) {
+    auto resolved = resolve(path);
+    if (!resolved) return std::unexpected(resolved.error());
+    file = *resolved;
+  }
   auto toStatus = [&](const plugin::PluginInfo& info) {
     return api::PluginStatus{slot, info.name, info.version, info.build_id, info.source_path, true};
   };

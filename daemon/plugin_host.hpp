@@ -3,7 +3,8 @@
 // start, hot-reloaded by API call or when a new build of a slot's file appears in the plugin
 // folder (inotify: the file is written and closed, or moved in). Each reload follows the slot's
 // sequence (ABI check -> configure -> self-test -> atomic swap -> drain -> unload); a failure
-// keeps the old plugin. Every attempt is recorded through `on_swap`.
+// keeps the old plugin. Every attempt is recorded through `on_swap`. A reload by API loads only
+// from the plugin folder (resolve()): the daemon runs no library from anywhere else.
 
 #include <atomic>
 #include <functional>
@@ -50,6 +51,9 @@ class PluginHost final : public PluginControl {
   std::shared_ptr<plugin::Planner> planner() const { return planner_.acquire(); }
   std::shared_ptr<plugin::GraspPolicy> graspPolicy() const { return grasp_.acquire(); }
   [[nodiscard]] std::string fileFor(const std::string& slot) const;
+  /// A reload's file: a name in the plugin folder, or a path that lies in it once symlinks are
+  /// followed; anything else is kRejected before the file is touched.
+  [[nodiscard]] Expected<std::string> resolve(const std::string& requested) const;
 
  private:
   std::shared_ptr<const robot::RobotModel> robot_;

@@ -25,7 +25,7 @@ class TaskService::Observer final : public engine::TaskObserver {
     if (auto ok = svc_.journal_.updateTask(task_); !ok) {
       spdlog::error("journal: {}", ok.error().message);
     }
-    svc_.publish("task.phase", task_.id, json{{"phase", engine::toString(phase)}}.dump());
+    svc_.publish("task.phase", task_.id, api::dumpJson(json{{"phase", engine::toString(phase)}}));
   }
   void onEvent(const std::string& type, const std::string& detail_json) override {
     if (type == "grasp_attempt") ++svc_.grasp_attempts_;
@@ -66,7 +66,7 @@ Expected<void> TaskService::start() {
   for (const auto& t : *interrupted) {
     spdlog::warn("task {} was running when the daemon stopped: marked interrupted", t.id);
     publish("task.finished", t.id,
-            json{{"state", "interrupted"}, {"reason", t.report.failure_reason}}.dump());
+            api::dumpJson(json{{"state", "interrupted"}, {"reason", t.report.failure_reason}}));
   }
   // The last inventory survives a restart.
   if (auto inv = journal_.tasks(engine::TaskState::kSucceeded, 200)) {
@@ -78,10 +78,41 @@ Expected<void> TaskService::start() {
       }
     }
   }
+  // An e-stop latched before a crash or restart holds: the cell comes up stopped, with its
+  // queue held, until POST /v1/cell/reset.
+  auto latch = journal_.estopLatch();
+  if (!latch) return std::unexpected(latch.error());
+  if (*latch) {
+    cell_.emergencyStop();
+    spdlog::warn("EMERGENCY STOP latched before this start ({}); the queue waits for "
+                 "POST /v1/cell/reset",
+                 **latch);
+  }
+  prune();
   std::lock_guard lock(mutex_);
+  if (*latch) {
+    estop_ = true;
+    fault_ = **latch;
+  }
   started_ = true;
   worker_ = std::thread([this] { workerLoop(); });
   return {};
+}
+
+void TaskService::prune() {
+  const auto now = std::chrono::system_clock::now();
+  auto before = [&](double s) {
+    return api::rfc3339(now - std::chrono::milliseconds(static_cast<long long>(s * 1000.0)));
+  };
+  auto pruned = journal_.prune(before(options_.event_retention_s), options_.max_events,
+                               before(options_.key_retention_s));
+  if (!pruned) {
+    spdlog::error("{}", pruned.error().message);
+  } else if (pruned->events > 0 || pruned->keys > 0) {
+    spdlog::info("journal: pruned {} events and {} idempotency keys past retention",
+                 pruned->events, pruned->keys);
+  }
+  last_prune_ = std::chrono::steady_clock::now();
 }
 
 void TaskService::shutdown(const std::string& reason) {
@@ -119,6 +150,7 @@ void TaskService::publish(const std::string& type, const std::string& task_id,
   e.type = type;
   e.task_id = task_id;
   e.data_json = data_json;
+  std::lock_guard order(publish_mutex_);
   auto stored = journal_.appendEvent(e);
   if (!stored) {
     spdlog::error("journal: {}", stored.error().message);
@@ -147,19 +179,23 @@ Expected<api::SubmitResult> TaskService::submit(const engine::TaskSpec& spec,
   t.created_at = api::nowRfc3339();
   t.idempotency_key = key;
   t.request_fingerprint = fingerprint;
-  auto inserted = journal_.insertTask(t);
+  return insert(std::move(t));
+}
+
+Expected<api::SubmitResult> TaskService::insert(api::TaskRecord t) {
+  auto inserted = journal_.insertTask(t, options_.max_queued_tasks);
   if (!inserted) return std::unexpected(inserted.error());
   if (!inserted->created) {
-    if (inserted->task.request_fingerprint != fingerprint) {
+    if (inserted->task.request_fingerprint != t.request_fingerprint) {
       return fail(ErrorCode::kFailedPrecondition,
                   fmt::format("Idempotency-Key '{}' was already used for task {} with a "
                               "different request; use a new key",
-                              *key, inserted->task.id));
+                              t.idempotency_key.value_or(""), inserted->task.id));
     }
     return api::SubmitResult{inserted->task, false};
   }
   ++submitted_;
-  publish("task.created", inserted->task.id, api::toJson(inserted->task).dump());
+  publish("task.created", inserted->task.id, api::dumpJson(api::toJson(inserted->task)));
   signalWork();
   return api::SubmitResult{inserted->task, true};
 }
@@ -177,48 +213,43 @@ Expected<std::vector<api::TaskRecord>> TaskService::tasks(std::optional<engine::
 }
 
 Expected<api::TaskRecord> TaskService::cancel(const std::string& id) {
+  // Read and written under the one lock the worker takes to pick a task, to mark it running
+  // and to write its end: a cancel is either before the start (the task never runs), during
+  // the run (the engine stops), or after the end (409); never lost between two of them.
+  std::unique_lock lock(mutex_);
   auto t = task(id);
   if (!t) return t;
-  std::unique_lock lock(mutex_);
   if (engine::isFinal(t->state)) {
     return fail(ErrorCode::kFailedPrecondition,
                 fmt::format("task {} already {}; there is nothing to cancel", id,
                             engine::toString(t->state)));
   }
-  if (t->state == engine::TaskState::kQueued && running_id_ != id) {
+  if (running_id_ != id) {
     t->state = engine::TaskState::kCanceled;
     t->report.state = t->state;
     t->report.failure_reason = "canceled before it started";
     t->cancel_requested = true;
     t->finished_at = api::nowRfc3339();
-    lock.unlock();
     if (auto ok = journal_.updateTask(*t); !ok) return std::unexpected(ok.error());
+    lock.unlock();
     publish("task.finished", id,
-            json{{"state", "canceled"}, {"reason", t->report.failure_reason}}.dump());
+            api::dumpJson(json{{"state", "canceled"}, {"reason", t->report.failure_reason}}));
+    signalWork();
     return *t;
   }
-  // Running: the engine stops the arm safely and ends the task as canceled. The worker owns
-  // the running task's record: read it afresh under the lock (its final write is made under
-  // it too), so that this write neither revives a finished task nor is lost by the worker's.
-  auto fresh = task(id);
-  if (!fresh) return fresh;
-  if (engine::isFinal(fresh->state)) {
-    return fail(ErrorCode::kFailedPrecondition,
-                fmt::format("task {} already {}; there is nothing to cancel", id,
-                            engine::toString(fresh->state)));
-  }
+  // Running: the engine stops the arm safely and ends the task as canceled.
   cancel_running_ = true;
   cancel_requested_ = true;
-  fresh->cancel_requested = true;
-  if (auto ok = journal_.updateTask(*fresh); !ok) return std::unexpected(ok.error());
+  t->cancel_requested = true;
+  if (auto ok = journal_.updateTask(*t); !ok) return std::unexpected(ok.error());
   lock.unlock();
   publish("task.cancel_requested", id, "{}");
-  return *fresh;
+  return *t;
 }
 
-Expected<api::TaskRecord> TaskService::requeue(const std::string& id) {
+Expected<api::SubmitResult> TaskService::requeue(const std::string& id) {
   auto t = task(id);
-  if (!t) return t;
+  if (!t) return std::unexpected(t.error());
   if (t->state != engine::TaskState::kInterrupted && t->state != engine::TaskState::kFailed &&
       t->state != engine::TaskState::kCanceled) {
     return fail(ErrorCode::kFailedPrecondition,
@@ -226,10 +257,21 @@ Expected<api::TaskRecord> TaskService::requeue(const std::string& id) {
                             "requeued",
                             id, engine::toString(t->state)));
   }
-  auto r = submit(t->spec, std::nullopt, t->request_fingerprint);
-  if (!r) return std::unexpected(r.error());
-  publish("task.requeued", r->task.id, json{{"from", id}}.dump());
-  return r->task;
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_) return fail(ErrorCode::kUnavailable, "the daemon is shutting down");
+  }
+  api::TaskRecord again;
+  again.spec = t->spec;
+  again.state = engine::TaskState::kQueued;
+  again.report.state = again.state;
+  again.created_at = api::nowRfc3339();
+  again.request_fingerprint = t->request_fingerprint;
+  again.requeued_from = id;
+  auto r = insert(std::move(again));
+  if (!r) return r;
+  if (r->created) publish("task.requeued", r->task.id, api::dumpJson(json{{"from", id}}));
+  return r;
 }
 
 Expected<std::vector<engine::InventoryEntry>> TaskService::tags() {
@@ -262,8 +304,12 @@ Expected<api::CellStatus> TaskService::emergencyStop(const std::string& reason) 
     fault_ = reason;
     if (!running_id_.empty()) cancel_running_ = true;
   }
+  // Then the latch, before the answer: an e-stop acknowledged survives a crash.
+  if (auto ok = journal_.setEstopLatch(reason, api::nowRfc3339()); !ok) {
+    spdlog::error("{} (the cell is stopped; a restart would not keep it so)", ok.error().message);
+  }
   spdlog::warn("EMERGENCY STOP: {}", reason);
-  publish("cell.estop", "", json{{"reason", reason}}.dump());
+  publish("cell.estop", "", api::dumpJson(json{{"reason", reason}}));
   return cell();
 }
 
@@ -276,6 +322,7 @@ Expected<api::CellStatus> TaskService::reset() {
     }
   }
   if (auto ok = cell_.reset(); !ok) return std::unexpected(ok.error());
+  if (auto ok = journal_.clearEstopLatch(); !ok) return std::unexpected(ok.error());
   {
     std::lock_guard lock(mutex_);
     estop_ = false;
@@ -293,7 +340,7 @@ Expected<api::PluginStatus> TaskService::reloadPlugin(const std::string& slot,
                                                       const std::string& path) {
   auto r = plugins_.reload(slot, path);
   if (!r) {
-    publish("plugin.reload_failed", "", json{{"slot", slot}, {"reason", r.error().message}}.dump());
+    publish("plugin.reload_failed", "", api::dumpJson(json{{"slot", slot}, {"reason", r.error().message}}));
     // A plugin's own failure (its self-test) refuses that build: the request's file is at
     // fault, not the daemon, whatever code the plugin chose (422, as the API says).
     if (r.error().code == ErrorCode::kInternal) {
@@ -302,15 +349,18 @@ Expected<api::PluginStatus> TaskService::reloadPlugin(const std::string& slot,
     return r;
   }
   publish("plugin.swapped", "",
-          json{{"slot", slot}, {"name", r->name}, {"version", r->version}, {"path", r->path}}.dump());
+          api::dumpJson(json{{"slot", slot}, {"name", r->name}, {"version", r->version}, {"path", r->path}}));
   return r;
 }
 
 Expected<std::int64_t> TaskService::lastEventId() { return journal_.lastEventId(); }
 
-Expected<std::vector<api::EventRecord>> TaskService::eventsAfter(std::int64_t after_id) {
-  return journal_.eventsAfter(after_id);
+Expected<std::vector<api::EventRecord>> TaskService::eventsAfter(std::int64_t after_id,
+                                                                 int limit) {
+  return journal_.eventsAfter(after_id, limit);
 }
+
+Expected<std::int64_t> TaskService::firstEventId() { return journal_.firstEventId(); }
 
 std::unique_ptr<api::Subscription> TaskService::subscribe(
     std::function<void(const api::EventRecord&)> on_event) {
@@ -388,6 +438,12 @@ void TaskService::workerLoop() {
                      [this] { return stopping_ || work_signal_; });
       work_signal_ = false;
       if (stopping_) return;
+      if (std::chrono::steady_clock::now() - last_prune_ >
+          std::chrono::milliseconds(static_cast<long long>(options_.prune_period_s * 1000))) {
+        lock.unlock();
+        prune();
+        lock.lock();
+      }
       if (estop_ || !fault_.empty()) continue;  // the cell waits for a reset
       auto queued = journal_.queuedTasks();
       if (!queued) {
@@ -400,6 +456,14 @@ void TaskService::workerLoop() {
       cancel_running_ = false;
       cancel_requested_ = false;
       interrupt_reason_.clear();
+      // Marked running under the lock that cancel() takes (see there).
+      next.state = engine::TaskState::kRunning;
+      next.phase = engine::Phase::kLocalizing;
+      next.started_at = api::nowRfc3339();
+      next.report.state = next.state;
+      if (auto ok = journal_.updateTask(next); !ok) {
+        spdlog::error("journal: {}", ok.error().message);
+      }
     }
     runTask(std::move(next));
     {
@@ -410,18 +474,33 @@ void TaskService::workerLoop() {
   }
 }
 
+// Whatever the engine throws ends the task failed, with the arm stopped, and the worker goes on.
+engine::TaskReport TaskService::runGuarded(const api::TaskRecord& t,
+                                           engine::TaskObserver& observer) {
+  std::string what;
+  try {
+    return runner_.run(t.spec, observer, cancel_running_);
+  } catch (const std::exception& e) {
+    what = e.what();
+  } catch (...) {
+    what = "an unknown exception";
+  }
+  cell_.emergencyStop();
+  spdlog::error("task {}: the engine threw ({}); the arm was stopped", t.id, what);
+  engine::TaskReport report;
+  report.state = engine::TaskState::kFailed;
+  report.failure_reason = fmt::format("internal error: {}; the arm was stopped", what);
+  report.cell_fault = report.failure_reason;
+  return report;
+}
+
 void TaskService::runTask(api::TaskRecord t) {
   const auto t0 = std::chrono::steady_clock::now();
-  t.state = engine::TaskState::kRunning;
-  t.phase = engine::Phase::kLocalizing;
-  t.started_at = api::nowRfc3339();
-  t.report.state = t.state;
-  if (auto ok = journal_.updateTask(t); !ok) spdlog::error("journal: {}", ok.error().message);
-  publish("task.started", t.id, json{{"kind", engine::toString(t.spec.kind)}}.dump());
+  publish("task.started", t.id, api::dumpJson(json{{"kind", engine::toString(t.spec.kind)}}));
   spdlog::info("task {} ({}) started", t.id, engine::toString(t.spec.kind));
 
   Observer observer(*this, t);
-  engine::TaskReport report = runner_.run(t.spec, observer, cancel_running_);
+  engine::TaskReport report = runGuarded(t, observer);
 
   {
     std::lock_guard lock(mutex_);
@@ -454,16 +533,15 @@ void TaskService::runTask(api::TaskRecord t) {
   }
   if (!report.cell_fault.empty()) {
     spdlog::error("cell fault: {}", report.cell_fault);
-    publish("cell.fault", t.id, json{{"reason", report.cell_fault}}.dump());
+    publish("cell.fault", t.id, api::dumpJson(json{{"reason", report.cell_fault}}));
   }
   const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   publish("task.finished", t.id,
-          json{{"state", engine::toString(t.state)},
+          api::dumpJson(json{{"state", engine::toString(t.state)},
                {"reason", report.failure_reason},
                {"traveled_m", report.traveled_m},
                {"grasp_attempts", report.grasp_attempts},
-               {"wall_s", dt}}
-              .dump());
+               {"wall_s", dt}}));
   spdlog::info("task {} {} after {:.1f} s{}", t.id, engine::toString(t.state), dt,
                report.failure_reason.empty() ? "" : ": " + report.failure_reason);
 }

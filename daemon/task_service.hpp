@@ -4,6 +4,7 @@
 // the plugin slots. It implements api::Service; the HTTP layer maps routes onto it.
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <functional>
 #include <map>
@@ -40,6 +41,11 @@ class PluginControl {
 struct TaskServiceOptions {
   std::string cell_name = "cell";
   std::string hardware = "sim";
+  int max_queued_tasks = 1000;           ///< past it, submit() is kResourceExhausted (429)
+  double event_retention_s = 7 * 86400;  ///< events of finished tasks older than this go
+  int max_events = 1000000;
+  double key_retention_s = 86400;        ///< idempotency keys older than this are forgotten
+  double prune_period_s = 600;
 };
 
 class TaskService final : public api::Service {
@@ -61,7 +67,7 @@ class TaskService final : public api::Service {
   Expected<std::vector<api::TaskRecord>> tasks(std::optional<engine::TaskState> state,
                                                int limit) override;
   Expected<api::TaskRecord> cancel(const std::string& id) override;
-  Expected<api::TaskRecord> requeue(const std::string& id) override;
+  Expected<api::SubmitResult> requeue(const std::string& id) override;
   Expected<std::vector<engine::InventoryEntry>> tags() override;
   Expected<api::CellStatus> cell() override;
   Expected<api::CellStatus> emergencyStop(const std::string& reason) override;
@@ -70,7 +76,9 @@ class TaskService final : public api::Service {
   Expected<std::vector<api::SwapView>> swaps() override;
   Expected<api::PluginStatus> reloadPlugin(const std::string& slot, const std::string& path) override;
   Expected<std::int64_t> lastEventId() override;
-  Expected<std::vector<api::EventRecord>> eventsAfter(std::int64_t after_id) override;
+  Expected<std::vector<api::EventRecord>> eventsAfter(std::int64_t after_id,
+                                                    int limit = 1000) override;
+  Expected<std::int64_t> firstEventId() override;
   std::unique_ptr<api::Subscription> subscribe(
       std::function<void(const api::EventRecord&)> on_event) override;
   bool live() override;
@@ -80,14 +88,19 @@ class TaskService final : public api::Service {
   /// Blocks until no task is queued or running (tests and drains), or the timeout passes.
   bool waitIdle(double timeout_s);
 
-  /// Appends an event to the journal and delivers it to subscribers.
+  /// Appends an event to the journal and delivers it to subscribers, in id order.
   void publish(const std::string& type, const std::string& task_id, const std::string& data_json);
+
+  /// Prunes the journal by the retention options now (the worker also does every period).
+  void prune();
 
  private:
   class Observer;
   class SubscriptionImpl;
   void workerLoop();
   void runTask(api::TaskRecord task);
+  engine::TaskReport runGuarded(const api::TaskRecord& task, engine::TaskObserver& observer);
+  Expected<api::SubmitResult> insert(api::TaskRecord t);
   api::CellMode modeLocked() const;
   void signalWork();
 
@@ -112,6 +125,8 @@ class TaskService final : public api::Service {
   std::vector<engine::InventoryEntry> last_inventory_;
   bool have_inventory_ = false;
 
+  std::mutex publish_mutex_;  ///< journal append and delivery, so streams see ids in order
+  std::chrono::steady_clock::time_point last_prune_{};
   std::mutex subscribers_mutex_;
   std::map<int, std::function<void(const api::EventRecord&)>> subscribers_;
   int next_subscriber_ = 0;

@@ -1,5 +1,7 @@
 #include "api/router.hpp"
 
+#include "api/test/memory_service.hpp"
+
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -8,70 +10,12 @@ namespace rfgrasp::api {
 namespace {
 
 using nlohmann::json;
-
-// A service that keeps tasks in memory: enough to check routing, codes and auth.
-class MemoryService final : public Service {
- public:
-  Expected<SubmitResult> submit(const engine::TaskSpec& spec,
-                                const std::optional<std::string>& key,
-                                const std::string& fp) override {
-    for (const auto& t : tasks_) {
-      if (key && t.idempotency_key == key) {
-        if (t.request_fingerprint != fp) return fail(ErrorCode::kFailedPrecondition, "key reused");
-        return SubmitResult{t, false};
-      }
-    }
-    TaskRecord t;
-    t.id = "t-" + std::to_string(tasks_.size() + 1);
-    t.spec = spec;
-    t.idempotency_key = key;
-    t.request_fingerprint = fp;
-    tasks_.push_back(t);
-    return SubmitResult{t, true};
-  }
-  Expected<TaskRecord> task(const std::string& id) override {
-    for (const auto& t : tasks_)
-      if (t.id == id) return t;
-    return fail(ErrorCode::kNotFound, "no task '" + id + "'");
-  }
-  Expected<std::vector<TaskRecord>> tasks(std::optional<engine::TaskState>, int) override {
-    return tasks_;
-  }
-  Expected<TaskRecord> cancel(const std::string& id) override {
-    auto t = task(id);
-    if (!t) return t;
-    return fail(ErrorCode::kFailedPrecondition, "task " + id + " already succeeded");
-  }
-  Expected<TaskRecord> requeue(const std::string& id) override { return task(id); }
-  Expected<std::vector<engine::InventoryEntry>> tags() override { return std::vector<engine::InventoryEntry>{}; }
-  Expected<CellStatus> cell() override { return CellStatus{}; }
-  Expected<CellStatus> emergencyStop(const std::string& reason) override {
-    last_estop = reason;
-    return CellStatus{};
-  }
-  Expected<CellStatus> reset() override { return CellStatus{}; }
-  Expected<std::vector<PluginStatus>> plugins() override { return std::vector<PluginStatus>{}; }
-  Expected<std::vector<SwapView>> swaps() override { return std::vector<SwapView>{}; }
-  Expected<PluginStatus> reloadPlugin(const std::string& slot, const std::string&) override {
-    return PluginStatus{slot, "x", "1.0.0", "", "", true};
-  }
-  Expected<std::int64_t> lastEventId() override { return 0; }
-  Expected<std::vector<EventRecord>> eventsAfter(std::int64_t) override {
-    return std::vector<EventRecord>{};
-  }
-  std::unique_ptr<Subscription> subscribe(std::function<void(const EventRecord&)>) override {
-    return nullptr;
-  }
-  bool live() override { return true; }
-  Expected<void> ready() override { return {}; }
-  std::string metrics() override { return "rfgrasp_up 1\n"; }
-  std::vector<TaskRecord> tasks_;
-  std::string last_estop;
-};
+using testing::MemoryService;
 
 HttpRequest req(const std::string& method, const std::string& target, const std::string& body = "",
                 const std::string& token = "") {
-  HttpRequest r{method, target, {}, body};
+  HttpRequest r{method, target, {{"host", "127.0.0.1:8080"}}, body};
+  if (!body.empty()) r.headers["content-type"] = "application/json";
   if (!token.empty()) r.headers["authorization"] = "Bearer " + token;
   return r;
 }
@@ -146,6 +90,108 @@ tokens:
   EXPECT_EQ(router.handle(req("POST", "/v1/plugins/planner/reload", "", "operator-token-1")).status, 403);
   EXPECT_EQ(router.handle(req("POST", "/v1/plugins/planner/reload", "", "admin-token-1")).status, 200);
   EXPECT_EQ(router.handle(req("GET", "/healthz")).status, 200);  // probes need no token
+}
+
+TEST_F(RouterTest, BytesThatAreNotTextAreRefusedNeverThrownOn) {
+  for (const std::string target :
+       {std::string("/\xff"), std::string("/v1/tasks/\x80\xff"), std::string("/v1/tasks?state=%FF"),
+        std::string("/v1/tasks?state=\xc3"), std::string("/v1/tasks?limit=%FF"),
+        std::string("/v1/plugins/\xff/reload"), std::string("/v1/tasks/t-1\x00/cancel", 21)}) {
+    for (const char* method : {"GET", "POST", "\xff"}) {
+      auto r = open_.handle(req(method, target));
+      EXPECT_GE(r.status, 400) << target;
+      EXPECT_LT(r.status, 500) << target;
+      EXPECT_TRUE(json::accept(r.body)) << r.body;
+    }
+  }
+  auto keyed = req("POST", "/v1/tasks", R"({"kind": "inventory"})");
+  keyed.headers["idempotency-key"] = "order-\xff";
+  EXPECT_EQ(open_.handle(keyed).status, 400);
+  keyed.headers["idempotency-key"] = "";
+  EXPECT_EQ(open_.handle(keyed).status, 400);
+  EXPECT_TRUE(svc_.tasks_.empty());  // nothing refused was stored
+}
+
+TEST_F(RouterTest, NumbersOutOfRangeAre422NamingTheFieldAndTheRange) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {R"({"kind": "inventory", "priority": 2147483648})",
+       "priority: expected an integer in [-1000, 1000] (higher runs first)"},
+      {R"({"kind": "inventory", "priority": -9223372036854775809})",
+       "priority: expected an integer in [-1000, 1000] (higher runs first)"},
+      {R"({"kind": "inventory", "priority": 18446744073709551615})",
+       "priority: expected an integer in [-1000, 1000] (higher runs first)"},
+      {R"({"kind": "inventory", "priority": 1.5})",
+       "priority: expected an integer in [-1000, 1000] (higher runs first)"},
+      {R"({"kind": "inventory", "max_grasp_attempts": 4294967297})",
+       "max_grasp_attempts: expected an integer in [1, 100]"},
+      {R"({"kind": "inventory", "max_grasp_attempts": 0})",
+       "max_grasp_attempts: expected an integer in [1, 100]"},
+      {R"({"kind": "inventory", "max_exploration_m": 1e300})",
+       "max_exploration_m: expected (0, 100] m, got 1e+300"},
+  };
+  for (const auto& [body, message] : cases) {
+    auto r = open_.handle(req("POST", "/v1/tasks", body));
+    EXPECT_EQ(r.status, 422) << body;
+    EXPECT_EQ(json::parse(r.body)["detail"], message) << body;
+  }
+  EXPECT_EQ(open_.handle(req("POST", "/v1/tasks", R"({"kind": "inventory", "priority": -1000})"))
+                .status,
+            201);
+  auto epc = open_.handle(
+      req("POST", "/v1/tasks", R"({"kind": "retrieve", "epc": ")" + std::string(100000, 'A') + "\"}"));
+  EXPECT_EQ(epc.status, 422);  // a long value is refused without being matched or echoed whole
+  EXPECT_LT(epc.body.size(), 400u);
+}
+
+TEST_F(RouterTest, EstopStopsTheCellWhateverItsBody) {
+  for (const char* body : {"not json", "[1, 2]", "\xff\xfe", "{\"reason\": 5}", ""}) {
+    svc_.last_estop.clear();
+    auto r = open_.handle(req("POST", "/v1/cell/estop", body));
+    EXPECT_EQ(r.status, 200) << body;
+    EXPECT_EQ(svc_.last_estop, "e-stop requested over the API") << body;
+  }
+  auto typed = req("POST", "/v1/cell/estop", "stop!");
+  typed.headers["content-type"] = "text/plain";
+  EXPECT_EQ(open_.handle(typed).status, 200);
+}
+
+// A service whose every call throws, as a bug in a handler would.
+class ThrowingService final : public Service {
+ public:
+  [[noreturn]] static void boom() { throw std::runtime_error("bug"); }
+  Expected<SubmitResult> submit(const engine::TaskSpec&, const std::optional<std::string>&,
+                                const std::string&) override { boom(); }
+  Expected<TaskRecord> task(const std::string&) override { boom(); }
+  Expected<std::vector<TaskRecord>> tasks(std::optional<engine::TaskState>, int) override { boom(); }
+  Expected<TaskRecord> cancel(const std::string&) override { boom(); }
+  Expected<SubmitResult> requeue(const std::string&) override { boom(); }
+  Expected<std::vector<engine::InventoryEntry>> tags() override { boom(); }
+  Expected<CellStatus> cell() override { boom(); }
+  Expected<CellStatus> emergencyStop(const std::string&) override { boom(); }
+  Expected<CellStatus> reset() override { boom(); }
+  Expected<std::vector<PluginStatus>> plugins() override { boom(); }
+  Expected<std::vector<SwapView>> swaps() override { boom(); }
+  Expected<PluginStatus> reloadPlugin(const std::string&, const std::string&) override { boom(); }
+  Expected<std::int64_t> lastEventId() override { boom(); }
+  Expected<std::vector<EventRecord>> eventsAfter(std::int64_t, int) override { boom(); }
+  Expected<std::int64_t> firstEventId() override { boom(); }
+  std::unique_ptr<Subscription> subscribe(std::function<void(const EventRecord&)>) override {
+    boom();
+  }
+  bool live() override { boom(); }
+  Expected<void> ready() override { boom(); }
+  std::string metrics() override { boom(); }
+};
+
+TEST(RouterFailureTest, AHandlerThatThrowsIsAnswered500) {
+  ThrowingService svc;
+  Router router(svc, Authorizer::open(), "");
+  for (const char* target : {"/healthz", "/v1/tasks", "/v1/cell", "/v1/tags"}) {
+    HttpRequest r{"GET", target, {{"host", "localhost"}}, ""};
+    auto resp = router.handle(r);
+    EXPECT_EQ(resp.status, 500) << target;
+    EXPECT_EQ(resp.content_type, "application/problem+json");
+  }
 }
 
 TEST(SplitTargetTest, DecodesQuery) {

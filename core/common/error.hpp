@@ -24,6 +24,8 @@ enum class ErrorCode {
   kUnavailable,        ///< a device or resource did not answer (retrying may help)
   kIo,                 ///< reading or writing failed at the OS level
   kInternal,           ///< an unexpected failure inside a dependency
+  kResourceExhausted,  ///< a configured limit is reached (queue full); retry later
+  kRejected,           ///< a request refused by policy before anything was touched
 };
 
 constexpr std::string_view toString(ErrorCode code) {
@@ -36,6 +38,8 @@ constexpr std::string_view toString(ErrorCode code) {
     case ErrorCode::kUnavailable: return "unavailable";
     case ErrorCode::kIo: return "io_error";
     case ErrorCode::kInternal: return "internal";
+    case ErrorCode::kResourceExhausted: return "resource_exhausted";
+    case ErrorCode::kRejected: return "rejected";
   }
   return "unknown";
 }

@@ -201,6 +201,41 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
       api.report("listen", fmt::format("expected HOST:PORT, got '{}'", cfg.api.listen));
     }
     cfg.api.unix_socket = api.string("unix_socket", cfg.api.unix_socket);
+    cfg.api.browser_guard = api.boolean("browser_guard", cfg.api.browser_guard);
+    for (const auto& [path, node] : api.sequence("allowed_hosts")) {
+      if (!node.IsScalar() || node.Scalar().empty()) {
+        api.report("allowed_hosts", fmt::format("{}: expected a host name", path));
+        continue;
+      }
+      cfg.api.allowed_hosts.push_back(node.Scalar());
+    }
+    {
+      MapReader lim = api.child("limits");
+      ApiLimits& l = cfg.api.limits;
+      l.max_connections = lim.integer("max_connections", l.max_connections, inRange(4, 100000));
+      l.max_event_subscribers =
+          lim.integer("max_event_subscribers", l.max_event_subscribers, inRange(1, 10000));
+      l.header_timeout_s = lim.number("header_timeout_s", l.header_timeout_s, inRange(0.05, 3600.0));
+      l.body_timeout_s = lim.number("body_timeout_s", l.body_timeout_s, inRange(0.05, 3600.0));
+      l.idle_timeout_s = lim.number("idle_timeout_s", l.idle_timeout_s, inRange(0.05, 86400.0));
+      l.max_header_bytes =
+          lim.integer("max_header_bytes", l.max_header_bytes, inRange(1024, 1 << 20));
+      l.max_body_bytes = lim.integer("max_body_bytes", l.max_body_bytes, inRange(1024, 1 << 28));
+      l.subscriber_queue_events =
+          lim.integer("subscriber_queue_events", l.subscriber_queue_events, inRange(16, 1000000));
+      l.max_queued_tasks = lim.integer("max_queued_tasks", l.max_queued_tasks, inRange(1, 1000000));
+      lim.finish();
+    }
+    {
+      MapReader ret = api.child("retention");
+      RetentionConfig& r = cfg.api.retention;
+      r.events_s = ret.number("events_s", r.events_s, inRange(60.0, 3.2e8));
+      r.idempotency_keys_s =
+          ret.number("idempotency_keys_s", r.idempotency_keys_s, inRange(60.0, 3.2e8));
+      r.max_events = ret.integer("max_events", r.max_events, inRange(1000, 1000000000));
+      r.prune_period_s = ret.number("prune_period_s", r.prune_period_s, inRange(1.0, 86400.0));
+      ret.finish();
+    }
     api.finish();
   }
   {

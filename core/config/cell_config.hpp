@@ -87,9 +87,38 @@ struct PluginsConfig {
   PluginSlotConfig grasp_policy{"grasp_rf_dqn", "{}"};
 };
 
+/// What one client may hold of the daemon. Past a limit a request is refused with a status that
+/// says which (503, 431, 429, 408), never queued without bound.
+struct ApiLimits {
+  int max_connections = 256;        ///< open connections (TCP and Unix); past it: 503 and close
+  int max_event_subscribers = 64;   ///< open GET /v1/events streams; past it: 503
+  double header_timeout_s = 10.0;   ///< from a request's first byte to its last header byte
+  double body_timeout_s = 30.0;     ///< to read a request's body
+  double idle_timeout_s = 60.0;     ///< a kept-alive connection with no request is closed
+  int max_header_bytes = 16384;     ///< the request line and headers together; past it: 431
+  int max_body_bytes = 1 << 20;     ///< past it: 413
+  int subscriber_queue_events = 4096;  ///< a stream this far behind is closed (resume by id)
+  int max_queued_tasks = 1000;      ///< queued tasks; past it POST /v1/tasks answers 429
+};
+
+/// How long the journal keeps what is no longer live.
+struct RetentionConfig {
+  double events_s = 7 * 86400.0;         ///< events of finished tasks and of the cell
+  double idempotency_keys_s = 86400.0;   ///< a key can be reused for a new task after this
+  int max_events = 1000000;              ///< the oldest events beyond this many are pruned
+  double prune_period_s = 600.0;         ///< how often the daemon prunes
+};
+
 struct ApiConfig {
   std::string listen = "127.0.0.1:8080";
   std::string unix_socket;  ///< empty = none
+  /// Host / Origin / Content-Type checks against browsers (CSRF, DNS rebinding). Always on
+  /// when the API runs open (no --auth); with --auth this switch keeps them.
+  bool browser_guard = true;
+  /// Host names accepted besides the listen address, localhost and loopback addresses.
+  std::vector<std::string> allowed_hosts;
+  ApiLimits limits;
+  RetentionConfig retention;
 };
 
 /// The daemon's DDS publishing (api/dds; topics, types and QoS in the README's DDS section).

@@ -40,10 +40,13 @@ Expected<void> validate(const TaskSpec& spec) {
       if (spec.epc_hex.empty()) {
         return fail(ErrorCode::kInvalidArgument, "epc: a retrieve task needs the tag's EPC");
       }
-      if (!std::regex_match(spec.epc_hex, kHex)) {
+      // The length first: a value of any size is refused without running the matcher over it
+      // (std::regex recurses per character) or echoing all of it.
+      if (spec.epc_hex.size() != 24 || !std::regex_match(spec.epc_hex, kHex)) {
         return fail(ErrorCode::kInvalidArgument,
                     fmt::format("epc: expected 24 hexadecimal digits (a 96-bit EPC), got '{}'",
-                                spec.epc_hex));
+                                spec.epc_hex.size() > 40 ? spec.epc_hex.substr(0, 40) + "..."
+                                                         : spec.epc_hex));
       }
       if (!spec.bin.empty() && spec.place_p_W) {
         return fail(ErrorCode::kInvalidArgument, "bin, place_position: give one of them, not both");
@@ -64,9 +67,15 @@ Expected<void> validate(const TaskSpec& spec) {
       }
       break;
   }
-  if (spec.max_grasp_attempts < 1 || spec.max_grasp_attempts > 100) {
+  if (spec.priority < kMinPriority || spec.priority > kMaxPriority) {
     return fail(ErrorCode::kInvalidArgument,
-                fmt::format("max_grasp_attempts: expected 1..100, got {}", spec.max_grasp_attempts));
+                fmt::format("priority: expected an integer in [{}, {}], got {}", kMinPriority,
+                            kMaxPriority, spec.priority));
+  }
+  if (spec.max_grasp_attempts < kMinGraspAttempts || spec.max_grasp_attempts > kMaxGraspAttempts) {
+    return fail(ErrorCode::kInvalidArgument,
+                fmt::format("max_grasp_attempts: expected an integer in [{}, {}], got {}",
+                            kMinGraspAttempts, kMaxGraspAttempts, spec.max_grasp_attempts));
   }
   if (!(spec.max_exploration_m > 0.0 && spec.max_exploration_m <= 100.0)) {
     return fail(ErrorCode::kInvalidArgument,

@@ -36,14 +36,20 @@ std::optional<Phase> phaseFromString(const std::string& s);
          s == TaskState::kInterrupted;
 }
 
+/// The ranges validate() accepts (and the API states in its 422 answers).
+inline constexpr int kMinPriority = -1000;
+inline constexpr int kMaxPriority = 1000;
+inline constexpr int kMinGraspAttempts = 1;
+inline constexpr int kMaxGraspAttempts = 100;
+
 struct TaskSpec {
   TaskKind kind = TaskKind::kRetrieve;
   std::string epc_hex;     ///< retrieve: the tag
   std::string class_name;  ///< sort: the class (from the EPC catalog)
   std::string bin;         ///< retrieve / sort: the place bin's name (empty: the cell's default)
   std::optional<geometry::Vec3> place_p_W;  ///< retrieve: a place position instead of a bin
-  int priority = 0;        ///< higher runs first; FIFO within a priority
-  /// Limits (the paper's defaults).
+  int priority = 0;        ///< higher runs first; FIFO within a priority (kMinPriority..kMaxPriority)
+  /// Limits (the paper's defaults; kMinGraspAttempts..kMaxGraspAttempts, (0, 100] m).
   int max_grasp_attempts = 10;
   double max_exploration_m = 5.0;
 };

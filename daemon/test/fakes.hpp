@@ -3,6 +3,7 @@
 
 #include <condition_variable>
 #include <mutex>
+#include <stdexcept>
 
 #include "daemon/task_service.hpp"
 
@@ -24,6 +25,10 @@ class ScriptedRunner final : public engine::TaskRunner {
     }
     if (released_ > 0) --released_;
     runs_.push_back(spec);
+    if (throw_next) {
+      throw_next = false;
+      throw std::runtime_error("scripted engine failure");
+    }
     engine::TaskReport r = next;
     if (cancel.load()) {
       r.state = engine::TaskState::kCanceled;
@@ -50,6 +55,8 @@ class ScriptedRunner final : public engine::TaskRunner {
     std::lock_guard lock(mutex_);
     return runs_;
   }
+  /// The next run throws (as a bug in the engine or a plugin would) instead of reporting.
+  bool throw_next = false;
   engine::TaskReport next = [] {
     engine::TaskReport r;
     r.state = engine::TaskState::kSucceeded;

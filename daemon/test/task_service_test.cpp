@@ -4,56 +4,14 @@
 
 #include <filesystem>
 
-#include "daemon/test/fakes.hpp"
+#include "daemon/test/task_service_fixture.hpp"
 
 namespace rfgrasp::daemon {
 namespace {
 
 using engine::TaskState;
-
-engine::TaskSpec retrieve(const std::string& epc_suffix, int priority = 0) {
-  engine::TaskSpec s;
-  s.epc_hex = "3034257BF7194E400000000" + epc_suffix;
-  s.priority = priority;
-  return s;
-}
-
-class TaskServiceTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("rfgrasp-svc-" + std::string(::testing::UnitTest::GetInstance()
-                                             ->current_test_info()->name()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-    open();
-  }
-  void TearDown() override {
-    service_.reset();
-    journal_.reset();
-    std::filesystem::remove_all(dir_);
-  }
-  void open() {
-    journal_ = std::move(*Journal::open((dir_ / "journal.db").string()));
-    service_ = std::make_unique<TaskService>(*journal_, runner_, cell_, plugins_,
-                                             TaskServiceOptions{"test-cell", "sim"});
-    ASSERT_TRUE(service_->start());
-  }
-  api::TaskRecord waitFinal(const std::string& id) {
-    for (int i = 0; i < 500; ++i) {
-      auto t = service_->task(id);
-      if (t && engine::isFinal(t->state)) return *t;
-      service_->waitIdle(0.02);
-    }
-    return *service_->task(id);
-  }
-  std::filesystem::path dir_;
-  testing::ScriptedRunner runner_;
-  testing::FakeCell cell_;
-  testing::FakePlugins plugins_;
-  std::unique_ptr<Journal> journal_;
-  std::unique_ptr<TaskService> service_;
-};
+using testing::retrieve;
+using testing::TaskServiceTest;
 
 TEST_F(TaskServiceTest, RunsATaskToSuccessAndJournalsIt) {
   runner_.setHold(false);
@@ -147,9 +105,11 @@ TEST_F(TaskServiceTest, ShutdownInterruptsTheRunningTaskAndRestartRequeues) {
   EXPECT_EQ(back->state, TaskState::kInterrupted);
   auto again = service_->requeue(r->task.id);
   ASSERT_TRUE(again) << again.error().message;
-  EXPECT_NE(again->id, r->task.id);
-  EXPECT_EQ(waitFinal(again->id).state, TaskState::kSucceeded);
-  auto bad = service_->requeue(again->id);
+  EXPECT_NE(again->task.id, r->task.id);
+  EXPECT_TRUE(again->created);
+  EXPECT_EQ(again->task.requeued_from, r->task.id);
+  EXPECT_EQ(waitFinal(again->task.id).state, TaskState::kSucceeded);
+  auto bad = service_->requeue(again->task.id);
   ASSERT_FALSE(bad);
   EXPECT_NE(bad.error().message.find("only interrupted, failed or canceled"), std::string::npos);
 }

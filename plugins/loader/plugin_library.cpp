@@ -64,6 +64,9 @@ Expected<std::shared_ptr<PluginLibrary>> PluginLibrary::open(const std::string& 
     return fail(ErrorCode::kInvalidArgument,
                 fmt::format("'{}' is not a loadable plugin: {}", path, why ? why : "unknown"));
   }
+  // The mapping keeps the code; the copy's name is needed no longer. Unlinked now, it leaves
+  // nothing behind however the process ends.
+  fs::remove(*copy, ec);
   ::dlerror();
   auto entry = reinterpret_cast<RfgraspPluginEntry>(
       ::dlsym(lib->handle_, RFGRASP_PLUGIN_ENTRY_SYMBOL));

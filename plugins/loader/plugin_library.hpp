@@ -1,8 +1,9 @@
 #pragma once
 // Loading plugin shared objects: copy to a private unique path, dlopen(RTLD_NOW | RTLD_LOCAL),
 // check the descriptor (ABI version and kind, with both versions in the message), and create
-// instances that keep their library loaded. When the last instance and the last reference to
-// the library are gone, the library is dlclosed and its copy deleted.
+// instances that keep their library loaded. The copy is unlinked as soon as it is mapped (so a
+// killed process leaves none behind); when the last instance and the last reference to the
+// library are gone, the library is dlclosed.
 //
 // Copying first means a plugin file can be replaced on disk (a new build, a hot reload) while
 // the old one is still running, and dlopen never returns a cached handle of an older file with

@@ -44,7 +44,8 @@ Daemon::Daemon(fs::path dir, int port, CellOptions options)
       << "/plugins/grasp_rf_dqn/weights\n"
       << "  planner: {name: " << options_.planner << ", params: " << options_.planner_params
       << "}\n  grasp_policy: {name: " << options_.grasp_policy << "}\n"
-      << "api: {listen: 127.0.0.1:" << port_ << "}\n"
+      << "api: {listen: \"" << options_.listen_host << ":" << port_ << "\""
+      << (options_.api_extra.empty() ? "" : ", " + options_.api_extra) << "}\n"
       << "sim: {scenario: " << src << "/configs/scenarios/" << options_.scenario
       << ", seed: " << options_.seed << "}\n";
 }
@@ -76,6 +77,7 @@ bool Daemon::start() {
     if (r && r->status == 200) return true;
     int status = 0;
     if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+      exit_status_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
       pid_ = -1;
       return false;
     }

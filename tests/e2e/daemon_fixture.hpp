@@ -35,6 +35,9 @@ struct CellOptions {
   std::string grasp_policy = "grasp_rf_dqn";
   std::string catalog;    ///< rf.catalog: a class catalog file; empty for none
   std::string auth_file;  ///< --auth; empty: the API is open
+  /// More keys of the config's api map, as YAML flow text (e.g. "limits: {max_connections: 8}").
+  std::string api_extra;
+  std::string listen_host = "127.0.0.1";
 };
 
 /// A free TCP port on 127.0.0.1 (the kernel's pick).
@@ -54,6 +57,9 @@ class Daemon {
   bool start();
   /// Sends a signal and waits for the exit status.
   int stop(int sig);
+  /// The exit status of a daemon that ended by itself during start() (-1: it did not).
+  [[nodiscard]] int exitStatus() const { return exit_status_; }
+  [[nodiscard]] pid_t pid() const { return pid_; }
 
   [[nodiscard]] client::Endpoint endpoint() const;
   /// The bearer token sent with every request (empty: none).
@@ -76,6 +82,7 @@ class Daemon {
   CellOptions options_;
   std::string token_;
   pid_t pid_ = -1;
+  int exit_status_ = -1;
 };
 
 /// The daemon's event stream from its start (id 0), read on a thread of its own until a

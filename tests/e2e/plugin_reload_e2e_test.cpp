@@ -26,6 +26,10 @@ class PluginReloadE2eTest : public DaemonE2eTest {
   void prepare() override {
     fs::create_directories(pluginDir());
     fs::copy_file(kBuiltPlugins / "libtest_planner_v1.so", pluginDir() / "libtest_planner.so");
+    // Builds to reload by API: only files in the plugin folder are loaded.
+    for (const char* f : {"libtest_planner_v1.so", "libtest_planner_bad_selftest.so"}) {
+      fs::copy_file(kBuiltPlugins / f, pluginDir() / f);
+    }
     fs::create_symlink(kBuiltPlugins / "libgrasp_rf_dqn.so", pluginDir() / "libgrasp_rf_dqn.so");
   }
   CellOptions cellOptions() const override {
@@ -113,7 +117,7 @@ TEST_F(PluginReloadE2eTest, NewBuildDroppedIntoThePluginFolderSwapsWhileAQueueRu
   }
   // And an API reload back to v1 is recorded too.
   auto back = daemon_->post("/v1/plugins/planner/reload",
-                            json{{"path", (kBuiltPlugins / "libtest_planner_v1.so").string()}}.dump());
+                            json{{"path", "libtest_planner_v1.so"}}.dump());
   ASSERT_TRUE(back);
   ASSERT_EQ(back->status, 200) << back->body;
   EXPECT_EQ(json::parse(back->body)["version"], "1.0.0");
@@ -127,7 +131,7 @@ TEST_F(PluginReloadE2eTest, BuildFailingItsSelfTestIsRefusedAndTheOldOneServes) 
   const json before = plugins();
   auto r = daemon_->post(
       "/v1/plugins/planner/reload",
-      json{{"path", (kBuiltPlugins / "libtest_planner_bad_selftest.so").string()}}.dump());
+      json{{"path", (pluginDir() / "libtest_planner_bad_selftest.so").string()}}.dump());
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 422) << r->body;
   EXPECT_EQ(r->headers["content-type"], "application/problem+json");
