@@ -275,8 +275,11 @@ json toJson(const CellStatus& c) {
 }
 
 json toJson(const PluginStatus& p) {
-  return json{{"slot", p.slot},         {"loaded", p.loaded}, {"name", p.name},
-              {"version", p.version},   {"build_id", p.build_id}, {"path", p.path}};
+  json j{{"slot", p.slot},       {"loaded", p.loaded},     {"name", p.name},
+         {"version", p.version}, {"build_id", p.build_id}, {"path", p.path},
+         {"healthy", p.problem.empty()}};
+  if (!p.problem.empty()) j["problem"] = p.problem;
+  return j;
 }
 
 json toJson(const SwapView& s) {

@@ -52,6 +52,7 @@ struct PluginStatus {
   std::string slot;
   std::string name, version, build_id, path;
   bool loaded = false;
+  std::string problem;  ///< why the slot is unhealthy (a call ran past its budget); empty: healthy
 };
 
 struct SwapView {

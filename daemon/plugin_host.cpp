@@ -9,6 +9,7 @@
 #include <chrono>
 #include <filesystem>
 #include <set>
+#include <tuple>
 
 namespace rfgrasp::daemon {
 
@@ -22,6 +23,7 @@ PluginHostOptions pluginHostOptions(const config::CellConfig& cfg, const std::st
   po.grasp_data_dir = cfg.plugins.data_dir;
   po.copy_dir = copy_dir;
   po.seed = cfg.sim_seed;
+  po.call_budget_s = cfg.plugins.call_budget_s;
   return po;
 }
 
@@ -31,7 +33,23 @@ PluginHost::PluginHost(std::shared_ptr<const robot::RobotModel> robot, PluginHos
       options_(std::move(options)),
       on_swap_(std::move(on_swap)),
       planner_("planner", RFGRASP_PLUGIN_PLANNER, options_.copy_dir),
-      grasp_("grasp_policy", RFGRASP_PLUGIN_GRASP_POLICY, options_.copy_dir) {}
+      grasp_("grasp_policy", RFGRASP_PLUGIN_GRASP_POLICY, options_.copy_dir),
+      planner_health_(std::make_shared<plugin::SlotHealth>("planner")),
+      grasp_health_(std::make_shared<plugin::SlotHealth>("grasp_policy")) {}
+
+std::shared_ptr<plugin::Planner> PluginHost::planner() const {
+  auto p = planner_.acquire();
+  if (!p) return nullptr;
+  return std::make_shared<plugin::GuardedPlanner>(std::move(p), options_.call_budget_s,
+                                                  planner_health_);
+}
+
+std::shared_ptr<plugin::GraspPolicy> PluginHost::graspPolicy() const {
+  auto g = grasp_.acquire();
+  if (!g) return nullptr;
+  return std::make_shared<plugin::GuardedGraspPolicy>(std::move(g), options_.call_budget_s,
+                                                      grasp_health_);
+}
 
 PluginHost::~PluginHost() { stopWatching(); }
 
@@ -114,6 +132,7 @@ Expected<api::PluginStatus> PluginHost::reload(const std::string& slot, const st
     });
     record(planner_);
     if (!r) return std::unexpected(r.error());
+    planner_health_->clear();  // a fresh instance: what hung is no longer called
     return toStatus(*r);
   }
   if (slot == "grasp_policy") {
@@ -123,6 +142,7 @@ Expected<api::PluginStatus> PluginHost::reload(const std::string& slot, const st
     });
     record(grasp_);
     if (!r) return std::unexpected(r.error());
+    grasp_health_->clear();
     return toStatus(*r);
   }
   return fail(ErrorCode::kNotFound,
@@ -131,10 +151,12 @@ Expected<api::PluginStatus> PluginHost::reload(const std::string& slot, const st
 
 std::vector<api::PluginStatus> PluginHost::status() {
   std::vector<api::PluginStatus> out;
-  for (const auto& [slot, info] : {std::pair{std::string("planner"), planner_.current()},
-                                   std::pair{std::string("grasp_policy"), grasp_.current()}}) {
+  for (const auto& [slot, info, health] :
+       {std::tuple{std::string("planner"), planner_.current(), planner_health_.get()},
+        std::tuple{std::string("grasp_policy"), grasp_.current(), grasp_health_.get()}}) {
     api::PluginStatus s;
     s.slot = slot;
+    s.problem = health->problem().value_or("");
     s.loaded = info.has_value();
     if (info) {
       s.name = info->name;
@@ -150,7 +172,8 @@ std::vector<api::PluginStatus> PluginHost::status() {
 }
 
 bool PluginHost::ready() const {
-  return planner_.current().has_value() && grasp_.current().has_value();
+  return planner_.current().has_value() && grasp_.current().has_value() &&
+         !planner_health_->problem() && !grasp_health_->problem();
 }
 
 Expected<void> PluginHost::startWatching(

@@ -15,6 +15,7 @@
 
 #include "core/config/cell_config.hpp"
 #include "daemon/task_service.hpp"
+#include "plugins/loader/guarded_plugin.hpp"
 #include "plugins/loader/plugin_slot.hpp"
 
 namespace rfgrasp::daemon {
@@ -26,6 +27,7 @@ struct PluginHostOptions {
   std::string grasp_data_dir;  ///< where grasp policies find their weights
   std::string copy_dir;        ///< private copies of loaded plugins
   double step_duration_s = 0.5;
+  double call_budget_s = 30.0;  ///< per plan() / decide() call (plugin::GuardedPlanner)
   std::uint64_t seed = 1;
 };
 
@@ -48,8 +50,9 @@ class PluginHost final : public PluginControl {
   Expected<api::PluginStatus> reload(const std::string& slot, const std::string& path) override;
   [[nodiscard]] bool ready() const override;
 
-  std::shared_ptr<plugin::Planner> planner() const { return planner_.acquire(); }
-  std::shared_ptr<plugin::GraspPolicy> graspPolicy() const { return grasp_.acquire(); }
+  /// The slots' current instances behind the call guard (null while a slot is empty).
+  std::shared_ptr<plugin::Planner> planner() const;
+  std::shared_ptr<plugin::GraspPolicy> graspPolicy() const;
   [[nodiscard]] std::string fileFor(const std::string& slot) const;
   /// A reload's file: a name in the plugin folder, or a path that lies in it once symlinks are
   /// followed; anything else is kRejected before the file is touched.
@@ -61,6 +64,7 @@ class PluginHost final : public PluginControl {
   std::function<void(const plugin::SwapRecord&)> on_swap_;
   plugin::PlannerSlot planner_;
   plugin::GraspPolicySlot grasp_;
+  std::shared_ptr<plugin::SlotHealth> planner_health_, grasp_health_;
   std::thread watcher_;
   std::atomic<bool> watching_{false};
   int inotify_fd_ = -1;

@@ -380,7 +380,8 @@ Expected<void> TaskService::ready() {
   if (stopping_) return fail(ErrorCode::kUnavailable, "the daemon is shutting down");
   if (!started_) return fail(ErrorCode::kUnavailable, "the task service has not started");
   if (!plugins_.ready()) {
-    return fail(ErrorCode::kUnavailable, "a plugin slot is empty; see GET /v1/plugins");
+    return fail(ErrorCode::kUnavailable,
+                "a plugin slot is empty or unhealthy; see GET /v1/plugins");
   }
   return {};
 }

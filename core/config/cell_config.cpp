@@ -184,6 +184,8 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
     MapReader pl = root.child("plugins");
     cfg.plugins.dir = resolvePath(base_dir, pl.string("dir", ""));
     cfg.plugins.data_dir = resolvePath(base_dir, pl.string("data_dir", ""));
+    cfg.plugins.call_budget_s =
+        pl.number("call_budget_s", cfg.plugins.call_budget_s, inRange(0.05, 3600.0));
     for (auto [key, slot] : {std::pair{"planner", &cfg.plugins.planner},
                              std::pair{"grasp_policy", &cfg.plugins.grasp_policy}}) {
       MapReader s = pl.child(key);

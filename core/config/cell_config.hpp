@@ -85,6 +85,9 @@ struct PluginsConfig {
   std::string data_dir;  ///< where grasp policies find their weights (resolved likewise)
   PluginSlotConfig planner{"planner_rf_gbsp", "{}"};
   PluginSlotConfig grasp_policy{"grasp_rf_dqn", "{}"};
+  /// The longest one plan() or decide() call may take; past it the call fails, the task with
+  /// it, and the slot is unhealthy until a reload.
+  double call_budget_s = 30.0;
 };
 
 /// What one client may hold of the daemon. Past a limit a request is refused with a status that

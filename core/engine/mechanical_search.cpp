@@ -680,6 +680,10 @@ struct MechanicalSearch::Run {
           out.halt = Halt{TaskState::kCanceled, "canceled by request", false};
           return out;
         }
+        if (plan.outcome == plugin::PlanOutcome::kFailed) {
+          out.halt = Halt{TaskState::kFailed, "planner: " + plan.message, false};
+          return out;
+        }
         // The planner's path is followed only as far as the whole arm stays clear of what the
         // map holds (none of an empty plan).
         std::string hit;

@@ -1,8 +1,8 @@
 # Loading plugins (dlopen from private copies, ABI checks) and hot-swappable plugin slots;
 # shared by the daemon and the bench tool.
-add_library(rfgrasp_plugin_loader plugin_library.cpp)
+add_library(rfgrasp_plugin_loader plugin_library.cpp guarded_plugin.cpp)
 target_link_libraries(rfgrasp_plugin_loader PUBLIC rfgrasp::plugin_sdk ${CMAKE_DL_LIBS}
-                                            PRIVATE rfgrasp_build_flags)
+                                            PRIVATE Threads::Threads rfgrasp_build_flags)
 add_library(rfgrasp::plugin_loader ALIAS rfgrasp_plugin_loader)
 
 # Test plugins: a minimal planner (v1 and v2), one whose self-test fails, one built for
@@ -26,7 +26,8 @@ rfgrasp_add_plugin(test_grasp_far SOURCES test/test_grasp_far.cpp LIBS fmt::fmt)
 rfgrasp_add_plugin(test_grasp_low_box_wall SOURCES test/test_grasp_box_wall.cpp LIBS fmt::fmt)
 target_compile_definitions(test_grasp_low_box_wall PRIVATE TEST_GRASP_LOW_BOX=1)
 
-rfgrasp_test(plugin_loader_test SOURCES test/plugin_loader_test.cpp LIBS rfgrasp::plugin_loader)
+rfgrasp_test(plugin_loader_test SOURCES test/plugin_loader_test.cpp test/guarded_plugin_test.cpp
+             LIBS rfgrasp::plugin_loader)
 if(TARGET plugin_loader_test)
   add_dependencies(plugin_loader_test test_planner_v1 test_planner_v2 test_planner_bad_selftest
                    test_plugin_wrong_abi)

@@ -41,6 +41,9 @@ enum class PlanOutcome {
   kNoProgress,          ///< the solver could not improve on standing still
   kTimeBudgetExceeded,  ///< waypoints hold the best trajectory found in time (may be empty)
   kCanceled,
+  /// The call itself failed (the host's guard: the plugin threw, ran past its budget, or its
+  /// slot is unhealthy); message says which. The engine fails the task with it.
+  kFailed,
 };
 
 enum class Termination {
@@ -85,6 +88,7 @@ inline const char* toString(PlanOutcome outcome) {
     case PlanOutcome::kNoProgress: return "no_progress";
     case PlanOutcome::kTimeBudgetExceeded: return "time_budget_exceeded";
     case PlanOutcome::kCanceled: return "canceled";
+    case PlanOutcome::kFailed: return "failed";
   }
   return "unknown";
 }

@@ -44,6 +44,7 @@ Daemon::Daemon(fs::path dir, int port, CellOptions options)
       << "/plugins/grasp_rf_dqn/weights\n"
       << "  planner: {name: " << options_.planner << ", params: " << options_.planner_params
       << "}\n  grasp_policy: {name: " << options_.grasp_policy << "}\n"
+      << (options_.plugins_extra.empty() ? "" : "  " + options_.plugins_extra + "\n")
       << "api: {listen: \"" << options_.listen_host << ":" << port_ << "\""
       << (options_.api_extra.empty() ? "" : ", " + options_.api_extra) << "}\n"
       << "sim: {scenario: " << src << "/configs/scenarios/" << options_.scenario

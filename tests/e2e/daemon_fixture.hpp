@@ -38,6 +38,8 @@ struct CellOptions {
   /// More keys of the config's api map, as YAML flow text (e.g. "limits: {max_connections: 8}").
   std::string api_extra;
   std::string listen_host = "127.0.0.1";
+  /// More keys of the config's plugins map, as YAML block lines (e.g. "call_budget_s: 1").
+  std::string plugins_extra;
 };
 
 /// A free TCP port on 127.0.0.1 (the kernel's pick).
