@@ -221,11 +221,12 @@ Expected<engine::TaskReport> taskReportFromJson(const json& j) {
       engine::InventoryEntry e;
       e.epc_hex = t.at("epc").get<std::string>();
       e.class_name = t.value("class", std::string());
+      // at(): a stored row of the wrong shape throws (caught below), where [] would read past it.
       const auto p = t.at("position");
-      e.p_W = geometry::Vec3(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+      e.p_W = geometry::Vec3(p.at(0).get<double>(), p.at(1).get<double>(), p.at(2).get<double>());
       const auto s = t.at("covariance");
       for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) e.Sigma_p(a, b) = s[a][b].get<double>();
+        for (int b = 0; b < 3; ++b) e.Sigma_p(a, b) = s.at(a).at(b).get<double>();
       e.read_count = t.at("read_count").get<int>();
       e.last_seen_s = t.at("last_seen_s").get<double>();
       r.inventory.push_back(e);

@@ -65,6 +65,21 @@ TEST(CodecsTest, ReportRoundTrips) {
   EXPECT_DOUBLE_EQ(back->inventory[0].Sigma_p(1, 1), 1e-4);
 }
 
+TEST(CodecsTest, AStoredReportOfTheWrongShapeIsAnErrorNotARead) {
+  // Found by fuzz_codecs: a covariance row of two numbers was read past its end.
+  const auto j = nlohmann::json::parse(
+      R"({"inventory": [{"epc": "A", "position": [1, 2, 3], "covariance": [[1, 0, 0], [0, 1],
+           [0, 0, 1]], "read_count": 3, "last_seen_s": 1}]})");
+  auto r = taskReportFromJson(j);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::kParse);
+  EXPECT_NE(r.error().message.find("stored task report is malformed"), std::string::npos);
+  const auto short_position = nlohmann::json::parse(
+      R"({"inventory": [{"epc": "A", "position": [1], "covariance": [], "read_count": 3,
+           "last_seen_s": 1}]})");
+  EXPECT_FALSE(taskReportFromJson(short_position));
+}
+
 TEST(CodecsTest, ProblemDocumentsAndStatuses) {
   const auto j = nlohmann::json::parse(problemJson(422, "Unprocessable Content", "epc: bad"));
   EXPECT_EQ(j["status"], 422);

@@ -57,7 +57,7 @@ class MemoryService final : public Service {
   Expected<std::vector<PluginStatus>> plugins() override { return std::vector<PluginStatus>{}; }
   Expected<std::vector<SwapView>> swaps() override { return std::vector<SwapView>{}; }
   Expected<PluginStatus> reloadPlugin(const std::string& slot, const std::string&) override {
-    return PluginStatus{slot, "x", "1.0.0", "", "", true};
+    return PluginStatus{slot, "x", "1.0.0", "", "", true, ""};
   }
   Expected<std::int64_t> lastEventId() override { return 0; }
   Expected<std::vector<EventRecord>> eventsAfter(std::int64_t, int) override {

@@ -211,7 +211,13 @@ void MapReader::finish() {
   std::string known;
   for (const auto& k : used_) known += (known.empty() ? "" : ", ") + k;
   for (const auto& kv : node_) {
-    const std::string k = kv.first.as<std::string>();
+    // A key that is itself a map or a list (`{[a]: 1}`) is no key of ours.
+    if (!kv.first.IsScalar()) {
+      sink_.report(path_.empty() ? "(top level)" : path_,
+                   fmt::format("expected plain keys, got '{}'", scalarText(kv.first)));
+      return;
+    }
+    const std::string k = kv.first.Scalar();
     if (!used_.contains(k)) {
       report(k, fmt::format("unknown key (known keys here: {})", known.empty() ? "none" : known));
       return;

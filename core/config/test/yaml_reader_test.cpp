@@ -30,6 +30,19 @@ TEST(YamlReaderTest, FirstErrorWins) {
   EXPECT_EQ(sink.error->message, "t.yaml: top.a: expected a number, got 'x'");
 }
 
+TEST(YamlReaderTest, AKeyThatIsAMappingIsAnErrorNotAThrow) {
+  // Found by fuzz_cell_config: finish() converted every key to a string.
+  auto doc = parseYaml("cell: {name: x, {max_connections: 8}: 1}\n", "t.yaml");
+  ASSERT_TRUE(doc);
+  ErrorSink sink("t.yaml");
+  MapReader root(sink, *doc, "");
+  MapReader cell = root.child("cell");
+  cell.string("name", "");
+  cell.finish();
+  ASSERT_TRUE(sink.error);
+  EXPECT_EQ(sink.error->message, "t.yaml: cell: expected plain keys, got 'a mapping'");
+}
+
 TEST(YamlReaderTest, ResolvePathKeepsAbsolute) {
   EXPECT_EQ(resolvePath("/etc/rfgrasp", "cells/a.yaml"), "/etc/rfgrasp/cells/a.yaml");
   EXPECT_EQ(resolvePath("/etc/rfgrasp", "/opt/x.yaml"), "/opt/x.yaml");
