@@ -16,6 +16,16 @@ option(RFGRASP_ASAN "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 option(RFGRASP_TSAN "Build with ThreadSanitizer" OFF)
 option(RFGRASP_BUILD_TESTS "Build unit and integration tests" ON)
 option(RFGRASP_BUILD_BENCHMARKS "Build Google Benchmark targets" ON)
+# A build of the fuzz targets alone (fuzz/): clang with libFuzzer, ASan and UBSan, and only the
+# light libraries whose parsers they exercise. `make fuzz` configures it in its own folder.
+option(RFGRASP_FUZZ "Build the libFuzzer targets only (clang)" OFF)
+if(RFGRASP_FUZZ)
+  set(RFGRASP_BUILD_TESTS OFF CACHE BOOL "" FORCE)
+  set(RFGRASP_BUILD_BENCHMARKS OFF CACHE BOOL "" FORCE)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RfgraspOptions)
@@ -55,6 +65,10 @@ set(RFGRASP_FOLDERS
     api api/dds daemon clients
     tools/rfgrasp-robot tools/rfgrasp-sim tools/rfgrasp-bench tools/rfgrasp-train
     tests)
+if(RFGRASP_FUZZ)
+  set(RFGRASP_FOLDERS core/common core/geometry core/hw core/config core/rf core/engine sim/scene
+                      api fuzz)
+endif()
 foreach(folder IN LISTS RFGRASP_FOLDERS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/CMakeLists.txt)
     add_subdirectory(${folder})

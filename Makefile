@@ -1,9 +1,10 @@
-# Thin wrapper over CMake: `make run` (set up, build, run the main job), `make test`, `make bench`.
+# Thin wrapper over CMake: `make run` (set up, build, run the main job), `make test`, `make bench`,
+# `make fuzz`.
 BUILD_DIR ?= build
 JOBS ?= 2
 CMAKE_FLAGS ?=
 
-.PHONY: deps configure build run test bench clean
+.PHONY: deps configure build run test bench fuzz clean
 
 deps:
 	bash deploy/install-deps.sh
@@ -27,6 +28,11 @@ bench: build
 	$(BUILD_DIR)/core/robot/robot_bench
 	$(BUILD_DIR)/tools/rfgrasp-bench/rfgrasp-bench rf --trials 100 --seed 1
 	$(BUILD_DIR)/tools/rfgrasp-bench/rfgrasp-bench grasp --trials 20 --seed 9000
+
+# libFuzzer targets (fuzz/): a clang build of their own in build-fuzz, each run FUZZ_S seconds.
+FUZZ_S ?= 20
+fuzz: deps
+	bash fuzz/run.sh $(FUZZ_S)
 
 clean:
 	rm -rf $(BUILD_DIR)

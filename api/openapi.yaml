@@ -8,6 +8,14 @@ info:
     time; their states and events are journaled and survive a restart. Errors are
     application/problem+json (RFC 7807). With an auth file, send `Authorization: Bearer <token>`;
     roles: viewer (read), operator (tasks, cancel, e-stop, reset), admin (plugin reloads).
+    Before any route: header values and the request target must be ASCII text (400); Host
+    must name the daemon (its listen address, localhost, a loopback address or
+    api.allowed_hosts; else 421); a browser's foreign Origin or Sec-Fetch-Site cross-site is
+    403; a body must be application/json (415; the e-stop takes any). These always hold
+    without an auth file, and with one while api.browser_guard is true. Limits
+    (api.limits in the cell config): connections (503), headers (431), Authorization over
+    1 KiB (431), a request's headers or body slower than their timeout (408), queued
+    tasks (429). HEAD is served for every GET, without the body.
 servers:
   - url: http://127.0.0.1:8080
 security:
@@ -36,7 +44,13 @@ paths:
         '200': {description: The task of an earlier request with this Idempotency-Key}
         '400': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
+        '415': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
+        '429':
+          description: The queue holds api.limits.max_queued_tasks tasks; retry later
+          content:
+            application/problem+json:
+              schema: {$ref: '#/components/schemas/Problem'}
         '503': {$ref: '#/components/responses/Problem'}
     get:
       summary: List tasks, newest first
@@ -69,10 +83,15 @@ paths:
   /v1/tasks/{id}/requeue:
     post:
       summary: Queue an interrupted, failed or canceled task again (as a new task)
+      description: >
+        Idempotent - a second requeue of the same task answers the task the first one made
+        (200); the new task names the old one in requeued_from.
       parameters: [{$ref: '#/components/parameters/TaskId'}]
       responses:
         '201': {description: The new task}
+        '200': {description: The task an earlier requeue of this task made}
         '409': {$ref: '#/components/responses/Problem'}
+        '429': {$ref: '#/components/responses/Problem'}
   /v1/events:
     get:
       summary: Server-sent events
@@ -111,9 +130,16 @@ paths:
         recoveries_left; see the engine's contact_recoveries), task.finished,
         cell.estop, cell.fault, cell.reset, plugin.swapped, plugin.reload_failed.
       parameters:
-        - {in: header, name: Last-Event-ID, schema: {type: integer}}
+        - {in: header, name: Last-Event-ID, schema: {type: integer, minimum: 0}}
+      description: >
+        The snapshot carries last_event_id and first_event_id (the oldest event still kept;
+        older ones were pruned by api.retention). After a Last-Event-ID every later event is
+        replayed, however many, before live events. A stream that falls
+        api.limits.subscriber_queue_events behind is closed; resume it by Last-Event-ID.
       responses:
         '200': {description: The stream, content: {text/event-stream: {}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Problem'}
   /v1/tags:
     get:
       summary: The tags of the latest inventory task
@@ -128,6 +154,11 @@ paths:
   /v1/cell/estop:
     post:
       summary: Emergency stop (motion stops at once; the cell stays stopped until reset)
+      description: >
+        Stops the cell whatever the body (a JSON object's reason is recorded when there is one).
+        Latched in the journal before the answer - a daemon restarted after a crash comes up
+        stopped, its queue held, until POST /v1/cell/reset. Answered on a path of its own,
+        never queued behind other requests.
       requestBody:
         content:
           application/json:
@@ -155,13 +186,31 @@ paths:
       requestBody:
         content:
           application/json:
-            schema: {type: object, properties: {path: {type: string, description: "a plugin .so; default: the configured file"}}}
+            schema:
+              type: object
+              properties:
+                path:
+                  type: string
+                  description: >
+                    a file name in the plugin folder (--plugin-dir), or a path that lies in it
+                    once symlinks are followed; anything else is 400 and the file is not
+                    touched. Default - the configured file.
       responses:
         '200': {description: The loaded plugin}
+        '400': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
   /healthz:
-    get: {summary: Liveness, security: [], responses: {'200': {description: Live}, '503': {description: Shutting down}}}
+    get:
+      summary: Liveness, with the listener's state
+      description: >
+        200 with listener {accepting, accept_errors, connections, event_streams, last_error};
+        503 while the daemon shuts down or while the listener cannot accept connections
+        (out of file descriptors - it retries by itself).
+      security: []
+      responses:
+        '200': {description: Live}
+        '503': {description: Shutting down or not accepting}
   /readyz:
     get: {summary: Readiness (cell up, both plugin slots loaded), security: [], responses: {'200': {description: Ready}, '503': {description: Not ready, with the reason}}}
   /metrics:
@@ -176,10 +225,11 @@ components:
       description: An RFC 7807 problem
       content:
         application/problem+json:
-          schema:
-            type: object
-            properties: {type: {type: string}, title: {type: string}, status: {type: integer}, detail: {type: string}}
+          schema: {$ref: '#/components/schemas/Problem'}
   schemas:
+    Problem:
+      type: object
+      properties: {type: {type: string}, title: {type: string}, status: {type: integer}, detail: {type: string}}
     TaskState: {type: string, enum: [queued, running, succeeded, failed, canceled, interrupted]}
     Phase: {type: string, enum: [queued, localizing, exploring, grasping, verifying, placing, done]}
     TaskRequest:
@@ -192,8 +242,13 @@ components:
         class: {type: string, description: sort - the item class from the EPC catalog}
         bin: {type: string, description: retrieve/sort - the place bin; default the cell's}
         place_position: {type: array, items: {type: number}, minItems: 3, maxItems: 3, description: retrieve - place here (m, world) instead of a bin}
-        priority: {type: integer, default: 0, description: higher runs first}
-        max_grasp_attempts: {type: integer, default: 10, description: grasps executed plus the grasp policy's refusals}
+        priority: {type: integer, default: 0, minimum: -1000, maximum: 1000, description: higher runs first}
+        max_grasp_attempts:
+          type: integer
+          default: 10
+          minimum: 1
+          maximum: 100
+          description: grasps executed plus the grasp policy's refusals
         max_exploration_m: {type: number, default: 5.0}
     Task:
       type: object
@@ -208,6 +263,8 @@ components:
         finished_at: {type: string, format: date-time}
         failure_reason: {type: string}
         cancel_requested: {type: boolean}
+        requeued_from: {type: string, description: the task this one requeues}
+        idempotency_key: {type: string}
         report:
           type: object
           properties:

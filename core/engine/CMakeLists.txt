@@ -6,6 +6,10 @@ add_library(rfgrasp::engine_types ALIAS rfgrasp_engine_types)
 
 rfgrasp_test(engine_types_test SOURCES test/task_test.cpp LIBS rfgrasp::engine_types)
 
+if(RFGRASP_FUZZ)
+  return()  # the fuzz build needs the task types only
+endif()
+
 add_library(rfgrasp_engine mechanical_search.cpp arm_sweep.cpp crossing.cpp place_goal.cpp)
 target_link_libraries(rfgrasp_engine
   PUBLIC rfgrasp::engine_types rfgrasp::hw rfgrasp::robot rfgrasp::rf rfgrasp::mapping

@@ -1,0 +1,81 @@
+# The simulated cell: what rfgraspd runs when no other config is given.
+# Paths are relative to this file. Units: metres, radians, seconds, hertz.
+cell:
+  name: sim-default
+  hardware: sim            # sim | real
+
+robot:
+  urdf: ../robots/ur5e_cell.urdf
+  base_pose: {xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}
+  # UR5e: the controller's default joint acceleration limit is about 8 rad/s^2 (460 deg/s^2).
+  acceleration_limits_rad_s2: [8.0, 8.0, 8.0, 8.0, 8.0, 8.0]
+  # Facing the table (+x), the camera 0.5 m above it looking straight down at x = 0.72 m.
+  home_q_rad: [3.14159, -1.2, 1.0, -1.37, -1.57, 0.0]
+  # Protective stops per task that the arm backs out of (the way it came) and the task goes on
+  # from; never an e-stop. 0: each one ends the task as a cell fault.
+  contact_recoveries: 2
+
+camera:
+  intrinsics:                # RealSense D415 colour stream at 640x480
+    width_px: 640
+    height_px: 480
+    fx_px: 615.0
+    fy_px: 615.0
+    cx_px: 320.0
+    cy_px: 240.0
+    depth_min_m: 0.16
+    depth_max_m: 3.0
+  frame_timeout_s: 1.0
+  # hand_eye: {xyz: [0.0, -0.08, 0.03], rpy: [...]}   # calibrated flange->optical; default: URDF
+
+rf:
+  # Four antennas around the table facing its centre: ports 1 and 4 16 cm below the robot base
+  # (the paper's height), ports 2 and 3 on 25 cm masts (so that tag heights are observable).
+  # Omit `antennas` to use exactly this default; list {port, pose: {xyz, rpy}} to override.
+  channels: {first_hz: 902.75e6, spacing_hz: 500.0e3, count: 50}
+  read_cycle_s: 0.5
+  # A fix: 1200 reads of the tag make a window (at most 8 s; none: not in the cell); a fix whose
+  # rms sigma is above 5 mm reads another window and locates with all of them, up to 3.
+  fix: {min_reads: 1200, window_s: 8.0, confident_sigma_m: 0.005, max_windows: 3}
+  # Tags at known places (one on the table, two on posts) read at start-up calibrate the
+  # antennas' phase offsets and the table's reflection; the simulated installer then removes them.
+  reference_tags:
+    - {epc: "E28011700000020000000001", p_W: [0.30, -0.55, 0.0]}
+    - {epc: "E28011700000020000000002", p_W: [0.95, 0.45, 0.12]}
+    - {epc: "E28011700000020000000003", p_W: [0.55, 0.15, 0.22]}
+
+workspace:
+  min_W: [0.25, -0.6, 0.0]
+  max_W: [1.05, 0.6, 0.4]
+  table_height_m: 0.0
+  # Items lifted that are not the target: put down on the seen free spot nearest the grasp, at
+  # least 25 cm from the target (nearest), or in the corner the cell keeps clear, at min x and
+  # max y (corner).
+  set_aside: nearest
+
+plugins:
+  dir: ../../build/plugins   # where the plugin shared objects are built
+  data_dir: ../../plugins/grasp_rf_dqn/weights   # the grasp policies' trained weights
+  planner:
+    name: planner_rf_gbsp
+    params: {horizon: 5}
+  grasp_policy:
+    name: grasp_rf_dqn
+    params: {}
+
+api:
+  listen: 127.0.0.1:8080
+  unix_socket: ""
+
+dds:                         # task events, cell state and tags on DDS (README: "DDS")
+  enabled: true
+  domain_id: 0               # as ROS_DOMAIN_ID
+  cell_id: sim-default       # names this cell in a fleet; default: cell.name
+  localhost_only: true       # loopback only (no network needed); false: every interface
+  cell_state_period_s: 1.0   # cell_state also goes out on every change
+  required: false            # false: if DDS cannot start, log it and serve anyway
+
+sim:
+  scenario: ""               # empty: a generated scene (seeded)
+  seed: 1
+  occluders: 2               # generated scene: large occluders (0..5)
