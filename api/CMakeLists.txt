@@ -14,7 +14,7 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/openapi.yaml RFGRASP_OPENAPI_TEXT)
 configure_file(openapi_text.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/openapi_text.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS openapi.yaml)
 
-add_library(rfgrasp_api router.cpp request_guard.cpp auth.cpp http_server.cpp
+add_library(rfgrasp_api router.cpp request_guard.cpp auth.cpp http_server.cpp http_wire.cpp
                         ${CMAKE_CURRENT_BINARY_DIR}/openapi_text.cpp)
 target_link_libraries(rfgrasp_api PUBLIC rfgrasp::api_codecs rfgrasp::config
                                   PRIVATE Boost::system Threads::Threads spdlog::spdlog

@@ -139,6 +139,31 @@ TEST_F(DaemonE2eTest, TheAcceptLoopOutlivesRunningOutOfFileDescriptors) {
   EXPECT_GT(health["listener"]["accept_errors"].get<long>(), 0);
 }
 
+TEST_F(DaemonE2eTest, AReplayPagesThroughMoreThanAThousandMissedEventsWithNoGap) {
+  ASSERT_EQ(daemon_->post("/v1/cell/estop")->status, 200);  // the queue is held: nothing runs
+  for (int i = 0; i < 600; ++i) {
+    const std::string id = daemon_->submit({{"kind", "inventory"}});
+    ASSERT_FALSE(id.empty());
+    ASSERT_EQ(daemon_->post("/v1/tasks/" + id + "/cancel")->status, 200);
+  }
+  std::vector<long long> ids;
+  long long newest = 0;
+  auto r = client::readEvents(daemon_->endpoint(), 1, [&](const client::Event& e) {
+    if (e.type == "snapshot") {
+      newest = json::parse(e.data)["last_event_id"].get<long long>();
+      return true;
+    }
+    ids.push_back(std::stoll(e.id));
+    return ids.back() < newest;
+  });
+  ASSERT_TRUE(r) << r.error().message;
+  ASSERT_GT(newest, 1200);
+  ASSERT_EQ(ids.size(), static_cast<std::size_t>(newest - 1));
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    ASSERT_EQ(ids[i], static_cast<long long>(i) + 2) << "a gap after id " << (i ? ids[i - 1] : 1);
+  }
+}
+
 // The e-stop's own path: answered while both handler threads are loading plugins.
 TEST_F(DaemonE2eTest, AnEstopIsAnsweredWhileTheHandlersAreBusyReloading) {
   std::atomic<bool> stop{false};
