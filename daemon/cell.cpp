@@ -266,6 +266,7 @@ Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
     cell->sim->removeReferenceTags();
     spdlog::info("RF antennas calibrated from {} reference tags", refs.size());
   }
+  cell->sim->startFaultPlan();  // sim.faults count from here: the cell is about to serve
   rf::ClassCatalog catalog;
   if (!cfg.rf.catalog_path.empty()) {
     auto c = rf::loadClassCatalog(cfg.rf.catalog_path);

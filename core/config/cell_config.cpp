@@ -258,6 +258,18 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
     cfg.scenario_path = resolvePath(base_dir, sim.string("scenario", ""));
     cfg.sim_seed = static_cast<std::uint64_t>(sim.integer("seed", 1, nonNegative()));
     cfg.sim_occluders = sim.integer("occluders", cfg.sim_occluders, inRange(0, 5));
+    {
+      MapReader f = sim.child("faults");
+      CellConfig::SimFaults& sf = cfg.sim_faults;
+      sf.camera_after_frames =
+          f.integer("camera_after_frames", sf.camera_after_frames, inRange(-1, 1e9));
+      sf.reader_after_cycles =
+          f.integer("reader_after_cycles", sf.reader_after_cycles, inRange(-1, 1e9));
+      sf.reader_silent = f.choice("reader", "disconnect", {"disconnect", "silent"}) == "silent";
+      sf.gripper_after_closes =
+          f.integer("gripper_after_closes", sf.gripper_after_closes, inRange(-1, 1e9));
+      f.finish();
+    }
     sim.finish();
   }
   root.finish();

@@ -151,6 +151,15 @@ struct CellConfig {
   std::string scenario_path;  ///< simulated cell only: the scene to load (empty = generated)
   int sim_occluders = 2;      ///< generated scene: M large occluders (0..5)
   std::uint64_t sim_seed = 1;
+  /// Simulated cell only: device faults injected after so many uses (-1: never), counted from
+  /// when the cell starts serving, so that a client's handling of a hardware fault can be tried
+  /// on the simulated cell (sim.faults).
+  struct SimFaults {
+    int camera_after_frames = -1;   ///< then the camera delivers no frame
+    int reader_after_cycles = -1;   ///< then the reader fails (disconnect) or reads nothing (silent)
+    bool reader_silent = false;
+    int gripper_after_closes = -1;  ///< then the gripper reports a device fault
+  } sim_faults;
 };
 
 /// Loads and validates a cell config file. Relative paths inside are resolved against the

@@ -15,6 +15,7 @@ SimCellOptions simCellOptions(const config::CellConfig& cell) {
   SimCellOptions o;
   o.intrinsics = cell.camera.intrinsics;
   o.seed = cell.sim_seed;
+  o.faults = cell.sim_faults;
   o.rf.seed = cell.sim_seed;
   o.rf.first_channel_hz = cell.rf.first_channel_hz;
   o.rf.channel_spacing_hz = cell.rf.channel_spacing_hz;
@@ -143,6 +144,14 @@ struct SimCell::State {
   bool camera_failed = false;
   bool reader_failed = false;
   std::optional<std::string> gripper_fault;
+  bool reader_silent = false;
+  // Uses counted toward options.faults since startFaultPlan(); empty: not counting.
+  std::optional<int> frames, cycles, closes;
+  // One more use of a device: whether its planned fault starts now.
+  static bool due(std::optional<int>& used, int after) {
+    if (!used || after < 0) return false;
+    return (*used)++ >= after;
+  }
   std::unique_ptr<hw::Arm> arm;
   std::unique_ptr<hw::Gripper> gripper;
   std::unique_ptr<hw::Camera> camera;
@@ -201,6 +210,9 @@ class SimCell::SimGripper final : public hw::Gripper {
   }
   Expected<hw::GripperState> close(double force_n, double speed_m_s) override {
     std::lock_guard lock(s_.mutex);
+    if (State::due(s_.closes, s_.options.faults.gripper_after_closes)) {
+      s_.gripper_fault = "injected by sim.faults: the fingers stopped responding";
+    }
     if (auto ok = check(force_n, speed_m_s); !ok) return std::unexpected(ok.error());
     return s_.world->closeGripper(force_n, speed_m_s).state;
   }
@@ -241,6 +253,7 @@ class SimCell::SimCamera final : public hw::Camera {
   [[nodiscard]] hw::CameraIntrinsics intrinsics() const override { return s_.options.intrinsics; }
   Expected<hw::RgbdFrame> capture() override {
     std::lock_guard lock(s_.mutex);
+    if (State::due(s_.frames, s_.options.faults.camera_after_frames)) s_.camera_failed = true;
     if (s_.camera_failed) {
       return fail(ErrorCode::kUnavailable, "camera delivered no frame (stream stopped)");
     }
@@ -267,7 +280,11 @@ class SimCell::SimRfReader final : public hw::RfReader {
   }
   Expected<std::vector<hw::TagRead>> readCycle(double duration_s) override {
     std::lock_guard lock(s_.mutex);
+    if (State::due(s_.cycles, s_.options.faults.reader_after_cycles)) {
+      (s_.options.faults.reader_silent ? s_.reader_silent : s_.reader_failed) = true;
+    }
     if (s_.reader_failed) return fail(ErrorCode::kUnavailable, "RF reader did not answer");
+    if (s_.reader_silent) return std::vector<hw::TagRead>{};  // connected, hearing no tag
     if (auto ok = s_.syncRf(); !ok) return std::unexpected(ok.error());
     return s_.rf->readCycle(duration_s);
   }
@@ -319,6 +336,11 @@ void SimCell::setCameraFailed(bool failed) {
   std::lock_guard lock(state_->mutex);
   state_->camera_failed = failed;
 }
+void SimCell::startFaultPlan() {
+  std::lock_guard lock(state_->mutex);
+  state_->frames = state_->cycles = state_->closes = 0;
+}
+
 void SimCell::setReaderFailed(bool failed) {
   std::lock_guard lock(state_->mutex);
   state_->reader_failed = failed;

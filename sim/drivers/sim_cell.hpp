@@ -38,6 +38,8 @@ struct SimCellOptions {
   /// Robotiq 2F-85 ranges; commands outside them are refused with the range in the message.
   double gripper_min_force_n = 20.0, gripper_max_force_n = 235.0;
   double gripper_min_speed_m_s = 0.02, gripper_max_speed_m_s = 0.15;
+  /// Device faults after so many uses once startFaultPlan() is called (-1: never).
+  config::CellConfig::SimFaults faults;
 };
 
 /// The cell's options from its config: camera intrinsics, RF antenna poses and channel plan.
@@ -66,6 +68,9 @@ class SimCell {
 
   // Fault injection: what a real cell can suffer, so that the layers above can be tested.
   void setCameraFailed(bool failed);
+  /// Starts counting uses toward SimCellOptions::faults (the composition calls it once the
+  /// cell serves, after calibration).
+  void startFaultPlan();
   void setReaderFailed(bool failed);
   void setGripperFault(std::optional<std::string> message);
 

@@ -48,7 +48,8 @@ Daemon::Daemon(fs::path dir, int port, CellOptions options)
       << "api: {listen: \"" << options_.listen_host << ":" << port_ << "\""
       << (options_.api_extra.empty() ? "" : ", " + options_.api_extra) << "}\n"
       << "sim: {scenario: " << src << "/configs/scenarios/" << options_.scenario
-      << ", seed: " << options_.seed << "}\n";
+      << ", seed: " << options_.seed
+      << (options_.sim_extra.empty() ? "" : ", " + options_.sim_extra) << "}\n";
 }
 
 Daemon::~Daemon() { stop(SIGKILL); }

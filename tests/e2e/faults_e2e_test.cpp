@@ -1,9 +1,12 @@
-// End to end: faults inside the cell's software, each ending in a defined state. A planner that
-// throws fails its task and nothing else; one that hangs fails its task at the call budget,
-// marks its slot unhealthy (GET /v1/plugins, /readyz) and is replaced by a reload.
+// End to end: faults inside the cell, each ending in a defined state: the task failed with its
+// reason, the arm still, the daemon serving. Devices of the simulated cell fail on cue
+// (sim.faults); a planner that throws fails its task and nothing else; one that hangs fails its
+// task at the call budget, marks its slot unhealthy (GET /v1/plugins, /readyz) and is replaced
+// by a reload.
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <thread>
 #include <nlohmann/json.hpp>
 
 #include "tests/e2e/daemon_fixture.hpp"
@@ -78,6 +81,53 @@ TEST_F(PlannerFaultE2eTest, APlannerThatHangsFailsAtItsBudgetUntilAReloadReplace
   const json ok = runRetrieve();
   EXPECT_EQ(ok.value("state", ""), "succeeded") << ok.dump(2);
 }
+
+struct DeviceFault {
+  const char* name;
+  const char* sim_faults;  ///< the sim.faults map
+  const char* reason;      ///< what the task's failure_reason says
+  const char* mode;        ///< the cell's mode after it
+};
+
+class DeviceFaultE2eTest : public DaemonE2eTest, public ::testing::WithParamInterface<DeviceFault> {
+ protected:
+  CellOptions cellOptions() const override {
+    CellOptions o;
+    o.sim_extra = std::string("faults: ") + GetParam().sim_faults;
+    return o;
+  }
+};
+
+TEST_P(DeviceFaultE2eTest, TheTaskFailsSayingWhyTheArmStaysStillAndTheDaemonServes) {
+  const std::string id =
+      daemon_->submit({{"kind", "retrieve"}, {"epc", kTargetEpc}, {"max_grasp_attempts", 3}});
+  ASSERT_FALSE(id.empty());
+  const json t = daemon_->waitTask(id, 240, finished);
+  EXPECT_EQ(t.value("state", ""), "failed") << t.dump(2);
+  EXPECT_NE(t.value("failure_reason", "").find(GetParam().reason), std::string::npos)
+      << t.value("failure_reason", "");
+  const json a = json::parse(daemon_->get("/v1/cell")->body);
+  EXPECT_EQ(a["mode"], GetParam().mode) << a.dump();
+  EXPECT_FALSE(a.contains("running_task")) << a.dump();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const json b = json::parse(daemon_->get("/v1/cell")->body);
+  EXPECT_EQ(a["q_rad"], b["q_rad"]);  // the arm does not move on its own
+  auto health = daemon_->get("/healthz");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    SimFaults, DeviceFaultE2eTest,
+    ::testing::Values(
+        DeviceFault{"CameraGivesNoFrames", "{camera_after_frames: 0}", "camera delivered no frame",
+                    "fault"},
+        DeviceFault{"ReaderDisconnects", "{reader_after_cycles: 0}", "RF reader did not answer",
+                    "fault"},
+        DeviceFault{"ReaderHearsNothing", "{reader_after_cycles: 0, reader: silent}",
+                    "3034257BF400B7800000002A", "idle"},
+        DeviceFault{"GripperFaults", "{gripper_after_closes: 0}", "gripper fault", "fault"}),
+    [](const ::testing::TestParamInfo<DeviceFault>& info) { return std::string(info.param.name); });
 
 }  // namespace
 }  // namespace rfgrasp::e2e
