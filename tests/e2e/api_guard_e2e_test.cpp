@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/e2e/daemon_fixture.hpp"
+#include "tests/e2e/raw_http.hpp"
 
 namespace rfgrasp::e2e {
 namespace {
@@ -85,6 +86,61 @@ TEST_F(AuthE2eTest, RequestsWithoutAValidTokenOrRoleAreRefused) {
   auto health = daemon_->get("/healthz");
   ASSERT_TRUE(health);
   EXPECT_EQ(health->status, 200);
+}
+
+TEST_F(AuthE2eTest, EveryRouteByEveryRole) {
+  // The role a route needs (-1: none), and what it answers once let in.
+  struct Route {
+    const char* method;
+    const char* target;
+    const char* body;
+    int needs;
+    int status;
+  };
+  const std::vector<Route> routes = {
+      {"GET", "/healthz", "", -1, 200},
+      {"GET", "/readyz", "", -1, 200},
+      {"GET", "/metrics", "", -1, 200},
+      {"GET", "/v1/openapi.yaml", "", -1, 200},
+      {"GET", "/v1/tasks", "", 0, 200},
+      {"GET", "/v1/tasks/t-404", "", 0, 404},
+      {"GET", "/v1/tags", "", 0, 404},
+      {"GET", "/v1/cell", "", 0, 200},
+      {"GET", "/v1/plugins", "", 0, 200},
+      {"HEAD", "/v1/cell", "", 0, 200},
+      {"GET", "/v1/events", "", 0, 200},
+      {"POST", "/v1/tasks", R"({"kind": "bogus"})", 1, 422},
+      {"POST", "/v1/tasks/t-404/cancel", "", 1, 404},
+      {"POST", "/v1/tasks/t-404/requeue", "", 1, 404},
+      {"POST", "/v1/cell/estop", "", 1, 200},
+      {"POST", "/v1/cell/reset", "", 1, 200},
+      {"POST", "/v1/plugins/no_slot/reload", "", 2, 404},
+  };
+  const std::vector<std::pair<std::string, int>> callers = {
+      {"", -1}, {"Bearer not-a-token-at-all", -1}, {std::string("Bearer ") + kViewerToken, 0},
+      {std::string("bearer  ") + kOperatorToken, 1}, {std::string("BEARER ") + kAdminToken, 2}};
+  int cases = 0;
+  for (const auto& r : routes) {
+    for (const auto& [authorization, role] : callers) {
+      std::map<std::string, std::string> headers;
+      if (!authorization.empty()) headers["Authorization"] = authorization;
+      const bool head = std::string(r.method) == "HEAD";
+      const bool stream = std::string(r.target) == "/v1/events";
+      const RawReply reply = rawExchange(daemon_->endpoint().port,
+                                         rawRequest(r.method, r.target, r.body, headers),
+                                         stream ? 1.0 : 10.0, head);
+      const int expected = r.needs < 0 || role >= r.needs ? r.status : role < 0 ? 401 : 403;
+      ASSERT_TRUE(reply.answered) << r.method << " " << r.target << " as " << authorization;
+      EXPECT_EQ(reply.status, expected) << r.method << " " << r.target << " as '" << authorization
+                                        << "': " << reply.body;
+      ++cases;
+    }
+  }
+  EXPECT_EQ(cases, 85);
+  // Nothing refused had an effect: no task was made, no plugin swapped.
+  daemon_->setToken(kViewerToken);
+  EXPECT_TRUE(json::parse(daemon_->get("/v1/tasks")->body)["tasks"].empty());
+  EXPECT_TRUE(json::parse(daemon_->get("/v1/plugins")->body)["swaps"].size() == 2u);
 }
 
 TEST_F(DaemonE2eTest, OversizedBodyIsRefusedWith413AndTheDaemonServesOn) {

@@ -29,8 +29,12 @@ RawReply rawExchange(int port, const std::string& bytes, double timeout_s, bool 
   http::response_parser<http::string_body> parser;
   parser.body_limit(64 << 20);
   parser.skip(head);
+  // Asynchronously: tcp_stream's deadline bounds only asynchronous operations (an event stream
+  // never ends by itself).
   stream.expires_after(budget);
-  http::read(stream, buffer, parser, ec);
+  http::async_read(stream, buffer, parser, [&ec](beast::error_code e, std::size_t) { ec = e; });
+  io.restart();
+  io.run();
   out.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (ec && !parser.is_header_done()) return out;
   out.answered = true;
