@@ -210,6 +210,52 @@ TEST_F(DaemonE2eTest, EstopStopsTheCellWhateverItsBodyAndTheLatchOutlivesKill9) 
   EXPECT_EQ(t.value("state", ""), "succeeded") << t.dump(2);
 }
 
+TEST_F(DaemonE2eTest, Kill9AtTwentyMomentsLosesNoTaskAndKeepsTheLatch) {
+  // 20 rounds: tasks run, the daemon is killed at a different moment each round, and comes
+  // back on the same journal. The phases the kills met are printed.
+  std::vector<std::string> ids;
+  std::map<std::string, int> killed_in;
+  int latched_rounds = 0;
+  for (int round = 0; round < 20; ++round) {
+    if (round % 4 == 0) {
+      ids.push_back(daemon_->submit({{"kind", "retrieve"}, {"epc", kTargetEpc}}));
+      ids.push_back(daemon_->submit({{"kind", "inventory"}}));
+    }
+    const bool estop = round % 5 == 4;
+    if (estop) ASSERT_EQ(daemon_->post("/v1/cell/estop")->status, 200);
+    std::this_thread::sleep_for(std::chrono::milliseconds(150 + 137 * (round % 7)));
+    const json running = json::parse(daemon_->get("/v1/tasks?state=running")->body)["tasks"];
+    ++killed_in[running.empty() ? "idle" : running[0]["phase"].get<std::string>()];
+    ASSERT_EQ(daemon_->stop(SIGKILL), 128 + SIGKILL);
+    ASSERT_TRUE(daemon_->start()) << "round " << round << "\n" << daemon_->log();
+    // Every task is there, none left running: a task cut off is interrupted, and requeued.
+    const json tasks = json::parse(daemon_->get("/v1/tasks?limit=1000")->body)["tasks"];
+    std::set<std::string> present;
+    for (const auto& t : tasks) {
+      present.insert(t["id"].get<std::string>());
+      EXPECT_NE(t["state"], "running") << "round " << round << ": " << t.dump();
+      if (t["state"] == "interrupted") {
+        auto again = daemon_->post("/v1/tasks/" + t["id"].get<std::string>() + "/requeue");
+        ASSERT_TRUE(again);
+        EXPECT_TRUE(again->status == 201 || again->status == 200) << again->body;
+      }
+    }
+    for (const auto& id : ids) EXPECT_TRUE(present.count(id)) << "round " << round << ": " << id;
+    const json cell = json::parse(daemon_->get("/v1/cell")->body);
+    if (estop) {
+      ++latched_rounds;
+      EXPECT_EQ(cell["mode"], "estop") << "round " << round << ": " << cell.dump();
+      ASSERT_EQ(daemon_->post("/v1/cell/reset")->status, 200);
+    } else {
+      EXPECT_NE(cell["mode"], "estop") << "round " << round << ": " << cell.dump();
+    }
+  }
+  EXPECT_EQ(latched_rounds, 4);
+  std::cout << "kill -9 met:";
+  for (const auto& [phase, n] : killed_in) std::cout << " " << phase << " " << n;
+  std::cout << "\n";
+}
+
 TEST_F(DaemonE2eTest, ASecondDaemonOnTheSameDataDirExitsNamingTheFirst) {
   Daemon second(dir_, freePort(), cellOptions());
   EXPECT_FALSE(second.start());
