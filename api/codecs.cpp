@@ -4,6 +4,8 @@
 
 #include <chrono>
 #include <ctime>
+#include <limits>
+#include <stdexcept>
 #include <nlohmann/json.hpp>
 
 namespace rfgrasp::api {
@@ -197,6 +199,29 @@ json toJson(const engine::TaskReport& r) {
   return j;
 }
 
+namespace {
+
+// An int from a stored number, checked: a number past int, or with a fraction, is refused rather
+// than converted (a double out of range converts to int with undefined behaviour).
+int storedInt(const json& v) {
+  if (v.is_number_integer() && !v.is_number_unsigned()) {
+    const auto x = v.get<std::int64_t>();
+    if (x >= std::numeric_limits<int>::min() && x <= std::numeric_limits<int>::max()) {
+      return static_cast<int>(x);
+    }
+  } else if (v.is_number_unsigned() &&
+             v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
+    return static_cast<int>(v.get<std::uint64_t>());
+  }
+  throw std::out_of_range("expected an integer in the range of int, got " + dumpJson(v));
+}
+
+int storedInt(const json& j, const char* key, int fallback) {
+  return j.contains(key) ? storedInt(j.at(key)) : fallback;
+}
+
+}  // namespace
+
 Expected<engine::TaskReport> taskReportFromJson(const json& j) {
   engine::TaskReport r;
   try {
@@ -204,9 +229,9 @@ Expected<engine::TaskReport> taskReportFromJson(const json& j) {
     r.exploration_m = j.value("exploration_m", 0.0);
     r.traveled_until_grasp_m = j.value("traveled_until_grasp_m", 0.0);
     r.until_grasp = travelBreakdownFromJson(j.value("until_grasp", json::object()));
-    r.grasp_attempts = j.value("grasp_attempts", 0);
-    r.grasp_successes = j.value("grasp_successes", 0);
-    r.grasps_lifted = j.value("grasps_lifted", 0);
+    r.grasp_attempts = storedInt(j, "grasp_attempts", 0);
+    r.grasp_successes = storedInt(j, "grasp_successes", 0);
+    r.grasps_lifted = storedInt(j, "grasps_lifted", 0);
     r.failure_reason = j.value("failure_reason", std::string());
     for (const auto& p : j.value("phases", json::array())) {
       r.phases.push_back({engine::phaseFromString(p.at("phase").get<std::string>())
@@ -215,7 +240,7 @@ Expected<engine::TaskReport> taskReportFromJson(const json& j) {
     }
     for (const auto& i : j.value("items", json::array())) {
       r.items.push_back({i.at("epc").get<std::string>(), i.at("placed").get<bool>(),
-                         i.at("grasp_attempts").get<int>(), i.value("failure_reason", std::string())});
+                         storedInt(i.at("grasp_attempts")), i.value("failure_reason", std::string())});
     }
     for (const auto& t : j.value("inventory", json::array())) {
       engine::InventoryEntry e;
@@ -227,12 +252,13 @@ Expected<engine::TaskReport> taskReportFromJson(const json& j) {
       const auto s = t.at("covariance");
       for (int a = 0; a < 3; ++a)
         for (int b = 0; b < 3; ++b) e.Sigma_p(a, b) = s.at(a).at(b).get<double>();
-      e.read_count = t.at("read_count").get<int>();
+      e.read_count = storedInt(t.at("read_count"));
       e.last_seen_s = t.at("last_seen_s").get<double>();
       r.inventory.push_back(e);
     }
-  } catch (const json::exception& e) {
-    // The journal wrote these; a failure means a corrupt row, reported with the parser's words.
+  } catch (const std::exception& e) {
+    // The journal wrote these; a failure means a corrupt row, reported with the parser's words
+    // (json::exception, or storedInt's out_of_range).
     return fail(ErrorCode::kParse, std::string("stored task report is malformed: ") + e.what());
   }
   return r;

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the fuzz targets (clang, libFuzzer, ASan + UBSan) in their own build folder and runs each
-# for FUZZ_S seconds (the first argument) from its seed corpus. Exits non-zero on any crash,
-# leak, timeout or out-of-memory, leaving the reproducer in the build folder.
+# for FUZZ_S seconds (the first argument) from its seed corpus, with the random seed FUZZ_SEED
+# (1 by default, so that CI's pass repeats the one run here). Exits non-zero on any crash, leak,
+# timeout or out-of-memory, leaving the reproducer in the build folder.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-20}
@@ -22,7 +23,7 @@ for target in http_request codecs cell_config scenario_yaml epc event_id_query; 
   work="$build/corpus/$target"
   mkdir -p "$work" "$build/artifacts"
   echo "fuzz: $target for ${seconds} s"
-  if ! "$build/fuzz/fuzz_$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  if ! "$build/fuzz/fuzz_$target" -max_total_time="$seconds" -seed="${FUZZ_SEED:-1}" -timeout=10 -rss_limit_mb=2048 \
         -max_len=65536 -print_final_stats=1 -artifact_prefix="$build/artifacts/$target-" \
         "$work" "fuzz/corpus/$target" 2>"$build/$target.log"; then
     echo "fuzz: $target FAILED; see $build/$target.log and $build/artifacts/" >&2

@@ -78,6 +78,15 @@ TEST(CodecsTest, AStoredReportOfTheWrongShapeIsAnErrorNotARead) {
       R"({"inventory": [{"epc": "A", "position": [1], "covariance": [], "read_count": 3,
            "last_seen_s": 1}]})");
   EXPECT_FALSE(taskReportFromJson(short_position));
+  // Found by fuzz_codecs (UBSan): a count past int was converted with undefined behaviour.
+  for (const char* count : {"22222222222222222222", "4294967296", "1.5", "-3000000000"}) {
+    const auto big = nlohmann::json::parse(std::string(R"({"grasp_attempts": )") + count + "}");
+    auto bad = taskReportFromJson(big);
+    ASSERT_FALSE(bad) << count;
+    EXPECT_NE(bad.error().message.find("expected an integer in the range of int"),
+              std::string::npos)
+        << bad.error().message;
+  }
 }
 
 TEST(CodecsTest, ProblemDocumentsAndStatuses) {
