@@ -174,6 +174,10 @@ paths:
   /v1/plugins:
     get:
       summary: Loaded plugins per slot and the record of every swap
+      description: >
+        Each slot says whether it is healthy; an unhealthy one (a call ran past
+        plugins.call_budget_s) gives the problem, fails every call at once and makes /readyz
+        answer 503 until a reload replaces it.
       responses:
         '200': {description: Plugins and swaps}
   /v1/plugins/{slot}/reload:

@@ -166,6 +166,12 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
   guard.enabled = !auth->enabled() || cfg->api.browser_guard;  // open mode: always
   guard.listen_host = api::listenHost(cfg->api.listen);
   guard.allowed_hosts = cfg->api.allowed_hosts;
+  if (guard.enabled && !api::isLoopbackListen(cfg->api.listen) && guard.allowed_hosts.empty()) {
+    spdlog::warn("api.listen '{}' is not loopback but api.allowed_hosts is empty: requests are "
+                 "accepted only with Host {} or localhost; list the names clients use in "
+                 "api.allowed_hosts (or set api.browser_guard: false)",
+                 cfg->api.listen, guard.listen_host);
+  }
   api::Router router(service, *auth, std::string(api::kOpenApiYaml), guard);
   auto server = api::HttpServer::start(router, serverOptions(cfg->api));
   if (!server) {

@@ -56,6 +56,7 @@ workspace:
 plugins:
   dir: ../../build/plugins   # where the plugin shared objects are built
   data_dir: ../../plugins/grasp_rf_dqn/weights   # the grasp policies' trained weights
+  call_budget_s: 30          # one plan() / decide() call; past it the slot is unhealthy
   planner:
     name: planner_rf_gbsp
     params: {horizon: 5}
@@ -64,8 +65,17 @@ plugins:
     params: {}
 
 api:
-  listen: 127.0.0.1:8080
+  listen: 127.0.0.1:8080     # without --auth only loopback is served
   unix_socket: ""
+  browser_guard: true        # Host / Origin / Content-Type checks (always on without --auth)
+  allowed_hosts: []          # Host names clients use besides the listen address and localhost
+  # What one client may hold of the daemon (the defaults); past a limit: 503, 431, 408, 413, 429.
+  limits: {max_connections: 256, max_event_subscribers: 64, header_timeout_s: 10,
+           body_timeout_s: 30, idle_timeout_s: 60, max_header_bytes: 16384,
+           max_body_bytes: 1048576, subscriber_queue_events: 4096, max_queued_tasks: 1000}
+  # How long the journal keeps finished tasks' events and idempotency keys (Stripe keeps keys 24 h).
+  retention: {events_s: 604800, idempotency_keys_s: 86400, max_events: 1000000,
+              prune_period_s: 600}
 
 dds:                         # task events, cell state and tags on DDS (README: "DDS")
   enabled: true
@@ -79,3 +89,6 @@ sim:
   scenario: ""               # empty: a generated scene (seeded)
   seed: 1
   occluders: 2               # generated scene: large occluders (0..5)
+  # Device faults on cue, counted once the cell serves (-1: never), to try fault handling:
+  # faults: {camera_after_frames: -1, reader_after_cycles: -1, reader: disconnect,
+  #          gripper_after_closes: -1}

@@ -58,6 +58,28 @@ TEST(CellConfigTest, TheFixPlanIsRead) {
   EXPECT_NE(unknown.find("test.yaml: rf.fix.min_read: unknown key"), std::string::npos) << unknown;
 }
 
+TEST(CellConfigTest, TheApiLimitsRetentionBudgetAndSimFaultsAreRead) {
+  auto cfg = parse(
+      "api: {allowed_hosts: [cell-7.plant], limits: {max_connections: 8, header_timeout_s: 0.5},"
+      " retention: {idempotency_keys_s: 3600}}\n"
+      "plugins: {call_budget_s: 2}\n"
+      "sim: {faults: {reader_after_cycles: 3, reader: silent}}");
+  ASSERT_TRUE(cfg) << cfg.error().message;
+  EXPECT_EQ(cfg->api.allowed_hosts, std::vector<std::string>{"cell-7.plant"});
+  EXPECT_EQ(cfg->api.limits.max_connections, 8);
+  EXPECT_DOUBLE_EQ(cfg->api.limits.header_timeout_s, 0.5);
+  EXPECT_EQ(cfg->api.limits.max_queued_tasks, 1000);  // the default
+  EXPECT_DOUBLE_EQ(cfg->api.retention.idempotency_keys_s, 3600.0);
+  EXPECT_DOUBLE_EQ(cfg->plugins.call_budget_s, 2.0);
+  EXPECT_EQ(cfg->sim_faults.reader_after_cycles, 3);
+  EXPECT_TRUE(cfg->sim_faults.reader_silent);
+  EXPECT_EQ(cfg->sim_faults.camera_after_frames, -1);
+  EXPECT_EQ(errorOf("api: {limits: {max_connections: 2}}"),
+            "test.yaml: api.limits.max_connections: expected a number in [4, 100000], got '2'");
+  EXPECT_NE(errorOf("sim: {faults: {reader: sometimes}}").find("test.yaml: sim.faults.reader"),
+            std::string::npos);
+}
+
 TEST(CellConfigTest, EmptyFileTakesDefaults) {
   auto cfg = parse("");
   ASSERT_TRUE(cfg) << cfg.error().message;
