@@ -27,7 +27,7 @@ class LimitsE2eTest : public DaemonE2eTest {
   CellOptions cellOptions() const override {
     CellOptions o;
     o.api_extra =
-        "limits: {header_timeout_s: 0.6, body_timeout_s: 0.6, idle_timeout_s: 0.6, "
+        "limits: {header_timeout_s: 1.0, body_timeout_s: 1.0, idle_timeout_s: 1.0, "
         "max_connections: 8, max_event_subscribers: 2}";
     return o;
   }
