@@ -66,12 +66,12 @@ struct HttpServer::Impl {
 
   template <typename Socket>
   void serve(Socket s) {
-    if (registry.size() >= static_cast<std::size_t>(options.max_connections)) {
+    if (registry.size() >= static_cast<std::size_t>(options.limits.max_connections)) {
       beast::error_code ec;
       asio::write(s, asio::buffer(wire::refusalBytes(
                          503, "Service Unavailable",
                          fmt::format("at most {} connections are served at once; retry later",
-                                     options.max_connections))),
+                                     options.limits.max_connections))),
                   ec);
       s.shutdown(Socket::shutdown_both, ec);
       s.close(ec);

@@ -16,6 +16,7 @@
 
 #include "api/router.hpp"
 #include "core/common/error.hpp"
+#include "core/config/cell_config.hpp"
 
 namespace rfgrasp::api {
 
@@ -24,14 +25,9 @@ struct ServerOptions {
   std::string unix_socket;                 ///< empty: none
   int threads = 2;                         ///< handler threads
   int io_threads = 1;
-  std::size_t max_body_bytes = 1 << 20;    ///< past it: 413
-  std::size_t max_header_bytes = 16384;    ///< request line and headers; past it: 431
-  int max_connections = 256;               ///< past it: 503 and close
-  int max_event_streams = 64;              ///< past it: 503
-  double header_timeout_s = 10.0;          ///< first byte to the end of the headers; then 408
-  double body_timeout_s = 30.0;            ///< the end of the headers to the end of the body
-  double idle_timeout_s = 60.0;            ///< a kept-alive connection waiting for a request
-  std::size_t stream_queue_events = 4096;  ///< an event stream this far behind is closed
+  /// Connections, event streams, header and body sizes, timeouts, how far a stream may fall
+  /// behind (the cell config's api.limits; max_queued_tasks is the task service's).
+  config::ApiLimits limits;
   double heartbeat_s = 15.0;
 };
 

@@ -65,7 +65,7 @@ class Session : public Closable, public std::enable_shared_from_this<Session<Soc
     // Nothing buffered: wait for the first byte, then the header clock starts. A connection
     // that sends nothing (a new one within the header timeout, a kept-alive one within the
     // idle timeout) is closed without an answer.
-    arm(Wait::kIdle, first ? options_.header_timeout_s : options_.idle_timeout_s);
+    arm(Wait::kIdle, first ? options_.limits.header_timeout_s : options_.limits.idle_timeout_s);
     socket_.async_wait(Socket::wait_read,
                        asio::bind_executor(strand_, [self = this->shared_from_this()](
                                                         beast::error_code ec) {
@@ -75,7 +75,7 @@ class Session : public Closable, public std::enable_shared_from_this<Session<Soc
   }
 
   void readHeader() {
-    if (waiting_ != Wait::kHeader) arm(Wait::kHeader, options_.header_timeout_s);
+    arm(Wait::kHeader, options_.limits.header_timeout_s);
     http::async_read_header(socket_, buffer_, *parser_,
                             asio::bind_executor(strand_, [self = this->shared_from_this()](
                                                              beast::error_code ec, std::size_t) {
@@ -86,7 +86,7 @@ class Session : public Closable, public std::enable_shared_from_this<Session<Soc
   void onHeader(beast::error_code ec) {
     if (ec) return onFailure(ec);
     if (parser_->is_done()) return dispatch();
-    arm(Wait::kBody, options_.body_timeout_s);
+    arm(Wait::kBody, options_.limits.body_timeout_s);
     http::async_read(socket_, buffer_, *parser_,
                      asio::bind_executor(strand_, [self = this->shared_from_this()](
                                                       beast::error_code e, std::size_t) {
@@ -104,8 +104,8 @@ class Session : public Closable, public std::enable_shared_from_this<Session<Soc
       return refuse(408, "Request Timeout",
                     fmt::format("the request's {} did not arrive within {} s",
                                 expired == Wait::kHeader ? "headers" : "body",
-                                expired == Wait::kHeader ? options_.header_timeout_s
-                                                         : options_.body_timeout_s));
+                                expired == Wait::kHeader ? options_.limits.header_timeout_s
+                                                         : options_.limits.body_timeout_s));
     }
     if (expired == Wait::kIdle) return shutdown();
     if (auto refusal = refusalFor(ec, options_)) return writeResponse(*refusal, false, false);
@@ -184,13 +184,13 @@ class Session : public Closable, public std::enable_shared_from_this<Session<Soc
       }
       after = *id;
     }
-    if (++registry_.streams > options_.max_event_streams) {
+    if (++registry_.streams > options_.limits.max_event_subscribers) {
       --registry_.streams;
       return refuse(503, "Service Unavailable",
                     fmt::format("at most {} event streams are served at once; retry later",
-                                options_.max_event_streams));
+                                options_.limits.max_event_subscribers));
     }
-    counted_stream_ = true;
+    streaming_ = true;  // counted in registry_.streams until shutdown()
     Service& svc = router_.service();
     // Subscribe before replaying so nothing falls between the two; duplicates are skipped by
     // id, and live events that arrive during a replay are read from the journal instead.
@@ -200,7 +200,6 @@ class Session : public Closable, public std::enable_shared_from_this<Session<Soc
         asio::post(self->strand_, [self, e] { self->enqueueEvent(e); });
       }
     });
-    streaming_ = true;
     std::string head =
         "HTTP/1.1 200 OK\r\nServer: rfgraspd\r\nContent-Type: text/event-stream\r\n"
         "Cache-Control: no-cache\r\nConnection: close\r\nX-Accel-Buffering: no\r\n\r\n";
@@ -247,7 +246,7 @@ class Session : public Closable, public std::enable_shared_from_this<Session<Soc
 
   void enqueueEvent(const EventRecord& e) {
     if (!streaming_ || replaying_ || e.id <= sent_id_) return;
-    if (queue_.size() >= options_.stream_queue_events) {
+    if (queue_.size() >= static_cast<std::size_t>(options_.limits.subscriber_queue_events)) {
       // Too far behind: close; the client resumes from its last id and loses nothing.
       spdlog::warn("event stream {} events behind: closed (the client resumes by Last-Event-ID)",
                    queue_.size());
@@ -288,7 +287,7 @@ class Session : public Closable, public std::enable_shared_from_this<Session<Soc
     if (closed_) return;
     closed_ = true;
     subscription_.reset();
-    if (counted_stream_) --registry_.streams;
+    if (streaming_) --registry_.streams;
     heartbeat_.cancel();
     deadline_.cancel();
     beast::error_code ec;
@@ -315,7 +314,6 @@ class Session : public Closable, public std::enable_shared_from_this<Session<Soc
   bool writing_ = false;
   bool streaming_ = false;
   bool replaying_ = false;
-  bool counted_stream_ = false;
   bool closed_ = false;
   std::int64_t sent_id_ = 0;
 };

@@ -27,12 +27,12 @@ std::chrono::milliseconds ms(double s) {
 std::optional<HttpResponse> refusalFor(const beast::error_code& ec, const ServerOptions& o) {
   if (ec == http::error::body_limit) {
     return problem(413, "Content Too Large",
-                   fmt::format("request bodies are limited to {} bytes", o.max_body_bytes));
+                   fmt::format("request bodies are limited to {} bytes", o.limits.max_body_bytes));
   }
   if (ec == http::error::header_limit) {
     return problem(431, "Request Header Fields Too Large",
                    fmt::format("the request line and headers are limited to {} bytes",
-                               o.max_header_bytes));
+                               o.limits.max_header_bytes));
   }
   if (ec == http::error::end_of_stream || ec == http::error::partial_message ||
       ec == http::error::need_more || ec == http::error::need_buffer) {
@@ -58,8 +58,8 @@ HttpRequest toHttpRequest(http::request<http::string_body>& req) {
 }
 
 void limit(http::request_parser<http::string_body>& parser, const ServerOptions& o) {
-  parser.header_limit(static_cast<std::uint32_t>(o.max_header_bytes));
-  parser.body_limit(o.max_body_bytes);
+  parser.header_limit(static_cast<std::uint32_t>(o.limits.max_header_bytes));
+  parser.body_limit(static_cast<std::uint64_t>(o.limits.max_body_bytes));
 }
 
 }  // namespace wire

@@ -5,15 +5,11 @@
 #include <algorithm>
 #include <cctype>
 
-#include "api/codecs.hpp"
+#include "api/router.hpp"
 
 namespace rfgrasp::api {
 
 namespace {
-
-HttpResponse refuse(int status, const char* title, const std::string& detail) {
-  return HttpResponse{status, "application/problem+json", problemJson(status, title, detail), {}};
-}
 
 bool isDigit(char c) { return c >= '0' && c <= '9'; }
 
@@ -102,28 +98,28 @@ std::optional<HttpResponse> RequestGuard::check(const HttpRequest& r, bool needs
   for (char ch : r.target) {
     const auto c = static_cast<unsigned char>(ch);
     if (c <= 0x20 || c >= 0x7f) {
-      return refuse(400, "Bad Request",
+      return problem(400, "Bad Request",
                     "the request target must be ASCII; percent-encode other bytes");
     }
   }
   for (const auto& [name, value] : r.headers) {
     if (!isPrintableAscii(value)) {
-      return refuse(400, "Bad Request",
+      return problem(400, "Bad Request",
                     fmt::format("header {}: expected printable ASCII text", clip(name)));
     }
   }
   if (r.header("authorization").size() > options_.max_authorization_bytes) {
-    return refuse(431, "Request Header Fields Too Large",
+    return problem(431, "Request Header Fields Too Large",
                   fmt::format("Authorization: at most {} bytes (Bearer and a token)",
                               options_.max_authorization_bytes));
   }
   if (!options_.enabled) return std::nullopt;
   if (!r.has("host")) {
-    return refuse(400, "Bad Request", "Host: required (HTTP/1.1), e.g. 'Host: localhost'");
+    return problem(400, "Bad Request", "Host: required (HTTP/1.1), e.g. 'Host: localhost'");
   }
   const std::string host = hostOf(r.header("host"));
   if (!hostAllowed(host)) {
-    return refuse(421, "Misdirected Request",
+    return problem(421, "Misdirected Request",
                   fmt::format("Host '{}' does not name this daemon; use its listen address or "
                               "localhost (more names: api.allowed_hosts)",
                               clip(r.header("host"))));
@@ -136,21 +132,21 @@ std::optional<HttpResponse> RequestGuard::check(const HttpRequest& r, bool needs
     }
     if (authority.empty() || authority.find('/') != std::string::npos ||
         !hostAllowed(hostOf(authority))) {
-      return refuse(403, "Forbidden",
+      return problem(403, "Forbidden",
                     fmt::format("Origin '{}' is not this daemon's: requests from other web "
                                 "sites are refused",
                                 clip(r.header("origin"))));
     }
   }
   if (r.header("sec-fetch-site") == "cross-site") {
-    return refuse(403, "Forbidden", "a cross-site request from a browser is refused");
+    return problem(403, "Forbidden", "a cross-site request from a browser is refused");
   }
   if (needs_json_body && (!r.body.empty() || r.has("content-type"))) {
     std::string type = lower(r.header("content-type"));
     type = type.substr(0, type.find(';'));
     while (!type.empty() && (type.back() == ' ' || type.back() == '\t')) type.pop_back();
     if (type != "application/json") {
-      return refuse(415, "Unsupported Media Type",
+      return problem(415, "Unsupported Media Type",
                     fmt::format("Content-Type: expected application/json, got '{}'",
                                 clip(r.header("content-type"))));
     }

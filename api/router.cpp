@@ -181,7 +181,8 @@ HttpResponse Router::route(const HttpRequest& req) {
   const auto [path, params] = splitTarget(req.target);
   // HEAD is GET without the body; the server drops the body and keeps its length.
   const std::string m = req.method == "HEAD" ? "GET" : req.method;
-  if (auto refused = guard_.check(req, m == "POST" && !isEmergencyStop(req))) return *refused;
+  // Every POST body is JSON but the e-stop's, which stops the cell whatever it holds.
+  if (auto refused = guard_.check(req, m == "POST" && path != "/v1/cell/estop")) return *refused;
   auto methodNotAllowed = [&](const std::string& allow) {
     HttpResponse r = problem(405, "Method Not Allowed",
                              fmt::format("{} does not accept {}; use {}", clip(path),

@@ -30,10 +30,7 @@ TaskServiceOptions taskServiceOptions(const config::CellConfig& cfg) {
   t.cell_name = cfg.name;
   t.hardware = config::toString(cfg.hardware);
   t.max_queued_tasks = cfg.api.limits.max_queued_tasks;
-  t.event_retention_s = cfg.api.retention.events_s;
-  t.max_events = cfg.api.retention.max_events;
-  t.key_retention_s = cfg.api.retention.idempotency_keys_s;
-  t.prune_period_s = cfg.api.retention.prune_period_s;
+  t.retention = cfg.api.retention;
   return t;
 }
 
@@ -41,14 +38,7 @@ api::ServerOptions serverOptions(const config::ApiConfig& a) {
   api::ServerOptions so;
   so.listen = a.listen;
   so.unix_socket = a.unix_socket;
-  so.max_connections = a.limits.max_connections;
-  so.max_event_streams = a.limits.max_event_subscribers;
-  so.header_timeout_s = a.limits.header_timeout_s;
-  so.body_timeout_s = a.limits.body_timeout_s;
-  so.idle_timeout_s = a.limits.idle_timeout_s;
-  so.max_header_bytes = static_cast<std::size_t>(a.limits.max_header_bytes);
-  so.max_body_bytes = static_cast<std::size_t>(a.limits.max_body_bytes);
-  so.stream_queue_events = static_cast<std::size_t>(a.limits.subscriber_queue_events);
+  so.limits = a.limits;
   return so;
 }
 

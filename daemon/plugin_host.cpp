@@ -92,14 +92,8 @@ Expected<std::string> PluginHost::resolve(const std::string& requested) const {
   if (!lexical.has_filename() || lexical.filename() == "." || lexical.filename() == "..") {
     return refused();
   }
-  auto inside = [&](const fs::path& p) {
-    auto d = dir.begin();
-    auto q = p.begin();
-    for (; d != dir.end(); ++d, ++q) {
-      if (q == p.end() || *d != *q) return false;
-    }
-    return q != p.end() && std::next(q) == p.end();  // a file directly in the folder
-  };
+  // A file directly in the folder (the filename was checked above).
+  auto inside = [&](const fs::path& p) { return p.parent_path() == dir; };
   if (!inside(lexical)) return refused();
   // Symlinks are followed: the file they name must lie in the folder too.
   const fs::path real = fs::weakly_canonical(lexical, ec);
@@ -119,7 +113,8 @@ Expected<api::PluginStatus> PluginHost::reload(const std::string& slot, const st
     file = *resolved;
   }
   auto toStatus = [&](const plugin::PluginInfo& info) {
-    return api::PluginStatus{slot, info.name, info.version, info.build_id, info.source_path, true};
+    return api::PluginStatus{slot,  info.name,         info.version, info.build_id,
+                             info.source_path, true, ""};
   };
   auto record = [&](const auto& slot_ref) {
     const auto h = slot_ref.history();
@@ -135,18 +130,14 @@ Expected<api::PluginStatus> PluginHost::reload(const std::string& slot, const st
     planner_health_->clear();  // a fresh instance: what hung is no longer called
     return toStatus(*r);
   }
-  if (slot == "grasp_policy") {
-    plugin::GraspContext ctx{robot_, options_.grasp_data_dir, options_.seed};
-    auto r = grasp_.load(file, [&](plugin::GraspPolicy& p) {
-      return p.configure(ctx, options_.grasp_params_yaml);
-    });
-    record(grasp_);
-    if (!r) return std::unexpected(r.error());
-    grasp_health_->clear();
-    return toStatus(*r);
-  }
-  return fail(ErrorCode::kNotFound,
-              fmt::format("no plugin slot '{}'; the slots are planner and grasp_policy", slot));
+  plugin::GraspContext ctx{robot_, options_.grasp_data_dir, options_.seed};  // grasp_policy
+  auto r = grasp_.load(file, [&](plugin::GraspPolicy& p) {
+    return p.configure(ctx, options_.grasp_params_yaml);
+  });
+  record(grasp_);
+  if (!r) return std::unexpected(r.error());
+  grasp_health_->clear();
+  return toStatus(*r);
 }
 
 std::vector<api::PluginStatus> PluginHost::status() {

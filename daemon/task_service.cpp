@@ -91,8 +91,8 @@ void TaskService::prune() {
   auto before = [&](double s) {
     return api::rfc3339(now - std::chrono::milliseconds(static_cast<long long>(s * 1000.0)));
   };
-  auto pruned = journal_.prune(before(options_.event_retention_s), options_.max_events,
-                               before(options_.key_retention_s));
+  const config::RetentionConfig& r = options_.retention;
+  auto pruned = journal_.prune(before(r.events_s), r.max_events, before(r.idempotency_keys_s));
   if (!pruned) {
     spdlog::error("{}", pruned.error().message);
   } else if (pruned->events > 0 || pruned->keys > 0) {
@@ -154,6 +154,13 @@ void TaskService::publish(const std::string& type, const std::string& task_id,
 Expected<api::SubmitResult> TaskService::submit(const engine::TaskSpec& spec,
                                                 const std::optional<std::string>& key,
                                                 const std::string& fingerprint) {
+  return enqueue(spec, key, fingerprint, "");
+}
+
+Expected<api::SubmitResult> TaskService::enqueue(const engine::TaskSpec& spec,
+                                                 const std::optional<std::string>& key,
+                                                 const std::string& fingerprint,
+                                                 const std::string& requeued_from) {
   {
     std::lock_guard lock(mutex_);
     if (stopping_) return fail(ErrorCode::kUnavailable, "the daemon is shutting down");
@@ -166,10 +173,7 @@ Expected<api::SubmitResult> TaskService::submit(const engine::TaskSpec& spec,
   t.created_at = api::nowRfc3339();
   t.idempotency_key = key;
   t.request_fingerprint = fingerprint;
-  return insert(std::move(t));
-}
-
-Expected<api::SubmitResult> TaskService::insert(api::TaskRecord t) {
+  t.requeued_from = requeued_from;
   auto inserted = journal_.insertTask(t, options_.max_queued_tasks);
   if (!inserted) return std::unexpected(inserted.error());
   if (!inserted->created) {
@@ -244,18 +248,7 @@ Expected<api::SubmitResult> TaskService::requeue(const std::string& id) {
                             "requeued",
                             id, engine::toString(t->state)));
   }
-  {
-    std::lock_guard lock(mutex_);
-    if (stopping_) return fail(ErrorCode::kUnavailable, "the daemon is shutting down");
-  }
-  api::TaskRecord again;
-  again.spec = t->spec;
-  again.state = engine::TaskState::kQueued;
-  again.report.state = again.state;
-  again.created_at = api::nowRfc3339();
-  again.request_fingerprint = t->request_fingerprint;
-  again.requeued_from = id;
-  auto r = insert(std::move(again));
+  auto r = enqueue(t->spec, std::nullopt, t->request_fingerprint, id);
   if (!r) return r;
   if (r->created) publish("task.requeued", r->task.id, api::dumpJson(json{{"from", id}}));
   return r;
@@ -287,7 +280,7 @@ void TaskService::workerLoop() {
       work_signal_ = false;
       if (stopping_) return;
       if (std::chrono::steady_clock::now() - last_prune_ >
-          std::chrono::milliseconds(static_cast<long long>(options_.prune_period_s * 1000))) {
+          std::chrono::milliseconds(static_cast<long long>(options_.retention.prune_period_s * 1000))) {
         lock.unlock();
         prune();
         lock.lock();

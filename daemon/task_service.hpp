@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "api/service.hpp"
+#include "core/config/cell_config.hpp"
 #include "core/engine/task.hpp"
 #include "daemon/journal.hpp"
 
@@ -41,11 +42,9 @@ class PluginControl {
 struct TaskServiceOptions {
   std::string cell_name = "cell";
   std::string hardware = "sim";
-  int max_queued_tasks = 1000;           ///< past it, submit() is kResourceExhausted (429)
-  double event_retention_s = 7 * 86400;  ///< events of finished tasks older than this go
-  int max_events = 1000000;
-  double key_retention_s = 86400;        ///< idempotency keys older than this are forgotten
-  double prune_period_s = 600;
+  /// Past it, submit() is kResourceExhausted (429).
+  int max_queued_tasks = config::ApiLimits{}.max_queued_tasks;
+  config::RetentionConfig retention;  ///< what prune() keeps, and how often the worker prunes
 };
 
 class TaskService final : public api::Service {
@@ -100,7 +99,12 @@ class TaskService final : public api::Service {
   void workerLoop();
   void runTask(api::TaskRecord task);
   engine::TaskReport runGuarded(const api::TaskRecord& task, engine::TaskObserver& observer);
-  Expected<api::SubmitResult> insert(api::TaskRecord t);
+  /// Journals a new queued task (a submit, or a requeue of `requeued_from`), or answers the
+  /// one an earlier equal request made.
+  Expected<api::SubmitResult> enqueue(const engine::TaskSpec& spec,
+                                      const std::optional<std::string>& key,
+                                      const std::string& fingerprint,
+                                      const std::string& requeued_from);
   api::CellMode modeLocked() const;
   void signalWork();
 

@@ -27,9 +27,9 @@ bool wellFormed(const rfgrasp::api::HttpResponse& r) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace rfgrasp::api;
   const std::string bytes(reinterpret_cast<const char*>(data), size);
-  ServerOptions limits;
-  limits.max_body_bytes = 1 << 16;
-  const ParsedRequest parsed = parseRequest(bytes, limits);
+  ServerOptions options;
+  options.limits.max_body_bytes = 1 << 16;
+  const ParsedRequest parsed = parseRequest(bytes, options);
   if (parsed.refusal && !wellFormed(*parsed.refusal)) __builtin_trap();
   if (!parsed.request) return 0;
   testing::MemoryService svc;

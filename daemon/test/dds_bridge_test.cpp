@@ -29,8 +29,9 @@ class DdsBridgeTest : public ::testing::Test {
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
     journal_ = std::move(*Journal::open((dir_ / "journal.db").string()));
-    service_ = std::make_unique<TaskService>(*journal_, runner_, cell_, plugins_,
-                                             TaskServiceOptions{"test-cell", "sim"});
+    TaskServiceOptions options;
+    options.cell_name = "test-cell";
+    service_ = std::make_unique<TaskService>(*journal_, runner_, cell_, plugins_, options);
     ASSERT_TRUE(service_->start());
     // A domain per test process; a cell id per test, so that nothing else on the domain
     // could pass a check.

@@ -19,7 +19,12 @@ inline engine::TaskSpec retrieve(const std::string& epc_suffix, int priority = 0
 
 class TaskServiceTest : public ::testing::Test {
  protected:
-  virtual TaskServiceOptions options() const { return TaskServiceOptions{"test-cell", "sim"}; }
+  /// The service's options: a test cell's, the rest as defaulted.
+  virtual TaskServiceOptions options() const {
+    TaskServiceOptions o;
+    o.cell_name = "test-cell";
+    return o;
+  }
   void SetUp() override {
     dir_ = std::filesystem::temp_directory_path() /
            ("rfgrasp-svc-" + std::string(::testing::UnitTest::GetInstance()

@@ -42,7 +42,7 @@ TEST_F(TaskServiceTest, AnEstopIsLatchedAcrossARestartUntilReset) {
 class SmallQueueTest : public TaskServiceTest {
  protected:
   TaskServiceOptions options() const override {
-    TaskServiceOptions o{"test-cell", "sim"};
+    TaskServiceOptions o = TaskServiceTest::options();
     o.max_queued_tasks = 2;
     return o;
   }
@@ -138,9 +138,9 @@ TEST_F(TaskServiceTest, AnEngineThatThrowsFailsItsTaskStopsTheArmAndTheServiceGo
 class ShortRetentionTest : public TaskServiceTest {
  protected:
   TaskServiceOptions options() const override {
-    TaskServiceOptions o{"test-cell", "sim"};
-    o.max_events = 3;
-    o.key_retention_s = -1.0;  // every key is past retention at once
+    TaskServiceOptions o = TaskServiceTest::options();
+    o.retention.max_events = 3;
+    o.retention.idempotency_keys_s = -1.0;  // every key is past retention at once
     return o;
   }
 };

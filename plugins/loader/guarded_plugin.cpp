@@ -36,13 +36,17 @@ Expected<Result> runGuarded(SlotHealth& health, const char* what, double budget_
   }
   auto promise = std::make_shared<std::promise<Expected<Result>>>();
   auto future = promise->get_future();
-  std::thread([promise, state, call]() mutable {
+  // The call's name as the error says it, made here: the thread may outlive `health`'s caller.
+  const std::string call_name = fmt::format("{} {}()", health.slot(), what);
+  std::thread([promise, state, call, call_name]() mutable {
     try {
       promise->set_value(call(*state));
     } catch (const std::exception& e) {
-      promise->set_value(fail(ErrorCode::kInternal, fmt::format("threw: {}", e.what())));
+      promise->set_value(
+          fail(ErrorCode::kUnavailable, fmt::format("{} threw: {}", call_name, e.what())));
     } catch (...) {
-      promise->set_value(fail(ErrorCode::kInternal, "threw an exception that is not a std::exception"));
+      promise->set_value(fail(ErrorCode::kUnavailable,
+                              call_name + " threw an exception that is not a std::exception"));
     }
   }).detach();
   const auto budget = std::chrono::duration<double>(budget_s);
@@ -52,12 +56,7 @@ Expected<Result> runGuarded(SlotHealth& health, const char* what, double budget_
     return fail(ErrorCode::kUnavailable,
                 fmt::format("{} {}; the slot is marked unhealthy until a reload", health.slot(), why));
   }
-  auto r = future.get();
-  if (!r && r.error().code == ErrorCode::kInternal && r.error().message.rfind("threw", 0) == 0) {
-    return fail(ErrorCode::kUnavailable,
-                fmt::format("{} {}() {}", health.slot(), what, r.error().message));
-  }
-  return r;
+  return future.get();
 }
 
 }  // namespace
