@@ -5,7 +5,7 @@ find_package(Boost 1.74 REQUIRED COMPONENTS system)
 find_package(Threads REQUIRED)
 find_package(spdlog REQUIRED)
 
-add_library(rfgrasp_api_codecs codecs.cpp)
+add_library(rfgrasp_api_codecs codecs.cpp event_codecs.cpp)
 target_link_libraries(rfgrasp_api_codecs PUBLIC rfgrasp::engine_types nlohmann_json::nlohmann_json
                                          PRIVATE rfgrasp_build_flags)
 add_library(rfgrasp::api_codecs ALIAS rfgrasp_api_codecs)
@@ -22,5 +22,5 @@ target_link_libraries(rfgrasp_api PUBLIC rfgrasp::api_codecs rfgrasp::config
 add_library(rfgrasp::api ALIAS rfgrasp_api)
 
 rfgrasp_test(api_test SOURCES test/codecs_test.cpp test/router_test.cpp test/auth_test.cpp
-                              test/request_guard_test.cpp
-             LIBS rfgrasp::api)
+                              test/request_guard_test.cpp test/event_schema_test.cpp
+             LIBS rfgrasp::api yaml-cpp)

@@ -98,36 +98,10 @@ paths:
       description: >
         text/event-stream. Every (re)subscription first gets an `event: snapshot` (cell state and
         unfinished tasks, and the newest event id), then the events after Last-Event-ID when that
-        header is sent, then live events. Events carry monotonic `id:` lines; types include
-        task.created, task.started, task.phase, task.grasp_attempt (attempt, p_W, yaw, tilt:
-        the tool's lean off straight down about the closing direction, pitch: its lean about
-        the axis across that, both 0 for a grasp straight down; q_value), task.grasp_success,
-        task.grasp_failed, task.grasped_other, task.grasp_refused (the grasp policy found no
-        safe grasp from this view; counts as an attempt, the task explores again),
-        task.grasp_view (the camera looks straight down on the target before a grasp decision:
-        camera_p_W, tcp_yaw), task.grasp_site_view (the policy's grasp lies far off that view,
-        so the camera looks straight down on its site too and the policy decides again from
-        both: camera_p_W, site_p_W, off_m), task.grasp_view_unreachable (no such view in reach;
-        the decision uses the current one), task.set_aside_failed (what came up by mistake
-        cannot be carried anywhere in reach: it is put back where it was lifted from and the
-        task grasps again),
-        task.set_aside (where what came up by mistake was let go: p_W), task.lifted_with_other
-        (a wanted tag rose with the gripper but not between the fingers, in or under what was
-        grasped: that is put back where it was, and the grasp is not tried again; epc,
-        attempt), task.tag_located (the target located, again after every attempt, and each
-        placed tag after its drop: epc, p_W, sigma_m, windows: read windows the fix took,
-        reads), task.place_missed (a placed tag is not found where it was put: it fell out of
-        what was carried, or off the bin's rim; the task searches for it again from where it is:
-        epc, attempt, p_W, goal),
-        task.carry_look (part of the way to where the held item goes was never seen, or only
-        guessed where something was put down, and the crossing it would need is out of reach:
-        the camera looks along the way first; from, to, unknown_cells), task.planner_path_cut
-        (a link of the arm would meet what the map holds on the way to a waypoint of the
-        planner's path: the path is followed only up to the waypoint before; step, waypoints,
-        kept, link), task.contact (a protective stop the arm backed out of, the way it came,
-        and the task goes on from: exploration ends, the view or the grasp is passed over, or
-        the carry is planned again with the held item hanging lower; fault, tcp_p_W,
-        recoveries_left; see the engine's contact_recoveries), task.finished,
+        header is sent, then live events. Events carry monotonic `id:` lines. Types:
+        task.created, task.started, task.phase, task.finished; the engine's events while a task
+        runs, each `task.<type>` with the data its schema of that name describes
+        (components/schemas: task.tag_located, task.planner_step, task.grasp_attempt, ...);
         cell.estop, cell.fault, cell.reset, plugin.swapped, plugin.reload_failed.
       parameters:
         - {in: header, name: Last-Event-ID, schema: {type: integer, minimum: 0}}
@@ -302,3 +276,175 @@ components:
         gripper: {type: object}
         running_task: {type: string}
         queued_tasks: {type: integer}
+    Point_W:
+      type: array
+      description: a point in the world frame (m)
+      items: {type: number}
+      minItems: 3
+      maxItems: 3
+    # The data of the engine's task events, one schema per event type (named as the stream's
+    # `event:` line); every field is always present. Numbers that are not finite are null.
+    task.tag_located:
+      type: object
+      description: The target located, again after every attempt, and each placed tag after its drop.
+      required: [epc, p_W, sigma_m, windows, reads]
+      properties:
+        epc: {type: string}
+        p_W: {$ref: '#/components/schemas/Point_W'}
+        sigma_m: {type: number, description: rms of the fix's standard deviations}
+        windows: {type: integer, description: read windows the fix took}
+        reads: {type: integer}
+    task.planner_step:
+      type: object
+      description: One replan of the exploration (RF-visual servoing).
+      required: [step, outcome, termination, cost, solve_s, visible_fraction]
+      properties:
+        step: {type: integer}
+        outcome: {type: string, enum: [step, terminated, infeasible, no_progress, time_budget_exceeded, canceled, failed]}
+        termination: {type: string, enum: [none, covariance_converged, tag_visible, target_color_seen]}
+        cost: {type: number, nullable: true}
+        solve_s: {type: number}
+        visible_fraction: {type: number, description: of the tag's region the camera sees}
+    task.planner_path_cut:
+      type: object
+      description: >
+        A link of the arm would meet what the map holds on the way to a waypoint of the
+        planner's path: the path is followed only up to the waypoint before.
+      required: [step, waypoints, kept, link]
+      properties:
+        step: {type: integer}
+        waypoints: {type: integer}
+        kept: {type: integer}
+        link: {type: string}
+    task.grasp_view:
+      type: object
+      description: The camera looks straight down on the target before a grasp decision.
+      required: [camera_p_W, tcp_yaw_rad]
+      properties:
+        camera_p_W: {$ref: '#/components/schemas/Point_W'}
+        tcp_yaw_rad: {type: number}
+    task.grasp_site_view:
+      type: object
+      description: >
+        The policy's grasp lies far off the grasp view, so the camera looks straight down on its
+        site too and the policy decides again from both.
+      required: [camera_p_W, site_p_W, off_m]
+      properties:
+        camera_p_W: {$ref: '#/components/schemas/Point_W'}
+        site_p_W: {$ref: '#/components/schemas/Point_W'}
+        off_m: {type: number}
+    task.grasp_view_unreachable:
+      type: object
+      description: No such view is in reach; the decision uses the current one.
+      required: [why]
+      properties:
+        why: {type: string}
+    task.grasp_refused:
+      type: object
+      description: >
+        The grasp policy found no safe grasp from this view; counts as an attempt, and the task
+        explores again.
+      required: [attempt, why]
+      properties:
+        attempt: {type: integer}
+        why: {type: string}
+    task.grasp_attempt:
+      type: object
+      description: A grasp about to be executed.
+      required: [attempt, p_W, yaw_rad, tilt_rad, pitch_rad, q_value]
+      properties:
+        attempt: {type: integer}
+        p_W: {$ref: '#/components/schemas/Point_W'}
+        yaw_rad: {type: number, description: the tool's turn about the vertical}
+        tilt_rad: {type: number, description: its lean off straight down about the closing direction}
+        pitch_rad: {type: number, description: its lean about the axis across that}
+        q_value: {type: number, nullable: true}
+    task.grasp_success:
+      type: object
+      description: RF verified that a wanted tag rose between the fingers.
+      required: [epc, attempt]
+      properties:
+        epc: {type: string}
+        attempt: {type: integer}
+    task.grasp_failed:
+      type: object
+      description: The grasp lifted nothing.
+      required: [attempt, why]
+      properties:
+        attempt: {type: integer}
+        why: {type: string}
+    task.grasped_other:
+      type: object
+      description: Something without a wanted tag came up; it is set aside, never into the target bin.
+      required: [attempt]
+      properties:
+        attempt: {type: integer}
+    task.lifted_with_other:
+      type: object
+      description: >
+        A wanted tag rose with the gripper but not between the fingers (in or under what was
+        grasped): that is put back where it was, and the grasp is not tried again.
+      required: [epc, attempt]
+      properties:
+        epc: {type: string}
+        attempt: {type: integer}
+    task.set_aside:
+      type: object
+      description: Where what came up by mistake was let go.
+      required: [p_W]
+      properties:
+        p_W: {$ref: '#/components/schemas/Point_W'}
+    task.set_aside_failed:
+      type: object
+      description: >
+        What came up by mistake cannot be carried anywhere in reach: it is put back where it was
+        lifted from and the task grasps again.
+      required: [attempt, why]
+      properties:
+        attempt: {type: integer}
+        why: {type: string}
+    task.place_missed:
+      type: object
+      description: >
+        A placed tag is not found where it was put (it fell out of what was carried, or off the
+        bin's rim); the task searches for it again from where it is.
+      required: [epc, attempt, p_W, goal]
+      properties:
+        epc: {type: string}
+        attempt: {type: integer}
+        p_W: {$ref: '#/components/schemas/Point_W'}
+        goal: {type: string}
+    task.carry_look:
+      type: object
+      description: >
+        Part of the way to where the held item goes was never seen, or only guessed where
+        something was put down, and the crossing it would need is out of reach: the camera looks
+        along the way first.
+      required: [from_p_W, to_p_W, unknown_cells]
+      properties:
+        from_p_W: {$ref: '#/components/schemas/Point_W'}
+        to_p_W: {$ref: '#/components/schemas/Point_W'}
+        unknown_cells: {type: integer}
+    task.contact:
+      type: object
+      description: >
+        A protective stop the arm backed out of, the way it came, and the task goes on from:
+        exploration ends, the view or the grasp is passed over, or the carry is planned again with
+        the held item hanging lower (see the engine's contact_recoveries).
+      required: [fault, tcp_p_W, recoveries_left]
+      properties:
+        fault: {type: string}
+        tcp_p_W: {$ref: '#/components/schemas/Point_W'}
+        recoveries_left: {type: integer}
+    task.sort_targets:
+      type: object
+      description: A sort found this many tags of its class.
+      required: [count]
+      properties:
+        count: {type: integer}
+    task.inventory:
+      type: object
+      description: An inventory located this many tags.
+      required: [tags]
+      properties:
+        tags: {type: integer}

@@ -75,18 +75,7 @@ Expected<sim::Scene> simScene(const config::CellConfig& cfg, const robot::RobotM
 }
 
 engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scene* scene) {
-  engine::EngineConfig e;
-  e.home_q = cfg.robot.home_q_rad;
-  e.contact_recoveries = cfg.robot.contact_recoveries;
-  e.workspace_W = cfg.workspace.bounds_W;
-  e.table_height_m = cfg.workspace.table_height_m;
-  e.map.workspace_W = cfg.workspace.bounds_W;
-  e.map.table_height_m = cfg.workspace.table_height_m;
-  e.localize.cycle_s = cfg.rf.read_cycle_s;
-  e.localize.min_reads = cfg.rf.min_reads;
-  e.localize.window_s = cfg.rf.window_s;
-  e.localize.confident_sigma_m = cfg.rf.confident_sigma_m;
-  e.localize.max_windows = cfg.rf.max_windows;
+  engine::EngineConfig e = engine::engineConfig(cfg);
   if (scene != nullptr) {
     for (const auto& bin : scene->place_bins) {
       // Drop point: above the bin's centre, clear of its rim.
@@ -94,19 +83,12 @@ engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scen
       if (e.default_bin.empty()) e.default_bin = bin.name;
     }
   }
-  e.set_aside_p_W = setAsidePlace(cfg);
-  e.set_aside_nearest = cfg.workspace.set_aside_nearest;
   return e;
-}
-
-geometry::Vec3 setAsidePlace(const config::CellConfig& cfg) {
-  return geometry::Vec3(cfg.workspace.bounds_W.min.x() + 0.1, cfg.workspace.bounds_W.max.y() - 0.1,
-                        cfg.workspace.table_height_m);
 }
 
 void keepCellLayout(const config::CellConfig& cfg, const robot::RobotModel& robot,
                     sim::GeneratorOptions& options) {
-  const geometry::Vec3 p = setAsidePlace(cfg);
+  const geometry::Vec3 p = engine::setAsidePlace(cfg);
   options.keep_clear.push_back({p.x(), p.y(), kSetAsideClearRadius_m});
   const double approach_m = layoutColumn_m();
   options.reachable = [&robot, home = cfg.robot.home_q_rad, approach_m](const geometry::Vec3& p_W,

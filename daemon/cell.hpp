@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "core/config/cell_config.hpp"
+#include "core/engine/engine_config.hpp"
 #include "core/engine/mechanical_search.hpp"
 #include "daemon/plugin_host.hpp"
 #include "daemon/task_service.hpp"
@@ -42,10 +43,6 @@ struct CellOverrides {
 Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
                                           std::shared_ptr<const robot::RobotModel> robot,
                                           PluginHost& plugins, const CellOverrides& overrides = {});
-
-/// Where the engine sets aside what it lifts by mistake: the table's far corner from the bins,
-/// 10 cm in from the workspace's edges.
-geometry::Vec3 setAsidePlace(const config::CellConfig& cfg);
 
 /// The generator's settings for a cell's scenes: the set-aside place kept clear, as a cell's
 /// layout keeps it, within kSetAsideClearRadius_m (room for an item; what spans more, such as
@@ -95,7 +92,7 @@ std::optional<double> objectFixedClearance(const config::CellConfig& cfg,
                                            const robot::RobotModel& robot, const sim::Scene& scene,
                                            const sim::Object& object);
 
-/// The engine's settings for a cell (bins from the scene when simulated).
+/// The engine's settings for a cell (engine::engineConfig, bins from the scene when simulated).
 engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scene* scene);
 
 }  // namespace rfgrasp::daemon

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "api/codecs.hpp"
+#include "api/event_codecs.hpp"
 
 namespace rfgrasp::daemon {
 
@@ -27,10 +28,11 @@ class TaskService::Observer final : public engine::TaskObserver {
     }
     svc_.publish("task.phase", task_.id, api::dumpJson(json{{"phase", engine::toString(phase)}}));
   }
-  void onEvent(const std::string& type, const std::string& detail_json) override {
-    if (type == "grasp_attempt") ++svc_.grasp_attempts_;
-    if (type == "grasp_success") ++svc_.grasp_successes_;
-    svc_.publish("task." + type, task_.id, detail_json);
+  void onEvent(const engine::Event& event) override {
+    if (std::holds_alternative<engine::events::GraspAttempt>(event)) ++svc_.grasp_attempts_;
+    if (std::holds_alternative<engine::events::GraspSuccess>(event)) ++svc_.grasp_successes_;
+    svc_.publish(std::string("task.") + engine::eventType(event), task_.id,
+                 api::dumpJson(api::toJson(event)));
   }
 
  private:

@@ -13,6 +13,7 @@
 #include <optional>
 #include <string>
 
+#include "core/common/clock.hpp"
 #include "core/engine/task.hpp"
 #include "core/hw/interfaces.hpp"
 #include "core/mapping/world_map.hpp"
@@ -113,22 +114,16 @@ class MechanicalSearch final : public TaskRunner {
  public:
   MechanicalSearch(Devices devices, std::shared_ptr<const robot::RobotModel> robot,
                    rf::Localizer localizer, rf::ClassCatalog catalog, EngineConfig config,
-                   PlannerProvider planner, GraspPolicyProvider grasp_policy);
+                   PlannerProvider planner, GraspPolicyProvider grasp_policy,
+                   Clock clock = steadyClock());
 
   TaskReport run(const TaskSpec& spec, TaskObserver& observer,
                  const std::atomic<bool>& cancel) override;
 
-  /// Camera pixels (in one frame) whose colour is within tolerance of `linear_rgb`.
-  static int countColorPixels(const hw::RgbdFrame& frame, const geometry::Vec3& linear_rgb,
-                              double tolerance);
-  /// Where those pixels lie in the world: the mean of their back-projected depths (pixels
-  /// without depth left out); empty when none has depth.
-  static std::optional<geometry::Vec3> colorCentroid(const hw::RgbdFrame& frame,
-                                                     const geometry::Vec3& linear_rgb,
-                                                     double tolerance);
+  /// The state of one task run and the phases' steps (run.hpp, the engine's inside).
+  struct Run;
 
  private:
-  struct Run;
   Devices dev_;
   std::shared_ptr<const robot::RobotModel> robot_;
   rf::Localizer localizer_;
@@ -136,6 +131,7 @@ class MechanicalSearch final : public TaskRunner {
   EngineConfig config_;
   PlannerProvider planner_;
   GraspPolicyProvider grasp_policy_;
+  Clock clock_;  ///< the phases' times
 };
 
 }  // namespace rfgrasp::engine

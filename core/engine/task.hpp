@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/common/error.hpp"
+#include "core/engine/events.hpp"
 #include "core/geometry/pose.hpp"
 
 namespace rfgrasp::engine {
@@ -127,9 +128,8 @@ class TaskObserver {
  public:
   virtual ~TaskObserver() = default;
   virtual void onPhase(Phase phase) = 0;
-  /// A notable step: `type` is a short machine name ("grasp_attempt", "planner_step"),
-  /// `detail_json` a JSON object text with its data.
-  virtual void onEvent(const std::string& type, const std::string& detail_json) = 0;
+  /// A notable step (events.hpp; eventType() names it).
+  virtual void onEvent(const Event& event) = 0;
 };
 
 }  // namespace rfgrasp::engine

@@ -15,7 +15,7 @@ class ScriptedRunner final : public engine::TaskRunner {
   engine::TaskReport run(const engine::TaskSpec& spec, engine::TaskObserver& observer,
                          const std::atomic<bool>& cancel) override {
     observer.onPhase(engine::Phase::kExploring);
-    observer.onEvent("grasp_attempt", "{\"attempt\": 1}");
+    observer.onEvent(engine::events::GraspAttempt{.attempt = 1});
     std::unique_lock lock(mutex_);
     ++started_;
     started_cv_.notify_all();

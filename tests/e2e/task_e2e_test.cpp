@@ -370,7 +370,7 @@ TEST_F(DaemonE2eTest, GraspPolicyRefusalsCountAsAttemptsAndTheTaskSaysWhy) {
         EXPECT_NEAR(off, 0.08, 0.025) << e.data << " tag " << tag->transpose();
       }
       EXPECT_NEAR(c.z(), 0.6, 0.06) << e.data;
-      view_yaws.push_back(data["tcp_yaw"].get<double>());
+      view_yaws.push_back(data["tcp_yaw_rad"].get<double>());
     }
     if (e.type != "task.grasp_refused") continue;
     ++refused;
@@ -559,12 +559,12 @@ TEST_F(BesideWallE2eTest, TheGripperLeansAwayFromAWallBesideTheTarget) {
   }
   ASSERT_TRUE(attempts.contains(success)) << "no grasp_attempt event for the success";
   const json& g = attempts[success];
-  const double tilt = g["tilt"].get<double>();
+  const double tilt = g["tilt_rad"].get<double>();
   EXPECT_GE(std::abs(tilt), 0.3 - 1e-6) << g.dump();
   // The tool's top (the flange, 0.155 m up its axis from the tcp) stands off the wall's side:
   // the wall runs along x at y = 0.1385, beyond the target (y = 0.1).
   const Eigen::Vector3d p(g["p_W"][0], g["p_W"][1], g["p_W"][2]);
-  const geometry::Pose T = geometry::graspPose(p, g["yaw"].get<double>(), {tilt});
+  const geometry::Pose T = geometry::graspPose(p, g["yaw_rad"].get<double>(), {tilt});
   const Eigen::Vector3d flange = T * Eigen::Vector3d(0, 0, -0.155);
   EXPECT_LT(flange.y(), p.y() - 0.03) << g.dump();
   EXPECT_NEAR(p.y(), 0.1, 0.02) << g.dump();

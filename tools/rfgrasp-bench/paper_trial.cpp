@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "api/codecs.hpp"
+#include "api/event_codecs.hpp"
 #include "core/rf/epc.hpp"
 #include "daemon/cell.hpp"
 #include "daemon/plugin_host.hpp"
@@ -65,8 +66,9 @@ class LogObserver final : public engine::TaskObserver {
     std::fprintf(stdout, "phase %s\n", engine::toString(phase));
     std::fflush(stdout);
   }
-  void onEvent(const std::string& type, const std::string& detail_json) override {
-    std::fprintf(stdout, "event %s %s\n", type.c_str(), detail_json.c_str());
+  void onEvent(const engine::Event& event) override {
+    std::fprintf(stdout, "event %s %s\n", engine::eventType(event),
+                 api::dumpJson(api::toJson(event)).c_str());
     std::fflush(stdout);
   }
 };

@@ -1,0 +1,109 @@
+#include "core/engine/test/engine_fixture.hpp"
+
+#include "core/engine/engine_config.hpp"
+#include "core/rf/epc.hpp"
+#include "sim/scene/scenario_yaml.hpp"
+
+namespace rfgrasp::engine::testing {
+
+void RecordingObserver::onPhase(Phase phase) {
+  phases.push_back(phase);
+  if (on_phase) on_phase(phase);
+}
+
+void RecordingObserver::onEvent(const Event& event) { events.push_back(event); }
+
+std::vector<std::string> RecordingObserver::types() const {
+  std::vector<std::string> out;
+  for (const auto& e : events) out.emplace_back(eventType(e));
+  return out;
+}
+
+// The simulated reader, with the test's rewrite of every cycle.
+class EngineTest::Reader final : public hw::RfReader {
+ public:
+  Reader(hw::RfReader& inner, EngineTest& test) : inner_(inner), test_(test) {}
+  [[nodiscard]] std::vector<hw::AntennaInfo> antennas() const override {
+    return inner_.antennas();
+  }
+  Expected<std::vector<hw::TagRead>> readCycle(double duration_s) override {
+    auto reads = inner_.readCycle(duration_s);
+    if (reads && test_.rewrite_reads) test_.rewrite_reads(*reads);
+    return reads;
+  }
+
+ private:
+  hw::RfReader& inner_;
+  EngineTest& test_;
+};
+
+namespace {
+const char* kCellYaml = R"(cell: {name: engine-test, hardware: sim}
+robot: {urdf: @SRC@/configs/robots/ur5e_cell.urdf, home_q_rad: [3.14159, -1.2, 1.0, -1.37, -1.57, 0.0]}
+rf:
+  reference_tags:
+    - {epc: "E28011700000020000000001", p_W: [0.30, -0.55, 0.0]}
+    - {epc: "E28011700000020000000002", p_W: [0.95, 0.45, 0.12]}
+    - {epc: "E28011700000020000000003", p_W: [0.55, 0.15, 0.22]}
+)";
+}  // namespace
+
+EngineConfig EngineTest::defaultConfig() const {
+  EngineConfig e = engineConfig(config_);
+  for (const auto& bin : sim_->scene().place_bins) {
+    e.bins[bin.name] = bin.T_W_O * geometry::Vec3(0, 0, bin.size_m.z() + 0.12);
+    if (e.default_bin.empty()) e.default_bin = bin.name;
+  }
+  return e;
+}
+
+void EngineTest::build(const std::string& scenario, std::shared_ptr<plugin::Planner> planner,
+                       std::shared_ptr<plugin::GraspPolicy> policy, EngineConfig overrides,
+                       bool use_overrides) {
+  std::string yaml = kCellYaml;
+  yaml.replace(yaml.find("@SRC@"), 5, RFGRASP_SOURCE_DIR);
+  auto cfg = config::parseCellConfig(yaml, "engine-test.yaml", RFGRASP_SOURCE_DIR);
+  ASSERT_TRUE(cfg) << cfg.error().message;
+  config_ = *cfg;
+  robot::ChainSpec chain{config_.robot.base_link, config_.robot.flange_link,
+                         config_.robot.tcp_link, config_.robot.camera_link};
+  auto model = robot::RobotModel::loadFile(config_.robot.urdf_path, chain);
+  ASSERT_TRUE(model) << model.error().message;
+  model->setBasePose(config_.robot.T_W_B);
+  model->setAccelerationLimits(config_.robot.acceleration_limits_rad_s2);
+  robot_ = std::make_shared<const robot::RobotModel>(std::move(*model));
+  auto scene =
+      sim::loadScenarioFile(std::string(RFGRASP_SOURCE_DIR) + "/configs/scenarios/" + scenario);
+  ASSERT_TRUE(scene) << scene.error().message;
+  auto sim = sim::SimCell::create(*scene, *robot_, sim::simCellOptions(config_));
+  ASSERT_TRUE(sim) << sim.error().message;
+  sim_ = std::move(*sim);
+  reader_ = std::make_unique<Reader>(sim_->rfReader(), *this);
+
+  rf::LocalizerConfig lc;
+  lc.offset_model = rf::OffsetModel::kCalibratedAntennas;
+  auto localizer = rf::Localizer::create(reader_->antennas(), lc);
+  ASSERT_TRUE(localizer) << localizer.error().message;
+  std::vector<rf::ReferenceTag> refs;
+  for (const auto& r : config_.rf.reference_tags) refs.push_back({*rf::parseEpcHex(r.epc_hex), r.p_W});
+  ASSERT_TRUE(calibrateRf(*reader_, refs, *localizer));
+  sim_->removeReferenceTags();
+
+  Devices dev{sim_->arm(), sim_->gripper(), sim_->camera(), *reader_};
+  EngineConfig ec = use_overrides ? std::move(overrides) : defaultConfig();
+  engine_ = std::make_unique<MechanicalSearch>(
+      dev, robot_, std::move(*localizer), rf::ClassCatalog{}, std::move(ec),
+      [planner] { return planner; }, [policy] { return policy; }, clock_.clock());
+}
+
+TaskReport EngineTest::run(const TaskSpec& spec) { return engine_->run(spec, observer_, cancel_); }
+
+TaskSpec EngineTest::retrieve(const std::string& epc, int max_attempts) {
+  TaskSpec s;
+  s.kind = TaskKind::kRetrieve;
+  s.epc_hex = epc;
+  s.max_grasp_attempts = max_attempts;
+  return s;
+}
+
+}  // namespace rfgrasp::engine::testing
