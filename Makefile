@@ -1,10 +1,10 @@
 # Thin wrapper over CMake: `make run` (set up, build, run the main job), `make test`, `make bench`,
-# `make fuzz`.
+# `make fuzz`, `make format`, `make format-check`.
 BUILD_DIR ?= build
 JOBS ?= 2
 CMAKE_FLAGS ?=
 
-.PHONY: deps configure build run test bench fuzz clean
+.PHONY: deps configure build run test bench fuzz format format-check clean
 
 deps:
 	bash deploy/install-deps.sh
@@ -33,6 +33,13 @@ bench: build
 FUZZ_S ?= 20
 fuzz: deps
 	bash fuzz/run.sh $(FUZZ_S)
+
+# clang-format over the tree (CONTRIBUTING.md): rewrite, or check as CI does.
+format: deps
+	git ls-files '*.cpp' '*.hpp' '*.h' '*.cpp.in' | xargs clang-format -i
+
+format-check: deps
+	bash .ci/format-check
 
 clean:
 	rm -rf $(BUILD_DIR)

@@ -8,9 +8,12 @@ namespace rfgrasp::api {
 
 const char* toString(Role role) {
   switch (role) {
-    case Role::kViewer: return "viewer";
-    case Role::kOperator: return "operator";
-    case Role::kAdmin: return "admin";
+    case Role::kViewer:
+      return "viewer";
+    case Role::kOperator:
+      return "operator";
+    case Role::kAdmin:
+      return "admin";
   }
   return "unknown";
 }
@@ -30,7 +33,7 @@ Expected<Authorizer> Authorizer::fromYaml(const std::string& yaml, const std::st
     e.principal.name = t.string("name", "");
     e.token = t.string("token", "");
     const std::string role = t.choice("role", "viewer", {"viewer", "operator", "admin"});
-    e.principal.role = role == "admin" ? Role::kAdmin
+    e.principal.role = role == "admin"      ? Role::kAdmin
                        : role == "operator" ? Role::kOperator
                                             : Role::kViewer;
     if (e.token.size() < 8) t.report("token", "expected a secret of at least 8 characters");

@@ -5,8 +5,8 @@
 #include <chrono>
 #include <ctime>
 #include <limits>
-#include <stdexcept>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 namespace rfgrasp::api {
 
@@ -14,10 +14,14 @@ using nlohmann::json;
 
 const char* toString(CellMode mode) {
   switch (mode) {
-    case CellMode::kIdle: return "idle";
-    case CellMode::kBusy: return "busy";
-    case CellMode::kFault: return "fault";
-    case CellMode::kEmergencyStop: return "estop";
+    case CellMode::kIdle:
+      return "idle";
+    case CellMode::kBusy:
+      return "busy";
+    case CellMode::kFault:
+      return "fault";
+    case CellMode::kEmergencyStop:
+      return "estop";
   }
   return "unknown";
 }
@@ -69,9 +73,14 @@ Expected<engine::TaskSpec> taskSpecFromJson(const json& j) {
   if (!j.is_object()) {
     return fail(ErrorCode::kInvalidArgument, "the body must be a JSON object");
   }
-  static const std::vector<std::string> kKnown = {"kind",     "epc",     "class",
-                                                  "bin",      "place_position", "priority",
-                                                  "max_grasp_attempts", "max_exploration_m"};
+  static const std::vector<std::string> kKnown = {"kind",
+                                                  "epc",
+                                                  "class",
+                                                  "bin",
+                                                  "place_position",
+                                                  "priority",
+                                                  "max_grasp_attempts",
+                                                  "max_exploration_m"};
   for (const auto& [key, value] : j.items()) {
     if (std::find(kKnown.begin(), kKnown.end(), key) == kKnown.end()) {
       return fail(ErrorCode::kInvalidArgument,
@@ -142,8 +151,10 @@ Expected<engine::TaskSpec> parseTaskRequest(const std::string& body) {
 }
 
 json toJson(const engine::TaskSpec& s) {
-  json j{{"kind", engine::toString(s.kind)}, {"priority", s.priority},
-         {"max_grasp_attempts", s.max_grasp_attempts}, {"max_exploration_m", s.max_exploration_m}};
+  json j{{"kind", engine::toString(s.kind)},
+         {"priority", s.priority},
+         {"max_grasp_attempts", s.max_grasp_attempts},
+         {"max_exploration_m", s.max_exploration_m}};
   if (!s.epc_hex.empty()) j["epc"] = s.epc_hex;
   if (!s.class_name.empty()) j["class"] = s.class_name;
   if (!s.bin.empty()) j["bin"] = s.bin;
@@ -156,8 +167,8 @@ json toJson(const engine::InventoryEntry& t) {
   for (int r = 0; r < 3; ++r) {
     sigma.push_back(json::array({t.Sigma_p(r, 0), t.Sigma_p(r, 1), t.Sigma_p(r, 2)}));
   }
-  return json{{"epc", t.epc_hex},        {"class", t.class_name},        {"position", vec3(t.p_W)},
-              {"covariance", sigma},     {"read_count", t.read_count},   {"last_seen_s", t.last_seen_s}};
+  return json{{"epc", t.epc_hex},    {"class", t.class_name},      {"position", vec3(t.p_W)},
+              {"covariance", sigma}, {"read_count", t.read_count}, {"last_seen_s", t.last_seen_s}};
 }
 
 json toJson(const engine::TravelBreakdown& t) {
@@ -175,7 +186,8 @@ engine::TravelBreakdown travelBreakdownFromJson(const json& j) {
 json toJson(const engine::TaskReport& r) {
   json phases = json::array();
   for (const auto& p : r.phases) {
-    phases.push_back({{"phase", engine::toString(p.phase)}, {"start_s", p.start_s}, {"end_s", p.end_s}});
+    phases.push_back(
+        {{"phase", engine::toString(p.phase)}, {"start_s", p.start_s}, {"end_s", p.end_s}});
   }
   json items = json::array();
   for (const auto& i : r.items) {
@@ -210,7 +222,8 @@ int storedInt(const json& v) {
       return static_cast<int>(x);
     }
   } else if (v.is_number_unsigned() &&
-             v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
+             v.get<std::uint64_t>() <=
+                 static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
     return static_cast<int>(v.get<std::uint64_t>());
   }
   throw std::out_of_range("expected an integer in the range of int, got " + dumpJson(v));
@@ -240,7 +253,8 @@ Expected<engine::TaskReport> taskReportFromJson(const json& j) {
     }
     for (const auto& i : j.value("items", json::array())) {
       r.items.push_back({i.at("epc").get<std::string>(), i.at("placed").get<bool>(),
-                         storedInt(i.at("grasp_attempts")), i.value("failure_reason", std::string())});
+                         storedInt(i.at("grasp_attempts")),
+                         i.value("failure_reason", std::string())});
     }
     for (const auto& t : j.value("inventory", json::array())) {
       engine::InventoryEntry e;
@@ -290,29 +304,39 @@ json toJson(const EventRecord& e) {
 }
 
 json toJson(const CellStatus& c) {
-  json j{{"name", c.name},
-         {"hardware", c.hardware},
-         {"mode", toString(c.mode)},
-         {"q_rad", c.q_rad},
-         {"gripper", {{"width_m", c.gripper_width_m}, {"object_detected", c.gripper_object_detected}}},
-         {"queued_tasks", c.queued_tasks}};
+  json j{
+      {"name", c.name},
+      {"hardware", c.hardware},
+      {"mode", toString(c.mode)},
+      {"q_rad", c.q_rad},
+      {"gripper", {{"width_m", c.gripper_width_m}, {"object_detected", c.gripper_object_detected}}},
+      {"queued_tasks", c.queued_tasks}};
   if (!c.fault.empty()) j["fault"] = c.fault;
   if (!c.running_task.empty()) j["running_task"] = c.running_task;
   return j;
 }
 
 json toJson(const PluginStatus& p) {
-  json j{{"slot", p.slot},       {"loaded", p.loaded},     {"name", p.name},
-         {"version", p.version}, {"build_id", p.build_id}, {"path", p.path},
+  json j{{"slot", p.slot},
+         {"loaded", p.loaded},
+         {"name", p.name},
+         {"version", p.version},
+         {"build_id", p.build_id},
+         {"path", p.path},
          {"healthy", p.problem.empty()}};
   if (!p.problem.empty()) j["problem"] = p.problem;
   return j;
 }
 
 json toJson(const SwapView& s) {
-  return json{{"slot", s.slot},   {"path", s.path},       {"from_version", s.from_version},
-              {"to_version", s.to_version}, {"ok", s.ok}, {"stage", s.stage},
-              {"message", s.message}, {"at", s.at}};
+  return json{{"slot", s.slot},
+              {"path", s.path},
+              {"from_version", s.from_version},
+              {"to_version", s.to_version},
+              {"ok", s.ok},
+              {"stage", s.stage},
+              {"message", s.message},
+              {"at", s.at}};
 }
 
 std::string problemJson(int status, const std::string& title, const std::string& detail) {
@@ -322,16 +346,26 @@ std::string problemJson(int status, const std::string& title, const std::string&
 
 int httpStatus(ErrorCode code) {
   switch (code) {
-    case ErrorCode::kInvalidArgument: return 422;
-    case ErrorCode::kParse: return 400;
-    case ErrorCode::kNotFound: return 404;
-    case ErrorCode::kUnreachable: return 422;
-    case ErrorCode::kFailedPrecondition: return 409;
-    case ErrorCode::kUnavailable: return 503;
-    case ErrorCode::kIo: return 500;
-    case ErrorCode::kInternal: return 500;
-    case ErrorCode::kResourceExhausted: return 429;
-    case ErrorCode::kRejected: return 400;
+    case ErrorCode::kInvalidArgument:
+      return 422;
+    case ErrorCode::kParse:
+      return 400;
+    case ErrorCode::kNotFound:
+      return 404;
+    case ErrorCode::kUnreachable:
+      return 422;
+    case ErrorCode::kFailedPrecondition:
+      return 409;
+    case ErrorCode::kUnavailable:
+      return 503;
+    case ErrorCode::kIo:
+      return 500;
+    case ErrorCode::kInternal:
+      return 500;
+    case ErrorCode::kResourceExhausted:
+      return 429;
+    case ErrorCode::kRejected:
+      return 400;
   }
   return 500;
 }

@@ -12,12 +12,15 @@ namespace {
 json vec3(const geometry::Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 json fields(const ev::TagLocated& e) {
-  return {{"epc", e.epc},         {"p_W", vec3(e.p_W)}, {"sigma_m", e.sigma_m},
-          {"windows", e.windows}, {"reads", e.reads}};
+  return {{"epc", e.epc},
+          {"p_W", vec3(e.p_W)},
+          {"sigma_m", e.sigma_m},
+          {"windows", e.windows},
+          {"reads", e.reads}};
 }
 json fields(const ev::PlannerStep& e) {
-  return {{"step", e.step},       {"outcome", e.outcome}, {"termination", e.termination},
-          {"cost", e.cost},       {"solve_s", e.solve_s}, {"visible_fraction", e.visible_fraction}};
+  return {{"step", e.step}, {"outcome", e.outcome}, {"termination", e.termination},
+          {"cost", e.cost}, {"solve_s", e.solve_s}, {"visible_fraction", e.visible_fraction}};
 }
 json fields(const ev::PlannerPathCut& e) {
   return {{"step", e.step}, {"waypoints", e.waypoints}, {"kept", e.kept}, {"link", e.link}};
@@ -31,7 +34,7 @@ json fields(const ev::GraspSiteView& e) {
 json fields(const ev::GraspViewUnreachable& e) { return {{"why", e.why}}; }
 json fields(const ev::GraspRefused& e) { return {{"attempt", e.attempt}, {"why", e.why}}; }
 json fields(const ev::GraspAttempt& e) {
-  return {{"attempt", e.attempt},     {"p_W", vec3(e.p_W)},         {"yaw_rad", e.yaw_rad},
+  return {{"attempt", e.attempt},   {"p_W", vec3(e.p_W)},       {"yaw_rad", e.yaw_rad},
           {"tilt_rad", e.tilt_rad}, {"pitch_rad", e.pitch_rad}, {"q_value", e.q_value}};
 }
 json fields(const ev::GraspSuccess& e) { return {{"epc", e.epc}, {"attempt", e.attempt}}; }

@@ -68,10 +68,11 @@ struct HttpServer::Impl {
   void serve(Socket s) {
     if (registry.size() >= static_cast<std::size_t>(options.limits.max_connections)) {
       beast::error_code ec;
-      asio::write(s, asio::buffer(wire::refusalBytes(
-                         503, "Service Unavailable",
-                         fmt::format("at most {} connections are served at once; retry later",
-                                     options.limits.max_connections))),
+      asio::write(s,
+                  asio::buffer(wire::refusalBytes(
+                      503, "Service Unavailable",
+                      fmt::format("at most {} connections are served at once; retry later",
+                                  options.limits.max_connections))),
                   ec);
       s.shutdown(Socket::shutdown_both, ec);
       s.close(ec);
@@ -92,17 +93,16 @@ struct HttpServer::Impl {
     });
   }
   void acceptUnix() {
-    unix_acceptor->async_accept(asio::make_strand(io),
-                                [this](beast::error_code ec, unix_stream::socket s) {
-                                  if (stopping || ec == asio::error::operation_aborted) return;
-                                  if (ec) {
-                                    return onAcceptError(ec, unix_backoff, unix_delay,
-                                                         [this] { acceptUnix(); });
-                                  }
-                                  accepted(unix_delay);
-                                  serve(std::move(s));
-                                  acceptUnix();
-                                });
+    unix_acceptor->async_accept(
+        asio::make_strand(io), [this](beast::error_code ec, unix_stream::socket s) {
+          if (stopping || ec == asio::error::operation_aborted) return;
+          if (ec) {
+            return onAcceptError(ec, unix_backoff, unix_delay, [this] { acceptUnix(); });
+          }
+          accepted(unix_delay);
+          serve(std::move(s));
+          acceptUnix();
+        });
   }
 };
 
@@ -170,9 +170,8 @@ Expected<std::unique_ptr<HttpServer>> HttpServer::start(Router& router,
     if (!ec) ua.bind(uep, ec);
     if (!ec) ua.listen(asio::socket_base::max_listen_connections, ec);
     if (ec) {
-      return fail(ErrorCode::kUnavailable,
-                  fmt::format("cannot listen on unix socket {}: {}", options.unix_socket,
-                              ec.message()));
+      return fail(ErrorCode::kUnavailable, fmt::format("cannot listen on unix socket {}: {}",
+                                                       options.unix_socket, ec.message()));
     }
     impl->unix_acceptor.emplace(std::move(ua));
     impl->acceptUnix();

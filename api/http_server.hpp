@@ -22,8 +22,8 @@ namespace rfgrasp::api {
 
 struct ServerOptions {
   std::string listen = "127.0.0.1:8080";  ///< HOST:PORT; port 0 picks a free one
-  std::string unix_socket;                 ///< empty: none
-  int threads = 2;                         ///< handler threads
+  std::string unix_socket;                ///< empty: none
+  int threads = 2;                        ///< handler threads
   int io_threads = 1;
   /// Connections, event streams, header and body sizes, timeouts, how far a stream may fall
   /// behind (the cell config's api.limits; max_queued_tasks is the task service's).
@@ -37,7 +37,7 @@ struct ServerOptions {
 struct ParsedRequest {
   std::optional<HttpRequest> request;
   std::optional<HttpResponse> refusal;
-  bool head = false;        ///< a HEAD request: the answer carries no body
+  bool head = false;  ///< a HEAD request: the answer carries no body
   bool keep_alive = false;
 };
 ParsedRequest parseRequest(const std::string& bytes, const ServerOptions& limits);

@@ -66,12 +66,12 @@ class Session : public Closable, public std::enable_shared_from_this<Session<Soc
     // that sends nothing (a new one within the header timeout, a kept-alive one within the
     // idle timeout) is closed without an answer.
     arm(Wait::kIdle, first ? options_.limits.header_timeout_s : options_.limits.idle_timeout_s);
-    socket_.async_wait(Socket::wait_read,
-                       asio::bind_executor(strand_, [self = this->shared_from_this()](
-                                                        beast::error_code ec) {
-                         if (ec) return self->onFailure(ec);
-                         self->readHeader();
-                       }));
+    socket_.async_wait(
+        Socket::wait_read,
+        asio::bind_executor(strand_, [self = this->shared_from_this()](beast::error_code ec) {
+          if (ec) return self->onFailure(ec);
+          self->readHeader();
+        }));
   }
 
   void readHeader() {
@@ -167,9 +167,8 @@ class Session : public Closable, public std::enable_shared_from_this<Session<Soc
     fill(*res, resp, keep_alive);
     res->body() = resp.body;
     res->prepare_payload();
-    http::async_write(socket_, *res, asio::bind_executor(strand_, [res, done](auto ec, auto n) {
-                        done(ec, n);
-                      }));
+    http::async_write(socket_, *res,
+                      asio::bind_executor(strand_, [res, done](auto ec, auto n) { done(ec, n); }));
   }
 
   // --- server-sent events -------------------------------------------------------------------

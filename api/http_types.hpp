@@ -7,8 +7,8 @@
 namespace rfgrasp::api {
 
 struct HttpRequest {
-  std::string method;  ///< "GET", "POST", ...
-  std::string target;  ///< path and query, e.g. "/v1/tasks?state=queued"
+  std::string method;                          ///< "GET", "POST", ...
+  std::string target;                          ///< path and query, e.g. "/v1/tasks?state=queued"
   std::map<std::string, std::string> headers;  ///< names in lower case
   std::string body;
   [[nodiscard]] std::string header(const std::string& lower_name) const {

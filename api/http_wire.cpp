@@ -15,9 +15,10 @@ std::string sseFrame(const EventRecord& e) {
 
 std::string refusalBytes(int status, const char* title, const std::string& detail) {
   const std::string body = problemJson(status, title, detail);
-  return fmt::format("HTTP/1.1 {} {}\r\nServer: rfgraspd\r\nContent-Type: application/problem+json"
-                     "\r\nContent-Length: {}\r\nConnection: close\r\nRetry-After: 1\r\n\r\n{}",
-                     status, title, body.size(), body);
+  return fmt::format(
+      "HTTP/1.1 {} {}\r\nServer: rfgraspd\r\nContent-Type: application/problem+json"
+      "\r\nContent-Length: {}\r\nConnection: close\r\nRetry-After: 1\r\n\r\n{}",
+      status, title, body.size(), body);
 }
 
 std::chrono::milliseconds ms(double s) {
@@ -72,7 +73,8 @@ ParsedRequest parseRequest(const std::string& bytes, const ServerOptions& limits
   wire::beast::error_code ec;
   std::size_t used = 0;
   while (used < bytes.size() && !parser.is_done()) {
-    const std::size_t n = parser.put(wire::asio::buffer(bytes.data() + used, bytes.size() - used), ec);
+    const std::size_t n =
+        parser.put(wire::asio::buffer(bytes.data() + used, bytes.size() - used), ec);
     used += n;
     if (ec == wire::http::error::need_more) {
       ec = {};

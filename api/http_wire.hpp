@@ -3,7 +3,9 @@
 // failed parse is answered, and the conversion of Beast's request to the routes' HttpRequest.
 // Included by the server's .cpp files only.
 
+// clang-format off
 #include <utility>  // before Boost.Asio, whose awaitable.hpp uses std::exchange
+// clang-format on
 
 #include <atomic>
 #include <boost/asio.hpp>

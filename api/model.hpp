@@ -40,7 +40,7 @@ struct CellStatus {
   std::string name;
   std::string hardware;  ///< "sim" or "real"
   CellMode mode = CellMode::kIdle;
-  std::string fault;     ///< why the cell is in fault or e-stop
+  std::string fault;  ///< why the cell is in fault or e-stop
   std::vector<double> q_rad;
   double gripper_width_m = 0.0;
   bool gripper_object_detected = false;

@@ -99,19 +99,19 @@ std::optional<HttpResponse> RequestGuard::check(const HttpRequest& r, bool needs
     const auto c = static_cast<unsigned char>(ch);
     if (c <= 0x20 || c >= 0x7f) {
       return problem(400, "Bad Request",
-                    "the request target must be ASCII; percent-encode other bytes");
+                     "the request target must be ASCII; percent-encode other bytes");
     }
   }
   for (const auto& [name, value] : r.headers) {
     if (!isPrintableAscii(value)) {
       return problem(400, "Bad Request",
-                    fmt::format("header {}: expected printable ASCII text", clip(name)));
+                     fmt::format("header {}: expected printable ASCII text", clip(name)));
     }
   }
   if (r.header("authorization").size() > options_.max_authorization_bytes) {
     return problem(431, "Request Header Fields Too Large",
-                  fmt::format("Authorization: at most {} bytes (Bearer and a token)",
-                              options_.max_authorization_bytes));
+                   fmt::format("Authorization: at most {} bytes (Bearer and a token)",
+                               options_.max_authorization_bytes));
   }
   if (!options_.enabled) return std::nullopt;
   if (!r.has("host")) {
@@ -120,9 +120,9 @@ std::optional<HttpResponse> RequestGuard::check(const HttpRequest& r, bool needs
   const std::string host = hostOf(r.header("host"));
   if (!hostAllowed(host)) {
     return problem(421, "Misdirected Request",
-                  fmt::format("Host '{}' does not name this daemon; use its listen address or "
-                              "localhost (more names: api.allowed_hosts)",
-                              clip(r.header("host"))));
+                   fmt::format("Host '{}' does not name this daemon; use its listen address or "
+                               "localhost (more names: api.allowed_hosts)",
+                               clip(r.header("host"))));
   }
   if (r.has("origin")) {
     const std::string origin = lower(r.header("origin"));
@@ -133,9 +133,9 @@ std::optional<HttpResponse> RequestGuard::check(const HttpRequest& r, bool needs
     if (authority.empty() || authority.find('/') != std::string::npos ||
         !hostAllowed(hostOf(authority))) {
       return problem(403, "Forbidden",
-                    fmt::format("Origin '{}' is not this daemon's: requests from other web "
-                                "sites are refused",
-                                clip(r.header("origin"))));
+                     fmt::format("Origin '{}' is not this daemon's: requests from other web "
+                                 "sites are refused",
+                                 clip(r.header("origin"))));
     }
   }
   if (r.header("sec-fetch-site") == "cross-site") {
@@ -147,8 +147,8 @@ std::optional<HttpResponse> RequestGuard::check(const HttpRequest& r, bool needs
     while (!type.empty() && (type.back() == ' ' || type.back() == '\t')) type.pop_back();
     if (type != "application/json") {
       return problem(415, "Unsupported Media Type",
-                    fmt::format("Content-Type: expected application/json, got '{}'",
-                                clip(r.header("content-type"))));
+                     fmt::format("Content-Type: expected application/json, got '{}'",
+                                 clip(r.header("content-type"))));
     }
   }
   return std::nullopt;

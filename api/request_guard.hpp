@@ -19,8 +19,8 @@
 namespace rfgrasp::api {
 
 struct GuardOptions {
-  bool enabled = true;               ///< the Host / Origin / Content-Type checks
-  std::string listen_host;           ///< the listen address's host (accepted as a Host)
+  bool enabled = true;                     ///< the Host / Origin / Content-Type checks
+  std::string listen_host;                 ///< the listen address's host (accepted as a Host)
   std::vector<std::string> allowed_hosts;  ///< more accepted names
   std::size_t max_authorization_bytes = 1024;
 };

@@ -21,16 +21,26 @@ namespace {
 
 const char* titleFor(int status) {
   switch (status) {
-    case 400: return "Bad Request";
-    case 401: return "Unauthorized";
-    case 403: return "Forbidden";
-    case 404: return "Not Found";
-    case 405: return "Method Not Allowed";
-    case 409: return "Conflict";
-    case 422: return "Unprocessable Content";
-    case 429: return "Too Many Requests";
-    case 503: return "Service Unavailable";
-    default: return "Internal Server Error";
+    case 400:
+      return "Bad Request";
+    case 401:
+      return "Unauthorized";
+    case 403:
+      return "Forbidden";
+    case 404:
+      return "Not Found";
+    case 405:
+      return "Method Not Allowed";
+    case 409:
+      return "Conflict";
+    case 422:
+      return "Unprocessable Content";
+    case 429:
+      return "Too Many Requests";
+    case 503:
+      return "Service Unavailable";
+    default:
+      return "Internal Server Error";
   }
 }
 
@@ -77,7 +87,8 @@ std::vector<std::string> segments(const std::string& path) {
   std::size_t start = 1;
   while (true) {
     const auto slash = path.find('/', start);
-    out.push_back(path.substr(start, slash == std::string::npos ? std::string::npos : slash - start));
+    out.push_back(
+        path.substr(start, slash == std::string::npos ? std::string::npos : slash - start));
     if (slash == std::string::npos) break;
     start = slash + 1;
   }
@@ -117,7 +128,8 @@ std::pair<std::string, std::map<std::string, std::string>> splitTarget(const std
     std::size_t start = 0;
     while (start <= rest.size()) {
       const auto amp = rest.find('&', start);
-      const std::string kv = rest.substr(start, amp == std::string::npos ? std::string::npos : amp - start);
+      const std::string kv =
+          rest.substr(start, amp == std::string::npos ? std::string::npos : amp - start);
       if (!kv.empty()) {
         const auto eq = kv.find('=');
         params[percentDecode(kv.substr(0, eq))] =
@@ -184,9 +196,9 @@ HttpResponse Router::route(const HttpRequest& req) {
   // Every POST body is JSON but the e-stop's, which stops the cell whatever it holds.
   if (auto refused = guard_.check(req, m == "POST" && path != "/v1/cell/estop")) return *refused;
   auto methodNotAllowed = [&](const std::string& allow) {
-    HttpResponse r = problem(405, "Method Not Allowed",
-                             fmt::format("{} does not accept {}; use {}", clip(path),
-                                         clip(req.method, 16), allow));
+    HttpResponse r = problem(
+        405, "Method Not Allowed",
+        fmt::format("{} does not accept {}; use {}", clip(path), clip(req.method, 16), allow));
     r.headers["Allow"] = allow;
     return r;
   };
@@ -198,8 +210,10 @@ HttpResponse Router::route(const HttpRequest& req) {
     json body{{"status", "ok"}};
     if (probe_) {
       const ListenerHealth h = probe_();
-      body["listener"] = {{"accepting", h.accepting},     {"accept_errors", h.accept_errors},
-                          {"connections", h.connections}, {"event_streams", h.event_streams}};
+      body["listener"] = {{"accepting", h.accepting},
+                          {"accept_errors", h.accept_errors},
+                          {"connections", h.connections},
+                          {"event_streams", h.event_streams}};
       if (!h.last_error.empty()) body["listener"]["last_error"] = h.last_error;
       if (!h.accepting) {
         return problem(503, "Service Unavailable",
@@ -211,7 +225,8 @@ HttpResponse Router::route(const HttpRequest& req) {
   if (path == "/readyz") {
     if (m != "GET") return methodNotAllowed("GET");
     auto r = service_.ready();
-    return r ? ok(json{{"status", "ready"}}) : problem(503, "Service Unavailable", r.error().message);
+    return r ? ok(json{{"status", "ready"}})
+             : problem(503, "Service Unavailable", r.error().message);
   }
   if (path == "/metrics") {
     if (m != "GET") return methodNotAllowed("GET");
@@ -229,7 +244,8 @@ HttpResponse Router::route(const HttpRequest& req) {
       if (req.has("idempotency-key")) {
         const std::string k = req.header("idempotency-key");
         if (k.empty() || k.size() > 200) {
-          return problem(400, "Bad Request", "Idempotency-Key: 1 to 200 printable ASCII characters");
+          return problem(400, "Bad Request",
+                         "Idempotency-Key: 1 to 200 printable ASCII characters");
         }
         key = k;
       }
@@ -273,7 +289,8 @@ HttpResponse Router::route(const HttpRequest& req) {
       (seg[3] == "cancel" || seg[3] == "requeue")) {
     if (m != "POST") return methodNotAllowed("POST");
     if (auto denied = authorize(req, Role::kOperator)) return *denied;
-    if (!isName(seg[2])) return problem(404, "Not Found", fmt::format("no task '{}'", clip(seg[2])));
+    if (!isName(seg[2]))
+      return problem(404, "Not Found", fmt::format("no task '{}'", clip(seg[2])));
     if (seg[3] == "cancel") {
       auto r = service_.cancel(seg[2]);
       if (!r) return problemFrom(r.error());
@@ -288,7 +305,8 @@ HttpResponse Router::route(const HttpRequest& req) {
   if (seg.size() == 3 && seg[0] == "v1" && seg[1] == "tasks") {
     if (m != "GET") return methodNotAllowed("GET");
     if (auto denied = authorize(req, Role::kViewer)) return *denied;
-    if (!isName(seg[2])) return problem(404, "Not Found", fmt::format("no task '{}'", clip(seg[2])));
+    if (!isName(seg[2]))
+      return problem(404, "Not Found", fmt::format("no task '{}'", clip(seg[2])));
     auto r = service_.task(seg[2]);
     if (!r) return problemFrom(r.error());
     return ok(toJson(*r));
@@ -354,9 +372,9 @@ HttpResponse Router::route(const HttpRequest& req) {
       file = b.value("path", std::string());
     }
     if (!isName(seg[2])) {
-      return problem(404, "Not Found",
-                     fmt::format("no plugin slot '{}'; the slots are planner and grasp_policy",
-                                 clip(seg[2])));
+      return problem(
+          404, "Not Found",
+          fmt::format("no plugin slot '{}'; the slots are planner and grasp_policy", clip(seg[2])));
     }
     auto r = service_.reloadPlugin(seg[2], file);
     if (!r) return problemFrom(r.error());

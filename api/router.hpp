@@ -19,8 +19,8 @@ namespace rfgrasp::api {
 
 /// How the listener is doing, for /healthz (the HTTP server reports it).
 struct ListenerHealth {
-  bool accepting = true;      ///< false while accept() fails (out of file descriptors)
-  long accept_errors = 0;     ///< since start
+  bool accepting = true;   ///< false while accept() fails (out of file descriptors)
+  long accept_errors = 0;  ///< since start
   std::string last_error;
   int connections = 0;
   int event_streams = 0;

@@ -56,11 +56,13 @@ class Service {
   virtual Expected<std::int64_t> lastEventId() = 0;
   /// At most `limit` events after `after_id` (for Last-Event-ID resume), oldest first; a
   /// reader pages on from the last one's id until a page comes back short.
-  virtual Expected<std::vector<EventRecord>> eventsAfter(std::int64_t after_id, int limit = 1000) = 0;
+  virtual Expected<std::vector<EventRecord>> eventsAfter(std::int64_t after_id,
+                                                         int limit = 1000) = 0;
   /// The oldest event still kept (0 when none): older ones were pruned.
   virtual Expected<std::int64_t> firstEventId() = 0;
   /// Calls `on_event` (from the daemon's threads) for every event appended from now on.
-  virtual std::unique_ptr<Subscription> subscribe(std::function<void(const EventRecord&)> on_event) = 0;
+  virtual std::unique_ptr<Subscription> subscribe(
+      std::function<void(const EventRecord&)> on_event) = 0;
 
   /// Liveness and readiness (ready: the cell is up and plugins are loaded), with a reason.
   virtual bool live() = 0;

@@ -42,7 +42,9 @@ Expected<beast::tcp_stream> connect(asio::io_context& io, const Endpoint& ep) {
   tcp::resolver resolver(io);
   beast::error_code ec;
   auto results = resolver.resolve(ep.host, std::to_string(ep.port), ec);
-  if (ec) return fail(ErrorCode::kUnavailable, fmt::format("cannot resolve {}: {}", ep.host, ec.message()));
+  if (ec)
+    return fail(ErrorCode::kUnavailable,
+                fmt::format("cannot resolve {}: {}", ep.host, ec.message()));
   stream.expires_after(std::chrono::milliseconds(static_cast<int>(ep.timeout_s * 1000)));
   stream.connect(results, ec);
   if (ec) {
@@ -93,8 +95,8 @@ Expected<void> readEvents(const Endpoint& ep, long long last_event_id,
   asio::io_context io;
   auto stream = connect(io, ep);
   if (!stream) return std::unexpected(stream.error());
-  std::string head = fmt::format("GET /v1/events HTTP/1.1\r\nHost: {}\r\nAccept: text/event-stream\r\n",
-                                 ep.host);
+  std::string head =
+      fmt::format("GET /v1/events HTTP/1.1\r\nHost: {}\r\nAccept: text/event-stream\r\n", ep.host);
   if (!ep.token.empty()) head += "Authorization: Bearer " + ep.token + "\r\n";
   if (last_event_id > 0) head += fmt::format("Last-Event-ID: {}\r\n", last_event_id);
   head += "\r\n";

@@ -239,7 +239,8 @@ Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
     std::vector<rf::ReferenceTag> refs;
     for (const auto& r : cfg.rf.reference_tags) {
       auto epc = rf::parseEpcHex(r.epc_hex);
-      if (!epc) return std::unexpected(epc.error().withContext(cfg.source_path + ": rf.reference_tags"));
+      if (!epc)
+        return std::unexpected(epc.error().withContext(cfg.source_path + ": rf.reference_tags"));
       refs.push_back({*epc, r.p_W});
     }
     if (auto ok = engine::calibrateRf(cell->sim->rfReader(), refs, *localizer); !ok) {
@@ -263,8 +264,7 @@ Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
   if (overrides.target_color) ec.target_color = overrides.target_color;
   cell->engine = std::make_unique<engine::MechanicalSearch>(
       dev, robot, std::move(*localizer), std::move(catalog), std::move(ec),
-      [&plugins] { return plugins.planner(); },
-      [&plugins] { return plugins.graspPolicy(); });
+      [&plugins] { return plugins.planner(); }, [&plugins] { return plugins.graspPolicy(); });
   return cell;
 }
 

@@ -91,17 +91,18 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
   }
   if (!auth->enabled()) {
     if (!api::isLoopbackListen(cfg->api.listen)) {
-      spdlog::critical("without --auth the API serves loopback only, but api.listen is '{}'; "
-                       "listen on 127.0.0.1 or give an --auth token file",
-                       cfg->api.listen);
+      spdlog::critical(
+          "without --auth the API serves loopback only, but api.listen is '{}'; "
+          "listen on 127.0.0.1 or give an --auth token file",
+          cfg->api.listen);
       return 2;
     }
-    spdlog::warn("no --auth token file: the API is open to every local caller (admin role); "
-                 "browser requests from other sites are refused");
+    spdlog::warn(
+        "no --auth token file: the API is open to every local caller (admin role); "
+        "browser requests from other sites are refused");
   }
 
-  const PluginHostOptions po =
-      pluginHostOptions(*cfg, copy_dir.string());
+  const PluginHostOptions po = pluginHostOptions(*cfg, copy_dir.string());
   Journal& j = **journal;
   PluginHost plugins(*robot, po, [&j](const plugin::SwapRecord& r) {
     api::SwapView v;
@@ -125,8 +126,7 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
     spdlog::critical("{}", cell.error().message);
     return 2;
   }
-  TaskService service(j, *(*cell)->engine, *(*cell)->control, plugins,
-                      taskServiceOptions(*cfg));
+  TaskService service(j, *(*cell)->engine, *(*cell)->control, plugins, taskServiceOptions(*cfg));
   if (auto ok = service.start(); !ok) {
     spdlog::critical("{}", ok.error().message);
     return 1;
@@ -139,10 +139,11 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
     auto bridge = DdsBridge::start(service, cfg->dds);
     if (bridge) {
       dds = std::move(*bridge);
-      spdlog::info("DDS: publishing cell '{}' on domain {} ({}): rt/rfgrasp/task_events, "
-                   "rt/rfgrasp/cell_state, rt/rfgrasp/tags",
-                   cfg->dds.cell_id, cfg->dds.domain_id,
-                   cfg->dds.localhost_only ? "loopback only" : "all interfaces");
+      spdlog::info(
+          "DDS: publishing cell '{}' on domain {} ({}): rt/rfgrasp/task_events, "
+          "rt/rfgrasp/cell_state, rt/rfgrasp/tags",
+          cfg->dds.cell_id, cfg->dds.domain_id,
+          cfg->dds.localhost_only ? "loopback only" : "all interfaces");
     } else if (cfg->dds.required) {
       spdlog::critical("{} (dds.required is true)", bridge.error().message);
       service.shutdown("DDS could not start");
@@ -157,10 +158,11 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
   guard.listen_host = api::listenHost(cfg->api.listen);
   guard.allowed_hosts = cfg->api.allowed_hosts;
   if (guard.enabled && !api::isLoopbackListen(cfg->api.listen) && guard.allowed_hosts.empty()) {
-    spdlog::warn("api.listen '{}' is not loopback but api.allowed_hosts is empty: requests are "
-                 "accepted only with Host {} or localhost; list the names clients use in "
-                 "api.allowed_hosts (or set api.browser_guard: false)",
-                 cfg->api.listen, guard.listen_host);
+    spdlog::warn(
+        "api.listen '{}' is not loopback but api.allowed_hosts is empty: requests are "
+        "accepted only with Host {} or localhost; list the names clients use in "
+        "api.allowed_hosts (or set api.browser_guard: false)",
+        cfg->api.listen, guard.listen_host);
   }
   api::Router router(service, *auth, std::string(api::kOpenApiYaml), guard);
   auto server = api::HttpServer::start(router, serverOptions(cfg->api));
@@ -178,19 +180,17 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
                               {"slot", slot}, {"version", r->version}, {"trigger", "file"}}));
         } else {
           service.publish("plugin.reload_failed", "",
-                          api::dumpJson(nlohmann::json{{"slot", slot},
-                                                       {"reason", r.error().message},
-                                                       {"trigger", "file"}}));
+                          api::dumpJson(nlohmann::json{
+                              {"slot", slot}, {"reason", r.error().message}, {"trigger", "file"}}));
         }
       });
       !ok) {
     spdlog::warn("plugin hot reload by file is off: {}", ok.error().message);
   }
-  spdlog::info("rfgraspd serving cell '{}' ({}) on http://{}{}", cfg->name,
-               config::toString(cfg->hardware),
-               cfg->api.listen.substr(0, cfg->api.listen.rfind(':') + 1) +
-                   std::to_string((*server)->port()),
-               cfg->api.unix_socket.empty() ? "" : " and unix:" + cfg->api.unix_socket);
+  spdlog::info(
+      "rfgraspd serving cell '{}' ({}) on http://{}{}", cfg->name, config::toString(cfg->hardware),
+      cfg->api.listen.substr(0, cfg->api.listen.rfind(':') + 1) + std::to_string((*server)->port()),
+      cfg->api.unix_socket.empty() ? "" : " and unix:" + cfg->api.unix_socket);
   sd_notify(0, "READY=1");
 
   // systemd watchdog: ping at half the configured interval while the service is live.

@@ -14,7 +14,7 @@ struct DaemonOptions {
   std::string listen;       ///< overrides api.listen when set
   std::string unix_socket;  ///< overrides api.unix_socket when set
   std::string data_dir = "/var/lib/rfgrasp";
-  std::string plugin_dir;   ///< overrides plugins.dir when set
+  std::string plugin_dir;  ///< overrides plugins.dir when set
   std::string auth_file;
 };
 

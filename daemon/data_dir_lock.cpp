@@ -15,8 +15,8 @@ Expected<std::unique_ptr<DataDirLock>> DataDirLock::acquire(const std::string& d
   const std::string path = (std::filesystem::path(data_dir) / "rfgraspd.lock").string();
   const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0) {
-    return fail(ErrorCode::kIo, fmt::format("cannot open the lock file '{}': {}", path,
-                                            std::strerror(errno)));
+    return fail(ErrorCode::kIo,
+                fmt::format("cannot open the lock file '{}': {}", path, std::strerror(errno)));
   }
   if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;

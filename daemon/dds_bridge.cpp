@@ -32,7 +32,9 @@ Expected<std::unique_ptr<DdsBridge>> DdsBridge::start(api::Service& service,
 
 DdsBridge::DdsBridge(api::Service& service, const config::DdsConfig& config,
                      std::unique_ptr<api::dds::Publisher> publisher)
-    : service_(service), cell_id_(config.cell_id), period_s_(config.cell_state_period_s),
+    : service_(service),
+      cell_id_(config.cell_id),
+      period_s_(config.cell_state_period_s),
       publisher_(std::move(publisher)) {
   subscription_ = service_.subscribe([this](const api::EventRecord& e) {
     {
@@ -80,8 +82,8 @@ void DdsBridge::loop() {
       }
     }
   }
-  const auto period = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(period_s_));
+  const auto period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s_));
   auto next_periodic = Clock::now() + period;
   constexpr auto kNever = Clock::time_point::max();
   auto recheck = kNever;  // when to sample the state again after events
@@ -132,8 +134,8 @@ void DdsBridge::publishCellState(bool only_if_changed) {
     return;
   }
   auto plugins = service_.plugins();
-  auto msg = api::dds::toMessage(*cell, plugins ? *plugins : std::vector<api::PluginStatus>{},
-                                 cell_id_);
+  auto msg =
+      api::dds::toMessage(*cell, plugins ? *plugins : std::vector<api::PluginStatus>{}, cell_id_);
   msg.at = api::nowRfc3339();
   if (only_if_changed && last_state_ && msg.sameStateAs(*last_state_)) return;
   if (auto ok = publisher_->publish(msg); !ok) {

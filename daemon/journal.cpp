@@ -94,28 +94,26 @@ Expected<std::unique_ptr<Journal>> Journal::open(const std::string& path) {
   }
   std::unique_ptr<Journal> j(new Journal(db));
   sqlite3_busy_timeout(db, 5000);
-  for (const char* sql : {
-           "PRAGMA journal_mode=WAL;",
-           "PRAGMA synchronous=FULL;",
-           "PRAGMA foreign_keys=ON;",
-           "CREATE TABLE IF NOT EXISTS tasks ("
-           "  seq INTEGER PRIMARY KEY AUTOINCREMENT,"
-           "  id TEXT UNIQUE,"
-           "  state TEXT NOT NULL, phase TEXT NOT NULL, priority INTEGER NOT NULL,"
-           "  spec_json TEXT NOT NULL, report_json TEXT NOT NULL,"
-           "  created_at TEXT NOT NULL, started_at TEXT NOT NULL DEFAULT '',"
-           "  finished_at TEXT NOT NULL DEFAULT '',"
-           "  idempotency_key TEXT UNIQUE, request_fingerprint TEXT NOT NULL DEFAULT '',"
-           "  cancel_requested INTEGER NOT NULL DEFAULT 0);",
-           "CREATE INDEX IF NOT EXISTS tasks_by_state ON tasks(state, priority, seq);",
-           "CREATE TABLE IF NOT EXISTS events ("
-           "  id INTEGER PRIMARY KEY AUTOINCREMENT, type TEXT NOT NULL, task_id TEXT NOT NULL,"
-           "  data_json TEXT NOT NULL, at TEXT NOT NULL);",
-           "CREATE TABLE IF NOT EXISTS swaps ("
-           "  id INTEGER PRIMARY KEY AUTOINCREMENT, slot TEXT, path TEXT, from_version TEXT,"
-           "  to_version TEXT, ok INTEGER, stage TEXT, message TEXT, at TEXT);",
-           "CREATE TABLE IF NOT EXISTS cell_state ("
-           "  key TEXT PRIMARY KEY, value TEXT NOT NULL, at TEXT NOT NULL);"}) {
+  for (const char* sql :
+       {"PRAGMA journal_mode=WAL;", "PRAGMA synchronous=FULL;", "PRAGMA foreign_keys=ON;",
+        "CREATE TABLE IF NOT EXISTS tasks ("
+        "  seq INTEGER PRIMARY KEY AUTOINCREMENT,"
+        "  id TEXT UNIQUE,"
+        "  state TEXT NOT NULL, phase TEXT NOT NULL, priority INTEGER NOT NULL,"
+        "  spec_json TEXT NOT NULL, report_json TEXT NOT NULL,"
+        "  created_at TEXT NOT NULL, started_at TEXT NOT NULL DEFAULT '',"
+        "  finished_at TEXT NOT NULL DEFAULT '',"
+        "  idempotency_key TEXT UNIQUE, request_fingerprint TEXT NOT NULL DEFAULT '',"
+        "  cancel_requested INTEGER NOT NULL DEFAULT 0);",
+        "CREATE INDEX IF NOT EXISTS tasks_by_state ON tasks(state, priority, seq);",
+        "CREATE TABLE IF NOT EXISTS events ("
+        "  id INTEGER PRIMARY KEY AUTOINCREMENT, type TEXT NOT NULL, task_id TEXT NOT NULL,"
+        "  data_json TEXT NOT NULL, at TEXT NOT NULL);",
+        "CREATE TABLE IF NOT EXISTS swaps ("
+        "  id INTEGER PRIMARY KEY AUTOINCREMENT, slot TEXT, path TEXT, from_version TEXT,"
+        "  to_version TEXT, ok INTEGER, stage TEXT, message TEXT, at TEXT);",
+        "CREATE TABLE IF NOT EXISTS cell_state ("
+        "  key TEXT PRIMARY KEY, value TEXT NOT NULL, at TEXT NOT NULL);"}) {
     if (auto ok = j->exec(sql); !ok) {
       return std::unexpected(ok.error().withContext(path));
     }
@@ -159,7 +157,8 @@ Expected<Journal::InsertResult> Journal::insertTask(api::TaskRecord task, int ma
        {std::pair{"idempotency_key", task.idempotency_key.value_or("")},
         std::pair{"requeued_from", task.requeued_from}}) {
     if (value.empty()) continue;
-    Statement q(db_, fmt::format("SELECT {} FROM tasks WHERE {} = ?1", kTaskColumns, column).c_str());
+    Statement q(db_,
+                fmt::format("SELECT {} FROM tasks WHERE {} = ?1", kTaskColumns, column).c_str());
     q.bind(1, value);
     if (q.step() == SQLITE_ROW) {
       auto existing = readTask(q);
@@ -284,7 +283,10 @@ Expected<api::EventRecord> Journal::appendEvent(api::EventRecord e) {
   std::lock_guard lock(mutex_);
   if (e.at.empty()) e.at = api::nowRfc3339();
   Statement s(db_, "INSERT INTO events (type, task_id, data_json, at) VALUES (?1, ?2, ?3, ?4)");
-  s.bind(1, e.type).bind(2, e.task_id).bind(3, e.data_json.empty() ? "{}" : e.data_json).bind(4, e.at);
+  s.bind(1, e.type)
+      .bind(2, e.task_id)
+      .bind(3, e.data_json.empty() ? "{}" : e.data_json)
+      .bind(4, e.at);
   if (s.step() != SQLITE_DONE) return std::unexpected(s.error("appending an event"));
   e.id = sqlite3_last_insert_rowid(db_);
   return e;
@@ -292,8 +294,9 @@ Expected<api::EventRecord> Journal::appendEvent(api::EventRecord e) {
 
 Expected<std::vector<api::EventRecord>> Journal::eventsAfter(std::int64_t after_id, int limit) {
   std::lock_guard lock(mutex_);
-  Statement q(db_, "SELECT id, type, task_id, data_json, at FROM events WHERE id > ?1 ORDER BY "
-                   "id ASC LIMIT ?2");
+  Statement q(db_,
+              "SELECT id, type, task_id, data_json, at FROM events WHERE id > ?1 ORDER BY "
+              "id ASC LIMIT ?2");
   q.bind(1, after_id).bind(2, static_cast<std::int64_t>(limit));
   std::vector<api::EventRecord> out;
   while (q.step() == SQLITE_ROW) {
@@ -318,8 +321,9 @@ Expected<std::int64_t> Journal::firstEventId() {
 
 Expected<void> Journal::setEstopLatch(const std::string& reason, const std::string& at) {
   std::lock_guard lock(mutex_);
-  Statement s(db_, "INSERT INTO cell_state (key, value, at) VALUES ('estop', ?1, ?2) "
-                   "ON CONFLICT(key) DO UPDATE SET value = excluded.value, at = excluded.at");
+  Statement s(db_,
+              "INSERT INTO cell_state (key, value, at) VALUES ('estop', ?1, ?2) "
+              "ON CONFLICT(key) DO UPDATE SET value = excluded.value, at = excluded.at");
   s.bind(1, reason).bind(2, at);
   if (s.step() != SQLITE_DONE) return std::unexpected(s.error("latching the e-stop"));
   return {};
@@ -353,8 +357,9 @@ Expected<Journal::Pruned> Journal::prune(const std::string& events_before, int m
   many.bind(1, static_cast<std::int64_t>(max_events));
   if (many.step() != SQLITE_DONE) return std::unexpected(many.error("pruning excess events"));
   out.events += sqlite3_changes(db_);
-  Statement keys(db_, "UPDATE tasks SET idempotency_key = NULL WHERE idempotency_key IS NOT NULL "
-                      "AND created_at < ?1");
+  Statement keys(db_,
+                 "UPDATE tasks SET idempotency_key = NULL WHERE idempotency_key IS NOT NULL "
+                 "AND created_at < ?1");
   keys.bind(1, keys_before);
   if (keys.step() != SQLITE_DONE) return std::unexpected(keys.error("pruning idempotency keys"));
   out.keys = sqlite3_changes(db_);
@@ -376,10 +381,16 @@ Expected<std::vector<api::TaskRecord>> Journal::interruptRunningTasks(const std:
 
 Expected<void> Journal::recordSwap(const api::SwapView& w) {
   std::lock_guard lock(mutex_);
-  Statement s(db_, "INSERT INTO swaps (slot, path, from_version, to_version, ok, stage, message, "
-                   "at) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
-  s.bind(1, w.slot).bind(2, w.path).bind(3, w.from_version).bind(4, w.to_version)
-      .bind(5, static_cast<std::int64_t>(w.ok ? 1 : 0)).bind(6, w.stage).bind(7, w.message)
+  Statement s(db_,
+              "INSERT INTO swaps (slot, path, from_version, to_version, ok, stage, message, "
+              "at) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
+  s.bind(1, w.slot)
+      .bind(2, w.path)
+      .bind(3, w.from_version)
+      .bind(4, w.to_version)
+      .bind(5, static_cast<std::int64_t>(w.ok ? 1 : 0))
+      .bind(6, w.stage)
+      .bind(7, w.message)
       .bind(8, w.at);
   if (s.step() != SQLITE_DONE) return std::unexpected(s.error("recording a plugin swap"));
   return {};
@@ -387,8 +398,9 @@ Expected<void> Journal::recordSwap(const api::SwapView& w) {
 
 Expected<std::vector<api::SwapView>> Journal::swaps(int limit) {
   std::lock_guard lock(mutex_);
-  Statement q(db_, "SELECT slot, path, from_version, to_version, ok, stage, message, at FROM "
-                   "swaps ORDER BY id DESC LIMIT ?1");
+  Statement q(db_,
+              "SELECT slot, path, from_version, to_version, ok, stage, message, at FROM "
+              "swaps ORDER BY id DESC LIMIT ?1");
   q.bind(1, static_cast<std::int64_t>(limit));
   std::vector<api::SwapView> out;
   while (q.step() == SQLITE_ROW) {

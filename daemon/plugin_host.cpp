@@ -113,8 +113,8 @@ Expected<api::PluginStatus> PluginHost::reload(const std::string& slot, const st
     file = *resolved;
   }
   auto toStatus = [&](const plugin::PluginInfo& info) {
-    return api::PluginStatus{slot,  info.name,         info.version, info.build_id,
-                             info.source_path, true, ""};
+    return api::PluginStatus{slot, info.name, info.version, info.build_id, info.source_path,
+                             true, ""};
   };
   auto record = [&](const auto& slot_ref) {
     const auto h = slot_ref.history();
@@ -122,18 +122,16 @@ Expected<api::PluginStatus> PluginHost::reload(const std::string& slot, const st
   };
   if (slot == "planner") {
     plugin::PlannerContext ctx{robot_, options_.step_duration_s, options_.seed};
-    auto r = planner_.load(file, [&](plugin::Planner& p) {
-      return p.configure(ctx, options_.planner_params_yaml);
-    });
+    auto r = planner_.load(
+        file, [&](plugin::Planner& p) { return p.configure(ctx, options_.planner_params_yaml); });
     record(planner_);
     if (!r) return std::unexpected(r.error());
     planner_health_->clear();  // a fresh instance: what hung is no longer called
     return toStatus(*r);
   }
   plugin::GraspContext ctx{robot_, options_.grasp_data_dir, options_.seed};  // grasp_policy
-  auto r = grasp_.load(file, [&](plugin::GraspPolicy& p) {
-    return p.configure(ctx, options_.grasp_params_yaml);
-  });
+  auto r = grasp_.load(
+      file, [&](plugin::GraspPolicy& p) { return p.configure(ctx, options_.grasp_params_yaml); });
   record(grasp_);
   if (!r) return std::unexpected(r.error());
   grasp_health_->clear();

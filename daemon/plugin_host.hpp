@@ -43,7 +43,8 @@ class PluginHost final : public PluginControl {
   /// Loads both slots from the configured files; errors say which slot and why.
   Expected<void> loadConfigured();
   /// Watches the plugin folder for new builds of the slots' files.
-  Expected<void> startWatching(std::function<void(const std::string& slot, const Expected<api::PluginStatus>&)> on_reload);
+  Expected<void> startWatching(
+      std::function<void(const std::string& slot, const Expected<api::PluginStatus>&)> on_reload);
   void stopWatching();
 
   std::vector<api::PluginStatus> status() override;

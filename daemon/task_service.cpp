@@ -42,7 +42,10 @@ class TaskService::Observer final : public engine::TaskObserver {
 
 TaskService::TaskService(Journal& journal, engine::TaskRunner& runner, CellControl& cell,
                          PluginControl& plugins, TaskServiceOptions options)
-    : journal_(journal), runner_(runner), cell_(cell), plugins_(plugins),
+    : journal_(journal),
+      runner_(runner),
+      cell_(cell),
+      plugins_(plugins),
       options_(std::move(options)) {}
 
 TaskService::~TaskService() { shutdown("daemon stopped"); }
@@ -73,9 +76,10 @@ Expected<void> TaskService::start() {
   if (!latch) return std::unexpected(latch.error());
   if (*latch) {
     cell_.emergencyStop();
-    spdlog::warn("EMERGENCY STOP latched before this start ({}); the queue waits for "
-                 "POST /v1/cell/reset",
-                 **latch);
+    spdlog::warn(
+        "EMERGENCY STOP latched before this start ({}); the queue waits for "
+        "POST /v1/cell/reset",
+        **latch);
   }
   prune();
   std::lock_guard lock(mutex_);
@@ -98,8 +102,8 @@ void TaskService::prune() {
   if (!pruned) {
     spdlog::error("{}", pruned.error().message);
   } else if (pruned->events > 0 || pruned->keys > 0) {
-    spdlog::info("journal: pruned {} events and {} idempotency keys past retention",
-                 pruned->events, pruned->keys);
+    spdlog::info("journal: pruned {} events and {} idempotency keys past retention", pruned->events,
+                 pruned->keys);
   }
   last_prune_ = std::chrono::steady_clock::now();
 }
@@ -257,8 +261,8 @@ Expected<api::SubmitResult> TaskService::requeue(const std::string& id) {
 }
 
 bool TaskService::waitIdle(double timeout_s) {
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));
   while (std::chrono::steady_clock::now() < deadline) {
     {
       std::lock_guard lock(mutex_);
@@ -282,7 +286,8 @@ void TaskService::workerLoop() {
       work_signal_ = false;
       if (stopping_) return;
       if (std::chrono::steady_clock::now() - last_prune_ >
-          std::chrono::milliseconds(static_cast<long long>(options_.retention.prune_period_s * 1000))) {
+          std::chrono::milliseconds(
+              static_cast<long long>(options_.retention.prune_period_s * 1000))) {
         lock.unlock();
         prune();
         lock.lock();
@@ -381,10 +386,10 @@ void TaskService::runTask(api::TaskRecord t) {
   const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   publish("task.finished", t.id,
           api::dumpJson(json{{"state", engine::toString(t.state)},
-               {"reason", report.failure_reason},
-               {"traveled_m", report.traveled_m},
-               {"grasp_attempts", report.grasp_attempts},
-               {"wall_s", dt}}));
+                             {"reason", report.failure_reason},
+                             {"traveled_m", report.traveled_m},
+                             {"grasp_attempts", report.grasp_attempts},
+                             {"wall_s", dt}}));
   spdlog::info("task {} {} after {:.1f} s{}", t.id, engine::toString(t.state), dt,
                report.failure_reason.empty() ? "" : ": " + report.failure_reason);
 }

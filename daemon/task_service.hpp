@@ -73,10 +73,11 @@ class TaskService final : public api::Service {
   Expected<api::CellStatus> reset() override;
   Expected<std::vector<api::PluginStatus>> plugins() override;
   Expected<std::vector<api::SwapView>> swaps() override;
-  Expected<api::PluginStatus> reloadPlugin(const std::string& slot, const std::string& path) override;
+  Expected<api::PluginStatus> reloadPlugin(const std::string& slot,
+                                           const std::string& path) override;
   Expected<std::int64_t> lastEventId() override;
   Expected<std::vector<api::EventRecord>> eventsAfter(std::int64_t after_id,
-                                                    int limit = 1000) override;
+                                                      int limit = 1000) override;
   Expected<std::int64_t> firstEventId() override;
   std::unique_ptr<api::Subscription> subscribe(
       std::function<void(const api::EventRecord&)> on_event) override;
@@ -122,7 +123,8 @@ class TaskService final : public api::Service {
   bool work_signal_ = false;  ///< something changed that may let a queued task run
   std::string running_id_;
   std::atomic<bool> cancel_running_{false};
-  bool cancel_requested_ = false;  ///< the running task was canceled over the API (its record says so)
+  bool cancel_requested_ =
+      false;  ///< the running task was canceled over the API (its record says so)
   std::string interrupt_reason_;  ///< set on shutdown: the running task ends interrupted
   std::string fault_;             ///< non-empty: cell in fault until reset
   bool estop_ = false;

@@ -91,7 +91,8 @@ Expected<api::PluginStatus> TaskService::reloadPlugin(const std::string& slot,
                                                       const std::string& path) {
   auto r = plugins_.reload(slot, path);
   if (!r) {
-    publish("plugin.reload_failed", "", api::dumpJson(json{{"slot", slot}, {"reason", r.error().message}}));
+    publish("plugin.reload_failed", "",
+            api::dumpJson(json{{"slot", slot}, {"reason", r.error().message}}));
     // A plugin's own failure (its self-test) refuses that build: the request's file is at
     // fault, not the daemon, whatever code the plugin chose (422, as the API says).
     if (r.error().code == ErrorCode::kInternal) {
@@ -100,14 +101,14 @@ Expected<api::PluginStatus> TaskService::reloadPlugin(const std::string& slot,
     return r;
   }
   publish("plugin.swapped", "",
-          api::dumpJson(json{{"slot", slot}, {"name", r->name}, {"version", r->version}, {"path", r->path}}));
+          api::dumpJson(
+              json{{"slot", slot}, {"name", r->name}, {"version", r->version}, {"path", r->path}}));
   return r;
 }
 
 Expected<std::int64_t> TaskService::lastEventId() { return journal_.lastEventId(); }
 
-Expected<std::vector<api::EventRecord>> TaskService::eventsAfter(std::int64_t after_id,
-                                                                 int limit) {
+Expected<std::vector<api::EventRecord>> TaskService::eventsAfter(std::int64_t after_id, int limit) {
   return journal_.eventsAfter(after_id, limit);
 }
 

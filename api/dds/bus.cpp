@@ -1,6 +1,13 @@
 // The only translation unit that sees Fast DDS and the fastddsgen-generated types.
 #include "api/dds/bus.hpp"
 
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -14,13 +21,6 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
-#include <fmt/format.h>
-
-#include <algorithm>
-#include <chrono>
-#include <cstring>
 
 #include "CellStatePubSubTypes.h"
 #include "TagInventoryPubSubTypes.h"
@@ -53,8 +53,8 @@ gen::TaskEvent toIdl(const TaskEventMsg& m) {
 }
 
 TaskEventMsg fromIdl(const gen::TaskEvent& s) {
-  return {s.cell_id(), s.seq(), s.type(), s.task_id(), s.task_kind(), s.state(),
-          s.phase(), s.message(), s.data_json(), s.at()};
+  return {s.cell_id(), s.seq(),   s.type(),    s.task_id(),   s.task_kind(),
+          s.state(),   s.phase(), s.message(), s.data_json(), s.at()};
 }
 
 gen::CellState toIdl(const CellStateMsg& m) {
@@ -245,7 +245,8 @@ Expected<std::unique_ptr<Publisher>> Publisher::create(const BusOptions& o) {
   fdds::DomainParticipant& p = *impl->participant;
   fdds::Publisher* pub = p.create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   if (pub == nullptr) return fail(ErrorCode::kInternal, "could not create a DDS publisher");
-  auto makeWriter = [&](const char* name, fdds::TopicDataType* type) -> Expected<fdds::DataWriter*> {
+  auto makeWriter = [&](const char* name,
+                        fdds::TopicDataType* type) -> Expected<fdds::DataWriter*> {
     auto topic = createTopic(p, name, type);
     if (!topic) return std::unexpected(topic.error());
     fdds::DataWriterQos q = pub->get_default_datawriter_qos();
@@ -292,8 +293,8 @@ bool Publisher::flush(double timeout_s) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   bool all = true;
   for (fdds::DataWriter* w : {impl_->events, impl_->cell, impl_->tags}) {
-    const double left_s =
-        std::max(0.0, std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count());
+    const double left_s = std::max(
+        0.0, std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count());
     const auto whole = static_cast<std::int32_t>(left_s);
     const auto nanos = static_cast<std::uint32_t>((left_s - whole) * 1e9);
     all = w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(whole, nanos)) ==

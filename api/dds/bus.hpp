@@ -3,9 +3,10 @@
 // the cell's task events, state and tags, and a Subscriber that reads them (tests, a bridge).
 //
 // Topics (ROS 2 naming: a ROS 2 node sees /rfgrasp/task_events etc. of the rfgrasp_msgs types):
-//   rt/rfgrasp/task_events  rfgrasp_msgs::msg::dds_::TaskEvent_     reliable, transient local, keep last 100
-//   rt/rfgrasp/cell_state   rfgrasp_msgs::msg::dds_::CellState_     reliable, transient local, keep last 1
-//   rt/rfgrasp/tags         rfgrasp_msgs::msg::dds_::TagInventory_  reliable, transient local, keep last 1
+//   rt/rfgrasp/task_events  rfgrasp_msgs::msg::dds_::TaskEvent_     reliable, transient local, keep
+//   last 100 rt/rfgrasp/cell_state   rfgrasp_msgs::msg::dds_::CellState_     reliable, transient
+//   local, keep last 1 rt/rfgrasp/tags         rfgrasp_msgs::msg::dds_::TagInventory_  reliable,
+//   transient local, keep last 1
 // Every cell of a fleet writes the same topics; cell_id tells them apart. Transient local means
 // a late joiner asking for it gets each cell's last state and inventory and its recent events;
 // readers asking for volatile durability match too.
@@ -26,7 +27,7 @@ inline constexpr const char* kTagsTopic = "rt/rfgrasp/tags";
 inline constexpr int kTaskEventsDepth = 100;
 
 struct BusOptions {
-  int domain_id = 0;                       ///< 0..232 (the ROS_DOMAIN_ID of ROS 2)
+  int domain_id = 0;  ///< 0..232 (the ROS_DOMAIN_ID of ROS 2)
   std::string participant_name = "rfgraspd";
   /// Discovery and data on this host only: UDP on 127.0.0.1 with the loopback as initial peer
   /// (no multicast needed, so it works with no network at all), like ROS_LOCALHOST_ONLY=1.

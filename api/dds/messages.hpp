@@ -15,15 +15,15 @@ namespace rfgrasp::api::dds {
 /// rfgrasp_msgs/msg/TaskEvent: one event of the daemon's event stream.
 struct TaskEventMsg {
   std::string cell_id;
-  std::int64_t seq = 0;  ///< the journal's event id (the SSE id)
-  std::string type;      ///< "task.phase", "task.finished", "cell.estop", ...
-  std::string task_id;   ///< empty for cell and plugin events
-  std::string task_kind; ///< the data's "kind" when it has one
-  std::string state;     ///< the data's "state" when it has one
-  std::string phase;     ///< the data's "phase" when it has one
-  std::string message;   ///< the data's "reason" (or "failure_reason") when it has one
-  std::string data_json; ///< the whole data object, as REST serves it
-  std::string at;        ///< RFC 3339 UTC, when journaled
+  std::int64_t seq = 0;   ///< the journal's event id (the SSE id)
+  std::string type;       ///< "task.phase", "task.finished", "cell.estop", ...
+  std::string task_id;    ///< empty for cell and plugin events
+  std::string task_kind;  ///< the data's "kind" when it has one
+  std::string state;      ///< the data's "state" when it has one
+  std::string phase;      ///< the data's "phase" when it has one
+  std::string message;    ///< the data's "reason" (or "failure_reason") when it has one
+  std::string data_json;  ///< the whole data object, as REST serves it
+  std::string at;         ///< RFC 3339 UTC, when journaled
   bool operator==(const TaskEventMsg&) const = default;
 };
 

@@ -16,7 +16,8 @@ TEST(AuthTest, TokensMapToRoles) {
 tokens:
   - {name: dash, token: "viewer-token-1", role: viewer}
   - {name: wms, token: "operator-token-1", role: operator}
-)", "auth.yaml");
+)",
+                                "auth.yaml");
   ASSERT_TRUE(a) << a.error().message;
   EXPECT_EQ(a->authenticate("Bearer operator-token-1")->name, "wms");
   EXPECT_EQ(a->authenticate("Bearer viewer-token-1")->role, Role::kViewer);

@@ -24,11 +24,13 @@ TEST(CodecsTest, BadRequestsNameTheField) {
             "kind: required, one of \"retrieve\", \"sort\", \"inventory\"");
   EXPECT_EQ(parseTaskRequest(R"({"kind": "fetch"})").error().message,
             "kind: expected \"retrieve\", \"sort\" or \"inventory\", got \"fetch\"");
-  EXPECT_NE(parseTaskRequest(R"({"kind": "retrieve", "epc": "12"})").error().message.find(
-                "epc: expected 24 hexadecimal digits"),
+  EXPECT_NE(parseTaskRequest(R"({"kind": "retrieve", "epc": "12"})")
+                .error()
+                .message.find("epc: expected 24 hexadecimal digits"),
             std::string::npos);
-  EXPECT_NE(parseTaskRequest(R"({"kind": "inventory", "colour": "red"})").error().message.find(
-                "colour: unknown field"),
+  EXPECT_NE(parseTaskRequest(R"({"kind": "inventory", "colour": "red"})")
+                .error()
+                .message.find("colour: unknown field"),
             std::string::npos);
   EXPECT_EQ(parseTaskRequest(R"({"kind": "retrieve", "epc": "3034257BF7194E4000000001",
                                  "place_position": [1, 2]})")

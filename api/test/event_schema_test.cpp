@@ -18,9 +18,7 @@ namespace {
 
 using nlohmann::json;
 
-YAML::Node schemas() {
-  return YAML::Load(std::string(kOpenApiYaml))["components"]["schemas"];
-}
+YAML::Node schemas() { return YAML::Load(std::string(kOpenApiYaml))["components"]["schemas"]; }
 
 // Whether `value` is what the property's schema allows (the kinds openapi.yaml uses here).
 ::testing::AssertionResult fits(const YAML::Node& property, const json& value) {
@@ -33,7 +31,8 @@ YAML::Node schemas() {
       return ::testing::AssertionFailure() << value.dump() << " is not a point";
     }
     for (const auto& v : value) {
-      if (!v.is_number()) return ::testing::AssertionFailure() << value.dump() << " has a non-number";
+      if (!v.is_number())
+        return ::testing::AssertionFailure() << value.dump() << " has a non-number";
     }
     return ::testing::AssertionSuccess();
   }
@@ -41,10 +40,9 @@ YAML::Node schemas() {
   if (value.is_null() && property["nullable"] && property["nullable"].as<bool>()) {
     return ::testing::AssertionSuccess();
   }
-  const bool ok = (type == "integer" && value.is_number_integer()) ||
-                  (type == "number" && value.is_number()) ||
-                  (type == "string" && value.is_string()) ||
-                  (type == "boolean" && value.is_boolean());
+  const bool ok =
+      (type == "integer" && value.is_number_integer()) || (type == "number" && value.is_number()) ||
+      (type == "string" && value.is_string()) || (type == "boolean" && value.is_boolean());
   if (!ok) return ::testing::AssertionFailure() << value.dump() << " is not of type " << type;
   if (property["enum"] && value.is_string()) {
     for (const auto& option : property["enum"]) {

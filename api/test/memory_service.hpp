@@ -12,8 +12,7 @@ namespace rfgrasp::api::testing {
 
 class MemoryService final : public Service {
  public:
-  Expected<SubmitResult> submit(const engine::TaskSpec& spec,
-                                const std::optional<std::string>& key,
+  Expected<SubmitResult> submit(const engine::TaskSpec& spec, const std::optional<std::string>& key,
                                 const std::string& fp) override {
     for (const auto& t : tasks_) {
       if (key && t.idempotency_key == key) {
@@ -47,7 +46,9 @@ class MemoryService final : public Service {
     if (!t) return std::unexpected(t.error());
     return SubmitResult{*t, true};
   }
-  Expected<std::vector<engine::InventoryEntry>> tags() override { return std::vector<engine::InventoryEntry>{}; }
+  Expected<std::vector<engine::InventoryEntry>> tags() override {
+    return std::vector<engine::InventoryEntry>{};
+  }
   Expected<CellStatus> cell() override { return CellStatus{}; }
   Expected<CellStatus> emergencyStop(const std::string& reason) override {
     last_estop = reason;

@@ -50,8 +50,8 @@ TEST_F(RequestGuardTest, ForeignHostsAndOriginsAreRefused) {
     ASSERT_TRUE(r) << host;
     EXPECT_EQ(r->status, 421) << host;
   }
-  for (const char* origin : {"http://attacker.example", "null", "file://", "http://localhost/x",
-                             "ftp://localhost"}) {
+  for (const char* origin :
+       {"http://attacker.example", "null", "file://", "http://localhost/x", "ftp://localhost"}) {
     h = ok_;
     h["origin"] = origin;
     r = guard_.check(post(h), true);
@@ -75,8 +75,8 @@ TEST_F(RequestGuardTest, ABodyMustSayItIsJson) {
   auto h = ok_;
   h.erase("content-type");
   EXPECT_EQ(guard_.check(post(h), true)->status, 415);
-  EXPECT_FALSE(guard_.check(post(h, ""), true));    // no body, no type: fine
-  EXPECT_FALSE(guard_.check(post(h), false));       // a route that takes any body
+  EXPECT_FALSE(guard_.check(post(h, ""), true));  // no body, no type: fine
+  EXPECT_FALSE(guard_.check(post(h), false));     // a route that takes any body
 }
 
 TEST_F(RequestGuardTest, HeaderBytesAndSizesAreCheckedEvenWhenTheGuardIsOff) {

@@ -1,10 +1,10 @@
 #include "api/router.hpp"
 
-#include "api/test/memory_service.hpp"
-
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+
+#include "api/test/memory_service.hpp"
 
 namespace rfgrasp::api {
 namespace {
@@ -60,7 +60,8 @@ TEST_F(RouterTest, ErrorsAreProblemDocuments) {
 }
 
 TEST_F(RouterTest, EstopReasonAndHealth) {
-  EXPECT_EQ(open_.handle(req("POST", "/v1/cell/estop", R"({"reason": "hand in cell"})")).status, 200);
+  EXPECT_EQ(open_.handle(req("POST", "/v1/cell/estop", R"({"reason": "hand in cell"})")).status,
+            200);
   EXPECT_EQ(svc_.last_estop, "hand in cell");
   EXPECT_EQ(open_.handle(req("GET", "/healthz")).status, 200);
   EXPECT_EQ(open_.handle(req("GET", "/readyz")).status, 200);
@@ -75,7 +76,8 @@ tokens:
   - {name: dash, token: "viewer-token-1", role: viewer}
   - {name: wms, token: "operator-token-1", role: operator}
   - {name: ops, token: "admin-token-1", role: admin}
-)", "auth.yaml");
+)",
+                                   "auth.yaml");
   ASSERT_TRUE(auth);
   Router router(svc_, *auth, "");
   const std::string body = R"({"kind": "inventory"})";
@@ -85,10 +87,13 @@ tokens:
   EXPECT_EQ(router.handle(req("GET", "/v1/tasks", "", "viewer-token-1")).status, 200);
   auto forbidden = router.handle(req("POST", "/v1/tasks", body, "viewer-token-1"));
   EXPECT_EQ(forbidden.status, 403);
-  EXPECT_EQ(json::parse(forbidden.body)["detail"], "'dash' has role viewer; this needs role operator");
+  EXPECT_EQ(json::parse(forbidden.body)["detail"],
+            "'dash' has role viewer; this needs role operator");
   EXPECT_EQ(router.handle(req("POST", "/v1/tasks", body, "operator-token-1")).status, 201);
-  EXPECT_EQ(router.handle(req("POST", "/v1/plugins/planner/reload", "", "operator-token-1")).status, 403);
-  EXPECT_EQ(router.handle(req("POST", "/v1/plugins/planner/reload", "", "admin-token-1")).status, 200);
+  EXPECT_EQ(router.handle(req("POST", "/v1/plugins/planner/reload", "", "operator-token-1")).status,
+            403);
+  EXPECT_EQ(router.handle(req("POST", "/v1/plugins/planner/reload", "", "admin-token-1")).status,
+            200);
   EXPECT_EQ(router.handle(req("GET", "/healthz")).status, 200);  // probes need no token
 }
 
@@ -134,11 +139,11 @@ TEST_F(RouterTest, NumbersOutOfRangeAre422NamingTheFieldAndTheRange) {
     EXPECT_EQ(r.status, 422) << body;
     EXPECT_EQ(json::parse(r.body)["detail"], message) << body;
   }
-  EXPECT_EQ(open_.handle(req("POST", "/v1/tasks", R"({"kind": "inventory", "priority": -1000})"))
-                .status,
-            201);
-  auto epc = open_.handle(
-      req("POST", "/v1/tasks", R"({"kind": "retrieve", "epc": ")" + std::string(100000, 'A') + "\"}"));
+  EXPECT_EQ(
+      open_.handle(req("POST", "/v1/tasks", R"({"kind": "inventory", "priority": -1000})")).status,
+      201);
+  auto epc = open_.handle(req(
+      "POST", "/v1/tasks", R"({"kind": "retrieve", "epc": ")" + std::string(100000, 'A') + "\"}"));
   EXPECT_EQ(epc.status, 422);  // a long value is refused without being matched or echoed whole
   EXPECT_LT(epc.body.size(), 400u);
 }
@@ -160,9 +165,13 @@ class ThrowingService final : public Service {
  public:
   [[noreturn]] static void boom() { throw std::runtime_error("bug"); }
   Expected<SubmitResult> submit(const engine::TaskSpec&, const std::optional<std::string>&,
-                                const std::string&) override { boom(); }
+                                const std::string&) override {
+    boom();
+  }
   Expected<TaskRecord> task(const std::string&) override { boom(); }
-  Expected<std::vector<TaskRecord>> tasks(std::optional<engine::TaskState>, int) override { boom(); }
+  Expected<std::vector<TaskRecord>> tasks(std::optional<engine::TaskState>, int) override {
+    boom();
+  }
   Expected<TaskRecord> cancel(const std::string&) override { boom(); }
   Expected<SubmitResult> requeue(const std::string&) override { boom(); }
   Expected<std::vector<engine::InventoryEntry>> tags() override { boom(); }

@@ -111,7 +111,8 @@ int main(int argc, char** argv) {
     if (priority != 0) j["priority"] = priority;
     return j;
   };
-  if (cmd == "retrieve") return submit(*ep, withCommon({{"kind", "retrieve"}, {"epc", epc}}), key, wait);
+  if (cmd == "retrieve")
+    return submit(*ep, withCommon({{"kind", "retrieve"}, {"epc", epc}}), key, wait);
   if (cmd == "sort") return submit(*ep, withCommon({{"kind", "sort"}, {"class", cls}}), key, wait);
   if (cmd == "inventory") return submit(*ep, withCommon({{"kind", "inventory"}}), key, wait);
   if (cmd == "list") return show(request(*ep, "GET", "/v1/tasks"));

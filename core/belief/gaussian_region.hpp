@@ -14,10 +14,10 @@ enum class RegionSource {
 };
 
 struct GaussianRegion {
-  geometry::Vec3 mean_W = geometry::Vec3::Zero();    ///< x^m, metres
+  geometry::Vec3 mean_W = geometry::Vec3::Zero();     ///< x^m, metres
   geometry::Mat3 Sigma = geometry::Mat3::Identity();  ///< Σ^m, m^2, symmetric positive definite
-  int voxel_count = 0;        ///< occluded voxels of the cluster (0 for a tag prior)
-  double volume_m3 = 0.0;     ///< voxel_count times the voxel volume
+  int voxel_count = 0;     ///< occluded voxels of the cluster (0 for a tag prior)
+  double volume_m3 = 0.0;  ///< voxel_count times the voxel volume
   RegionSource source = RegionSource::kCluster;
   bool contains_tag = false;  ///< the RFID location lies in (or within tolerance of) this region
 

@@ -44,9 +44,9 @@ Expected<void> ObservationModel::validate() const {
                 fmt::format("observation model: sigmoid_slope_per_m must be > 0 (got {})",
                             sigmoid_slope_per_m));
   if (!(process_noise_m2 >= 0.0) || !std::isfinite(process_noise_m2))
-    return fail(ErrorCode::kInvalidArgument,
-                fmt::format("observation model: process_noise_m2 must be >= 0 (got {})",
-                            process_noise_m2));
+    return fail(
+        ErrorCode::kInvalidArgument,
+        fmt::format("observation model: process_noise_m2 must be >= 0 (got {})", process_noise_m2));
   return {};
 }
 
@@ -87,8 +87,10 @@ double shadowSignedDistance(const geometry::Vec3& eye, const geometry::Vec3& x,
         double hi = s;
         for (int b = 0; b < search.bisections; ++b) {
           const double mid = 0.5 * (lo + hi);
-          if (std::isfinite(blockedAt(eye, x + mid * e, *occlusion)) != shadowed) hi = mid;
-          else lo = mid;
+          if (std::isfinite(blockedAt(eye, x + mid * e, *occlusion)) != shadowed)
+            hi = mid;
+          else
+            lo = mid;
         }
         best = std::min(best, hi);
         break;

@@ -69,9 +69,9 @@ struct ShadowSearch {
 
 /// Parameters of the observation model above.
 struct ObservationModel {
-  double sigma_obs_m = 0.02;            ///< σ_obs: R = σ_obs² I for a fully visible region
-  double sigmoid_slope_per_m = 100.0;   ///< a, in 1/m: δ = 0.12 at 2 cm outside, 0.88 at 2 cm in
-  double process_noise_m2 = 0.0;        ///< Q = q I, added before each update (0: static world)
+  double sigma_obs_m = 0.02;           ///< σ_obs: R = σ_obs² I for a fully visible region
+  double sigmoid_slope_per_m = 100.0;  ///< a, in 1/m: δ = 0.12 at 2 cm outside, 0.88 at 2 cm in
+  double process_noise_m2 = 0.0;       ///< Q = q I, added before each update (0: static world)
   ShadowSearch shadow;
 
   [[nodiscard]] Expected<void> validate() const;

@@ -108,12 +108,14 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
     k.depth_min_m = in.number("depth_min_m", k.depth_min_m, nonNegative());
     k.depth_max_m = in.number("depth_max_m", k.depth_max_m, positive());
     if (k.depth_max_m <= k.depth_min_m) {
-      in.report("depth_max_m", fmt::format("expected a range above depth_min_m ({} m)",
-                                           k.depth_min_m));
+      in.report("depth_max_m",
+                fmt::format("expected a range above depth_min_m ({} m)", k.depth_min_m));
     }
     in.finish();
-    if (camera.has("hand_eye")) c.T_F_C = camera.pose("hand_eye", geometry::Pose::Identity());
-    else camera.raw("hand_eye");
+    if (camera.has("hand_eye"))
+      c.T_F_C = camera.pose("hand_eye", geometry::Pose::Identity());
+    else
+      camera.raw("hand_eye");
     c.frame_timeout_s = camera.number("frame_timeout_s", c.frame_timeout_s, positive());
     camera.finish();
   }
@@ -130,7 +132,8 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
         ac.T_W_A = a.pose("pose", geometry::Pose::Identity());
         a.finish();
         for (const auto& other : r.antennas) {
-          if (other.port == ac.port) a.report("port", fmt::format("port {} is used twice", ac.port));
+          if (other.port == ac.port)
+            a.report("port", fmt::format("port {} is used twice", ac.port));
         }
         r.antennas.push_back(ac);
       }
@@ -217,7 +220,8 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
       l.max_connections = lim.integer("max_connections", l.max_connections, inRange(4, 100000));
       l.max_event_subscribers =
           lim.integer("max_event_subscribers", l.max_event_subscribers, inRange(1, 10000));
-      l.header_timeout_s = lim.number("header_timeout_s", l.header_timeout_s, inRange(0.05, 3600.0));
+      l.header_timeout_s =
+          lim.number("header_timeout_s", l.header_timeout_s, inRange(0.05, 3600.0));
       l.body_timeout_s = lim.number("body_timeout_s", l.body_timeout_s, inRange(0.05, 3600.0));
       l.idle_timeout_s = lim.number("idle_timeout_s", l.idle_timeout_s, inRange(0.05, 86400.0));
       l.max_header_bytes =

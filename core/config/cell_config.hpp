@@ -81,7 +81,7 @@ struct PluginSlotConfig {
 };
 
 struct PluginsConfig {
-  std::string dir;  ///< resolved against the config's folder; may be overridden at start-up
+  std::string dir;       ///< resolved against the config's folder; may be overridden at start-up
   std::string data_dir;  ///< where grasp policies find their weights (resolved likewise)
   PluginSlotConfig planner{"planner_rf_gbsp", "{}"};
   PluginSlotConfig grasp_policy{"grasp_rf_dqn", "{}"};
@@ -93,23 +93,23 @@ struct PluginsConfig {
 /// What one client may hold of the daemon. Past a limit a request is refused with a status that
 /// says which (503, 431, 429, 408), never queued without bound.
 struct ApiLimits {
-  int max_connections = 256;        ///< open connections (TCP and Unix); past it: 503 and close
-  int max_event_subscribers = 64;   ///< open GET /v1/events streams; past it: 503
-  double header_timeout_s = 10.0;   ///< from a request's first byte to its last header byte
-  double body_timeout_s = 30.0;     ///< to read a request's body
-  double idle_timeout_s = 60.0;     ///< a kept-alive connection with no request is closed
-  int max_header_bytes = 16384;     ///< the request line and headers together; past it: 431
-  int max_body_bytes = 1 << 20;     ///< past it: 413
+  int max_connections = 256;           ///< open connections (TCP and Unix); past it: 503 and close
+  int max_event_subscribers = 64;      ///< open GET /v1/events streams; past it: 503
+  double header_timeout_s = 10.0;      ///< from a request's first byte to its last header byte
+  double body_timeout_s = 30.0;        ///< to read a request's body
+  double idle_timeout_s = 60.0;        ///< a kept-alive connection with no request is closed
+  int max_header_bytes = 16384;        ///< the request line and headers together; past it: 431
+  int max_body_bytes = 1 << 20;        ///< past it: 413
   int subscriber_queue_events = 4096;  ///< a stream this far behind is closed (resume by id)
-  int max_queued_tasks = 1000;      ///< queued tasks; past it POST /v1/tasks answers 429
+  int max_queued_tasks = 1000;         ///< queued tasks; past it POST /v1/tasks answers 429
 };
 
 /// How long the journal keeps what is no longer live.
 struct RetentionConfig {
-  double events_s = 7 * 86400.0;         ///< events of finished tasks and of the cell
-  double idempotency_keys_s = 86400.0;   ///< a key can be reused for a new task after this
-  int max_events = 1000000;              ///< the oldest events beyond this many are pruned
-  double prune_period_s = 600.0;         ///< how often the daemon prunes
+  double events_s = 7 * 86400.0;        ///< events of finished tasks and of the cell
+  double idempotency_keys_s = 86400.0;  ///< a key can be reused for a new task after this
+  int max_events = 1000000;             ///< the oldest events beyond this many are pruned
+  double prune_period_s = 600.0;        ///< how often the daemon prunes
 };
 
 struct ApiConfig {
@@ -129,9 +129,9 @@ struct ApiConfig {
 /// one else until `localhost_only: false`.
 struct DdsConfig {
   bool enabled = true;
-  int domain_id = 0;          ///< 0..232, as ROS_DOMAIN_ID
-  std::string cell_id;        ///< names this cell among a fleet's; defaults to cell.name
-  bool localhost_only = true; ///< false: every interface, multicast discovery
+  int domain_id = 0;                 ///< 0..232, as ROS_DOMAIN_ID
+  std::string cell_id;               ///< names this cell among a fleet's; defaults to cell.name
+  bool localhost_only = true;        ///< false: every interface, multicast discovery
   double cell_state_period_s = 1.0;  ///< cell_state is also published on every change
   /// false: when DDS cannot start the daemon logs why and serves without it; true: it exits.
   bool required = false;
@@ -155,8 +155,8 @@ struct CellConfig {
   /// when the cell starts serving, so that a client's handling of a hardware fault can be tried
   /// on the simulated cell (sim.faults).
   struct SimFaults {
-    int camera_after_frames = -1;   ///< then the camera delivers no frame
-    int reader_after_cycles = -1;   ///< then the reader fails (disconnect) or reads nothing (silent)
+    int camera_after_frames = -1;  ///< then the camera delivers no frame
+    int reader_after_cycles = -1;  ///< then the reader fails (disconnect) or reads nothing (silent)
     bool reader_silent = false;
     int gripper_after_closes = -1;  ///< then the gripper reports a device fault
   } sim_faults;

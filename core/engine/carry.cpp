@@ -201,8 +201,8 @@ std::optional<Halt> Run::goHome() {
     const Pose now = e.robot_->tcpPose(*q);
     for (double z = std::max(e.config_.carry_height_m, now.translation().z());
          z > now.translation().z() + 0.02; z -= 0.02) {
-      const Pose up = topDownPose(Vec3(now.translation().x(), now.translation().y(), z),
-                                  yawOf(now));
+      const Pose up =
+          topDownPose(Vec3(now.translation().x(), now.translation().y(), z), yawOf(now));
       if (!ik(up, *q)) continue;
       if (auto hu = moveLinear(up, false, nullptr, 6); hu && fatal(*hu)) {
         return during("the return home", *hu);

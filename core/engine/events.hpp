@@ -168,13 +168,13 @@ struct InventoryTaken {
 namespace rfgrasp::engine {
 
 /// Every event the engine reports (TaskObserver::onEvent).
-using Event = std::variant<events::TagLocated, events::PlannerStep, events::PlannerPathCut,
-                           events::GraspView, events::GraspSiteView, events::GraspViewUnreachable,
-                           events::GraspRefused, events::GraspAttempt, events::GraspSuccess,
-                           events::GraspFailed, events::GraspedOther, events::LiftedWithOther,
-                           events::SetAside, events::SetAsideFailed, events::PlaceMissed,
-                           events::CarryLook, events::Contact, events::SortTargets,
-                           events::InventoryTaken>;
+using Event =
+    std::variant<events::TagLocated, events::PlannerStep, events::PlannerPathCut, events::GraspView,
+                 events::GraspSiteView, events::GraspViewUnreachable, events::GraspRefused,
+                 events::GraspAttempt, events::GraspSuccess, events::GraspFailed,
+                 events::GraspedOther, events::LiftedWithOther, events::SetAside,
+                 events::SetAsideFailed, events::PlaceMissed, events::CarryLook, events::Contact,
+                 events::SortTargets, events::InventoryTaken>;
 
 /// The event's type name ("grasp_attempt"); streamed as "task.<type>".
 inline const char* eventType(const Event& event) {

@@ -87,9 +87,10 @@ std::optional<Halt> Run::explore(Search& s) {
       return h;
     }
     if (report.exploration_m > spec.max_exploration_m) {
-      return failure(fmt::format("exploration limit reached: {:.2f} m travelled (limit {:.2f} m) "
-                                 "without a verified grasp",
-                                 report.exploration_m, spec.max_exploration_m));
+      return failure(
+          fmt::format("exploration limit reached: {:.2f} m travelled (limit {:.2f} m) "
+                      "without a verified grasp",
+                      report.exploration_m, spec.max_exploration_m));
     }
   }
   return std::nullopt;

@@ -107,11 +107,11 @@ Run::Decision Run::decideGrasp(Search& s, plugin::GraspPolicy& policy) {
   const geometry::Lean lean{decision->tilt_rad, decision->pitch_rad};
   if (!std::isfinite(lean.tilt_rad) || !std::isfinite(lean.pitch_rad) ||
       geometry::leanAngle(lean) > plugin::kMaxGraspTilt_rad + 1e-9) {
-    d.halt = failure(fmt::format("grasp policy: its grasp leans {:.3f} rad from the vertical "
-                                 "(tilt_rad {}, pitch_rad {}); the engine executes leans of at "
-                                 "most {} rad",
-                                 geometry::leanAngle(lean), lean.tilt_rad, lean.pitch_rad,
-                                 plugin::kMaxGraspTilt_rad));
+    d.halt = failure(fmt::format(
+        "grasp policy: its grasp leans {:.3f} rad from the vertical "
+        "(tilt_rad {}, pitch_rad {}); the engine executes leans of at "
+        "most {} rad",
+        geometry::leanAngle(lean), lean.tilt_rad, lean.pitch_rad, plugin::kMaxGraspTilt_rad));
     return d;
   }
   d.grasp = *decision;
@@ -144,8 +144,8 @@ std::optional<Halt> Run::moveToGraspView(const Vec3& p, int turn) {
   }
   const double floor_m = e.config_.table_height_m + 0.3;
   for (const double shift_m : {turn > 0 ? kViewShift_m : 0.0, 0.0}) {
-    for (double h = e.config_.table_height_m + e.config_.grasp_view_height_m;
-         h >= floor_m - 1e-9; h -= 0.05) {
+    for (double h = e.config_.table_height_m + e.config_.grasp_view_height_m; h >= floor_m - 1e-9;
+         h -= 0.05) {
       for (int j = 0; j < 4; ++j) {
         const double yaw = std::remainder(yaw0 + (turn + j) * kPi / 2, 2 * kPi);
         const Vec3 offset = topDownPose(Vec3::Zero(), yaw).linear() * t_E_C;
@@ -159,8 +159,8 @@ std::optional<Halt> Run::moveToGraspView(const Vec3& p, int turn) {
         // Low views (far out, where the arm reaches no higher) can put the fingers on a bin's
         // rim: the arm there must stand clear of what was seen.
         auto q_view = ik(topDownPose(tcp, yaw), *q);
-        if (!q_view || !armClears(*e.robot_, seen, e.config_.table_height_m, *q_view,
-                                  kViewMargin_m, false)) {
+        if (!q_view ||
+            !armClears(*e.robot_, seen, e.config_.table_height_m, *q_view, kViewMargin_m, false)) {
           continue;
         }
         const Pose now = e.robot_->tcpPose(*q);
@@ -170,9 +170,10 @@ std::optional<Halt> Run::moveToGraspView(const Vec3& p, int turn) {
     }
     if (shift_m == 0.0) break;  // the straight view was the first and only one
   }
-  return failure(fmt::format("no view straight above [{:.3f} {:.3f} {:.3f}] is within the arm's "
-                             "reach over what stands around it; deciding from the current view",
-                             p.x(), p.y(), p.z()));
+  return failure(
+      fmt::format("no view straight above [{:.3f} {:.3f} {:.3f}] is within the arm's "
+                  "reach over what stands around it; deciding from the current view",
+                  p.x(), p.y(), p.z()));
 }
 
 }  // namespace rfgrasp::engine

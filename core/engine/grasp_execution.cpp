@@ -28,8 +28,7 @@ constexpr const char* kLiftResisted =
 
 // `lean`: GraspDecision::tilt_rad, pitch_rad. `reach`: how far what the fingers close on may
 // span from them (vision::connectedReach).
-Run::GraspResult Run::graspAt(const Vec3& p, double yaw, const geometry::Lean& lean,
-                              double reach) {
+Run::GraspResult Run::graspAt(const Vec3& p, double yaw, const geometry::Lean& lean, double reach) {
   const Leg leg(*this, &TravelBreakdown::grasping_m);
   GraspResult g;
   // A motion that did not get there: the end of the task where fatal, else a failed attempt.

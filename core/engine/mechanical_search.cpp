@@ -55,7 +55,6 @@ MechanicalSearch::MechanicalSearch(Devices devices, std::shared_ptr<const robot:
       grasp_policy_(std::move(grasp_policy)),
       clock_(clock ? std::move(clock) : steadyClock()) {}
 
-
 Run::Run(MechanicalSearch& engine, const TaskSpec& s, TaskObserver& o, const std::atomic<bool>& c)
     : e(engine),
       spec(s),
@@ -94,9 +93,9 @@ std::optional<Halt> Run::startSearch(Search& s) {
   // Exploration starts from where the arm stands where its camera looks at the workspace
   // (the paper's trials start from such a pose; its first frame is the initial observation);
   // from home otherwise.
-  if (auto q = currentQ(); !q || !looksAtWorkspace(*e.robot_, *q, e.config_.home_q,
-                                                   e.config_.workspace_W,
-                                                   e.config_.table_height_m)) {
+  if (auto q = currentQ();
+      !q || !looksAtWorkspace(*e.robot_, *q, e.config_.home_q, e.config_.workspace_W,
+                              e.config_.table_height_m)) {
     if (auto h = goHome(); h && !h->contact) return h;
   }
   auto map = mapping::WorldMap::create(e.config_.map);
@@ -121,7 +120,8 @@ Run::Attempt Run::retrieveOne(const hw::Epc& target, const std::vector<hw::Epc>&
     // Grasping: heightmaps from the latest frames, the policy picks one grasp.
     enter(Phase::kGrasping);
     auto policy = e.grasp_policy_ ? e.grasp_policy_() : nullptr;
-    if (!policy) return halted(failure("the grasp_policy slot is empty: no grasp policy is loaded"));
+    if (!policy)
+      return halted(failure("the grasp_policy slot is empty: no grasp policy is loaded"));
     Decision d = decideGrasp(s, *policy);
     if (d.halt) return halted(*d.halt);
     if (d.refusal) {
@@ -235,8 +235,8 @@ std::optional<Halt> Run::sort() {
   }
   std::erase_if(missing, [&](const std::string& m) { return placed.contains(m); });
   if (!missing.empty()) {
-    return failure(fmt::format("{} of {} items of class '{}' could not be placed",
-                               missing.size(), targets.size(), spec.class_name));
+    return failure(fmt::format("{} of {} items of class '{}' could not be placed", missing.size(),
+                               targets.size(), spec.class_name));
   }
   return std::nullopt;
 }
@@ -271,15 +271,21 @@ TaskReport MechanicalSearch::run(const TaskSpec& spec, TaskObserver& observer,
   if (auto ok = validate(spec); !ok) {
     halt = failure(ok.error().message);
   } else if (dev_.arm.fault().active()) {
-    halt = Halt{TaskState::kFailed,
-                "the arm is in fault (" + dev_.arm.fault().message + "); reset the cell first",
-                true};
+    halt =
+        Halt{TaskState::kFailed,
+             "the arm is in fault (" + dev_.arm.fault().message + "); reset the cell first", true};
   } else {
     r.enter(Phase::kLocalizing);
     switch (spec.kind) {
-      case TaskKind::kRetrieve: halt = r.retrieve(); break;
-      case TaskKind::kSort: halt = r.sort(); break;
-      case TaskKind::kInventory: halt = r.inventory(); break;
+      case TaskKind::kRetrieve:
+        halt = r.retrieve();
+        break;
+      case TaskKind::kSort:
+        halt = r.sort();
+        break;
+      case TaskKind::kInventory:
+        halt = r.inventory();
+        break;
     }
   }
   if (!r.report.phases.empty()) r.report.phases.back().end_s = r.elapsed();

@@ -44,7 +44,7 @@ struct EngineConfig {
   // more windows (no reads of the tag within the first: not in the cell).
   rf::ReadPlan localize{.cycle_s = 1.0};
   rf::GraspVerificationConfig verification;
-  int verification_cycles = 3;        ///< read cycles during the lift (at 0, 6, 12 cm)
+  int verification_cycles = 3;  ///< read cycles during the lift (at 0, 6, 12 cm)
   double verification_step_m = 0.06;
   double verification_cycle_s = 1.0;
 
@@ -55,8 +55,8 @@ struct EngineConfig {
   /// Receding horizon: how many of a plan's waypoints are executed before the next replan
   /// (0: the whole plan).
   int servo_waypoints_per_plan = 1;
-  double approach_height_m = 0.12; ///< pre-grasp height above the grasp point
-  double lift_height_m = 0.25;     ///< tcp height after a grasp
+  double approach_height_m = 0.12;  ///< pre-grasp height above the grasp point
+  double lift_height_m = 0.25;      ///< tcp height after a grasp
   /// Tcp height while carrying an item to a bin or aside: above the tallest occluder a cell holds
   /// (35 cm) with an item hanging below the fingers (lower where the arm cannot reach it).
   double carry_height_m = 0.45;
@@ -81,7 +81,7 @@ struct EngineConfig {
   /// descent or lift is a failed attempt and does not count. 0: every other protective stop
   /// ends the task as a cell fault.
   int contact_recoveries = 2;
-  double grasp_depth_m = 0.02;     ///< how far below the top surface the fingertips close
+  double grasp_depth_m = 0.02;  ///< how far below the top surface the fingertips close
   double grip_force_n = 60.0;
   double grip_speed_m_s = 0.1;
 

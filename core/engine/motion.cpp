@@ -14,8 +14,8 @@ namespace {
 constexpr double kMinStep_s = 0.04;
 
 Halt unreachable(const Vec3& p, const Error& why) {
-  return failure(fmt::format("cannot reach [{:.3f} {:.3f} {:.3f}]: {}", p.x(), p.y(), p.z(),
-                             why.message));
+  return failure(
+      fmt::format("cannot reach [{:.3f} {:.3f} {:.3f}]: {}", p.x(), p.y(), p.z(), why.message));
 }
 }  // namespace
 
@@ -78,7 +78,8 @@ std::optional<Halt> Run::execute(const hw::JointTrajectory& traj, bool tolerate_
     }
   }
   switch (r->status) {
-    case hw::ExecutionResult::Status::kCompleted: return std::nullopt;
+    case hw::ExecutionResult::Status::kCompleted:
+      return std::nullopt;
     case hw::ExecutionResult::Status::kCanceled:
       return Halt{TaskState::kCanceled, "canceled by request; the arm stopped", false};
     case hw::ExecutionResult::Status::kFaulted:

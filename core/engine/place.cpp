@@ -90,8 +90,8 @@ double Run::underDrop(const Vec3& p, bool unseen_as_tallest) const {
 // from the fingers (tilted) and kDropClearance_m.
 Vec3 Run::releasePoint(const Vec3& p, double under) const {
   return Vec3(p.x(), p.y(),
-              std::max(p.z(), e.config_.table_height_m + under +
-                                  (1.0 + kHangTilt) * held_hang_m + kDropClearance_m));
+              std::max(p.z(), e.config_.table_height_m + under + (1.0 + kHangTilt) * held_hang_m +
+                                  kDropClearance_m));
 }
 
 // Puts what the gripper holds down away from the target (at least kSetAsideAway_m from it), on

@@ -190,9 +190,8 @@ struct MechanicalSearch::Run {
     }
   };
   // Explores and grasps until `target` (or, for sort, any of `also`) is in hand and placed.
-  Attempt retrieveOne(const hw::Epc& target, const std::vector<hw::Epc>& also,
-                      const PlaceFn& place, const PlaceGoal& goal,
-                      std::set<std::string>& placed_epcs);
+  Attempt retrieveOne(const hw::Epc& target, const std::vector<hw::Epc>& also, const PlaceFn& place,
+                      const PlaceGoal& goal, std::set<std::string>& placed_epcs);
   std::optional<Halt> startSearch(Search& s);
 
   // --- explore.cpp --------------------------------------------------------------------------
@@ -202,10 +201,10 @@ struct MechanicalSearch::Run {
 
   // --- grasp_decision.cpp -------------------------------------------------------------------
   struct Decision {
-    std::optional<Halt> halt;                    ///< the task ends
-    std::optional<std::string> refusal;          ///< no safe grasp from this view
-    plugin::GraspDecision grasp;                 ///< otherwise: the grasp to make
-    vision::Heightmaps maps;                     ///< what it was decided on
+    std::optional<Halt> halt;            ///< the task ends
+    std::optional<std::string> refusal;  ///< no safe grasp from this view
+    plugin::GraspDecision grasp;         ///< otherwise: the grasp to make
+    vision::Heightmaps maps;             ///< what it was decided on
   };
   Decision decideGrasp(Search& s, plugin::GraspPolicy& policy);
   std::optional<Halt> moveToGraspView(const geometry::Vec3& p, int turn);

@@ -9,10 +9,10 @@ namespace rfgrasp::engine {
 
 namespace {
 constexpr std::array<const char*, 3> kKinds = {"retrieve", "sort", "inventory"};
-constexpr std::array<const char*, 7> kPhases = {"queued",   "localizing", "exploring", "grasping",
-                                                "verifying", "placing",   "done"};
-constexpr std::array<const char*, 6> kStates = {"queued",   "running",  "succeeded",
-                                                "failed",   "canceled", "interrupted"};
+constexpr std::array<const char*, 7> kPhases = {"queued",    "localizing", "exploring", "grasping",
+                                                "verifying", "placing",    "done"};
+constexpr std::array<const char*, 6> kStates = {"queued", "running",  "succeeded",
+                                                "failed", "canceled", "interrupted"};
 template <typename E, std::size_t N>
 std::optional<E> fromString(const std::array<const char*, N>& names, const std::string& s) {
   for (std::size_t i = 0; i < N; ++i) {
@@ -78,8 +78,9 @@ Expected<void> validate(const TaskSpec& spec) {
                             kMinGraspAttempts, kMaxGraspAttempts, spec.max_grasp_attempts));
   }
   if (!(spec.max_exploration_m > 0.0 && spec.max_exploration_m <= 100.0)) {
-    return fail(ErrorCode::kInvalidArgument,
-                fmt::format("max_exploration_m: expected (0, 100] m, got {}", spec.max_exploration_m));
+    return fail(
+        ErrorCode::kInvalidArgument,
+        fmt::format("max_exploration_m: expected (0, 100] m, got {}", spec.max_exploration_m));
   }
   return {};
 }

@@ -49,7 +49,7 @@ struct TaskSpec {
   std::string class_name;  ///< sort: the class (from the EPC catalog)
   std::string bin;         ///< retrieve / sort: the place bin's name (empty: the cell's default)
   std::optional<geometry::Vec3> place_p_W;  ///< retrieve: a place position instead of a bin
-  int priority = 0;        ///< higher runs first; FIFO within a priority (kMinPriority..kMaxPriority)
+  int priority = 0;  ///< higher runs first; FIFO within a priority (kMinPriority..kMaxPriority)
   /// Limits (the paper's defaults; kMinGraspAttempts..kMaxGraspAttempts, (0, 100] m).
   int max_grasp_attempts = 10;
   double max_exploration_m = 5.0;

@@ -11,8 +11,8 @@ namespace rfgrasp::geometry {
 
 /// The specular path a -> S -> b off the plane through `point` with normal `normal`.
 struct SpecularPath {
-  Vec3 S = Vec3::Zero();   ///< where the path meets the plane
-  double length_m = 0.0;   ///< |a - S| + |S - b|
+  Vec3 S = Vec3::Zero();  ///< where the path meets the plane
+  double length_m = 0.0;  ///< |a - S| + |S - b|
 };
 
 /// Empty when a and b are not both strictly in front of the plane (the side `normal` points

@@ -1,19 +1,26 @@
 #include "core/hw/trajectory.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 
 namespace rfgrasp::hw {
 
 const char* toString(FaultKind kind) {
   switch (kind) {
-    case FaultKind::kNone: return "none";
-    case FaultKind::kProtectiveStop: return "protective_stop";
-    case FaultKind::kEmergencyStop: return "emergency_stop";
-    case FaultKind::kLimitViolation: return "limit_violation";
-    case FaultKind::kCommunication: return "communication";
-    case FaultKind::kDevice: return "device";
+    case FaultKind::kNone:
+      return "none";
+    case FaultKind::kProtectiveStop:
+      return "protective_stop";
+    case FaultKind::kEmergencyStop:
+      return "emergency_stop";
+    case FaultKind::kLimitViolation:
+      return "limit_violation";
+    case FaultKind::kCommunication:
+      return "communication";
+    case FaultKind::kDevice:
+      return "device";
   }
   return "unknown";
 }
@@ -48,9 +55,9 @@ Expected<void> checkTrajectory(const JointTrajectory& trajectory, const JointLim
     if (i == 0) continue;
     const double dt = pts[i].time_from_start_s - pts[i - 1].time_from_start_s;
     if (!(dt > 0.0)) {
-      return fail(ErrorCode::kInvalidArgument,
-                  fmt::format("waypoint {} is not later than waypoint {} (times must increase)",
-                              i, i - 1));
+      return fail(
+          ErrorCode::kInvalidArgument,
+          fmt::format("waypoint {} is not later than waypoint {} (times must increase)", i, i - 1));
     }
     for (int j = 0; j < kArmDof; ++j) {
       const double v = std::abs(q[j] - pts[i - 1].q[j]) / dt;

@@ -15,8 +15,8 @@ namespace rfgrasp::hw {
 using Timestamp = double;
 
 struct JointState {
-  JointVector q = JointVector::Zero();    ///< positions, rad
-  JointVector qd = JointVector::Zero();   ///< velocities, rad/s
+  JointVector q = JointVector::Zero();   ///< positions, rad
+  JointVector qd = JointVector::Zero();  ///< velocities, rad/s
   Timestamp stamp_s = 0.0;
 };
 

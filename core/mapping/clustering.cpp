@@ -67,8 +67,8 @@ std::vector<std::vector<int>> voxelClusters(std::span<const Eigen::Vector3i> cel
   const std::size_t sx = grid_size.x(), sy = grid_size.y();
   std::vector<int> at(sx * sy * static_cast<std::size_t>(grid_size.z()), 0);
   auto flat = [&](const Eigen::Vector3i& c) {
-    return static_cast<std::size_t>(c.x()) + sx * (static_cast<std::size_t>(c.y()) +
-                                                   sy * static_cast<std::size_t>(c.z()));
+    return static_cast<std::size_t>(c.x()) +
+           sx * (static_cast<std::size_t>(c.y()) + sy * static_cast<std::size_t>(c.z()));
   };
   for (std::size_t i = 0; i < cells.size(); ++i) at[flat(cells[i])] = static_cast<int>(i) + 1;
   std::vector<int> parent(cells.size());

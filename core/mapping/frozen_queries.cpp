@@ -77,8 +77,7 @@ double FrozenDistanceField::insideDistance(const geometry::Vec3& p_W,
   return d;
 }
 
-double FrozenDistanceField::distance(const geometry::Vec3& p_W,
-                                     geometry::Vec3* gradient_W) const {
+double FrozenDistanceField::distance(const geometry::Vec3& p_W, geometry::Vec3* gradient_W) const {
   if (gradient_W) gradient_W->setZero();
   if (!p_W.allFinite()) return 0.0;
   if (field_box_.contains(p_W)) return insideDistance(p_W, gradient_W);

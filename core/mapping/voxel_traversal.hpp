@@ -32,8 +32,7 @@ inline bool clipToGrid(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
 
 inline Eigen::Vector3i cellOf(const Eigen::Vector3d& g, const Eigen::Vector3i& size) {
   Eigen::Vector3i c;
-  for (int i = 0; i < 3; ++i)
-    c[i] = std::clamp(static_cast<int>(std::floor(g[i])), 0, size[i] - 1);
+  for (int i = 0; i < 3; ++i) c[i] = std::clamp(static_cast<int>(std::floor(g[i])), 0, size[i] - 1);
   return c;
 }
 

@@ -31,8 +31,8 @@ Expected<void> validateFrame(const hw::RgbdFrame& frame, const geometry::Pose& T
   const auto& in = frame.intrinsics;
   if (in.width_px <= 0 || in.height_px <= 0)
     return fail(ErrorCode::kInvalidArgument,
-                fmt::format("depth frame: image size must be positive (got {}x{} px)",
-                            in.width_px, in.height_px));
+                fmt::format("depth frame: image size must be positive (got {}x{} px)", in.width_px,
+                            in.height_px));
   if (!(in.fx_px > 0.0) || !(in.fy_px > 0.0) || !finite(in.fx_px) || !finite(in.fy_px) ||
       !finite(in.cx_px) || !finite(in.cy_px))
     return fail(ErrorCode::kInvalidArgument,
@@ -96,8 +96,8 @@ Expected<void> MapConfig::validate() const {
                             prob_hit, prob_miss));
   if (!(clamp_min > 0.0 && clamp_min < 0.5 && clamp_max > 0.5 && clamp_max < 1.0))
     return fail(ErrorCode::kInvalidArgument,
-                fmt::format("map: need 0 < clamp_min < 0.5 < clamp_max < 1 (got {}, {})",
-                            clamp_min, clamp_max));
+                fmt::format("map: need 0 < clamp_min < 0.5 < clamp_max < 1 (got {}, {})", clamp_min,
+                            clamp_max));
   if (!(clearance_max_distance_m > 0.0 && clearance_max_distance_m <= 2.0))
     return fail(ErrorCode::kInvalidArgument,
                 fmt::format("map: clearance_max_distance_m must be in (0, 2] (got {})",
@@ -115,8 +115,8 @@ Expected<void> MapConfig::validate() const {
 struct WorldMap::Impl {
   MapConfig config;
   GridInfo grid;
-  geometry::Aabb map_box;          // the grid's extent in the world
-  octomap::OcTreeKey key_min;      // key of grid voxel (0, 0, 0)
+  geometry::Aabb map_box;      // the grid's extent in the world
+  octomap::OcTreeKey key_min;  // key of grid voxel (0, 0, 0)
   std::unique_ptr<octomap::OcTree> tree;
   float clamp_min_log = 0.0f, clamp_max_log = 0.0f;
 
@@ -133,9 +133,9 @@ struct WorldMap::Impl {
   std::shared_ptr<const belief::OcclusionQuery> last_occlusion;
 
   // Dense mirror over the grid (x fastest).
-  std::vector<std::uint8_t> state;   // VoxelState
-  std::vector<float> log_odds;       // the tree's value where state != unknown
-  std::vector<std::uint8_t> flags;   // kShadowed
+  std::vector<std::uint8_t> state;  // VoxelState
+  std::vector<float> log_odds;      // the tree's value where state != unknown
+  std::vector<std::uint8_t> flags;  // kShadowed
   std::vector<std::uint32_t> hit_stamp;
   std::uint32_t stamp = 0;
   std::vector<int> free_list, hit_list;
@@ -274,8 +274,8 @@ IntegrationStats WorldMap::Impl::integrate(const hw::RgbdFrame& frame,
   free_list.clear();
   hit_list.clear();
   if (scale_for.width_px != in.width_px || scale_for.height_px != in.height_px ||
-      scale_for.fx_px != in.fx_px || scale_for.fy_px != in.fy_px ||
-      scale_for.cx_px != in.cx_px || scale_for.cy_px != in.cy_px) {
+      scale_for.fx_px != in.fx_px || scale_for.fy_px != in.fy_px || scale_for.cx_px != in.cx_px ||
+      scale_for.cy_px != in.cy_px) {
     range_scale.resize(static_cast<std::size_t>(in.width_px) * in.height_px);
     for (int v = 0; v < in.height_px; ++v)
       for (int u = 0; u < in.width_px; ++u) {
@@ -309,8 +309,8 @@ IntegrationStats WorldMap::Impl::integrate(const hw::RgbdFrame& frame,
       if (!(f.x() >= 0 && f.y() >= 0 && f.z() >= 0 && f.x() < grid.size.x() &&
             f.y() < grid.size.y() && f.z() < grid.size.z()))
         continue;
-      const std::size_t n = flat(static_cast<int>(f.x()), static_cast<int>(f.y()),
-                                 static_cast<int>(f.z()));
+      const std::size_t n =
+          flat(static_cast<int>(f.x()), static_cast<int>(f.y()), static_cast<int>(f.z()));
       if (hit_stamp[n] == stamp) continue;
       hit_stamp[n] = stamp;
       hit_list.push_back(static_cast<int>(n));
@@ -387,15 +387,13 @@ IntegrationStats WorldMap::Impl::integrate(const hw::RgbdFrame& frame,
   // 3. Apply to the tree, skipping voxels already clamped in the update's direction (the
   //    tree would not change them either).
   for (int n : free_list) {
-    if (state[n] != static_cast<std::uint8_t>(VoxelState::kUnknown) &&
-        log_odds[n] <= clamp_min_log)
+    if (state[n] != static_cast<std::uint8_t>(VoxelState::kUnknown) && log_odds[n] <= clamp_min_log)
       continue;
     setState(n, tree->updateNode(keyOf(unflat(n)), false, true));
     ++stats.tree_updates;
   }
   for (int n : hit_list) {
-    if (state[n] != static_cast<std::uint8_t>(VoxelState::kUnknown) &&
-        log_odds[n] >= clamp_max_log)
+    if (state[n] != static_cast<std::uint8_t>(VoxelState::kUnknown) && log_odds[n] >= clamp_max_log)
       continue;
     setState(n, tree->updateNode(keyOf(unflat(n)), true, true));
     ++stats.tree_updates;
@@ -410,15 +408,16 @@ void WorldMap::Impl::updateDistanceField() {
   for (int n : edt_changes) {
     edt_change_mark[n] = 0;
     const auto s = static_cast<VoxelState>(state[n]);
-    const std::uint8_t occ =
-        s == VoxelState::kOccupied ||
-        (config.clearance_unknown_as_occupied && s == VoxelState::kUnknown);
+    const std::uint8_t occ = s == VoxelState::kOccupied ||
+                             (config.clearance_unknown_as_occupied && s == VoxelState::kUnknown);
     if (occ == edt_occupied[n]) continue;
     edt_occupied[n] = occ;
-    const Eigen::Vector3i c = unflat(static_cast<std::size_t>(n)) +
-                              Eigen::Vector3i::Constant(edt_pad);
-    if (occ != 0) edt->occupyCell(c.x(), c.y(), c.z());
-    else edt->clearCell(c.x(), c.y(), c.z());
+    const Eigen::Vector3i c =
+        unflat(static_cast<std::size_t>(n)) + Eigen::Vector3i::Constant(edt_pad);
+    if (occ != 0)
+      edt->occupyCell(c.x(), c.y(), c.z());
+    else
+      edt->clearCell(c.x(), c.y(), c.z());
   }
   edt_changes.clear();
   edt->update(true);
@@ -465,9 +464,15 @@ WorldMap::Counts WorldMap::counts() const {
   Counts c;
   for (std::uint8_t s : impl_->state) {
     switch (static_cast<VoxelState>(s)) {
-      case VoxelState::kUnknown: ++c.unknown; break;
-      case VoxelState::kFree: ++c.free; break;
-      case VoxelState::kOccupied: ++c.occupied; break;
+      case VoxelState::kUnknown:
+        ++c.unknown;
+        break;
+      case VoxelState::kFree:
+        ++c.free;
+        break;
+      case VoxelState::kOccupied:
+        ++c.occupied;
+        break;
     }
   }
   return c;
@@ -475,8 +480,7 @@ WorldMap::Counts WorldMap::counts() const {
 
 std::size_t WorldMap::treeLeafCount() const { return impl_->tree->getNumLeafNodes(); }
 
-RegionSet WorldMap::extractRegions(const RegionOptions& options,
-                                   const std::optional<Vec3>& tag_p_W,
+RegionSet WorldMap::extractRegions(const RegionOptions& options, const std::optional<Vec3>& tag_p_W,
                                    const geometry::Mat3& tag_Sigma_p) const {
   const Impl& m = *impl_;
   const double h = m.grid.voxel_size_m;
@@ -563,8 +567,8 @@ RegionSet WorldMap::extractRegions(const RegionOptions& options,
   const int merge = std::max(1, static_cast<int>(std::lround(options.frontier_cell_m / h)));
   std::map<std::tuple<int, int, int>, std::pair<Eigen::Vector3d, int>> buckets;
   const auto unknownAt = [&](int i, int j, int k) {
-    if (i < m.region_lo.x() || j < m.region_lo.y() || k < m.region_lo.z() ||
-        i > m.region_hi.x() || j > m.region_hi.y() || k > m.region_hi.z())
+    if (i < m.region_lo.x() || j < m.region_lo.y() || k < m.region_lo.z() || i > m.region_hi.x() ||
+        j > m.region_hi.y() || k > m.region_hi.z())
       return false;
     return m.state[m.flat(i, j, k)] == static_cast<std::uint8_t>(VoxelState::kUnknown);
   };

@@ -104,8 +104,8 @@ enum class ClusterMethod {
 
 struct RegionOptions {
   ClusterMethod method = ClusterMethod::kVoxelGrid;
-  int min_region_voxels = 30;      ///< smaller clusters are dropped (speckle at view edges)
-  int max_regions = 16;            ///< the largest are kept (region 1 always)
+  int min_region_voxels = 30;  ///< smaller clusters are dropped (speckle at view edges)
+  int max_regions = 16;        ///< the largest are kept (region 1 always)
   double cluster_tolerance_voxels = 1.5;
   /// A cluster is the tag's when one of its voxel centres is within this of p_W.
   double tag_tolerance_m = 0.02;
@@ -152,10 +152,9 @@ class WorldMap {
 
   /// Occluded regions and frontiers; when `tag_p_W` is given, region 1 is the tag's (see
   /// RegionSet), with `tag_Sigma_p` as the prior's covariance when no cluster holds p_W.
-  [[nodiscard]] RegionSet extractRegions(const RegionOptions& options = {},
-                                         const std::optional<geometry::Vec3>& tag_p_W = {},
-                                         const geometry::Mat3& tag_Sigma_p =
-                                             geometry::Mat3::Identity() * 1e-4) const;
+  [[nodiscard]] RegionSet extractRegions(
+      const RegionOptions& options = {}, const std::optional<geometry::Vec3>& tag_p_W = {},
+      const geometry::Mat3& tag_Sigma_p = geometry::Mat3::Identity() * 1e-4) const;
 
   /// Paper Eq. 2's Σ F(v) / |ν(p)|: the fraction of the voxels whose centres lie in the box of
   /// `box_size_m` centred at p_W that are known (free or occupied). Voxels outside the map box

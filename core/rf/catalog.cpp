@@ -55,9 +55,9 @@ bool matchesEpcPattern(std::string_view pattern, const hw::Epc& epc) {
 Expected<void> ClassCatalog::add(ClassRule rule) {
   if (rule.class_name.empty()) return fail(ErrorCode::kInvalidArgument, "class name is empty");
   if (rule.gtin.empty() == rule.epc_pattern.empty()) {
-    return fail(ErrorCode::kInvalidArgument,
-                fmt::format("class '{}' needs exactly one of gtin and epc_pattern",
-                            rule.class_name));
+    return fail(
+        ErrorCode::kInvalidArgument,
+        fmt::format("class '{}' needs exactly one of gtin and epc_pattern", rule.class_name));
   }
   if (!rule.gtin.empty()) {
     if (auto ok = validateGtin14(rule.gtin); !ok) return ok;
@@ -90,9 +90,9 @@ Expected<ClassCatalog> parseClassCatalog(std::string_view yaml_text, std::string
   }
   const auto classes = root["classes"];
   if (!classes || !classes.IsSequence()) {
-    return fail(ErrorCode::kParse,
-                fmt::format("{}: key 'classes' must be a list of {{name, gtin | epc_pattern}}",
-                            source));
+    return fail(
+        ErrorCode::kParse,
+        fmt::format("{}: key 'classes' must be a list of {{name, gtin | epc_pattern}}", source));
   }
   ClassCatalog catalog;
   for (std::size_t i = 0; i < classes.size(); ++i) {
@@ -110,14 +110,14 @@ Expected<ClassCatalog> parseClassCatalog(std::string_view yaml_text, std::string
         } else if (key == "epc_pattern") {
           rule.epc_pattern = kv.second.as<std::string>();
         } else {
-          return fail(ErrorCode::kParse,
-                      fmt::format("{}: unknown key '{}'; expected name, gtin or epc_pattern",
-                                  where, key));
+          return fail(
+              ErrorCode::kParse,
+              fmt::format("{}: unknown key '{}'; expected name, gtin or epc_pattern", where, key));
         }
       }
     } catch (const YAML::Exception& e) {
-      return fail(ErrorCode::kParse, fmt::format("{}: expected string values ({})", where,
-                                                 e.what()));
+      return fail(ErrorCode::kParse,
+                  fmt::format("{}: expected string values ({})", where, e.what()));
     }
     if (auto ok = catalog.add(std::move(rule)); !ok) {
       return std::unexpected(Error{ErrorCode::kParse, where + ": " + ok.error().message});

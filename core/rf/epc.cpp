@@ -146,9 +146,9 @@ Expected<void> validateGtin14(std::string_view gtin14) {
 Expected<Sgtin96> decodeSgtin96(const hw::Epc& epc) {
   const auto header = getBits(epc, 0, 8);
   if (header != kSgtin96Header) {
-    return fail(ErrorCode::kInvalidArgument,
-                fmt::format("EPC {} has header 0x{:02X}; an SGTIN-96 has header 0x30", toHex(epc),
-                            header));
+    return fail(
+        ErrorCode::kInvalidArgument,
+        fmt::format("EPC {} has header 0x{:02X}; an SGTIN-96 has header 0x30", toHex(epc), header));
   }
   Sgtin96 s;
   s.filter = static_cast<int>(getBits(epc, 8, 3));
@@ -185,9 +185,9 @@ Expected<hw::Epc> encodeSgtin96(const Sgtin96& f) {
   }
   const int partition = f.partition();
   if (partition < 0 || !allDigits(f.company_prefix)) {
-    return fail(ErrorCode::kInvalidArgument,
-                fmt::format("SGTIN company prefix '{}' must be 6 to 12 decimal digits",
-                            f.company_prefix));
+    return fail(
+        ErrorCode::kInvalidArgument,
+        fmt::format("SGTIN company prefix '{}' must be 6 to 12 decimal digits", f.company_prefix));
   }
   const auto& p = kPartitions[static_cast<std::size_t>(partition)];
   if (static_cast<int>(f.item_reference.size()) != p.item_digits || !allDigits(f.item_reference)) {
@@ -197,9 +197,9 @@ Expected<hw::Epc> encodeSgtin96(const Sgtin96& f) {
                             f.item_reference, p.item_digits, p.prefix_digits));
   }
   if (f.serial > kSgtin96MaxSerial) {
-    return fail(ErrorCode::kInvalidArgument,
-                fmt::format("SGTIN serial {} does not fit 38 bits (max {})", f.serial,
-                            kSgtin96MaxSerial));
+    return fail(
+        ErrorCode::kInvalidArgument,
+        fmt::format("SGTIN serial {} does not fit 38 bits (max {})", f.serial, kSgtin96MaxSerial));
   }
   hw::Epc epc{};
   setBits(epc, 0, 8, kSgtin96Header);

@@ -26,10 +26,10 @@ inline constexpr std::uint64_t kSgtin96MaxSerial = (std::uint64_t{1} << 38) - 1;
 /// The fields of an SGTIN-96. Company prefix and item reference are decimal digit strings whose
 /// lengths always add up to 13; the item reference starts with the GTIN's indicator digit.
 struct Sgtin96 {
-  int filter = 0;                  ///< 0..7 (1 = point of sale item)
-  std::string company_prefix;      ///< 6..12 digits; its length fixes the partition
-  std::string item_reference;      ///< 13 - company_prefix digits, indicator digit first
-  std::uint64_t serial = 0;        ///< 0..2^38-1
+  int filter = 0;              ///< 0..7 (1 = point of sale item)
+  std::string company_prefix;  ///< 6..12 digits; its length fixes the partition
+  std::string item_reference;  ///< 13 - company_prefix digits, indicator digit first
+  std::uint64_t serial = 0;    ///< 0..2^38-1
 
   /// The partition value (0..6) that the company prefix length implies.
   [[nodiscard]] int partition() const;

@@ -1,7 +1,5 @@
 #include "core/rf/localizer.hpp"
 
-#include "core/geometry/reflection.hpp"
-
 #include <fmt/format.h>
 
 #include <Eigen/Dense>
@@ -11,6 +9,7 @@
 #include <functional>
 #include <numbers>
 
+#include "core/geometry/reflection.hpp"
 #include "core/rf/epc.hpp"
 
 namespace rfgrasp::rf {
@@ -35,12 +34,12 @@ double wrapPi(double a) {
 
 // All reads of one channel on one antenna, summed as unit phasors (after calibration).
 struct Group {
-  int antenna = 0;  // index into the antenna list
-  int offset = 0;   // index of the unknown offset this group shares
-  double k = 0.0;   // round-trip wave number, rad/m
-  Complex z;        // sum of exp(j*phase)
-  double n = 0.0;   // number of reads
-  double phase = 0.0;  // arg(z)
+  int antenna = 0;          // index into the antenna list
+  int offset = 0;           // index of the unknown offset this group shares
+  double k = 0.0;           // round-trip wave number, rad/m
+  Complex z;                // sum of exp(j*phase)
+  double n = 0.0;           // number of reads
+  double phase = 0.0;       // arg(z)
   double correction = 0.0;  // modelled multipath phase at the current estimate, rad
 };
 
@@ -373,18 +372,21 @@ struct Grid {
 // Hologram on a grid, coherent (one offset shared by all antennas: |sum_a R_a|) or not (one
 // offset per antenna: sum_a |R_a|); returns the highest local maxima (26-neighbourhood) whose
 // value is at least `min_fraction` of the best, best first. Points outside `mask` are skipped.
-std::vector<Vec3> gridMaxima(const std::vector<ActiveAntenna>& active, const Grid& g,
-                             bool coherent, const std::function<bool(const Vec3&)>& mask,
-                             std::size_t keep, double min_fraction) {
+std::vector<Vec3> gridMaxima(const std::vector<ActiveAntenna>& active, const Grid& g, bool coherent,
+                             const std::function<bool(const Vec3&)>& mask, std::size_t keep,
+                             double min_fraction) {
   const std::size_t na = active.size();
   const auto nx = static_cast<std::size_t>(g.nx), ny = static_cast<std::size_t>(g.ny),
              nz = static_cast<std::size_t>(g.nz);
   std::vector<double> dx2(na * nx), dy2(na * ny), dz2(na * nz);
   for (std::size_t a = 0; a < na; ++a) {
     const Vec3& A = active[a].position;
-    for (std::size_t i = 0; i < nx; ++i) dx2[a * nx + i] = std::pow(g.origin.x() + i * g.step - A.x(), 2);
-    for (std::size_t i = 0; i < ny; ++i) dy2[a * ny + i] = std::pow(g.origin.y() + i * g.step - A.y(), 2);
-    for (std::size_t i = 0; i < nz; ++i) dz2[a * nz + i] = std::pow(g.origin.z() + i * g.step - A.z(), 2);
+    for (std::size_t i = 0; i < nx; ++i)
+      dx2[a * nx + i] = std::pow(g.origin.x() + i * g.step - A.x(), 2);
+    for (std::size_t i = 0; i < ny; ++i)
+      dy2[a * ny + i] = std::pow(g.origin.y() + i * g.step - A.y(), 2);
+    for (std::size_t i = 0; i < nz; ++i)
+      dz2[a * nz + i] = std::pow(g.origin.z() + i * g.step - A.z(), 2);
   }
   std::vector<float> grid(nx * ny * nz, -1.0f);
   float best = -1.0f;
@@ -392,8 +394,8 @@ std::vector<Vec3> gridMaxima(const std::vector<ActiveAntenna>& active, const Gri
     for (std::size_t iy = 0; iy < ny; ++iy) {
       float* row = &grid[(iz * ny + iy) * nx];
       for (std::size_t ix = 0; ix < nx; ++ix) {
-        if (mask && !mask(g.point(static_cast<int>(ix), static_cast<int>(iy),
-                                  static_cast<int>(iz)))) {
+        if (mask &&
+            !mask(g.point(static_cast<int>(ix), static_cast<int>(iy), static_cast<int>(iz)))) {
           continue;
         }
         Complex sum{};
@@ -506,9 +508,9 @@ Solution summarize(const Problem& problem, const std::vector<Candidate>& candida
   const auto n = info.rows();
   Eigen::MatrixXd A = info.bottomRightCorner(n - 3, n - 3);
   A.diagonal().array() += 1e-9;
-  const Mat3 marginal = info.topLeftCorner<3, 3>() -
-                        info.topRightCorner(3, n - 3) *
-                            A.ldlt().solve(info.bottomLeftCorner(n - 3, 3));
+  const Mat3 marginal =
+      info.topLeftCorner<3, 3>() -
+      info.topRightCorner(3, n - 3) * A.ldlt().solve(info.bottomLeftCorner(n - 3, 3));
   s.information_p = 0.5 * (marginal + marginal.transpose()) + prior;
   Mat3 Sigma = s.information_p.inverse();
   // Competing maxima, weighted by the likelihood ratio exp(kappa * (score_j - score_best)).
@@ -561,8 +563,8 @@ Expected<AntennaCalibration> calibrateAntennas(std::span<const hw::TagRead> read
   // and the echoes of its geometry.
   std::vector<geometry::Pose> poses;
   for (const auto& a : antennas) poses.push_back(a.T_W_A);
-  const MultipathModel model(poses, std::vector<geometry::Pose>(poses.size(), geometry::Pose::Identity()),
-                             model_config);
+  const MultipathModel model(
+      poses, std::vector<geometry::Pose>(poses.size(), geometry::Pose::Identity()), model_config);
   struct Obs {
     std::size_t antenna;
     std::size_t ref;
@@ -650,7 +652,6 @@ Expected<AntennaCalibration> calibrateAntennas(std::span<const hw::TagRead> read
   return cal;
 }
 
-
 Localizer::Localizer(std::vector<hw::AntennaInfo> antennas, LocalizerConfig config)
     : antennas_(std::move(antennas)), config_(config), offsets_rad_(antennas_.size(), 0.0) {}
 
@@ -694,9 +695,9 @@ Expected<void> Localizer::setCalibration(AntennaCalibration calibration) {
   for (std::size_t i = 0; i < antennas_.size(); ++i) {
     const auto it = calibration.phase_offset_rad.find(antennas_[i].port);
     if (it == calibration.phase_offset_rad.end() || !std::isfinite(it->second)) {
-      return fail(ErrorCode::kInvalidArgument,
-                  fmt::format("calibration has no finite offset for antenna port {}",
-                              antennas_[i].port));
+      return fail(
+          ErrorCode::kInvalidArgument,
+          fmt::format("calibration has no finite offset for antenna port {}", antennas_[i].port));
     }
     offsets[i] = it->second;
   }
@@ -850,8 +851,8 @@ SolveResult solveTag(std::span<const hw::TagRead> reads, std::span<const int> vi
   const auto searchLobes = [&](const geometry::Aabb& area, double step,
                                const std::function<bool(const Vec3&)>& mask) {
     const Grid fine = Grid::over(area, step);
-    auto seeds2 = gridMaxima(active, fine, true, mask,
-                             static_cast<std::size_t>(config.lobe_candidates), 0.7);
+    auto seeds2 =
+        gridMaxima(active, fine, true, mask, static_cast<std::size_t>(config.lobe_candidates), 0.7);
     if (seeds2.empty()) seeds2.push_back(s1.best.p);
     auto stage2 = refineAll(coh, seeds2, box, fine.step, rs);
     if (!(gamma > 0.0) || config.reflectors.empty()) return summarize(coh, stage2, prior);
@@ -996,8 +997,8 @@ Expected<GraspVerification> Localizer::verifyHeld(std::span<const HeldCycle> cyc
     }
   }
   out.travel_m = travel;
-  const SolveResult held = solveTag(all, held_index, held_va, vc.hold_volume_E, config_,
-                                    reflection_coefficient_, true);
+  const SolveResult held =
+      solveTag(all, held_index, held_va, vc.hold_volume_E, config_, reflection_coefficient_, true);
   const SolveResult rest = solveTag(all, world_index, world_va, config_.search_volume_W, config_,
                                     reflection_coefficient_, true);
   out.held_p_E = held.estimate.p_W;
@@ -1009,31 +1010,34 @@ Expected<GraspVerification> Localizer::verifyHeld(std::span<const HeldCycle> cyc
   const double sigma2 = std::min(held.sigma2, rest.sigma2);
   out.log_likelihood_ratio = (held.score - rest.score) / sigma2;
   if (out.cycles < 2 || travel < vc.min_travel_m) {
-    out.reason = fmt::format("inconclusive: {} cycles with reads over {:.3f} m of end-effector "
-                             "travel; need 2 cycles and {:.3f} m",
-                             out.cycles, travel, vc.min_travel_m);
+    out.reason = fmt::format(
+        "inconclusive: {} cycles with reads over {:.3f} m of end-effector "
+        "travel; need 2 cycles and {:.3f} m",
+        out.cycles, travel, vc.min_travel_m);
     return out;
   }
   if (std::max(out.held_coherence, out.resting_coherence) < vc.min_coherence) {
-    out.reason = fmt::format("inconclusive: neither fit explains the reads (phase coherence held "
-                             "{:.3f}, at rest {:.3f}; need {:.3f})",
-                             out.held_coherence, out.resting_coherence, vc.min_coherence);
+    out.reason = fmt::format(
+        "inconclusive: neither fit explains the reads (phase coherence held "
+        "{:.3f}, at rest {:.3f}; need {:.3f})",
+        out.held_coherence, out.resting_coherence, vc.min_coherence);
     return out;
   }
   // A held fit pinned to the hold volume's surface wants the tag outside the gripper.
-  const Vec3 margin = (out.held_p_E - vc.hold_volume_E.min)
-                          .cwiseMin(vc.hold_volume_E.max - out.held_p_E);
+  const Vec3 margin =
+      (out.held_p_E - vc.hold_volume_E.min).cwiseMin(vc.hold_volume_E.max - out.held_p_E);
   if (margin.minCoeff() < 0.002) {
-    out.reason = fmt::format("not held: the best fit in the tcp frame ({:.3f}, {:.3f}, {:.3f}) m "
-                             "lies on the edge of the hold volume",
-                             out.held_p_E.x(), out.held_p_E.y(), out.held_p_E.z());
+    out.reason = fmt::format(
+        "not held: the best fit in the tcp frame ({:.3f}, {:.3f}, {:.3f}) m "
+        "lies on the edge of the hold volume",
+        out.held_p_E.x(), out.held_p_E.y(), out.held_p_E.z());
     return out;
   }
   out.in_hand = out.log_likelihood_ratio > vc.min_log_likelihood_ratio &&
                 out.held_coherence >= vc.min_coherence;
-  out.reason = fmt::format("log-likelihood ratio held/at rest {:.1f} ({} {:.1f})",
-                           out.log_likelihood_ratio, out.in_hand ? ">" : "<=",
-                           vc.min_log_likelihood_ratio);
+  out.reason =
+      fmt::format("log-likelihood ratio held/at rest {:.1f} ({} {:.1f})", out.log_likelihood_ratio,
+                  out.in_hand ? ">" : "<=", vc.min_log_likelihood_ratio);
   return out;
 }
 

@@ -24,8 +24,8 @@
 // Nothing here knows where a tag really is; it sees reads, antenna poses and a calibration.
 
 #include <map>
-#include <string>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "core/common/error.hpp"
@@ -61,16 +61,16 @@ struct LocalizerConfig {
   /// Where tags can be (the table and the space above it, up to what the gripper can lift).
   /// Estimates are restricted to it; it also excludes the mirror images below the table.
   geometry::Aabb search_volume_W{{0.20, -0.65, -0.02}, {1.10, 0.65, 0.60}};
-  double coarse_grid_step_m = 0.04;  ///< stage-1 grid over the whole search volume
-  int coarse_candidates = 6;         ///< stage-1 local maxima refined
-  double fine_grid_step_m = 0.01;    ///< stage-2 grid (coherent lobes are ~3-5 cm wide)
-  double region_sigmas = 5.0;        ///< stage-2 region: this many stage-1 sigmas around it
-  double max_region_half_m = 0.25;   ///< cap on the stage-2 region's half-size per axis
-  int lobe_candidates = 48;          ///< stage-2 local maxima refined, highest first
-  int max_iterations = 20;             ///< per candidate
-  double huber_rad = 0.35;             ///< robust loss threshold on a channel's mean residual
-  double covariance_floor_m = 0.003;   ///< added in quadrature to each axis (model error)
-  double merge_distance_m = 0.005;     ///< refined candidates closer than this are one
+  double coarse_grid_step_m = 0.04;   ///< stage-1 grid over the whole search volume
+  int coarse_candidates = 6;          ///< stage-1 local maxima refined
+  double fine_grid_step_m = 0.01;     ///< stage-2 grid (coherent lobes are ~3-5 cm wide)
+  double region_sigmas = 5.0;         ///< stage-2 region: this many stage-1 sigmas around it
+  double max_region_half_m = 0.25;    ///< cap on the stage-2 region's half-size per axis
+  int lobe_candidates = 48;           ///< stage-2 local maxima refined, highest first
+  int max_iterations = 20;            ///< per candidate
+  double huber_rad = 0.35;            ///< robust loss threshold on a channel's mean residual
+  double covariance_floor_m = 0.003;  ///< added in quadrature to each axis (model error)
+  double merge_distance_m = 0.005;    ///< refined candidates closer than this are one
   OffsetModel offset_model = OffsetModel::kCalibratedAntennas;
 
   // Multipath model (image source): each reflector adds a path whose phase error is removed in
@@ -165,12 +165,12 @@ struct GraspVerification {
   double travel_m = 0.0;              ///< largest tcp displacement between those cycles
   geometry::Vec3 held_p_E = geometry::Vec3::Zero();  ///< best position in the tcp frame
   geometry::Mat3 held_Sigma_E = geometry::Mat3::Identity();
-  double held_ambiguity = 0.0;        ///< lobe ambiguity of the held fit
+  double held_ambiguity = 0.0;  ///< lobe ambiguity of the held fit
   /// Phase coherence |mean of exp(j residual)| of each fit, 1 for a perfect one; a fit whose
   /// coherence is far below the noise level explains the reads poorly.
   double held_coherence = 0.0;
   double resting_coherence = 0.0;
-  TagEstimate resting;                ///< best fit as a tag at rest, world frame
+  TagEstimate resting;  ///< best fit as a tag at rest, world frame
   std::string reason;
 };
 
@@ -192,9 +192,8 @@ class Localizer {
   /// Verifies a grasp from RF alone: fits the tag as fixed in the tcp frame (one position in E
   /// for all cycles) and as at rest in the world, and compares the likelihoods. Needs cycles at
   /// different tcp poses (e.g. during the lift); fails like localize() for bad reads.
-  [[nodiscard]] Expected<GraspVerification> verifyHeld(std::span<const HeldCycle> cycles,
-                                                       const GraspVerificationConfig& config = {})
-      const;
+  [[nodiscard]] Expected<GraspVerification> verifyHeld(
+      std::span<const HeldCycle> cycles, const GraspVerificationConfig& config = {}) const;
 
   /// Groups reads by EPC and locates each tag; tags that fail are left out.
   [[nodiscard]] std::vector<TagEstimate> localizeAll(std::span<const hw::TagRead> reads) const;

@@ -63,14 +63,15 @@ InHandResult inHand(std::span<const TrackPoint> all_obs, std::span<const geometr
                     const InHandConfig& config) {
   InHandResult res;
   if (all_obs.size() != all_T_W_E.size()) {
-    res.reason = fmt::format("{} observations but {} end-effector poses", all_obs.size(),
-                             all_T_W_E.size());
+    res.reason =
+        fmt::format("{} observations but {} end-effector poses", all_obs.size(), all_T_W_E.size());
     return res;
   }
   std::vector<TrackPoint> obs;
   std::vector<geometry::Pose> T_W_E;
   for (std::size_t i = 0; i < all_obs.size(); ++i) {
-    const double sigma = std::sqrt(std::max(0.0, all_obs[i].Sigma_p.eigenvalues().real().maxCoeff()));
+    const double sigma =
+        std::sqrt(std::max(0.0, all_obs[i].Sigma_p.eigenvalues().real().maxCoeff()));
     if (!(sigma <= config.max_sigma_m)) {
       ++res.uninformative;
       continue;
@@ -119,19 +120,20 @@ InHandResult inHand(std::span<const TrackPoint> all_obs, std::span<const geometr
   }
   const bool follows = res.passed >= config.min_pass_fraction * res.cycles;
   if (follows && config.require_motion && !res.motion_informative) {
-    res.reason = fmt::format("inconclusive: the end-effector moved {:.3f} m, too little to tell "
-                             "a held tag from one beside the fingers",
-                             max_travel);
+    res.reason = fmt::format(
+        "inconclusive: the end-effector moved {:.3f} m, too little to tell "
+        "a held tag from one beside the fingers",
+        max_travel);
     return res;
   }
   res.in_hand = follows;
-  res.reason = res.in_hand
-                   ? fmt::format("tag followed the end-effector in {}/{} cycles", res.passed,
-                                 res.cycles)
-                   : fmt::format("tag did not follow the end-effector ({}/{} cycles passed; max "
-                                 "proximity chi2 {:.1f}, max consistency chi2 {:.1f})",
-                                 res.passed, res.cycles, res.max_proximity_chi2,
-                                 res.max_consistency_chi2);
+  res.reason =
+      res.in_hand
+          ? fmt::format("tag followed the end-effector in {}/{} cycles", res.passed, res.cycles)
+          : fmt::format(
+                "tag did not follow the end-effector ({}/{} cycles passed; max "
+                "proximity chi2 {:.1f}, max consistency chi2 {:.1f})",
+                res.passed, res.cycles, res.max_proximity_chi2, res.max_consistency_chi2);
   return res;
 }
 

@@ -75,8 +75,8 @@ struct InHandConfig {
   double slip_sigma_m = 0.004;
   /// Chi-square gate (3 dof) per cycle for both tests; 11.34 is the 99 % quantile.
   double gate_chi2 = 11.34;
-  int min_cycles = 2;                ///< informative cycles needed to decide at all
-  double min_pass_fraction = 0.6;    ///< informative cycles that must pass both tests
+  int min_cycles = 2;              ///< informative cycles needed to decide at all
+  double min_pass_fraction = 0.6;  ///< informative cycles that must pass both tests
   /// A cycle whose estimate is less certain than this (largest standard deviation) carries no
   /// evidence either way: with a wide covariance every test would pass.
   double max_sigma_m = 0.03;
@@ -107,7 +107,7 @@ struct InHandResult {
 /// tests per cycle: the tag is near the tcp (within hold_sigma_m and its own uncertainty), and
 /// its position in the tcp frame agrees with the other cycles' (within slip_sigma_m). The answer
 /// is false (with the reason) when the evidence is insufficient.
-InHandResult inHand(std::span<const TrackPoint> observations,
-                    std::span<const geometry::Pose> T_W_E, const InHandConfig& config = {});
+InHandResult inHand(std::span<const TrackPoint> observations, std::span<const geometry::Pose> T_W_E,
+                    const InHandConfig& config = {});
 
 }  // namespace rfgrasp::rf

@@ -86,8 +86,8 @@ Expected<std::vector<std::pair<Vec3, double>>> coverShape(const urdf::Geometry& 
       for (int i = 0; i < n.x(); ++i) {
         for (int j = 0; j < n.y(); ++j) {
           for (int k = 0; k < n.z(); ++k) {
-            const Vec3 c = -0.5 * dim + Vec3((i + 0.5) * step.x(), (j + 0.5) * step.y(),
-                                             (k + 0.5) * step.z());
+            const Vec3 c =
+                -0.5 * dim + Vec3((i + 0.5) * step.x(), (j + 0.5) * step.y(), (k + 0.5) * step.z());
             out.emplace_back(c, radius);
           }
         }
@@ -164,8 +164,7 @@ Expected<RobotModel> RobotModel::loadFile(const std::string& urdf_path, const Ch
 }
 
 Expected<RobotModel> RobotModel::loadString(const std::string& urdf_xml,
-                                            const std::string& source_name,
-                                            const ChainSpec& spec) {
+                                            const std::string& source_name, const ChainSpec& spec) {
   auto err = [&](ErrorCode code, const std::string& what) {
     return fail(code, fmt::format("{}: {}", source_name, what));
   };
@@ -202,8 +201,8 @@ Expected<RobotModel> RobotModel::loadString(const std::string& urdf_xml,
     auto joint = link->parent_joint;
     if (!joint) {
       return err(ErrorCode::kNotFound,
-                 fmt::format("no chain from '{}' to '{}': '{}' is not below '{}'",
-                             spec.base_link, spec.flange_link, spec.flange_link, spec.base_link));
+                 fmt::format("no chain from '{}' to '{}': '{}' is not below '{}'", spec.base_link,
+                             spec.flange_link, spec.flange_link, spec.base_link));
     }
     path.push_back(joint);
     link = model->getLink(joint->parent_link_name);
@@ -329,8 +328,8 @@ Expected<RobotModel> RobotModel::loadString(const std::string& urdf_xml,
     for (const auto& collision : link->collision_array) {
       if (!collision || !collision->geometry) continue;
       auto cover = coverShape(*collision->geometry);
-      if (!cover) return std::unexpected(cover.error().withContext(source_name + ": link '" +
-                                                                   name + "'"));
+      if (!cover)
+        return std::unexpected(cover.error().withContext(source_name + ": link '" + name + "'"));
       const Pose T_L_S = toPose(collision->origin);
       CollisionShape shape{name, CollisionShape::Kind::kSphere, T_L_S, Vec3::Zero()};
       const urdf::Geometry& g = *collision->geometry;
@@ -367,9 +366,7 @@ void RobotModel::setAccelerationLimits(const JointVector& a) {
 const std::optional<UrDh>& RobotModel::urDh() const { return impl_->dh; }
 const Pose& RobotModel::flangeToTcp() const { return impl_->T_F_E; }
 const Pose& RobotModel::flangeToCamera() const { return impl_->T_F_C; }
-const std::vector<CollisionSphere>& RobotModel::collisionSpheres() const {
-  return impl_->spheres;
-}
+const std::vector<CollisionSphere>& RobotModel::collisionSpheres() const { return impl_->spheres; }
 const std::vector<CollisionShape>& RobotModel::collisionShapes() const { return impl_->shapes; }
 
 Expected<void> RobotModel::checkLimits(const JointVector& q) const {
@@ -388,9 +385,8 @@ Expected<void> RobotModel::checkLimits(const JointVector& q) const {
 Expected<Pose> RobotModel::linkPose(const JointVector& q, const std::string& link) const {
   auto it = impl_->links.find(link);
   if (it == impl_->links.end()) {
-    return fail(ErrorCode::kNotFound,
-                fmt::format("{}: no link '{}' below '{}'", impl_->source, link,
-                            impl_->spec.base_link));
+    return fail(ErrorCode::kNotFound, fmt::format("{}: no link '{}' below '{}'", impl_->source,
+                                                  link, impl_->spec.base_link));
   }
   return impl_->placeLink(impl_->chainFrames(q), it->second);
 }

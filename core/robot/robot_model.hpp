@@ -101,8 +101,8 @@ class RobotModel {
   /// origin, rows 3-5 angular velocity, each column one joint.
   [[nodiscard]] Eigen::Matrix<double, 6, kArmDof> jacobian(const JointVector& q) const;
   /// Same for a point fixed to the flange (given in the flange frame).
-  [[nodiscard]] Eigen::Matrix<double, 6, kArmDof> jacobianAt(
-      const JointVector& q, const geometry::Vec3& p_F) const;
+  [[nodiscard]] Eigen::Matrix<double, 6, kArmDof> jacobianAt(const JointVector& q,
+                                                             const geometry::Vec3& p_F) const;
 
   /// The UR DH parameters when the chain has the UR family's structure; empty otherwise.
   [[nodiscard]] const std::optional<UrDh>& urDh() const;

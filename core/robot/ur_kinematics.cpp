@@ -16,9 +16,7 @@ namespace {
 constexpr std::array<double, kArmDof> kAlpha = {kPi / 2, 0.0, 0.0, kPi / 2, -kPi / 2, 0.0};
 
 std::array<double, kArmDof> aOf(const UrDh& dh) { return {0.0, dh.a2, dh.a3, 0.0, 0.0, 0.0}; }
-std::array<double, kArmDof> dOf(const UrDh& dh) {
-  return {dh.d1, 0.0, 0.0, dh.d4, dh.d5, dh.d6};
-}
+std::array<double, kArmDof> dOf(const UrDh& dh) { return {dh.d1, 0.0, 0.0, dh.d4, dh.d5, dh.d6}; }
 
 // One DH link transform Rz(theta) Tz(d) Tx(a) Rx(alpha), written out.
 Pose dhLink(double theta, double d, double a, double alpha) {
@@ -143,8 +141,8 @@ Expected<std::vector<JointVector>> solveUrIk(const UrDh& dh, const Pose& T_0_6,
       // Joint 6 from the base's x and y axes seen in the tool frame (rows of R).
       double t6 = theta6_hint;
       if (std::abs(st5) > 1e-10) {
-        t6 = std::atan2((-R(0, 1) * s1v + R(1, 1) * c1) / st5,
-                        (R(0, 0) * s1v - R(1, 0) * c1) / st5);
+        t6 =
+            std::atan2((-R(0, 1) * s1v + R(1, 1) * c1) / st5, (R(0, 0) * s1v - R(1, 0) * c1) / st5);
       }
       // Frame 4 in frame 1: strip joints 1, 5 and 6.
       const Pose T01 = dhLink(t1, dh.d1, 0.0, kAlpha[0]);

@@ -24,8 +24,8 @@ std::vector<std::uint8_t> squareMask(const Heightmaps& maps, const geometry::Vec
 
 std::vector<float> gaussianKernel(const Heightmaps& maps, const geometry::Vec3& p_W,
                                   const geometry::Mat3& Sigma_p, double sigma_floor_m) {
-  Eigen::Matrix2d S = 0.5 * (Sigma_p.topLeftCorner<2, 2>() +
-                             Sigma_p.topLeftCorner<2, 2>().transpose());
+  Eigen::Matrix2d S =
+      0.5 * (Sigma_p.topLeftCorner<2, 2>() + Sigma_p.topLeftCorner<2, 2>().transpose());
   if (!S.allFinite()) S = Eigen::Matrix2d::Zero();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(S);
   Eigen::Vector2d ev = eig.eigenvalues();

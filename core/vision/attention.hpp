@@ -29,18 +29,18 @@ struct ColorAttentionOptions {
   /// Largest distance in chromaticity (r, g, b) / (r + g + b) between a pixel and the target;
   /// chromaticity ignores brightness, which lighting and shading change.
   double max_chroma_distance = 0.08;
-  int min_brightness = 40;        ///< r + g + b of a pixel, 8-bit, to be judged at all
-  double min_height_m = 0.003;    ///< pixels on the bare table never count
-  int min_pixels = 100;           ///< the baseline's "more than 100 pixels" (§VI)
+  int min_brightness = 40;      ///< r + g + b of a pixel, 8-bit, to be judged at all
+  double min_height_m = 0.003;  ///< pixels on the bare table never count
+  int min_pixels = 100;         ///< the baseline's "more than 100 pixels" (§VI)
   double sigma_floor_m = 0.01;
 };
 
 struct ColorAttention {
   std::vector<std::uint8_t> mask;  ///< 1 where the pixel matches the target colour
   int count = 0;
-  bool found = false;                               ///< count >= min_pixels
+  bool found = false;                                  ///< count >= min_pixels
   geometry::Vec3 centroid_W = geometry::Vec3::Zero();  ///< mean pixel centre (z = table)
-  geometry::Mat3 Sigma = geometry::Mat3::Identity();  ///< spread of the pixels (x-y block)
+  geometry::Mat3 Sigma = geometry::Mat3::Identity();   ///< spread of the pixels (x-y block)
 };
 
 /// Converts a linear-RGB colour in [0, 1] to the 8-bit, gamma-2.2-encoded values a camera

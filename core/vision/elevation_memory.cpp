@@ -153,8 +153,8 @@ void forEachCellNear(const Heightmaps& map, const geometry::Vec3& a_W, const geo
 
 }  // namespace
 
-ElevationMemory::Area ElevationMemory::along(const geometry::Vec3& a_W,
-                                             const geometry::Vec3& b_W, double radius_m) const {
+ElevationMemory::Area ElevationMemory::along(const geometry::Vec3& a_W, const geometry::Vec3& b_W,
+                                             double radius_m) const {
   Area area;
   forEachCellNear(map_, a_W, b_W, radius_m, [&](std::size_t i) {
     ++area.cells;

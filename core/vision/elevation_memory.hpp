@@ -96,7 +96,7 @@ class ElevationMemory {
   [[nodiscard]] bool freeAt(const hw::RgbdFrame& frame, int row, int col, float height_m) const;
 
   HeightmapSpec spec_;
-  Heightmaps map_;  // height_m and known only
+  Heightmaps map_;              // height_m and known only
   std::vector<float> bound_m_;  // per cell: below what the rays passed over it (+inf: none)
 };
 

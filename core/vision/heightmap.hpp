@@ -14,11 +14,11 @@ namespace rfgrasp::vision {
 struct Heightmaps {
   geometry::Vec3 origin_W = geometry::Vec3::Zero();  ///< corner of pixel (0, 0); z = table top
   double resolution_m = 0.002;
-  int width_px = 0;   ///< along +x
-  int height_px = 0;  ///< along +y
-  std::vector<float> height_m;     ///< height above the table per pixel (>= 0)
-  std::vector<std::uint8_t> rgb;   ///< 3 bytes per pixel
-  std::vector<std::uint8_t> known; ///< 1 where a point fell in the cell, 0 where it was filled
+  int width_px = 0;                 ///< along +x
+  int height_px = 0;                ///< along +y
+  std::vector<float> height_m;      ///< height above the table per pixel (>= 0)
+  std::vector<std::uint8_t> rgb;    ///< 3 bytes per pixel
+  std::vector<std::uint8_t> known;  ///< 1 where a point fell in the cell, 0 where it was filled
 
   [[nodiscard]] bool empty() const { return width_px == 0 || height_px == 0; }
   [[nodiscard]] std::size_t index(int row, int col) const {

@@ -27,9 +27,9 @@ HeightmapSpec HeightmapSpec::square(const geometry::Vec3& center_W, int size_px,
   s.height_px = size_px;
   const double half = 0.5 * size_px * resolution_m;
   // Snap the origin to the resolution grid so that squares around nearby centres share pixels.
-  s.origin_W = geometry::Vec3(std::round((center_W.x() - half) / resolution_m) * resolution_m,
-                              std::round((center_W.y() - half) / resolution_m) * resolution_m,
-                              table_z_m);
+  s.origin_W =
+      geometry::Vec3(std::round((center_W.x() - half) / resolution_m) * resolution_m,
+                     std::round((center_W.y() - half) / resolution_m) * resolution_m, table_z_m);
   return s;
 }
 
@@ -58,11 +58,11 @@ Expected<void> checkRgbdFrame(const hw::RgbdFrame& f, std::size_t index) {
   }
   const std::size_t n = static_cast<std::size_t>(K.width_px) * K.height_px;
   if (f.depth_m.size() != n || f.rgb.size() != 3 * n) {
-    return fail(ErrorCode::kInvalidArgument,
-                fmt::format("frame {}: {} x {} intrinsics need {} depth and {} rgb values, got "
-                            "{} and {}",
-                            index, K.width_px, K.height_px, n, 3 * n, f.depth_m.size(),
-                            f.rgb.size()));
+    return fail(
+        ErrorCode::kInvalidArgument,
+        fmt::format("frame {}: {} x {} intrinsics need {} depth and {} rgb values, got "
+                    "{} and {}",
+                    index, K.width_px, K.height_px, n, 3 * n, f.depth_m.size(), f.rgb.size()));
   }
   return {};
 }
@@ -208,7 +208,8 @@ int fillMissing(Heightmaps& maps, int max_passes, const std::array<std::uint8_t,
     for (const auto& [id, v] : updates) {
       const std::size_t i = static_cast<std::size_t>(id);
       maps.height_m[i] = v[0];
-      for (int k = 0; k < 3; ++k) maps.rgb[3 * i + k] = static_cast<std::uint8_t>(std::lround(v[1 + k]));
+      for (int k = 0; k < 3; ++k)
+        maps.rgb[3 * i + k] = static_cast<std::uint8_t>(std::lround(v[1 + k]));
       filled[i] = 1;
     }
     frontier.swap(remaining);
@@ -228,10 +229,10 @@ Heightmaps cropHeightmaps(const Heightmaps& maps, const geometry::Vec3& center_W
   out.width_px = size_px;
   out.height_px = size_px;
   const double half = 0.5 * size_px;
-  const int c0 = static_cast<int>(
-      std::lround((center_W.x() - maps.origin_W.x()) / maps.resolution_m - half));
-  const int r0 = static_cast<int>(
-      std::lround((center_W.y() - maps.origin_W.y()) / maps.resolution_m - half));
+  const int c0 =
+      static_cast<int>(std::lround((center_W.x() - maps.origin_W.x()) / maps.resolution_m - half));
+  const int r0 =
+      static_cast<int>(std::lround((center_W.y() - maps.origin_W.y()) / maps.resolution_m - half));
   out.origin_W = maps.origin_W + geometry::Vec3(c0 * maps.resolution_m, r0 * maps.resolution_m, 0);
   const std::size_t cells = static_cast<std::size_t>(size_px) * size_px;
   out.height_m.assign(cells, 0.0f);

@@ -88,9 +88,8 @@ TEST_F(DdsBridgeTest, EveryTaskEventGoesOutWithTheJournalsSequence) {
   auto r = service_->submit(spec, std::nullopt, "fp");
   ASSERT_TRUE(r) << r.error().message;
   const std::string id = r->task.id;
-  const auto finished = events_.waitFor([&](const TaskEventMsg& e) {
-    return mine(e.cell_id) && e.type == "task.finished";
-  });
+  const auto finished = events_.waitFor(
+      [&](const TaskEventMsg& e) { return mine(e.cell_id) && e.type == "task.finished"; });
   ASSERT_TRUE(finished);
   EXPECT_EQ(finished->task_id, id);
   EXPECT_EQ(finished->state, "succeeded");
@@ -142,16 +141,17 @@ TEST_F(DdsBridgeTest, CellStateFollowsBusyIdleAndEstopAsTheyHappen) {
   ASSERT_TRUE(busy) << "no busy state for " << id;
   runner_.release();
   // Idle with nothing queued: the state at start, and again once the task is done.
-  const auto idle = states_.waitForCount([&](const CellStateMsg& s) {
-    return mine(s.cell_id) && s.mode == "idle" && s.queued_tasks == 0;
-  }, 2);
+  const auto idle = states_.waitForCount(
+      [&](const CellStateMsg& s) {
+        return mine(s.cell_id) && s.mode == "idle" && s.queued_tasks == 0;
+      },
+      2);
   ASSERT_EQ(idle.size(), 2u);
   EXPECT_EQ(idle[1].running_task, "");
 
   ASSERT_TRUE(service_->emergencyStop("person in the cell"));
-  const auto estop = states_.waitFor([&](const CellStateMsg& s) {
-    return mine(s.cell_id) && s.mode == "estop";
-  });
+  const auto estop =
+      states_.waitFor([&](const CellStateMsg& s) { return mine(s.cell_id) && s.mode == "estop"; });
   ASSERT_TRUE(estop);
   EXPECT_NE(estop->fault.find("person in the cell"), std::string::npos) << estop->fault;
 }
@@ -199,7 +199,8 @@ TEST_F(DdsBridgeTest, ABadDomainFailsToStartWithTheReason) {
   config_.domain_id = 500;  // the config reader refuses this; the bridge must too
   auto b = DdsBridge::start(*service_, config_);
   ASSERT_FALSE(b);
-  EXPECT_NE(b.error().message.find("DDS domain id 500 is out of range; expected 0..232"), std::string::npos)
+  EXPECT_NE(b.error().message.find("DDS domain id 500 is out of range; expected 0..232"),
+            std::string::npos)
       << b.error().message;
 }
 

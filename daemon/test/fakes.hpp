@@ -93,7 +93,9 @@ class FakeCell final : public CellControl {
 
 class FakePlugins final : public PluginControl {
  public:
-  std::vector<api::PluginStatus> status() override { return {{"planner", "p", "1.0.0", "", "", true, ""}}; }
+  std::vector<api::PluginStatus> status() override {
+    return {{"planner", "p", "1.0.0", "", "", true, ""}};
+  }
   Expected<api::PluginStatus> reload(const std::string& slot, const std::string& path) override {
     if (slot != "planner") return fail(ErrorCode::kNotFound, "no plugin slot '" + slot + "'");
     if (path == "bad_selftest.so") {

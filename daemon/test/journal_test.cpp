@@ -13,8 +13,8 @@ class JournalTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = std::filesystem::temp_directory_path() /
-           ("rfgrasp-journal-" + std::string(::testing::UnitTest::GetInstance()
-                                                 ->current_test_info()->name()));
+           ("rfgrasp-journal-" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
     path_ = (dir_ / "journal.db").string();

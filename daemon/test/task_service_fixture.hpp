@@ -27,8 +27,8 @@ class TaskServiceTest : public ::testing::Test {
   }
   void SetUp() override {
     dir_ = std::filesystem::temp_directory_path() /
-           ("rfgrasp-svc-" + std::string(::testing::UnitTest::GetInstance()
-                                             ->current_test_info()->name()));
+           ("rfgrasp-svc-" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
     open();

@@ -53,8 +53,9 @@ Expected<Result> runGuarded(SlotHealth& health, const char* what, double budget_
   if (future.wait_for(budget) != std::future_status::ready) {
     const std::string why = fmt::format("{}() ran past its budget of {:g} s", what, budget_s);
     health.markUnhealthy(why);
-    return fail(ErrorCode::kUnavailable,
-                fmt::format("{} {}; the slot is marked unhealthy until a reload", health.slot(), why));
+    return fail(
+        ErrorCode::kUnavailable,
+        fmt::format("{} {}; the slot is marked unhealthy until a reload", health.slot(), why));
   }
   return future.get();
 }
@@ -109,9 +110,8 @@ Expected<GraspDecision> GuardedGraspPolicy::decide(const GraspRequest& request) 
   state->request = request;
   state->request.maps = request.maps ? &state->maps : nullptr;
   state->request.surroundings = request.surroundings ? &state->surroundings : nullptr;
-  return runGuarded<GraspDecision>(*health_, "decide", budget_s_, state, [](State& s) {
-    return s.policy->decide(s.request);
-  });
+  return runGuarded<GraspDecision>(*health_, "decide", budget_s_, state,
+                                   [](State& s) { return s.policy->decide(s.request); });
 }
 
 }  // namespace rfgrasp::plugin

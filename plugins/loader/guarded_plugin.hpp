@@ -37,7 +37,8 @@ class SlotHealth {
 
 class GuardedPlanner final : public Planner {
  public:
-  GuardedPlanner(std::shared_ptr<Planner> inner, double budget_s, std::shared_ptr<SlotHealth> health)
+  GuardedPlanner(std::shared_ptr<Planner> inner, double budget_s,
+                 std::shared_ptr<SlotHealth> health)
       : inner_(std::move(inner)), budget_s_(budget_s), health_(std::move(health)) {}
   Expected<void> configure(const PlannerContext& context, const std::string& params_yaml) override;
   /// A call that throws, overruns or meets an unhealthy slot returns PlanOutcome::kFailed.

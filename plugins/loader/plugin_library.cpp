@@ -15,9 +15,12 @@ namespace fs = std::filesystem;
 
 const char* kindName(std::uint32_t kind) {
   switch (kind) {
-    case RFGRASP_PLUGIN_PLANNER: return "planner";
-    case RFGRASP_PLUGIN_GRASP_POLICY: return "grasp_policy";
-    default: return "unknown";
+    case RFGRASP_PLUGIN_PLANNER:
+      return "planner";
+    case RFGRASP_PLUGIN_GRASP_POLICY:
+      return "grasp_policy";
+    default:
+      return "unknown";
   }
 }
 
@@ -26,12 +29,12 @@ namespace {
 Expected<std::string> privateCopy(const std::string& path, const std::string& copy_dir) {
   static std::atomic<unsigned> counter{0};
   std::error_code ec;
-  const fs::path dir = copy_dir.empty() ? fs::temp_directory_path(ec) / "rfgrasp-plugins"
-                                        : fs::path(copy_dir);
+  const fs::path dir =
+      copy_dir.empty() ? fs::temp_directory_path(ec) / "rfgrasp-plugins" : fs::path(copy_dir);
   fs::create_directories(dir, ec);
   if (ec) {
-    return fail(ErrorCode::kIo,
-                fmt::format("cannot create plugin copy folder '{}': {}", dir.string(), ec.message()));
+    return fail(ErrorCode::kIo, fmt::format("cannot create plugin copy folder '{}': {}",
+                                            dir.string(), ec.message()));
   }
   const fs::path copy =
       dir / fmt::format("{}.{}.{}.so", fs::path(path).stem().string(), ::getpid(), counter++);
@@ -68,8 +71,8 @@ Expected<std::shared_ptr<PluginLibrary>> PluginLibrary::open(const std::string& 
   // nothing behind however the process ends.
   fs::remove(*copy, ec);
   ::dlerror();
-  auto entry = reinterpret_cast<RfgraspPluginEntry>(
-      ::dlsym(lib->handle_, RFGRASP_PLUGIN_ENTRY_SYMBOL));
+  auto entry =
+      reinterpret_cast<RfgraspPluginEntry>(::dlsym(lib->handle_, RFGRASP_PLUGIN_ENTRY_SYMBOL));
   if (entry == nullptr) {
     return fail(ErrorCode::kInvalidArgument,
                 fmt::format("'{}' exports no {}(); it is not an rfgrasp plugin", path,
@@ -78,8 +81,8 @@ Expected<std::shared_ptr<PluginLibrary>> PluginLibrary::open(const std::string& 
   lib->descriptor_ = entry();
   const RfgraspPluginDescriptor* d = lib->descriptor_;
   if (d == nullptr) {
-    return fail(ErrorCode::kInvalidArgument,
-                fmt::format("'{}': {}() returned no descriptor", path, RFGRASP_PLUGIN_ENTRY_SYMBOL));
+    return fail(ErrorCode::kInvalidArgument, fmt::format("'{}': {}() returned no descriptor", path,
+                                                         RFGRASP_PLUGIN_ENTRY_SYMBOL));
   }
   if (d->abi_version != RFGRASP_PLUGIN_ABI_VERSION) {
     return fail(ErrorCode::kInvalidArgument,
@@ -115,13 +118,14 @@ PluginLibrary::~PluginLibrary() {
 
 Expected<std::shared_ptr<void>> PluginLibrary::createRaw(RfgraspPluginKind kind) {
   if (descriptor_->kind != kind) {
-    return fail(ErrorCode::kFailedPrecondition,
-                fmt::format("plugin '{}' is a {}, not a {}", info_.name, info_.kind, kindName(kind)));
+    return fail(
+        ErrorCode::kFailedPrecondition,
+        fmt::format("plugin '{}' is a {}, not a {}", info_.name, info_.kind, kindName(kind)));
   }
   void* raw = descriptor_->create();
   if (raw == nullptr) {
-    return fail(ErrorCode::kInternal, fmt::format("plugin '{}' failed to create an instance",
-                                                  info_.name));
+    return fail(ErrorCode::kInternal,
+                fmt::format("plugin '{}' failed to create an instance", info_.name));
   }
   // The deleter keeps the library alive until the instance is gone.
   auto self = shared_from_this();

@@ -14,8 +14,8 @@
 
 #include "core/common/error.hpp"
 #include "plugins/sdk/grasp_policy.hpp"
-#include "plugins/sdk/plugin_abi.hpp"
 #include "plugins/sdk/planner.hpp"
+#include "plugins/sdk/plugin_abi.hpp"
 
 namespace rfgrasp::plugin {
 

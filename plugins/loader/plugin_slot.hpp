@@ -24,8 +24,8 @@ struct SwapRecord {
   std::optional<PluginInfo> from;  ///< what was loaded before (empty for the first load)
   std::optional<PluginInfo> to;    ///< what was loaded (set even when a later step failed)
   bool ok = false;
-  std::string stage;    ///< the step that failed: "open", "create", "configure", "self_test"
-  std::string message;  ///< why it failed, or "swapped"
+  std::string stage;       ///< the step that failed: "open", "create", "configure", "self_test"
+  std::string message;     ///< why it failed, or "swapped"
   long old_in_flight = 0;  ///< calls still running on the old instance at the swap
   std::chrono::system_clock::time_point at;
 };
@@ -53,11 +53,10 @@ class PluginSlot {
       rec.stage = stage;
       rec.message = e.message;
       record(rec);
-      return std::unexpected(Error{e.code, fmt::format("{} reload failed at {}: {}{}", name_,
-                                                       stage, e.message,
-                                                       rec.from ? "; keeping " + rec.from->name +
-                                                                      " " + rec.from->version
-                                                                : "")});
+      return std::unexpected(Error{
+          e.code,
+          fmt::format("{} reload failed at {}: {}{}", name_, stage, e.message,
+                      rec.from ? "; keeping " + rec.from->name + " " + rec.from->version : "")});
     };
     auto lib = PluginLibrary::open(path, kind_, copy_dir_);
     if (!lib) return failWith("open", lib.error());

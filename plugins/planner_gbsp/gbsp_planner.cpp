@@ -21,14 +21,12 @@ class GbspBaselinePlanner final : public GbspPlanner {
     namespace kit = plugin::testing;
     // 1. Two hidden regions: the plan must explore the largest one (region 2 of the scene).
     const kit::OccludedTagScene hidden = kit::occludedTagScene(robot);
-    const belief::WorldSnapshot s =
-        kit::makeSnapshot(robot, kit::homeJointState(), hidden.world, hidden.regions,
-                          hidden.tag_p_W);
+    const belief::WorldSnapshot s = kit::makeSnapshot(robot, kit::homeJointState(), hidden.world,
+                                                      hidden.regions, hidden.tag_p_W);
     plugin::PlanRequest request;
     request.snapshot = &s;
     request.time_budget_s = 2.0;
-    if (auto ok = checkCannedPlan(request, /*checked_region=*/1, /*max_ratio=*/0.5); !ok)
-      return ok;
+    if (auto ok = checkCannedPlan(request, /*checked_region=*/1, /*max_ratio=*/0.5); !ok) return ok;
     // 2. Enough target-coloured pixels: switch to grasping.
     request.target_color_pixels = color_pixels_ + 1;
     const plugin::PlanResult r = plan(request);

@@ -28,15 +28,15 @@ void readCommonParams(config::MapReader& r, GbspParams& p) {
   p.horizon = r.integer("horizon", p.horizon, config::inRange(1, 10));
   p.alpha = r.number("alpha", p.alpha, config::nonNegative());
   p.sigma_obs_m = r.number("sigma_obs_m", p.sigma_obs_m, config::positive());
-  p.sigmoid_slope_per_m = r.number("sigmoid_slope_per_m", p.sigmoid_slope_per_m,
-                                   config::inRange(0.1, 1e4));
-  p.velocity_fraction = r.number("velocity_fraction", p.velocity_fraction,
-                                 config::inRange(0.01, 1.0));
-  p.clearance_margin_m = r.number("clearance_margin_m", p.clearance_margin_m,
-                                  config::inRange(0.0, 0.5));
+  p.sigmoid_slope_per_m =
+      r.number("sigmoid_slope_per_m", p.sigmoid_slope_per_m, config::inRange(0.1, 1e4));
+  p.velocity_fraction =
+      r.number("velocity_fraction", p.velocity_fraction, config::inRange(0.01, 1.0));
+  p.clearance_margin_m =
+      r.number("clearance_margin_m", p.clearance_margin_m, config::inRange(0.0, 0.5));
   p.table_margin_m = r.number("table_margin_m", p.table_margin_m, config::inRange(0.0, 0.5));
-  p.workspace_margin_m = r.number("workspace_margin_m", p.workspace_margin_m,
-                                  config::inRange(0.0, 1.0));
+  p.workspace_margin_m =
+      r.number("workspace_margin_m", p.workspace_margin_m, config::inRange(0.0, 1.0));
   p.z_max_m = r.number("z_max_m", p.z_max_m, config::positive());
   p.seed_standoff_m = r.number("seed_standoff_m", p.seed_standoff_m, config::inRange(0.1, 1.5));
   p.seed_step_m = r.number("seed_step_m", p.seed_step_m, config::inRange(0.005, 1.0));
@@ -46,21 +46,26 @@ void readCommonParams(config::MapReader& r, GbspParams& p) {
   p.min_improvement = r.number("min_improvement", p.min_improvement, config::inRange(0.0, 1.0));
 }
 
-double signedDistanceWithGradient(const belief::Frustum& f, const geometry::Vec3& x_C,
-                                  double r_hit, geometry::Vec3* gradient_C) {
+double signedDistanceWithGradient(const belief::Frustum& f, const geometry::Vec3& x_C, double r_hit,
+                                  geometry::Vec3* gradient_C) {
   // The six half-spaces of belief::frustumSignedDistance as n · x_C + c (same arithmetic).
   const double kl = std::sqrt(1.0 + f.tan_left * f.tan_left);
   const double kr = std::sqrt(1.0 + f.tan_right * f.tan_right);
   const double kt = std::sqrt(1.0 + f.tan_top * f.tan_top);
   const double kb = std::sqrt(1.0 + f.tan_bottom * f.tan_bottom);
   const double x = x_C.x(), y = x_C.y(), z = x_C.z();
-  const std::array<double, 6> value = {-(x + f.tan_left * z) / kl, (x - f.tan_right * z) / kr,
-                                       -(y + f.tan_top * z) / kt,  (y - f.tan_bottom * z) / kb,
-                                       f.near_m - z,                z - f.far_m};
-  const std::array<geometry::Vec3, 6> normal = {
-      geometry::Vec3(-1.0, 0.0, -f.tan_left) / kl, geometry::Vec3(1.0, 0.0, -f.tan_right) / kr,
-      geometry::Vec3(0.0, -1.0, -f.tan_top) / kt,  geometry::Vec3(0.0, 1.0, -f.tan_bottom) / kb,
-      geometry::Vec3(0.0, 0.0, -1.0),              geometry::Vec3(0.0, 0.0, 1.0)};
+  const std::array<double, 6> value = {-(x + f.tan_left * z) / kl,
+                                       (x - f.tan_right * z) / kr,
+                                       -(y + f.tan_top * z) / kt,
+                                       (y - f.tan_bottom * z) / kb,
+                                       f.near_m - z,
+                                       z - f.far_m};
+  const std::array<geometry::Vec3, 6> normal = {geometry::Vec3(-1.0, 0.0, -f.tan_left) / kl,
+                                                geometry::Vec3(1.0, 0.0, -f.tan_right) / kr,
+                                                geometry::Vec3(0.0, -1.0, -f.tan_top) / kt,
+                                                geometry::Vec3(0.0, 1.0, -f.tan_bottom) / kb,
+                                                geometry::Vec3(0.0, 0.0, -1.0),
+                                                geometry::Vec3(0.0, 0.0, 1.0)};
   int best = 0;
   for (int i = 1; i < 6; ++i)
     if (value[i] > value[best]) best = i;
@@ -125,8 +130,8 @@ double HorizonProblem::cost(std::span<const double> u, std::span<double> gradien
       const double range = d.norm();
       double r_hit = belief::OcclusionQuery::kNoHit;
       if (s.occlusion && range > 1e-9)
-        r_hit = s.occlusion->firstOccupiedRange(o, d / range,
-                                                std::min(range, setup_.frustum.far_m));
+        r_hit =
+            s.occlusion->firstOccupiedRange(o, d / range, std::min(range, setup_.frustum.far_m));
       geometry::Vec3 g_C;
       const double sd = signedDistanceWithGradient(setup_.frustum, R.transpose() * d, r_hit, &g_C);
       const double dl = belief::visibilityGate(sd, a);
@@ -142,8 +147,8 @@ double HorizonProblem::cost(std::span<const double> u, std::span<double> gradien
   }
 
   // EKF recursion per region, differentiated forward in δ_1..δ_T.
-  std::vector<Eigen::Matrix<double, 1, kArmDof>> dcost_dq(want_grad ? T : 0,
-                                                          Eigen::Matrix<double, 1, kArmDof>::Zero());
+  std::vector<Eigen::Matrix<double, 1, kArmDof>> dcost_dq(
+      want_grad ? T : 0, Eigen::Matrix<double, 1, kArmDof>::Zero());
   std::vector<geometry::Mat3> dSigma(want_grad ? T : 0);
   std::vector<double> dcost_ddelta(want_grad ? T : 0);
   for (std::size_t m = 0; m < M; ++m) {
@@ -292,8 +297,7 @@ double HorizonProblem::maxViolation(std::span<const double> u) const {
   std::vector<double> lo(numVariables()), hi(numVariables());
   variableBounds(lo, hi);
   double worst = 0.0;
-  for (int i = 0; i < numVariables(); ++i)
-    worst = std::max({worst, lo[i] - u[i], u[i] - hi[i]});
+  for (int i = 0; i < numVariables(); ++i) worst = std::max({worst, lo[i] - u[i], u[i] - hi[i]});
   std::vector<double> g(numConstraints()), gl(numConstraints()), gu(numConstraints());
   constraints(u, g);
   constraintBounds(gl, gu);
@@ -313,9 +317,8 @@ std::vector<double> HorizonProblem::finalTraces(std::span<const double> u) const
 }
 
 std::vector<double> straightLineSeed(const robot::RobotModel& robot, const JointVector& q0,
-                                     const geometry::Vec3& target_W, int horizon,
-                                     double standoff_m, double step_m,
-                                     const JointVector& max_step_rad) {
+                                     const geometry::Vec3& target_W, int horizon, double standoff_m,
+                                     double step_m, const JointVector& max_step_rad) {
   std::vector<double> u(kArmDof * horizon, 0.0);
   const geometry::Pose tcp0 = robot.tcpPose(q0);
   const geometry::Vec3 cam0 = robot.cameraPose(q0).translation();
@@ -446,8 +449,7 @@ plugin::PlanResult GbspPlanner::planLocked(const plugin::PlanRequest& request,
     return finish(refuse(plugin::PlanOutcome::kInfeasible,
                          "start outside joint limits: " + ok.error().message));
   auto frustum = belief::Frustum::fromIntrinsics(s.intrinsics, s.camera_far_m);
-  if (!frustum)
-    return finish(refuse(plugin::PlanOutcome::kInfeasible, frustum.error().message));
+  if (!frustum) return finish(refuse(plugin::PlanOutcome::kInfeasible, frustum.error().message));
 
   HorizonProblem::Setup setup;
   setup.robot = &robot;
@@ -488,15 +490,15 @@ plugin::PlanResult GbspPlanner::planLocked(const plugin::PlanRequest& request,
   if (target)
     add("seed", straightLineSeed(robot, s.q, *target, params_.horizon, params_.seed_standoff_m,
                                  params_.seed_step_m, setup.max_step_rad));
-  if (use_warm_start && !last_path_.empty() &&
-      (s.q - last_q0_).cwiseAbs().maxCoeff() > 1e-6) {
+  if (use_warm_start && !last_path_.empty() && (s.q - last_q0_).cwiseAbs().maxCoeff() > 1e-6) {
     for (std::size_t k = 0; k < last_path_.size(); ++k) {
       if ((s.q - last_path_[k]).cwiseAbs().maxCoeff() > 1e-3) continue;
       std::vector<double> warm(n, 0.0);
       const int shift = static_cast<int>(k) + 1;
       const int T_prev = static_cast<int>(last_u_.size()) / kArmDof;
       for (int t = 0; t + shift < T_prev && t < params_.horizon; ++t)
-        for (int i = 0; i < kArmDof; ++i) warm[kArmDof * t + i] = last_u_[kArmDof * (t + shift) + i];
+        for (int i = 0; i < kArmDof; ++i)
+          warm[kArmDof * t + i] = last_u_[kArmDof * (t + shift) + i];
       add("warm start", std::move(warm));
       break;
     }
@@ -506,8 +508,8 @@ plugin::PlanResult GbspPlanner::planLocked(const plugin::PlanRequest& request,
   for (const auto& c : candidates) {
     const bool c_ok = c.violation <= kFeasibilityTol;
     const bool s_ok = start->violation <= kFeasibilityTol;
-    if ((c_ok && !s_ok) || (c_ok == s_ok && (c_ok ? c.cost < start->cost
-                                                  : c.violation < start->violation)))
+    if ((c_ok && !s_ok) ||
+        (c_ok == s_ok && (c_ok ? c.cost < start->cost : c.violation < start->violation)))
       start = &c;
   }
 
@@ -543,7 +545,8 @@ plugin::PlanResult GbspPlanner::planLocked(const plugin::PlanRequest& request,
       r.message = fmt::format("time budget {} s exceeded; {}", budget_s, detail);
       if (feasible) fillWaypoints();
       return finish(r);
-    default: break;
+    default:
+      break;
   }
   if (!feasible) {
     r.outcome = plugin::PlanOutcome::kInfeasible;
@@ -552,8 +555,8 @@ plugin::PlanResult GbspPlanner::planLocked(const plugin::PlanRequest& request,
   }
   if (hold_feasible && r.cost > hold_cost - params_.min_improvement * std::abs(hold_cost)) {
     r.outcome = plugin::PlanOutcome::kNoProgress;
-    r.message = fmt::format("optimised cost {:.6g} does not improve on standing still; {}",
-                            r.cost, detail);
+    r.message =
+        fmt::format("optimised cost {:.6g} does not improve on standing still; {}", r.cost, detail);
     return finish(r);
   }
   r.outcome = plugin::PlanOutcome::kStep;
@@ -567,8 +570,8 @@ plugin::PlanResult GbspPlanner::planLocked(const plugin::PlanRequest& request,
   return finish(r);
 }
 
-Expected<void> GbspPlanner::checkCannedPlan(const plugin::PlanRequest& request,
-                                            int checked_region, double max_ratio) {
+Expected<void> GbspPlanner::checkCannedPlan(const plugin::PlanRequest& request, int checked_region,
+                                            double max_ratio) {
   std::lock_guard lock(mutex_);
   if (!configured_)
     return fail(ErrorCode::kFailedPrecondition, "configure the planner before its self-test");
@@ -584,8 +587,7 @@ Expected<void> GbspPlanner::checkCannedPlan(const plugin::PlanRequest& request,
     return fail(ErrorCode::kInternal, "self-test: the plan does not end with u_T = 0");
   JointVector prev = s.q;
   for (const auto& q : r.waypoints) {
-    if (!context_.robot->checkLimits(q) ||
-        ((q - prev).cwiseAbs() - max_step).maxCoeff() > 1e-9)
+    if (!context_.robot->checkLimits(q) || ((q - prev).cwiseAbs() - max_step).maxCoeff() > 1e-9)
       return fail(ErrorCode::kInternal, "self-test: the plan leaves the joint or velocity limits");
     prev = q;
   }

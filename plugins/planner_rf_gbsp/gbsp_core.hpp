@@ -125,9 +125,8 @@ class HorizonProblem {
 /// `standoff_m` above `target_W` (orientation kept), at most `step_m` per step, mapped to joints
 /// by IK nearest the previous waypoint and clipped to the step and joint limits. Flattened u.
 std::vector<double> straightLineSeed(const robot::RobotModel& robot, const JointVector& q0,
-                                     const geometry::Vec3& target_W, int horizon,
-                                     double standoff_m, double step_m,
-                                     const JointVector& max_step_rad);
+                                     const geometry::Vec3& target_W, int horizon, double standoff_m,
+                                     double step_m, const JointVector& max_step_rad);
 
 /// How a solve ended (before classification into a PlanOutcome).
 enum class SolveStatus { kConverged, kStopped, kInfeasible, kTimeBudget, kCanceled, kError };
@@ -141,9 +140,9 @@ struct SolveOptions {
 
 struct SolveReport {
   SolveStatus status = SolveStatus::kError;
-  std::vector<double> u;      ///< the solution, or the best feasible iterate (empty: none)
+  std::vector<double> u;  ///< the solution, or the best feasible iterate (empty: none)
   double cost = 0.0;
-  bool feasible = false;      ///< u satisfies every bound and constraint
+  bool feasible = false;  ///< u satisfies every bound and constraint
   int iterations = 0;
   std::string solver_status;  ///< Ipopt's return status, for messages
 };

@@ -1,7 +1,6 @@
 // Ipopt behind solveHorizon: the only file that sees Ipopt's headers.
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
-
 #include <algorithm>
 #include <cstring>
 #include <limits>
@@ -18,23 +17,40 @@ constexpr double kFeasibilityTol = 1e-5;
 
 const char* statusName(Ipopt::SolverReturn status) {
   switch (status) {
-    case Ipopt::SUCCESS: return "success";
-    case Ipopt::MAXITER_EXCEEDED: return "maxiter_exceeded";
-    case Ipopt::CPUTIME_EXCEEDED: return "cputime_exceeded";
-    case Ipopt::STOP_AT_TINY_STEP: return "stop_at_tiny_step";
-    case Ipopt::STOP_AT_ACCEPTABLE_POINT: return "stop_at_acceptable_point";
-    case Ipopt::LOCAL_INFEASIBILITY: return "local_infeasibility";
-    case Ipopt::USER_REQUESTED_STOP: return "user_requested_stop";
-    case Ipopt::FEASIBLE_POINT_FOUND: return "feasible_point_found";
-    case Ipopt::DIVERGING_ITERATES: return "diverging_iterates";
-    case Ipopt::RESTORATION_FAILURE: return "restoration_failure";
-    case Ipopt::ERROR_IN_STEP_COMPUTATION: return "error_in_step_computation";
-    case Ipopt::INVALID_NUMBER_DETECTED: return "invalid_number_detected";
-    case Ipopt::TOO_FEW_DEGREES_OF_FREEDOM: return "too_few_degrees_of_freedom";
-    case Ipopt::INVALID_OPTION: return "invalid_option";
-    case Ipopt::OUT_OF_MEMORY: return "out_of_memory";
-    case Ipopt::INTERNAL_ERROR: return "internal_error";
-    case Ipopt::UNASSIGNED: return "unassigned";
+    case Ipopt::SUCCESS:
+      return "success";
+    case Ipopt::MAXITER_EXCEEDED:
+      return "maxiter_exceeded";
+    case Ipopt::CPUTIME_EXCEEDED:
+      return "cputime_exceeded";
+    case Ipopt::STOP_AT_TINY_STEP:
+      return "stop_at_tiny_step";
+    case Ipopt::STOP_AT_ACCEPTABLE_POINT:
+      return "stop_at_acceptable_point";
+    case Ipopt::LOCAL_INFEASIBILITY:
+      return "local_infeasibility";
+    case Ipopt::USER_REQUESTED_STOP:
+      return "user_requested_stop";
+    case Ipopt::FEASIBLE_POINT_FOUND:
+      return "feasible_point_found";
+    case Ipopt::DIVERGING_ITERATES:
+      return "diverging_iterates";
+    case Ipopt::RESTORATION_FAILURE:
+      return "restoration_failure";
+    case Ipopt::ERROR_IN_STEP_COMPUTATION:
+      return "error_in_step_computation";
+    case Ipopt::INVALID_NUMBER_DETECTED:
+      return "invalid_number_detected";
+    case Ipopt::TOO_FEW_DEGREES_OF_FREEDOM:
+      return "too_few_degrees_of_freedom";
+    case Ipopt::INVALID_OPTION:
+      return "invalid_option";
+    case Ipopt::OUT_OF_MEMORY:
+      return "out_of_memory";
+    case Ipopt::INTERNAL_ERROR:
+      return "internal_error";
+    case Ipopt::UNASSIGNED:
+      return "unassigned";
   }
   return "unknown";
 }
@@ -81,9 +97,8 @@ class HorizonTnlp final : public Ipopt::TNLP {
     return true;
   }
 
-  bool get_starting_point(Ipopt::Index, bool init_x, Ipopt::Number* x, bool init_z,
-                          Ipopt::Number*, Ipopt::Number*, Ipopt::Index, bool init_lambda,
-                          Ipopt::Number*) override {
+  bool get_starting_point(Ipopt::Index, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number*,
+                          Ipopt::Number*, Ipopt::Index, bool init_lambda, Ipopt::Number*) override {
     if (!init_x || init_z || init_lambda) return false;
     std::copy(start_.begin(), start_.end(), x);
     return true;
@@ -119,10 +134,10 @@ class HorizonTnlp final : public Ipopt::TNLP {
     return true;
   }
 
-  bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index iter, Ipopt::Number,
+  bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index iter, Ipopt::Number, Ipopt::Number,
                              Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number,
-                             Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Index,
-                             const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+                             Ipopt::Number, Ipopt::Number, Ipopt::Index, const Ipopt::IpoptData*,
+                             Ipopt::IpoptCalculatedQuantities*) override {
     iterations_ = iter;
     if (options_.cancel != nullptr && options_.cancel->load()) {
       canceled_ = true;
@@ -162,14 +177,22 @@ class HorizonTnlp final : public Ipopt::TNLP {
     } else {
       switch (status_) {
         case Ipopt::SUCCESS:
-        case Ipopt::STOP_AT_ACCEPTABLE_POINT: r.status = SolveStatus::kConverged; break;
-        case Ipopt::LOCAL_INFEASIBILITY: r.status = SolveStatus::kInfeasible; break;
+        case Ipopt::STOP_AT_ACCEPTABLE_POINT:
+          r.status = SolveStatus::kConverged;
+          break;
+        case Ipopt::LOCAL_INFEASIBILITY:
+          r.status = SolveStatus::kInfeasible;
+          break;
         case Ipopt::MAXITER_EXCEEDED:
         case Ipopt::CPUTIME_EXCEEDED:
         case Ipopt::STOP_AT_TINY_STEP:
         case Ipopt::FEASIBLE_POINT_FOUND:
-        case Ipopt::RESTORATION_FAILURE: r.status = SolveStatus::kStopped; break;
-        default: r.status = SolveStatus::kError; break;
+        case Ipopt::RESTORATION_FAILURE:
+          r.status = SolveStatus::kStopped;
+          break;
+        default:
+          r.status = SolveStatus::kError;
+          break;
       }
     }
     return r;

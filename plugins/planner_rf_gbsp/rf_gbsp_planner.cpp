@@ -19,14 +19,12 @@ class RfGbspPlanner final : public GbspPlanner {
     namespace kit = plugin::testing;
     // 1. A tag hidden behind a wall: the plan must bring region 1 into view.
     const kit::OccludedTagScene hidden = kit::occludedTagScene(robot);
-    const belief::WorldSnapshot s =
-        kit::makeSnapshot(robot, kit::homeJointState(), hidden.world, hidden.regions,
-                          hidden.tag_p_W);
+    const belief::WorldSnapshot s = kit::makeSnapshot(robot, kit::homeJointState(), hidden.world,
+                                                      hidden.regions, hidden.tag_p_W);
     plugin::PlanRequest request;
     request.snapshot = &s;
     request.time_budget_s = 2.0;
-    if (auto ok = checkCannedPlan(request, /*checked_region=*/0, /*max_ratio=*/0.5); !ok)
-      return ok;
+    if (auto ok = checkCannedPlan(request, /*checked_region=*/0, /*max_ratio=*/0.5); !ok) return ok;
     // 2. The tag in plain view: paper Eq. 2 must stop servoing.
     const kit::OccludedTagScene open = kit::visibleTagScene(robot);
     const belief::WorldSnapshot v =
@@ -35,11 +33,11 @@ class RfGbspPlanner final : public GbspPlanner {
     const plugin::PlanResult r = plan(request);
     if (r.outcome != plugin::PlanOutcome::kTerminated ||
         r.termination != plugin::Termination::kTagVisible)
-      return fail(ErrorCode::kInternal,
-                  fmt::format("self-test: a visible tag gave {} / {} instead of terminated / "
-                              "tag_visible ({})",
-                              plugin::toString(r.outcome), plugin::toString(r.termination),
-                              r.message));
+      return fail(
+          ErrorCode::kInternal,
+          fmt::format("self-test: a visible tag gave {} / {} instead of terminated / "
+                      "tag_visible ({})",
+                      plugin::toString(r.outcome), plugin::toString(r.termination), r.message));
     return {};
   }
 
@@ -68,7 +66,8 @@ class RfGbspPlanner final : public GbspPlanner {
   std::vector<double> weights(const belief::WorldSnapshot& s, double k) const override {
     std::vector<double> w(s.regions.size(), beta_other_);
     if (s.tagRegion() != nullptr) {
-      const double ramp = beta_tag_ramp_steps_ > 0.0 ? std::min(1.0, k / beta_tag_ramp_steps_) : 1.0;
+      const double ramp =
+          beta_tag_ramp_steps_ > 0.0 ? std::min(1.0, k / beta_tag_ramp_steps_) : 1.0;
       w[0] = beta_tag_start_ + (beta_tag_end_ - beta_tag_start_) * ramp;
     }
     return w;

@@ -67,7 +67,7 @@ struct GraspDecision {
   double yaw_rad = 0.0;
   double q_value = 0.0;  ///< the policy's value of this action
   int rotation_index = 0;
-  int row = 0, col = 0;  ///< heightmap pixel
+  int row = 0, col = 0;   ///< heightmap pixel
   double tilt_rad = 0.0;  ///< 0 (with pitch_rad 0): straight down
   double pitch_rad = 0.0;
 };
@@ -79,8 +79,7 @@ inline constexpr double kMaxGraspTilt_rad = 0.6;
 class GraspPolicy {
  public:
   virtual ~GraspPolicy() = default;
-  virtual Expected<void> configure(const GraspContext& context,
-                                   const std::string& params_yaml) = 0;
+  virtual Expected<void> configure(const GraspContext& context, const std::string& params_yaml) = 0;
   /// kInvalidArgument for a request it cannot use (no heightmaps, no target).
   virtual Expected<GraspDecision> decide(const GraspRequest& request) = 0;
   virtual Expected<void> selfTest() = 0;

@@ -25,8 +25,8 @@ struct PlannerContext {
 
 struct PlanRequest {
   const belief::WorldSnapshot* snapshot = nullptr;
-  int episode_step = 0;      ///< replans so far in this episode (weights may grow with it)
-  double explored_m = 0.0;   ///< end-effector distance travelled so far
+  int episode_step = 0;     ///< replans so far in this episode (weights may grow with it)
+  double explored_m = 0.0;  ///< end-effector distance travelled so far
   double time_budget_s = 2.0;
   /// Pixels of the target's colour in the latest frame (-1 when not computed); the colour-only
   /// baseline stops on it.
@@ -82,23 +82,34 @@ class Planner {
 
 inline const char* toString(PlanOutcome outcome) {
   switch (outcome) {
-    case PlanOutcome::kStep: return "step";
-    case PlanOutcome::kTerminated: return "terminated";
-    case PlanOutcome::kInfeasible: return "infeasible";
-    case PlanOutcome::kNoProgress: return "no_progress";
-    case PlanOutcome::kTimeBudgetExceeded: return "time_budget_exceeded";
-    case PlanOutcome::kCanceled: return "canceled";
-    case PlanOutcome::kFailed: return "failed";
+    case PlanOutcome::kStep:
+      return "step";
+    case PlanOutcome::kTerminated:
+      return "terminated";
+    case PlanOutcome::kInfeasible:
+      return "infeasible";
+    case PlanOutcome::kNoProgress:
+      return "no_progress";
+    case PlanOutcome::kTimeBudgetExceeded:
+      return "time_budget_exceeded";
+    case PlanOutcome::kCanceled:
+      return "canceled";
+    case PlanOutcome::kFailed:
+      return "failed";
   }
   return "unknown";
 }
 
 inline const char* toString(Termination termination) {
   switch (termination) {
-    case Termination::kNone: return "none";
-    case Termination::kCovarianceConverged: return "covariance_converged";
-    case Termination::kTagVisible: return "tag_visible";
-    case Termination::kTargetColorSeen: return "target_color_seen";
+    case Termination::kNone:
+      return "none";
+    case Termination::kCovarianceConverged:
+      return "covariance_converged";
+    case Termination::kTagVisible:
+      return "tag_visible";
+    case Termination::kTargetColorSeen:
+      return "target_color_seen";
   }
   return "unknown";
 }

@@ -43,16 +43,16 @@ using RfgraspPluginEntry = const RfgraspPluginDescriptor* (*)();
 /// Exports a plugin class. Use once per shared object, at namespace scope:
 ///   RFGRASP_EXPORT_PLUGIN(RFGRASP_PLUGIN_PLANNER, rfgrasp::MyPlanner, rfgrasp::plugin::Planner,
 ///                         "planner_mine", "1.0.0")
-#define RFGRASP_EXPORT_PLUGIN(KIND, CLASS, INTERFACE, NAME, VERSION)                         \
-  extern "C" __attribute__((visibility("default"))) const RfgraspPluginDescriptor*           \
-  rfgrasp_plugin_descriptor() {                                                              \
-    static const RfgraspPluginDescriptor descriptor{                                         \
-        RFGRASP_PLUGIN_ABI_VERSION,                                                          \
-        KIND,                                                                                \
-        NAME,                                                                                \
-        VERSION,                                                                             \
-        RFGRASP_PLUGIN_BUILD_ID,                                                             \
-        []() -> void* { return static_cast<INTERFACE*>(new CLASS()); },                      \
-        [](void* p) { delete static_cast<INTERFACE*>(p); }};                                 \
-    return &descriptor;                                                                      \
+#define RFGRASP_EXPORT_PLUGIN(KIND, CLASS, INTERFACE, NAME, VERSION)               \
+  extern "C" __attribute__((visibility("default"))) const RfgraspPluginDescriptor* \
+  rfgrasp_plugin_descriptor() {                                                    \
+    static const RfgraspPluginDescriptor descriptor{                               \
+        RFGRASP_PLUGIN_ABI_VERSION,                                                \
+        KIND,                                                                      \
+        NAME,                                                                      \
+        VERSION,                                                                   \
+        RFGRASP_PLUGIN_BUILD_ID,                                                   \
+        []() -> void* { return static_cast<INTERFACE*>(new CLASS()); },            \
+        [](void* p) { delete static_cast<INTERFACE*>(p); }};                       \
+    return &descriptor;                                                            \
   }

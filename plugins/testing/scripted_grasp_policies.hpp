@@ -44,9 +44,9 @@ class FixedGraspPolicy : public TestGraspPolicy {
 class RefusingGraspPolicy final : public TestGraspPolicy {
  public:
   Expected<GraspDecision> decide(const GraspRequest& request) override {
-    return fail(ErrorCode::kUnreachable,
-                fmt::format("test refusal (the request carried {} failed grasps)",
-                            request.failed.size()));
+    return fail(
+        ErrorCode::kUnreachable,
+        fmt::format("test refusal (the request carried {} failed grasps)", request.failed.size()));
   }
 };
 

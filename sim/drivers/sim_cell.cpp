@@ -72,9 +72,14 @@ std::vector<RenderPrimitive> worldPrimitives(const World& world) {
   for (const auto& b : world.bodies()) {
     std::int32_t label = labels::kNothing;
     switch (b.kind) {
-      case BodyKind::kArmLink: continue;
-      case BodyKind::kFinger: label = labels::kExtraBase + finger++; break;
-      case BodyKind::kTable: label = b.name == "floor" ? labels::kFloor : labels::kTable; break;
+      case BodyKind::kArmLink:
+        continue;
+      case BodyKind::kFinger:
+        label = labels::kExtraBase + finger++;
+        break;
+      case BodyKind::kTable:
+        label = b.name == "floor" ? labels::kFloor : labels::kTable;
+        break;
       default: {
         auto it = labels_by_group.find(b.group);
         label = it == labels_by_group.end() ? labels::kNothing : it->second;

@@ -44,7 +44,8 @@ void userIntersect(const RTCIntersectFunctionNArguments* args) {
     if (args->valid[i] != -1) continue;
     const Vec3 o(RTCRayN_org_x(rays, n, i), RTCRayN_org_y(rays, n, i), RTCRayN_org_z(rays, n, i));
     const Vec3 d(RTCRayN_dir_x(rays, n, i), RTCRayN_dir_y(rays, n, i), RTCRayN_dir_z(rays, n, i));
-    const auto hit = intersectLocal(user->shape, o, d, RTCRayN_tnear(rays, n, i), RTCRayN_tfar(rays, n, i));
+    const auto hit =
+        intersectLocal(user->shape, o, d, RTCRayN_tnear(rays, n, i), RTCRayN_tfar(rays, n, i));
     if (!hit) continue;
     RTCRayN_tfar(rays, n, i) = static_cast<float>(hit->t);
     RTCHitN_Ng_x(hits, n, i) = static_cast<float>(hit->n_S.x());
@@ -210,8 +211,8 @@ struct Renderer::Impl {
     RTCGeometry geom = nullptr;
     if (const auto* box = std::get_if<Box>(&shape)) {
       geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                            3 * sizeof(float), 8));
+      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+          geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 8));
       const Vec3 h = 0.5 * box->size_m;
       for (int i = 0; i < 8; ++i) {
         v[3 * i + 0] = static_cast<float>((i & 1) ? h.x() : -h.x());
@@ -226,8 +227,8 @@ struct Renderer::Impl {
           0, 4, 2, 2, 4, 6,  // -x
           1, 3, 5, 3, 7, 5,  // +x
       };
-      auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                                 3 * sizeof(unsigned), 12));
+      auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+          geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), 12));
       std::copy(kTris.begin(), kTris.end(), idx);
     } else {
       g->user = std::make_unique<UserShape>(UserShape{shape});
@@ -262,7 +263,8 @@ struct Renderer::Impl {
   static void setTransform(RTCGeometry inst, const Pose& T) {
     std::array<float, 12> m{};  // column-major 3x4
     for (int c = 0; c < 4; ++c) {
-      for (int r = 0; r < 3; ++r) m[static_cast<std::size_t>(3 * c + r)] = static_cast<float>(T.matrix()(r, c));
+      for (int r = 0; r < 3; ++r)
+        m[static_cast<std::size_t>(3 * c + r)] = static_cast<float>(T.matrix()(r, c));
     }
     rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, m.data());
   }
@@ -270,10 +272,12 @@ struct Renderer::Impl {
   void setInfo(unsigned id, const RenderPrimitive& p) {
     if (info.size() <= id) info.resize(id + 1);
     InstInfo& in = info[id];
-    in.albedo = {static_cast<float>(p.color.r), static_cast<float>(p.color.g), static_cast<float>(p.color.b)};
+    in.albedo = {static_cast<float>(p.color.r), static_cast<float>(p.color.g),
+                 static_cast<float>(p.color.b)};
     in.label = p.label;
     for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) in.R[static_cast<std::size_t>(3 * r + c)] = static_cast<float>(p.T_W_P.linear()(r, c));
+      for (int c = 0; c < 3; ++c)
+        in.R[static_cast<std::size_t>(3 * r + c)] = static_cast<float>(p.T_W_P.linear()(r, c));
     }
   }
 
@@ -336,42 +340,51 @@ Renderer::~Renderer() = default;
 
 Expected<Renderer> Renderer::create(const RendererConfig& config) {
   if (config.num_threads < 0) {
-    return fail(ErrorCode::kInvalidArgument, fmt::format("num_threads must be >= 0, got {}", config.num_threads));
+    return fail(ErrorCode::kInvalidArgument,
+                fmt::format("num_threads must be >= 0, got {}", config.num_threads));
   }
   if (config.packet_size != 8 && config.packet_size != 16) {
-    return fail(ErrorCode::kInvalidArgument, fmt::format("packet_size must be 8 or 16, got {}", config.packet_size));
+    return fail(ErrorCode::kInvalidArgument,
+                fmt::format("packet_size must be 8 or 16, got {}", config.packet_size));
   }
   auto impl = std::make_unique<Impl>();
   impl->packet = config.packet_size;
   impl->device = rtcNewDevice(nullptr);
   if (impl->device == nullptr) {
-    return fail(ErrorCode::kInternal,
-                fmt::format("Embree device creation failed (error {})", static_cast<int>(rtcGetDeviceError(nullptr))));
+    return fail(ErrorCode::kInternal, fmt::format("Embree device creation failed (error {})",
+                                                  static_cast<int>(rtcGetDeviceError(nullptr))));
   }
   impl->top = rtcNewScene(impl->device);
   rtcSetSceneFlags(impl->top, RTC_SCENE_FLAG_DYNAMIC | RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(impl->top, RTC_BUILD_QUALITY_LOW);
-  const int threads = config.num_threads > 0 ? config.num_threads
-                                             : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = config.num_threads > 0
+                          ? config.num_threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   impl->arena = std::make_unique<tbb::task_arena>(threads);
   for (std::size_t i = 0; i < impl->gamma_lut.size(); ++i) {
     const double linear = static_cast<double>(i) / (impl->gamma_lut.size() - 1);
-    impl->gamma_lut[i] = static_cast<std::uint8_t>(std::lround(255.0 * std::pow(linear, 1.0 / 2.2)));
+    impl->gamma_lut[i] =
+        static_cast<std::uint8_t>(std::lround(255.0 * std::pow(linear, 1.0 / 2.2)));
   }
   return Renderer(std::move(impl));
 }
 
-UpdateStats Renderer::setScene(std::span<const RenderPrimitive> primitives) { return impl_->setLayer(0, primitives); }
-UpdateStats Renderer::setExtras(std::span<const RenderPrimitive> primitives) { return impl_->setLayer(1, primitives); }
+UpdateStats Renderer::setScene(std::span<const RenderPrimitive> primitives) {
+  return impl_->setLayer(0, primitives);
+}
+UpdateStats Renderer::setExtras(std::span<const RenderPrimitive> primitives) {
+  return impl_->setLayer(1, primitives);
+}
 
 int Renderer::instanceCount() const {
   return static_cast<int>(impl_->layers[0].size() + impl_->layers[1].size());
 }
 
-hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K, const RenderOptions& options,
-                               std::mt19937_64& rng, std::vector<std::int32_t>* labels_out,
-                               Lighting* lighting_used) {
-  RFGRASP_CHECK(K.width_px > 0 && K.height_px > 0 && K.fx_px > 0 && K.fy_px > 0, "intrinsics must be positive");
+hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
+                               const RenderOptions& options, std::mt19937_64& rng,
+                               std::vector<std::int32_t>* labels_out, Lighting* lighting_used) {
+  RFGRASP_CHECK(K.width_px > 0 && K.height_px > 0 && K.fx_px > 0 && K.fy_px > 0,
+                "intrinsics must be positive");
   Impl& im = *impl_;
   if (im.dirty) {
     rtcCommitScene(im.top);
@@ -385,8 +398,8 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
     std::uniform_real_distribution<double> u(0.0, 1.0);
     const double elevation = geometry::degToRad(35.0 + 50.0 * u(rng));
     const double azimuth = 2.0 * geometry::kPi * u(rng);
-    light.to_light_W = Vec3(std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth),
-                            std::sin(elevation));
+    light.to_light_W = Vec3(std::cos(elevation) * std::cos(azimuth),
+                            std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
     light.intensity = 0.55 + 0.65 * u(rng);
     light.ambient = 0.15 + 0.25 * u(rng);
     const double warm = 0.3 * (u(rng) - 0.5);  // white-balance error
@@ -403,7 +416,8 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
   const Eigen::Matrix3f R_WC = T_W_C.linear().cast<float>();
   const Eigen::Vector3f o_W = T_W_C.translation().cast<float>();
   const Eigen::Vector3f L = light.to_light_W.cast<float>();
-  const std::array<float, 3> tint = {static_cast<float>(light.tint.r), static_cast<float>(light.tint.g),
+  const std::array<float, 3> tint = {static_cast<float>(light.tint.r),
+                                     static_cast<float>(light.tint.g),
                                      static_cast<float>(light.tint.b)};
   const auto ambient = static_cast<float>(light.ambient);
   const auto intensity = static_cast<float>(light.intensity);
@@ -418,12 +432,14 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
   // Gamma-encodes a linear colour into pixel px, with sensor noise.
   auto writeColor = [&](std::size_t px, const std::array<float, 3>& lin) {
     std::uint8_t* out = &frame.rgb[3 * px];
-    const std::uint64_t h = color_sigma > 0.0f ? splitmix64(frame_seed ^ (px * 0xD1B54A32D192ED03ull)) : 0;
+    const std::uint64_t h =
+        color_sigma > 0.0f ? splitmix64(frame_seed ^ (px * 0xD1B54A32D192ED03ull)) : 0;
     for (int c = 0; c < 3; ++c) {
       const float x = std::clamp(lin[static_cast<std::size_t>(c)], 0.0f, 1.0f);
       const std::uint8_t level = im.gamma_lut[static_cast<std::size_t>(x * lut_scale + 0.5f)];
       if (color_sigma > 0.0f) {
-        const float noisy = std::clamp(static_cast<float>(level) + color_sigma * triangular(h, c), 0.0f, 255.0f);
+        const float noisy =
+            std::clamp(static_cast<float>(level) + color_sigma * triangular(h, c), 0.0f, 255.0f);
         out[c] = static_cast<std::uint8_t>(noisy + 0.5f);
       } else {
         out[c] = level;
@@ -433,7 +449,8 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
   const InstInfo* info = im.info.data();
   RTCScene scene = im.top;
 
-  auto traceRows = [&]<int kPacket>(const tbb::blocked_range<int>& rows, std::integral_constant<int, kPacket>) {
+  auto traceRows = [&]<int kPacket>(const tbb::blocked_range<int>& rows,
+                                    std::integral_constant<int, kPacket>) {
     using P = Packet<kPacket>;
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -446,7 +463,8 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
     // d_C = ((u - cx) / fx, (v - cy) / fy, 1): with d_C.z = 1 the hit distance t is z-depth.
     const Eigen::Vector3f du = R_WC.col(0) / static_cast<float>(K.fx_px);
     for (int v = rows.begin(); v != rows.end(); ++v) {
-      const float yc = (static_cast<float>(v) - static_cast<float>(K.cy_px)) / static_cast<float>(K.fy_px);
+      const float yc =
+          (static_cast<float>(v) - static_cast<float>(K.cy_px)) / static_cast<float>(K.fy_px);
       const Eigen::Vector3f d_row =
           R_WC * Eigen::Vector3f(-static_cast<float>(K.cx_px / K.fx_px), yc, 1.0f);
       for (int u0 = 0; u0 < W; u0 += kPacket) {
@@ -508,7 +526,9 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
           if (n.dot(d) > 0.0f) n = -n;  // thin walls are seen from both sides
           const float lambert = std::max(0.0f, n.dot(L));
           for (int c = 0; c < 3; ++c) {
-            lin[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)] = in.albedo[static_cast<std::size_t>(c)] * tint[static_cast<std::size_t>(c)] * (ambient + intensity * lambert);
+            lin[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)] =
+                in.albedo[static_cast<std::size_t>(c)] * tint[static_cast<std::size_t>(c)] *
+                (ambient + intensity * lambert);
           }
           if (options.shadows && lambert > 0.0f) {
             const Eigen::Vector3f p = o_W + t * d + 2e-4f * n;
@@ -537,12 +557,15 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
             if (shadow_valid[k] != -1 || shadow.tfar[k] >= 0.0f) continue;
             const InstInfo& in = info[rh.hit.instID[0][k]];
             for (int c = 0; c < 3; ++c) {
-              lin[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)] = in.albedo[static_cast<std::size_t>(c)] * tint[static_cast<std::size_t>(c)] * ambient;
+              lin[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)] =
+                  in.albedo[static_cast<std::size_t>(c)] * tint[static_cast<std::size_t>(c)] *
+                  ambient;
             }
           }
         }
         const std::size_t px0 = static_cast<std::size_t>(v) * W + static_cast<std::size_t>(u0);
-        for (int k = 0; k < lanes; ++k) writeColor(px0 + static_cast<std::size_t>(k), lin[static_cast<std::size_t>(k)]);
+        for (int k = 0; k < lanes; ++k)
+          writeColor(px0 + static_cast<std::size_t>(k), lin[static_cast<std::size_t>(k)]);
       }
     }
   };
@@ -578,7 +601,9 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
           if (edge) continue;
         }
         float zn = z;
-        if (options.depth_noise && noise_c > 0.0f) zn += noise_c * z * z * normal.sample(splitmix64(~frame_seed ^ (px * 0x9E3779B97F4A7C15ull)));
+        if (options.depth_noise && noise_c > 0.0f)
+          zn += noise_c * z * z *
+                normal.sample(splitmix64(~frame_seed ^ (px * 0x9E3779B97F4A7C15ull)));
         frame.depth_m[px] = zn > 0.0f ? zn : 0.0f;
       }
     }
@@ -625,7 +650,8 @@ std::vector<RenderPrimitive> scenePrimitives(const Scene& scene) {
     out.push_back({o.shape, o.T_W_O, o.color, labels::kObjectBase + static_cast<std::int32_t>(i)});
   }
   auto addParts = [&](const Occluder& occ, std::int32_t label) {
-    for (const BoxPart& p : occluderParts(occ)) out.push_back({Box{p.size_m}, occ.T_W_O * p.T_O_P, occ.color, label});
+    for (const BoxPart& p : occluderParts(occ))
+      out.push_back({Box{p.size_m}, occ.T_W_O * p.T_O_P, occ.color, label});
   };
   for (std::size_t j = 0; j < scene.occluders.size(); ++j) {
     addParts(scene.occluders[j], labels::kOccluderBase + static_cast<std::int32_t>(j));
@@ -642,17 +668,20 @@ std::vector<RenderPrimitive> scenePrimitives(const Scene& scene) {
   return out;
 }
 
-std::vector<RenderPrimitive> isolatedObjectPrimitives(const Scene& scene, std::size_t object_index) {
+std::vector<RenderPrimitive> isolatedObjectPrimitives(const Scene& scene,
+                                                      std::size_t object_index) {
   RFGRASP_CHECK(object_index < scene.objects.size(), "object index out of range");
   std::vector<RenderPrimitive> out;
   addTableAndFloor(scene.table, out);
   const Object& o = scene.objects[object_index];
-  out.push_back({o.shape, o.T_W_O, o.color, labels::kObjectBase + static_cast<std::int32_t>(object_index)});
+  out.push_back(
+      {o.shape, o.T_W_O, o.color, labels::kObjectBase + static_cast<std::int32_t>(object_index)});
   return out;
 }
 
 View topDownView(const Table& table, int width_px, double margin_m) {
-  RFGRASP_CHECK(width_px >= 64 && width_px % 8 == 0, "top-down width must be a multiple of 8, >= 64");
+  RFGRASP_CHECK(width_px >= 64 && width_px % 8 == 0,
+                "top-down width must be a multiple of 8, >= 64");
   const double span_y = (table.y_max_m - table.y_min_m) + 2 * margin_m;  // image width
   const double span_x = (table.x_max_m - table.x_min_m) + 2 * margin_m;  // image height
   constexpr double kHeight_m = 1.6;
@@ -676,8 +705,9 @@ View topDownView(const Table& table, int width_px, double margin_m) {
   return view;
 }
 
-Expected<hw::RgbdFrame> renderScene(const Scene& scene, const Pose& T_W_C, const hw::CameraIntrinsics& K,
-                                    const RenderOptions& options, std::mt19937_64& rng) {
+Expected<hw::RgbdFrame> renderScene(const Scene& scene, const Pose& T_W_C,
+                                    const hw::CameraIntrinsics& K, const RenderOptions& options,
+                                    std::mt19937_64& rng) {
   auto renderer = Renderer::create();
   if (!renderer) return std::unexpected(renderer.error());
   const auto prims = scenePrimitives(scene);

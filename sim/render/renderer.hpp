@@ -62,8 +62,8 @@ struct RenderOptions {
   int edge_width_px = 1;      ///< invalid band width on the far side
   /// Random light direction, intensity, ambient level and colour cast per frame.
   bool lighting_variation = true;
-  bool shadows = true;             ///< cast shadows from the (directional) light
-  double color_noise_levels = 2.0; ///< sensor noise std-dev in 8-bit levels; 0 = off
+  bool shadows = true;              ///< cast shadows from the (directional) light
+  double color_noise_levels = 2.0;  ///< sensor noise std-dev in 8-bit levels; 0 = off
 };
 
 /// The lighting a frame was rendered with (drawn per frame when lighting_variation is on).
@@ -76,9 +76,9 @@ struct Lighting {
 
 /// What setScene / setExtras did.
 struct UpdateStats {
-  int added = 0;    ///< new instances
-  int reshaped = 0; ///< instances whose geometry changed
-  int moved = 0;    ///< instances whose transform changed
+  int added = 0;     ///< new instances
+  int reshaped = 0;  ///< instances whose geometry changed
+  int moved = 0;     ///< instances whose transform changed
   int removed = 0;
   int geometries_built = 0;  ///< Embree geometries created (shared shapes are built once)
 };

@@ -15,11 +15,16 @@ using geometry::Vec3;
 
 const MaterialRf& RfChannelConfig::material(Material m) const {
   switch (m) {
-    case Material::kCardboard: return cardboard;
-    case Material::kCloth: return cloth;
-    case Material::kPlastic: return plastic;
-    case Material::kMetal: return metal;
-    case Material::kPaper: return paper;
+    case Material::kCardboard:
+      return cardboard;
+    case Material::kCloth:
+      return cloth;
+    case Material::kPlastic:
+      return plastic;
+    case Material::kMetal:
+      return metal;
+    case Material::kPaper:
+      return paper;
   }
   return metal;
 }
@@ -100,8 +105,8 @@ Expected<void> validate(const RfChannelConfig& c) {
       return bad("reflectors", fmt::format("'{}': coefficient must be in [0, 1]", r.name));
     }
     if (!(r.normal_W.norm() > 1e-9) || !r.point_W.allFinite()) {
-      return bad("reflectors", fmt::format("'{}': needs a finite point and non-zero normal",
-                                           r.name));
+      return bad("reflectors",
+                 fmt::format("'{}': needs a finite point and non-zero normal", r.name));
     }
   }
   for (auto m : {Material::kCardboard, Material::kCloth, Material::kPlastic, Material::kMetal,
@@ -133,8 +138,7 @@ class Reader {
       if (!std::isfinite(v)) return std::unexpected(error(key, "expected a finite number"));
       return v;
     } catch (const YAML::Exception&) {
-      return std::unexpected(error(key, fmt::format("expected a number, got '{}'",
-                                                    n.Scalar())));
+      return std::unexpected(error(key, fmt::format("expected a number, got '{}'", n.Scalar())));
     }
   }
 
@@ -143,8 +147,7 @@ class Reader {
     try {
       return n.as<int>();
     } catch (const YAML::Exception&) {
-      return std::unexpected(error(key, fmt::format("expected an integer, got '{}'",
-                                                    n.Scalar())));
+      return std::unexpected(error(key, fmt::format("expected an integer, got '{}'", n.Scalar())));
     }
   }
 
@@ -165,8 +168,8 @@ class Reader {
   using Handler = std::function<Expected<void>(const YAML::Node&, const std::string&)>;
   Expected<void> map(const YAML::Node& n, const std::string& prefix,
                      const std::map<std::string, Handler>& handlers) const {
-    if (!n.IsMap()) return std::unexpected(error(prefix.empty() ? "<root>" : prefix,
-                                                 "expected a map"));
+    if (!n.IsMap())
+      return std::unexpected(error(prefix.empty() ? "<root>" : prefix, "expected a map"));
     for (const auto& kv : n) {
       const std::string key = kv.first.as<std::string>();
       const std::string path = prefix.empty() ? key : prefix + "." + key;
@@ -174,8 +177,7 @@ class Reader {
       if (it == handlers.end()) {
         std::string known;
         for (const auto& [k, h] : handlers) known += (known.empty() ? "" : ", ") + k;
-        return std::unexpected(error(path, fmt::format("unknown key; expected one of: {}",
-                                                       known)));
+        return std::unexpected(error(path, fmt::format("unknown key; expected one of: {}", known)));
       }
       if (auto ok = it->second(kv.second, path); !ok) return ok;
     }
@@ -251,8 +253,9 @@ Expected<RfChannelConfig> parseRfChannelConfig(std::string_view yaml_text,
         return std::unexpected(rd.error(k + ".position", "is required ([x, y, z] in metres)"));
       }
       if (aim.allFinite() == rpy.allFinite()) {
-        return std::unexpected(rd.error(k, "give exactly one of aim_at [x, y, z] and rpy "
-                                           "[roll, pitch, yaw]"));
+        return std::unexpected(rd.error(k,
+                                        "give exactly one of aim_at [x, y, z] and rpy "
+                                        "[roll, pitch, yaw]"));
       }
       if (aim.allFinite() && (aim - position).norm() < 1e-6) {
         return std::unexpected(rd.error(k + ".aim_at", "must differ from position"));

@@ -43,8 +43,8 @@ struct Reflector {
   std::string name;
   geometry::Vec3 point_W = geometry::Vec3::Zero();
   geometry::Vec3 normal_W = geometry::Vec3::UnitZ();
-  geometry::Aabb bounds_W;         ///< where the surface is; an invalid box means unbounded
-  double coefficient = 0.3;        ///< field reflection magnitude in [0, 1]; phase flips by pi
+  geometry::Aabb bounds_W;   ///< where the surface is; an invalid box means unbounded
+  double coefficient = 0.3;  ///< field reflection magnitude in [0, 1]; phase flips by pi
 };
 
 struct RfChannelConfig {
@@ -54,10 +54,10 @@ struct RfChannelConfig {
   double first_channel_hz = 902.75e6;
   double channel_spacing_hz = 500e3;
   int channel_count = 50;
-  double channel_dwell_s = 0.2;   ///< time on one channel before hopping
-  double antenna_dwell_s = 0.025; ///< time on one antenna before switching to the next
+  double channel_dwell_s = 0.2;    ///< time on one channel before hopping
+  double antenna_dwell_s = 0.025;  ///< time on one antenna before switching to the next
 
-  double read_rate_hz = 400.0;    ///< successful-read opportunities per second, shared by tags
+  double read_rate_hz = 400.0;  ///< successful-read opportunities per second, shared by tags
 
   // Link budget.
   double tx_power_dbm = 30.0;
@@ -108,8 +108,7 @@ Expected<void> validate(const RfChannelConfig& config);
 
 /// Parses YAML text over the defaults: keys not given keep their default. `source` names the
 /// text in errors, which read "<source>: key '<key>': <what is expected>".
-Expected<RfChannelConfig> parseRfChannelConfig(std::string_view yaml_text,
-                                               std::string_view source);
+Expected<RfChannelConfig> parseRfChannelConfig(std::string_view yaml_text, std::string_view source);
 
 /// Loads a YAML file (see parseRfChannelConfig).
 Expected<RfChannelConfig> loadRfChannelConfig(const std::string& path);

@@ -1,13 +1,12 @@
 #include "sim/rf/rf_channel.hpp"
 
-#include "core/geometry/reflection.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 
+#include "core/geometry/reflection.hpp"
 #include "core/rf/epc.hpp"
 
 namespace rfgrasp::sim {
@@ -109,8 +108,8 @@ Expected<void> RfChannel::setTagPose(const hw::Epc& epc, const geometry::Pose& T
 }
 
 Expected<void> RfChannel::removeTag(const hw::Epc& epc) {
-  const auto it = std::find_if(tags_.begin(), tags_.end(),
-                               [&](const SimTag& t) { return t.epc == epc; });
+  const auto it =
+      std::find_if(tags_.begin(), tags_.end(), [&](const SimTag& t) { return t.epc == epc; });
   if (it == tags_.end()) {
     return fail(ErrorCode::kNotFound, fmt::format("no simulated tag {}", rf::toHex(epc)));
   }
@@ -143,9 +142,8 @@ Link RfChannel::link(std::size_t antenna_index, const SimTag& tag, double freque
   auto addPath = [&](double length, const Vec3& depart, const Vec3& arrive, double coefficient,
                      std::initializer_list<std::pair<Vec3, Vec3>> segments) {
     const double c = depart.dot(boresight);
-    const double ga = g_ant * (c > 0.0 ? std::max(std::pow(c, config_.antenna_pattern_exponent),
-                                                  back)
-                                       : back);
+    const double ga =
+        g_ant * (c > 0.0 ? std::max(std::pow(c, config_.antenna_pattern_exponent), back) : back);
     const double along = arrive.dot(dipole);
     const double gt = g_tag * std::max(1.0 - along * along, null_floor);
     double att_db = 0.0;
@@ -173,7 +171,8 @@ Link RfChannel::link(std::size_t antenna_index, const SimTag& tag, double freque
     const auto path = geometry::specularPath(A, T, r.point_W, r.normal_W, r.bounds_W);
     if (!path) continue;  // not both in front of the surface, or off its bounds
     const Vec3& S = path->S;
-    addPath(path->length_m, (S - A).normalized(), (S - T).normalized(), -r.coefficient, {{A, S}, {S, T}});
+    addPath(path->length_m, (S - A).normalized(), (S - T).normalized(), -r.coefficient,
+            {{A, S}, {S, T}});
   }
   out.h_one_way = h;
   const double power_gain = std::norm(h);
@@ -204,12 +203,12 @@ Expected<std::vector<hw::TagRead>> RfChannel::readCycle(double duration_s) {
   while (t < end - 1e-12) {
     const auto a_slot = static_cast<long long>(std::floor(t / config_.antenna_dwell_s + 1e-9));
     const auto c_slot = static_cast<long long>(std::floor(t / config_.channel_dwell_s + 1e-9));
-    double slot_end = std::min({(a_slot + 1) * config_.antenna_dwell_s,
-                                (c_slot + 1) * config_.channel_dwell_s, end});
+    double slot_end = std::min(
+        {(a_slot + 1) * config_.antenna_dwell_s, (c_slot + 1) * config_.channel_dwell_s, end});
     if (slot_end <= t) slot_end = std::min(end, t + 1e-6);
     const auto ai = static_cast<std::size_t>(a_slot % n_ant);
-    const double f = config_.channelFrequency_hz(
-        hop_sequence_[static_cast<std::size_t>(c_slot % n_hop)]);
+    const double f =
+        config_.channelFrequency_hz(hop_sequence_[static_cast<std::size_t>(c_slot % n_hop)]);
     powered.clear();
     for (std::size_t k = 0; k < tags_.size(); ++k) {
       links[k] = link(ai, tags_[k], f);

@@ -14,10 +14,14 @@ namespace rfgrasp::sim {
 
 const char* toString(ScenarioKind kind) {
   switch (kind) {
-    case ScenarioKind::kOcclusion: return "occlusion";
-    case ScenarioKind::kCover: return "cover";
-    case ScenarioKind::kTwoBoxes: return "two-boxes";
-    case ScenarioKind::kSort: return "sort";
+    case ScenarioKind::kOcclusion:
+      return "occlusion";
+    case ScenarioKind::kCover:
+      return "cover";
+    case ScenarioKind::kTwoBoxes:
+      return "two-boxes";
+    case ScenarioKind::kSort:
+      return "sort";
   }
   return "unknown";
 }
@@ -49,7 +53,8 @@ std::string sgtin96EpcHex(std::uint32_t company_prefix, std::uint32_t item_refer
   int bit = 0;
   auto put = [&](std::uint64_t value, int width) {
     for (int i = width - 1; i >= 0; --i, ++bit) {
-      if ((value >> i) & 1u) bytes[static_cast<std::size_t>(bit / 8)] |= static_cast<std::uint8_t>(0x80u >> (bit % 8));
+      if ((value >> i) & 1u)
+        bytes[static_cast<std::size_t>(bit / 8)] |= static_cast<std::uint8_t>(0x80u >> (bit % 8));
     }
   };
   put(0x30, 8);  // SGTIN-96 header
@@ -79,10 +84,9 @@ struct Rect2 {
 };
 
 bool rectsOverlap(const Rect2& a, const Rect2& b, double margin) {
-  const std::array<Vec2, 4> axes = {Vec2(std::cos(a.yaw), std::sin(a.yaw)),
-                                    Vec2(-std::sin(a.yaw), std::cos(a.yaw)),
-                                    Vec2(std::cos(b.yaw), std::sin(b.yaw)),
-                                    Vec2(-std::sin(b.yaw), std::cos(b.yaw))};
+  const std::array<Vec2, 4> axes = {
+      Vec2(std::cos(a.yaw), std::sin(a.yaw)), Vec2(-std::sin(a.yaw), std::cos(a.yaw)),
+      Vec2(std::cos(b.yaw), std::sin(b.yaw)), Vec2(-std::sin(b.yaw), std::cos(b.yaw))};
   auto radius = [](const Rect2& r, const Vec2& axis) {
     const Vec2 ux(std::cos(r.yaw), std::sin(r.yaw));
     const Vec2 uy(-std::sin(r.yaw), std::cos(r.yaw));
@@ -129,7 +133,9 @@ class Builder {
   Builder(const GeneratorOptions& opt, std::mt19937_64& rng, Pose T_W_C)
       : opt_(opt), rng_(rng), T_W_C_(std::move(T_W_C)) {}
 
-  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng_); }
+  double uniform(double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng_);
+  }
   int uniformInt(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng_); }
   bool chance(double p) { return uniform(0.0, 1.0) < p; }
 
@@ -192,9 +198,12 @@ class Builder {
   // --- occluders ---
   Rgb occluderColor(Material m) {
     switch (m) {
-      case Material::kCardboard: return {0.62 + uniform(-0.04, 0.04), 0.47 + uniform(-0.04, 0.04), 0.30};
-      case Material::kMetal: return {0.60, 0.62, 0.65};
-      default: return chance(0.5) ? Rgb{0.30, 0.35, 0.55} : Rgb{0.62, 0.16, 0.12};
+      case Material::kCardboard:
+        return {0.62 + uniform(-0.04, 0.04), 0.47 + uniform(-0.04, 0.04), 0.30};
+      case Material::kMetal:
+        return {0.60, 0.62, 0.65};
+      default:
+        return chance(0.5) ? Rgb{0.30, 0.35, 0.55} : Rgb{0.62, 0.16, 0.12};
     }
   }
 
@@ -210,7 +219,8 @@ class Builder {
     switch (kind) {
       case OccluderKind::kOpenBox:
         occ.name = fmt::format("box_{}", index);
-        occ.size_m = Vec3(uniform(0.22, 0.32) * scale, uniform(0.22, 0.32) * scale, uniform(0.15, 0.24));
+        occ.size_m =
+            Vec3(uniform(0.22, 0.32) * scale, uniform(0.22, 0.32) * scale, uniform(0.15, 0.24));
         occ.wall_thickness_m = 0.006;
         occ.material = Material::kCardboard;
         occ.mass_kg = 0.4;
@@ -218,7 +228,8 @@ class Builder {
         break;
       case OccluderKind::kBin:
         occ.name = fmt::format("bin_{}", index);
-        occ.size_m = Vec3(uniform(0.24, 0.34) * scale, uniform(0.22, 0.30) * scale, uniform(0.16, 0.28));
+        occ.size_m =
+            Vec3(uniform(0.24, 0.34) * scale, uniform(0.22, 0.30) * scale, uniform(0.16, 0.28));
         occ.wall_thickness_m = 0.008;
         occ.material = chance(0.3) ? Material::kMetal : Material::kPlastic;
         occ.mass_kg = occ.material == Material::kMetal ? 2.5 : 1.0;
@@ -227,7 +238,8 @@ class Builder {
       case OccluderKind::kWall:
         occ.name = fmt::format("wall_{}", index);
         occ.size_m = Vec3(uniform(0.26, 0.38) * scale, uniform(0.01, 0.02), uniform(0.18, 0.30));
-        occ.material = chance(0.6) ? Material::kCardboard : (chance(0.5) ? Material::kMetal : Material::kPlastic);
+        occ.material = chance(0.6) ? Material::kCardboard
+                                   : (chance(0.5) ? Material::kMetal : Material::kPlastic);
         occ.mass_kg = 1.0;
         occ.fixed = true;
         break;
@@ -260,7 +272,8 @@ class Builder {
 
   OccluderKind randomOccluderKind() {
     const double u = uniform(0.0, 1.0);
-    return u < 0.45 ? OccluderKind::kOpenBox : (u < 0.75 ? OccluderKind::kWall : OccluderKind::kBin);
+    return u < 0.45 ? OccluderKind::kOpenBox
+                    : (u < 0.75 ? OccluderKind::kWall : OccluderKind::kBin);
   }
 
   /// The occluder that hides the target's region, near where the camera looks.
@@ -269,8 +282,10 @@ class Builder {
       const Vec2 toward = (focus - cameraXy()).normalized();
       if (kind == OccluderKind::kWall) {
         // Across the line of sight, a little in front of where the camera looks.
-        const double yaw = std::atan2(toward.y(), toward.x()) - geometry::kPi / 2 + uniform(-0.25, 0.25);
-        const Vec2 c = focus - toward * uniform(0.02, 0.08) + Vec2(uniform(-0.04, 0.04), uniform(-0.04, 0.04));
+        const double yaw =
+            std::atan2(toward.y(), toward.x()) - geometry::kPi / 2 + uniform(-0.25, 0.25);
+        const Vec2 c =
+            focus - toward * uniform(0.02, 0.08) + Vec2(uniform(-0.04, 0.04), uniform(-0.04, 0.04));
         if (auto r = tryOccluder(kind, c, yaw, 1.0, 0)) return r;
       } else {
         const Vec2 c = focus + Vec2(uniform(-0.06, 0.06), uniform(-0.06, 0.06));
@@ -285,7 +300,8 @@ class Builder {
     for (int tries = 0; tries < 80; ++tries) {
       const OccluderKind kind = randomOccluderKind();
       const Table& tb = scene_.table;
-      const Vec2 c(uniform(tb.x_min_m + 0.12, tb.x_max_m - 0.12), uniform(tb.y_min_m + 0.12, tb.y_max_m - 0.12));
+      const Vec2 c(uniform(tb.x_min_m + 0.12, tb.x_max_m - 0.12),
+                   uniform(tb.y_min_m + 0.12, tb.y_max_m - 0.12));
       double yaw = uniform(-geometry::kPi, geometry::kPi);
       if (kind == OccluderKind::kWall) {
         const Vec2 toward = (c - cameraXy()).normalized();
@@ -333,19 +349,26 @@ class Builder {
   Shape randomShape(double max_side_m = 0.09) {
     const double u = uniform(0.0, 1.0);
     if (u < 0.5) {
-      return Box{Vec3(uniform(0.03, max_side_m), uniform(0.03, max_side_m), uniform(0.03, max_side_m))};
+      return Box{
+          Vec3(uniform(0.03, max_side_m), uniform(0.03, max_side_m), uniform(0.03, max_side_m))};
     }
-    if (u < 0.8) return Cylinder{uniform(0.015, 0.5 * max_side_m), uniform(0.03, std::min(0.11, max_side_m + 0.02))};
+    if (u < 0.8)
+      return Cylinder{uniform(0.015, 0.5 * max_side_m),
+                      uniform(0.03, std::min(0.11, max_side_m + 0.02))};
     return Sphere{uniform(0.015, std::min(0.04, 0.5 * max_side_m))};
   }
   Shape targetShape() {
-    if (chance(0.6)) return Box{Vec3(uniform(0.04, 0.07), uniform(0.04, 0.07), uniform(0.04, 0.08))};
+    if (chance(0.6))
+      return Box{Vec3(uniform(0.04, 0.07), uniform(0.04, 0.07), uniform(0.04, 0.08))};
     return Cylinder{uniform(0.02, 0.035), uniform(0.05, 0.10)};
   }
-  double massFor(const Shape& s) { return std::clamp(shapeVolume(s) * uniform(250.0, 700.0), 0.02, 0.6); }
+  double massFor(const Shape& s) {
+    return std::clamp(shapeVolume(s) * uniform(250.0, 700.0), 0.02, 0.6);
+  }
 
   std::string epc(std::uint32_t item_reference) {
-    const std::uint64_t serial = std::uniform_int_distribution<std::uint64_t>(1, (std::uint64_t{1} << 38) - 1)(rng_);
+    const std::uint64_t serial =
+        std::uniform_int_distribution<std::uint64_t>(1, (std::uint64_t{1} << 38) - 1)(rng_);
     return sgtin96EpcHex(kCompanyPrefix, item_reference, serial);
   }
   std::uint32_t distractorItemReference() {
@@ -364,7 +387,8 @@ class Builder {
     const double region_yaw = yawOf(region.T_W_R);
     const double floor_z = region.T_W_R.translation().z();
     for (int attempt = 0; attempt < tries; ++attempt) {
-      const double yaw_local = std::holds_alternative<Box>(shape) ? uniform(-geometry::kPi, geometry::kPi) : 0.0;
+      const double yaw_local =
+          std::holds_alternative<Box>(shape) ? uniform(-geometry::kPi, geometry::kPi) : 0.0;
       const Vec3 h = localHalfExtents(shape);
       const double c = std::abs(std::cos(yaw_local)), s = std::abs(std::sin(yaw_local));
       const Vec2 fh(c * h.x() + s * h.y(), s * h.x() + c * h.y());  // footprint half, region frame
@@ -397,7 +421,9 @@ class Builder {
         if (std::holds_alternative<Sphere>(supporter->shape)) continue;
         const geometry::Aabb sb = worldBounds(supporter->shape, supporter->T_W_O);
         const Vec3 pc = T_W_O.translation();
-        if (pc.x() < sb.min.x() || pc.x() > sb.max.x() || pc.y() < sb.min.y() || pc.y() > sb.max.y()) continue;
+        if (pc.x() < sb.min.x() || pc.x() > sb.max.x() || pc.y() < sb.min.y() ||
+            pc.y() > sb.max.y())
+          continue;
         if (support_z - floor_z > 0.16) continue;
       }
       T_W_O.translation().z() = support_z + h.z() + 0.001;
@@ -412,7 +438,9 @@ class Builder {
             const double z0 = T.translation().z() - 0.5 * part.size_m.z();
             const double z1 = T.translation().z() + 0.5 * part.size_m.z();
             if (wb.max.z() <= z0 || wb.min.z() >= z1) continue;
-            if (rectsOverlap(obj_fp, Rect2{T.translation().head<2>(), 0.5 * part.size_m.head<2>(), yawOf(T)}, 0.002)) {
+            if (rectsOverlap(
+                    obj_fp, Rect2{T.translation().head<2>(), 0.5 * part.size_m.head<2>(), yawOf(T)},
+                    0.002)) {
               clear = false;
             }
           }
@@ -420,7 +448,9 @@ class Builder {
       }
       if (!clear) continue;
       const Table& tb = scene_.table;
-      if (wb.min.x() < tb.x_min_m || wb.max.x() > tb.x_max_m || wb.min.y() < tb.y_min_m || wb.max.y() > tb.y_max_m) continue;
+      if (wb.min.x() < tb.x_min_m || wb.max.x() > tb.x_max_m || wb.min.y() < tb.y_min_m ||
+          wb.max.y() > tb.y_max_m)
+        continue;
       Object o;
       o.name = name;
       o.shape = shape;
@@ -435,7 +465,8 @@ class Builder {
   }
 
   Rgb distractorColor() {
-    Rgb c = kDistractorPalette[static_cast<std::size_t>(uniformInt(0, kDistractorPalette.size() - 1))];
+    Rgb c =
+        kDistractorPalette[static_cast<std::size_t>(uniformInt(0, kDistractorPalette.size() - 1))];
     auto jitter = [&](double v) { return std::clamp(v + uniform(-0.04, 0.04), 0.0, 1.0); };
     return {jitter(c.r), jitter(c.g), jitter(c.b)};
   }
@@ -514,7 +545,8 @@ class Builder {
 std::string itemName(int i) { return fmt::format("item_{:02d}", i); }
 
 // Paper Table I: M occluders, N objects, the target partly or fully hidden.
-std::optional<Scene> attemptOcclusion(Builder& b, const GeneratorOptions& opt, const Vec2& focus, int n) {
+std::optional<Scene> attemptOcclusion(Builder& b, const GeneratorOptions& opt, const Vec2& focus,
+                                      int n) {
   const int m = opt.num_occluders;
   if (!b.placeBin(false)) return std::nullopt;
   std::vector<Region> regions;
@@ -529,7 +561,8 @@ std::optional<Scene> attemptOcclusion(Builder& b, const GeneratorOptions& opt, c
       regions.push_back(*r);
     }
   } else {
-    auto r = b.openRegion(focus + Vec2(b.uniform(-0.05, 0.05), b.uniform(-0.05, 0.05)), 0.11, b.uniform(-1.0, 1.0));
+    auto r = b.openRegion(focus + Vec2(b.uniform(-0.05, 0.05), b.uniform(-0.05, 0.05)), 0.11,
+                          b.uniform(-1.0, 1.0));
     if (!r) return std::nullopt;
     regions.push_back(*r);
   }
@@ -605,14 +638,16 @@ std::optional<Scene> attemptOcclusion(Builder& b, const GeneratorOptions& opt, c
 // §VII-B scenario 1: the target and 20+ distractors in one pile under a soft cover.
 std::optional<Scene> attemptCover(Builder& b, const Vec2& focus, int n) {
   if (!b.placeBin(false)) return std::nullopt;
-  auto pile = b.openRegion(focus + Vec2(b.uniform(-0.04, 0.04), b.uniform(-0.04, 0.04)), 0.16, b.uniform(-0.5, 0.5));
+  auto pile = b.openRegion(focus + Vec2(b.uniform(-0.04, 0.04), b.uniform(-0.04, 0.04)), 0.16,
+                           b.uniform(-0.5, 0.5));
   if (!pile) return std::nullopt;
   auto target = b.drop(*pile, b.targetShape(), "target", kTargetGreen, Vec2::Zero(), 0.05, 30);
   if (!target) return std::nullopt;
   b.tagTarget(*target);
   std::vector<std::size_t> pile_items = {*target};
   for (int i = 1; i < n; ++i) {
-    auto idx = b.drop(*pile, b.randomShape(0.065), itemName(i), b.distractorColor(), std::nullopt, 0.0, 80);
+    auto idx = b.drop(*pile, b.randomShape(0.065), itemName(i), b.distractorColor(), std::nullopt,
+                      0.0, 80);
     if (!idx) return std::nullopt;
     b.maybeTagDistractor(*idx);
     pile_items.push_back(*idx);
@@ -638,7 +673,8 @@ std::optional<Scene> attemptTwoBoxes(Builder& b, const Vec2& focus, int n) {
   const int n_a = (n + 1) / 2;
   for (int i = 1; i < n; ++i) {
     const Region& region = i < n_a ? *box_a : *box_b;
-    auto idx = b.drop(region, b.randomShape(), itemName(i), b.distractorColor(), std::nullopt, 0.0, 60);
+    auto idx =
+        b.drop(region, b.randomShape(), itemName(i), b.distractorColor(), std::nullopt, 0.0, 60);
     if (!idx) return std::nullopt;
     b.maybeTagDistractor(*idx);
     if (i < n_a) in_a.push_back(*idx);
@@ -667,7 +703,8 @@ std::optional<Scene> attemptTwoBoxes(Builder& b, const Vec2& focus, int n) {
 
 // §VII-B scenario 3: three targets of one class (same GTIN, different serials) across three
 // piles, some behind occluders, to be sorted into a white bin.
-std::optional<Scene> attemptSort(Builder& b, const GeneratorOptions& opt, const Vec2& focus, int n) {
+std::optional<Scene> attemptSort(Builder& b, const GeneratorOptions& opt, const Vec2& focus,
+                                 int n) {
   if (!b.placeBin(true)) return std::nullopt;
   const int m = std::clamp(opt.num_occluders, 0, 2);
   std::vector<Region> regions;
@@ -685,14 +722,16 @@ std::optional<Scene> attemptSort(Builder& b, const GeneratorOptions& opt, const 
     std::optional<Region> r;
     for (int tries = 0; tries < 60 && !r; ++tries) {
       const Table& tb = b.scene().table;
-      r = b.openRegion(Vec2(b.uniform(tb.x_min_m + 0.1, tb.x_max_m - 0.15), b.uniform(tb.y_min_m + 0.1, tb.y_max_m - 0.1)),
+      r = b.openRegion(Vec2(b.uniform(tb.x_min_m + 0.1, tb.x_max_m - 0.15),
+                            b.uniform(tb.y_min_m + 0.1, tb.y_max_m - 0.1)),
                        0.09, b.uniform(-1.0, 1.0));
     }
     if (!r) return std::nullopt;
     regions.push_back(*r);
   }
   // One class: the same product in the same size and colour.
-  const Shape product = Box{Vec3(b.uniform(0.05, 0.07), b.uniform(0.04, 0.05), b.uniform(0.06, 0.09))};
+  const Shape product =
+      Box{Vec3(b.uniform(0.05, 0.07), b.uniform(0.04, 0.05), b.uniform(0.06, 0.09))};
   const Rgb product_color{0.85, 0.75, 0.10};
   std::vector<std::string> targets;
   for (int k = 0; k < 3; ++k) {
@@ -728,46 +767,65 @@ Expected<Scene> generateScenario(const GeneratorOptions& opt) {
   switch (opt.kind) {
     case ScenarioKind::kOcclusion:
       if (opt.num_occluders < 0 || opt.num_occluders > 5) {
-        return fail(ErrorCode::kInvalidArgument,
-                    fmt::format("the number of occluders M must lie in 0..5, got {}", opt.num_occluders));
+        return fail(
+            ErrorCode::kInvalidArgument,
+            fmt::format("the number of occluders M must lie in 0..5, got {}", opt.num_occluders));
       }
       if (n == 0) n = paperObjectCount(opt.num_occluders);
-      if (n < 1 || n > 30) return fail(ErrorCode::kInvalidArgument, fmt::format("N must lie in 1..30, got {}", n));
+      if (n < 1 || n > 30)
+        return fail(ErrorCode::kInvalidArgument, fmt::format("N must lie in 1..30, got {}", n));
       break;
     case ScenarioKind::kCover:
       if (n == 0) n = 23;
-      if (n < 2 || n > 40) return fail(ErrorCode::kInvalidArgument, fmt::format("a cover pile needs 2..40 objects, got {}", n));
+      if (n < 2 || n > 40)
+        return fail(ErrorCode::kInvalidArgument,
+                    fmt::format("a cover pile needs 2..40 objects, got {}", n));
       break;
     case ScenarioKind::kTwoBoxes:
       if (n == 0) n = 10;
-      if (n < 2 || n > 20) return fail(ErrorCode::kInvalidArgument, fmt::format("two boxes need 2..20 objects, got {}", n));
+      if (n < 2 || n > 20)
+        return fail(ErrorCode::kInvalidArgument,
+                    fmt::format("two boxes need 2..20 objects, got {}", n));
       break;
     case ScenarioKind::kSort:
       if (n == 0) n = 12;
-      if (n < 3 || n > 30) return fail(ErrorCode::kInvalidArgument, fmt::format("sorting needs 3..30 objects (3 targets), got {}", n));
+      if (n < 3 || n > 30)
+        return fail(ErrorCode::kInvalidArgument,
+                    fmt::format("sorting needs 3..30 objects (3 targets), got {}", n));
       if (opt.num_occluders < 0 || opt.num_occluders > 2) {
-        return fail(ErrorCode::kInvalidArgument, fmt::format("a sort scene has 0..2 occluders, got {}", opt.num_occluders));
+        return fail(ErrorCode::kInvalidArgument,
+                    fmt::format("a sort scene has 0..2 occluders, got {}", opt.num_occluders));
       }
       break;
   }
 
   std::mt19937_64 rng(opt.seed);
   JointVector q = opt.initial_q;
-  q[0] += std::uniform_real_distribution<double>(-opt.initial_q_jitter_rad, opt.initial_q_jitter_rad)(rng);
+  q[0] += std::uniform_real_distribution<double>(-opt.initial_q_jitter_rad,
+                                                 opt.initial_q_jitter_rad)(rng);
   const Pose T_W_C = opt.camera_pose ? opt.camera_pose(q) : nominalCameraPose(q);
 
   for (int attempt = 0; attempt < opt.max_attempts; ++attempt) {
     Builder b(opt, rng, T_W_C);
     const auto focus = b.lookAt();
     if (!focus) {
-      return fail(ErrorCode::kInvalidArgument, "the initial camera does not look at the table (check initial_q)");
+      return fail(ErrorCode::kInvalidArgument,
+                  "the initial camera does not look at the table (check initial_q)");
     }
     std::optional<Scene> s;
     switch (opt.kind) {
-      case ScenarioKind::kOcclusion: s = attemptOcclusion(b, opt, *focus, n); break;
-      case ScenarioKind::kCover: s = attemptCover(b, *focus, n); break;
-      case ScenarioKind::kTwoBoxes: s = attemptTwoBoxes(b, *focus, n); break;
-      case ScenarioKind::kSort: s = attemptSort(b, opt, *focus, n); break;
+      case ScenarioKind::kOcclusion:
+        s = attemptOcclusion(b, opt, *focus, n);
+        break;
+      case ScenarioKind::kCover:
+        s = attemptCover(b, *focus, n);
+        break;
+      case ScenarioKind::kTwoBoxes:
+        s = attemptTwoBoxes(b, *focus, n);
+        break;
+      case ScenarioKind::kSort:
+        s = attemptSort(b, opt, *focus, n);
+        break;
     }
     if (!s) continue;
     s->seed = opt.seed;
@@ -775,12 +833,14 @@ Expected<Scene> generateScenario(const GeneratorOptions& opt) {
     s->name = opt.kind == ScenarioKind::kOcclusion
                   ? fmt::format("occlusion-m{}-n{}-seed{}", opt.num_occluders, n, opt.seed)
                   : fmt::format("{}-n{}-seed{}", toString(opt.kind), n, opt.seed);
-    const char* hidden = opt.kind == ScenarioKind::kSort ? "targets across piles"
-                         : (opt.kind != ScenarioKind::kOcclusion || opt.occlusion == TargetOcclusion::kFull)
-                             ? "target fully hidden"
-                             : "target partly hidden";
-    s->description = fmt::format("generated: kind {}, M {}, N {}, {}, layout attempt {}", toString(opt.kind),
-                                 s->occluders.size(), s->objects.size(), hidden, attempt + 1);
+    const char* hidden =
+        opt.kind == ScenarioKind::kSort ? "targets across piles"
+        : (opt.kind != ScenarioKind::kOcclusion || opt.occlusion == TargetOcclusion::kFull)
+            ? "target fully hidden"
+            : "target partly hidden";
+    s->description =
+        fmt::format("generated: kind {}, M {}, N {}, {}, layout attempt {}", toString(opt.kind),
+                    s->occluders.size(), s->objects.size(), hidden, attempt + 1);
     if (auto valid = validateScene(*s); !valid) {
       return fail(ErrorCode::kInternal, "generated scene is invalid: " + valid.error().message);
     }

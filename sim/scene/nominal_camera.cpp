@@ -27,8 +27,8 @@ geometry::Pose nominalCameraPose(const JointVector& q) {
     const auto k = static_cast<std::size_t>(i);
     T = T * dh(q[i], d[k], a[k], alpha[k]);
   }
-  const geometry::Pose T_F_L =
-      geometry::poseFromXyzRpy(geometry::Vec3(0.0, -0.08, 0.03), geometry::Vec3(0.0, -kPi / 2, 0.0));
+  const geometry::Pose T_F_L = geometry::poseFromXyzRpy(geometry::Vec3(0.0, -0.08, 0.03),
+                                                        geometry::Vec3(0.0, -kPi / 2, 0.0));
   const geometry::Pose T_L_C =
       geometry::poseFromXyzRpy(geometry::Vec3::Zero(), geometry::Vec3(-kPi / 2, 0.0, -kPi / 2));
   return T * T_F_L * T_L_C;

@@ -28,7 +28,8 @@ class MapReader {
   MapReader(YAML::Node node, std::string path) : node_(std::move(node)), path_(std::move(path)) {}
 
   Expected<void> requireMap() const {
-    if (!node_.IsMap()) return parseError(path_.empty() ? "<document>" : path_, "expected a mapping");
+    if (!node_.IsMap())
+      return parseError(path_.empty() ? "<document>" : path_, "expected a mapping");
     return {};
   }
   [[nodiscard]] bool has(const std::string& key) const { return static_cast<bool>(node_[key]); }
@@ -69,8 +70,9 @@ class MapReader {
     return value;
   }
 
-  Expected<std::vector<double>> numbers(const std::string& key, std::size_t count,
-                                        std::optional<std::vector<double>> fallback = std::nullopt) {
+  Expected<std::vector<double>> numbers(
+      const std::string& key, std::size_t count,
+      std::optional<std::vector<double>> fallback = std::nullopt) {
     YAML::Node n = get(key);
     if (!n) {
       if (fallback) return *fallback;
@@ -125,16 +127,16 @@ class MapReader {
   std::set<std::string> used_;
 };
 
-#define RFGRASP_TRY_ASSIGN(lhs, expr)                 \
-  do {                                                \
-    auto _value = (expr);                             \
+#define RFGRASP_TRY_ASSIGN(lhs, expr)                    \
+  do {                                                   \
+    auto _value = (expr);                                \
     if (!_value) return std::unexpected(_value.error()); \
-    lhs = std::move(*_value);                         \
+    lhs = std::move(*_value);                            \
   } while (false)
 
-#define RFGRASP_TRY(expr)                                \
-  do {                                                   \
-    auto _status = (expr);                               \
+#define RFGRASP_TRY(expr)                                  \
+  do {                                                     \
+    auto _status = (expr);                                 \
     if (!_status) return std::unexpected(_status.error()); \
   } while (false)
 
@@ -201,8 +203,9 @@ Expected<Material> readMaterial(MapReader& r, Material fallback) {
   RFGRASP_TRY_ASSIGN(name, r.string("material", toString(fallback)));
   const auto m = materialFromString(name);
   if (!m) {
-    return parseError(r.entry("material"),
-                      fmt::format("'{}' is not one of cardboard, metal, plastic, paper, cloth", name));
+    return parseError(
+        r.entry("material"),
+        fmt::format("'{}' is not one of cardboard, metal, plastic, paper, cloth", name));
   }
   return *m;
 }
@@ -218,7 +221,8 @@ Expected<Occluder> readOccluder(const YAML::Node& n, const std::string& path,
   if (default_kind) fallback_kind = toString(*default_kind);
   RFGRASP_TRY_ASSIGN(kind, r.string("kind", fallback_kind));
   const auto k = occluderKindFromString(kind);
-  if (!k) return parseError(r.entry("kind"), fmt::format("'{}' is not one of open_box, wall, bin", kind));
+  if (!k)
+    return parseError(r.entry("kind"), fmt::format("'{}' is not one of open_box, wall, bin", kind));
   o.kind = *k;
   RFGRASP_TRY_ASSIGN(o.T_W_O, readPose(r, "pose"));
   RFGRASP_TRY_ASSIGN(o.size_m, r.vec3("size"));
@@ -308,10 +312,12 @@ Expected<Scene> readScene(const YAML::Node& root) {
     MapReader t(r.get("table"), "table");
     RFGRASP_TRY(t.requireMap());
     std::vector<double> range;
-    RFGRASP_TRY_ASSIGN(range, t.numbers("x_range", 2, std::vector<double>{s.table.x_min_m, s.table.x_max_m}));
+    RFGRASP_TRY_ASSIGN(
+        range, t.numbers("x_range", 2, std::vector<double>{s.table.x_min_m, s.table.x_max_m}));
     s.table.x_min_m = range[0];
     s.table.x_max_m = range[1];
-    RFGRASP_TRY_ASSIGN(range, t.numbers("y_range", 2, std::vector<double>{s.table.y_min_m, s.table.y_max_m}));
+    RFGRASP_TRY_ASSIGN(
+        range, t.numbers("y_range", 2, std::vector<double>{s.table.y_min_m, s.table.y_max_m}));
     s.table.y_min_m = range[0];
     s.table.y_max_m = range[1];
     RFGRASP_TRY_ASSIGN(s.table.thickness_m, t.number("thickness", s.table.thickness_m));
@@ -322,14 +328,15 @@ Expected<Scene> readScene(const YAML::Node& root) {
   }
 
   RFGRASP_TRY_ASSIGN(s.objects, readList<Object>(r, "objects", readObject));
-  RFGRASP_TRY_ASSIGN(s.occluders,
-                     readList<Occluder>(r, "occluders", [](const YAML::Node& n, const std::string& p) {
-                       return readOccluder(n, p, std::nullopt);
-                     }));
-  RFGRASP_TRY_ASSIGN(s.place_bins,
-                     readList<Occluder>(r, "place_bins", [](const YAML::Node& n, const std::string& p) {
-                       return readOccluder(n, p, OccluderKind::kBin);
-                     }));
+  RFGRASP_TRY_ASSIGN(s.occluders, readList<Occluder>(r, "occluders",
+                                                     [](const YAML::Node& n, const std::string& p) {
+                                                       return readOccluder(n, p, std::nullopt);
+                                                     }));
+  RFGRASP_TRY_ASSIGN(
+      s.place_bins,
+      readList<Occluder>(r, "place_bins", [](const YAML::Node& n, const std::string& p) {
+        return readOccluder(n, p, OccluderKind::kBin);
+      }));
   RFGRASP_TRY_ASSIGN(s.covers, readList<Cover>(r, "covers", readCover));
 
   YAML::Node targets = r.get("targets");

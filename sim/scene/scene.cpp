@@ -106,8 +106,8 @@ std::optional<LocalHit> hitTube(double r, double h, const Vec3& o, const Vec3& d
   return LocalHit{*t, Vec3(p.x(), p.y(), 0.0).normalized()};
 }
 
-std::optional<LocalHit> hitCylinder(double r, double h, const Vec3& o, const Vec3& d,
-                                    double t_min, double t_max) {
+std::optional<LocalHit> hitCylinder(double r, double h, const Vec3& o, const Vec3& d, double t_min,
+                                    double t_max) {
   std::optional<LocalHit> best = hitTube(r, h, o, d, t_min, t_max);
   if (d.z() != 0.0) {
     for (double zc : {-h, h}) {
@@ -132,16 +132,15 @@ std::optional<LocalHit> hitCapsule(double r, double half_len, const Vec3& o, con
 }  // namespace
 
 Vec3 localHalfExtents(const Shape& shape) {
-  return std::visit(
-      Overloaded{[](const Box& b) -> Vec3 { return 0.5 * b.size_m; },
-                 [](const Cylinder& c) -> Vec3 {
-                   return Vec3(c.radius_m, c.radius_m, 0.5 * c.height_m);
-                 },
-                 [](const Sphere& s) -> Vec3 { return Vec3::Constant(s.radius_m); },
-                 [](const Capsule& c) -> Vec3 {
-                   return Vec3(c.radius_m, c.radius_m, 0.5 * c.length_m + c.radius_m);
-                 }},
-      shape);
+  return std::visit(Overloaded{[](const Box& b) -> Vec3 { return 0.5 * b.size_m; },
+                               [](const Cylinder& c) -> Vec3 {
+                                 return Vec3(c.radius_m, c.radius_m, 0.5 * c.height_m);
+                               },
+                               [](const Sphere& s) -> Vec3 { return Vec3::Constant(s.radius_m); },
+                               [](const Capsule& c) -> Vec3 {
+                                 return Vec3(c.radius_m, c.radius_m, 0.5 * c.length_m + c.radius_m);
+                               }},
+                    shape);
 }
 
 double shapeVolume(const Shape& shape) {
@@ -168,25 +167,25 @@ geometry::Aabb worldBounds(const Shape& shape, const Pose& T_W_S) {
 }
 
 const char* shapeName(const Shape& shape) {
-  return std::visit(Overloaded{[](const Box&) { return "box"; },
-                               [](const Cylinder&) { return "cylinder"; },
-                               [](const Sphere&) { return "sphere"; },
-                               [](const Capsule&) { return "capsule"; }},
-                    shape);
+  return std::visit(
+      Overloaded{[](const Box&) { return "box"; }, [](const Cylinder&) { return "cylinder"; },
+                 [](const Sphere&) { return "sphere"; }, [](const Capsule&) { return "capsule"; }},
+      shape);
 }
 
 std::optional<LocalHit> intersectLocal(const Shape& shape, const Vec3& o_S, const Vec3& d_S,
                                        double t_min, double t_max) {
   return std::visit(
-      Overloaded{
-          [&](const Box& b) { return hitBox(0.5 * b.size_m, o_S, d_S, t_min, t_max); },
-          [&](const Cylinder& c) {
-            return hitCylinder(c.radius_m, 0.5 * c.height_m, o_S, d_S, t_min, t_max);
-          },
-          [&](const Sphere& s) { return hitSphere(Vec3::Zero(), s.radius_m, o_S, d_S, t_min, t_max); },
-          [&](const Capsule& c) {
-            return hitCapsule(c.radius_m, 0.5 * c.length_m, o_S, d_S, t_min, t_max);
-          }},
+      Overloaded{[&](const Box& b) { return hitBox(0.5 * b.size_m, o_S, d_S, t_min, t_max); },
+                 [&](const Cylinder& c) {
+                   return hitCylinder(c.radius_m, 0.5 * c.height_m, o_S, d_S, t_min, t_max);
+                 },
+                 [&](const Sphere& s) {
+                   return hitSphere(Vec3::Zero(), s.radius_m, o_S, d_S, t_min, t_max);
+                 },
+                 [&](const Capsule& c) {
+                   return hitCapsule(c.radius_m, 0.5 * c.length_m, o_S, d_S, t_min, t_max);
+                 }},
       shape);
 }
 
@@ -200,11 +199,16 @@ std::optional<double> intersectRay(const Shape& shape, const Pose& T_W_S, const 
 
 const char* toString(Material material) {
   switch (material) {
-    case Material::kCardboard: return "cardboard";
-    case Material::kMetal: return "metal";
-    case Material::kPlastic: return "plastic";
-    case Material::kPaper: return "paper";
-    case Material::kCloth: return "cloth";
+    case Material::kCardboard:
+      return "cardboard";
+    case Material::kMetal:
+      return "metal";
+    case Material::kPlastic:
+      return "plastic";
+    case Material::kPaper:
+      return "paper";
+    case Material::kCloth:
+      return "cloth";
   }
   return "unknown";
 }
@@ -219,9 +223,12 @@ std::optional<Material> materialFromString(const std::string& name) {
 
 const char* toString(OccluderKind kind) {
   switch (kind) {
-    case OccluderKind::kOpenBox: return "open_box";
-    case OccluderKind::kWall: return "wall";
-    case OccluderKind::kBin: return "bin";
+    case OccluderKind::kOpenBox:
+      return "open_box";
+    case OccluderKind::kWall:
+      return "wall";
+    case OccluderKind::kBin:
+      return "bin";
   }
   return "unknown";
 }
@@ -235,8 +242,10 @@ std::optional<OccluderKind> occluderKindFromString(const std::string& name) {
 
 const char* toString(TaskKind kind) {
   switch (kind) {
-    case TaskKind::kRetrieve: return "retrieve";
-    case TaskKind::kSort: return "sort";
+    case TaskKind::kRetrieve:
+      return "retrieve";
+    case TaskKind::kSort:
+      return "sort";
   }
   return "unknown";
 }
@@ -304,8 +313,7 @@ std::vector<CoverCell> coverCells(const Cover& c) {
     for (int ix = 0; ix < c.cells_x; ++ix) {
       CoverCell cell;
       cell.size_m = Vec3(dx, dy, c.thickness_m);
-      const Vec3 p_K(-0.5 * c.size_x_m + (ix + 0.5) * dx, -0.5 * c.size_y_m + (iy + 0.5) * dy,
-                     0.0);
+      const Vec3 p_K(-0.5 * c.size_x_m + (ix + 0.5) * dx, -0.5 * c.size_y_m + (iy + 0.5) * dy, 0.0);
       cell.T_W_P = T_W_K;
       cell.T_W_P.translation() = T_W_K * p_K;
       cell.T_W_P.translation().z() =
@@ -352,11 +360,14 @@ void drapeCovers(Scene& scene) {
       for (const geometry::Aabb& s : under) {
         // Horizontal gap between the cell's footprint and the support's (0 when they overlap);
         // the sheet falls off a support's top at kCoverDrapeSlope, like cloth over a pile.
-        const double gx = std::max({0.0, s.min.x() - (cb.max.x() - kShrink_m), (cb.min.x() + kShrink_m) - s.max.x()});
-        const double gy = std::max({0.0, s.min.y() - (cb.max.y() - kShrink_m), (cb.min.y() + kShrink_m) - s.max.y()});
+        const double gx = std::max(
+            {0.0, s.min.x() - (cb.max.x() - kShrink_m), (cb.min.x() + kShrink_m) - s.max.x()});
+        const double gy = std::max(
+            {0.0, s.min.y() - (cb.max.y() - kShrink_m), (cb.min.y() + kShrink_m) - s.max.y()});
         const double gap = std::hypot(gx, gy);
         const bool overlap = gx == 0.0 && gy == 0.0 && cb.min.x() + kShrink_m < s.max.x() &&
-                             cb.max.x() - kShrink_m > s.min.x() && cb.min.y() + kShrink_m < s.max.y() &&
+                             cb.max.x() - kShrink_m > s.min.x() &&
+                             cb.min.y() + kShrink_m < s.max.y() &&
                              cb.max.y() - kShrink_m > s.min.y();
         z = std::max(z, overlap ? s.max.z() : s.max.z() - kCoverDrapeSlope * gap);
       }
@@ -387,8 +398,8 @@ bool finite(const Vec3& v) { return v.allFinite(); }
 Expected<void> checkColor(const std::string& entry, const Rgb& c) {
   for (double v : {c.r, c.g, c.b}) {
     if (!std::isfinite(v) || v < 0.0 || v > 1.0) {
-      return invalid(entry, fmt::format("colour channels must lie in [0, 1], got [{}, {}, {}]",
-                                        c.r, c.g, c.b));
+      return invalid(entry, fmt::format("colour channels must lie in [0, 1], got [{}, {}, {}]", c.r,
+                                        c.g, c.b));
     }
   }
   return {};
@@ -404,13 +415,14 @@ Expected<void> checkPose(const std::string& entry, const Pose& T) {
 Expected<void> checkObjectShape(const std::string& entry, const Shape& shape) {
   constexpr double lo = SceneLimits::kObjectMinSize_m - 1e-9;
   constexpr double hi = SceneLimits::kObjectMaxSize_m + 1e-9;
-  const auto range = fmt::format("[{}, {}] m", SceneLimits::kObjectMinSize_m,
-                                 SceneLimits::kObjectMaxSize_m);
+  const auto range =
+      fmt::format("[{}, {}] m", SceneLimits::kObjectMinSize_m, SceneLimits::kObjectMaxSize_m);
   if (const auto* b = std::get_if<Box>(&shape)) {
     for (int i = 0; i < 3; ++i) {
       if (!std::isfinite(b->size_m[i]) || b->size_m[i] < lo || b->size_m[i] > hi) {
-        return invalid(entry + ".size", fmt::format("each side must lie in {}, got [{}, {}, {}]", range,
-                                                    b->size_m.x(), b->size_m.y(), b->size_m.z()));
+        return invalid(entry + ".size",
+                       fmt::format("each side must lie in {}, got [{}, {}, {}]", range,
+                                   b->size_m.x(), b->size_m.y(), b->size_m.z()));
       }
     }
   } else if (const auto* c = std::get_if<Cylinder>(&shape)) {
@@ -452,10 +464,10 @@ Expected<void> checkOccluder(const std::string& entry, const Occluder& occ) {
   const double thick = occ.kind == OccluderKind::kWall ? s.y() : occ.wall_thickness_m;
   if (thick < SceneLimits::kWallMinThickness_m - 1e-9 ||
       thick > SceneLimits::kWallMaxThickness_m + 1e-9) {
-    return invalid(entry + (occ.kind == OccluderKind::kWall ? ".size" : ".wall_thickness"),
-                   fmt::format("wall thickness must lie in [{}, {}] m, got {}",
-                               SceneLimits::kWallMinThickness_m, SceneLimits::kWallMaxThickness_m,
-                               thick));
+    return invalid(
+        entry + (occ.kind == OccluderKind::kWall ? ".size" : ".wall_thickness"),
+        fmt::format("wall thickness must lie in [{}, {}] m, got {}",
+                    SceneLimits::kWallMinThickness_m, SceneLimits::kWallMaxThickness_m, thick));
   }
   if (occ.kind != OccluderKind::kWall && (2 * thick >= s.x() || 2 * thick >= s.y())) {
     return invalid(entry + ".wall_thickness", "walls leave no interior");
@@ -501,17 +513,20 @@ Expected<void> validateScene(const Scene& scene) {
     if (auto r = checkPose(entry + ".pose", o.T_W_O); !r) return r;
     const Vec3& p = o.T_W_O.translation();
     if (!onTable(p.x(), p.y())) {
-      return invalid(entry + ".pose", fmt::format("centre ({:.3f}, {:.3f}) is off the table", p.x(), p.y()));
+      return invalid(entry + ".pose",
+                     fmt::format("centre ({:.3f}, {:.3f}) is off the table", p.x(), p.y()));
     }
     if (worldBounds(o.shape, o.T_W_O).min.z() < -1e-4) {
       return invalid(entry + ".pose", "the object reaches below the table top (z = 0)");
     }
     if (auto r = checkColor(entry + ".color", o.color); !r) return r;
-    if (!(o.mass_kg > 0.0) || !std::isfinite(o.mass_kg)) return invalid(entry + ".mass", "must be positive");
+    if (!(o.mass_kg > 0.0) || !std::isfinite(o.mass_kg))
+      return invalid(entry + ".mass", "must be positive");
     if (o.tag) {
       if (!isValidEpcHex(o.tag->epc_hex)) {
-        return invalid(entry + ".tag.epc",
-                       fmt::format("must be 24 hexadecimal digits (96 bits), got '{}'", o.tag->epc_hex));
+        return invalid(
+            entry + ".tag.epc",
+            fmt::format("must be 24 hexadecimal digits (96 bits), got '{}'", o.tag->epc_hex));
       }
       if (!finite(o.tag->p_O)) return invalid(entry + ".tag.offset", "must be finite");
     }
@@ -523,7 +538,8 @@ Expected<void> validateScene(const Scene& scene) {
     std::string upper = tag->epc_hex;
     for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
     if (!epcs.insert(upper).second) {
-      return invalid(fmt::format("objects[{}].tag.epc", i), fmt::format("EPC {} is used twice", upper));
+      return invalid(fmt::format("objects[{}].tag.epc", i),
+                     fmt::format("EPC {} is used twice", upper));
     }
   }
   for (std::size_t i = 0; i < scene.occluders.size(); ++i) {
@@ -555,16 +571,20 @@ Expected<void> validateScene(const Scene& scene) {
     }
     if (!c.cell_bottom_z_m.empty() &&
         c.cell_bottom_z_m.size() != static_cast<std::size_t>(c.cells_x * c.cells_y)) {
-      return invalid(entry + ".heights", fmt::format("expected {} heights (cells_x * cells_y), got {}",
-                                                     c.cells_x * c.cells_y, c.cell_bottom_z_m.size()));
+      return invalid(entry + ".heights",
+                     fmt::format("expected {} heights (cells_x * cells_y), got {}",
+                                 c.cells_x * c.cells_y, c.cell_bottom_z_m.size()));
     }
     for (double z : c.cell_bottom_z_m) {
-      if (!std::isfinite(z) || z < -1e-6) return invalid(entry + ".heights", "heights must be >= 0");
+      if (!std::isfinite(z) || z < -1e-6)
+        return invalid(entry + ".heights", "heights must be >= 0");
     }
-    if (!std::isfinite(c.center_x_m + c.center_y_m + c.yaw_rad) || !onTable(c.center_x_m, c.center_y_m)) {
+    if (!std::isfinite(c.center_x_m + c.center_y_m + c.yaw_rad) ||
+        !onTable(c.center_x_m, c.center_y_m)) {
       return invalid(entry + ".center", "must be finite and on the table");
     }
-    if (!(c.mass_kg > 0.0) || !std::isfinite(c.mass_kg)) return invalid(entry + ".mass", "must be positive");
+    if (!(c.mass_kg > 0.0) || !std::isfinite(c.mass_kg))
+      return invalid(entry + ".mass", "must be positive");
     if (auto r = checkColor(entry + ".color", c.color); !r) return r;
   }
 
@@ -582,7 +602,8 @@ Expected<void> validateScene(const Scene& scene) {
     const Object* o = scene.findObject(scene.targets[i]);
     if (o == nullptr) return invalid(entry, fmt::format("no object named '{}'", scene.targets[i]));
     if (!o->tag) return invalid(entry, fmt::format("object '{}' carries no RFID tag", o->name));
-    if (!seen_targets.insert(o->name).second) return invalid(entry, fmt::format("'{}' is listed twice", o->name));
+    if (!seen_targets.insert(o->name).second)
+      return invalid(entry, fmt::format("'{}' is listed twice", o->name));
   }
   return {};
 }

@@ -200,7 +200,7 @@ struct Scene {
   std::vector<Object> objects;
   std::vector<Occluder> occluders;
   std::vector<Cover> covers;
-  std::vector<Occluder> place_bins;  ///< where sorted items go (kind kBin)
+  std::vector<Occluder> place_bins;             ///< where sorted items go (kind kBin)
   JointVector initial_q = JointVector::Zero();  ///< the arm's joint state at the start, rad
   TaskKind task = TaskKind::kRetrieve;
   std::vector<std::string> targets;  ///< names of tagged objects the task is about

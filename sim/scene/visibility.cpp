@@ -105,7 +105,7 @@ VisibilityEstimate estimateVisibility(const Scene& scene, std::size_t object_ind
   for (const Sample& s : surfaceSamples(target.shape)) {
     const Vec3 n_W = target.T_W_O.linear() * s.n_O;
     const Vec3 p_W = target.T_W_O * s.p_O + 1e-4 * n_W;
-    if (n_W.dot(c_W - p_W) <= 0.0) continue;  // faces away
+    if (n_W.dot(c_W - p_W) <= 0.0) continue;        // faces away
     if (p_W.z() < 1e-4 && n_W.z() < 0.5) continue;  // against the table top
     const Vec3 p_C = T_C_W * p_W;
     if (p_C.z() < K.depth_min_m || p_C.z() > K.depth_max_m) continue;

@@ -15,13 +15,20 @@ namespace rfgrasp::sim {
 
 const char* toString(BodyKind kind) {
   switch (kind) {
-    case BodyKind::kTable: return "table";
-    case BodyKind::kObject: return "object";
-    case BodyKind::kOccluder: return "occluder";
-    case BodyKind::kCoverTile: return "cover";
-    case BodyKind::kBin: return "bin";
-    case BodyKind::kArmLink: return "arm";
-    case BodyKind::kFinger: return "finger";
+    case BodyKind::kTable:
+      return "table";
+    case BodyKind::kObject:
+      return "object";
+    case BodyKind::kOccluder:
+      return "occluder";
+    case BodyKind::kCoverTile:
+      return "cover";
+    case BodyKind::kBin:
+      return "bin";
+    case BodyKind::kArmLink:
+      return "arm";
+    case BodyKind::kFinger:
+      return "finger";
   }
   return "unknown";
 }
@@ -47,11 +54,16 @@ Pose fromBt(const btTransform& t) {
 
 double frictionOf(Material m) {
   switch (m) {
-    case Material::kMetal: return 0.4;
-    case Material::kPlastic: return 0.5;
-    case Material::kCardboard: return 0.6;
-    case Material::kPaper: return 0.5;
-    case Material::kCloth: return 0.8;
+    case Material::kMetal:
+      return 0.4;
+    case Material::kPlastic:
+      return 0.5;
+    case Material::kCardboard:
+      return 0.6;
+    case Material::kPaper:
+      return 0.5;
+    case Material::kCloth:
+      return 0.8;
   }
   return 0.5;
 }
@@ -302,7 +314,8 @@ struct World::Impl {
         // The normal points from body 1 to body 0; into the other body is away from the arm.
         const btVector3 into = arm_a ? -pt.m_normalWorldOnB : pt.m_normalWorldOnB;
         const btVector3 on_arm = arm_a ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB();
-        const btVector3 v = arm_rb->getVelocityInLocalPoint(on_arm - arm_rb->getCenterOfMassPosition());
+        const btVector3 v =
+            arm_rb->getVelocityInLocalPoint(on_arm - arm_rb->getCenterOfMassPosition());
         pc.approach_m_s = std::max(pc.approach_m_s, static_cast<double>(v.dot(into)));
       }
     }
@@ -332,10 +345,10 @@ struct World::Impl {
         stop = pc.impulse / options.timestep_s > options.protective_stop_force_n;
       }
       if (stop && !fault_now) {
-        fault_now = hw::Fault{hw::FaultKind::kProtectiveStop,
-                              fmt::format("protective stop: {} '{}' collided with {} '{}'",
-                                          toString(arm_body.kind), arm_body.name,
-                                          toString(other.kind), other.name)};
+        fault_now = hw::Fault{
+            hw::FaultKind::kProtectiveStop,
+            fmt::format("protective stop: {} '{}' collided with {} '{}'", toString(arm_body.kind),
+                        arm_body.name, toString(other.kind), other.name)};
       }
     }
     if (pinched && !fault_now &&
@@ -350,7 +363,8 @@ struct World::Impl {
     std::erase_if(withdraw_allowance, [&](const auto& entry) {
       auto it = contacts.find(entry.first);
       if (it == contacts.end()) return true;
-      const double clear_m = bodies[entry.first.second]->movable ? 0.0 : options.fault_penetration_m;
+      const double clear_m =
+          bodies[entry.first.second]->movable ? 0.0 : options.fault_penetration_m;
       return it->second.depth_m <= clear_m;
     });
     return fault_now;
@@ -460,10 +474,10 @@ struct World::Impl {
   hw::GripperState gripperState() const {
     hw::GripperState s;
     s.width_m = std::max(0.0, 2.0 * options.finger_max_travel_m - travel_left - travel_right);
-    s.object_detected = held_group.has_value() ||
-                        (travel_left < options.finger_max_travel_m - 1e-6 &&
-                         travel_right < options.finger_max_travel_m - 1e-6 &&
-                         (travel_left > 0.0 || travel_right > 0.0));
+    s.object_detected =
+        held_group.has_value() || (travel_left < options.finger_max_travel_m - 1e-6 &&
+                                   travel_right < options.finger_max_travel_m - 1e-6 &&
+                                   (travel_left > 0.0 || travel_right > 0.0));
     return s;
   }
 };
@@ -471,8 +485,7 @@ struct World::Impl {
 World::World(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 World::~World() = default;
 
-Expected<std::unique_ptr<World>> World::create(const Scene& scene,
-                                               const robot::RobotModel& robot,
+Expected<std::unique_ptr<World>> World::create(const Scene& scene, const robot::RobotModel& robot,
                                                const WorldOptions& options) {
   if (auto ok = validateScene(scene); !ok) return std::unexpected(ok.error());
   if (auto ok = robot.checkLimits(scene.initial_q); !ok) {
@@ -483,11 +496,11 @@ Expected<std::unique_ptr<World>> World::create(const Scene& scene,
 
   // Table (its top is z = 0) and the floor.
   const Table& t = scene.table;
-  w.addPrimitive("table", "table", BodyKind::kTable,
-                 Box{Vec3(t.x_max_m - t.x_min_m, t.y_max_m - t.y_min_m, t.thickness_m)},
-                 geometry::poseFromXyzRpy({t.centerX(), t.centerY(), -0.5 * t.thickness_m},
-                                          {0, 0, 0}),
-                 0.0, t.color, Material::kPlastic);
+  w.addPrimitive(
+      "table", "table", BodyKind::kTable,
+      Box{Vec3(t.x_max_m - t.x_min_m, t.y_max_m - t.y_min_m, t.thickness_m)},
+      geometry::poseFromXyzRpy({t.centerX(), t.centerY(), -0.5 * t.thickness_m}, {0, 0, 0}), 0.0,
+      t.color, Material::kPlastic);
   w.addPrimitive("floor", "floor", BodyKind::kTable, Box{Vec3(6.0, 6.0, 0.1)},
                  geometry::poseFromXyzRpy({0, 0, t.floor_z_m - 0.05}, {0, 0, 0}), 0.0,
                  t.floor_color, Material::kPlastic);
@@ -530,8 +543,8 @@ Expected<std::unique_ptr<World>> World::create(const Scene& scene,
     b->color = Rgb{0.7, 0.7, 0.72};
     b->parts.emplace_back(Pose::Identity(), shape);
     b->shape = makeShape(shape);
-    const int i = w.addBody(std::move(b), Pose::Identity(), 0.0, kArmGroup,
-                            btBroadphaseProxy::AllFilter);
+    const int i =
+        w.addBody(std::move(b), Pose::Identity(), 0.0, kArmGroup, btBroadphaseProxy::AllFilter);
     w.arm_bodies.push_back(i);
     w.arm_shape_index.push_back(k);
   }
@@ -555,8 +568,8 @@ Expected<std::unique_ptr<World>> World::create(const Scene& scene,
     b->color = Rgb{0.75, 0.75, 0.75};
     b->parts.emplace_back(Pose::Identity(), Box{options.finger_size_m});
     b->shape = makeShape(Box{options.finger_size_m});
-    const int i = w.addBody(std::move(b), Pose::Identity(), 0.0, kArmGroup,
-                            btBroadphaseProxy::AllFilter);
+    const int i =
+        w.addBody(std::move(b), Pose::Identity(), 0.0, kArmGroup, btBroadphaseProxy::AllFilter);
     (left ? w.finger_left : w.finger_right) = i;
   }
   for (int i : w.arm_bodies) {
@@ -626,13 +639,15 @@ Expected<hw::ExecutionResult> World::followTrajectory(const hw::JointTrajectory&
   std::vector<JointVector> steepest_after(pts.size() + 1, JointVector::Zero());
   for (std::size_t k = pts.size(); k-- > 1;) {
     const double span = pts[k].time_from_start_s - pts[k - 1].time_from_start_s;
-    const JointVector slope =
-        span > 0.0 ? JointVector(((pts[k].q - pts[k - 1].q) / span).cwiseAbs()) : JointVector::Zero();
+    const JointVector slope = span > 0.0
+                                  ? JointVector(((pts[k].q - pts[k - 1].q) / span).cwiseAbs())
+                                  : JointVector::Zero();
     steepest_after[k] = steepest_after[k + 1].cwiseMax(slope);
   }
   const auto segmentAt = [&](double path_t) {
-    const auto it = std::upper_bound(pts.begin(), pts.end(), path_t,
-                                     [](double t, const hw::TrajectoryPoint& p) { return t < p.time_from_start_s; });
+    const auto it = std::upper_bound(
+        pts.begin(), pts.end(), path_t,
+        [](double t, const hw::TrajectoryPoint& p) { return t < p.time_from_start_s; });
     return std::clamp<std::size_t>(static_cast<std::size_t>(it - pts.begin()), 1, pts.size() - 1);
   };
   hw::ExecutionResult result;
@@ -669,8 +684,8 @@ Expected<hw::ExecutionResult> World::followTrajectory(const hw::JointTrajectory&
       // velocity and acceleration limits bound s to an interval; take the fastest s of their
       // intersection up to `top` (or the slowest one if braking to `top` is not possible).
       const double span = pts[seg].time_from_start_s - pts[seg - 1].time_from_start_s;
-      const JointVector m = span > 0.0 ? JointVector((pts[seg].q - pts[seg - 1].q) / span)
-                                       : JointVector::Zero();
+      const JointVector m =
+          span > 0.0 ? JointVector((pts[seg].q - pts[seg - 1].q) / span) : JointVector::Zero();
       const JointVector c = (hw::sampleTrajectory(trajectory, path_t) - w.arm.q) / dt;
       double lo = 0.0, hi = 1.0;
       const auto bound = [&](double c_j, double m_j, double lower, double upper) {
@@ -691,7 +706,9 @@ Expected<hw::ExecutionResult> World::followTrajectory(const hw::JointTrajectory&
       }
       if (lo <= hi + 1e-12) {
         speed = std::clamp(top, lo, std::max(lo, hi));
-        v_cmd = (hw::sampleTrajectory(trajectory, std::min(duration, path_t + speed * dt)) - w.arm.q) / dt;
+        v_cmd =
+            (hw::sampleTrajectory(trajectory, std::min(duration, path_t + speed * dt)) - w.arm.q) /
+            dt;
         for (int j = 0; j < kArmDof; ++j) v_cmd[j] = withinLimits(j, v_cmd[j]);
         synced = true;
       }
@@ -700,7 +717,8 @@ Expected<hw::ExecutionResult> World::followTrajectory(const hw::JointTrajectory&
       // Stopping, or no speed keeps every joint on the reference this step (a corner between
       // waypoints): each joint tracks it within its limits, braking to stop at the goal.
       const JointVector ref =
-          stopping ? w.arm.q : hw::sampleTrajectory(trajectory, std::min(path_t + speed * dt, duration));
+          stopping ? w.arm.q
+                   : hw::sampleTrajectory(trajectory, std::min(path_t + speed * dt, duration));
       for (int j = 0; j < kArmDof; ++j) {
         const double a = limits.acceleration_rad_s2[j];
         const double err = ref[j] - w.arm.q[j];
@@ -753,8 +771,10 @@ GripperResult World::closeGripper(double force_n, double speed_m_s) {
   bool left_stopped = false, right_stopped = false;
   std::set<int> touched_left, touched_right;
   while (!(left_stopped && right_stopped)) {
-    if (!left_stopped) w.travel_left = std::min(w.options.finger_max_travel_m, w.travel_left + step_travel);
-    if (!right_stopped) w.travel_right = std::min(w.options.finger_max_travel_m, w.travel_right + step_travel);
+    if (!left_stopped)
+      w.travel_left = std::min(w.options.finger_max_travel_m, w.travel_left + step_travel);
+    if (!right_stopped)
+      w.travel_right = std::min(w.options.finger_max_travel_m, w.travel_right + step_travel);
     w.placeArm();
     w.stepPhysics();
     if (!left_stopped) {

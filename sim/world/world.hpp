@@ -84,8 +84,7 @@ class World {
  public:
   /// Builds the world from a validated scene and the arm; the arm starts at scene.initial_q and
   /// the scene is settled (objects come to rest) before this returns.
-  static Expected<std::unique_ptr<World>> create(const Scene& scene,
-                                                 const robot::RobotModel& robot,
+  static Expected<std::unique_ptr<World>> create(const Scene& scene, const robot::RobotModel& robot,
                                                  const WorldOptions& options = {});
   ~World();
   World(const World&) = delete;

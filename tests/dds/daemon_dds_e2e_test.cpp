@@ -143,8 +143,8 @@ TEST_F(DaemonDdsE2eTest, AnInventoryTaskIsFollowedOnDds) {
   auto mine = [&](const auto& m) { return m.cell_id == cell_id_; };
   // The daemon's first cell state, over the loopback from another process: discovery works
   // without a network. (Start-up calibrates the RF antennas first: bounded generously.)
-  const auto idle = states.waitFor(
-      [&](const CellStateMsg& s) { return mine(s) && s.mode == "idle"; }, 120.0);
+  const auto idle =
+      states.waitFor([&](const CellStateMsg& s) { return mine(s) && s.mode == "idle"; }, 120.0);
   ASSERT_TRUE(idle) << "no cell state on DDS";
   EXPECT_EQ(idle->name, "dds-e2e");
   EXPECT_EQ(idle->hardware, "sim");
@@ -170,8 +170,8 @@ TEST_F(DaemonDdsE2eTest, AnInventoryTaskIsFollowedOnDds) {
       120.0);
   ASSERT_TRUE(finished) << "no task.finished on DDS";
   EXPECT_EQ(finished->state, "succeeded") << finished->data_json;
-  const auto first = events.waitFor(
-      [&](const TaskEventMsg& e) { return mine(e) && e.task_id == id; }, 1.0);
+  const auto first =
+      events.waitFor([&](const TaskEventMsg& e) { return mine(e) && e.task_id == id; }, 1.0);
   ASSERT_TRUE(first);
   EXPECT_EQ(first->type, "task.created");
   EXPECT_EQ(first->task_kind, "inventory");

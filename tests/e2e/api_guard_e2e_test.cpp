@@ -54,7 +54,8 @@ TEST_F(AuthE2eTest, RequestsWithoutAValidTokenOrRoleAreRefused) {
   daemon_->setToken("not-a-token");
   expectProblem(daemon_->post("/v1/tasks", R"({"kind": "inventory"})"), 401, "Bearer");
   // The event stream is guarded too.
-  auto stream = client::readEvents(daemon_->endpoint(), 0, [](const client::Event&) { return false; });
+  auto stream =
+      client::readEvents(daemon_->endpoint(), 0, [](const client::Event&) { return false; });
   ASSERT_FALSE(stream);
   EXPECT_NE(stream.error().message.find("401"), std::string::npos) << stream.error().message;
   // A viewer reads but does not queue; an operator queues but does not reload plugins.
@@ -117,8 +118,11 @@ TEST_F(AuthE2eTest, EveryRouteByEveryRole) {
       {"POST", "/v1/plugins/no_slot/reload", "", 2, 404},
   };
   const std::vector<std::pair<std::string, int>> callers = {
-      {"", -1}, {"Bearer not-a-token-at-all", -1}, {std::string("Bearer ") + kViewerToken, 0},
-      {std::string("bearer  ") + kOperatorToken, 1}, {std::string("BEARER ") + kAdminToken, 2}};
+      {"", -1},
+      {"Bearer not-a-token-at-all", -1},
+      {std::string("Bearer ") + kViewerToken, 0},
+      {std::string("bearer  ") + kOperatorToken, 1},
+      {std::string("BEARER ") + kAdminToken, 2}};
   int cases = 0;
   for (const auto& r : routes) {
     for (const auto& [authorization, role] : callers) {
@@ -126,13 +130,13 @@ TEST_F(AuthE2eTest, EveryRouteByEveryRole) {
       if (!authorization.empty()) headers["Authorization"] = authorization;
       const bool head = std::string(r.method) == "HEAD";
       const bool stream = std::string(r.target) == "/v1/events";
-      const RawReply reply = rawExchange(daemon_->endpoint().port,
-                                         rawRequest(r.method, r.target, r.body, headers),
-                                         stream ? 1.0 : 10.0, head);
+      const RawReply reply =
+          rawExchange(daemon_->endpoint().port, rawRequest(r.method, r.target, r.body, headers),
+                      stream ? 1.0 : 10.0, head);
       const int expected = r.needs < 0 || role >= r.needs ? r.status : role < 0 ? 401 : 403;
       ASSERT_TRUE(reply.answered) << r.method << " " << r.target << " as " << authorization;
-      EXPECT_EQ(reply.status, expected) << r.method << " " << r.target << " as '" << authorization
-                                        << "': " << reply.body;
+      EXPECT_EQ(reply.status, expected)
+          << r.method << " " << r.target << " as '" << authorization << "': " << reply.body;
       ++cases;
     }
   }

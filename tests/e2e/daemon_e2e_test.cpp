@@ -67,7 +67,8 @@ TEST_F(DaemonE2eTest, BadRequestsAndFinishedTasksGetProblems) {
   EXPECT_NE(json::parse(again->body)["detail"].get<std::string>().find("already succeeded"),
             std::string::npos);
   // A tag that is not in the cell fails the task with a reason, not a crash.
-  auto missing = daemon_->post("/v1/tasks", R"({"kind": "retrieve", "epc": "3034257BF400B78000000FFF"})");
+  auto missing =
+      daemon_->post("/v1/tasks", R"({"kind": "retrieve", "epc": "3034257BF400B78000000FFF"})");
   const json m = daemon_->waitTask(json::parse(missing->body)["id"], 120, finished);
   EXPECT_EQ(m["state"], "failed");
   EXPECT_NE(m.value("failure_reason", "").find("not seen"), std::string::npos) << m.dump(2);
@@ -103,8 +104,9 @@ TEST_F(DaemonE2eTest, EventStreamStartsWithASnapshotAndCarriesTaskEvents) {
 
 TEST_F(DaemonE2eTest, WrongAbiPluginIsRefusedAndTheOldOneKept) {
   auto before = json::parse(daemon_->get("/v1/plugins")->body);
-  auto r = daemon_->post("/v1/plugins/planner/reload",
-                         json{{"path", std::string(RFGRASP_PLUGIN_DIR) + "/libtest_plugin_wrong_abi.so"}}.dump());
+  auto r = daemon_->post(
+      "/v1/plugins/planner/reload",
+      json{{"path", std::string(RFGRASP_PLUGIN_DIR) + "/libtest_plugin_wrong_abi.so"}}.dump());
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 422);
   const std::string detail = json::parse(r->body)["detail"];
@@ -146,9 +148,8 @@ TEST_F(DaemonE2eTest, SigtermInterruptsTheRunningTaskAndItSurvivesARestart) {
   ASSERT_TRUE(created);
   ASSERT_EQ(created->status, 201) << created->body;
   const std::string id = json::parse(created->body)["id"];
-  const json running = daemon_->waitTask(id, 120, [](const json& t) {
-    return t["state"] != "queued" && t["phase"] != "localizing";
-  });
+  const json running = daemon_->waitTask(
+      id, 120, [](const json& t) { return t["state"] != "queued" && t["phase"] != "localizing"; });
   ASSERT_EQ(running["state"], "running") << running.dump(2);
   EXPECT_EQ(daemon_->stop(SIGTERM), 0);
   ASSERT_TRUE(daemon_->start()) << daemon_->log();

@@ -34,7 +34,8 @@ Daemon::Daemon(fs::path dir, int port, CellOptions options)
   const std::string src = RFGRASP_SOURCE_DIR;
   std::ofstream cfg(dir_ / "cell.yaml");
   cfg << "cell: {name: e2e, hardware: sim}\n"
-      << "robot: {urdf: " << src << "/configs/robots/ur5e_cell.urdf, home_q_rad: [3.14159, -1.2, 1.0, -1.37, -1.57, 0.0]}\n"
+      << "robot: {urdf: " << src
+      << "/configs/robots/ur5e_cell.urdf, home_q_rad: [3.14159, -1.2, 1.0, -1.37, -1.57, 0.0]}\n"
       << "rf:\n  reference_tags:\n"
       << "    - {epc: \"E28011700000020000000001\", p_W: [0.30, -0.55, 0.0]}\n"
       << "    - {epc: \"E28011700000020000000002\", p_W: [0.95, 0.45, 0.12]}\n"
@@ -149,9 +150,9 @@ std::string Daemon::log() const {
 }
 
 void DaemonE2eTest::SetUp() {
-  dir_ = fs::temp_directory_path() /
-         ("rfgrasp-e2e-" + std::to_string(::getpid()) + "-" +
-          ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  dir_ =
+      fs::temp_directory_path() / ("rfgrasp-e2e-" + std::to_string(::getpid()) + "-" +
+                                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
   fs::remove_all(dir_);
   fs::create_directories(dir_);
   prepare();

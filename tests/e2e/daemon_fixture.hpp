@@ -40,7 +40,8 @@ struct CellOptions {
   std::string listen_host = "127.0.0.1";
   /// More keys of the config's plugins map, as YAML block lines (e.g. "call_budget_s: 1").
   std::string plugins_extra;
-  /// More keys of the config's sim map, as YAML flow text (e.g. "faults: {camera_after_frames: 0}").
+  /// More keys of the config's sim map, as YAML flow text (e.g. "faults: {camera_after_frames:
+  /// 0}").
   std::string sim_extra;
 };
 

@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <thread>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "tests/e2e/daemon_fixture.hpp"
 
@@ -119,14 +119,14 @@ TEST_P(DeviceFaultE2eTest, TheTaskFailsSayingWhyTheArmStaysStillAndTheDaemonServ
 
 INSTANTIATE_TEST_SUITE_P(
     SimFaults, DeviceFaultE2eTest,
-    ::testing::Values(
-        DeviceFault{"CameraGivesNoFrames", "{camera_after_frames: 0}", "camera delivered no frame",
-                    "fault"},
-        DeviceFault{"ReaderDisconnects", "{reader_after_cycles: 0}", "RF reader did not answer",
-                    "fault"},
-        DeviceFault{"ReaderHearsNothing", "{reader_after_cycles: 0, reader: silent}",
-                    "3034257BF400B7800000002A", "idle"},
-        DeviceFault{"GripperFaults", "{gripper_after_closes: 0}", "gripper fault", "fault"}),
+    ::testing::Values(DeviceFault{"CameraGivesNoFrames", "{camera_after_frames: 0}",
+                                  "camera delivered no frame", "fault"},
+                      DeviceFault{"ReaderDisconnects", "{reader_after_cycles: 0}",
+                                  "RF reader did not answer", "fault"},
+                      DeviceFault{"ReaderHearsNothing", "{reader_after_cycles: 0, reader: silent}",
+                                  "3034257BF400B7800000002A", "idle"},
+                      DeviceFault{"GripperFaults", "{gripper_after_closes: 0}", "gripper fault",
+                                  "fault"}),
     [](const ::testing::TestParamInfo<DeviceFault>& info) { return std::string(info.param.name); });
 
 }  // namespace

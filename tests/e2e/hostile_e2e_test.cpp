@@ -21,9 +21,9 @@ struct Case {
   bool head = false;
 };
 
-const std::vector<std::string> kGetRoutes = {"/healthz",        "/readyz",  "/metrics",
+const std::vector<std::string> kGetRoutes = {"/healthz",         "/readyz",   "/metrics",
                                              "/v1/openapi.yaml", "/v1/tasks", "/v1/tasks/t-1",
-                                             "/v1/tags",        "/v1/cell", "/v1/plugins"};
+                                             "/v1/tags",         "/v1/cell",  "/v1/plugins"};
 const std::vector<std::string> kPostRoutes = {"/v1/tasks", "/v1/tasks/t-1/cancel",
                                               "/v1/tasks/t-1/requeue", "/v1/cell/reset",
                                               "/v1/plugins/planner/reload"};
@@ -42,27 +42,31 @@ std::vector<Case> hostileCases() {
     return s;
   }();
   // Bytes that are not text in the request line.
-  for (const std::string& b : std::vector<std::string>{"\x80", "\xc3", "\xff", std::string(1, '\0'), "\x01", "\x7f"}) {
-    cases.push_back({"path byte", "GET /" + b + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n",
-                     refusedOrClosed});
-    cases.push_back({"task id byte", "GET /v1/tasks/t-" + b + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n",
+  for (const std::string& b :
+       std::vector<std::string>{"\x80", "\xc3", "\xff", std::string(1, '\0'), "\x01", "\x7f"}) {
+    cases.push_back(
+        {"path byte", "GET /" + b + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n", refusedOrClosed});
+    cases.push_back({"task id byte",
+                     "GET /v1/tasks/t-" + b + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n",
                      refusedOrClosed});
   }
   // Not HTTP at all.
   for (const std::string& junk : std::vector<std::string>{
-           "\xff / HTTP/1.1\r\n\r\n", "G\xffT /v1/cell HTTP/1.1\r\n\r\n", "\r\n\r\n",
-        "GET\r\n\r\n", "GET /v1/cell HTTP/9.9\r\nHost: x\r\n\r\n",
-        "GET /v1/cell HTTP/1.1\r\nHost 127.0.0.1\r\n\r\n", std::string(64, '\0'),
-        "GET /v1/cell HTTP/1.1\r\nContent-Length: -5\r\nHost: 127.0.0.1\r\n\r\n",
-        "POST /v1/tasks HTTP/1.1\r\nHost: 127.0.0.1\r\nTransfer-Encoding: chunked\r\n\r\nzz\r\n"}) {
+           "\xff / HTTP/1.1\r\n\r\n", "G\xffT /v1/cell HTTP/1.1\r\n\r\n", "\r\n\r\n", "GET\r\n\r\n",
+           "GET /v1/cell HTTP/9.9\r\nHost: x\r\n\r\n",
+           "GET /v1/cell HTTP/1.1\r\nHost 127.0.0.1\r\n\r\n", std::string(64, '\0'),
+           "GET /v1/cell HTTP/1.1\r\nContent-Length: -5\r\nHost: 127.0.0.1\r\n\r\n",
+           "POST /v1/tasks HTTP/1.1\r\nHost: 127.0.0.1\r\nTransfer-Encoding: "
+           "chunked\r\n\r\nzz\r\n"}) {
     cases.push_back({"not http", junk, refusedOrClosed});
   }
   // Every route with bytes that are not text in the query and in a header.
   for (const auto& route : kGetRoutes) {
-    cases.push_back({"query %FF " + route, rawRequest("GET", route + "?state=%FF&limit=%FF"),
+    cases.push_back({"query %FF " + route,
+                     rawRequest("GET", route + "?state=%FF&limit=%FF"),
                      {200, 400, 404, 503}});
-    cases.push_back({"query raw byte " + route, rawRequest("GET", route + "?state=\xff"),
-                     refusedOrClosed});
+    cases.push_back(
+        {"query raw byte " + route, rawRequest("GET", route + "?state=\xff"), refusedOrClosed});
     cases.push_back({"header byte " + route, rawRequest("GET", route, "", {{"X-Any", "a\x80z"}}),
                      refusedOrClosed});
     for (const char* method : {"PUT", "DELETE", "PATCH"}) {
@@ -75,15 +79,18 @@ std::vector<Case> hostileCases() {
                      rawRequest("POST", route, "", {{"Idempotency-Key", "order-\xff"}}),
                      refusedOrClosed});
     cases.push_back({"text/plain " + route,
-                     rawRequest("POST", route, "{}", {{"Content-Type", "text/plain"}}), {415}});
-    cases.push_back({"form " + route,
-                     rawRequest("POST", route, "a=b",
-                                {{"Content-Type", "application/x-www-form-urlencoded"}}),
+                     rawRequest("POST", route, "{}", {{"Content-Type", "text/plain"}}),
                      {415}});
+    cases.push_back(
+        {"form " + route,
+         rawRequest("POST", route, "a=b", {{"Content-Type", "application/x-www-form-urlencoded"}}),
+         {415}});
     cases.push_back({"foreign origin " + route,
-                     rawRequest("POST", route, "", {{"Origin", "http://attacker.example"}}), {403}});
+                     rawRequest("POST", route, "", {{"Origin", "http://attacker.example"}}),
+                     {403}});
     cases.push_back({"rebinding host " + route,
-                     rawRequest("POST", route, "", {{"Host", "attacker.example:8080"}}), {421}});
+                     rawRequest("POST", route, "", {{"Host", "attacker.example:8080"}}),
+                     {421}});
     cases.push_back({"no host " + route, rawRequest("POST", route, "", {{"Host", ""}}), {400}});
     cases.push_back({"GET " + route, rawRequest("GET", route), {200, 404, 405}});
   }
@@ -111,7 +118,8 @@ std::vector<Case> hostileCases() {
       {"{\"kind\": \"inventory\", \"max_grasp_attempts\": 0}", 422},
       {"{\"kind\": \"inventory\", \"max_exploration_m\": -1}", 422},
       {"{\"kind\": \"inventory\", \"max_exploration_m\": \"5\"}", 422},
-      {"{\"kind\": \"retrieve\", \"epc\": \"3034257BF400B7800000002A\", \"place_position\": [1, 2]}",
+      {"{\"kind\": \"retrieve\", \"epc\": \"3034257BF400B7800000002A\", \"place_position\": [1, "
+       "2]}",
        422},
       {"{\"kind\": \"inventory\", \"bogus\": 1}", 422},
       {"{\"kind\": \"inventory\", \"bin\": \"" + std::string(1000, 'b') + "\"}", 422},
@@ -122,14 +130,14 @@ std::vector<Case> hostileCases() {
       {"{\"kind\": \"inventory\"}{}", 400},
   };
   for (const auto& [body, status] : bodies) {
-    cases.push_back({"task body " + body.substr(0, 40), rawRequest("POST", "/v1/tasks", body),
-                     {status}});
+    cases.push_back(
+        {"task body " + body.substr(0, 40), rawRequest("POST", "/v1/tasks", body), {status}});
   }
   // Plugin files from anywhere but the plugin folder.
   for (const std::string& path : std::vector<std::string>{
-           "/etc/passwd", "../../../../lib/x86_64-linux-gnu/libc.so.6", "/proc/self/exe",
-        "..", ".", "sub/libplanner_rf_gbsp.so", "/nonexistent/libx.so",
-        std::string(RFGRASP_PLUGIN_DIR) + "/../plugins/../../etc/hostname"}) {
+           "/etc/passwd", "../../../../lib/x86_64-linux-gnu/libc.so.6", "/proc/self/exe", "..", ".",
+           "sub/libplanner_rf_gbsp.so", "/nonexistent/libx.so",
+           std::string(RFGRASP_PLUGIN_DIR) + "/../plugins/../../etc/hostname"}) {
     cases.push_back({"plugin path " + path,
                      rawRequest("POST", "/v1/plugins/planner/reload", json{{"path", path}}.dump()),
                      {400}});
@@ -138,13 +146,14 @@ std::vector<Case> hostileCases() {
   cases.push_back({"20 KiB of headers",
                    rawRequest("GET", "/v1/cell", "", {{"X-Pad", std::string(20000, 'x')}}),
                    {431, 0}});
-  cases.push_back({"8 KiB token",
-                   rawRequest("GET", "/v1/cell", "",
-                              {{"Authorization", "Bearer " + std::string(8192, 't')}}),
-                   {431}});
+  cases.push_back(
+      {"8 KiB token",
+       rawRequest("GET", "/v1/cell", "", {{"Authorization", "Bearer " + std::string(8192, 't')}}),
+       {431}});
   for (const char* id : {"abc", "-1", "99999999999999999999", "1.5", "\xff"}) {
     cases.push_back({std::string("Last-Event-ID ") + id,
-                     rawRequest("GET", "/v1/events", "", {{"Last-Event-ID", id}}), {400}});
+                     rawRequest("GET", "/v1/events", "", {{"Last-Event-ID", id}}),
+                     {400}});
   }
   return cases;
 }
@@ -187,9 +196,9 @@ TEST_F(DaemonE2eTest, EveryHostileRequestIsRefusedAndTheDaemonServesOn) {
 }
 
 TEST_F(DaemonE2eTest, EstopStopsTheCellWhateverItsBodyAndTheLatchOutlivesKill9) {
-  const RawReply r = rawExchange(daemon_->endpoint().port,
-                                 rawRequest("POST", "/v1/cell/estop", "STOP\xff",
-                                            {{"Content-Type", "text/plain"}}));
+  const RawReply r = rawExchange(
+      daemon_->endpoint().port,
+      rawRequest("POST", "/v1/cell/estop", "STOP\xff", {{"Content-Type", "text/plain"}}));
   ASSERT_TRUE(r.answered);
   EXPECT_EQ(r.status, 200) << r.body;
   EXPECT_EQ(json::parse(r.body)["mode"], "estop");

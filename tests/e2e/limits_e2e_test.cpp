@@ -5,7 +5,9 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+// clang-format off
 #include <utility>  // before Boost.Asio, whose awaitable.hpp uses std::exchange
+// clang-format on
 
 #include <boost/asio.hpp>
 #include <filesystem>
@@ -69,8 +71,7 @@ TEST_F(LimitsE2eTest, ConnectionsAndEventStreamsAreCappedWith503) {
   std::vector<std::unique_ptr<tcp::socket>> held;
   for (int i = 0; i < 8; ++i) held.push_back(open(io));
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  RawReply refused = rawExchange(daemon_->endpoint().port,
-                                 rawRequest("GET", "/v1/cell"), 5.0);
+  RawReply refused = rawExchange(daemon_->endpoint().port, rawRequest("GET", "/v1/cell"), 5.0);
   ASSERT_TRUE(refused.answered);
   EXPECT_EQ(refused.status, 503);
   EXPECT_EQ(refused.headers["retry-after"], "1");
@@ -81,8 +82,8 @@ TEST_F(LimitsE2eTest, ConnectionsAndEventStreamsAreCappedWith503) {
   std::vector<std::unique_ptr<tcp::socket>> streams;
   for (int i = 0; i < 2; ++i) {
     streams.push_back(open(io));
-    asio::write(*streams.back(), asio::buffer(rawRequest("GET", "/v1/events", "",
-                                                         {{"Connection", "keep-alive"}})));
+    asio::write(*streams.back(),
+                asio::buffer(rawRequest("GET", "/v1/events", "", {{"Connection", "keep-alive"}})));
     char first[12];
     asio::read(*streams.back(), asio::buffer(first));
     EXPECT_EQ(std::string(first, 12), "HTTP/1.1 200");
@@ -97,8 +98,9 @@ TEST_F(LimitsE2eTest, ConnectionsAndEventStreamsAreCappedWith503) {
 
 TEST_F(DaemonE2eTest, TheAcceptLoopOutlivesRunningOutOfFileDescriptors) {
   const pid_t pid = daemon_->pid();
-  const auto fds = std::distance(std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/fd"),
-                                 std::filesystem::directory_iterator());
+  const auto fds =
+      std::distance(std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/fd"),
+                    std::filesystem::directory_iterator());
   rlimit before{};
   ASSERT_EQ(::prlimit(pid, RLIMIT_NOFILE, nullptr, &before), 0);
   // Room for a few connections more than it holds now.
@@ -107,8 +109,8 @@ TEST_F(DaemonE2eTest, TheAcceptLoopOutlivesRunningOutOfFileDescriptors) {
   ASSERT_EQ(::prlimit(pid, RLIMIT_NOFILE, &tight, nullptr), 0);
   asio::io_context io;
   tcp::socket probe(io);  // accepted before the limit is reached: asks /healthz later
-  probe.connect({asio::ip::make_address("127.0.0.1"),
-                 static_cast<unsigned short>(daemon_->endpoint().port)});
+  probe.connect(
+      {asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(daemon_->endpoint().port)});
   std::vector<std::unique_ptr<tcp::socket>> held;
   for (int i = 0; i < 12; ++i) {
     held.push_back(std::make_unique<tcp::socket>(io));

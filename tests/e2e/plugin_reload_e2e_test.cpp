@@ -116,8 +116,8 @@ TEST_F(PluginReloadE2eTest, NewBuildDroppedIntoThePluginFolderSwapsWhileAQueueRu
     EXPECT_EQ(t.value("state", ""), "succeeded") << t.dump(2);
   }
   // And an API reload back to v1 is recorded too.
-  auto back = daemon_->post("/v1/plugins/planner/reload",
-                            json{{"path", "libtest_planner_v1.so"}}.dump());
+  auto back =
+      daemon_->post("/v1/plugins/planner/reload", json{{"path", "libtest_planner_v1.so"}}.dump());
   ASSERT_TRUE(back);
   ASSERT_EQ(back->status, 200) << back->body;
   EXPECT_EQ(json::parse(back->body)["version"], "1.0.0");

@@ -1,6 +1,8 @@
 #include "tests/e2e/raw_http.hpp"
 
+// clang-format off
 #include <utility>  // before Boost.Asio, whose awaitable.hpp uses std::exchange
+// clang-format on
 
 #include <boost/asio.hpp>
 #include <boost/beast.hpp>

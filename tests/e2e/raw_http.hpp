@@ -18,8 +18,7 @@ struct RawReply {
 
 /// Connects to 127.0.0.1:port, sends `bytes`, reads one response. `head`: the request was a
 /// HEAD (the response has no body whatever its Content-Length).
-RawReply rawExchange(int port, const std::string& bytes, double timeout_s = 5.0,
-                     bool head = false);
+RawReply rawExchange(int port, const std::string& bytes, double timeout_s = 5.0, bool head = false);
 
 /// A request in HTTP/1.1 with Host and Connection: close, and Content-Type/Length for a body.
 std::string rawRequest(const std::string& method, const std::string& target,

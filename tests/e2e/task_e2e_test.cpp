@@ -188,10 +188,12 @@ TEST_F(DaemonE2eTest, RetrievePutsTheTargetIntoTheBin) {
   std::size_t next = 0;
   for (const char* wanted : {"exploring", "grasping", "verifying", "placing"}) {
     const auto it = std::find(phases.begin() + static_cast<long>(next), phases.end(), wanted);
-    ASSERT_NE(it, phases.end()) << "no " << wanted << " phase after #" << next << ": " << r["phases"].dump();
+    ASSERT_NE(it, phases.end()) << "no " << wanted << " phase after #" << next << ": "
+                                << r["phases"].dump();
     next = static_cast<std::size_t>(it - phases.begin()) + 1;
   }
-  for (const auto& p : r["phases"]) EXPECT_LE(p["start_s"].get<double>(), p["end_s"].get<double>()) << p;
+  for (const auto& p : r["phases"])
+    EXPECT_LE(p["start_s"].get<double>(), p["end_s"].get<double>()) << p;
   // Where the reader now finds the tag: in the scenario's place bin.
   const auto tags = inventory(*daemon_);
   ASSERT_TRUE(tags.contains(kTargetEpc)) << "the target's tag is no longer read; the reader sees "
@@ -268,7 +270,8 @@ TEST_F(DaemonE2eTest, CancelWhileTheArmMovesStopsItAndFreesTheCell) {
   // The cell: idle, no task, and the arm holds still.
   const json a = json::parse(daemon_->get("/v1/cell")->body);
   EXPECT_EQ(a["mode"], "idle") << a.dump();
-  EXPECT_FALSE(a.contains("running_task") && !a["running_task"].get<std::string>().empty()) << a.dump();
+  EXPECT_FALSE(a.contains("running_task") && !a["running_task"].get<std::string>().empty())
+      << a.dump();
   ASSERT_EQ(a["q_rad"].size(), 6u) << a.dump();
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // time for a drift to show
   const json b = json::parse(daemon_->get("/v1/cell")->body);
@@ -334,8 +337,8 @@ TEST_F(SortE2eTest, SortPlacesEveryItemOfTheClassAndLeavesTheOthers) {
   const Eigen::Vector3d can_after = position(after[can->tag->epc_hex]);
   const Eigen::Vector3d can_truth = can->T_W_O * can->tag->p_O;
   EXPECT_LT((can_after - can_truth).norm(), 0.03) << "the can moved: " << can_after.transpose();
-  EXPECT_LT((can_after - can_before).norm(), 0.03) << can_before.transpose() << " -> "
-                                                    << can_after.transpose();
+  EXPECT_LT((can_after - can_before).norm(), 0.03)
+      << can_before.transpose() << " -> " << can_after.transpose();
 }
 
 TEST_F(DaemonE2eTest, GraspPolicyRefusalsCountAsAttemptsAndTheTaskSaysWhy) {
@@ -374,8 +377,7 @@ TEST_F(DaemonE2eTest, GraspPolicyRefusalsCountAsAttemptsAndTheTaskSaysWhy) {
     }
     if (e.type != "task.grasp_refused") continue;
     ++refused;
-    EXPECT_NE(e.data.find("test refusal (the request carried 0 failed grasps)"),
-              std::string::npos)
+    EXPECT_NE(e.data.find("test refusal (the request carried 0 failed grasps)"), std::string::npos)
         << e.data;
   }
   // Two refusals go back to exploring; the third reaches the limit and ends the task.

@@ -19,8 +19,8 @@ std::string pluginPath(const std::string& name) {
 class PlannerBehaviour : public ::testing::Test {
  protected:
   void SetUp() override {
-    auto model =
-        robot::RobotModel::loadFile(std::string(RFGRASP_SOURCE_DIR) + "/configs/robots/ur5e_cell.urdf");
+    auto model = robot::RobotModel::loadFile(std::string(RFGRASP_SOURCE_DIR) +
+                                             "/configs/robots/ur5e_cell.urdf");
     ASSERT_TRUE(model.has_value()) << model.error().message;
     robot_ = std::make_shared<const robot::RobotModel>(std::move(*model));
     context_.robot = robot_;
@@ -28,8 +28,8 @@ class PlannerBehaviour : public ::testing::Test {
     rf_ = load("planner_rf_gbsp");
     gbsp_ = load("planner_gbsp");
     scene_ = occludedTagScene(*robot_);
-    snapshot_ = makeSnapshot(*robot_, homeJointState(), scene_.world, scene_.regions,
-                             scene_.tag_p_W);
+    snapshot_ =
+        makeSnapshot(*robot_, homeJointState(), scene_.world, scene_.regions, scene_.tag_p_W);
   }
 
   std::shared_ptr<Planner> load(const std::string& name, const std::string& params = "{}") {
@@ -141,7 +141,8 @@ TEST_F(PlannerBehaviour, TagInViewTerminatesTheRfPlanner) {
 TEST_F(PlannerBehaviour, ConvergedCovarianceTerminatesTheRfPlanner) {
   ASSERT_TRUE(rf_);
   std::vector<belief::GaussianRegion> regions = scene_.regions;
-  regions[0] = makeRegion(scene_.tag_p_W, geometry::Vec3(0.03, 0.03, 0.03), 600, true);  // tr 0.0027
+  regions[0] =
+      makeRegion(scene_.tag_p_W, geometry::Vec3(0.03, 0.03, 0.03), 600, true);  // tr 0.0027
   const belief::WorldSnapshot s =
       makeSnapshot(*robot_, homeJointState(), scene_.world, regions, scene_.tag_p_W);
   ASSERT_LT(s.tag_visible_fraction, 0.1);
@@ -171,7 +172,8 @@ TEST_F(PlannerBehaviour, ArmBuriedInAnObstacleIsInfeasible) {
   ASSERT_TRUE(rf_);
   BoxWorld world = scene_.world;
   const geometry::Vec3 eye = snapshot_.T_W_C.translation();
-  world.boxes.push_back({eye - geometry::Vec3(0.9, 0.9, 0.45), eye + geometry::Vec3(0.9, 0.9, 0.9)});
+  world.boxes.push_back(
+      {eye - geometry::Vec3(0.9, 0.9, 0.45), eye + geometry::Vec3(0.9, 0.9, 0.9)});
   // Regions outside the solid so that the snapshot stays meaningful.
   const belief::WorldSnapshot s =
       makeSnapshot(*robot_, homeJointState(), world, scene_.regions, scene_.tag_p_W);
@@ -185,7 +187,8 @@ TEST_F(PlannerBehaviour, RegionSealedInABoxGivesNoProgress) {
   const geometry::Vec3 eye = snapshot_.T_W_C.translation();
   const geometry::Vec3 c(eye.x(), eye.y(), 0.15);
   BoxWorld world;
-  world.boxes.push_back({c - geometry::Vec3(0.15, 0.15, 0.15), c + geometry::Vec3(0.15, 0.15, 0.15)});
+  world.boxes.push_back(
+      {c - geometry::Vec3(0.15, 0.15, 0.15), c + geometry::Vec3(0.15, 0.15, 0.15)});
   const belief::WorldSnapshot s = makeSnapshot(
       *robot_, homeJointState(), world, {makeRegion(c, geometry::Vec3(0.05, 0.05, 0.05), 900)});
   const PlanResult r = gbsp_->plan(request(s));

@@ -9,8 +9,7 @@
 
 namespace rfgrasp::bench {
 
-inline void printReport(const char* command, const Expected<std::string>& report,
-                        int& exit_code) {
+inline void printReport(const char* command, const Expected<std::string>& report, int& exit_code) {
   if (!report) {
     std::cerr << "rfgrasp-bench " << command << ": " << report.error().message << "\n";
     exit_code = 1;

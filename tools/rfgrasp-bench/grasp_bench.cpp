@@ -137,7 +137,8 @@ void addGraspCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--trials", opts->trials, "episodes per plugin")->capture_default_str();
   cmd->add_option("--seed", opts->seed, "first scene seed (9000 and up: evaluation seeds)")
       ->capture_default_str();
-  cmd->add_option("--max-attempts", opts->max_attempts, "attempts (grasps and refusals) per episode")
+  cmd->add_option("--max-attempts", opts->max_attempts,
+                  "attempts (grasps and refusals) per episode")
       ->capture_default_str();
   cmd->add_option("--plugin", opts->plugins, "grasp plugins to run (repeatable)")
       ->capture_default_str();

@@ -14,14 +14,14 @@
 namespace rfgrasp::bench {
 
 struct GraspBenchOptions {
-  int trials = 20;             ///< episodes per plugin
-  std::uint64_t seed = 9000;   ///< first scene seed; 9000 and up are kept for evaluation
-  int max_attempts = 10;       ///< grasps per episode
+  int trials = 20;            ///< episodes per plugin
+  std::uint64_t seed = 9000;  ///< first scene seed; 9000 and up are kept for evaluation
+  int max_attempts = 10;      ///< grasps per episode
   std::vector<std::string> plugins = {"grasp_rf_dqn", "grasp_color_dqn"};
-  std::string config_path;     ///< the cell config (default: configs/cells/sim-default.yaml)
-  std::string plugin_dir;      ///< overrides the config's plugins.dir
+  std::string config_path;  ///< the cell config (default: configs/cells/sim-default.yaml)
+  std::string plugin_dir;   ///< overrides the config's plugins.dir
   bool json = false;
-  bool verbose = false;        ///< one line per grasp on stderr
+  bool verbose = false;  ///< one line per grasp on stderr
 };
 
 /// Runs the episodes; returns the report (a table, or JSON with options.json).

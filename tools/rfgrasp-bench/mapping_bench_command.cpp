@@ -23,7 +23,8 @@ void addMappingCommand(CLI::App& app, int& exit_code) {
       exit_code = 1;
       return;
     }
-    std::cout << (*json ? mapping::bench::toJson(*result) : mapping::bench::toText(*result)) << "\n";
+    std::cout << (*json ? mapping::bench::toJson(*result) : mapping::bench::toText(*result))
+              << "\n";
   });
 }
 

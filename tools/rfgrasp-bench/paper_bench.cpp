@@ -54,8 +54,9 @@ Expected<std::vector<TrialSpec>> planTrials(const PaperBenchOptions& o) {
   if (!o.scenarios_dir.empty()) {
     std::error_code ec;
     if (!fs::is_directory(o.scenarios_dir, ec)) {
-      return fail(ErrorCode::kNotFound,
-                  fmt::format("--scenarios {}: not a directory of scenario files", o.scenarios_dir));
+      return fail(
+          ErrorCode::kNotFound,
+          fmt::format("--scenarios {}: not a directory of scenario files", o.scenarios_dir));
     }
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(o.scenarios_dir)) {
@@ -227,7 +228,8 @@ Expected<std::string> runPaperBench(const PaperBenchOptions& o) {
   }
   auto cfg = loadBenchCellConfig(o.config_path, o.plugin_dir);
   if (!cfg) return std::unexpected(cfg.error());
-  for (const std::string name : {"planner_rf_gbsp", "grasp_rf_dqn", "planner_gbsp", "grasp_color_dqn"}) {
+  for (const std::string name :
+       {"planner_rf_gbsp", "grasp_rf_dqn", "planner_gbsp", "grasp_color_dqn"}) {
     const fs::path so = fs::path(cfg->plugins.dir) / ("lib" + name + ".so");
     if (!fs::exists(so)) {
       return fail(ErrorCode::kNotFound,
@@ -253,8 +255,8 @@ Expected<std::string> runPaperBench(const PaperBenchOptions& o) {
   const auto t_start = Clock::now();
   const auto record = [&](TrialResult r) {
     const int i = r.spec.index;
-    progress.line(fmt::format("[{}/{}] {}: {}", done + 1, trials->size(), trialName(r.spec),
-                              describe(r)));
+    progress.line(
+        fmt::format("[{}/{}] {}: {}", done + 1, trials->size(), trialName(r.spec), describe(r)));
     if (!r.skipped && !r.succeeded) ++not_completed;
     results[static_cast<std::size_t>(i)] = std::move(r);
     have[static_cast<std::size_t>(i)] = true;
@@ -285,7 +287,8 @@ Expected<std::string> runPaperBench(const PaperBenchOptions& o) {
         record(failedTrial(spec, "error", "fork failed", 0.0));
         continue;
       }
-      if (pid == 0) childMain(spec, env, (out_dir / "logs" / (id + ".log")).string(), run.result_path);
+      if (pid == 0)
+        childMain(spec, env, (out_dir / "logs" / (id + ".log")).string(), run.result_path);
       run.pid = pid;
       running.push_back(std::move(run));
     }
@@ -308,11 +311,13 @@ Expected<std::string> runPaperBench(const PaperBenchOptions& o) {
         ++it;
         continue;
       }
-      const std::string log = (out_dir / "logs" / fmt::format("{:04}.log", it->spec.index)).string();
+      const std::string log =
+          (out_dir / "logs" / fmt::format("{:04}.log", it->spec.index)).string();
       if (WIFSIGNALED(status)) {
-        record(failedTrial(it->spec, "crashed",
-                           fmt::format("the trial crashed ({}); see {}", strsignal(WTERMSIG(status)), log),
-                           elapsed));
+        record(failedTrial(
+            it->spec, "crashed",
+            fmt::format("the trial crashed ({}); see {}", strsignal(WTERMSIG(status)), log),
+            elapsed));
       } else {
         std::ifstream in(it->result_path);
         json j = json::parse(in, nullptr, /*allow_exceptions=*/false);
@@ -371,7 +376,8 @@ void addPaperCommand(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "paper", "the paper's evaluation (Table I, Fig. 6, Fig. 7): RF-Grasp against the baseline");
   cmd->add_option("--suite", opts->suite, "table1 | generalized | all")->capture_default_str();
-  cmd->add_option("--trials", opts->trials, "trials per scenario and system")->capture_default_str();
+  cmd->add_option("--trials", opts->trials, "trials per scenario and system")
+      ->capture_default_str();
   cmd->add_option("--seed", opts->seed, "first scene seed (9000 and up: evaluation seeds)")
       ->capture_default_str();
   cmd->add_option("--jobs", opts->jobs, "trials run in parallel (child processes)")

@@ -18,13 +18,13 @@ struct PaperBenchOptions {
   std::uint64_t seed = 9000;     ///< first seed; 9000 and up are kept for evaluation
   int jobs = 2;
   std::string out_dir = "paper-results";
-  std::string scenarios_dir;     ///< run these scenario files instead of generated scenes
-  std::string config_path;       ///< the cell config (default: configs/cells/sim-default.yaml)
-  std::string plugin_dir;        ///< overrides the config's plugins.dir
+  std::string scenarios_dir;          ///< run these scenario files instead of generated scenes
+  std::string config_path;            ///< the cell config (default: configs/cells/sim-default.yaml)
+  std::string plugin_dir;             ///< overrides the config's plugins.dir
   std::string occlusion = "partial";  ///< table1 targets: partial | full | both
   std::string target_region = "any";  ///< table1 targets: any (occluded region) | in-view
   double trial_timeout_s = 600.0;
-  bool json = false;             ///< print the summary as JSON on stdout
+  bool json = false;  ///< print the summary as JSON on stdout
 };
 
 /// The trials of a run, in order (both systems of a scene next to each other). Baseline trials

@@ -155,7 +155,8 @@ PaperSummary summarize(const std::vector<TrialResult>& results, double wall_tota
     return t;
   };
   TargetCheck all = check("RF-Grasp completes every table1 trial");
-  TargetCheck shorter = check("RF-Grasp mean traveled distance <= 50% of the baseline's for M >= 3");
+  TargetCheck shorter =
+      check("RF-Grasp mean traveled distance <= 50% of the baseline's for M >= 3");
   TargetCheck eff = check("RF-Grasp grasp efficiency >= 0.80");
   TargetCheck general = check("all three generalized tasks succeed");
   if (auto it = out.systems.find(System::kRfGrasp); it != out.systems.end()) {
@@ -177,8 +178,8 @@ PaperSummary summarize(const std::vector<TrialResult>& results, double wall_tota
     ++compared;
     const double ratio = rf->traveled_mean_m / base->traveled_mean_m;
     shorter.met = shorter.met && ratio <= 0.5;
-    shorter.detail += fmt::format("{}M={}: {:.0f}%", shorter.detail.empty() ? "" : ", ", m,
-                                  100.0 * ratio);
+    shorter.detail +=
+        fmt::format("{}M={}: {:.0f}%", shorter.detail.empty() ? "" : ", ", m, 100.0 * ratio);
   }
   if (compared == 0) {
     shorter.applicable = false;
@@ -273,8 +274,9 @@ json toJson(const PaperSummary& s) {
 std::string table1Markdown(const PaperSummary& s) {
   std::string md = "# RF-Grasp evaluation on the simulated cell\n\n";
   md += "## Table I: completion rate\n\n";
-  md += "Completed trials (target grasped within 10 grasp attempts and 5 m of exploration) out "
-        "of the trials run. The paper's rows are its physical-robot results.\n\n";
+  md +=
+      "Completed trials (target grasped within 10 grasp attempts and 5 m of exploration) out "
+      "of the trials run. The paper's rows are its physical-robot results.\n\n";
   md += "| System | M=0 N=5 | M=1 N=1 | M=2 N=5 | M=3 N=10 | M=4 N=13 | M=5 N=15 |\n";
   md += "|---|---|---|---|---|---|---|\n";
   const auto ours = [&](System sys) {
@@ -300,9 +302,9 @@ std::string table1Markdown(const PaperSummary& s) {
     md += fmt::format("| {} |", displayName(sys));
     for (int m = 0; m <= 5; ++m) {
       const auto* c = find(s, "table1", m, sys);
-      md += c && c->completed ? fmt::format(" {:.2f} ± {:.2f} |", c->traveled_mean_m,
-                                            c->traveled_std_m)
-                              : " - |";
+      md += c && c->completed
+                ? fmt::format(" {:.2f} ± {:.2f} |", c->traveled_mean_m, c->traveled_std_m)
+                : " - |";
     }
     md += "\n";
   }
@@ -348,24 +350,26 @@ std::string table1Markdown(const PaperSummary& s) {
   }
 
   md += "\n## Grasp efficiency (trials whose exploration succeeded)\n\n";
-  md += "Successful grasps (an item lifted: the target, or what lay on or around it) over all "
-        "grasps executed; the grasp policy's refusals are not grasps.\n\n";
+  md +=
+      "Successful grasps (an item lifted: the target, or what lay on or around it) over all "
+      "grasps executed; the grasp policy's refusals are not grasps.\n\n";
   md += "| System | ours | paper |\n|---|---|---|\n";
   for (System sys : {System::kRfGrasp, System::kBaseline}) {
     const auto it = s.systems.find(sys);
-    md += fmt::format("| {} | {} | {:.0f}% |\n", displayName(sys),
-                      it == s.systems.end()
-                          ? std::string("-")
-                          : fmt::format("{:.0f}% ({} of {}; {} of them the target)",
-                                        100 * it->second.grasp_efficiency,
-                                        it->second.successful_grasps, it->second.grasps,
-                                        it->second.target_grasps),
-                      100 * kPaperEfficiency[sys == System::kRfGrasp ? 0 : 1]);
+    md += fmt::format(
+        "| {} | {} | {:.0f}% |\n", displayName(sys),
+        it == s.systems.end()
+            ? std::string("-")
+            : fmt::format("{:.0f}% ({} of {}; {} of them the target)",
+                          100 * it->second.grasp_efficiency, it->second.successful_grasps,
+                          it->second.grasps, it->second.target_grasps),
+        100 * kPaperEfficiency[sys == System::kRfGrasp ? 0 : 1]);
   }
 
   bool any_general = false;
-  std::string gen = "\n## Generalized tasks (Fig. 7)\n\n| Task | System | succeeded | traveled (m) "
-                    "| paper |\n|---|---|---|---|---|\n";
+  std::string gen =
+      "\n## Generalized tasks (Fig. 7)\n\n| Task | System | succeeded | traveled (m) "
+      "| paper |\n|---|---|---|---|---|\n";
   for (const auto& c : s.scenarios) {
     if (c.suite != "generalized") continue;
     any_general = true;
@@ -373,26 +377,23 @@ std::string table1Markdown(const PaperSummary& s) {
                         : c.scenario == "two_boxes" ? "3/3, 4.13 ± 1.91 m"
                         : c.scenario == "sort"      ? "1/1, 16.18 m (3 items)"
                                                     : "";
-    gen += fmt::format("| {} | {} | {}/{} | {} | {} |\n", c.scenario, displayName(c.system),
-                       c.completed, c.trials,
-                       c.completed ? fmt::format("{:.2f} ± {:.2f}", c.traveled_mean_m,
-                                                 c.traveled_std_m)
-                                   : "-",
-                       paper);
+    gen += fmt::format(
+        "| {} | {} | {}/{} | {} | {} |\n", c.scenario, displayName(c.system), c.completed, c.trials,
+        c.completed ? fmt::format("{:.2f} ± {:.2f}", c.traveled_mean_m, c.traveled_std_m) : "-",
+        paper);
   }
   if (any_general) md += gen;
 
   bool any_files = false;
-  std::string files = "\n## Scenario files\n\n| Scenario | System | succeeded | traveled (m) |\n"
-                      "|---|---|---|---|\n";
+  std::string files =
+      "\n## Scenario files\n\n| Scenario | System | succeeded | traveled (m) |\n"
+      "|---|---|---|---|\n";
   for (const auto& c : s.scenarios) {
     if (c.suite != "scenarios") continue;
     any_files = true;
-    files += fmt::format("| {} | {} | {}/{} | {} |\n", c.scenario, displayName(c.system),
-                         c.completed, c.trials,
-                         c.completed ? fmt::format("{:.2f} ± {:.2f}", c.traveled_mean_m,
-                                                   c.traveled_std_m)
-                                     : "-");
+    files += fmt::format(
+        "| {} | {} | {}/{} | {} |\n", c.scenario, displayName(c.system), c.completed, c.trials,
+        c.completed ? fmt::format("{:.2f} ± {:.2f}", c.traveled_mean_m, c.traveled_std_m) : "-");
   }
   if (any_files) md += files;
 
@@ -476,8 +477,7 @@ Expected<void> writeFig6Png(const PaperSummary& s, const std::string& path) {
       const int x0 = gx - bar - 2 + k * (bar + 4);
       const auto* c = find(s, "table1", m, sys);
       if (c && c->completed) {
-        cv::rectangle(img, {x0, py(c->traveled_mean_m)}, {x0 + bar, py(0)}, colors[k],
-                      cv::FILLED);
+        cv::rectangle(img, {x0, py(c->traveled_mean_m)}, {x0 + bar, py(0)}, colors[k], cv::FILLED);
         const int xc = x0 + bar / 2;
         const int y1 = py(std::max(0.0, c->traveled_mean_m - c->traveled_std_m));
         const int y2 = py(c->traveled_mean_m + c->traveled_std_m);

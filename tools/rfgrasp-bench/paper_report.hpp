@@ -86,8 +86,8 @@ struct ClearanceBand {
 inline constexpr std::array<double, 6> kClearanceEdges_m = {-1e9, 0.0, 0.01, 0.02, 0.05, 1e9};
 
 struct PaperSummary {
-  std::vector<ScenarioSummary> scenarios;  ///< in first-seen order of the trials
-  std::vector<PairedDistance> paired;      ///< by M, those with at least one pair
+  std::vector<ScenarioSummary> scenarios;   ///< in first-seen order of the trials
+  std::vector<PairedDistance> paired;       ///< by M, those with at least one pair
   std::map<System, SystemSummary> systems;  ///< table1 trials only
   std::vector<TargetCheck> targets;
   std::vector<FailedTrial> failed;       ///< in the trials' order

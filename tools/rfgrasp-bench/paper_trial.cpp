@@ -25,9 +25,7 @@ namespace rfgrasp::bench {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const char* toString(System system) {
-  return system == System::kRfGrasp ? "rf_grasp" : "baseline";
-}
+const char* toString(System system) { return system == System::kRfGrasp ? "rf_grasp" : "baseline"; }
 const char* displayName(System system) {
   return system == System::kRfGrasp ? "RF-Grasp" : "Baseline";
 }
@@ -76,9 +74,9 @@ class LogObserver final : public engine::TaskObserver {
 Expected<std::string> tagHex(const sim::Scene& scene, const std::string& object_name) {
   const sim::Object* o = scene.findObject(object_name);
   if (o == nullptr || !o->tag) {
-    return fail(ErrorCode::kInvalidArgument,
-                fmt::format("scene '{}': target '{}' is not a tagged object", scene.name,
-                            object_name));
+    return fail(
+        ErrorCode::kInvalidArgument,
+        fmt::format("scene '{}': target '{}' is not a tagged object", scene.name, object_name));
   }
   return o->tag->epc_hex;
 }
@@ -202,9 +200,9 @@ TrialResult runTrial(const TrialSpec& spec, const TrialEnvironment& env) {
     task.epc_hex = *hex;
   }
 
-  daemon::PluginHost plugins(env.robot,
-                             daemon::pluginHostOptions(cfg, (fs::path(env.work_dir) / "plugins").string()),
-                             nullptr);
+  daemon::PluginHost plugins(
+      env.robot, daemon::pluginHostOptions(cfg, (fs::path(env.work_dir) / "plugins").string()),
+      nullptr);
   if (auto ok = plugins.loadConfigured(); !ok) return finish("error", ok.error().message);
   daemon::CellOverrides overrides;
   overrides.scene = *scene;
@@ -290,8 +288,8 @@ Expected<TrialResult> trialFromJson(const json& j) {
     s.index = j.at("index").get<int>();
     s.suite = j.at("suite").get<std::string>();
     s.scenario = j.at("scenario").get<std::string>();
-    s.system = j.at("system").get<std::string>() == "baseline" ? System::kBaseline
-                                                                : System::kRfGrasp;
+    s.system =
+        j.at("system").get<std::string>() == "baseline" ? System::kBaseline : System::kRfGrasp;
     s.seed = j.at("seed").get<std::uint64_t>();
     if (auto k = sim::scenarioKindFromString(j.at("kind").get<std::string>())) s.kind = *k;
     s.occlusion = j.at("occlusion").get<std::string>() == "full" ? sim::TargetOcclusion::kFull

@@ -24,7 +24,7 @@ struct GroundTruth;
 namespace rfgrasp::bench {
 
 enum class System { kRfGrasp, kBaseline };
-const char* toString(System system);  ///< "rf_grasp", "baseline"
+const char* toString(System system);     ///< "rf_grasp", "baseline"
 const char* displayName(System system);  ///< "RF-Grasp", "Baseline"
 
 struct TrialSpec {
@@ -56,10 +56,10 @@ struct TrialResult {
   int grasp_attempts = 0;
   int grasp_successes = 0;  ///< grasps verified by RF to hold the task's item(s)
   int grasps_lifted = 0;    ///< grasps that held anything (the paper's successful grasps)
-  bool explored = false;  ///< exploration ended and grasping began (the efficiency's trials)
-  int targets = 0;        ///< items the task is about (sort: all of the class)
-  int targets_placed = 0;  ///< as the task reported
-  int targets_in_bin = 0;  ///< as the simulator has them when the task ends
+  bool explored = false;    ///< exploration ended and grasping began (the efficiency's trials)
+  int targets = 0;          ///< items the task is about (sort: all of the class)
+  int targets_placed = 0;   ///< as the task reported
+  int targets_in_bin = 0;   ///< as the simulator has them when the task ends
   /// How far the best grasp of the target (the least so over a sort's targets) can keep the
   /// arm from the scene's fixed occluders and bins (daemon::objectFixedClearance); empty where
   /// no grasp of it is in reach or the trial ended before its scene was built.

@@ -108,7 +108,8 @@ Trial makeTrial(std::mt19937_64& rng, int index) {
         t.occluders.push_back({poseAt(c, R), half, m});
       }
       if (uniform(rng, 0.0, 1.0) < 0.5) {
-        t.occluders.push_back(shellAround(p, 0.15, 0.25, uniform(rng, 0.06, 0.15), Material::kCloth));
+        t.occluders.push_back(
+            shellAround(p, 0.15, 0.25, uniform(rng, 0.06, 0.15), Material::kCloth));
       }
       const int tags = std::uniform_int_distribution<int>(2, 4)(rng);
       for (int i = 0; i < tags; ++i) {
@@ -193,8 +194,8 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
                                            {makeEpc(0, 3), {0.55, 0.15, 0.22}}};
   std::vector<SimTag> ref_tags;
   for (const auto& r : refs) {
-    ref_tags.push_back({r.epc, poseAt(r.p_W, geometry::rotationFromRpy({0, 0, kPi / 4})),
-                        std::nullopt});
+    ref_tags.push_back(
+        {r.epc, poseAt(r.p_W, geometry::rotationFromRpy({0, 0, kPi / 4})), std::nullopt});
   }
   channel->setTags(ref_tags);
   auto cal_reads = channel->readCycle(6.0);
@@ -211,7 +212,8 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
   if (!baseline) return std::unexpected(baseline.error());
 
   std::mt19937_64 rng(opt.seed * 0x9E3779B97F4A7C15ull + 17);
-  std::vector<double> err, err_occluded, times, cpu_times, base_err, base_times, reads_per_tag, windows;
+  std::vector<double> err, err_occluded, times, cpu_times, base_err, base_times, reads_per_tag,
+      windows;
   std::vector<double> fix_err, fix_windows;
   std::array<std::vector<double>, 4> err_scene;
   int not_seen = 0, base_not_seen = 0, consistent = 0;
@@ -290,12 +292,12 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
       std::vector<rf::HeldCycle> cycles;
       for (double lift : {0.0, 0.06, 0.12}) {
         const Pose T_W_E = poseAt(tcp0 + Vec3(0, 0, lift), R_E);
-        const SimTag tag{trial.target.epc,
-                         poseAt(held ? Vec3(T_W_E * grip_offset) : beside, R_tag), std::nullopt};
+        const SimTag tag{trial.target.epc, poseAt(held ? Vec3(T_W_E * grip_offset) : beside, R_tag),
+                         std::nullopt};
         channel->setTags({tag});
-        channel->setOccluders(
-            {{poseAt(T_W_E.translation() + Vec3(0, 0, 0.08), R_E), {0.04, 0.075, 0.035},
-              Material::kMetal}});
+        channel->setOccluders({{poseAt(T_W_E.translation() + Vec3(0, 0, 0.08), R_E),
+                                {0.04, 0.075, 0.035},
+                                Material::kMetal}});
         auto cyc = channel->readCycle(opt.verify_cycle_s);
         if (!cyc) return std::unexpected(cyc.error());
         cycles.push_back({readsOf(*cyc, tag.epc), T_W_E});
@@ -308,8 +310,7 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
       const auto t0 = std::chrono::steady_clock::now();
       const auto glrt = localizer->verifyHeld(cycles);
       verify_times.push_back(
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-              .count());
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       const bool decided = glrt.has_value() && glrt->in_hand;
       if (glrt.has_value()) (held ? llr_held : llr_beside).push_back(glrt->log_likelihood_ratio);
       if (glrt.has_value() && glrt->reason.starts_with("inconclusive")) ++hand_inconclusive;
@@ -381,8 +382,9 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
               {"misses_over_5cm", misses(fix_err)},
               {"mean_windows",
                number(fix_windows.empty() ? std::nan("") : windows_sum / fix_windows.size())}};
-  j["baseline"] = {{"name", "uncalibrated: one unknown phase per tag and antenna, ranging from "
-                            "the phase slope across channels"},
+  j["baseline"] = {{"name",
+                    "uncalibrated: one unknown phase per tag and antenna, ranging from "
+                    "the phase slope across channels"},
                    {"median_error_m", number(base_median)},
                    {"p90_error_m", number(percentile(base_err, 0.9))},
                    {"median_time_ms", number(percentile(base_times, 0.5))},

@@ -15,7 +15,7 @@ struct RfBenchOptions {
   int trials = 100;
   std::uint64_t seed = 1;
   bool json = false;
-  std::string channel_file;   ///< empty: the default simulated channel
+  std::string channel_file;  ///< empty: the default simulated channel
   /// Reads accumulate in cycles of `cycle_s` until the target has `min_reads` reads or
   /// `max_window_s` have passed (a reader keeps inventorying until it has enough data).
   double cycle_s = 1.0;

@@ -5,8 +5,9 @@
 #include "tools/rfgrasp-robot/robot_check.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"Loads a cell config and its URDF and checks the robot model (FK, IK, clearance, "
-               "camera view)."};
+  CLI::App app{
+      "Loads a cell config and its URDF and checks the robot model (FK, IK, clearance, "
+      "camera view)."};
   std::string config_path = std::string(RFGRASP_SOURCE_DIR) + "/configs/cells/sim-default.yaml";
   app.add_option("--config", config_path, "cell config YAML")->capture_default_str();
   std::vector<double> q;

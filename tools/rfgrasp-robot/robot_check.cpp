@@ -65,7 +65,8 @@ RobotCheckReport checkRobot(const config::CellConfig& cell, const robot::RobotMo
   report.ik_solutions_at_home = sols ? static_cast<int>(sols->size()) : 0;
   auto nearest = model.inverseKinematicsNearest(T_W_E, q);
   if (nearest) {
-    report.ik_round_trip_error_m = geometry::poseError(T_W_E, model.tcpPose(*nearest)).translation_m;
+    report.ik_round_trip_error_m =
+        geometry::poseError(T_W_E, model.tcpPose(*nearest)).translation_m;
   }
   check(sols.has_value() && nearest.has_value() && (*nearest - q).norm() < 1e-9,
         fmt::format("IK at home: {} solutions, nearest to home recovers it (error {:.2e} m)",
@@ -99,7 +100,8 @@ RobotCheckReport checkRobot(const config::CellConfig& cell, const robot::RobotMo
     check(report.camera_sees_workspace,
           fmt::format("camera's optical axis meets the table at [{:+.3f} {:+.3f}] m, {:.3f} m "
                       "away{}",
-                      hit.x(), hit.y(), t, report.camera_sees_workspace ? "" : " (outside the workspace)"));
+                      hit.x(), hit.y(), t,
+                      report.camera_sees_workspace ? "" : " (outside the workspace)"));
   } else {
     check(false, "camera at home does not look down at the table");
   }

@@ -12,14 +12,17 @@ int runGenerate(const GenerateArgs& args) {
   sim::GeneratorOptions opt;
   const auto kind = sim::scenarioKindFromString(args.kind);
   if (!kind) {
-    std::fprintf(stderr, "rfgrasp-sim: --kind: '%s' is not one of occlusion, cover, two-boxes, sort\n", args.kind.c_str());
+    std::fprintf(stderr,
+                 "rfgrasp-sim: --kind: '%s' is not one of occlusion, cover, two-boxes, sort\n",
+                 args.kind.c_str());
     return 2;
   }
   opt.kind = *kind;
   opt.num_occluders = args.m;
   opt.num_objects = args.n;
   opt.seed = args.seed;
-  opt.occlusion = args.full_occlusion ? sim::TargetOcclusion::kFull : sim::TargetOcclusion::kPartial;
+  opt.occlusion =
+      args.full_occlusion ? sim::TargetOcclusion::kFull : sim::TargetOcclusion::kPartial;
   opt.target_region =
       args.target_anywhere ? sim::TargetRegion::kAnyOccluded : sim::TargetRegion::kInView;
   // The URDF's camera, so that "occluded from the initial camera" holds for the real chain.

@@ -10,20 +10,27 @@ int main(int argc, char** argv) {
   using namespace rfgrasp::tools;
   CLI::App app{"rfgrasp simulated cell: scenario rendering and generation"};
   app.require_subcommand(1);
-  const std::string default_urdf = std::string(RFGRASP_SOURCE_DIR) + "/configs/robots/ur5e_cell.urdf";
+  const std::string default_urdf =
+      std::string(RFGRASP_SOURCE_DIR) + "/configs/robots/ur5e_cell.urdf";
 
   RenderArgs render;
   render.robot_urdf = default_urdf;
   std::vector<double> camera;
   bool no_noise = false, no_lighting = false, no_shadows = false;
-  auto* r = app.add_subcommand("render", "render color.png, depth.png, topdown.png and timing.json");
-  r->add_option("--scenario", render.scenario_path, "scenario YAML file")->required()->check(CLI::ExistingFile);
+  auto* r =
+      app.add_subcommand("render", "render color.png, depth.png, topdown.png and timing.json");
+  r->add_option("--scenario", render.scenario_path, "scenario YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
   r->add_option("--out", render.out_dir, "output directory (created if missing)")->required();
   r->add_option("--seed", render.seed, "seed of the sensor noise and lighting");
-  r->add_option("--robot", render.robot_urdf, "URDF giving the camera pose for the scenario's initial_q");
-  r->add_option("--camera-xyz-rpy", camera, "camera optical-frame pose x y z roll pitch yaw (instead of the robot)")
+  r->add_option("--robot", render.robot_urdf,
+                "URDF giving the camera pose for the scenario's initial_q");
+  r->add_option("--camera-xyz-rpy", camera,
+                "camera optical-frame pose x y z roll pitch yaw (instead of the robot)")
       ->expected(6);
-  r->add_option("--topdown-width", render.topdown_width_px, "width of topdown.png in pixels (multiple of 8)");
+  r->add_option("--topdown-width", render.topdown_width_px,
+                "width of topdown.png in pixels (multiple of 8)");
   r->add_flag("--no-noise", no_noise, "no depth or colour noise, no invalid edge pixels");
   r->add_flag("--no-lighting-variation", no_lighting, "fixed lighting");
   r->add_flag("--no-shadows", no_shadows, "no cast shadows");
@@ -46,7 +53,8 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   if (r->parsed()) {
-    if (!camera.empty()) render.camera_xyz_rpy = {camera[0], camera[1], camera[2], camera[3], camera[4], camera[5]};
+    if (!camera.empty())
+      render.camera_xyz_rpy = {camera[0], camera[1], camera[2], camera[3], camera[4], camera[5]};
     render.noise = !no_noise;
     render.lighting_variation = !no_lighting;
     render.shadows = !no_shadows;

@@ -25,10 +25,12 @@ double msSince(Clock::time_point t0) {
 }
 
 Expected<void> writeColor(const hw::RgbdFrame& f, const std::string& path) {
-  cv::Mat rgb(f.intrinsics.height_px, f.intrinsics.width_px, CV_8UC3, const_cast<std::uint8_t*>(f.rgb.data()));
+  cv::Mat rgb(f.intrinsics.height_px, f.intrinsics.width_px, CV_8UC3,
+              const_cast<std::uint8_t*>(f.rgb.data()));
   cv::Mat bgr;
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  if (!cv::imwrite(path, bgr)) return fail(ErrorCode::kIo, fmt::format("{}: cannot write PNG", path));
+  if (!cv::imwrite(path, bgr))
+    return fail(ErrorCode::kIo, fmt::format("{}: cannot write PNG", path));
   return {};
 }
 
@@ -42,7 +44,8 @@ Expected<void> writeDepth(const hw::RgbdFrame& f, const std::string& path) {
       row[u] = static_cast<std::uint16_t>(std::clamp(std::lround(z * 1000.0f), 0L, 65535L));
     }
   }
-  if (!cv::imwrite(path, mm)) return fail(ErrorCode::kIo, fmt::format("{}: cannot write PNG", path));
+  if (!cv::imwrite(path, mm))
+    return fail(ErrorCode::kIo, fmt::format("{}: cannot write PNG", path));
   return {};
 }
 
@@ -69,12 +72,14 @@ int runRender(const RenderArgs& args) {
   std::string camera_source;
   if (args.camera_xyz_rpy) {
     const auto& c = *args.camera_xyz_rpy;
-    T_W_C = geometry::poseFromXyzRpy(geometry::Vec3(c[0], c[1], c[2]), geometry::Vec3(c[3], c[4], c[5]));
+    T_W_C = geometry::poseFromXyzRpy(geometry::Vec3(c[0], c[1], c[2]),
+                                     geometry::Vec3(c[3], c[4], c[5]));
     camera_source = "--camera-xyz-rpy";
   } else {
     auto robot = robot::RobotModel::loadFile(args.robot_urdf);
     if (!robot) {
-      std::fprintf(stderr, "rfgrasp-sim: %s (or pass --camera-xyz-rpy)\n", robot.error().message.c_str());
+      std::fprintf(stderr, "rfgrasp-sim: %s (or pass --camera-xyz-rpy)\n",
+                   robot.error().message.c_str());
       return 2;
     }
     if (auto within = robot->checkLimits(scene->initial_q); !within) {
@@ -128,11 +133,13 @@ int runRender(const RenderArgs& args) {
   std::error_code ec;
   std::filesystem::create_directories(args.out_dir, ec);
   if (ec) {
-    std::fprintf(stderr, "rfgrasp-sim: %s: cannot create directory: %s\n", args.out_dir.c_str(), ec.message().c_str());
+    std::fprintf(stderr, "rfgrasp-sim: %s: cannot create directory: %s\n", args.out_dir.c_str(),
+                 ec.message().c_str());
     return 1;
   }
   const std::filesystem::path out(args.out_dir);
-  for (const auto& written : {writeColor(frame, (out / "color.png").string()), writeDepth(frame, (out / "depth.png").string()),
+  for (const auto& written : {writeColor(frame, (out / "color.png").string()),
+                              writeDepth(frame, (out / "depth.png").string()),
                               writeColor(topdown, (out / "topdown.png").string())}) {
     if (!written) {
       std::fprintf(stderr, "rfgrasp-sim: %s\n", written.error().message.c_str());
@@ -147,7 +154,8 @@ int runRender(const RenderArgs& args) {
   for (const std::string& name : scene->targets) {
     for (std::size_t i = 0; i < scene->objects.size(); ++i) {
       if (scene->objects[i].name != name) continue;
-      targets.push_back({{"name", name}, {"visible_px", sim::countLabel(labels, static_cast<std::int32_t>(i))}});
+      targets.push_back(
+          {{"name", name}, {"visible_px", sim::countLabel(labels, static_cast<std::int32_t>(i))}});
     }
   }
   nlohmann::json report = {
@@ -155,16 +163,26 @@ int runRender(const RenderArgs& args) {
       {"seed", args.seed},
       {"camera_source", camera_source},
       {"T_W_C", poseJson(T_W_C)},
-      {"image", {{"width_px", K.width_px}, {"height_px", K.height_px}, {"fx_px", K.fx_px}, {"fy_px", K.fy_px},
-                 {"cx_px", K.cx_px}, {"cy_px", K.cy_px}}},
-      {"topdown", {{"width_px", top.K.width_px}, {"height_px", top.K.height_px}, {"T_W_C", poseJson(top.T_W_C)}}},
+      {"image",
+       {{"width_px", K.width_px},
+        {"height_px", K.height_px},
+        {"fx_px", K.fx_px},
+        {"fy_px", K.fy_px},
+        {"cx_px", K.cx_px},
+        {"cy_px", K.cy_px}}},
+      {"topdown",
+       {{"width_px", top.K.width_px},
+        {"height_px", top.K.height_px},
+        {"T_W_C", poseJson(top.T_W_C)}}},
       {"instances", renderer->instanceCount()},
       {"geometries_built", built.geometries_built},
-      {"valid_depth_fraction", static_cast<double>(valid) / static_cast<double>(frame.depth_m.size())},
-      {"lighting", {{"to_light", {lighting.to_light_W.x(), lighting.to_light_W.y(), lighting.to_light_W.z()}},
-                    {"intensity", lighting.intensity},
-                    {"ambient", lighting.ambient},
-                    {"tint", {lighting.tint.r, lighting.tint.g, lighting.tint.b}}}},
+      {"valid_depth_fraction",
+       static_cast<double>(valid) / static_cast<double>(frame.depth_m.size())},
+      {"lighting",
+       {{"to_light", {lighting.to_light_W.x(), lighting.to_light_W.y(), lighting.to_light_W.z()}},
+        {"intensity", lighting.intensity},
+        {"ambient", lighting.ambient},
+        {"tint", {lighting.tint.r, lighting.tint.g, lighting.tint.b}}}},
       {"targets", targets},
       {"timing", timing},
   };
@@ -175,7 +193,8 @@ int runRender(const RenderArgs& args) {
     return 1;
   }
   std::printf("rendered %s: frame %.1f ms, top-down %.1f ms -> %s\n", scene->name.c_str(),
-              timing["frame_ms"].get<double>(), timing["topdown_ms"].get<double>(), args.out_dir.c_str());
+              timing["frame_ms"].get<double>(), timing["topdown_ms"].get<double>(),
+              args.out_dir.c_str());
   return 0;
 }
 

@@ -26,7 +26,9 @@ Expected<void> writeCurvePng(const std::vector<CurveRow>& curve, const std::stri
     loss_max = std::max(loss_max, loss[i]);
   }
   const auto px = [&](double it) { return left + static_cast<int>(it / n * pw); };
-  const auto py = [&](double v) { return top + ph - static_cast<int>(std::clamp(v, 0.0, 1.0) * ph); };
+  const auto py = [&](double v) {
+    return top + ph - static_cast<int>(std::clamp(v, 0.0, 1.0) * ph);
+  };
   cv::rectangle(img, {left, top}, {left + pw, top + ph}, cv::Scalar(0, 0, 0), 1);
   for (int k = 1; k < 5; ++k) {
     const int y = top + ph * k / 5;

@@ -47,9 +47,8 @@ Expected<EvalResult> evaluatePolicy(const EvalConfig& config,
   EvalResult res;
   std::vector<double> times_ms;
   int attempts_total = 0;
-  for (std::uint64_t seed = config.first_seed; res.episodes < config.episodes &&
-                                               seed < config.first_seed + 10 * config.episodes;
-       ++seed) {
+  for (std::uint64_t seed = config.first_seed;
+       res.episodes < config.episodes && seed < config.first_seed + 10 * config.episodes; ++seed) {
     Expected<sim::Scene> scene = fail(ErrorCode::kInternal, "no scene");
     if (tc.scene_factory) {
       scene = tc.scene_factory(seed);
@@ -57,7 +56,8 @@ Expected<EvalResult> evaluatePolicy(const EvalConfig& config,
       sim::GeneratorOptions g;
       g.kind = sim::ScenarioKind::kOcclusion;
       std::mt19937_64 pick(seed);
-      g.num_occluders = std::uniform_int_distribution<int>(tc.min_occluders, tc.max_occluders)(pick);
+      g.num_occluders =
+          std::uniform_int_distribution<int>(tc.min_occluders, tc.max_occluders)(pick);
       g.num_objects = std::uniform_int_distribution<int>(tc.min_objects, tc.max_objects)(pick);
       g.seed = seed;
       scene = sim::generateScenario(g);
@@ -101,9 +101,9 @@ Expected<EvalResult> evaluatePolicy(const EvalConfig& config,
         req.failed = failed;
         const auto t0 = std::chrono::steady_clock::now();
         auto decided = policy.decide(req);
-        times_ms.push_back(std::chrono::duration<double, std::milli>(
-                               std::chrono::steady_clock::now() - t0)
-                               .count());
+        times_ms.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count());
         if (!decided) {
           // The engine counts a refusal as an attempt and decides again from another view.
           ++res.refusals;
@@ -130,7 +130,8 @@ Expected<EvalResult> evaluatePolicy(const EvalConfig& config,
       }
       if (out->target) got = true;
       if (log) {
-        log(fmt::format("seed {} attempt {}: {} (q {:+.3f}, yaw {:.0f} deg, at {:.3f} {:.3f} "
+        log(
+            fmt::format("seed {} attempt {}: {} (q {:+.3f}, yaw {:.0f} deg, at {:.3f} {:.3f} "
                         "{:.3f}){}",
                         seed, attempts,
                         out->target ? "target" : (out->held ? "other: " + *out->held : "nothing"),

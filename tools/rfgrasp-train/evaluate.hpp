@@ -22,7 +22,7 @@ struct EvalConfig {
   int episodes = 20;
   std::uint64_t first_seed = 9000;
   int max_attempts = 10;
-  TrainerConfig trainer;   ///< attention, policy, scene and cell settings
+  TrainerConfig trainer;  ///< attention, policy, scene and cell settings
 };
 
 struct EvalResult {

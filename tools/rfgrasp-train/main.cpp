@@ -33,15 +33,16 @@ using namespace rfgrasp;
 namespace {
 
 int usage(const std::string& why) {
-  std::cerr << "rfgrasp-train: " << why
-            << "\nusage: rfgrasp-train --iterations N --seed S --out DIR [--color] [--resume]\n"
-               "       [--checkpoint-every K] [--init WEIGHTS] [--threads T] [--lr LR]\n"
-               "       [--crop-px P] [--min-objects N] [--max-objects N] [--max-occluders M]\n"
-               "       [--optimizer sgd|adam] [--curriculum ITERS] [--easy-max-objects N]\n"
-               "       [--replay-batch K] [--eps-start E] [--eps-end E] [--eps-decay D]\n"
-               "       [--max-attempts A] [--snapshot-every K] [--robot URDF]\n"
-               "       rfgrasp-train --evaluate WEIGHTS --episodes E --seed S [--color] [--oracle]\n"
-               "       rfgrasp-train --self-test WEIGHTS [--color]\n";
+  std::cerr
+      << "rfgrasp-train: " << why
+      << "\nusage: rfgrasp-train --iterations N --seed S --out DIR [--color] [--resume]\n"
+         "       [--checkpoint-every K] [--init WEIGHTS] [--threads T] [--lr LR]\n"
+         "       [--crop-px P] [--min-objects N] [--max-objects N] [--max-occluders M]\n"
+         "       [--optimizer sgd|adam] [--curriculum ITERS] [--easy-max-objects N]\n"
+         "       [--replay-batch K] [--eps-start E] [--eps-end E] [--eps-decay D]\n"
+         "       [--max-attempts A] [--snapshot-every K] [--robot URDF]\n"
+         "       rfgrasp-train --evaluate WEIGHTS --episodes E --seed S [--color] [--oracle]\n"
+         "       rfgrasp-train --self-test WEIGHTS [--color]\n";
   return 2;
 }
 
@@ -63,9 +64,9 @@ int main(int argc, char** argv) {
   const auto num = [&](const std::string& k, double fallback) {
     return opt.count(k) ? std::strtod(opt[k].c_str(), nullptr) : fallback;
   };
-  const std::string urdf =
-      opt.count("robot") ? opt["robot"]
-                         : std::string(RFGRASP_SOURCE_DIR) + "/configs/robots/ur5e_cell.urdf";
+  const std::string urdf = opt.count("robot")
+                               ? opt["robot"]
+                               : std::string(RFGRASP_SOURCE_DIR) + "/configs/robots/ur5e_cell.urdf";
   auto model = robot::RobotModel::loadFile(urdf);
   if (!model) {
     std::cerr << "rfgrasp-train: " << model.error().message << "\n";
@@ -124,8 +125,8 @@ int main(int argc, char** argv) {
     std::cout << fmt::format(
         "grasp_efficiency {:.3f} ({} of {} grasps), target_success_rate {:.3f} ({} of {} "
         "episodes), attempts_mean {:.2f}, inference_ms_median {:.1f}\n",
-        r->grasp_efficiency, r->successful_grasps, r->grasps, r->target_success_rate,
-        r->targets, r->episodes, r->attempts_mean, r->inference_ms_median);
+        r->grasp_efficiency, r->successful_grasps, r->grasps, r->target_success_rate, r->targets,
+        r->episodes, r->attempts_mean, r->inference_ms_median);
     return 0;
   }
 

@@ -59,7 +59,8 @@ std::optional<Vec3> SimGraspCell::targetPosition() const {
   return p->translation();
 }
 
-Expected<vision::Heightmaps> SimGraspCell::observe(const Vec3& center_W, const Vec3& camera_shift_W) {
+Expected<vision::Heightmaps> SimGraspCell::observe(const Vec3& center_W,
+                                                   const Vec3& camera_shift_W) {
   std::vector<sim::RenderPrimitive> prims;
   for (const sim::BodyState& b : world_->bodies()) {
     if (b.kind == sim::BodyKind::kArmLink || b.kind == sim::BodyKind::kFinger) continue;
@@ -153,8 +154,8 @@ Expected<GraspOutcome> SimGraspCell::execute(const plugin::GraspDecision& grasp)
     out.held = world_->heldGroup();
   }
   out.target = out.held && *out.held == target_;
-  out.reward = graspReward(out.held.has_value(), out.target, p_target.value_or(grasp.p_W),
-                           grasp.p_W);
+  out.reward =
+      graspReward(out.held.has_value(), out.target, p_target.value_or(grasp.p_W), grasp.p_W);
   if (auto r = rebuild(out.held); !r) return std::unexpected(r.error());
   return out;
 }

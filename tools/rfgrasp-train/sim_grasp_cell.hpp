@@ -22,15 +22,15 @@
 namespace rfgrasp::train {
 
 struct CellOptions {
-  double camera_height_m = 0.6;   ///< above the table, looking straight down
+  double camera_height_m = 0.6;  ///< above the table, looking straight down
   double approach_height_m = 0.15;
   double lift_height_m = 0.25;
   /// Grasps are approached over the top, as the engine's carryTo does: up to this tcp height
   /// (or the highest reachable below it), across, then down.
   double carry_height_m = 0.45;
   double gripper_force_n = 40.0;
-  double speed_fraction = 0.5;    ///< of the joint velocity limits
-  int heightmap_px = 320;         ///< square heightmap around the camera (2 mm)
+  double speed_fraction = 0.5;  ///< of the joint velocity limits
+  int heightmap_px = 320;       ///< square heightmap around the camera (2 mm)
   bool render_noise = true;
 };
 
@@ -55,17 +55,17 @@ using geometry::topDownPose;
 
 class SimGraspCell {
  public:
-  static Expected<std::unique_ptr<SimGraspCell>> create(sim::Scene scene,
-                                                        std::shared_ptr<const robot::RobotModel> robot,
-                                                        const CellOptions& options,
-                                                        std::uint64_t seed);
+  static Expected<std::unique_ptr<SimGraspCell>> create(
+      sim::Scene scene, std::shared_ptr<const robot::RobotModel> robot, const CellOptions& options,
+      std::uint64_t seed);
   ~SimGraspCell();
 
   /// Heightmaps centred on `center_W` (x, y) from one frame taken straight down from
   /// `camera_shift_W` (x, y) beside it (the engine's view after a refusal looks past another
   /// side of the walls around the target).
-  Expected<vision::Heightmaps> observe(const geometry::Vec3& center_W,
-                                       const geometry::Vec3& camera_shift_W = geometry::Vec3::Zero());
+  Expected<vision::Heightmaps> observe(
+      const geometry::Vec3& center_W,
+      const geometry::Vec3& camera_shift_W = geometry::Vec3::Zero());
   /// Executes a top-down grasp, scores it, then removes what was lifted (the world is rebuilt
   /// from the objects' current poses).
   Expected<GraspOutcome> execute(const plugin::GraspDecision& grasp);

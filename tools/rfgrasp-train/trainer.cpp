@@ -56,8 +56,8 @@ Trainer::~Trainer() = default;
 
 Expected<void> Trainer::newEpisode() {
   for (int tries = 0; tries < 50; ++tries) {
-    const std::uint64_t scene_seed = std::uniform_int_distribution<std::uint64_t>(
-        0, config_.max_scene_seed - 1)(rng_);
+    const std::uint64_t scene_seed =
+        std::uniform_int_distribution<std::uint64_t>(0, config_.max_scene_seed - 1)(rng_);
     Expected<sim::Scene> scene = fail(ErrorCode::kInternal, "no scene");
     if (config_.scene_factory) {
       scene = config_.scene_factory(scene_seed);
@@ -65,14 +65,13 @@ Expected<void> Trainer::newEpisode() {
       sim::GeneratorOptions g;
       g.kind = sim::ScenarioKind::kOcclusion;
       const bool easy = iteration_ < config_.curriculum_iterations;
-      g.num_occluders =
-          easy ? 0
-               : std::uniform_int_distribution<int>(config_.min_occluders,
-                                                    config_.max_occluders)(rng_);
-      g.num_objects = easy ? std::uniform_int_distribution<int>(config_.easy_min_objects,
-                                                                config_.easy_max_objects)(rng_)
-                           : std::uniform_int_distribution<int>(config_.min_objects,
-                                                                config_.max_objects)(rng_);
+      g.num_occluders = easy ? 0
+                             : std::uniform_int_distribution<int>(config_.min_occluders,
+                                                                  config_.max_occluders)(rng_);
+      g.num_objects =
+          easy ? std::uniform_int_distribution<int>(config_.easy_min_objects,
+                                                    config_.easy_max_objects)(rng_)
+               : std::uniform_int_distribution<int>(config_.min_objects, config_.max_objects)(rng_);
       g.occlusion = sim::TargetOcclusion::kPartial;
       g.seed = scene_seed;
       scene = sim::generateScenario(g);
@@ -124,10 +123,10 @@ Expected<void> Trainer::observeCurrent() {
 
 dqn::QInput Trainer::inputOf(const Experience& e) const {
   const std::size_t n = e.mask.size();
-  std::vector<float> kernel =
-      e.focus.attend ? vision::gaussianKernel(e.crop, e.focus.center_W, e.focus.Sigma,
-                                              config_.policy.sigma_floor_m)
-                     : std::vector<float>(n, 1.0f);
+  std::vector<float> kernel = e.focus.attend
+                                  ? vision::gaussianKernel(e.crop, e.focus.center_W, e.focus.Sigma,
+                                                           config_.policy.sigma_floor_m)
+                                  : std::vector<float>(n, 1.0f);
   return dqn::makeInput(e.crop, kernel, e.mask, config_.policy.mask_inputs && e.focus.attend);
 }
 
@@ -335,7 +334,8 @@ bool get(std::istream& i, T& v) {
 template <typename T>
 void putVec(std::ostream& o, const std::vector<T>& v) {
   put<std::uint64_t>(o, v.size());
-  o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
+  o.write(reinterpret_cast<const char*>(v.data()),
+          static_cast<std::streamsize>(v.size() * sizeof(T)));
 }
 template <typename T>
 bool getVec(std::istream& i, std::vector<T>& v) {
@@ -395,11 +395,13 @@ Expected<void> Trainer::saveCheckpoint() const {
       put(o, e.label);
       put(o, e.surprise);
     }
-    if (!o) return fail(ErrorCode::kIo, fmt::format("writing {}", (dir / "state.bin.tmp").string()));
+    if (!o)
+      return fail(ErrorCode::kIo, fmt::format("writing {}", (dir / "state.bin.tmp").string()));
   }
   for (const char* f : {"network.pt", "optimizer.pt", "state.bin"}) {
     fs::rename(dir / (std::string(f) + ".tmp"), dir / f, ec);
-    if (ec) return fail(ErrorCode::kIo, fmt::format("renaming checkpoint file {}: {}", f, ec.message()));
+    if (ec)
+      return fail(ErrorCode::kIo, fmt::format("renaming checkpoint file {}: {}", f, ec.message()));
   }
   return {};
 }
@@ -423,12 +425,12 @@ Expected<bool> Trainer::resume() {
   std::vector<int> any, tgt;
   std::uint64_t n = 0;
   const auto bad = [&] {
-    return fail(ErrorCode::kParse,
-                fmt::format("{} is not a checkpoint of this trainer version", (dir / "state.bin").string()));
+    return fail(ErrorCode::kParse, fmt::format("{} is not a checkpoint of this trainer version",
+                                               (dir / "state.bin").string()));
   };
   if (!get(i, magic) || !get(i, version) || magic != kStateMagic || version != kStateVersion ||
-      !get(i, it) || !get(i, ep) || !getVec(i, rng_text) || !getVec(i, curve_) ||
-      !getVec(i, any) || !getVec(i, tgt) || !get(i, n)) {
+      !get(i, it) || !get(i, ep) || !getVec(i, rng_text) || !getVec(i, curve_) || !getVec(i, any) ||
+      !getVec(i, tgt) || !get(i, n)) {
     return bad();
   }
   replay_.clear();
@@ -462,8 +464,7 @@ Expected<void> writeCurveCsv(const std::vector<CurveRow>& curve, const std::stri
   for (const CurveRow& r : curve) {
     o << fmt::format("{},{},{:.6f},{:.6f},{:.4f},{},{},{:.4f},{:.4f},{:.4f},{:.5f},{:.3f}\n",
                      r.iteration, r.episode, r.loss, r.replay_loss, r.reward, r.target ? 1 : 0,
-                     r.any_grasp ? 1 : 0, r.success_rate, r.target_rate, r.epsilon, r.q,
-                     r.seconds);
+                     r.any_grasp ? 1 : 0, r.success_rate, r.target_rate, r.epsilon, r.q, r.seconds);
   }
   if (!o) return fail(ErrorCode::kIo, fmt::format("writing {}", path));
   return {};

@@ -39,8 +39,8 @@ struct TrainerConfig {
   double epsilon_end = 0.1;
   double epsilon_decay = 0.995;  ///< per iteration
   double replay_power = 2.0;
-  int max_attempts = 5;          ///< grasps per scene before a new scene
-  double rf_sigma_m = 0.01;      ///< simulated RF localization error (per axis, x and y)
+  int max_attempts = 5;      ///< grasps per scene before a new scene
+  double rf_sigma_m = 0.01;  ///< simulated RF localization error (per axis, x and y)
   int min_occluders = 0, max_occluders = 1;
   int min_objects = 3, max_objects = 8;
   /// Curriculum: the first curriculum_iterations iterations draw easy scenes (no occluders,
@@ -52,8 +52,8 @@ struct TrainerConfig {
   std::uint64_t max_scene_seed = 9000;  ///< scene seeds are drawn in [0, max_scene_seed)
   int success_window = 50;
   int checkpoint_every = 25;
-  std::string checkpoint_dir;    ///< empty: no checkpoints
-  std::string init_weights;      ///< start from these weights instead of a fresh network
+  std::string checkpoint_dir;  ///< empty: no checkpoints
+  std::string init_weights;    ///< start from these weights instead of a fresh network
   CellOptions cell;
   /// Scene source for tests: when set, used instead of the generator.
   std::function<Expected<sim::Scene>(std::uint64_t seed)> scene_factory;
@@ -63,8 +63,8 @@ struct TrainerConfig {
 struct CurveRow {
   int iteration = 0;
   int episode = 0;
-  double loss = 0.0;        ///< Huber loss of the executed sample before its step
-  double replay_loss = 0.0; ///< of the replayed sample (0 when none)
+  double loss = 0.0;         ///< Huber loss of the executed sample before its step
+  double replay_loss = 0.0;  ///< of the replayed sample (0 when none)
   double reward = 0.0;
   bool target = false;
   bool any_grasp = false;

@@ -30,10 +30,10 @@ TEST(DdsMessagesTest, LiftsTheWellKnownFieldsOutOfTheEventData) {
   EXPECT_EQ(m.at, "2024-05-01T10:00:00.000Z");
   EXPECT_NE(m.data_json.find("wall_s"), std::string::npos);
 
-  const auto created = toMessage(
-      event("task.created", R"({"kind": "inventory", "state": "queued", "phase": "queued",
+  const auto created =
+      toMessage(event("task.created", R"({"kind": "inventory", "state": "queued", "phase": "queued",
                                 "failure_reason": "x"})"),
-      "cell-a");
+                "cell-a");
   EXPECT_EQ(created.task_kind, "inventory");
   EXPECT_EQ(created.state, "queued");
   EXPECT_EQ(created.phase, "queued");

@@ -1,10 +1,10 @@
 #include "core/belief/observation_model.hpp"
 
 #include <gtest/gtest.h>
-#include <unsupported/Eigen/AutoDiff>
 
 #include <cmath>
 #include <limits>
+#include <unsupported/Eigen/AutoDiff>
 #include <vector>
 
 namespace rfgrasp::belief {
@@ -96,10 +96,9 @@ TEST(FrustumTest, RejectsBadIntrinsics) {
 TEST(FrustumTest, SignedDistanceOnAxisIsDistanceToNearestPlane) {
   const Frustum f = defaultFrustum();
   const double z = 0.5;
-  const double side = z * std::min({f.tan_left, f.tan_right, f.tan_top, f.tan_bottom}) /
-                      std::sqrt(1.0 + std::pow(std::min({f.tan_left, f.tan_right, f.tan_top,
-                                                          f.tan_bottom}),
-                                               2));
+  const double side =
+      z * std::min({f.tan_left, f.tan_right, f.tan_top, f.tan_bottom}) /
+      std::sqrt(1.0 + std::pow(std::min({f.tan_left, f.tan_right, f.tan_top, f.tan_bottom}), 2));
   const double expected = -std::min({side, z - f.near_m, f.far_m - z});
   EXPECT_NEAR(frustumSignedDistance<double>(f, Vec3(0, 0, z)), expected, 1e-12);
   // Beyond the far plane, behind the camera and off to the side: positive.
@@ -125,8 +124,7 @@ TEST(EkfTest, FullUpdateEqualsInformationForm) {
   const Mat3 expected = (Sigma.inverse() + R.inverse()).inverse();
   const Mat3 got = ekfCovarianceUpdate<double>(Sigma, 1.0, model);
   EXPECT_LT((got - expected).cwiseAbs().maxCoeff(), 1e-12);
-  EXPECT_LT((ekfCovarianceUpdate<double>(Sigma, 0.0, model) - Sigma).cwiseAbs().maxCoeff(),
-            1e-15);
+  EXPECT_LT((ekfCovarianceUpdate<double>(Sigma, 0.0, model) - Sigma).cwiseAbs().maxCoeff(), 1e-15);
   double previous = Sigma.trace();
   for (double delta = 0.1; delta <= 1.0; delta += 0.1) {
     const double t = ekfCovarianceUpdate<double>(Sigma, delta, model).trace();

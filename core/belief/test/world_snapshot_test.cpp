@@ -15,8 +15,7 @@ class NoClearance final : public ClearanceQuery {
 };
 class NoOcclusion final : public OcclusionQuery {
  public:
-  double firstOccupiedRange(const geometry::Vec3&, const geometry::Vec3&,
-                            double) const override {
+  double firstOccupiedRange(const geometry::Vec3&, const geometry::Vec3&, double) const override {
     return kNoHit;
   }
 };

@@ -160,8 +160,9 @@ TEST(CellConfigTest, DdsDefaultsToLoopbackWithTheCellNameAsId) {
   EXPECT_EQ(cfg->dds.cell_id, "aisle-7");
   EXPECT_DOUBLE_EQ(cfg->dds.cell_state_period_s, 1.0);
 
-  auto set = parse("dds: {enabled: false, domain_id: 42, cell_id: fleet-a/3, localhost_only: "
-                   "false, cell_state_period_s: 0.5, required: true}");
+  auto set = parse(
+      "dds: {enabled: false, domain_id: 42, cell_id: fleet-a/3, localhost_only: "
+      "false, cell_state_period_s: 0.5, required: true}");
   ASSERT_TRUE(set) << set.error().message;
   EXPECT_FALSE(set->dds.enabled);
   EXPECT_EQ(set->dds.domain_id, 42);

@@ -6,8 +6,8 @@ namespace rfgrasp::config {
 namespace {
 
 TEST(YamlReaderTest, ReadsValuesAndDefaults) {
-  auto doc = parseYaml("a: 1.5\nb: [1, 2, 3]\nc: {xyz: [1, 0, 0], rpy: [0, 0, 1.5707963267948966]}\n",
-                       "t.yaml");
+  auto doc = parseYaml(
+      "a: 1.5\nb: [1, 2, 3]\nc: {xyz: [1, 0, 0], rpy: [0, 0, 1.5707963267948966]}\n", "t.yaml");
   ASSERT_TRUE(doc);
   ErrorSink sink("t.yaml");
   MapReader r(sink, *doc, "");

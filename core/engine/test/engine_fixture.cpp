@@ -23,9 +23,7 @@ std::vector<std::string> RecordingObserver::types() const {
 class EngineTest::Reader final : public hw::RfReader {
  public:
   Reader(hw::RfReader& inner, EngineTest& test) : inner_(inner), test_(test) {}
-  [[nodiscard]] std::vector<hw::AntennaInfo> antennas() const override {
-    return inner_.antennas();
-  }
+  [[nodiscard]] std::vector<hw::AntennaInfo> antennas() const override { return inner_.antennas(); }
   Expected<std::vector<hw::TagRead>> readCycle(double duration_s) override {
     auto reads = inner_.readCycle(duration_s);
     if (reads && test_.rewrite_reads) test_.rewrite_reads(*reads);
@@ -39,7 +37,9 @@ class EngineTest::Reader final : public hw::RfReader {
 
 namespace {
 const char* kCellYaml = R"(cell: {name: engine-test, hardware: sim}
-robot: {urdf: @SRC@/configs/robots/ur5e_cell.urdf, home_q_rad: [3.14159, -1.2, 1.0, -1.37, -1.57, 0.0]}
+robot:
+  urdf: @SRC@/configs/robots/ur5e_cell.urdf
+  home_q_rad: [3.14159, -1.2, 1.0, -1.37, -1.57, 0.0]
 rf:
   reference_tags:
     - {epc: "E28011700000020000000001", p_W: [0.30, -0.55, 0.0]}
@@ -65,8 +65,8 @@ void EngineTest::build(const std::string& scenario, std::shared_ptr<plugin::Plan
   auto cfg = config::parseCellConfig(yaml, "engine-test.yaml", RFGRASP_SOURCE_DIR);
   ASSERT_TRUE(cfg) << cfg.error().message;
   config_ = *cfg;
-  robot::ChainSpec chain{config_.robot.base_link, config_.robot.flange_link,
-                         config_.robot.tcp_link, config_.robot.camera_link};
+  robot::ChainSpec chain{config_.robot.base_link, config_.robot.flange_link, config_.robot.tcp_link,
+                         config_.robot.camera_link};
   auto model = robot::RobotModel::loadFile(config_.robot.urdf_path, chain);
   ASSERT_TRUE(model) << model.error().message;
   model->setBasePose(config_.robot.T_W_B);
@@ -85,7 +85,8 @@ void EngineTest::build(const std::string& scenario, std::shared_ptr<plugin::Plan
   auto localizer = rf::Localizer::create(reader_->antennas(), lc);
   ASSERT_TRUE(localizer) << localizer.error().message;
   std::vector<rf::ReferenceTag> refs;
-  for (const auto& r : config_.rf.reference_tags) refs.push_back({*rf::parseEpcHex(r.epc_hex), r.p_W});
+  for (const auto& r : config_.rf.reference_tags)
+    refs.push_back({*rf::parseEpcHex(r.epc_hex), r.p_W});
   ASSERT_TRUE(calibrateRf(*reader_, refs, *localizer));
   sim_->removeReferenceTags();
 

@@ -127,8 +127,8 @@ TEST_F(EngineTest, RefusalsAreAttemptsThatMoveNothingUntilTheLimit) {
 }
 
 TEST_F(EngineTest, AGraspBeyondTheEnginesLeanIsRefusedWithTheNumbers) {
-  ASSERT_NO_FATAL_FAILURE(build(kSceneFile, stopAtOnce(),
-                                std::make_shared<plugin::testing::OverleaningGraspPolicy>()));
+  ASSERT_NO_FATAL_FAILURE(
+      build(kSceneFile, stopAtOnce(), std::make_shared<plugin::testing::OverleaningGraspPolicy>()));
   const TaskReport r = run(retrieve());
   EXPECT_EQ(r.state, TaskState::kFailed);
   EXPECT_TRUE(contains(r.failure_reason, "grasp policy: its grasp leans 0.6")) << r.failure_reason;
@@ -141,8 +141,8 @@ TEST_F(EngineTest, AnotherItemThatComesUpIsSetAsideAwayFromTheTarget) {
   // The can stands far from the view above the target: the engine looks at it from above and
   // asks again before the first grasp.
   const Vec3 can(kCanX_m, kCanY_m, 0.08);
-  auto policy =
-      std::make_shared<SequenceGraspPolicy>(std::vector<std::optional<Vec3>>{can, can, std::nullopt});
+  auto policy = std::make_shared<SequenceGraspPolicy>(
+      std::vector<std::optional<Vec3>>{can, can, std::nullopt});
   ASSERT_NO_FATAL_FAILURE(build(kSceneFile, stopAtOnce(), policy));
   const TaskReport r = run(retrieve());
   ASSERT_EQ(r.state, TaskState::kSucceeded) << r.failure_reason;
@@ -178,8 +178,9 @@ TEST_F(EngineTest, AProtectiveStopOnTheWayIsBackedOutOfAndTheTaskGoesOn) {
   EXPECT_EQ(contact[0].recoveries_left, 1);
   const auto failed = observer_.all<events::GraspFailed>();
   ASSERT_EQ(failed.size(), 1u);
-  EXPECT_TRUE(contains(failed[0].why, "the arm met something during the approach to the grasp "
-                                      "and backed out"))
+  EXPECT_TRUE(contains(failed[0].why,
+                       "the arm met something during the approach to the grasp "
+                       "and backed out"))
       << failed[0].why;
 }
 

@@ -35,8 +35,8 @@ TEST(TaskSpecTest, SortAndInventoryRules) {
 }
 
 TEST(TaskNamesTest, RoundTrip) {
-  for (auto s : {TaskState::kQueued, TaskState::kRunning, TaskState::kSucceeded,
-                 TaskState::kFailed, TaskState::kCanceled, TaskState::kInterrupted}) {
+  for (auto s : {TaskState::kQueued, TaskState::kRunning, TaskState::kSucceeded, TaskState::kFailed,
+                 TaskState::kCanceled, TaskState::kInterrupted}) {
     EXPECT_EQ(taskStateFromString(toString(s)), s);
   }
   for (auto p : {Phase::kQueued, Phase::kLocalizing, Phase::kExploring, Phase::kGrasping,

@@ -1,9 +1,10 @@
 #include "core/geometry/pose.hpp"
-#include "core/geometry/top_down.hpp"
 
 #include <gtest/gtest.h>
 
 #include <random>
+
+#include "core/geometry/top_down.hpp"
 
 namespace rfgrasp::geometry {
 namespace {

@@ -56,8 +56,8 @@ TEST(TrajectoryTest, RejectsExcessVelocity) {
 }
 
 TEST(TrajectoryTest, RejectsNonIncreasingTimes) {
-  JointTrajectory t{{{JointVector::Zero(), 0.0}, {JointVector::Zero(), 0.5},
-                     {JointVector::Zero(), 0.5}}};
+  JointTrajectory t{
+      {{JointVector::Zero(), 0.0}, {JointVector::Zero(), 0.5}, {JointVector::Zero(), 0.5}}};
   auto r = checkTrajectory(t, JointLimits{});
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("times must increase"), std::string::npos);

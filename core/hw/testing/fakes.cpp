@@ -1,15 +1,14 @@
 #include "core/hw/testing/fakes.hpp"
 
-#include <algorithm>
 #include <fmt/format.h>
+
+#include <algorithm>
 
 #include "core/hw/trajectory.hpp"
 
 namespace rfgrasp::hw::testing {
 
-FakeArm::FakeArm(JointLimits limits, JointVector q0) : limits_(std::move(limits)) {
-  state_.q = q0;
-}
+FakeArm::FakeArm(JointLimits limits, JointVector q0) : limits_(std::move(limits)) { state_.q = q0; }
 
 Expected<JointState> FakeArm::jointState() { return state_; }
 
@@ -47,9 +46,9 @@ Expected<ExecutionResult> FakeArm::execute(const JointTrajectory& trajectory,
 
 Expected<void> FakeArm::resetFault() {
   if (latched_) {
-    return fail(ErrorCode::kFailedPrecondition,
-                fmt::format("cannot reset: the cause of the fault is still present ({})",
-                            fault_.message));
+    return fail(
+        ErrorCode::kFailedPrecondition,
+        fmt::format("cannot reset: the cause of the fault is still present ({})", fault_.message));
   }
   fault_ = Fault{};
   return {};

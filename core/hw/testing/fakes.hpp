@@ -25,7 +25,10 @@ class FakeArm final : public Arm {
   /// The next execute() stops halfway with this fault.
   void injectFaultOnNextMotion(Fault fault) { pending_fault_ = std::move(fault); }
   /// Holds the fault: resetFault() fails until releaseFault() (like a pressed e-stop).
-  void latchFault(Fault fault) { fault_ = std::move(fault); latched_ = true; }
+  void latchFault(Fault fault) {
+    fault_ = std::move(fault);
+    latched_ = true;
+  }
   void releaseFault() { latched_ = false; }
 
   [[nodiscard]] const std::vector<JointTrajectory>& executed() const { return executed_; }

@@ -19,21 +19,27 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--json") json = true;
-    else if (a == "--frames") options.frames = std::atoi(next());
-    else if (a == "--seed") options.seed = std::strtoull(next(), nullptr, 10);
-    else if (a == "--voxel") options.map.voxel_size_m = std::atof(next());
-    else if (a == "--stride") options.map.pixel_stride = std::atoi(next());
-    else if (a == "--baseline-frames") options.baseline_frames = std::atoi(next());
-    else if (a == "--noise") options.noise_sigma_m = std::atof(next());
+    if (a == "--json")
+      json = true;
+    else if (a == "--frames")
+      options.frames = std::atoi(next());
+    else if (a == "--seed")
+      options.seed = std::strtoull(next(), nullptr, 10);
+    else if (a == "--voxel")
+      options.map.voxel_size_m = std::atof(next());
+    else if (a == "--stride")
+      options.map.pixel_stride = std::atoi(next());
+    else if (a == "--baseline-frames")
+      options.baseline_frames = std::atoi(next());
+    else if (a == "--noise")
+      options.noise_sigma_m = std::atof(next());
     else if (a == "-h" || a == "--help") {
       std::printf(
           "usage: rfgrasp-mapping-bench [--json] [--frames N] [--baseline-frames N] [--seed S]\n"
           "                             [--voxel M] [--stride K] [--noise SIGMA_M]\n");
       return 0;
     } else {
-      std::fprintf(stderr, "rfgrasp-mapping-bench: unknown argument '%s' (try --help)\n",
-                   argv[i]);
+      std::fprintf(stderr, "rfgrasp-mapping-bench: unknown argument '%s' (try --help)\n", argv[i]);
       return 2;
     }
   }

@@ -55,16 +55,16 @@ testing::SyntheticScene makeScene(const MappingBenchOptions& o) {
     std::uniform_real_distribution<double> size(0.03, 0.06);
     const double s = size(rng);
     const Vec3 c(ux(rng), uy(rng), 0.0);
-    scene.boxes.push_back({Vec3(c.x() - s / 2, c.y() - s / 2, t),
-                           Vec3(c.x() + s / 2, c.y() + s / 2, t + s)});
+    scene.boxes.push_back(
+        {Vec3(c.x() - s / 2, c.y() - s / 2, t), Vec3(c.x() + s / 2, c.y() + s / 2, t + s)});
   }
   return scene;
 }
 
 /// Wrist-camera viewpoints around and above the table, about 0.55-0.75 m above it.
 std::vector<geometry::Pose> viewpoints(int n, double table_z) {
-  const std::vector<Vec3> eyes{{0.25, 0.0, 0.70},  {0.45, -0.35, 0.65}, {0.45, 0.35, 0.65},
-                               {0.65, 0.0, 0.75},  {0.85, -0.30, 0.60}, {0.85, 0.30, 0.60},
+  const std::vector<Vec3> eyes{{0.25, 0.0, 0.70},   {0.45, -0.35, 0.65}, {0.45, 0.35, 0.65},
+                               {0.65, 0.0, 0.75},   {0.85, -0.30, 0.60}, {0.85, 0.30, 0.60},
                                {0.30, -0.20, 0.55}, {0.30, 0.20, 0.55}};
   std::vector<geometry::Pose> out;
   for (int i = 0; i < n; ++i) {
@@ -206,7 +206,7 @@ Expected<MappingBenchResult> runMappingBench(const MappingBenchOptions& o) {
             if (!o.map.workspace_W.contains(c)) continue;
             const VoxelState s = one->state(c);
             const octomap::OcTreeNode* n = ref->search(c.x(), c.y(), c.z());
-            const VoxelState t = n == nullptr ? VoxelState::kUnknown
+            const VoxelState t = n == nullptr             ? VoxelState::kUnknown
                                  : ref->isNodeOccupied(n) ? VoxelState::kOccupied
                                                           : VoxelState::kFree;
             ++r.octomap_confusion[static_cast<int>(s)][static_cast<int>(t)];
@@ -236,7 +236,10 @@ Expected<MappingBenchResult> runMappingBench(const MappingBenchOptions& o) {
                 testing::truthInView(scene, o.camera, poses[f], max_range, c, g.voxel_size_m);
             const VoxelState s = single->state(c);
             switch (truth) {
-              case testing::TruthClass::kFree: ++decided; correct += s == VoxelState::kFree; break;
+              case testing::TruthClass::kFree:
+                ++decided;
+                correct += s == VoxelState::kFree;
+                break;
               case testing::TruthClass::kOccupied:
                 ++decided;
                 correct += s == VoxelState::kOccupied;
@@ -245,8 +248,11 @@ Expected<MappingBenchResult> runMappingBench(const MappingBenchOptions& o) {
                 ++decided;
                 correct += s == VoxelState::kUnknown;
                 break;
-              case testing::TruthClass::kAmbiguous: ++r.ambiguous_voxels; break;
-              case testing::TruthClass::kOutsideView: break;
+              case testing::TruthClass::kAmbiguous:
+                ++r.ambiguous_voxels;
+                break;
+              case testing::TruthClass::kOutsideView:
+                break;
             }
           }
       const double acc = decided == 0 ? 0.0 : static_cast<double>(correct) / decided;
@@ -266,8 +272,8 @@ Expected<MappingBenchResult> runMappingBench(const MappingBenchOptions& o) {
     // The engine's case: one more frame from a new viewpoint, then a snapshot.
     const geometry::Pose extra = testing::lookAt(Vec3(0.55, 0.12, o.map.table_height_m + 0.68),
                                                  Vec3(0.70, -0.05, o.map.table_height_m));
-    if (auto s = map.integrate(testing::renderDepth(scene, o.camera, extra, o.noise_sigma_m,
-                                                    o.seed * 1000 + 999));
+    if (auto s = map.integrate(
+            testing::renderDepth(scene, o.camera, extra, o.noise_sigma_m, o.seed * 1000 + 999));
         !s)
       return std::unexpected(s.error().withContext("mapping bench"));
     const auto t2 = Clock::now();
@@ -286,8 +292,8 @@ Expected<MappingBenchResult> runMappingBench(const MappingBenchOptions& o) {
       sink += clearance->distance(pts[static_cast<std::size_t>(i) & 4095], &g);
       sink += g.x();
     }
-    r.edt_query_ns = std::chrono::duration<double, std::nano>(Clock::now() - t1).count() /
-                     o.edt_queries;
+    r.edt_query_ns =
+        std::chrono::duration<double, std::nano>(Clock::now() - t1).count() / o.edt_queries;
     if (sink == -1.0) r.edt_query_ns += 0.0;  // keeps the loop observable
   }
 
@@ -333,10 +339,9 @@ std::string toJson(const MappingBenchResult& r) {
       r.frames, r.pixels_per_frame, r.integrate_ms_median, r.integrate_ms_max,
       r.integrate_cpu_ms_median, r.baseline_plain_ms_median, r.baseline_plain_cpu_ms_median,
       r.baseline_discretize_ms_median, r.speedup_vs_plain, r.speedup_vs_discretize,
-      r.cpu_speedup_vs_plain, r.octomap_agreement, r.regions_ms_median,
-      r.regions_cpu_ms_median, r.regions_pcl_ms_median, r.regions,
-      r.occluded_voxels, r.frontiers, r.classification_accuracy, r.classification_accuracy_min,
-      r.classified_voxels, r.ambiguous_voxels, r.clearance_update_ms,
+      r.cpu_speedup_vs_plain, r.octomap_agreement, r.regions_ms_median, r.regions_cpu_ms_median,
+      r.regions_pcl_ms_median, r.regions, r.occluded_voxels, r.frontiers, r.classification_accuracy,
+      r.classification_accuracy_min, r.classified_voxels, r.ambiguous_voxels, r.clearance_update_ms,
       r.clearance_incremental_ms, r.edt_query_ns, r.observe_region_us);
 }
 
@@ -369,8 +374,7 @@ std::string toText(const MappingBenchResult& r) {
   line("  ours occ / octomap unknown", fmt::format("{}", c[2][0]), "");
   line("  ours unknown / octomap occ", fmt::format("{}", c[0][2]), "");
   line("regions_ms_median", fmt::format("{:.2f}", r.regions_ms_median), "target <= 50");
-  line("regions_cpu_ms_median", fmt::format("{:.2f}", r.regions_cpu_ms_median),
-       "thread CPU time");
+  line("regions_cpu_ms_median", fmt::format("{:.2f}", r.regions_cpu_ms_median), "thread CPU time");
   line("regions_pcl_ms_median", fmt::format("{:.2f}", r.regions_pcl_ms_median),
        "same with PCL EuclideanClusterExtraction");
   line("regions / occluded voxels", fmt::format("{} / {}", r.regions, r.occluded_voxels), "");

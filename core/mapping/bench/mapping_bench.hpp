@@ -15,13 +15,13 @@
 namespace rfgrasp::mapping::bench {
 
 struct MappingBenchOptions {
-  MapConfig map;                 ///< 1 cm over the default workspace unless changed
-  hw::CameraIntrinsics camera;   ///< 640 x 480 D415-like by default
-  int occluders = 3;             ///< large boxes (the paper's M)
-  int objects = 10;              ///< small blocks (the paper's N)
-  int frames = 8;                ///< viewpoints, integrated in sequence
-  int baseline_frames = 3;       ///< frames for the (slow) plain OctoMap baselines
-  int region_repeats = 3;        ///< region extractions timed after each frame
+  MapConfig map;                ///< 1 cm over the default workspace unless changed
+  hw::CameraIntrinsics camera;  ///< 640 x 480 D415-like by default
+  int occluders = 3;            ///< large boxes (the paper's M)
+  int objects = 10;             ///< small blocks (the paper's N)
+  int frames = 8;               ///< viewpoints, integrated in sequence
+  int baseline_frames = 3;      ///< frames for the (slow) plain OctoMap baselines
+  int region_repeats = 3;       ///< region extractions timed after each frame
   int edt_queries = 200000;
   double noise_sigma_m = 0.002;  ///< depth noise at 0.7 m (grows with z^2)
   std::uint64_t seed = 1;
@@ -32,21 +32,21 @@ struct MappingBenchResult {
   int pixels_per_frame = 0;
   double integrate_ms_median = 0.0;  ///< this library's integration of one full frame
   double integrate_ms_max = 0.0;
-  double integrate_cpu_ms_median = 0.0;  ///< thread CPU time (stable on a shared machine)
+  double integrate_cpu_ms_median = 0.0;        ///< thread CPU time (stable on a shared machine)
   double baseline_plain_ms_median = 0.0;       ///< OctoMap insertPointCloud, full frame
   double baseline_discretize_ms_median = 0.0;  ///< same with discretize = true
   double baseline_plain_cpu_ms_median = 0.0;
-  double speedup_vs_plain = 0.0;               ///< baseline_plain / integrate (median)
+  double speedup_vs_plain = 0.0;  ///< baseline_plain / integrate (median)
   double speedup_vs_discretize = 0.0;
   double cpu_speedup_vs_plain = 0.0;  ///< the same ratio in thread CPU time
-  double octomap_agreement = 0.0;  ///< same state as plain OctoMap, over voxels either knows
+  double octomap_agreement = 0.0;     ///< same state as plain OctoMap, over voxels either knows
   /// Voxel counts by [this map's state][plain OctoMap's state], VoxelState order
   /// (unknown, free, occupied), over the workspace after frame 1.
   std::int64_t octomap_confusion[3][3] = {};
   double regions_ms_median = 0.0;  ///< extraction + clustering + fitting + frontiers
   double regions_cpu_ms_median = 0.0;
   double regions_pcl_ms_median = 0.0;  ///< same with PCL EuclideanClusterExtraction
-  int regions = 0;                 ///< after the last frame
+  int regions = 0;                     ///< after the last frame
   int occluded_voxels = 0;
   int frontiers = 0;
   double classification_accuracy = 0.0;      ///< mean over single-view maps

@@ -33,10 +33,14 @@ class ClearanceTest : public ::testing::Test {
 TEST_F(ClearanceTest, MatchesAnalyticDistanceWithinAVoxel) {
   const auto& box = scene_.boxes[0];
   const std::vector<Vec3> points{
-      {box.min.x() - 0.03, 0.0, 0.15},  {box.min.x() - 0.07, 0.05, 0.18},
-      {box.min.x() - 0.10, -0.1, 0.2},  {0.60, 0.0, box.max.z() + 0.02},
-      {0.58, 0.1, box.max.z() + 0.06}, {0.62, -0.05, box.max.z() + 0.11},
-      {0.50, 0.0, 0.05},                {0.52, 0.15, 0.08},
+      {box.min.x() - 0.03, 0.0, 0.15},
+      {box.min.x() - 0.07, 0.05, 0.18},
+      {box.min.x() - 0.10, -0.1, 0.2},
+      {0.60, 0.0, box.max.z() + 0.02},
+      {0.58, 0.1, box.max.z() + 0.06},
+      {0.62, -0.05, box.max.z() + 0.11},
+      {0.50, 0.0, 0.05},
+      {0.52, 0.15, 0.08},
   };
   for (const auto& p : points) {
     // The occupied voxel holding a surface point may reach up to one voxel past the surface
@@ -60,8 +64,8 @@ TEST_F(ClearanceTest, GradientPointsAwayFromTheNearestSurface) {
   const Vec3 p(box.min.x() - 0.0525, 0.0025, 0.1525);
   clearance_->distance(p, &g);
   const double h = 1e-4;
-  const double fd = (clearance_->distance(p + Vec3(h, 0, 0)) -
-                     clearance_->distance(p - Vec3(h, 0, 0))) / (2 * h);
+  const double fd =
+      (clearance_->distance(p + Vec3(h, 0, 0)) - clearance_->distance(p - Vec3(h, 0, 0))) / (2 * h);
   EXPECT_NEAR(g.x(), fd, 1e-6);
 }
 

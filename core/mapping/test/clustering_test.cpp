@@ -37,8 +37,11 @@ TEST(ClusteringTest, VoxelGridEqualsPclEuclidean) {
 
 TEST(ClusteringTest, SeparatesAndOrdersBySize) {
   const Eigen::Vector3i size(10, 10, 10);
-  std::vector<Eigen::Vector3i> cells{{0, 0, 0}, {1, 0, 0}, {2, 1, 0},   // edge-connected: one
-                                     {6, 6, 6}, {7, 7, 7}};             // corner only: two
+  std::vector<Eigen::Vector3i> cells{{0, 0, 0},
+                                     {1, 0, 0},
+                                     {2, 1, 0},  // edge-connected: one
+                                     {6, 6, 6},
+                                     {7, 7, 7}};  // corner only: two
   const auto c = voxelClusters(cells, size, 1.5, 1);
   ASSERT_EQ(c.size(), 3u);
   EXPECT_EQ(c[0], (std::vector<int>{0, 1, 2}));

@@ -163,8 +163,8 @@ TEST_F(BoxShadowTest, EkfShrinksRegionOneOnlyWhenInView) {
 
   // From the front, the box hides it: the frustum holds it but the occluder truncates it.
   const auto front = belief::observeRegion(r1, test::frontPose(), *frustum, model, occ.get());
-  EXPECT_LT(belief::frustumSignedDistance<double>(
-                *frustum, belief::toCamera(test::frontPose(), r1.mean_W)),
+  EXPECT_LT(belief::frustumSignedDistance<double>(*frustum,
+                                                  belief::toCamera(test::frontPose(), r1.mean_W)),
             0.0);
   EXPECT_GT(front.signed_distance_m, 0.03);
   EXPECT_GT(front.Sigma.trace(), 0.95 * r1.trace());

@@ -59,15 +59,22 @@ TEST_F(WorldMapTest, SingleViewMatchesGroundTruth) {
         const auto truth = testing::truthInView(scene, intrinsics_, T, 1.5, c, g.voxel_size_m);
         const VoxelState s = map().state(c);
         switch (truth) {
-          case TruthClass::kFree: ++decided; correct += s == VoxelState::kFree; break;
-          case TruthClass::kOccupied: ++decided; correct += s == VoxelState::kOccupied; break;
+          case TruthClass::kFree:
+            ++decided;
+            correct += s == VoxelState::kFree;
+            break;
+          case TruthClass::kOccupied:
+            ++decided;
+            correct += s == VoxelState::kOccupied;
+            break;
           case TruthClass::kOccluded:
             ++decided;
             ++occluded;
             correct += s == VoxelState::kUnknown;
             occluded_unknown += s == VoxelState::kUnknown;
             break;
-          default: break;
+          default:
+            break;
         }
       }
   ASSERT_GT(decided, 10000);
@@ -123,7 +130,7 @@ TEST_F(WorldMapTest, MaxRangePixelsClearFreeSpaceOnly) {
   EXPECT_EQ(stats->endpoint_voxels, 0);
   EXPECT_EQ(map().counts().occupied, 0);
   EXPECT_EQ(map().state(Vec3(0.8, 0.0, 0.2)), VoxelState::kFree);
-  EXPECT_EQ(map().state(Vec3(1.04, 0.0, 0.2)), VoxelState::kFree);  // 0.77 m < 1.5 m
+  EXPECT_EQ(map().state(Vec3(1.04, 0.0, 0.2)), VoxelState::kFree);          // 0.77 m < 1.5 m
   EXPECT_EQ(map().state(Vec3(0.8, 0.0, 0.2 + 0.3)), VoxelState::kUnknown);  // above the view
 }
 
@@ -170,8 +177,7 @@ TEST_F(WorldMapTest, BadFramesGiveClearErrors) {
   nan_pose.translation().x() = std::numeric_limits<double>::quiet_NaN();
   r = map().integrate(frame, nan_pose);
   ASSERT_FALSE(r.has_value());
-  EXPECT_NE(r.error().message.find("T_W_C is not finite"), std::string::npos)
-      << r.error().message;
+  EXPECT_NE(r.error().message.find("T_W_C is not finite"), std::string::npos) << r.error().message;
 
   geometry::Pose scaled = test::frontPose();
   scaled.linear() *= 2.0;

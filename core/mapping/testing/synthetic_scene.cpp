@@ -75,8 +75,7 @@ bool SyntheticScene::visibleFrom(const Vec3& eye, const Vec3& p) const {
 }
 
 hw::RgbdFrame renderDepth(const SyntheticScene& scene, const hw::CameraIntrinsics& in,
-                          const geometry::Pose& T_W_C, double noise_sigma_m,
-                          std::uint64_t seed) {
+                          const geometry::Pose& T_W_C, double noise_sigma_m, std::uint64_t seed) {
   hw::RgbdFrame frame;
   frame.intrinsics = in;
   frame.T_W_C = T_W_C;
@@ -145,8 +144,8 @@ TruthClass truthInView(const SyntheticScene& scene, const hw::CameraIntrinsics& 
   if (((q - c).cwiseAbs().array() <= 0.5 * h).all()) return TruthClass::kOccupied;
   if (r - half_diag > r_hit) {
     for (int corner = 0; corner < 8; ++corner) {
-      const Vec3 p = c + 0.5 * h * Vec3(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1,
-                                        corner & 4 ? 1 : -1);
+      const Vec3 p =
+          c + 0.5 * h * Vec3(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1, corner & 4 ? 1 : -1);
       if (scene.visibleFrom(eye, p)) return TruthClass::kAmbiguous;
     }
     return TruthClass::kOccluded;

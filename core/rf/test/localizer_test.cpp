@@ -20,8 +20,8 @@ using testing::SimCell;
 
 double largestSigma(const Mat3& S) { return std::sqrt(S.eigenvalues().real().maxCoeff()); }
 
-const std::vector<Vec3> kSpots{{0.6, 0.1, 0.05}, {0.9, -0.4, 0.0}, {0.35, 0.5, 0.3},
-                               {1.0, 0.5, 0.02}};
+const std::vector<Vec3> kSpots{
+    {0.6, 0.1, 0.05}, {0.9, -0.4, 0.0}, {0.35, 0.5, 0.3}, {1.0, 0.5, 0.02}};
 
 TEST(LocalizerTest, ExactRecoveryWithoutNoiseOrMultipath) {
   SimCell cell(quietChannel());
@@ -116,8 +116,8 @@ TEST(LocalizerTest, NoReadsIsNotSeen) {
 TEST(LocalizerTest, TagInsideACardboardBoxIsStillFound) {
   SimCell cell(sim::RfChannelConfig::defaults());
   const Vec3 p(0.7, -0.2, 0.04);
-  cell.channel->setOccluders({{poseAt({0.7, -0.2, 0.06}), {0.1, 0.08, 0.06},
-                               sim::Material::kCardboard}});
+  cell.channel->setOccluders(
+      {{poseAt({0.7, -0.2, 0.06}), {0.1, 0.08, 0.06}, sim::Material::kCardboard}});
   auto e = cell.localizer->localize(cell.readTag(epcOf(6), p, 3.0));
   ASSERT_TRUE(e.has_value());
   EXPECT_LT((e->p_W - p).norm(), 0.01);
@@ -145,7 +145,8 @@ TEST(LocalizerTest, BadInputIsRefusedWithAReason) {
   ASSERT_TRUE(ch.has_value());
   auto loc = Localizer::create(ch->antennas());
   ASSERT_TRUE(loc.has_value());
-  ch->setTags({{epcOf(1), poseAt(kSpots[0]), std::nullopt}, {epcOf(2), poseAt(kSpots[1]), std::nullopt}});
+  ch->setTags(
+      {{epcOf(1), poseAt(kSpots[0]), std::nullopt}, {epcOf(2), poseAt(kSpots[1]), std::nullopt}});
   auto reads = *ch->readCycle(1.0);
   auto uncal = loc->localize(reads);
   ASSERT_FALSE(uncal.has_value());

@@ -54,7 +54,8 @@ TEST(InHandTest, TagThatFollowsTheTcpIsInHand) {
   for (int i = 0; i < 3; ++i) {
     const Pose T = tcpAt({0.6, 0.1, 0.05 + 0.06 * i});
     tcp.push_back(T);
-    obs.push_back({1.0 * i, T * Vec3(0.004, -0.006, 0.01) + Vec3(0.001 * i, 0.0, -0.001), Mat3::Identity() * 1e-5});
+    obs.push_back({1.0 * i, T * Vec3(0.004, -0.006, 0.01) + Vec3(0.001 * i, 0.0, -0.001),
+                   Mat3::Identity() * 1e-5});
   }
   const auto r = inHand(obs, tcp);
   EXPECT_TRUE(r.in_hand) << r.reason;

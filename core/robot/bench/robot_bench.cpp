@@ -14,8 +14,8 @@ using rfgrasp::robot::RobotModel;
 
 const RobotModel& model() {
   static const RobotModel m = [] {
-    auto r = RobotModel::loadFile(std::string(RFGRASP_SOURCE_DIR) +
-                                  "/configs/robots/ur5e_cell.urdf");
+    auto r =
+        RobotModel::loadFile(std::string(RFGRASP_SOURCE_DIR) + "/configs/robots/ur5e_cell.urdf");
     RFGRASP_CHECK(r.has_value(), "cell URDF must load");
     return std::move(*r);
   }();
@@ -85,8 +85,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
       const double t = r.GetAdjustedCPUTime();
       if (r.benchmark_name() == "BM_FkDhBaseline") baseline_ = t;
       if (baseline_ > 0) {
-        GetOutputStream() << "  ratio " << r.benchmark_name() << " / BM_FkDhBaseline = "
-                          << t / baseline_ << "\n";
+        GetOutputStream() << "  ratio " << r.benchmark_name()
+                          << " / BM_FkDhBaseline = " << t / baseline_ << "\n";
       }
     }
   }

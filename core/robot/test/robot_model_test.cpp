@@ -1,11 +1,12 @@
+#include "core/robot/robot_model.hpp"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <set>
 #include <random>
+#include <set>
 #include <sstream>
 
-#include "core/robot/robot_model.hpp"
 #include "core/robot/test/robot_test_support.hpp"
 #include "core/robot/ur_kinematics.hpp"
 
@@ -167,13 +168,17 @@ TEST(CollisionSphereCoverTest, CylinderIsCovered) {
     <link name="l1"><collision><geometry><cylinder radius="0.05" length="0.4"/></geometry>
       </collision></link>
     <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
-      <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint><link name="l2"/>
+      <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/>
+      </joint><link name="l2"/>
     <joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/>
-      <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint><link name="l3"/>
+      <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/>
+      </joint><link name="l3"/>
     <joint name="j4" type="revolute"><parent link="l3"/><child link="l4"/>
-      <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint><link name="l4"/>
+      <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/>
+      </joint><link name="l4"/>
     <joint name="j5" type="revolute"><parent link="l4"/><child link="l5"/>
-      <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint><link name="l5"/>
+      <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/>
+      </joint><link name="l5"/>
     <joint name="j6" type="revolute"><parent link="l5"/><child link="tool0"/>
       <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
     <link name="tool0"/>

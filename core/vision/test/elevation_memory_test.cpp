@@ -47,10 +47,10 @@ TEST_F(ElevationMemoryTest, RemembersWhatWasSeenAndNothingElse) {
   EXPECT_EQ(beside.unseen, 0);
   EXPECT_NEAR(beside.max_height_m, 0.0, 1e-5);
   // A line 2 cm in front of the box meets it with a 3.5 cm radius, not with a 1.5 cm one.
-  EXPECT_NEAR(memory_.along(Vec3(0.50, -0.02, 0), Vec3(0.63, -0.02, 0), 0.035).max_height_m,
-              0.05, 1e-5);
-  EXPECT_NEAR(memory_.along(Vec3(0.50, -0.02, 0), Vec3(0.63, -0.02, 0), 0.015).max_height_m,
-              0.0, 1e-5);
+  EXPECT_NEAR(memory_.along(Vec3(0.50, -0.02, 0), Vec3(0.63, -0.02, 0), 0.035).max_height_m, 0.05,
+              1e-5);
+  EXPECT_NEAR(memory_.along(Vec3(0.50, -0.02, 0), Vec3(0.63, -0.02, 0), 0.015).max_height_m, 0.0,
+              1e-5);
   // Out of that view: never seen.
   const auto far = memory_.along(Vec3(0.95, -0.25, 0), Vec3(0.95, -0.25, 0), 0.03);
   EXPECT_GT(far.cells, 0);

@@ -38,7 +38,7 @@ inline std::optional<double> rayBox(const Vec3& o, const Vec3& d, const Vec3& lo
 
 // Camera at `eye` looking down -z, image x along +x of the world, image y along -y.
 inline hw::RgbdFrame renderTopDown(const BoxScene& s, const Vec3& eye, int w = 640, int h = 480,
-                            double f = 900.0) {
+                                   double f = 900.0) {
   hw::RgbdFrame fr;
   fr.intrinsics.width_px = w;
   fr.intrinsics.height_px = h;

@@ -18,9 +18,11 @@ bool sphereHitsHeightmap(const vision::Heightmaps& maps, const Vec3& center_W, d
   const double res = maps.resolution_m;
   const Vec3 c = center_W - maps.origin_W;  // z: above the table
   const int c0 = std::max(0, static_cast<int>(std::floor((c.x() - radius_m) / res)));
-  const int c1 = std::min(maps.width_px - 1, static_cast<int>(std::floor((c.x() + radius_m) / res)));
+  const int c1 =
+      std::min(maps.width_px - 1, static_cast<int>(std::floor((c.x() + radius_m) / res)));
   const int r0 = std::max(0, static_cast<int>(std::floor((c.y() - radius_m) / res)));
-  const int r1 = std::min(maps.height_px - 1, static_cast<int>(std::floor((c.y() + radius_m) / res)));
+  const int r1 =
+      std::min(maps.height_px - 1, static_cast<int>(std::floor((c.y() + radius_m) / res)));
   const double r2 = radius_m * radius_m;
   for (int r = r0; r <= r1; ++r) {
     // The cell's point nearest the centre decides whether it lies under the sphere.

@@ -38,8 +38,8 @@ struct ArmCheckOptions {
   JointVector seed_q = (JointVector() << M_PI, -1.2, 1.0, -1.37, -1.57, 0.0).finished();
   /// Links not checked here: the base stays put, and the gripper, fingers and camera are
   /// checked by their footprints (gripper_clearance.hpp), which are exact where spheres are not.
-  std::vector<std::string> skip_links = {"base_link", "shoulder_link", "gripper_base",
-                                         "finger_left", "finger_right", "camera_link"};
+  std::vector<std::string> skip_links = {"base_link",   "shoulder_link", "gripper_base",
+                                         "finger_left", "finger_right",  "camera_link"};
 };
 
 /// Heightmap-side view of one sphere: true when a cell under the sphere (within its grown
@@ -74,7 +74,7 @@ class ArmClearance {
   const robot::RobotModel& robot_;
   const vision::Heightmaps& maps_;
   ArmCheckOptions options_;
-  double top_m_ = 0.0;  ///< highest cell above the table
+  double top_m_ = 0.0;              ///< highest cell above the table
   std::vector<float> block_top_m_;  ///< highest cell of each block (kBlock x kBlock cells)
   int block_cols_ = 0;
   std::vector<Cylinder> cylinders_;        ///< the checked links' cylinders

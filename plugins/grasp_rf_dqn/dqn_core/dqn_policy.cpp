@@ -81,14 +81,14 @@ vision::Heightmaps withSurroundings(const vision::Heightmaps& maps,
 
 Expected<PreparedState> prepareState(const vision::Heightmaps& maps, const Focus& focus,
                                      const PolicyParams& params) {
-  if (maps.empty() || maps.height_m.size() != static_cast<std::size_t>(maps.width_px) *
-                                                  maps.height_px) {
+  if (maps.empty() ||
+      maps.height_m.size() != static_cast<std::size_t>(maps.width_px) * maps.height_px) {
     return fail(ErrorCode::kInvalidArgument, "the grasp request's heightmaps are empty");
   }
   if (params.crop_px < 16 || params.crop_px % 8 != 0) {
-    return fail(ErrorCode::kInvalidArgument,
-                fmt::format("crop_px must be a multiple of 8, at least 16; got {}",
-                            params.crop_px));
+    return fail(
+        ErrorCode::kInvalidArgument,
+        fmt::format("crop_px must be a multiple of 8, at least 16; got {}", params.crop_px));
   }
   PreparedState s;
   s.crop = vision::cropHeightmaps(maps, focus.center_W, params.crop_px);
@@ -261,8 +261,8 @@ int excludeTried(PreparedState& state, const std::vector<plugin::TriedGrasp>& tr
     const int col = static_cast<int>(std::floor((t.p_W.x() - m.origin_W.x()) / res));
     const int row = static_cast<int>(std::floor((t.p_W.y() - m.origin_W.y()) / res));
     if (row < 0 || col < 0 || row >= m.height_px || col >= m.width_px) continue;
-    const double now = m.origin_W.z() + graspHeight(m, row, col, params.grasp_depth_m,
-                                                    params.min_tcp_z_m);
+    const double now =
+        m.origin_W.z() + graspHeight(m, row, col, params.grasp_depth_m, params.min_tcp_z_m);
     if (std::abs(now - t.p_W.z()) > params.tried_change_m) continue;  // the scene moved there
     ++applied;
     if (t.immovable) dropImmovable(state, t, static_cast<float>(params.tried_change_m));
@@ -390,8 +390,8 @@ plugin::GraspDecision toDecision(const PreparedState& state, const Action& actio
   const auto& m = state.crop;
   plugin::GraspDecision d;
   d.p_W = m.pixelCenter_W(action.row, action.col);
-  d.p_W.z() = m.origin_W.z() + graspHeight(m, action.row, action.col, params.grasp_depth_m,
-                                           params.min_tcp_z_m);
+  d.p_W.z() = m.origin_W.z() +
+              graspHeight(m, action.row, action.col, params.grasp_depth_m, params.min_tcp_z_m);
   d.yaw_rad = graspYaw(action.rotation);
   const std::size_t i =
       (static_cast<std::size_t>(action.rotation) * m.height_px + action.row) * m.width_px +
@@ -474,8 +474,8 @@ Expected<void> DqnGraspPolicy::configure(const plugin::GraspContext& context,
   p.tried_change_m = r.number("tried_change_m", p.tried_change_m, config::inRange(0.0, 0.2));
   p.threads = r.integer("threads", p.threads, config::inRange(1, 64));
   p.color.min_pixels = r.integer("color_min_pixels", p.color.min_pixels, config::inRange(1, 1e6));
-  p.color.max_chroma_distance = r.number("color_max_chroma_distance",
-                                         p.color.max_chroma_distance, config::inRange(0.0, 1.0));
+  p.color.max_chroma_distance =
+      r.number("color_max_chroma_distance", p.color.max_chroma_distance, config::inRange(0.0, 1.0));
   r.finish();
   if (sink.error) return std::unexpected(*sink.error);
   for (std::size_t k = 0; k < p.leans_rad.size(); ++k) {
@@ -497,7 +497,8 @@ Expected<void> DqnGraspPolicy::configure(const plugin::GraspContext& context,
                 fmt::format("params: crop_px: must be a multiple of 8, got {}", p.crop_px));
   }
   std::filesystem::path path(weights);
-  if (path.is_relative() && !context.data_dir.empty()) path = std::filesystem::path(context.data_dir) / path;
+  if (path.is_relative() && !context.data_dir.empty())
+    path = std::filesystem::path(context.data_dir) / path;
   QNetwork::setThreads(p.threads);
   auto net = QNetwork::load(path.string());
   if (!net) return std::unexpected(net.error().withContext("params: weights"));
@@ -622,9 +623,9 @@ Expected<void> DqnGraspPolicy::selfTest() {
                             d->p_W.x(), d->p_W.y(), block.x(), block.y()));
   }
   if (d->p_W.z() < params_.min_tcp_z_m - 1e-9 || d->p_W.z() > size.z()) {
-    return fail(ErrorCode::kInternal,
-                fmt::format("self-test: grasp height {:.3f} m is not within the block",
-                            d->p_W.z()));
+    return fail(
+        ErrorCode::kInternal,
+        fmt::format("self-test: grasp height {:.3f} m is not within the block", d->p_W.z()));
   }
   return {};
 }

@@ -24,16 +24,16 @@ enum class AttentionKind {
 };
 
 struct PolicyParams {
-  int crop_px = 224;             ///< network input: 0.448 m at 2 mm (VPG's workspace)
-  double mask_side_m = 0.11;     ///< the RF binary mask's square (§V-B footnote 5)
+  int crop_px = 224;          ///< network input: 0.448 m at 2 mm (VPG's workspace)
+  double mask_side_m = 0.11;  ///< the RF binary mask's square (§V-B footnote 5)
   /// Where no grasp in that square clears the gripper, one in this wider square is decided (a
   /// neighbour in the way, to take away), on a crop grown to match; 0 (or no wider than
   /// mask_side_m): refuse instead.
   double declutter_mask_side_m = 0.22;
-  double sigma_floor_m = 0.01;   ///< smallest kernel spread
-  bool mask_inputs = true;       ///< zero the input outside the mask (the paper's crop)
-  double grasp_depth_m = 0.02;   ///< tcp this far below the surface at the chosen pixel
-  double min_tcp_z_m = 0.018;    ///< never lower (fingers would hit the table)
+  double sigma_floor_m = 0.01;  ///< smallest kernel spread
+  bool mask_inputs = true;      ///< zero the input outside the mask (the paper's crop)
+  double grasp_depth_m = 0.02;  ///< tcp this far below the surface at the chosen pixel
+  double min_tcp_z_m = 0.018;   ///< never lower (fingers would hit the table)
   /// Drop grasps whose open fingers, gripper body or camera would hit what the heightmap shows
   /// (gripper_clearance.hpp), by this clearance.
   bool collision_check = true;
@@ -171,8 +171,7 @@ class DqnGraspPolicy : public plugin::GraspPolicy {
   Expected<void> configure(const plugin::GraspContext& context,
                            const std::string& params_yaml) override;
   /// In-process use (rfgrasp-train's evaluation): parameters and network given directly.
-  void configure(const plugin::GraspContext& context, const PolicyParams& params,
-                 QNetwork network);
+  void configure(const plugin::GraspContext& context, const PolicyParams& params, QNetwork network);
   Expected<plugin::GraspDecision> decide(const plugin::GraspRequest& request) override;
   Expected<void> selfTest() override;
 

@@ -330,7 +330,8 @@ std::vector<std::uint8_t> clearGrasps(const vision::Heightmaps& crop,
   std::vector<float> z(static_cast<std::size_t>(H) * W, 0.0f);
   for (int r = 0; r < H; ++r) {
     for (int c = 0; c < W; ++c) {
-      if (mask[crop.index(r, c)]) z[crop.index(r, c)] = static_cast<float>(graspHeight(crop, r, c, depth_m, min_z_m));
+      if (mask[crop.index(r, c)])
+        z[crop.index(r, c)] = static_cast<float>(graspHeight(crop, r, c, depth_m, min_z_m));
     }
   }
   const cv::Mat height(H, W, CV_32F, const_cast<float*>(crop.height_m.data()));

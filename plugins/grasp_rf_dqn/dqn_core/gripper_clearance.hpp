@@ -16,10 +16,10 @@ namespace rfgrasp::dqn {
 /// The 2F-85 on the UR5e wrist, as configs/robots/ur5e_cell.urdf models it (tcp at the
 /// fingertips; heights above the tcp, widths along and across the closing direction).
 struct GripperFootprint {
-  double open_width_m = 0.085;         ///< between the open fingers' inner faces
-  double finger_thickness_m = 0.010;   ///< along the closing direction
-  double finger_width_m = 0.022;       ///< across it
-  double body_above_tcp_m = 0.065;     ///< the gripper body's underside above the tcp
+  double open_width_m = 0.085;        ///< between the open fingers' inner faces
+  double finger_thickness_m = 0.010;  ///< along the closing direction
+  double finger_width_m = 0.022;      ///< across it
+  double body_above_tcp_m = 0.065;    ///< the gripper body's underside above the tcp
   double body_along_m = 0.075, body_across_m = 0.090;
   double body_height_m = 0.090;        ///< up to the flange (what is above: the arm's check)
   double camera_above_tcp_m = 0.1225;  ///< the D415's underside above the tcp

@@ -26,10 +26,8 @@ namespace {
 constexpr std::int64_t kFormatVersion = 2;  // 2: half-resolution trunk (16-24-32-32, 32)
 
 nn::Conv2d conv(int in, int out, int k, int stride, int dilation = 1) {
-  return nn::Conv2d(nn::Conv2dOptions(in, out, k)
-                        .stride(stride)
-                        .padding(dilation * (k / 2))
-                        .dilation(dilation));
+  return nn::Conv2d(
+      nn::Conv2dOptions(in, out, k).stride(stride).padding(dilation * (k / 2)).dilation(dilation));
 }
 
 // Trunk of one stream, reading the half-resolution input (4 mm per pixel for the default
@@ -86,10 +84,11 @@ torch::Tensor rotationGrid(const std::vector<double>& angles, std::int64_t size,
 }
 
 torch::Tensor sample(const torch::Tensor& x, const torch::Tensor& grid) {
-  return F::grid_sample(x, grid, F::GridSampleFuncOptions()
-                                     .mode(torch::kBilinear)
-                                     .padding_mode(torch::kZeros)
-                                     .align_corners(false));
+  return F::grid_sample(x, grid,
+                        F::GridSampleFuncOptions()
+                            .mode(torch::kBilinear)
+                            .padding_mode(torch::kZeros)
+                            .align_corners(false));
 }
 
 std::string flatKey(const std::string& name) {
@@ -113,10 +112,10 @@ struct QNetwork::Impl {
           net->parameters(),
           torch::optim::AdamOptions(train.learning_rate).weight_decay(train.weight_decay));
     } else {
-      optimizer = std::make_unique<torch::optim::SGD>(
-          net->parameters(), torch::optim::SGDOptions(train.learning_rate)
-                                 .momentum(train.momentum)
-                                 .weight_decay(train.weight_decay));
+      optimizer = std::make_unique<torch::optim::SGD>(net->parameters(),
+                                                      torch::optim::SGDOptions(train.learning_rate)
+                                                          .momentum(train.momentum)
+                                                          .weight_decay(train.weight_decay));
     }
   }
 

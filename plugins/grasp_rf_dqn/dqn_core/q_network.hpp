@@ -65,7 +65,7 @@ struct TrainOptions {
   double learning_rate = 1e-4;  ///< the paper's SGD settings
   double momentum = 0.9;
   double weight_decay = 2e-5;
-  bool adam = false;            ///< Adam (lr, weight_decay; no momentum) instead of SGD
+  bool adam = false;  ///< Adam (lr, weight_decay; no momentum) instead of SGD
 };
 
 /// One training sample: the executed action of a state and its label (the Q-learning target).

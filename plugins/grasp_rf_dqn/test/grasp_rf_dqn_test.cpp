@@ -99,8 +99,8 @@ TEST_P(GraspPluginTest, DecidesOnACannedBlock) {
   for (int i = 0; i < 5; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     d = p->decide(req);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                     .count());
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     ASSERT_TRUE(d) << d.error().message;
   }
   std::sort(ms.begin(), ms.end());

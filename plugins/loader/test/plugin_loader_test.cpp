@@ -16,8 +16,8 @@ class PluginLoaderTest : public ::testing::Test {
  protected:
   void SetUp() override {
     copy_dir_ = (std::filesystem::temp_directory_path() /
-                 ("rfgrasp-loader-test-" + std::to_string(::testing::UnitTest::GetInstance()
-                                                              ->random_seed())))
+                 ("rfgrasp-loader-test-" +
+                  std::to_string(::testing::UnitTest::GetInstance()->random_seed())))
                     .string();
     snapshot_.q = JointVector::Constant(0.1);
   }
@@ -44,19 +44,18 @@ TEST_F(PluginLoaderTest, LoadsDescriptorAndCreatesInstances) {
 }
 
 TEST_F(PluginLoaderTest, WrongAbiIsRefusedNamingBothVersions) {
-  auto lib = PluginLibrary::open(pluginPath("test_plugin_wrong_abi"), RFGRASP_PLUGIN_PLANNER,
-                                 copy_dir_);
+  auto lib =
+      PluginLibrary::open(pluginPath("test_plugin_wrong_abi"), RFGRASP_PLUGIN_PLANNER, copy_dir_);
   ASSERT_FALSE(lib);
-  const std::string expect = "built for plugin ABI " +
-                             std::to_string(RFGRASP_PLUGIN_ABI_VERSION + 41) +
-                             " but this host speaks ABI " +
-                             std::to_string(RFGRASP_PLUGIN_ABI_VERSION);
+  const std::string expect =
+      "built for plugin ABI " + std::to_string(RFGRASP_PLUGIN_ABI_VERSION + 41) +
+      " but this host speaks ABI " + std::to_string(RFGRASP_PLUGIN_ABI_VERSION);
   EXPECT_NE(lib.error().message.find(expect), std::string::npos) << lib.error().message;
 }
 
 TEST_F(PluginLoaderTest, WrongKindAndMissingFileAreErrors) {
-  auto kind = PluginLibrary::open(pluginPath("test_planner_v1"), RFGRASP_PLUGIN_GRASP_POLICY,
-                                  copy_dir_);
+  auto kind =
+      PluginLibrary::open(pluginPath("test_planner_v1"), RFGRASP_PLUGIN_GRASP_POLICY, copy_dir_);
   ASSERT_FALSE(kind);
   EXPECT_NE(kind.error().message.find("is a planner plugin, but a grasp_policy was expected"),
             std::string::npos)

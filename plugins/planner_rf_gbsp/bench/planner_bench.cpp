@@ -20,8 +20,8 @@ struct Fixture {
     RFGRASP_CHECK(model.has_value(), "cell URDF");
     robot = std::make_shared<const robot::RobotModel>(std::move(*model));
     scene = kit::occludedTagScene(*robot);
-    snapshot = kit::makeSnapshot(*robot, kit::homeJointState(), scene.world, scene.regions,
-                                 scene.tag_p_W);
+    snapshot =
+        kit::makeSnapshot(*robot, kit::homeJointState(), scene.world, scene.regions, scene.tag_p_W);
   }
   HorizonProblem problem(int horizon) const {
     HorizonProblem::Setup s;
@@ -53,9 +53,9 @@ BENCHMARK(BM_CostAndGradient)->Arg(5)->Arg(10);
 void BM_IpoptSolve(benchmark::State& state) {
   const Fixture& f = fixture();
   const HorizonProblem p = f.problem(static_cast<int>(state.range(0)));
-  const std::vector<double> seed = straightLineSeed(*f.robot, f.snapshot.q, f.scene.tag_p_W,
-                                                    p.setup().horizon, 0.35, 0.12,
-                                                    p.setup().max_step_rad);
+  const std::vector<double> seed =
+      straightLineSeed(*f.robot, f.snapshot.q, f.scene.tag_p_W, p.setup().horizon, 0.35, 0.12,
+                       p.setup().max_step_rad);
   SolveOptions options;
   options.max_iterations = static_cast<int>(state.range(1));
   int iterations = 0;
@@ -63,12 +63,16 @@ void BM_IpoptSolve(benchmark::State& state) {
   state.counters["ipopt_iterations"] = iterations;
 }
 // {horizon, iteration cap}: cap 1 shows the fixed cost of a solve.
-BENCHMARK(BM_IpoptSolve)->Args({5, 1})->Args({5, 60})->Args({10, 60})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_IpoptSolve)
+    ->Args({5, 1})
+    ->Args({5, 60})
+    ->Args({10, 60})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_PluginPlan(benchmark::State& state, const char* name) {
   const Fixture& f = fixture();
-  auto lib = plugin::PluginLibrary::open(
-      std::string(RFGRASP_PLUGIN_DIR) + "/lib" + name + ".so", RFGRASP_PLUGIN_PLANNER);
+  auto lib = plugin::PluginLibrary::open(std::string(RFGRASP_PLUGIN_DIR) + "/lib" + name + ".so",
+                                         RFGRASP_PLUGIN_PLANNER);
   RFGRASP_CHECK(lib.has_value(), "plugin loads");
   auto planner = (*lib)->createPlanner();
   RFGRASP_CHECK(planner.has_value(), "planner instance");

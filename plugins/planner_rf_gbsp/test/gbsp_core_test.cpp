@@ -65,7 +65,8 @@ TEST_F(GbspCoreTest, SignedDistanceMatchesCoreBeliefAndItsGradient) {
       xp[k] += h;
       xm[k] -= h;
       const double fd = (belief::truncatedSignedDistance<double>(f, xp, r_hit) -
-                         belief::truncatedSignedDistance<double>(f, xm, r_hit)) / (2 * h);
+                         belief::truncatedSignedDistance<double>(f, xm, r_hit)) /
+                        (2 * h);
       EXPECT_NEAR(g[k], fd, 1e-5) << "point " << x.transpose() << " axis " << k;
     }
   }
@@ -80,16 +81,16 @@ TEST_F(GbspCoreTest, CostEqualsIndependentBeliefPropagation) {
   const auto path = problem.jointPath(u);
   for (int t = 0; t < 4; ++t) {
     expected += 0.3 * Eigen::Map<const JointVector>(u.data() + 6 * t).squaredNorm();
-    regions = belief::observeRegions(regions, robot_.cameraPose(path[t]),
-                                     problem.setup().frustum, problem.setup().observation,
-                                     snapshot_.occlusion.get());
+    regions = belief::observeRegions(regions, robot_.cameraPose(path[t]), problem.setup().frustum,
+                                     problem.setup().observation, snapshot_.occlusion.get());
     for (std::size_t m = 0; m < regions.size(); ++m)
       expected += problem.setup().beta[t][m] * regions[m].trace();
   }
   EXPECT_NEAR(problem.cost(u), expected, 1e-10 * std::abs(expected));
   const std::vector<double> traces = problem.finalTraces(u);
   ASSERT_EQ(traces.size(), regions.size());
-  for (std::size_t m = 0; m < regions.size(); ++m) EXPECT_NEAR(traces[m], regions[m].trace(), 1e-15);
+  for (std::size_t m = 0; m < regions.size(); ++m)
+    EXPECT_NEAR(traces[m], regions[m].trace(), 1e-15);
 }
 
 // The analytic gradient holds r_hit (the range to the first occluder on the camera ray)

@@ -52,7 +52,8 @@ inline double boxDistance(const geometry::Aabb& box, const geometry::Vec3& p,
   const geometry::Vec3 closest = p.cwiseMax(box.min).cwiseMin(box.max);
   const geometry::Vec3 d = p - closest;
   const double dist = d.norm();
-  if (gradient != nullptr) *gradient = dist > 0.0 ? geometry::Vec3(d / dist) : geometry::Vec3::Zero();
+  if (gradient != nullptr)
+    *gradient = dist > 0.0 ? geometry::Vec3(d / dist) : geometry::Vec3::Zero();
   return dist;
 }
 
@@ -111,7 +112,8 @@ class BoxOcclusion final : public belief::OcclusionQuery {
                                           const geometry::Vec3& direction_W,
                                           double max_range_m) const override {
     double best = kNoHit;
-    for (const auto& box : solids_) best = std::min(best, boxEntryRange(box, origin_W, direction_W));
+    for (const auto& box : solids_)
+      best = std::min(best, boxEntryRange(box, origin_W, direction_W));
     return best <= max_range_m ? best : kNoHit;
   }
 
@@ -202,8 +204,8 @@ inline std::vector<belief::GaussianRegion> propagateAlong(
   std::vector<belief::GaussianRegion> regions = s.regions;
   const belief::Frustum frustum = snapshotFrustum(s);
   for (const JointVector& q : waypoints)
-    regions = belief::observeRegions(regions, robot.cameraPose(q), frustum, model,
-                                     s.occlusion.get());
+    regions =
+        belief::observeRegions(regions, robot.cameraPose(q), frustum, model, s.occlusion.get());
   return regions;
 }
 
@@ -229,10 +231,9 @@ inline OccludedTagScene occludedTagScene(const robot::RobotModel& robot) {
   scene.world.boxes.push_back({{cx - 0.12, cy + 0.06, 0.0}, {cx + 0.12, cy + 0.14, 0.32}});
   // A second wall on the other side hides a larger region.
   scene.world.boxes.push_back({{cx - 0.15, cy - 0.16, 0.0}, {cx + 0.15, cy - 0.08, 0.32}});
+  scene.regions.push_back(makeRegion(scene.tag_p_W, geometry::Vec3(0.06, 0.06, 0.03), 600, true));
   scene.regions.push_back(
-      makeRegion(scene.tag_p_W, geometry::Vec3(0.06, 0.06, 0.03), 600, true));
-  scene.regions.push_back(makeRegion(geometry::Vec3(cx, cy - 0.26, 0.04),
-                                     geometry::Vec3(0.08, 0.08, 0.04), 1500));
+      makeRegion(geometry::Vec3(cx, cy - 0.26, 0.04), geometry::Vec3(0.08, 0.08, 0.04), 1500));
   return scene;
 }
 
@@ -241,8 +242,7 @@ inline OccludedTagScene visibleTagScene(const robot::RobotModel& robot) {
   const geometry::Vec3 eye = robot.cameraPose(homeJointState()).translation();
   OccludedTagScene scene;
   scene.tag_p_W = geometry::Vec3(eye.x(), eye.y() + 0.05, 0.02);
-  scene.regions.push_back(
-      makeRegion(scene.tag_p_W, geometry::Vec3(0.05, 0.05, 0.03), 300, true));
+  scene.regions.push_back(makeRegion(scene.tag_p_W, geometry::Vec3(0.05, 0.05, 0.03), 300, true));
   return scene;
 }
 

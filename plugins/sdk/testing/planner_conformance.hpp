@@ -31,17 +31,16 @@
 namespace rfgrasp::plugin::testing {
 
 struct PlannerConformanceParam {
-  std::string name;            ///< the descriptor's name, and the test's
-  std::string plugin_path;     ///< the shared object to load
-  std::string urdf_path;       ///< the robot model the planner is configured with
-  std::string params_yaml;     ///< valid parameters
-  std::string bad_params_yaml; ///< parameters with one bad value
-  std::string bad_key;         ///< the key the error message must name
+  std::string name;             ///< the descriptor's name, and the test's
+  std::string plugin_path;      ///< the shared object to load
+  std::string urdf_path;        ///< the robot model the planner is configured with
+  std::string params_yaml;      ///< valid parameters
+  std::string bad_params_yaml;  ///< parameters with one bad value
+  std::string bad_key;          ///< the key the error message must name
   double step_duration_s = 0.5;
 };
 
-inline std::string conformanceName(
-    const ::testing::TestParamInfo<PlannerConformanceParam>& info) {
+inline std::string conformanceName(const ::testing::TestParamInfo<PlannerConformanceParam>& info) {
   return info.param.name;
 }
 
@@ -58,8 +57,8 @@ class PlannerConformance : public ::testing::TestWithParam<PlannerConformancePar
     context_.step_duration_s = GetParam().step_duration_s;
     context_.seed = 42;
     scene_ = occludedTagScene(*robot_);
-    snapshot_ = makeSnapshot(*robot_, homeJointState(), scene_.world, scene_.regions,
-                             scene_.tag_p_W);
+    snapshot_ =
+        makeSnapshot(*robot_, homeJointState(), scene_.world, scene_.regions, scene_.tag_p_W);
   }
 
   /// A fresh, configured instance.

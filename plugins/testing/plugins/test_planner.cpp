@@ -17,8 +17,7 @@ class TestPlanner final : public rfgrasp::plugin::testing::ScriptedPlanner {
     rfgrasp::config::ErrorSink sink("params");
     rfgrasp::config::MapReader r(sink, *doc, "");
     script_.horizon = r.integer("horizon", script_.horizon, rfgrasp::config::inRange(1, 50));
-    script_.step_rad =
-        r.number("step_rad", script_.step_rad, rfgrasp::config::inRange(-0.1, 0.1));
+    script_.step_rad = r.number("step_rad", script_.step_rad, rfgrasp::config::inRange(-0.1, 0.1));
     script_.steps = r.integer("steps", script_.steps, rfgrasp::config::inRange(0, 1000));
     script_.fault_file = r.string("fault_file", script_.fault_file);
     r.finish();
@@ -36,5 +35,5 @@ class TestPlanner final : public rfgrasp::plugin::testing::ScriptedPlanner {
 
 }  // namespace
 
-RFGRASP_EXPORT_PLUGIN(RFGRASP_PLUGIN_PLANNER, TestPlanner, rfgrasp::plugin::Planner,
-                      "test_planner", TEST_PLANNER_VERSION)
+RFGRASP_EXPORT_PLUGIN(RFGRASP_PLUGIN_PLANNER, TestPlanner, rfgrasp::plugin::Planner, "test_planner",
+                      TEST_PLANNER_VERSION)

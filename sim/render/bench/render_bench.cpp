@@ -73,7 +73,8 @@ void BM_MoveAndRender(benchmark::State& state) {
   for (auto _ : state) {
     dz = dz > 0.0 ? 0.0 : 1e-3;
     for (auto& p : prims) {
-      if (p.label >= labels::kObjectBase && p.label < labels::kOccluderBase) p.T_W_P.translation().z() += dz - 0.5e-3;
+      if (p.label >= labels::kObjectBase && p.label < labels::kOccluderBase)
+        p.T_W_P.translation().z() += dz - 0.5e-3;
     }
     r->setScene(prims);
     auto frame = r->render(fixture().T_W_C, K, RenderOptions{}, rng);
@@ -102,7 +103,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     const auto full = times_.find("BM_RenderFull/min_time:2.000");
     if (full == times_.end()) return;
     std::printf("\nratios against BM_RenderFull (%.2f ms/frame, 640x480):\n", full->second);
-    for (const auto& [name, t] : times_) std::printf("  %-40s %.2fx\n", name.c_str(), t / full->second);
+    for (const auto& [name, t] : times_)
+      std::printf("  %-40s %.2fx\n", name.c_str(), t / full->second);
   }
 
  private:

@@ -22,7 +22,8 @@ class OcclusionTest : public ::testing::Test {
     ASSERT_TRUE(r) << r.error().message;
     renderer_.emplace(std::move(*r));
 #ifdef RFGRASP_HAVE_ROBOT_MODEL
-    auto model = robot::RobotModel::loadFile(std::string(RFGRASP_SOURCE_DIR) + "/configs/robots/ur5e_cell.urdf");
+    auto model = robot::RobotModel::loadFile(std::string(RFGRASP_SOURCE_DIR) +
+                                             "/configs/robots/ur5e_cell.urdf");
     ASSERT_TRUE(model) << model.error().message;
     model_.emplace(std::move(*model));
 #endif
@@ -84,7 +85,8 @@ TEST_F(OcclusionTest, GeneratedTargetsArePartlyOccludedFromTheInitialCamera) {
 TEST_F(OcclusionTest, FullyOccludedTargetsAreHidden) {
   GeneratorOptions opt;
   opt.camera_pose = [this](const JointVector& q) { return cameraPose(q); };
-  for (ScenarioKind kind : {ScenarioKind::kOcclusion, ScenarioKind::kCover, ScenarioKind::kTwoBoxes}) {
+  for (ScenarioKind kind :
+       {ScenarioKind::kOcclusion, ScenarioKind::kCover, ScenarioKind::kTwoBoxes}) {
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
       opt.kind = kind;
       opt.num_occluders = 2;

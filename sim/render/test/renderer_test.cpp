@@ -18,7 +18,8 @@ Pose downwardCamera(double x, double y, double h) {
   return T;
 }
 
-RenderPrimitive box(const Vec3& size, const Vec3& center, std::int32_t label, Rgb color = {0.8, 0.2, 0.2}) {
+RenderPrimitive box(const Vec3& size, const Vec3& center, std::int32_t label,
+                    Rgb color = {0.8, 0.2, 0.2}) {
   RenderPrimitive p;
   p.shape = Box{size};
   p.T_W_P.translation() = center;
@@ -56,7 +57,8 @@ class RendererTest : public ::testing::Test {
 TEST_F(RendererTest, DepthOfAKnownBoxFaceIsExact) {
   renderer_->setScene(boxOnTable());
   std::vector<std::int32_t> labels;
-  const auto frame = renderer_->render(downwardCamera(0.6, 0.0, 0.8), K_, exactOptions(), rng_, &labels);
+  const auto frame =
+      renderer_->render(downwardCamera(0.6, 0.0, 0.8), K_, exactOptions(), rng_, &labels);
   ASSERT_EQ(frame.depth_m.size(), 640u * 480u);
   ASSERT_EQ(frame.rgb.size(), 640u * 480u * 3u);
   // The top face is 0.7 m from the camera; it spans +-0.1 m, i.e. +-88 px around the centre.
@@ -79,7 +81,8 @@ TEST_F(RendererTest, ObliqueViewOfThePlaneMatchesRayPlaneDepth) {
   renderer_->setScene(boxOnTable());
   // Tilted 30 degrees about the camera's x axis, 0.6 m above the table, off the box.
   Pose T_W_C = downwardCamera(0.2, 0.5, 0.6);
-  T_W_C.linear() = T_W_C.linear() * Eigen::AngleAxisd(geometry::degToRad(30.0), Vec3::UnitX()).toRotationMatrix();
+  T_W_C.linear() = T_W_C.linear() *
+                   Eigen::AngleAxisd(geometry::degToRad(30.0), Vec3::UnitX()).toRotationMatrix();
   std::vector<std::int32_t> labels;
   RenderOptions opt = exactOptions();
   opt.invalidate_edges = false;
@@ -110,7 +113,8 @@ TEST_F(RendererTest, AnalyticSphereAndCylinderDepth) {
   prims.push_back(sphere);
   renderer_->setScene(prims);
   std::vector<std::int32_t> labels;
-  const auto frame = renderer_->render(downwardCamera(0.6, 0.0, 0.8), K_, exactOptions(), rng_, &labels);
+  const auto frame =
+      renderer_->render(downwardCamera(0.6, 0.0, 0.8), K_, exactOptions(), rng_, &labels);
   // Centre pixel: the sphere's top at 0.35 m, 0.45 m away.
   const std::size_t centre = 240 * 640 + 320;
   EXPECT_EQ(labels[centre], 3);
@@ -123,7 +127,8 @@ TEST_F(RendererTest, AnalyticSphereAndCylinderDepth) {
   prims.back() = cyl;
   const UpdateStats stats = renderer_->setScene(prims);
   EXPECT_EQ(stats.reshaped, 1);
-  const auto frame2 = renderer_->render(downwardCamera(0.6, 0.0, 0.8), K_, exactOptions(), rng_, &labels);
+  const auto frame2 =
+      renderer_->render(downwardCamera(0.6, 0.0, 0.8), K_, exactOptions(), rng_, &labels);
   EXPECT_EQ(labels[centre], 4);
   EXPECT_NEAR(frame2.depth_m[centre], 0.8 - 0.4, 1e-3);  // the cap at z = 0.4
 }
@@ -162,14 +167,16 @@ TEST_F(RendererTest, DepthEdgesProduceInvalidPixelsOnTheFarSide) {
   const auto without = renderer_->render(downwardCamera(0.6, 0.0, 0.8), K_, opt, rng_, &labels);
   int invalid_table = 0, invalid_elsewhere = 0, invalid_without = 0;
   auto isBox = [&](int u, int v) {
-    return u >= 0 && v >= 0 && u < 640 && v < 480 && labels[static_cast<std::size_t>(v) * 640 + u] == 7;
+    return u >= 0 && v >= 0 && u < 640 && v < 480 &&
+           labels[static_cast<std::size_t>(v) * 640 + u] == 7;
   };
   for (int v = 0; v < 480; ++v) {
     for (int u = 0; u < 640; ++u) {
       const std::size_t px = static_cast<std::size_t>(v) * 640 + u;
       invalid_without += without.depth_m[px] == 0.0f;
       if (with_edges.depth_m[px] != 0.0f) continue;
-      const bool next_to_box = isBox(u - 1, v) || isBox(u + 1, v) || isBox(u, v - 1) || isBox(u, v + 1);
+      const bool next_to_box =
+          isBox(u - 1, v) || isBox(u + 1, v) || isBox(u, v - 1) || isBox(u, v + 1);
       if (labels[px] == labels::kTable && next_to_box) {
         ++invalid_table;
       } else {
@@ -193,7 +200,8 @@ TEST_F(RendererTest, DepthNoiseGrowsWithTheSquareOfTheDistance) {
     const double z = h - 0.1;
     std::vector<double> err;
     for (int v = 240 - 30; v <= 240 + 30; ++v) {
-      for (int u = 320 - 30; u <= 320 + 30; ++u) err.push_back(frame.depth_m[static_cast<std::size_t>(v) * 640 + u] - z);
+      for (int u = 320 - 30; u <= 320 + 30; ++u)
+        err.push_back(frame.depth_m[static_cast<std::size_t>(v) * 640 + u] - z);
     }
     const double mean = std::accumulate(err.begin(), err.end(), 0.0) / err.size();
     double var = 0.0;
@@ -246,7 +254,8 @@ TEST_F(RendererTest, ExtraGeometryIsDrawnAndRemoved) {
 double meanColor(const hw::RgbdFrame& f, int channel) {
   double sum = 0.0;
   for (int v = 200; v < 280; ++v) {
-    for (int u = 280; u < 360; ++u) sum += f.rgb[(static_cast<std::size_t>(v) * 640 + u) * 3 + channel];
+    for (int u = 280; u < 360; ++u)
+      sum += f.rgb[(static_cast<std::size_t>(v) * 640 + u) * 3 + channel];
   }
   return sum / (80.0 * 80.0);
 }
@@ -259,7 +268,8 @@ TEST_F(RendererTest, LightingVariesPerFrameUnlessSwitchedOff) {
   EXPECT_EQ(a.rgb, b.rgb);
   opt.lighting_variation = true;
   std::vector<double> reds;
-  for (int i = 0; i < 6; ++i) reds.push_back(meanColor(renderer_->render(downwardCamera(0.6, 0.0, 0.8), K_, opt, rng_), 0));
+  for (int i = 0; i < 6; ++i)
+    reds.push_back(meanColor(renderer_->render(downwardCamera(0.6, 0.0, 0.8), K_, opt, rng_), 0));
   const auto [lo, hi] = std::minmax_element(reds.begin(), reds.end());
   EXPECT_GT(*hi - *lo, 15.0);  // 8-bit levels of the red box's red channel
 }
@@ -269,7 +279,8 @@ TEST_F(RendererTest, LambertShadingDependsOnTheFaceOrientation) {
   RenderOptions opt = exactOptions();
   // From the side and above: the box's top and its -x side face differ in brightness.
   Pose T_W_C = downwardCamera(0.2, 0.0, 0.5);
-  T_W_C.linear() = T_W_C.linear() * Eigen::AngleAxisd(geometry::degToRad(40.0), Vec3::UnitX()).toRotationMatrix();
+  T_W_C.linear() = T_W_C.linear() *
+                   Eigen::AngleAxisd(geometry::degToRad(40.0), Vec3::UnitX()).toRotationMatrix();
   std::vector<std::int32_t> labels;
   const auto f = renderer_->render(T_W_C, K_, opt, rng_, &labels);
   // Find box pixels and split them by depth gradient sign is overkill: compare the brightest and

@@ -62,8 +62,8 @@ TEST_F(RfChannelTest, OnePathNoNoisePhaseIsRoundTripPathPlusOffsets) {
     const auto& ant = *std::find_if(c.antennas.begin(), c.antennas.end(),
                                     [&](const SimAntenna& a) { return a.port == r.antenna; });
     const double d = (p - ant.T_W_A.translation()).norm();
-    const double expected = 4.0 * std::numbers::pi * d * r.frequency_hz / kC + 1.25 +
-                            ant.phase_offset_rad;
+    const double expected =
+        4.0 * std::numbers::pi * d * r.frequency_hz / kC + 1.25 + ant.phase_offset_rad;
     EXPECT_NEAR(wrapPi(r.phase_rad - expected), 0.0, 1e-9);
     EXPECT_GE(r.phase_rad, 0.0);
     EXPECT_LT(r.phase_rad, kTwoPi);
@@ -149,7 +149,8 @@ TEST_F(RfChannelTest, DeterministicPerSeed) {
   c.seed = 43;
   auto other = RfChannel::create(c);
   ASSERT_TRUE(a && b && other);
-  for (auto* ch : {&*a, &*b, &*other}) ch->setTags({tag(1, {0.5, 0.2, 0.0}), tag(2, {0.9, -0.3, 0.1})});
+  for (auto* ch : {&*a, &*b, &*other})
+    ch->setTags({tag(1, {0.5, 0.2, 0.0}), tag(2, {0.9, -0.3, 0.1})});
   auto ra = a->readCycle(1.5), rb = b->readCycle(1.5), ro = other->readCycle(1.5);
   ASSERT_TRUE(ra && rb && ro);
   ASSERT_EQ(ra->size(), rb->size());
@@ -225,7 +226,8 @@ TEST_F(RfChannelTest, InvalidConfigIsRefused) {
 
 TEST(SurfaceCrossingsTest, CountsWallsOfAnOrientedBox) {
   RfOccluder box{geometry::poseFromXyzRpy({1.0, 0.0, 0.0}, {0.0, 0.0, std::numbers::pi / 4}),
-               {0.1, 0.1, 0.1}, Material::kCloth};
+                 {0.1, 0.1, 0.1},
+                 Material::kCloth};
   EXPECT_EQ(surfaceCrossings(box, {0.0, 0.0, 0.0}, {2.0, 0.0, 0.0}), 2);  // through
   EXPECT_EQ(surfaceCrossings(box, {1.0, 0.0, 0.0}, {2.0, 0.0, 0.0}), 1);  // from inside
   EXPECT_EQ(surfaceCrossings(box, {0.0, 0.5, 0.0}, {2.0, 0.5, 0.0}), 0);  // beside

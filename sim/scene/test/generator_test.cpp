@@ -112,8 +112,9 @@ TEST(GeneratorTest, KeepsClearAreasClear) {
           << "seed " << seed << ": " << o.name;
     }
     for (const auto& obj : kept->objects) {
-      EXPECT_GE((obj.T_W_O.translation().head<2>() - Eigen::Vector2d(corner.x_m, corner.y_m)).norm(),
-                corner.radius_m)
+      EXPECT_GE(
+          (obj.T_W_O.translation().head<2>() - Eigen::Vector2d(corner.x_m, corner.y_m)).norm(),
+          corner.radius_m)
           << "seed " << seed << ": " << obj.name;
     }
   }
@@ -188,8 +189,8 @@ TEST(GeneratorTest, PaperSettingsHideTheTarget) {
       if (m == 0 && paperObjectCount(m) == 1) continue;
       const Pose T_W_C = nominalCameraPose(s->initial_q);
       const auto v = estimateVisibility(*s, 0, T_W_C, opt.intrinsics);
-      EXPECT_GT(v.visible, 0) << s->name;            // partly in sight
-      EXPECT_LT(v.fraction(), 0.86) << s->name;      // and partly hidden
+      EXPECT_GT(v.visible, 0) << s->name;        // partly in sight
+      EXPECT_LT(v.fraction(), 0.86) << s->name;  // and partly hidden
     }
   }
 }
@@ -283,7 +284,9 @@ TEST(GeneratorTest, GeneralizedTasks) {
   EXPECT_GE(cover->objects.size(), 21u);  // the target and 20+ distractors
   ASSERT_EQ(cover->covers.size(), 1u);
   expectPlausible(*cover);
-  EXPECT_EQ(estimateVisibility(*cover, 0, nominalCameraPose(cover->initial_q), opt.intrinsics).visible, 0);
+  EXPECT_EQ(
+      estimateVisibility(*cover, 0, nominalCameraPose(cover->initial_q), opt.intrinsics).visible,
+      0);
 
   opt.kind = ScenarioKind::kTwoBoxes;
   auto boxes = generateScenario(opt);

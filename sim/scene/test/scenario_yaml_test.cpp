@@ -134,7 +134,8 @@ objects:
     size: [0.05, 0.05, 0.05]
     pose: {xyz: [0.6, 0, 0.025]}
     tag: {epc: "3074257BF7194E4000001A85"}
-)" + objects_extra + rest;
+)" + objects_extra +
+         rest;
 }
 
 std::string errorOf(const std::string& text) {
@@ -156,8 +157,9 @@ TEST(ScenarioYamlTest, BadEntriesAreNamedWithTheFile) {
 )";
   EXPECT_EQ(errorOf(doc(second + "    size: [0.05, 0.05]\n")),
             "bad.yaml: objects[1].size: expected a list of 3 numbers");
-  EXPECT_EQ(errorOf(doc(second + "    size: [0.05, 0.05, 0.5]\n")),
-            "bad.yaml: objects[1].size: each side must lie in [0.03, 0.12] m, got [0.05, 0.05, 0.5]");
+  EXPECT_EQ(
+      errorOf(doc(second + "    size: [0.05, 0.05, 0.5]\n")),
+      "bad.yaml: objects[1].size: each side must lie in [0.03, 0.12] m, got [0.05, 0.05, 0.5]");
   EXPECT_EQ(errorOf(doc(second + "    size: [0.05, 0.05, 0.05]\n    colour: [1, 0, 0]\n")),
             "bad.yaml: objects[1].colour: unknown key");
   EXPECT_EQ(errorOf(doc(second + "    size: [0.05, abc, 0.05]\n")),
@@ -168,16 +170,20 @@ TEST(ScenarioYamlTest, BadEntriesAreNamedWithTheFile) {
             "bad.yaml: objects[1].tag.epc: must be 24 hexadecimal digits (96 bits), got '30742'");
   EXPECT_EQ(errorOf(doc("", "occluders:\n  - name: o\n    kind: crate\n")),
             "bad.yaml: occluders[0].kind: 'crate' is not one of open_box, wall, bin");
-  EXPECT_EQ(errorOf(doc("", "occluders:\n  - name: o\n    kind: wall\n    pose: {xyz: [0.6, 0.3, 0]}\n"
-                            "    size: [0.3, 0.01, 0.2]\n    material: wood\n")),
-            "bad.yaml: occluders[0].material: 'wood' is not one of cardboard, metal, plastic, paper, cloth");
-  EXPECT_EQ(errorOf(doc("", "covers:\n  - name: c\n    center: [0.6, 0]\n    size: [0.3, 0.3]\n"
-                            "    cells: [4, 4]\n    heights: [0, 0]\n")),
+  EXPECT_EQ(errorOf(doc("",
+                        "occluders:\n  - name: o\n    kind: wall\n    pose: {xyz: [0.6, 0.3, 0]}\n"
+                        "    size: [0.3, 0.01, 0.2]\n    material: wood\n")),
+            "bad.yaml: occluders[0].material: 'wood' is not one of cardboard, metal, plastic, "
+            "paper, cloth");
+  EXPECT_EQ(errorOf(doc("",
+                        "covers:\n  - name: c\n    center: [0.6, 0]\n    size: [0.3, 0.3]\n"
+                        "    cells: [4, 4]\n    heights: [0, 0]\n")),
             "bad.yaml: covers[0].heights: expected 16 heights (cells_x * cells_y), got 2");
 }
 
 TEST(ScenarioYamlTest, MissingAndMalformedDocuments) {
-  EXPECT_EQ(errorOf("name: t\ntargets: [x]\n"), "bad.yaml: initial_q: missing (a list of 6 numbers)");
+  EXPECT_EQ(errorOf("name: t\ntargets: [x]\n"),
+            "bad.yaml: initial_q: missing (a list of 6 numbers)");
   const std::string syntax = errorOf("name: [unclosed\n");
   EXPECT_EQ(syntax.rfind("bad.yaml:", 0), 0u) << syntax;
   EXPECT_NE(syntax.find(":2:"), std::string::npos) << syntax;  // line of the error
@@ -189,7 +195,8 @@ TEST(ScenarioYamlTest, MissingAndMalformedDocuments) {
 }
 
 TEST(ScenarioYamlTest, TargetsMustBeTaggedObjects) {
-  std::string text = doc("  - name: plain\n    shape: sphere\n    radius: 0.03\n    pose: {xyz: [0.7, 0, 0.03]}\n");
+  std::string text = doc(
+      "  - name: plain\n    shape: sphere\n    radius: 0.03\n    pose: {xyz: [0.7, 0, 0.03]}\n");
   const auto pos = text.find("targets: [target]");
   text.replace(pos, 17, "targets: [plain]");
   EXPECT_EQ(errorOf(text), "bad.yaml: targets[0]: object 'plain' carries no RFID tag");

@@ -176,7 +176,8 @@ TEST(ValidateTest, NamesTheEntryAndWhatIsWrong) {
   s.occluders.push_back(low);
   r = validateScene(s);
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error().message.find("occluders[0].size: height"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("occluders[0].size: height"), std::string::npos)
+      << r.error().message;
 }
 
 }  // namespace

@@ -28,9 +28,7 @@ Object block(const std::string& name, const Vec3& size, const Vec3& center, doub
 }
 
 // A top-down grasp pose: tcp z pointing down, fingers closing along world y.
-Pose topDown(const Vec3& p) {
-  return geometry::poseFromXyzRpy(p, {kPi, 0.0, 0.0});
-}
+Pose topDown(const Vec3& p) { return geometry::poseFromXyzRpy(p, {kPi, 0.0, 0.0}); }
 
 class WorldTest : public ::testing::Test {
  protected:

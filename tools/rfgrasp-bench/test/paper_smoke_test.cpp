@@ -11,13 +11,13 @@
 namespace {
 
 TEST(PaperSmokeTest, OneTrialPerScenarioProducesEveryOutput) {
-  const std::filesystem::path out =
-      std::filesystem::temp_directory_path() / ("rfgrasp-paper-smoke-" + std::to_string(::getpid()));
+  const std::filesystem::path out = std::filesystem::temp_directory_path() /
+                                    ("rfgrasp-paper-smoke-" + std::to_string(::getpid()));
   std::filesystem::remove_all(out);
-  const std::string cmd = std::string(RFGRASP_BENCH_PATH) +
-                          " paper --suite all --trials 1 --jobs 2 --trial-timeout 900 --plugin-dir " +
-                          RFGRASP_PLUGIN_DIR + " --out " + out.string() + " > " +
-                          (out.string() + ".stdout") + " 2>&1";
+  const std::string cmd =
+      std::string(RFGRASP_BENCH_PATH) +
+      " paper --suite all --trials 1 --jobs 2 --trial-timeout 900 --plugin-dir " +
+      RFGRASP_PLUGIN_DIR + " --out " + out.string() + " > " + (out.string() + ".stdout") + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << "see " << out.string() << ".stdout";
   std::ifstream in(out / "results.json");
   ASSERT_TRUE(in.good());

@@ -65,13 +65,13 @@ TrainerConfig tinyConfig(const std::string& dir) {
 // is only grasped with the fingers closing along x.
 TEST(SimGraspCellTest, DecisionYawFollowsTheEngineConvention) {
   const geometry::Pose T = topDownPose(Vec3(0.6, 0.0, 0.02), 0.3);
-  const geometry::Mat3 expect = (Eigen::AngleAxisd(0.3, Vec3::UnitZ()) *
-                                 Eigen::AngleAxisd(M_PI, Vec3::UnitX()))
-                                    .toRotationMatrix();
+  const geometry::Mat3 expect =
+      (Eigen::AngleAxisd(0.3, Vec3::UnitZ()) * Eigen::AngleAxisd(M_PI, Vec3::UnitX()))
+          .toRotationMatrix();
   EXPECT_TRUE(T.linear().isApprox(expect, 1e-12));
   const geometry::Mat3 R0 = topDownPose(Vec3::Zero(), 0.0).linear();
-  EXPECT_NEAR(R0.col(2).z(), -1.0, 1e-12);            // tcp z down
-  EXPECT_NEAR(std::abs(R0.col(1).y()), 1.0, 1e-12);   // yaw 0: fingers close along world y
+  EXPECT_NEAR(R0.col(2).z(), -1.0, 1e-12);           // tcp z down
+  EXPECT_NEAR(std::abs(R0.col(1).y()), 1.0, 1e-12);  // yaw 0: fingers close along world y
   for (int i : {0, 5, 8}) {
     const geometry::Mat3 Ri = topDownPose(Vec3::Zero(), dqn::graspYaw(i)).linear();
     const Vec3 closing(std::cos(dqn::rotationAngle(i)), std::sin(dqn::rotationAngle(i)), 0.0);
@@ -99,9 +99,9 @@ TEST(SimGraspCellTest, DecisionYawFollowsTheEngineConvention) {
     EXPECT_TRUE(out) << (out ? "" : out.error().message);
     return out ? out->held : std::nullopt;
   };
-  EXPECT_EQ(held(M_PI / 2).value_or("nothing"), "target");       // tcp y along world x
+  EXPECT_EQ(held(M_PI / 2).value_or("nothing"), "target");          // tcp y along world x
   EXPECT_EQ(held(dqn::graspYaw(0)).value_or("nothing"), "target");  // rotation 0: along x
-  EXPECT_FALSE(held(0.0).has_value());                           // along y: too long
+  EXPECT_FALSE(held(0.0).has_value());                              // along y: too long
   EXPECT_FALSE(held(dqn::graspYaw(8)).has_value());
 }
 

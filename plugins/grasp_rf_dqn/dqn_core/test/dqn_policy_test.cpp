@@ -109,8 +109,8 @@ TEST(DqnPolicyTest, BestActionStaysInTheMaskAndMapsToAGrasp) {
   QMaps q;
   q.size_px = 64;
   q.q.assign(kRotations * 64 * 64, 0.0f);
-  q.q[(5 * 64 + 0) * 64 + 0] = 9.0f;       // outside the mask: ignored
-  q.q[(7 * 64 + 30) * 64 + 34] = 0.5f;     // inside
+  q.q[(5 * 64 + 0) * 64 + 0] = 9.0f;    // outside the mask: ignored
+  q.q[(7 * 64 + 30) * 64 + 34] = 0.5f;  // inside
   const Action a = bestAction(q, s->mask);
   EXPECT_EQ(a.rotation, 7);
   EXPECT_EQ(a.row, 30);

@@ -81,9 +81,9 @@ TEST(GripperClearanceTest, TallWallBesideTheGraspBlocksTheBodyOrCamera) {
   Table t;
   t.box(0.19, 0.21, 0.19, 0.21, 0.03f);  // a 2 cm block, tcp at 1.8 cm
   // A 20 cm wall 7 cm to +y. Closing along y (rotation 8, u = +y), it is beyond the fingers
-  // (5.25 cm, 5.85 with the margin) but under the camera when the camera is on the +u side (8 +- 5.25 cm out); the
-  // other wrist turn puts the camera on the -y side, clear. Closing along x, the body reaches
-  // 5.1 cm and the camera 2.1 cm across (margin included): clear either way.
+  // (5.25 cm, 5.85 with the margin) but under the camera when the camera is on the +u side (8
+  // +- 5.25 cm out); the other wrist turn puts the camera on the -y side, clear. Closing along x,
+  // the body reaches 5.1 cm and the camera 2.1 cm across (margin included): clear either way.
   t.box(0.10, 0.30, 0.27, 0.28, 0.20f);
   const auto c = clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance);
   EXPECT_EQ(t.clear(c, 8, 100, 100), kClearCameraMinus);
@@ -162,8 +162,7 @@ TEST(GripperClearanceTest, ThinRimAndAirAreNotGraspsWhereAnItemIs) {
   EXPECT_EQ(w.clear(c, 0, 100, 150), 0);
   EXPECT_EQ(w.clear(c, 3, 100, 150), 0);
   // With no width test the rim grasp across the wall passes the clearance check.
-  EXPECT_NE(w.clear(clearGrasps(w.m, w.only(100, 150), kDepth, kMinZ, kClearance), 0, 100, 150),
-            0);
+  EXPECT_NE(w.clear(clearGrasps(w.m, w.only(100, 150), kDepth, kMinZ, kClearance), 0, 100, 150), 0);
   // Cells that were filled (not observed) do not count: a cube only guessed at is air.
   t.m.known.assign(t.m.known.size(), 0);
   c = clearGrasps(t.m, t.only(100, 100), kDepth, kMinZ, kClearance, kMinGrip);

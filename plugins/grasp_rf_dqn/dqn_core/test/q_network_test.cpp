@@ -89,7 +89,12 @@ TEST(QNetworkTest, RotationsAreConsistentWithTurningTheInput) {
     for (int r = 8; r < S - 8; ++r) {
       for (int c = 8; c < S - 8; ++c) {
         const double u = a[r * S + c], v = qtx->at(rot, r, c);
-        sa += u; sb += v; saa += u * u; sbb += v * v; sab += u * v; ++n;
+        sa += u;
+        sb += v;
+        saa += u * u;
+        sbb += v * v;
+        sab += u * v;
+        ++n;
       }
     }
     const double cov = sab / n - sa / n * sb / n;
