@@ -59,9 +59,9 @@ set(RFGRASP_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(RFGRASP_FOLDERS
     core/common core/geometry core/robot core/hw core/config core/rf core/mapping core/belief
     core/vision core/engine
-    sim/rf sim/scene sim/render sim/world sim/drivers
-    plugins/sdk plugins/loader plugins/testing plugins/planner_rf_gbsp plugins/planner_gbsp plugins/grasp_rf_dqn
-    plugins/grasp_color_dqn
+    sim/rf sim/scene sim/render sim/world sim/drivers sim/grasp_cell
+    plugins/sdk plugins/loader plugins/conformance plugins/testing plugins/gbsp_core plugins/planner_rf_gbsp
+    plugins/planner_gbsp plugins/dqn_core plugins/grasp_rf_dqn plugins/grasp_color_dqn
     api api/dds daemon clients
     tools/rfgrasp-robot tools/rfgrasp-sim tools/rfgrasp-bench tools/rfgrasp-train
     tests)

@@ -3,17 +3,11 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include <array>
-#include <cmath>
-#include <limits>
-#include <span>
 #include <vector>
 
-#include "core/geometry/top_down.hpp"
 #include "core/rf/epc.hpp"
 #include "sim/scene/generator.hpp"
 #include "sim/scene/scenario_yaml.hpp"
-#include "sim/world/fixed_clearance.hpp"
 
 namespace rfgrasp::daemon {
 
@@ -70,7 +64,7 @@ Expected<sim::Scene> simScene(const config::CellConfig& cfg, const robot::RobotM
   g.initial_q_jitter_rad = 0.0;
   g.intrinsics = cfg.camera.intrinsics;
   g.camera_pose = [&robot](const JointVector& q) { return robot.cameraPose(q); };
-  keepCellLayout(cfg, robot, g);
+  sim::keepCellLayout(cellLayout(cfg), robot, g);
   return sim::generateScenario(g);
 }
 
@@ -86,125 +80,10 @@ engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scen
   return e;
 }
 
-void keepCellLayout(const config::CellConfig& cfg, const robot::RobotModel& robot,
-                    sim::GeneratorOptions& options) {
-  const geometry::Vec3 p = engine::setAsidePlace(cfg);
-  options.keep_clear.push_back({p.x(), p.y(), kSetAsideClearRadius_m});
-  const double approach_m = layoutColumn_m();
-  options.reachable = [&robot, home = cfg.robot.home_q_rad, approach_m](const geometry::Vec3& p_W,
-                                                                        const sim::Scene& scene) {
-    return reachableFromAbove(robot, home, p_W, approach_m) &&
-           graspableAmongFixed(robot, home, p_W, approach_m, scene);
-  };
-}
-
-namespace {
-
-// Over the grasps of an item whose top is at top_W that the policies make (the tcp 2 cm into
-// the item, never under 1.8 cm above the table; straight down or leaning 0.3 and 0.5 rad each
-// way about either axis; 16 yaws over a full turn), at each of `offsets` from the top's centre:
-// the largest of each one's least distance between the arm and the fixed bodies down its column
-// (each distance capped at beyond_m); -infinity where the arm reaches none of them. A grasp is
-// given up at the first pose no further than max(floor_m, the best so far), and the scan ends
-// at the first grasp that keeps stop_m.
-double bestColumnClearance(const robot::RobotModel& robot, const JointVector& seed_q,
-                           const geometry::Vec3& top_W, double approach_m,
-                           std::span<const geometry::Vec3> offsets,
-                           const sim::FixedClearance& fixed, double beyond_m, double floor_m,
-                           double stop_m) {
-  constexpr double kDepth_m = 0.02, kMinTcpZ_m = 0.018;
-  // Down the column from approach_m, as fractions of it.
-  constexpr std::array<double, 4> kColumn = {1.0, 0.6, 0.3, 0.0};
-  std::vector<geometry::Lean> leans = {{0.0, 0.0}};
-  for (double a : {0.3, 0.5}) {
-    for (double s : {1.0, -1.0}) {
-      leans.push_back({s * a, 0.0});
-      leans.push_back({0.0, s * a});
-    }
-  }
-  const geometry::Vec3 centre(top_W.x(), top_W.y(), std::max(top_W.z() - kDepth_m, kMinTcpZ_m));
-  double best = -std::numeric_limits<double>::infinity();
-  for (const geometry::Lean& lean : leans) {
-    for (const geometry::Vec3& off : offsets) {
-      for (int k = 0; k < 16; ++k) {
-        const geometry::Pose at = geometry::graspPose(centre + off, k * geometry::kPi / 8, lean);
-        JointVector q = seed_q;
-        double least = beyond_m;
-        bool whole = true;
-        for (double f : kColumn) {
-          auto next =
-              robot.inverseKinematicsNearest(geometry::backAlongTool(at, f * approach_m), q);
-          if (next) least = std::min(least, fixed.distance(*next, beyond_m));
-          if (!next || least <= std::max(floor_m, best)) {
-            whole = false;
-            break;
-          }
-          q = *next;
-        }
-        if (!whole) continue;
-        best = least;
-        if (best >= stop_m) return best;
-      }
-    }
-  }
-  return best;
-}
-
-}  // namespace
-
-bool graspableAmongFixed(const robot::RobotModel& robot, const JointVector& seed_q,
-                         const geometry::Vec3& top_W, double approach_m, const sim::Scene& scene) {
-  const sim::FixedClearance fixed(scene, robot);
-  // At the centre or 1 cm to a side; any distance above 0 will do: the first such grasp ends
-  // the scan.
-  constexpr double d = 0.01;
-  const std::array<geometry::Vec3, 5> offsets = {geometry::Vec3::Zero(), geometry::Vec3(d, 0, 0),
-                                                 geometry::Vec3(-d, 0, 0), geometry::Vec3(0, d, 0),
-                                                 geometry::Vec3(0, -d, 0)};
-  return bestColumnClearance(robot, seed_q, top_W, approach_m, offsets, fixed, 0.01, 0.0,
-                             std::numeric_limits<double>::min()) > 0.0;
-}
-
-double layoutColumn_m() {
+sim::CellLayout cellLayout(const config::CellConfig& cfg) {
   // Above the approach: the lift after the grasp goes higher still.
-  return engine::EngineConfig{}.approach_height_m + 0.05;
-}
-
-std::optional<double> fixedGraspClearance(const robot::RobotModel& robot, const JointVector& seed_q,
-                                          const geometry::Vec3& top_W, double approach_m,
-                                          const sim::Scene& scene, double beyond_m) {
-  const sim::FixedClearance fixed(scene, robot);
-  // Grasp points within 2 cm of the top's centre in x and y, 1 cm apart: the policies grasp
-  // anywhere on a top, and the larger ones reach that far (on the smallest, 3 cm across, the
-  // outer points lie off it, so the room can come out more than a grasp of it has).
-  std::vector<geometry::Vec3> offsets;
-  for (int i = -2; i <= 2; ++i) {
-    for (int j = -2; j <= 2; ++j) offsets.emplace_back(0.01 * i, 0.01 * j, 0.0);
-  }
-  const double best =
-      bestColumnClearance(robot, seed_q, top_W, approach_m, offsets, fixed, beyond_m,
-                          -std::numeric_limits<double>::infinity(), beyond_m);
-  if (!std::isfinite(best)) return std::nullopt;
-  return best;
-}
-
-std::optional<double> objectFixedClearance(const config::CellConfig& cfg,
-                                           const robot::RobotModel& robot, const sim::Scene& scene,
-                                           const sim::Object& object) {
-  const geometry::Vec3 top =
-      object.T_W_O * geometry::Vec3(0, 0, sim::localHalfExtents(object.shape).z());
-  return fixedGraspClearance(robot, cfg.robot.home_q_rad, top, layoutColumn_m(), scene);
-}
-
-bool reachableFromAbove(const robot::RobotModel& robot, const JointVector& seed_q,
-                        const geometry::Vec3& p_W, double approach_m) {
-  for (int k = 0; k < 8; ++k) {
-    geometry::Pose T = geometry::topDownPose(p_W, k * geometry::kPi / 8);
-    if (!robot.inverseKinematicsNearest(T, seed_q)) continue;
-    T.translation().z() += approach_m;
-    if (robot.inverseKinematicsNearest(T, seed_q)) return true;
-  }
-  return false;
+  return sim::CellLayout{cfg.robot.home_q_rad, engine::setAsidePlace(cfg),
+                         engine::EngineConfig{}.approach_height_m + 0.05};
 }
 
 Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,

@@ -3,7 +3,8 @@
 // plain values plus two abstract queries (clearance, occlusion). A snapshot is immutable and
 // self-contained: the queries it holds are frozen copies of the map at the time it was taken,
 // so a plugin may keep it, read it from any thread, and never sees OctoMap or PCL.
-// mapping::makeWorldSnapshot fills one from a mapping::WorldMap.
+// mapping::makeWorldSnapshot (core/mapping/world_snapshot.hpp) fills one from a
+// mapping::WorldMap.
 
 #include <memory>
 #include <vector>

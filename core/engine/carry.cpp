@@ -153,7 +153,7 @@ double Run::heldRadius() const { return held_hang_m > 0.0 ? held_radius_m : kHel
 // The height above the table of what stands in `area`: the highest seen there, or, where some
 // of it was never seen, the highest seen anywhere (what was not seen may be as tall), unless the
 // rays that passed over those cells bound them lower.
-double Run::heightUnder(const vision::ElevationMemory::Area& area) const {
+double Run::heightUnder(const mapping::ElevationMemory::Area& area) const {
   double top = area.max_height_m;
   if (area.unseen > 0) {
     top = std::max(top, std::min(static_cast<double>(seen.maxHeight()),
@@ -164,7 +164,7 @@ double Run::heightUnder(const vision::ElevationMemory::Area& area) const {
 
 // The tcp height at which what the gripper holds clears `area` (the way it is carried), with
 // the margin for its tilt or without: 0 with empty fingers.
-double Run::heldCarryHeight(const vision::ElevationMemory::Area& area, bool tilt) const {
+double Run::heldCarryHeight(const mapping::ElevationMemory::Area& area, bool tilt) const {
   if (held_hang_m <= 0.0) return 0.0;
   return e.config_.table_height_m + heightUnder(area) +
          (tilt ? 1.0 + kHangTilt : 1.0) * held_hang_m + kCarryClearance_m;

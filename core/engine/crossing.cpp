@@ -38,7 +38,7 @@ std::optional<JointVector> followLine(const robot::RobotModel& robot, const Cros
 
 // The height of what may stand in `area`: its seen cells' tallest, and an unseen cell as high
 // as the rays that passed over it allow, up to the tallest thing seen (`tallest_seen`).
-double heightWithUnseen(const vision::ElevationMemory::Area& area, double tallest_seen) {
+double heightWithUnseen(const mapping::ElevationMemory::Area& area, double tallest_seen) {
   const double seen_top = area.max_height_m;
   if (area.unseen == 0) return seen_top;
   return std::max(seen_top, std::min(tallest_seen, static_cast<double>(area.unseen_bound_m)));
@@ -46,7 +46,7 @@ double heightWithUnseen(const vision::ElevationMemory::Area& area, double talles
 
 }  // namespace
 
-Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory& memory,
+Crossing crossWay(const robot::RobotModel& robot, const mapping::ElevationMemory& memory,
                   const CrossingSpec& spec, const Vec3& from, double yaw_from, const Vec3& to,
                   double yaw_to, const JointVector& q) {
   Crossing out;
@@ -135,7 +135,7 @@ Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory&
   return out;
 }
 
-bool turnClears(const robot::RobotModel& robot, const vision::ElevationMemory& memory,
+bool turnClears(const robot::RobotModel& robot, const mapping::ElevationMemory& memory,
                 double table_height_m, const Pose& leaned, double yaw, JointVector q,
                 robot::RobotModel::ElbowSide elbow, int checks, double margin_m) {
   const Pose upright = geometry::topDownPose(leaned.translation(), yaw);
@@ -149,7 +149,7 @@ bool turnClears(const robot::RobotModel& robot, const vision::ElevationMemory& m
   return true;
 }
 
-bool armClears(const robot::RobotModel& robot, const vision::ElevationMemory& memory,
+bool armClears(const robot::RobotModel& robot, const mapping::ElevationMemory& memory,
                double table_height_m, const JointVector& q, double margin_m, bool count_unseen) {
   const double tallest = memory.maxHeight();
   for (const robot::PlacedSphere& sp : robot.placedSpheres(q)) {

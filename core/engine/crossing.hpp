@@ -5,8 +5,8 @@
 
 #include <vector>
 
+#include "core/mapping/elevation_memory.hpp"
 #include "core/robot/robot_model.hpp"
-#include "core/vision/elevation_memory.hpp"
 
 namespace rfgrasp::engine {
 
@@ -59,7 +59,7 @@ struct Crossing {
 /// radius_m * sin(t) more height (the gripper's, or what it holds, lowest edge comes lower)
 /// and looks hang_m * sin(t) further out (what is held swings out). The way ends with the
 /// straight line down to `to`, upright again, on the same branch.
-Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory& memory,
+Crossing crossWay(const robot::RobotModel& robot, const mapping::ElevationMemory& memory,
                   const CrossingSpec& spec, const geometry::Vec3& from, double yaw_from,
                   const geometry::Vec3& to, double yaw_to, const JointVector& q);
 
@@ -69,7 +69,7 @@ Crossing crossWay(const robot::RobotModel& robot, const vision::ElevationMemory&
 /// q on, on the elbow's side; false where one is out of reach). An unseen cell counts as high
 /// as the rays over it allow, up to the tallest thing seen, as crossWay counts it: the top of
 /// a thin wall is where the camera sees least.
-bool turnClears(const robot::RobotModel& robot, const vision::ElevationMemory& memory,
+bool turnClears(const robot::RobotModel& robot, const mapping::ElevationMemory& memory,
                 double table_height_m, const geometry::Pose& leaned, double yaw, JointVector q,
                 robot::RobotModel::ElbowSide elbow, int checks, double margin_m);
 
@@ -77,7 +77,7 @@ bool turnClears(const robot::RobotModel& robot, const vision::ElevationMemory& m
 /// base's and the shoulder's, grown by margin_m, above the tallest cell under it. With
 /// `count_unseen`, an unseen cell counts as turnClears counts it; else only what was seen
 /// counts (as a crossing counts it for the empty gripper).
-bool armClears(const robot::RobotModel& robot, const vision::ElevationMemory& memory,
+bool armClears(const robot::RobotModel& robot, const mapping::ElevationMemory& memory,
                double table_height_m, const JointVector& q, double margin_m, bool count_unseen);
 /// Whether the arm at `q` is a pose exploration can start from without going home first: on
 /// the branch the engine's motions keep (the elbow and the wrist bend as at `home_q`) and its

@@ -8,7 +8,7 @@
 
 #include "core/engine/arm_sweep.hpp"
 #include "core/engine/run.hpp"
-#include "core/mapping/snapshot.hpp"
+#include "core/mapping/world_snapshot.hpp"
 #include "core/vision/color_match.hpp"
 
 namespace rfgrasp::engine {

@@ -15,10 +15,10 @@
 namespace rfgrasp::engine {
 
 namespace {
-// The elevation memory's cells (vision::ElevationMemory).
+// The elevation memory's cells (mapping::ElevationMemory).
 constexpr double kMemoryResolution_m = 0.01;
 
-vision::ElevationMemory memoryFor(const EngineConfig& config) {
+mapping::ElevationMemory memoryFor(const EngineConfig& config) {
   const auto& ws = config.workspace_W;
   vision::HeightmapSpec grid;
   grid.origin_W = Vec3(ws.min.x(), ws.min.y(), config.table_height_m);
@@ -28,7 +28,7 @@ vision::ElevationMemory memoryFor(const EngineConfig& config) {
   grid.height_px =
       std::max(1, static_cast<int>(std::ceil((ws.max.y() - ws.min.y()) / kMemoryResolution_m)));
   // The config's validation keeps the workspace finite and non-empty, so the grid is valid.
-  return *vision::ElevationMemory::create(grid);
+  return *mapping::ElevationMemory::create(grid);
 }
 }  // namespace
 

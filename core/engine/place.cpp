@@ -127,7 +127,7 @@ std::optional<Halt> Run::setAside(const Vec3& target_W) {
     for (const Vec3& spot : spots) {
       if ((spot - target_W).head<2>().norm() < kSetAsideAway_m) continue;
       if (nearBin(spot, footprint)) continue;
-      const vision::ElevationMemory::Area area = seen.along(spot, spot, footprint);
+      const mapping::ElevationMemory::Area area = seen.along(spot, spot, footprint);
       if (area.max_height_m > kFreeHeight_m) continue;
       // The configured place needs no look (the cell's layout keeps it clear); another spot
       // does, up to the shadows of a few cells.

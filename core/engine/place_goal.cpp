@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "core/rf/fix.hpp"
+#include "core/rf/locate.hpp"
 
 namespace rfgrasp::engine {
 

@@ -32,7 +32,7 @@
 #include "core/engine/place_goal.hpp"
 #include "core/geometry/top_down.hpp"
 #include "core/hw/trajectory.hpp"
-#include "core/vision/elevation_memory.hpp"
+#include "core/mapping/elevation_memory.hpp"
 #include "core/vision/heightmap.hpp"
 
 namespace rfgrasp::engine {
@@ -92,7 +92,7 @@ struct MechanicalSearch::Run {
   std::string last_contact;
   // What every frame of this task saw of the table, for carrying and setting aside what the
   // gripper holds: the grasp decision's heightmaps show only the latest views.
-  vision::ElevationMemory seen;
+  mapping::ElevationMemory seen;
 
   Run(MechanicalSearch& engine, const TaskSpec& s, TaskObserver& o, const std::atomic<bool>& c);
 
@@ -244,8 +244,8 @@ struct MechanicalSearch::Run {
                     double yaw_to, const JointVector& q) const;
   std::expected<bool, Halt> lookAlongTheWay(const geometry::Vec3& p);
   double heldRadius() const;
-  double heightUnder(const vision::ElevationMemory::Area& area) const;
-  double heldCarryHeight(const vision::ElevationMemory::Area& area, bool tilt) const;
+  double heightUnder(const mapping::ElevationMemory::Area& area) const;
+  double heldCarryHeight(const mapping::ElevationMemory::Area& area, bool tilt) const;
   std::optional<Halt> backToView(const std::optional<geometry::Pose>& view);
   std::optional<Halt> goHome();
 

@@ -22,10 +22,10 @@ std::expected<hw::RgbdFrame, Halt> Run::capture(JointVector& q_out) {
   frame->T_W_C = e.robot_->cameraPose(*q);
   // What the gripper holds hangs in view below the fingers; the cells under it keep what was
   // seen of them before.
-  std::optional<vision::ElevationMemory::Disc> held;
+  std::optional<mapping::ElevationMemory::Disc> held;
   if (held_hang_m > 0.0) {
-    held = vision::ElevationMemory::Disc{e.robot_->tcpPose(*q).translation(),
-                                         heldRadius() + kHeldViewMargin_m};
+    held = mapping::ElevationMemory::Disc{e.robot_->tcpPose(*q).translation(),
+                                          heldRadius() + kHeldViewMargin_m};
   }
   if (auto ok = seen.observe(*frame, held); !ok) {
     return std::unexpected(faultHalt("camera frame unusable", ok.error()));

@@ -1,6 +1,6 @@
 // grasp_color_dqn: the baseline (Yang et al., RA-L 2020): the same Q-network with colour
 // attention (mask and kernel at the target colour's pixels when seen, none otherwise).
-#include "plugins/grasp_rf_dqn/dqn_core/dqn_policy.hpp"
+#include "plugins/dqn_core/dqn_policy.hpp"
 #include "plugins/sdk/plugin_abi.hpp"
 
 namespace {

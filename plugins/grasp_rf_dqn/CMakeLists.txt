@@ -1,6 +1,4 @@
 # The paper's RF-attention grasping policy (§V) as a plugin; its weights ship in weights/.
-add_subdirectory(dqn_core)
-
 rfgrasp_add_plugin(grasp_rf_dqn SOURCES grasp_rf_dqn.cpp LIBS rfgrasp::dqn_core)
 
 rfgrasp_test(grasp_rf_dqn_test SOURCES test/grasp_rf_dqn_test.cpp

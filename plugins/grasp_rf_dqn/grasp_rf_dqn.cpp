@@ -1,6 +1,6 @@
 // grasp_rf_dqn: the RF-Grasp policy (paper §V): RF binary mask and RF kernel at the tag's
 // location, the fully convolutional Q-network of dqn_core.
-#include "plugins/grasp_rf_dqn/dqn_core/dqn_policy.hpp"
+#include "plugins/dqn_core/dqn_policy.hpp"
 #include "plugins/sdk/plugin_abi.hpp"
 
 namespace {

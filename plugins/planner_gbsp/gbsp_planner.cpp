@@ -5,7 +5,7 @@
 
 #include <algorithm>
 
-#include "plugins/planner_rf_gbsp/gbsp_core.hpp"
+#include "plugins/gbsp_core/gbsp_core.hpp"
 #include "plugins/sdk/plugin_abi.hpp"
 #include "plugins/sdk/testing/box_world.hpp"
 

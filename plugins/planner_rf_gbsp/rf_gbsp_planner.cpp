@@ -3,7 +3,7 @@
 // episode, the seed runs straight toward the RFID location, and paper Eq. 2 stops servoing.
 #include <fmt/format.h>
 
-#include "plugins/planner_rf_gbsp/gbsp_core.hpp"
+#include "plugins/gbsp_core/gbsp_core.hpp"
 #include "plugins/sdk/plugin_abi.hpp"
 #include "plugins/sdk/testing/box_world.hpp"
 

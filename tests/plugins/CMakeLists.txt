@@ -3,7 +3,7 @@
 set(rfgrasp_planner_plugins planner_rf_gbsp planner_gbsp)
 
 rfgrasp_test(planner_conformance_test SOURCES planner_conformance_test.cpp
-             LIBS rfgrasp::plugin_loader)
+             LIBS rfgrasp::plugin_conformance)
 rfgrasp_test(planner_behaviour_test SOURCES planner_behaviour_test.cpp
              LIBS rfgrasp::plugin_loader)
 foreach(test_target planner_conformance_test planner_behaviour_test)

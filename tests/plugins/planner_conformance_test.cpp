@@ -1,5 +1,5 @@
 // Every planner plugin of the project through the SDK's conformance suite.
-#include "plugins/sdk/testing/planner_conformance.hpp"
+#include "plugins/conformance/planner_conformance.hpp"
 
 namespace rfgrasp::plugin::testing {
 namespace {

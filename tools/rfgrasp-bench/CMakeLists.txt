@@ -14,7 +14,8 @@ target_compile_definitions(rfgrasp_paper_bench PRIVATE RFGRASP_SOURCE_DIR="${RFG
 
 add_executable(rfgrasp-bench main.cpp rf_bench.cpp mapping_bench_command.cpp grasp_bench.cpp)
 target_compile_definitions(rfgrasp-bench PRIVATE RFGRASP_SOURCE_DIR="${RFGRASP_SOURCE_DIR}")
-# `grasp` runs the grasp plugins in rfgrasp-train's simulated grasping cell (rfgrasp_train).
+# `grasp` runs the grasp plugins in the simulated grasping cell (sim/grasp_cell), through
+# rfgrasp-train's evaluation (rfgrasp_train).
 target_link_libraries(rfgrasp-bench PRIVATE rfgrasp::rf rfgrasp::sim_rf rfgrasp_mapping_bench
                                             rfgrasp_paper_bench rfgrasp_train
                                             rfgrasp::plugin_loader CLI11::CLI11

@@ -45,7 +45,7 @@ Expected<sim::Scene> trialScene(const TrialSpec& spec, const TrialEnvironment& e
   g.intrinsics = env.cell.camera.intrinsics;
   const auto robot = env.robot;
   g.camera_pose = [robot](const JointVector& q) { return robot->cameraPose(q); };
-  daemon::keepCellLayout(env.cell, *env.robot, g);
+  sim::keepCellLayout(daemon::cellLayout(env.cell), *env.robot, g);
   auto scene = sim::generateScenario(g);
   if (!scene) return std::unexpected(scene.error().withContext(spec.scenario));
   return scene;
@@ -142,8 +142,9 @@ TrialResult runTrial(const TrialSpec& spec, const TrialEnvironment& env) {
   std::optional<double> room = std::numeric_limits<double>::infinity();
   for (const std::string& name : scene->targets) {
     const sim::Object* t = scene->findObject(name);
-    const auto c = t ? daemon::objectFixedClearance(env.cell, *env.robot, *scene, *t)
-                     : std::optional<double>{};
+    const auto c =
+        t ? sim::objectFixedClearance(daemon::cellLayout(env.cell), *env.robot, *scene, *t)
+          : std::optional<double>{};
     if (!c) {
       room.reset();
       break;

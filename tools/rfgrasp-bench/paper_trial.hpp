@@ -61,7 +61,7 @@ struct TrialResult {
   int targets_placed = 0;   ///< as the task reported
   int targets_in_bin = 0;   ///< as the simulator has them when the task ends
   /// How far the best grasp of the target (the least so over a sort's targets) can keep the
-  /// arm from the scene's fixed occluders and bins (daemon::objectFixedClearance); empty where
+  /// arm from the scene's fixed occluders and bins (sim::objectFixedClearance); empty where
   /// no grasp of it is in reach or the trial ended before its scene was built.
   std::optional<double> target_clearance_m;
   double wall_s = 0.0;

@@ -12,8 +12,8 @@
 #include <random>
 
 #include "core/rf/epc.hpp"
-#include "core/rf/fix.hpp"
 #include "core/rf/localizer.hpp"
+#include "core/rf/locate.hpp"
 #include "core/rf/tracking.hpp"
 #include "sim/rf/rf_channel.hpp"
 

@@ -1,9 +1,8 @@
 # rfgrasp-train: trains the DQN grasping policies in the simulated cell (Bullet physics, Embree
 # rendering) and evaluates them on held-out seeds.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
-add_library(rfgrasp_train sim_grasp_cell.cpp trainer.cpp evaluate.cpp curve_plot.cpp)
-target_link_libraries(rfgrasp_train PUBLIC rfgrasp::dqn_core rfgrasp::sim_world rfgrasp::sim_render
-                                           rfgrasp::sim_scene rfgrasp::robot
+add_library(rfgrasp_train trainer.cpp evaluate.cpp curve_plot.cpp)
+target_link_libraries(rfgrasp_train PUBLIC rfgrasp::dqn_core rfgrasp::sim_grasp_cell
                                     PRIVATE ${OpenCV_LIBS} rfgrasp::common rfgrasp_build_flags)
 target_include_directories(rfgrasp_train SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 

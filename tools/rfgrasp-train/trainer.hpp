@@ -23,10 +23,16 @@
 
 #include "core/common/error.hpp"
 #include "core/robot/robot_model.hpp"
-#include "plugins/grasp_rf_dqn/dqn_core/dqn_policy.hpp"
-#include "tools/rfgrasp-train/sim_grasp_cell.hpp"
+#include "plugins/dqn_core/dqn_policy.hpp"
+#include "sim/grasp_cell/sim_grasp_cell.hpp"
 
 namespace rfgrasp::train {
+
+// The simulated grasping cell the trainer, the evaluation and the bench share (sim/grasp_cell).
+using sim::GraspCellOptions;
+using sim::GraspOutcome;
+using sim::graspReward;
+using sim::SimGraspCell;
 
 struct TrainerConfig {
   std::uint64_t seed = 1;
@@ -54,7 +60,7 @@ struct TrainerConfig {
   int checkpoint_every = 25;
   std::string checkpoint_dir;  ///< empty: no checkpoints
   std::string init_weights;    ///< start from these weights instead of a fresh network
-  CellOptions cell;
+  GraspCellOptions cell;
   /// Scene source for tests: when set, used instead of the generator.
   std::function<Expected<sim::Scene>(std::uint64_t seed)> scene_factory;
 };

@@ -20,13 +20,13 @@ class CrossingTest : public ::testing::Test {
     memory_.markOccupied(Vec3(0.65, 0.0, 0.0), 1.0, 0.0f);
   }
 
-  static vision::ElevationMemory makeMemory() {
+  static mapping::ElevationMemory makeMemory() {
     vision::HeightmapSpec grid;
     grid.origin_W = Vec3(0.25, -0.6, 0.0);
     grid.resolution_m = 0.01;
     grid.width_px = 80;
     grid.height_px = 120;
-    return *vision::ElevationMemory::create(grid);
+    return *mapping::ElevationMemory::create(grid);
   }
 
   // A wall `height_m` tall along x at y, from x0 to x1, 1 cm thick.
@@ -44,7 +44,7 @@ class CrossingTest : public ::testing::Test {
 
   robot::RobotModel robot_ = robot::test::loadCellModel();
   const JointVector home_ = (JointVector() << 3.14159, -1.2, 1.0, -1.37, -1.57, 0.0).finished();
-  vision::ElevationMemory memory_;
+  mapping::ElevationMemory memory_;
   CrossingSpec spec_;
 };
 
@@ -239,7 +239,7 @@ TEST_F(CrossingTest, AnArmStandsClearUnlessWhatWasSeenUnderItReachesItsSpheres) 
   memory_.markOccupied(Vec3(tcp.x(), tcp.y(), 0.0), 0.06, static_cast<float>(tcp.z() - 0.01));
   EXPECT_FALSE(armClears(robot_, memory_, 0.0, q, 0.02, false));
   // Never seen there, with a taller box seen elsewhere: clear unless the unseen counts as tall.
-  vision::ElevationMemory unseen = makeMemory();
+  mapping::ElevationMemory unseen = makeMemory();
   vision::testing::BoxScene tall;
   tall.min = Vec3(0.9, -0.5, 0.0);
   tall.max = Vec3(0.95, -0.45, 0.3);

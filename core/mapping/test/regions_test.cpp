@@ -1,9 +1,9 @@
 #include <gtest/gtest.h>
 
 #include "core/belief/observation_model.hpp"
-#include "core/mapping/snapshot.hpp"
 #include "core/mapping/test/scenes.hpp"
 #include "core/mapping/world_map.hpp"
+#include "core/mapping/world_snapshot.hpp"
 
 namespace rfgrasp::mapping {
 namespace {

@@ -8,7 +8,7 @@
 
 #include <filesystem>
 
-#include "plugins/grasp_rf_dqn/dqn_core/dqn_policy.hpp"
+#include "plugins/dqn_core/dqn_policy.hpp"
 
 namespace {
 

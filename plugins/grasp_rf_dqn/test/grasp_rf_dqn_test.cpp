@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "core/geometry/top_down.hpp"
-#include "plugins/grasp_rf_dqn/dqn_core/dqn_policy.hpp"
+#include "plugins/dqn_core/dqn_policy.hpp"
 #include "plugins/loader/plugin_library.hpp"
 
 namespace rfgrasp::plugin {

@@ -12,6 +12,7 @@
 namespace rfgrasp::train {
 namespace {
 
+using geometry::topDownPose;
 using geometry::Vec3;
 
 sim::Scene tinyScene() {
@@ -87,7 +88,7 @@ TEST(SimGraspCellTest, DecisionYawFollowsTheEngineConvention) {
     return s;
   };
   const auto held = [&](double yaw) -> std::optional<std::string> {
-    CellOptions o;
+    GraspCellOptions o;
     o.render_noise = false;
     auto cell = SimGraspCell::create(bar_scene(), robot, o, 1);
     EXPECT_TRUE(cell) << (cell ? "" : cell.error().message);
@@ -121,7 +122,7 @@ TEST(SimGraspCellTest, ABoxLiftedByItsRimTakesWhatIsInIt) {
   box.mass_kg = 0.3;
   box.fixed = false;
   s.occluders.push_back(box);
-  CellOptions o;
+  GraspCellOptions o;
   o.render_noise = false;
   auto cell = SimGraspCell::create(s, robot, o, 1);
   ASSERT_TRUE(cell) << cell.error().message;
