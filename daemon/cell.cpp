@@ -69,15 +69,13 @@ Expected<sim::Scene> simScene(const config::CellConfig& cfg, const robot::RobotM
 }
 
 engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scene* scene) {
-  engine::EngineConfig e = engine::engineConfig(cfg);
-  if (scene != nullptr) {
-    for (const auto& bin : scene->place_bins) {
-      // Drop point: above the bin's centre, clear of its rim.
-      e.bins[bin.name] = bin.T_W_O * geometry::Vec3(0, 0, bin.size_m.z() + 0.12);
-      if (e.default_bin.empty()) e.default_bin = bin.name;
-    }
+  if (scene == nullptr || !cfg.workspace.bins.empty()) return engine::engineConfig(cfg);
+  config::CellConfig with_bins = cfg;
+  with_bins.workspace.bins = sim::sceneBins(*scene);
+  if (!with_bins.workspace.bins.empty()) {
+    with_bins.workspace.default_bin = with_bins.workspace.bins.front().name;
   }
-  return e;
+  return engine::engineConfig(with_bins);
 }
 
 sim::CellLayout cellLayout(const config::CellConfig& cfg) {

@@ -49,7 +49,8 @@ Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
 /// engine's set-aside place, and the engine's approach height plus 5 cm as the grasp column.
 sim::CellLayout cellLayout(const config::CellConfig& cfg);
 
-/// The engine's settings for a cell (engine::engineConfig, bins from the scene when simulated).
+/// The engine's settings for a cell (engine::engineConfig; a simulated cell whose config lists no
+/// bins takes its scene's).
 engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scene* scene);
 
 }  // namespace rfgrasp::daemon

@@ -52,6 +52,13 @@ workspace:
   # least 25 cm from the target (nearest), or in the corner the cell keeps clear, at min x and
   # max y (corner).
   set_aside: nearest
+  # The corner place the cell keeps clear (default: 10 cm in from min x and max y):
+  # set_aside_p_W: [0.35, 0.5, 0.0]
+  # The cell's bins and where the tcp lets go over each; a simulated cell that lists none takes
+  # its scene's (the drop point 12 cm over each bin's rim). A real cell lists its own:
+  # bins:
+  #   - {name: place_bin, drop_p_W: [0.38, -0.44, 0.27]}
+  # default_bin: place_bin   # where a task that names no bin goes (default: the first)
 
 plugins:
   dir: ../../build/plugins   # where the plugin shared objects are built

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -181,6 +183,38 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
     cfg.workspace.table_height_m = ws.number("table_height_m", cfg.workspace.table_height_m);
     cfg.workspace.set_aside_nearest =
         ws.choice("set_aside", "nearest", {"nearest", "corner"}) == "nearest";
+    for (const auto& [path, node] : ws.sequence("bins")) {
+      MapReader bin(sink, node, path);
+      BinConfig c;
+      c.name = bin.string("name", "");
+      c.drop_p_W = bin.vec3("drop_p_W", c.drop_p_W);
+      if (c.name.empty()) bin.report("name", "expected the bin's name");
+      for (const auto& other : cfg.workspace.bins) {
+        if (other.name == c.name) bin.report("name", fmt::format("'{}' names two bins", c.name));
+      }
+      if (!b.contains(c.drop_p_W)) {
+        bin.report("drop_p_W", "expected a point inside the workspace (min_W .. max_W)");
+      }
+      bin.finish();
+      cfg.workspace.bins.push_back(c);
+    }
+    cfg.workspace.default_bin =
+        ws.string("default_bin", cfg.workspace.bins.empty() ? "" : cfg.workspace.bins.front().name);
+    if (!cfg.workspace.default_bin.empty() &&
+        std::none_of(cfg.workspace.bins.begin(), cfg.workspace.bins.end(),
+                     [&](const BinConfig& c) { return c.name == cfg.workspace.default_bin; })) {
+      ws.report("default_bin", fmt::format("'{}' is none of the bins listed under bins",
+                                           cfg.workspace.default_bin));
+    }
+    if (ws.has("set_aside_p_W")) {
+      const geometry::Vec3 p = ws.vec3("set_aside_p_W", geometry::Vec3::Zero());
+      if (!b.contains(p) || std::abs(p.z() - cfg.workspace.table_height_m) > 0.05) {
+        ws.report("set_aside_p_W",
+                  "expected a point on the table (within 5 cm of table_height_m) inside the "
+                  "workspace");
+      }
+      cfg.workspace.set_aside_p_W = p;
+    }
     ws.finish();
   }
   {

@@ -65,9 +65,22 @@ struct RfConfig {
   std::string catalog_path;
 };
 
+/// One of the cell's bins: where the tcp lets go of what it drops into it.
+struct BinConfig {
+  std::string name;
+  geometry::Vec3 drop_p_W = geometry::Vec3::Zero();  ///< above the bin, clear of its rim
+};
+
 struct WorkspaceConfig {
   geometry::Aabb bounds_W{{0.25, -0.6, 0.0}, {1.05, 0.6, 0.4}};  ///< above the table
   double table_height_m = 0.0;
+  /// The cell's bins (`bins: [{name, drop_p_W}]`, names unique, drop points inside bounds_W).
+  /// Empty: a simulated cell takes its scene's bins; a real cell has none.
+  std::vector<BinConfig> bins;
+  std::string default_bin;  ///< where a task that names none goes (default: the first bin)
+  /// The configured set-aside place (`set_aside_p_W`, on the table inside bounds_W, which the
+  /// cell keeps clear); empty: the workspace's corner at its least x and greatest y, 10 cm in.
+  std::optional<geometry::Vec3> set_aside_p_W;
   /// Where items that are not the target are put down: on the seen free spot nearest the grasp
   /// (true: `set_aside: nearest`), or (`set_aside: corner`) in the workspace's corner at its
   /// least x and greatest y, which the cell keeps clear, and where that is not free, on the

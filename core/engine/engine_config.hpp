@@ -7,12 +7,13 @@
 
 namespace rfgrasp::engine {
 
-/// Home, workspace, table, map, RF read plan, contact recoveries and set-aside place of `cfg`;
-/// no bins (the composition adds its cell's: the simulated scene's when simulated).
+/// Home, workspace, table, map, RF read plan, contact recoveries, bins and set-aside place of
+/// `cfg` (a simulated cell whose config lists no bins takes its scene's: the composition adds
+/// them).
 EngineConfig engineConfig(const config::CellConfig& cfg);
 
-/// Where the engine sets aside what it lifts by mistake: the table's far corner from the bins,
-/// 10 cm in from the workspace's edges.
+/// Where the engine sets aside what it lifts by mistake: workspace.set_aside_p_W, or else the
+/// table's far corner from the bins, 10 cm in from the workspace's edges.
 geometry::Vec3 setAsidePlace(const config::CellConfig& cfg);
 
 }  // namespace rfgrasp::engine

@@ -11,6 +11,14 @@
 
 namespace rfgrasp::sim {
 
+std::vector<config::BinConfig> sceneBins(const Scene& scene) {
+  std::vector<config::BinConfig> bins;
+  for (const auto& bin : scene.place_bins) {
+    bins.push_back({bin.name, bin.T_W_O * geometry::Vec3(0, 0, bin.size_m.z() + 0.12)});
+  }
+  return bins;
+}
+
 SimCellOptions simCellOptions(const config::CellConfig& cell) {
   SimCellOptions o;
   o.intrinsics = cell.camera.intrinsics;

@@ -139,6 +139,42 @@ TEST(CellConfigTest, ErrorsNameFileKeyAndExpectation) {
   EXPECT_EQ(errorOf("camera: 5"), "test.yaml: camera: expected a mapping of keys, got 5");
 }
 
+TEST(CellConfigTest, BinsAndTheSetAsidePlaceAreReadAndChecked) {
+  auto cfg = parse(
+      "workspace: {bins: [{name: a, drop_p_W: [0.4, -0.4, 0.27]}, {name: b, drop_p_W: [0.4, 0.4, "
+      "0.27]}], default_bin: b, set_aside_p_W: [0.9, 0.5, 0.0]}");
+  ASSERT_TRUE(cfg) << cfg.error().message;
+  ASSERT_EQ(cfg->workspace.bins.size(), 2u);
+  EXPECT_EQ(cfg->workspace.bins[1].name, "b");
+  EXPECT_DOUBLE_EQ(cfg->workspace.bins[0].drop_p_W.y(), -0.4);
+  EXPECT_EQ(cfg->workspace.default_bin, "b");
+  ASSERT_TRUE(cfg->workspace.set_aside_p_W);
+  EXPECT_DOUBLE_EQ(cfg->workspace.set_aside_p_W->x(), 0.9);
+  // The first bin is the default; none listed, none (a simulated cell takes its scene's).
+  auto first = parse("workspace: {bins: [{name: a, drop_p_W: [0.4, -0.4, 0.27]}]}");
+  ASSERT_TRUE(first) << first.error().message;
+  EXPECT_EQ(first->workspace.default_bin, "a");
+  auto none = parse("");
+  ASSERT_TRUE(none) << none.error().message;
+  EXPECT_TRUE(none->workspace.bins.empty());
+  EXPECT_EQ(none->workspace.default_bin, "");
+  EXPECT_FALSE(none->workspace.set_aside_p_W);
+
+  EXPECT_EQ(errorOf("workspace: {bins: [{name: a, drop_p_W: [0.4, 0, 0.3]}, {name: a, drop_p_W: "
+                    "[0.5, 0, 0.3]}]}"),
+            "test.yaml: workspace.bins[1].name: 'a' names two bins");
+  EXPECT_EQ(errorOf("workspace: {bins: [{name: a, drop_p_W: [2.0, 0, 0.3]}]}"),
+            "test.yaml: workspace.bins[0].drop_p_W: expected a point inside the workspace "
+            "(min_W .. max_W)");
+  EXPECT_EQ(errorOf("workspace: {bins: [{drop_p_W: [0.4, 0, 0.3]}]}"),
+            "test.yaml: workspace.bins[0].name: expected the bin's name");
+  EXPECT_EQ(errorOf("workspace: {bins: [{name: a, drop_p_W: [0.4, 0, 0.3]}], default_bin: c}"),
+            "test.yaml: workspace.default_bin: 'c' is none of the bins listed under bins");
+  EXPECT_EQ(errorOf("workspace: {set_aside_p_W: [0.5, 0.0, 0.3]}"),
+            "test.yaml: workspace.set_aside_p_W: expected a point on the table (within 5 cm of "
+            "table_height_m) inside the workspace");
+}
+
 TEST(CellConfigTest, UnknownKeyIsAnError) {
   const std::string e = errorOf("camera: {intrinsic: {fx_px: 600}}");
   EXPECT_NE(e.find("test.yaml: camera.intrinsic: unknown key"), std::string::npos) << e;

@@ -49,12 +49,10 @@ rf:
 }  // namespace
 
 EngineConfig EngineTest::defaultConfig() const {
-  EngineConfig e = engineConfig(config_);
-  for (const auto& bin : sim_->scene().place_bins) {
-    e.bins[bin.name] = bin.T_W_O * geometry::Vec3(0, 0, bin.size_m.z() + 0.12);
-    if (e.default_bin.empty()) e.default_bin = bin.name;
-  }
-  return e;
+  config::CellConfig cfg = config_;
+  cfg.workspace.bins = sim::sceneBins(sim_->scene());
+  cfg.workspace.default_bin = cfg.workspace.bins.front().name;
+  return engineConfig(cfg);
 }
 
 void EngineTest::build(const std::string& scenario, std::shared_ptr<plugin::Planner> planner,
