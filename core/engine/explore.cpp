@@ -43,8 +43,8 @@ std::optional<Halt> Run::explore(Search& s) {
     req.explored_m = report.exploration_m;
     req.cancel = &cancel;
     if (e.config_.target_color) {
-      req.target_color_pixels = vision::countColorPixels(*frame, *e.config_.target_color,
-                                                         e.config_.target_color_tolerance);
+      req.target_color_pixels =
+          vision::countColorPixels(*frame, *e.config_.target_color, e.config_.target_color_match);
     }
     const plugin::PlanResult plan = s.planner->plan(req);
     event(events::PlannerStep{step, plugin::toString(plan.outcome),

@@ -39,7 +39,7 @@ Run::Decision Run::decideGrasp(Search& s, plugin::GraspPolicy& policy) {
     if (e.config_.target_color) {
       look_at = s.frames.empty() ? std::nullopt
                                  : vision::colorCentroid(s.frames.back(), *e.config_.target_color,
-                                                         e.config_.target_color_tolerance);
+                                                         e.config_.target_color_match);
     }
     if (look_at) {
       if (auto h = view(*look_at, s.view_turn, "the move to the grasp view"); h && fatal(*h)) {

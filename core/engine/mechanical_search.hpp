@@ -21,6 +21,7 @@
 #include "core/rf/localizer.hpp"
 #include "core/rf/locate.hpp"
 #include "core/robot/robot_model.hpp"
+#include "core/vision/color_match.hpp"
 #include "plugins/sdk/grasp_policy.hpp"
 #include "plugins/sdk/planner.hpp"
 
@@ -95,10 +96,11 @@ struct EngineConfig {
   geometry::Vec3 set_aside_p_W = geometry::Vec3(0.35, -0.5, 0.0);
   bool set_aside_nearest = true;
 
-  /// Colour-attention baselines only: the target's colour (linear RGB) and how close a pixel's
-  /// colour must be to count (the planner stops on the count; the policy attends to it).
+  /// Colour-attention baselines only: the target's colour (linear RGB) and what matches it
+  /// (vision::ColorMatch, as the policy's attention has it): the planner stops on the count of
+  /// such pixels, the grasp view looks where they are.
   std::optional<geometry::Vec3> target_color;
-  double target_color_tolerance = 0.12;
+  vision::ColorMatchOptions target_color_match;
 };
 
 /// Instances for one call each; the plugin slots' acquire() (so a hot swap drains).

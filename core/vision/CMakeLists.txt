@@ -5,4 +5,5 @@ target_link_libraries(rfgrasp_vision PUBLIC rfgrasp::hw PRIVATE rfgrasp::common 
 add_library(rfgrasp::vision ALIAS rfgrasp_vision)
 
 rfgrasp_test(vision_test SOURCES test/projection_test.cpp test/attention_test.cpp
+                         test/color_match_test.cpp
              LIBS rfgrasp::vision)

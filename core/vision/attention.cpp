@@ -44,38 +44,19 @@ std::vector<float> gaussianKernel(const Heightmaps& maps, const geometry::Vec3& 
   return k;
 }
 
-std::array<std::uint8_t, 3> encodeLinearRgb(const geometry::Vec3& linear_rgb) {
-  std::array<std::uint8_t, 3> out{};
-  for (int k = 0; k < 3; ++k) {
-    const double v = std::clamp(linear_rgb[k], 0.0, 1.0);
-    out[k] = static_cast<std::uint8_t>(std::lround(255.0 * std::pow(v, 1.0 / 2.2)));
-  }
-  return out;
-}
-
-namespace {
-Eigen::Vector3d chroma(double r, double g, double b) {
-  const double s = r + g + b;
-  return s > 0 ? Eigen::Vector3d(r / s, g / s, b / s) : Eigen::Vector3d::Constant(1.0 / 3);
-}
-}  // namespace
-
 ColorAttention colorAttention(const Heightmaps& maps, const geometry::Vec3& target_linear_rgb,
                               const ColorAttentionOptions& options) {
   ColorAttention a;
   const std::size_t n = static_cast<std::size_t>(maps.width_px) * maps.height_px;
   a.mask.assign(n, 0);
-  const auto enc = encodeLinearRgb(target_linear_rgb);
-  const Eigen::Vector3d target = chroma(enc[0], enc[1], enc[2]);
+  const ColorMatch match(target_linear_rgb, options.match);
   Eigen::Vector2d sum = Eigen::Vector2d::Zero();
   Eigen::Matrix2d sum2 = Eigen::Matrix2d::Zero();
   for (int r = 0; r < maps.height_px; ++r) {
     for (int c = 0; c < maps.width_px; ++c) {
       const std::size_t i = maps.index(r, c);
       if (maps.height_m[i] < options.min_height_m) continue;
-      const int R = maps.rgb[3 * i], G = maps.rgb[3 * i + 1], B = maps.rgb[3 * i + 2];
-      if (R + G + B < options.min_brightness) continue;
-      if ((chroma(R, G, B) - target).norm() > options.max_chroma_distance) continue;
+      if (!match(maps.rgb[3 * i], maps.rgb[3 * i + 1], maps.rgb[3 * i + 2])) continue;
       a.mask[i] = 1;
       ++a.count;
       const geometry::Vec3 q = maps.pixelCenter_W(r, c);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/geometry/pose.hpp"
+#include "core/vision/color_match.hpp"
 #include "core/vision/heightmap.hpp"
 
 namespace rfgrasp::vision {
@@ -26,10 +27,7 @@ std::vector<float> gaussianKernel(const Heightmaps& maps, const geometry::Vec3& 
                                   const geometry::Mat3& Sigma_p, double sigma_floor_m = 0.01);
 
 struct ColorAttentionOptions {
-  /// Largest distance in chromaticity (r, g, b) / (r + g + b) between a pixel and the target;
-  /// chromaticity ignores brightness, which lighting and shading change.
-  double max_chroma_distance = 0.08;
-  int min_brightness = 40;      ///< r + g + b of a pixel, 8-bit, to be judged at all
+  ColorMatchOptions match;      ///< what the target's colour is (color_match.hpp)
   double min_height_m = 0.003;  ///< pixels on the bare table never count
   int min_pixels = 100;         ///< the baseline's "more than 100 pixels" (§VI)
   double sigma_floor_m = 0.01;
@@ -42,10 +40,6 @@ struct ColorAttention {
   geometry::Vec3 centroid_W = geometry::Vec3::Zero();  ///< mean pixel centre (z = table)
   geometry::Mat3 Sigma = geometry::Mat3::Identity();   ///< spread of the pixels (x-y block)
 };
-
-/// Converts a linear-RGB colour in [0, 1] to the 8-bit, gamma-2.2-encoded values a camera
-/// (and the simulator's renderer) writes.
-std::array<std::uint8_t, 3> encodeLinearRgb(const geometry::Vec3& linear_rgb);
 
 /// The pixels that show `target_linear_rgb` (see the options).
 ColorAttention colorAttention(const Heightmaps& maps, const geometry::Vec3& target_linear_rgb,

@@ -1,5 +1,6 @@
 #include "core/vision/color_match.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace rfgrasp::vision {
@@ -7,37 +8,46 @@ namespace rfgrasp::vision {
 using geometry::Vec3;
 
 namespace {
-double toLinear(std::uint8_t v) {
-  const double c = v / 255.0;
-  return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+Vec3 chroma(double r, double g, double b) {
+  const double s = r + g + b;
+  return s > 0 ? Vec3(r / s, g / s, b / s) : Vec3::Constant(1.0 / 3);
 }
 }  // namespace
 
-ColorMatch::ColorMatch(const Vec3& linear_rgb, double tolerance)
-    : valid_(linear_rgb.sum() > 0.0),
-      chroma_(valid_ ? Vec3(linear_rgb / linear_rgb.sum()) : Vec3::Zero()),
-      tolerance_(tolerance) {}
-
-bool ColorMatch::operator()(const hw::RgbdFrame& frame, std::size_t i) const {
-  if (!valid_) return false;
-  const Vec3 c(toLinear(frame.rgb[3 * i]), toLinear(frame.rgb[3 * i + 1]),
-               toLinear(frame.rgb[3 * i + 2]));
-  const double sum = c.sum();
-  if (sum < 0.05) return false;  // too dark to tell
-  return (c / sum - chroma_).norm() < tolerance_;
+std::array<std::uint8_t, 3> encodeLinearRgb(const Vec3& linear_rgb) {
+  std::array<std::uint8_t, 3> out{};
+  for (int k = 0; k < 3; ++k) {
+    const double v = std::clamp(linear_rgb[k], 0.0, 1.0);
+    out[k] = static_cast<std::uint8_t>(std::lround(255.0 * std::pow(v, 1.0 / 2.2)));
+  }
+  return out;
 }
 
-int countColorPixels(const hw::RgbdFrame& frame, const Vec3& linear_rgb, double tolerance) {
-  const ColorMatch match(linear_rgb, tolerance);
+ColorMatch::ColorMatch(const Vec3& target_linear_rgb, ColorMatchOptions options)
+    : options_(options) {
+  const auto enc = encodeLinearRgb(target_linear_rgb);
+  chroma_ = chroma(enc[0], enc[1], enc[2]);
+}
+
+bool ColorMatch::operator()(std::uint8_t r, std::uint8_t g, std::uint8_t b) const {
+  if (r + g + b < options_.min_brightness) return false;
+  return (chroma(r, g, b) - chroma_).norm() <= options_.max_chroma_distance;
+}
+
+int countColorPixels(const hw::RgbdFrame& frame, const Vec3& linear_rgb,
+                     const ColorMatchOptions& options) {
+  const ColorMatch match(linear_rgb, options);
   int count = 0;
   const std::size_t n = frame.rgb.size() / 3;
-  for (std::size_t i = 0; i < n; ++i) count += match(frame, i) ? 1 : 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    count += match(frame.rgb[3 * i], frame.rgb[3 * i + 1], frame.rgb[3 * i + 2]) ? 1 : 0;
+  }
   return count;
 }
 
 std::optional<Vec3> colorCentroid(const hw::RgbdFrame& frame, const Vec3& linear_rgb,
-                                  double tolerance) {
-  const ColorMatch match(linear_rgb, tolerance);
+                                  const ColorMatchOptions& options) {
+  const ColorMatch match(linear_rgb, options);
   const auto& K = frame.intrinsics;
   Vec3 sum = Vec3::Zero();
   int count = 0;
@@ -46,7 +56,9 @@ std::optional<Vec3> colorCentroid(const hw::RgbdFrame& frame, const Vec3& linear
       const std::size_t i = static_cast<std::size_t>(v) * K.width_px + u;
       if (i >= frame.depth_m.size() || 3 * i + 2 >= frame.rgb.size()) continue;
       const double d = frame.depth_m[i];
-      if (d <= 0.0 || !match(frame, i)) continue;
+      if (d <= 0.0 || !match(frame.rgb[3 * i], frame.rgb[3 * i + 1], frame.rgb[3 * i + 2])) {
+        continue;
+      }
       sum += frame.T_W_C * Vec3((u - K.cx_px) * d / K.fx_px, (v - K.cy_px) * d / K.fy_px, d);
       ++count;
     }

@@ -1,8 +1,18 @@
 #pragma once
-// What "the target's colour" means, in one place: the colour-attention baselines' planner stop
-// test counts the pixels of a frame that match it, their grasp view looks at where they lie.
+// What "the target's colour" means, in one place, for the colour-attention baselines: the
+// attention mask of their grasp policy (attention.hpp), the pixel count of their planner's stop
+// test and the centroid their grasp view looks at (the engine) all ask ColorMatch.
+//
+// A pixel matches when its chromaticity (r, g, b) / (r + g + b), of the camera's 8-bit values,
+// lies within max_chroma_distance of the target's, its colour encoded as the camera encodes it
+// (gamma 2.2, as the simulator's renderer writes and a D415's colour stream about does), and it
+// is bright enough to tell (r + g + b at least min_brightness). Chromaticity ignores brightness,
+// which lighting and shading change; the baselines still suffer from colour casts, as in the
+// paper.
 
+#include <array>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 
 #include "core/geometry/pose.hpp"
@@ -10,28 +20,34 @@
 
 namespace rfgrasp::vision {
 
-/// Whether pixels have the colour `linear_rgb` within `tolerance`. Compared in normalised
-/// chromaticity plus brightness, so that lighting changes of intensity matter less than hue
-/// (the baseline still suffers from colour casts, as in the paper).
-class ColorMatch {
- public:
-  ColorMatch(const geometry::Vec3& linear_rgb, double tolerance);
-  /// Pixel i of `frame` (row-major, 3 bytes each).
-  bool operator()(const hw::RgbdFrame& frame, std::size_t i) const;
-
- private:
-  bool valid_;
-  geometry::Vec3 chroma_;
-  double tolerance_;
+struct ColorMatchOptions {
+  double max_chroma_distance = 0.08;
+  int min_brightness = 40;  ///< r + g + b of a pixel, 8-bit, to be judged at all
 };
 
-/// Camera pixels (in one frame) whose colour is within tolerance of `linear_rgb`.
+/// Converts a linear-RGB colour in [0, 1] to the 8-bit, gamma-2.2-encoded values a camera
+/// (and the simulator's renderer) writes.
+std::array<std::uint8_t, 3> encodeLinearRgb(const geometry::Vec3& linear_rgb);
+
+class ColorMatch {
+ public:
+  explicit ColorMatch(const geometry::Vec3& target_linear_rgb, ColorMatchOptions options = {});
+  /// Whether a pixel of these 8-bit values shows the target's colour.
+  [[nodiscard]] bool operator()(std::uint8_t r, std::uint8_t g, std::uint8_t b) const;
+
+ private:
+  geometry::Vec3 chroma_;
+  ColorMatchOptions options_;
+};
+
+/// Camera pixels (in one frame) that show the target's colour.
 int countColorPixels(const hw::RgbdFrame& frame, const geometry::Vec3& linear_rgb,
-                     double tolerance);
+                     const ColorMatchOptions& options = {});
 
 /// Where those pixels lie in the world: the mean of their back-projected depths (pixels without
 /// depth left out); empty when none has depth.
 std::optional<geometry::Vec3> colorCentroid(const hw::RgbdFrame& frame,
-                                            const geometry::Vec3& linear_rgb, double tolerance);
+                                            const geometry::Vec3& linear_rgb,
+                                            const ColorMatchOptions& options = {});
 
 }  // namespace rfgrasp::vision

@@ -474,8 +474,8 @@ Expected<void> DqnGraspPolicy::configure(const plugin::GraspContext& context,
   p.tried_change_m = r.number("tried_change_m", p.tried_change_m, config::inRange(0.0, 0.2));
   p.threads = r.integer("threads", p.threads, config::inRange(1, 64));
   p.color.min_pixels = r.integer("color_min_pixels", p.color.min_pixels, config::inRange(1, 1e6));
-  p.color.max_chroma_distance = r.number(
-      "color_max_chroma_distance", p.color.max_chroma_distance, config::inRange(0.0, 1.0));
+  p.color.match.max_chroma_distance = r.number(
+      "color_max_chroma_distance", p.color.match.max_chroma_distance, config::inRange(0.0, 1.0));
   r.finish();
   if (sink.error) return std::unexpected(*sink.error);
   for (std::size_t k = 0; k < p.leans_rad.size(); ++k) {
