@@ -81,7 +81,7 @@ engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scen
 sim::CellLayout cellLayout(const config::CellConfig& cfg) {
   // Above the approach: the lift after the grasp goes higher still.
   return sim::CellLayout{cfg.robot.home_q_rad, engine::setAsidePlace(cfg),
-                         engine::EngineConfig{}.approach_height_m + 0.05};
+                         engine::engineConfig(cfg).approach_height_m + 0.05};
 }
 
 Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,

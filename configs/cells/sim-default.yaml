@@ -60,6 +60,20 @@ workspace:
   #   - {name: place_bin, drop_p_W: [0.38, -0.44, 0.27]}
   # default_bin: place_bin   # where a task that names no bin goes (default: the first)
 
+# The engine's motion and grasp settings (core/engine/mechanical_search.hpp's EngineConfig); a
+# key left out keeps the engine's default, as here:
+# engine:
+#   velocity_fraction: 0.5         # of the joint velocity limits, for point-to-point moves
+#   approach_height_m: 0.12        # pre-grasp height above the grasp point
+#   lift_height_m: 0.25            # tcp height after a grasp
+#   carry_height_m: 0.45           # tcp height while carrying (lower where the arm cannot reach)
+#   grasp_view_height_m: 0.6       # the camera above the table before a grasp decision; 0: none
+#   grasp_site_view_m: 0.15        # a grasp this far off the view is looked at first; 0: never
+#   max_servo_steps: 40            # replans per exploration before grasping anyway
+#   servo_waypoints_per_plan: 1    # waypoints executed per replan; 0: the whole plan
+#   grip_force_n: 60               # the 2F-85: 20..235 N
+#   grip_speed_m_s: 0.1            # the 2F-85: 0.02..0.15 m/s
+
 plugins:
   dir: ../../build/plugins   # where the plugin shared objects are built
   data_dir: ../../plugins/grasp_rf_dqn/weights   # the grasp policies' trained weights

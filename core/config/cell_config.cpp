@@ -218,6 +218,32 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
     ws.finish();
   }
   {
+    MapReader en = root.child("engine");
+    EngineSettings& e = cfg.engine;
+    const auto number = [&](const char* key, std::optional<double>& out, double lo, double hi) {
+      if (en.has(key)) out = en.number(key, 0.0, inRange(lo, hi));
+    };
+    const auto integer = [&](const char* key, std::optional<int>& out, int lo, int hi) {
+      if (en.has(key)) out = en.integer(key, 0, inRange(lo, hi));
+    };
+    number("velocity_fraction", e.velocity_fraction, 0.01, 1.0);
+    number("approach_height_m", e.approach_height_m, 0.05, 0.3);
+    number("lift_height_m", e.lift_height_m, 0.1, 0.8);
+    number("carry_height_m", e.carry_height_m, 0.1, 1.0);
+    number("grasp_view_height_m", e.grasp_view_height_m, 0.0, 1.0);
+    if (e.grasp_view_height_m && *e.grasp_view_height_m > 0.0 && *e.grasp_view_height_m < 0.3) {
+      en.report("grasp_view_height_m",
+                fmt::format("expected 0 (no grasp view) or a height in [0.3, 1] m, got {}",
+                            *e.grasp_view_height_m));
+    }
+    number("grasp_site_view_m", e.grasp_site_view_m, 0.0, 1.0);
+    integer("max_servo_steps", e.max_servo_steps, 1, 1000);
+    integer("servo_waypoints_per_plan", e.servo_waypoints_per_plan, 0, 50);
+    number("grip_force_n", e.grip_force_n, 20.0, 235.0);
+    number("grip_speed_m_s", e.grip_speed_m_s, 0.02, 0.15);
+    en.finish();
+  }
+  {
     MapReader pl = root.child("plugins");
     cfg.plugins.dir = resolvePath(base_dir, pl.string("dir", ""));
     cfg.plugins.data_dir = resolvePath(base_dir, pl.string("data_dir", ""));

@@ -88,6 +88,21 @@ struct WorkspaceConfig {
   bool set_aside_nearest = true;
 };
 
+/// The engine's motion and grasp settings a cell may change (`engine:`); each one unset keeps
+/// the engine's default (engine::EngineConfig, core/engine/mechanical_search.hpp).
+struct EngineSettings {
+  std::optional<double> velocity_fraction;      ///< of the joint velocity limits, (0, 1]
+  std::optional<double> approach_height_m;      ///< pre-grasp height above the grasp, [0.05, 0.3]
+  std::optional<double> lift_height_m;          ///< tcp height after a grasp, [0.1, 0.8]
+  std::optional<double> carry_height_m;         ///< tcp height while carrying, [0.1, 1.0]
+  std::optional<double> grasp_view_height_m;    ///< 0 (none) or [0.3, 1.0] above the table
+  std::optional<double> grasp_site_view_m;      ///< [0, 1]; 0: never
+  std::optional<int> max_servo_steps;           ///< replans per exploration, [1, 1000]
+  std::optional<int> servo_waypoints_per_plan;  ///< [0, 50]; 0: the whole plan
+  std::optional<double> grip_force_n;           ///< the 2F-85's range, [20, 235] N
+  std::optional<double> grip_speed_m_s;         ///< the 2F-85's range, [0.02, 0.15] m/s
+};
+
 struct PluginSlotConfig {
   std::string name;         ///< e.g. "planner_rf_gbsp"; the file is <dir>/lib<name>.so
   std::string params_yaml;  ///< the slot's `params` mapping, as YAML text for the plugin
@@ -158,6 +173,7 @@ struct CellConfig {
   CameraConfig camera;
   RfConfig rf;
   WorkspaceConfig workspace;
+  EngineSettings engine;
   PluginsConfig plugins;
   ApiConfig api;
   DdsConfig dds;

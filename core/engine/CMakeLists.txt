@@ -20,6 +20,7 @@ target_link_libraries(rfgrasp_engine
 add_library(rfgrasp::engine ALIAS rfgrasp_engine)
 
 rfgrasp_test(engine_test SOURCES test/arm_sweep_test.cpp test/crossing_test.cpp test/place_goal_test.cpp
+                             test/engine_config_test.cpp
              LIBS rfgrasp::engine)
 
 # The engine in-process on the simulated cell with the scripted plugins (seconds, no daemon).

@@ -18,6 +18,17 @@ EngineConfig engineConfig(const config::CellConfig& cfg) {
   for (const auto& bin : cfg.workspace.bins) e.bins[bin.name] = bin.drop_p_W;
   e.default_bin = cfg.workspace.default_bin;
   e.set_aside_p_W = setAsidePlace(cfg);
+  const config::EngineSettings& en = cfg.engine;
+  e.velocity_fraction = en.velocity_fraction.value_or(e.velocity_fraction);
+  e.approach_height_m = en.approach_height_m.value_or(e.approach_height_m);
+  e.lift_height_m = en.lift_height_m.value_or(e.lift_height_m);
+  e.carry_height_m = en.carry_height_m.value_or(e.carry_height_m);
+  e.grasp_view_height_m = en.grasp_view_height_m.value_or(e.grasp_view_height_m);
+  e.grasp_site_view_m = en.grasp_site_view_m.value_or(e.grasp_site_view_m);
+  e.max_servo_steps = en.max_servo_steps.value_or(e.max_servo_steps);
+  e.servo_waypoints_per_plan = en.servo_waypoints_per_plan.value_or(e.servo_waypoints_per_plan);
+  e.grip_force_n = en.grip_force_n.value_or(e.grip_force_n);
+  e.grip_speed_m_s = en.grip_speed_m_s.value_or(e.grip_speed_m_s);
   e.set_aside_nearest = cfg.workspace.set_aside_nearest;
   return e;
 }

@@ -7,9 +7,9 @@
 
 namespace rfgrasp::engine {
 
-/// Home, workspace, table, map, RF read plan, contact recoveries, bins and set-aside place of
-/// `cfg` (a simulated cell whose config lists no bins takes its scene's: the composition adds
-/// them).
+/// Home, workspace, table, map, RF read plan, contact recoveries, bins, set-aside place and the
+/// engine: section's motion and grasp settings of `cfg` (a simulated cell whose config lists no
+/// bins takes its scene's: the composition adds them).
 EngineConfig engineConfig(const config::CellConfig& cfg);
 
 /// Where the engine sets aside what it lifts by mistake: workspace.set_aside_p_W, or else the

@@ -82,7 +82,6 @@ struct EngineConfig {
   /// descent or lift is a failed attempt and does not count. 0: every other protective stop
   /// ends the task as a cell fault.
   int contact_recoveries = 2;
-  double grasp_depth_m = 0.02;  ///< how far below the top surface the fingertips close
   double grip_force_n = 60.0;
   double grip_speed_m_s = 0.1;
 

@@ -175,6 +175,23 @@ TEST(CellConfigTest, BinsAndTheSetAsidePlaceAreReadAndChecked) {
             "table_height_m) inside the workspace");
 }
 
+TEST(CellConfigTest, TheEnginesSettingsAreReadOnlyWhereGiven) {
+  auto cfg = parse("engine: {approach_height_m: 0.15, max_servo_steps: 20, grip_force_n: 40}");
+  ASSERT_TRUE(cfg) << cfg.error().message;
+  EXPECT_EQ(cfg->engine.approach_height_m, 0.15);
+  EXPECT_EQ(cfg->engine.max_servo_steps, 20);
+  EXPECT_EQ(cfg->engine.grip_force_n, 40.0);
+  EXPECT_FALSE(cfg->engine.lift_height_m);
+  EXPECT_FALSE(cfg->engine.grasp_view_height_m);
+  EXPECT_EQ(errorOf("engine: {grip_force_n: 300}"),
+            "test.yaml: engine.grip_force_n: expected a number in [20, 235], got '300'");
+  EXPECT_EQ(errorOf("engine: {grasp_view_height_m: 0.1}"),
+            "test.yaml: engine.grasp_view_height_m: expected 0 (no grasp view) or a height in "
+            "[0.3, 1] m, got 0.1");
+  EXPECT_NE(errorOf("engine: {speed: 1}").find("engine.speed"), std::string::npos)
+      << errorOf("engine: {speed: 1}");
+}
+
 TEST(CellConfigTest, UnknownKeyIsAnError) {
   const std::string e = errorOf("camera: {intrinsic: {fx_px: 600}}");
   EXPECT_NE(e.find("test.yaml: camera.intrinsic: unknown key"), std::string::npos) << e;
