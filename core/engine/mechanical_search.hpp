@@ -5,7 +5,9 @@
 // another item (set aside, never into the target bin), leads to another attempt, up to the
 // task's limits (10 grasps, 5 m of exploration by default) after which the task fails with a
 // reason. The engine is the only thing that commands hardware; planners and policies are pure
-// functions of what it gives them.
+// functions of what it gives them. Progress goes to the TaskObserver as phases and typed events
+// (events.hpp), times come from the injected Clock; the phases' code is in the files run.hpp
+// lists.
 
 #include <functional>
 #include <map>

@@ -17,7 +17,6 @@
 // Every step that moves or senses returns std::optional<Halt> (empty: it went as planned); a
 // halt for which fatal() holds ends the task, any other the caller may take as "not there".
 
-#include <chrono>
 #include <functional>
 #include <optional>
 #include <set>
