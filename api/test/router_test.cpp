@@ -98,7 +98,7 @@ tokens:
 }
 
 TEST_F(RouterTest, BytesThatAreNotTextAreRefusedNeverThrownOn) {
-  for (const std::string target :
+  for (const std::string& target :
        {std::string("/\xff"), std::string("/v1/tasks/\x80\xff"), std::string("/v1/tasks?state=%FF"),
         std::string("/v1/tasks?state=\xc3"), std::string("/v1/tasks?limit=%FF"),
         std::string("/v1/plugins/\xff/reload"), std::string("/v1/tasks/t-1\x00/cancel", 21)}) {

@@ -20,7 +20,7 @@ struct PlannerScript {
   int horizon = 5;
   double step_rad = 0.0;
   int steps = 0;  ///< plans before it terminates (0: never)
-  std::string fault_file;
+  std::string fault_file = {};
 };
 
 class ScriptedPlanner : public Planner {

@@ -48,7 +48,7 @@ rf:
 )";
 }  // namespace
 
-EngineConfig EngineTest::defaultConfig() const {
+EngineConfig EngineTest::engineConfigOfCell() const {
   config::CellConfig cfg = config_;
   cfg.workspace.bins = sim::sceneBins(sim_->scene());
   cfg.workspace.default_bin = cfg.workspace.bins.front().name;
@@ -56,8 +56,7 @@ EngineConfig EngineTest::defaultConfig() const {
 }
 
 void EngineTest::build(const std::string& scenario, std::shared_ptr<plugin::Planner> planner,
-                       std::shared_ptr<plugin::GraspPolicy> policy, EngineConfig overrides,
-                       bool use_overrides) {
+                       std::shared_ptr<plugin::GraspPolicy> policy) {
   std::string yaml = kCellYaml;
   yaml.replace(yaml.find("@SRC@"), 5, RFGRASP_SOURCE_DIR);
   auto cfg = config::parseCellConfig(yaml, "engine-test.yaml", RFGRASP_SOURCE_DIR);
@@ -89,9 +88,8 @@ void EngineTest::build(const std::string& scenario, std::shared_ptr<plugin::Plan
   sim_->removeReferenceTags();
 
   Devices dev{sim_->arm(), sim_->gripper(), sim_->camera(), *reader_};
-  EngineConfig ec = use_overrides ? std::move(overrides) : defaultConfig();
   engine_ = std::make_unique<MechanicalSearch>(
-      dev, robot_, std::move(*localizer), rf::ClassCatalog{}, std::move(ec),
+      dev, robot_, std::move(*localizer), rf::ClassCatalog{}, engineConfigOfCell(),
       [planner] { return planner; }, [policy] { return policy; }, clock_.clock());
 }
 

@@ -60,15 +60,10 @@ class EngineTest : public ::testing::Test {
  protected:
   /// Builds the cell on `scenario` (a file name in configs/scenarios) with these plugins.
   void build(const std::string& scenario, std::shared_ptr<plugin::Planner> planner,
-             std::shared_ptr<plugin::GraspPolicy> policy, EngineConfig overrides = {},
-             bool use_overrides = false);
+             std::shared_ptr<plugin::GraspPolicy> policy);
   /// Runs one task to its end.
   TaskReport run(const TaskSpec& spec);
   static TaskSpec retrieve(const std::string& epc = kTargetEpc, int max_attempts = 3);
-
-  /// The engine's settings for the built cell (bins from its scene); a test changes them before
-  /// build() through `overrides`.
-  EngineConfig defaultConfig() const;
 
   std::shared_ptr<const robot::RobotModel> robot_;
   std::unique_ptr<sim::SimCell> sim_;
@@ -81,6 +76,8 @@ class EngineTest : public ::testing::Test {
 
  private:
   class Reader;
+  /// The engine's settings for the built cell: its config's, with its scene's bins.
+  EngineConfig engineConfigOfCell() const;
   std::unique_ptr<hw::RfReader> reader_;
   config::CellConfig config_;
 };

@@ -48,7 +48,9 @@ TEST_F(EngineTest, RetrievesTheTargetIntoTheBinThroughEveryPhase) {
   ASSERT_EQ(r.phases.size(), 5u);
   for (std::size_t i = 0; i < r.phases.size(); ++i) {
     EXPECT_EQ(r.phases[i].start_s, std::round(r.phases[i].start_s));
-    if (i > 0) EXPECT_EQ(r.phases[i].start_s, r.phases[i - 1].end_s);
+    if (i > 0) {
+      EXPECT_EQ(r.phases[i].start_s, r.phases[i - 1].end_s);
+    }
   }
   const auto located = observer_.all<events::TagLocated>();
   ASSERT_GE(located.size(), 2u);  // before the search, and in the bin after the drop
@@ -281,13 +283,17 @@ TEST_P(EngineCancelTest, ACancelInAnyPhaseEndsTheTaskThere) {
   ASSERT_NE(at, observer_.phases.end());
   EXPECT_LE(observer_.phases.end() - at, 2) << "more than one phase began after the cancel";
   // Nothing is grasped once the task is canceled before the grasp.
-  if (GetParam() < Phase::kGrasping) EXPECT_EQ(r.grasp_attempts, 0);
+  if (GetParam() < Phase::kGrasping) {
+    EXPECT_EQ(r.grasp_attempts, 0);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Phases, EngineCancelTest,
                          ::testing::Values(Phase::kLocalizing, Phase::kExploring, Phase::kGrasping,
                                            Phase::kVerifying, Phase::kPlacing),
-                         [](const auto& info) { return std::string(toString(info.param)); });
+                         [](const auto& param_info) {
+                           return std::string(toString(param_info.param));
+                         });
 
 }  // namespace
 }  // namespace rfgrasp::engine::testing
