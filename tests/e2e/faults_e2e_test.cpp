@@ -127,7 +127,9 @@ INSTANTIATE_TEST_SUITE_P(
                                   "3034257BF400B7800000002A", "idle"},
                       DeviceFault{"GripperFaults", "{gripper_after_closes: 0}", "gripper fault",
                                   "fault"}),
-    [](const ::testing::TestParamInfo<DeviceFault>& info) { return std::string(info.param.name); });
+    [](const ::testing::TestParamInfo<DeviceFault>& param_info) {
+      return std::string(param_info.param.name);
+    });
 
 }  // namespace
 }  // namespace rfgrasp::e2e

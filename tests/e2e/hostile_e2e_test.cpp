@@ -172,7 +172,9 @@ TEST_F(DaemonE2eTest, EveryHostileRequestIsRefusedAndTheDaemonServesOn) {
         EXPECT_EQ(r.headers["content-type"], "application/problem+json") << c.name;
         EXPECT_TRUE(json::accept(r.body)) << c.name << ": " << r.body;
       }
-      if (c.head) EXPECT_TRUE(r.body.empty()) << c.name;
+      if (c.head) {
+        EXPECT_TRUE(r.body.empty()) << c.name;
+      }
     }
     auto health = daemon_->get("/healthz");
     ASSERT_TRUE(health) << "after " << c.name << ": " << health.error().message;
@@ -231,7 +233,9 @@ TEST_F(DaemonE2eTest, Kill9AtTwentyMomentsLosesNoTaskAndKeepsTheLatch) {
       ids.push_back(daemon_->submit({{"kind", "inventory"}}));
     }
     const bool estop = round % 5 == 4;
-    if (estop) ASSERT_EQ(daemon_->post("/v1/cell/estop")->status, 200);
+    if (estop) {
+      ASSERT_EQ(daemon_->post("/v1/cell/estop")->status, 200);
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(150 + 137 * (round % 7)));
     const json running = json::parse(daemon_->get("/v1/tasks?state=running")->body)["tasks"];
     ++killed_in[running.empty() ? "idle" : running[0]["phase"].get<std::string>()];
