@@ -103,13 +103,12 @@ paths:
         runs, each `task.<type>` with the data its schema of that name describes
         (components/schemas: task.tag_located, task.planner_step, task.grasp_attempt, ...);
         cell.estop, cell.fault, cell.reset, plugin.swapped, plugin.reload_failed.
-      parameters:
-        - {in: header, name: Last-Event-ID, schema: {type: integer, minimum: 0}}
-      description: >
         The snapshot carries last_event_id and first_event_id (the oldest event still kept;
         older ones were pruned by api.retention). After a Last-Event-ID every later event is
         replayed, however many, before live events. A stream that falls
         api.limits.subscriber_queue_events behind is closed; resume it by Last-Event-ID.
+      parameters:
+        - {in: header, name: Last-Event-ID, schema: {type: integer, minimum: 0}}
       responses:
         '200': {description: The stream, content: {text/event-stream: {}}}
         '400': {$ref: '#/components/responses/Problem'}

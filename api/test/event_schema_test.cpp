@@ -108,6 +108,27 @@ TEST(EventSchemaTest, EveryTaskEventSchemaIsAnEventTheEngineReports) {
   }
 }
 
+// A key twice in one mapping: YAML readers keep one of the two (which one depends on the
+// reader), so half of what was written is lost to some clients.
+void expectNoKeyTwice(const YAML::Node& node, const std::string& path) {
+  if (node.IsMap()) {
+    std::set<std::string> keys;
+    for (const auto& entry : node) {
+      const auto key = entry.first.as<std::string>();
+      EXPECT_TRUE(keys.insert(key).second) << path << ": key '" << key << "' appears twice";
+      expectNoKeyTwice(entry.second, path + "/" + key);
+    }
+  } else if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      expectNoKeyTwice(node[i], path + "[" + std::to_string(i) + "]");
+    }
+  }
+}
+
+TEST(OpenApiTest, NoMappingHasAKeyTwice) {
+  expectNoKeyTwice(YAML::Load(std::string(kOpenApiYaml)), "openapi.yaml");
+}
+
 TEST(EventSchemaTest, NumbersThatAreNotFiniteAreWrittenAsNull) {
   engine::events::PlannerStep step;
   step.cost = std::numeric_limits<double>::infinity();
