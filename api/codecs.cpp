@@ -26,9 +26,9 @@ const char* toString(CellMode mode) {
   return "unknown";
 }
 
-namespace {
+json toJson(const geometry::Vec3& p) { return json::array({p.x(), p.y(), p.z()}); }
 
-json vec3(const geometry::Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+namespace {
 
 Expected<geometry::Vec3> vec3From(const json& j, const char* field) {
   if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() ||
@@ -158,7 +158,7 @@ json toJson(const engine::TaskSpec& s) {
   if (!s.epc_hex.empty()) j["epc"] = s.epc_hex;
   if (!s.class_name.empty()) j["class"] = s.class_name;
   if (!s.bin.empty()) j["bin"] = s.bin;
-  if (s.place_p_W) j["place_position"] = vec3(*s.place_p_W);
+  if (s.place_p_W) j["place_position"] = toJson(*s.place_p_W);
   return j;
 }
 
@@ -167,7 +167,7 @@ json toJson(const engine::InventoryEntry& t) {
   for (int r = 0; r < 3; ++r) {
     sigma.push_back(json::array({t.Sigma_p(r, 0), t.Sigma_p(r, 1), t.Sigma_p(r, 2)}));
   }
-  return json{{"epc", t.epc_hex},    {"class", t.class_name},      {"position", vec3(t.p_W)},
+  return json{{"epc", t.epc_hex},    {"class", t.class_name},      {"position", toJson(t.p_W)},
               {"covariance", sigma}, {"read_count", t.read_count}, {"last_seen_s", t.last_seen_s}};
 }
 

@@ -28,6 +28,8 @@ nlohmann::json toJson(const CellStatus& cell);
 nlohmann::json toJson(const PluginStatus& plugin);
 nlohmann::json toJson(const SwapView& swap);
 nlohmann::json toJson(const engine::InventoryEntry& tag);
+/// A point as [x, y, z] (every position the API writes).
+nlohmann::json toJson(const geometry::Vec3& p);
 
 /// Serializes for the wire: invalid UTF-8 in strings becomes U+FFFD instead of an exception.
 /// Everything the API and the journal write goes through this.

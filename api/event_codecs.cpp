@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "api/codecs.hpp"
+
 namespace rfgrasp::api {
 
 using nlohmann::json;
@@ -9,11 +11,9 @@ namespace ev = engine::events;
 
 namespace {
 
-json vec3(const geometry::Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
-
 json fields(const ev::TagLocated& e) {
   return {{"epc", e.epc},
-          {"p_W", vec3(e.p_W)},
+          {"p_W", toJson(e.p_W)},
           {"sigma_m", e.sigma_m},
           {"windows", e.windows},
           {"reads", e.reads}};
@@ -26,33 +26,35 @@ json fields(const ev::PlannerPathCut& e) {
   return {{"step", e.step}, {"waypoints", e.waypoints}, {"kept", e.kept}, {"link", e.link}};
 }
 json fields(const ev::GraspView& e) {
-  return {{"camera_p_W", vec3(e.camera_p_W)}, {"tcp_yaw_rad", e.tcp_yaw_rad}};
+  return {{"camera_p_W", toJson(e.camera_p_W)}, {"tcp_yaw_rad", e.tcp_yaw_rad}};
 }
 json fields(const ev::GraspSiteView& e) {
-  return {{"camera_p_W", vec3(e.camera_p_W)}, {"site_p_W", vec3(e.site_p_W)}, {"off_m", e.off_m}};
+  return {
+      {"camera_p_W", toJson(e.camera_p_W)}, {"site_p_W", toJson(e.site_p_W)}, {"off_m", e.off_m}};
 }
 json fields(const ev::GraspViewUnreachable& e) { return {{"why", e.why}}; }
 json fields(const ev::GraspRefused& e) { return {{"attempt", e.attempt}, {"why", e.why}}; }
 json fields(const ev::GraspAttempt& e) {
-  return {{"attempt", e.attempt},   {"p_W", vec3(e.p_W)},       {"yaw_rad", e.yaw_rad},
+  return {{"attempt", e.attempt},   {"p_W", toJson(e.p_W)},     {"yaw_rad", e.yaw_rad},
           {"tilt_rad", e.tilt_rad}, {"pitch_rad", e.pitch_rad}, {"q_value", e.q_value}};
 }
 json fields(const ev::GraspSuccess& e) { return {{"epc", e.epc}, {"attempt", e.attempt}}; }
 json fields(const ev::GraspFailed& e) { return {{"attempt", e.attempt}, {"why", e.why}}; }
 json fields(const ev::GraspedOther& e) { return {{"attempt", e.attempt}}; }
 json fields(const ev::LiftedWithOther& e) { return {{"epc", e.epc}, {"attempt", e.attempt}}; }
-json fields(const ev::SetAside& e) { return {{"p_W", vec3(e.p_W)}}; }
+json fields(const ev::SetAside& e) { return {{"p_W", toJson(e.p_W)}}; }
 json fields(const ev::SetAsideFailed& e) { return {{"attempt", e.attempt}, {"why", e.why}}; }
 json fields(const ev::PlaceMissed& e) {
-  return {{"epc", e.epc}, {"attempt", e.attempt}, {"p_W", vec3(e.p_W)}, {"goal", e.goal}};
+  return {{"epc", e.epc}, {"attempt", e.attempt}, {"p_W", toJson(e.p_W)}, {"goal", e.goal}};
 }
 json fields(const ev::CarryLook& e) {
-  return {{"from_p_W", vec3(e.from_p_W)},
-          {"to_p_W", vec3(e.to_p_W)},
+  return {{"from_p_W", toJson(e.from_p_W)},
+          {"to_p_W", toJson(e.to_p_W)},
           {"unknown_cells", e.unknown_cells}};
 }
 json fields(const ev::Contact& e) {
-  return {{"fault", e.fault}, {"tcp_p_W", vec3(e.tcp_p_W)}, {"recoveries_left", e.recoveries_left}};
+  return {
+      {"fault", e.fault}, {"tcp_p_W", toJson(e.tcp_p_W)}, {"recoveries_left", e.recoveries_left}};
 }
 json fields(const ev::SortTargets& e) { return {{"count", e.count}}; }
 json fields(const ev::InventoryTaken& e) { return {{"tags", e.tags}}; }
