@@ -195,9 +195,7 @@ std::optional<Halt> Run::retrieve() {
 }
 
 std::optional<Halt> Run::sort() {
-  if (!e.config_.bins.contains(binNameOf(spec.bin))) {
-    return failure(fmt::format("no bin '{}' in this cell", spec.bin));
-  }
+  if (auto h = noBin(spec.bin)) return h;
   enter(Phase::kLocalizing);
   auto reads = read(e.config_.localize.window_s / 2);
   if (!reads) return faultHalt("RF reader without reads", reads.error());
