@@ -5,7 +5,6 @@
 
 #include <vector>
 
-#include "core/rf/epc.hpp"
 #include "sim/scene/generator.hpp"
 #include "sim/scene/scenario_yaml.hpp"
 
@@ -36,20 +35,6 @@ class HardwareControl final : public CellControl {
 
 }  // namespace
 
-Expected<std::shared_ptr<const robot::RobotModel>> loadRobot(const config::CellConfig& cfg) {
-  robot::ChainSpec spec{cfg.robot.base_link, cfg.robot.flange_link, cfg.robot.tcp_link,
-                        cfg.robot.camera_link};
-  auto model = robot::RobotModel::loadFile(cfg.robot.urdf_path, spec);
-  if (!model) return std::unexpected(model.error());
-  model->setBasePose(cfg.robot.T_W_B);
-  model->setAccelerationLimits(cfg.robot.acceleration_limits_rad_s2);
-  if (cfg.camera.T_F_C) model->setHandEye(*cfg.camera.T_F_C);
-  if (auto ok = model->checkLimits(cfg.robot.home_q_rad); !ok) {
-    return std::unexpected(ok.error().withContext(cfg.source_path + ": robot.home_q_rad"));
-  }
-  return std::make_shared<const robot::RobotModel>(std::move(*model));
-}
-
 Expected<sim::Scene> simScene(const config::CellConfig& cfg, const robot::RobotModel& robot) {
   if (!cfg.scenario_path.empty()) {
     auto scene = sim::loadScenarioFile(cfg.scenario_path);
@@ -69,13 +54,7 @@ Expected<sim::Scene> simScene(const config::CellConfig& cfg, const robot::RobotM
 }
 
 engine::EngineConfig engineConfig(const config::CellConfig& cfg, const sim::Scene* scene) {
-  if (scene == nullptr || !cfg.workspace.bins.empty()) return engine::engineConfig(cfg);
-  config::CellConfig with_bins = cfg;
-  with_bins.workspace.bins = sim::sceneBins(*scene);
-  if (!with_bins.workspace.bins.empty()) {
-    with_bins.workspace.default_bin = with_bins.workspace.bins.front().name;
-  }
-  return engine::engineConfig(with_bins);
+  return engine::engineConfig(scene != nullptr ? sim::withSceneBins(cfg, *scene) : cfg);
 }
 
 sim::CellLayout cellLayout(const config::CellConfig& cfg) {
@@ -106,25 +85,12 @@ Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
                scene->name, scene->objects.size(), scene->occluders.size(), scene->covers.size(),
                scene->place_bins.size());
 
-  rf::LocalizerConfig lc;
-  lc.offset_model = cfg.rf.reference_tags.empty() ? rf::OffsetModel::kPerTagAntenna
-                                                  : rf::OffsetModel::kCalibratedAntennas;
-  auto localizer = rf::Localizer::create(cell->sim->rfReader().antennas(), lc);
-  if (!localizer) return std::unexpected(localizer.error().withContext("RF localizer"));
+  auto localizer = engine::localizerFor(cfg, cell->sim->rfReader());
+  if (!localizer) return std::unexpected(localizer.error());
   if (!cfg.rf.reference_tags.empty()) {
-    // Installation: read the reference tags, calibrate, and take the posts away.
-    std::vector<rf::ReferenceTag> refs;
-    for (const auto& r : cfg.rf.reference_tags) {
-      auto epc = rf::parseEpcHex(r.epc_hex);
-      if (!epc)
-        return std::unexpected(epc.error().withContext(cfg.source_path + ": rf.reference_tags"));
-      refs.push_back({*epc, r.p_W});
-    }
-    if (auto ok = engine::calibrateRf(cell->sim->rfReader(), refs, *localizer); !ok) {
-      return std::unexpected(ok.error());
-    }
+    // Installation: the reference tags were read and the antennas calibrated; the posts go.
     cell->sim->removeReferenceTags();
-    spdlog::info("RF antennas calibrated from {} reference tags", refs.size());
+    spdlog::info("RF antennas calibrated from {} reference tags", cfg.rf.reference_tags.size());
   }
   cell->sim->startFaultPlan();  // sim.faults count from here: the cell is about to serve
   rf::ClassCatalog catalog;

@@ -25,9 +25,6 @@ struct Cell {
   std::unique_ptr<engine::MechanicalSearch> engine;
 };
 
-/// Loads the robot model of a cell config (base pose, hand-eye, acceleration limits applied).
-Expected<std::shared_ptr<const robot::RobotModel>> loadRobot(const config::CellConfig& cfg);
-
 /// The scene of a simulated cell: the config's scenario file, or a generated one (seeded).
 Expected<sim::Scene> simScene(const config::CellConfig& cfg, const robot::RobotModel& robot);
 

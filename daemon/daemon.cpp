@@ -78,7 +78,7 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
     spdlog::critical("{}", journal.error().message);
     return 2;
   }
-  auto robot = loadRobot(*cfg);
+  auto robot = engine::loadRobot(*cfg);
   if (!robot) {
     spdlog::critical("{}", robot.error().message);
     return 2;

@@ -1,5 +1,9 @@
 #include "core/engine/engine_config.hpp"
 
+#include <vector>
+
+#include "core/rf/epc.hpp"
+
 namespace rfgrasp::engine {
 
 EngineConfig engineConfig(const config::CellConfig& cfg) {
@@ -37,6 +41,38 @@ geometry::Vec3 setAsidePlace(const config::CellConfig& cfg) {
   if (cfg.workspace.set_aside_p_W) return *cfg.workspace.set_aside_p_W;
   return geometry::Vec3(cfg.workspace.bounds_W.min.x() + 0.1, cfg.workspace.bounds_W.max.y() - 0.1,
                         cfg.workspace.table_height_m);
+}
+
+Expected<std::shared_ptr<const robot::RobotModel>> loadRobot(const config::CellConfig& cfg) {
+  robot::ChainSpec spec{cfg.robot.base_link, cfg.robot.flange_link, cfg.robot.tcp_link,
+                        cfg.robot.camera_link};
+  auto model = robot::RobotModel::loadFile(cfg.robot.urdf_path, spec);
+  if (!model) return std::unexpected(model.error());
+  model->setBasePose(cfg.robot.T_W_B);
+  model->setAccelerationLimits(cfg.robot.acceleration_limits_rad_s2);
+  if (cfg.camera.T_F_C) model->setHandEye(*cfg.camera.T_F_C);
+  if (auto ok = model->checkLimits(cfg.robot.home_q_rad); !ok) {
+    return std::unexpected(ok.error().withContext(cfg.source_path + ": robot.home_q_rad"));
+  }
+  return std::make_shared<const robot::RobotModel>(std::move(*model));
+}
+
+Expected<rf::Localizer> localizerFor(const config::CellConfig& cfg, hw::RfReader& reader) {
+  rf::LocalizerConfig lc;
+  lc.offset_model = cfg.rf.reference_tags.empty() ? rf::OffsetModel::kPerTagAntenna
+                                                  : rf::OffsetModel::kCalibratedAntennas;
+  auto localizer = rf::Localizer::create(reader.antennas(), lc);
+  if (!localizer) return std::unexpected(localizer.error().withContext("RF localizer"));
+  if (cfg.rf.reference_tags.empty()) return localizer;
+  std::vector<rf::ReferenceTag> refs;
+  for (const auto& r : cfg.rf.reference_tags) {
+    auto epc = rf::parseEpcHex(r.epc_hex);
+    if (!epc)
+      return std::unexpected(epc.error().withContext(cfg.source_path + ": rf.reference_tags"));
+    refs.push_back({*epc, r.p_W});
+  }
+  if (auto ok = calibrateRf(reader, refs, *localizer); !ok) return std::unexpected(ok.error());
+  return localizer;
 }
 
 }  // namespace rfgrasp::engine

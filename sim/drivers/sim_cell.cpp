@@ -11,12 +11,14 @@
 
 namespace rfgrasp::sim {
 
-std::vector<config::BinConfig> sceneBins(const Scene& scene) {
-  std::vector<config::BinConfig> bins;
+config::CellConfig withSceneBins(config::CellConfig cell, const Scene& scene) {
+  if (!cell.workspace.bins.empty()) return cell;
   for (const auto& bin : scene.place_bins) {
-    bins.push_back({bin.name, bin.T_W_O * geometry::Vec3(0, 0, bin.size_m.z() + 0.12)});
+    cell.workspace.bins.push_back(
+        {bin.name, bin.T_W_O * geometry::Vec3(0, 0, bin.size_m.z() + 0.12)});
   }
-  return bins;
+  if (!cell.workspace.bins.empty()) cell.workspace.default_bin = cell.workspace.bins.front().name;
+  return cell;
 }
 
 SimCellOptions simCellOptions(const config::CellConfig& cell) {

@@ -45,9 +45,9 @@ struct SimCellOptions {
 /// The cell's options from its config: camera intrinsics, RF antenna poses and channel plan.
 SimCellOptions simCellOptions(const config::CellConfig& cell);
 
-/// The scene's place bins as a cell config lists them (config::WorkspaceConfig::bins): each
+/// `cell` with the scene's place bins where it lists none (config::WorkspaceConfig::bins): each
 /// bin's drop point above its centre, 12 cm over its rim; the first is the default.
-std::vector<config::BinConfig> sceneBins(const Scene& scene);
+config::CellConfig withSceneBins(config::CellConfig cell, const Scene& scene);
 
 /// Ground truth of the simulated cell, for benchmarks and tests only (perception never sees it).
 struct GroundTruth {

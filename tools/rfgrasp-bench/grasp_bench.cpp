@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/config/cell_config.hpp"
-#include "daemon/cell.hpp"
+#include "core/engine/engine_config.hpp"
 #include "plugins/loader/plugin_library.hpp"
 #include "tools/rfgrasp-bench/bench_cell_config.hpp"
 #include "tools/rfgrasp-bench/command_output.hpp"
@@ -40,7 +40,7 @@ Expected<std::string> runGraspBench(const GraspBenchOptions& o) {
   }
   auto cfg = loadBenchCellConfig(o.config_path, o.plugin_dir);
   if (!cfg) return std::unexpected(cfg.error());
-  auto robot = daemon::loadRobot(*cfg);
+  auto robot = engine::loadRobot(*cfg);
   if (!robot) return std::unexpected(robot.error());
 
   std::vector<PluginRun> runs;

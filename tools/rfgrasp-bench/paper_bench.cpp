@@ -237,7 +237,7 @@ Expected<std::string> runPaperBench(const PaperBenchOptions& o) {
                               so.string()));
     }
   }
-  auto robot = daemon::loadRobot(*cfg);
+  auto robot = engine::loadRobot(*cfg);
   if (!robot) return std::unexpected(robot.error());
 
   const fs::path out_dir(o.out_dir);

@@ -1,7 +1,6 @@
 #include "core/engine/test/engine_fixture.hpp"
 
 #include "core/engine/engine_config.hpp"
-#include "core/rf/epc.hpp"
 #include "sim/scene/scenario_yaml.hpp"
 
 namespace rfgrasp::engine::testing {
@@ -49,10 +48,7 @@ rf:
 }  // namespace
 
 EngineConfig EngineTest::engineConfigOfCell() const {
-  config::CellConfig cfg = config_;
-  cfg.workspace.bins = sim::sceneBins(sim_->scene());
-  cfg.workspace.default_bin = cfg.workspace.bins.front().name;
-  return engineConfig(cfg);
+  return engineConfig(sim::withSceneBins(config_, sim_->scene()));
 }
 
 void EngineTest::build(const std::string& scenario, std::shared_ptr<plugin::Planner> planner,
@@ -62,13 +58,9 @@ void EngineTest::build(const std::string& scenario, std::shared_ptr<plugin::Plan
   auto cfg = config::parseCellConfig(yaml, "engine-test.yaml", RFGRASP_SOURCE_DIR);
   ASSERT_TRUE(cfg) << cfg.error().message;
   config_ = *cfg;
-  robot::ChainSpec chain{config_.robot.base_link, config_.robot.flange_link, config_.robot.tcp_link,
-                         config_.robot.camera_link};
-  auto model = robot::RobotModel::loadFile(config_.robot.urdf_path, chain);
-  ASSERT_TRUE(model) << model.error().message;
-  model->setBasePose(config_.robot.T_W_B);
-  model->setAccelerationLimits(config_.robot.acceleration_limits_rad_s2);
-  robot_ = std::make_shared<const robot::RobotModel>(std::move(*model));
+  auto robot = loadRobot(config_);
+  ASSERT_TRUE(robot) << robot.error().message;
+  robot_ = *robot;
   auto scene =
       sim::loadScenarioFile(std::string(RFGRASP_SOURCE_DIR) + "/configs/scenarios/" + scenario);
   ASSERT_TRUE(scene) << scene.error().message;
@@ -77,14 +69,9 @@ void EngineTest::build(const std::string& scenario, std::shared_ptr<plugin::Plan
   sim_ = std::move(*sim);
   reader_ = std::make_unique<Reader>(sim_->rfReader(), *this);
 
-  rf::LocalizerConfig lc;
-  lc.offset_model = rf::OffsetModel::kCalibratedAntennas;
-  auto localizer = rf::Localizer::create(reader_->antennas(), lc);
+  // Installation: the reference tags are read and the antennas calibrated; the posts go.
+  auto localizer = localizerFor(config_, *reader_);
   ASSERT_TRUE(localizer) << localizer.error().message;
-  std::vector<rf::ReferenceTag> refs;
-  for (const auto& r : config_.rf.reference_tags)
-    refs.push_back({*rf::parseEpcHex(r.epc_hex), r.p_W});
-  ASSERT_TRUE(calibrateRf(*reader_, refs, *localizer));
   sim_->removeReferenceTags();
 
   Devices dev{sim_->arm(), sim_->gripper(), sim_->camera(), *reader_};
