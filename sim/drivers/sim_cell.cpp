@@ -347,6 +347,16 @@ hw::Gripper& SimCell::gripper() { return *state_->gripper; }
 hw::Camera& SimCell::camera() { return *state_->camera; }
 hw::RfReader& SimCell::rfReader() { return *state_->reader; }
 
+Expected<hw::JointState> SimCell::servoArm(const JointVector& q_target, double period_s) {
+  std::lock_guard lock(state_->mutex);
+  return state_->world->servoArm(q_target, period_s);
+}
+void SimCell::emergencyStop(const std::string& reason) {
+  std::lock_guard lock(state_->mutex);
+  state_->world->emergencyStop(reason);
+}
+const robot::RobotModel& SimCell::robot() const { return state_->world->robot(); }
+
 void SimCell::setCameraFailed(bool failed) {
   std::lock_guard lock(state_->mutex);
   state_->camera_failed = failed;

@@ -70,6 +70,13 @@ class SimCell {
   hw::Camera& camera();
   hw::RfReader& rfReader();
 
+  // For protocol emulators, which run a controller's servo loop on the simulated arm.
+  /// World::servoArm under the cell's lock.
+  Expected<hw::JointState> servoArm(const JointVector& q_target, double period_s);
+  /// An emergency stop: the arm stops at once and stays faulted (kEmergencyStop) until reset.
+  void emergencyStop(const std::string& reason);
+  [[nodiscard]] const robot::RobotModel& robot() const;
+
   // Fault injection: what a real cell can suffer, so that the layers above can be tested.
   void setCameraFailed(bool failed);
   /// Starts counting uses toward SimCellOptions::faults (the composition calls it once the

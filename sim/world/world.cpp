@@ -110,6 +110,7 @@ struct World::Impl {
   double time_s = 0.0;
   hw::JointState arm;
   hw::Fault fault;
+  double servo_carry_s = 0.0;  // servo time not yet stepped by the physics (servoArm)
   // The contacts an arm was stopped in, by (arm body, world body): the depth each may keep
   // after the reset, lowered as the arm withdraws and dropped once the contact is clear (see
   // armCollision).
@@ -599,6 +600,53 @@ hw::JointState World::armState() const {
   hw::JointState s = impl_->arm;
   s.stamp_s = impl_->time_s;
   return s;
+}
+
+Expected<hw::JointState> World::servoArm(const JointVector& q_target, double period_s) {
+  Impl& w = *impl_;
+  if (w.fault.active()) {
+    return fail(ErrorCode::kFailedPrecondition,
+                fmt::format("arm is in fault ({}); reset it before moving", w.fault.message));
+  }
+  if (!(period_s > 0.0 && period_s <= 1.0)) {
+    return fail(ErrorCode::kInvalidArgument,
+                fmt::format("servo period {} s is outside (0, 1] s", period_s));
+  }
+  const JointLimits& limits = w.robot.limits();
+  for (int j = 0; j < kArmDof; ++j) {
+    if (!std::isfinite(q_target[j]) || q_target[j] < limits.lower_rad[j] ||
+        q_target[j] > limits.upper_rad[j]) {
+      return fail(
+          ErrorCode::kInvalidArgument,
+          fmt::format("servo target of joint {} ({:.3f} rad) is outside [{:.3f}, {:.3f}] rad",
+                      j + 1, q_target[j], limits.lower_rad[j], limits.upper_rad[j]));
+    }
+  }
+  for (int j = 0; j < kArmDof; ++j) {
+    const double vmax = limits.velocity_rad_s[j], a = limits.acceleration_rad_s2[j];
+    const double err = q_target[j] - w.arm.q[j];
+    double v = err / period_s;
+    // A streamed setpoint is within one period's travel; a farther one is a step to stop on.
+    if (std::abs(err) > vmax * period_s) {
+      const double brake = std::sqrt(2.0 * a * std::abs(err));
+      v = std::clamp(v, -brake, brake);
+    }
+    v = std::clamp(v, -vmax, vmax);
+    w.arm.qd[j] = std::clamp(v, w.arm.qd[j] - a * period_s, w.arm.qd[j] + a * period_s);
+  }
+  w.arm.q += w.arm.qd * period_s;
+  w.placeArm();
+  w.servo_carry_s += period_s;
+  while (w.servo_carry_s >= w.options.timestep_s) {
+    w.stepPhysics();
+    w.squeeze();
+    w.servo_carry_s -= w.options.timestep_s;
+  }
+  if (auto f = w.armCollision()) {
+    w.arm.qd.setZero();
+    w.fault = *f;
+  }
+  return armState();
 }
 
 hw::Fault World::armFault() const { return impl_->fault; }

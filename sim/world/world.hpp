@@ -104,6 +104,13 @@ class World {
   Expected<hw::ExecutionResult> followTrajectory(const hw::JointTrajectory& trajectory,
                                                  const std::atomic<bool>* cancel,
                                                  const std::atomic<bool>* halt = nullptr);
+  /// One control period of a joint servo, as a robot controller's servoj runs it (protocol
+  /// emulators): each joint moves toward `q_target` within its velocity and acceleration
+  /// limits for `period_s`, the physics steps at its own rate, and a contact faults the arm
+  /// (a protective stop: it stops there). A target beyond one period's travel is approached
+  /// with braking so that the arm stops on it. Refused while the arm is in fault, and for a
+  /// target outside the joint limits.
+  Expected<hw::JointState> servoArm(const JointVector& q_target, double period_s);
   [[nodiscard]] hw::Fault armFault() const;
   void clearArmFault();
   /// Raises an emergency stop: motion ends at once, the arm stays faulted until cleared.

@@ -95,6 +95,37 @@ TEST_F(SimCellTest, ArmMovesThroughTheInterfaceAndStopHaltsIt) {
   EXPECT_TRUE(arm.jointState()->q.isApprox(q1, 1e-9));
 }
 
+TEST_F(SimCellTest, ServoTracksStreamedSetpointsAndStopsOnAStep) {
+  // A controller's joint servo: setpoints streamed every 2 ms along a trajectory are tracked
+  // within a milliradian (the waypoints' corners ask for more than the acceleration limits give);
+  // a far target is approached with braking and held.
+  const JointVector q0 = cell_->arm().jointState()->q;
+  JointVector q1 = q0;
+  q1[0] += 0.3;
+  const auto traj = hw::timeParameterize(q0, q1, robot_->limits(), 0.3);
+  const double period_s = 0.002;
+  double worst_lag = 0.0;
+  for (double t = period_s; t <= hw::trajectoryDuration(traj) + 1e-9; t += period_s) {
+    const JointVector want = hw::sampleTrajectory(traj, t);
+    auto s = cell_->servoArm(want, period_s);
+    ASSERT_TRUE(s) << s.error().message;
+    worst_lag = std::max(worst_lag, (s->q - want).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst_lag, 1e-3);
+  JointVector far = q1;
+  far[1] -= 0.2;
+  hw::JointState last;
+  for (int i = 0; i < 2000; ++i) last = *cell_->servoArm(far, period_s);
+  EXPECT_TRUE(last.q.isApprox(far, 1e-6));
+  EXPECT_LT(last.qd.cwiseAbs().maxCoeff(), 1e-6);
+  JointVector outside = far;
+  outside[2] = 10.0;
+  auto bad = cell_->servoArm(outside, period_s);
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().message,
+            "servo target of joint 3 (10.000 rad) is outside [-3.142, 3.142] rad");
+}
+
 TEST_F(SimCellTest, HeldTagMovesWithTheGripperInTheRfChannel) {
   // Grasp the target from above and lift it: its ground-truth tag rises with the gripper.
   const auto& robot = *robot_;
