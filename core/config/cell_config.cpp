@@ -74,6 +74,7 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
                        : HardwareKind::kSimulated;
     cell.finish();
   }
+  cfg.devices = readDeviceConfig(root, cfg.hardware == HardwareKind::kReal);
   {
     MapReader robot = root.child("robot");
     RobotConfig& r = cfg.robot;

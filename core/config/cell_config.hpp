@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/common/error.hpp"
+#include "core/config/device_config.hpp"
 #include "core/geometry/joints.hpp"
 #include "core/geometry/pose.hpp"
 #include "core/hw/types.hpp"
@@ -169,6 +170,7 @@ struct CellConfig {
   std::string source_path;  ///< the file this was loaded from
   std::string name = "cell";
   HardwareKind hardware = HardwareKind::kSimulated;
+  DeviceConfig devices;  ///< the real arm and gripper, and their emulators
   RobotConfig robot;
   CameraConfig camera;
   RfConfig rf;
