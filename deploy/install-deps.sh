@@ -9,7 +9,7 @@ PACKAGES=(
   coinor-libipopt-dev libfastrtps-dev libfastcdr-dev fastddsgen
   liburdfdom-dev liburdfdom-headers-dev
   libbullet-dev libembree-dev libtorch-dev
-  libboost-dev libboost-system-dev libssl-dev
+  libboost-dev libboost-system-dev libssl-dev libmodbus-dev
   nlohmann-json3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev libcli11-dev
   libsqlite3-dev libsystemd-dev
   libgtest-dev libgmock-dev libbenchmark-dev
