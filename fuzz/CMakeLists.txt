@@ -6,7 +6,8 @@ set(_fuzz_targets
     cell_config=rfgrasp::config
     scenario_yaml=rfgrasp::sim_scene
     epc=rfgrasp::rf
-    event_id_query=rfgrasp::api)
+    event_id_query=rfgrasp::api
+    rtde=rfgrasp::drivers_ur)
 foreach(entry IN LISTS _fuzz_targets)
   string(REPLACE "=" ";" parts ${entry})
   list(GET parts 0 name)
