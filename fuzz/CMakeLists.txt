@@ -7,7 +7,8 @@ set(_fuzz_targets
     scenario_yaml=rfgrasp::sim_scene
     epc=rfgrasp::rf
     event_id_query=rfgrasp::api
-    rtde=rfgrasp::drivers_ur)
+    rtde=rfgrasp::drivers_ur
+    robotiq_status=rfgrasp::drivers_robotiq)
 foreach(entry IN LISTS _fuzz_targets)
   string(REPLACE "=" ";" parts ${entry})
   list(GET parts 0 name)
