@@ -41,8 +41,8 @@ Run::GraspResult Run::graspAt(const Vec3& p, double yaw, const geometry::Lean& l
     return g;
   };
   auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
-  if (!opened) {
-    g.halt = faultHalt("gripper fault", opened.error());
+  if (auto h = gripperHalt(opened)) {
+    g.halt = *h;
     return g;
   }
   // The approach and the retreat run along the tool's axis (vertical unless the grasp leans):
@@ -96,8 +96,8 @@ Run::GraspResult Run::graspAt(const Vec3& p, double yaw, const geometry::Lean& l
     return g;
   }
   auto closed = e.dev_.gripper.close(e.config_.grip_force_n, e.config_.grip_speed_m_s);
-  if (!closed) {
-    g.halt = faultHalt("gripper fault", closed.error());
+  if (auto h = gripperHalt(closed)) {
+    g.halt = *h;
     return g;
   }
   // Lift in steps, reading at each so that the tag's motion can be compared with the tcp's. A
@@ -106,8 +106,8 @@ Run::GraspResult Run::graspAt(const Vec3& p, double yaw, const geometry::Lean& l
   const auto letGo = [&](std::string why) {
     g.note = std::move(why);
     auto released = e.dev_.gripper.open(e.config_.grip_speed_m_s);
-    if (!released) {
-      g.halt = faultHalt("gripper fault", released.error());
+    if (auto h = gripperHalt(released)) {
+      g.halt = *h;
       return g;
     }
     if (auto h = moveLinear(over, true)) g.halt = during("the retreat from the grasp", *h);
@@ -158,8 +158,8 @@ Run::GraspResult Run::graspAt(const Vec3& p, double yaw, const geometry::Lean& l
   }
   if (auto end = liftTo(z1, 6)) return *end;
   auto state = e.dev_.gripper.state();
-  if (!state) {
-    g.halt = faultHalt("gripper fault", state.error());
+  if (auto h = gripperHalt(state)) {
+    g.halt = *h;
     return g;
   }
   if (!state->object_detected) {

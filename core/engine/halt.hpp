@@ -3,11 +3,13 @@
 
 #include <fmt/format.h>
 
+#include <optional>
 #include <string>
 #include <string_view>
 
 #include "core/common/error.hpp"
 #include "core/engine/task.hpp"
+#include "core/hw/types.hpp"
 
 namespace rfgrasp::engine {
 
@@ -29,6 +31,15 @@ struct Halt {
 /// A halt for a cell fault: what failed, and the device's error.
 inline Halt faultHalt(const std::string& what, const Error& e) {
   return Halt{TaskState::kFailed, fmt::format("{}: {}", what, e.message), true};
+}
+
+/// A gripper call that failed, or that reports a fault in its state (a real gripper's device
+/// fault during the motion), as a halt; nothing when the gripper is fine.
+inline std::optional<Halt> gripperHalt(const Expected<hw::GripperState>& s) {
+  if (!s) return faultHalt("gripper fault", s.error());
+  if (s->fault.active())
+    return Halt{TaskState::kFailed, "gripper fault: " + s->fault.message, true};
+  return std::nullopt;
 }
 
 /// A halt that is not a fault: the task fails for `reason`.

@@ -43,7 +43,7 @@ std::optional<Halt> Run::putBack(const Vec3& p, double yaw, const geometry::Lean
     return during("putting the item back", *h);
   }
   auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
-  if (!opened) return faultHalt("gripper fault", opened.error());
+  if (auto h = gripperHalt(opened)) return *h;
   held_hang_m = 0.0;
   if (auto h = moveLinear(
           geometry::backAlongTool(graspPose(p, yaw, lean), e.config_.approach_height_m), true)) {
@@ -71,7 +71,7 @@ std::optional<Halt> Run::dropAt(const Vec3& p, bool unseen_as_tallest) {
     held_hang_m += kContactHang_m;
   }
   auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
-  if (!opened) return faultHalt("gripper fault", opened.error());
+  if (auto h = gripperHalt(opened)) return *h;
   seen.markOccupied(p, radius, static_cast<float>(under + std::max(held_hang_m, 0.05)));
   held_hang_m = 0.0;
   // A look from where it was let go replaces the guess with what the camera sees of it.
@@ -190,7 +190,7 @@ std::optional<Halt> Run::placeAt(const Vec3& p) {
   if (auto h = moveTo(topDownPose(p + Vec3(0, 0, e.config_.approach_height_m), 0.0))) return h;
   if (auto h = moveLinear(topDownPose(p, 0.0))) return h;
   auto opened = e.dev_.gripper.open(e.config_.grip_speed_m_s);
-  if (!opened) return faultHalt("gripper fault", opened.error());
+  if (auto h = gripperHalt(opened)) return *h;
   held_hang_m = 0.0;
   return moveLinear(topDownPose(p + Vec3(0, 0, e.config_.approach_height_m), 0.0));
 }

@@ -111,6 +111,8 @@ struct World::Impl {
   hw::JointState arm;
   hw::Fault fault;
   double servo_carry_s = 0.0;  // servo time not yet stepped by the physics (servoArm)
+  std::optional<JointVector> servo_last_target;  // servoArm's previous setpoint
+  double servo_last_time_s = 0.0;                // and the world time it came at
   // The contacts an arm was stopped in, by (arm body, world body): the depth each may keep
   // after the reset, lowered as the arm withdraws and dropped once the contact is clear (see
   // armCollision).
@@ -622,21 +624,27 @@ Expected<hw::JointState> World::servoArm(const JointVector& q_target, double per
                       j + 1, q_target[j], limits.lower_rad[j], limits.upper_rad[j]));
     }
   }
+  // The target's own velocity, from the previous setpoint (none after a pause): a streamed
+  // trajectory is followed at its speed, and only the error beyond it is closed, with the
+  // discrete time-optimal braking that stops on a target without overshooting it.
+  const bool streaming = w.servo_last_target.has_value() &&
+                         w.time_s + w.servo_carry_s - w.servo_last_time_s <= 2.5 * period_s;
+  const JointVector v_target =
+      streaming ? JointVector((q_target - *w.servo_last_target) / period_s) : JointVector::Zero();
+  w.servo_last_target = q_target;
   for (int j = 0; j < kArmDof; ++j) {
     const double vmax = limits.velocity_rad_s[j], a = limits.acceleration_rad_s2[j];
-    const double err = q_target[j] - w.arm.q[j];
-    double v = err / period_s;
-    // A streamed setpoint is within one period's travel; a farther one is a step to stop on.
-    if (std::abs(err) > vmax * period_s) {
-      const double brake = std::sqrt(2.0 * a * std::abs(err));
-      v = std::clamp(v, -brake, brake);
-    }
+    const double e = q_target[j] - w.arm.q[j] - v_target[j] * period_s;
+    const double ad = a * period_s;
+    const double brake = ad * (std::sqrt(0.25 + 2.0 * std::abs(e) / (ad * period_s)) - 0.5);
+    double v = v_target[j] + std::clamp(e / period_s, -brake, brake);
     v = std::clamp(v, -vmax, vmax);
-    w.arm.qd[j] = std::clamp(v, w.arm.qd[j] - a * period_s, w.arm.qd[j] + a * period_s);
+    w.arm.qd[j] = std::clamp(v, w.arm.qd[j] - ad, w.arm.qd[j] + ad);
   }
   w.arm.q += w.arm.qd * period_s;
   w.placeArm();
   w.servo_carry_s += period_s;
+  w.servo_last_time_s = w.time_s + w.servo_carry_s;
   while (w.servo_carry_s >= w.options.timestep_s) {
     w.stepPhysics();
     w.squeeze();

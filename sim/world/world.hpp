@@ -107,9 +107,9 @@ class World {
   /// One control period of a joint servo, as a robot controller's servoj runs it (protocol
   /// emulators): each joint moves toward `q_target` within its velocity and acceleration
   /// limits for `period_s`, the physics steps at its own rate, and a contact faults the arm
-  /// (a protective stop: it stops there). A target beyond one period's travel is approached
-  /// with braking so that the arm stops on it. Refused while the arm is in fault, and for a
-  /// target outside the joint limits.
+  /// (a protective stop: it stops there). Setpoints streamed one per period are followed at
+  /// their own speed; a target that stays put is approached with time-optimal braking and
+  /// stopped on. Refused while the arm is in fault, and for a target outside the joint limits.
   Expected<hw::JointState> servoArm(const JointVector& q_target, double period_s);
   [[nodiscard]] hw::Fault armFault() const;
   void clearArmFault();
