@@ -26,6 +26,7 @@ test: build
 
 bench: build
 	$(BUILD_DIR)/core/robot/robot_bench
+	$(BUILD_DIR)/drivers/ur/rtde_bench 5
 	$(BUILD_DIR)/tools/rfgrasp-bench/rfgrasp-bench rf --trials 100 --seed 1
 	$(BUILD_DIR)/tools/rfgrasp-bench/rfgrasp-bench grasp --trials 20 --seed 9000
 

@@ -115,7 +115,7 @@ Expected<void> TcpStream::writeAll(std::span<const std::uint8_t> bytes, double t
       if (!ready) return std::unexpected(ready.error());
       if (!*ready) {
         return fail(ErrorCode::kUnavailable,
-                    fmt::format("{} took no data for {} s", peer_, timeout_s));
+                    fmt::format("{} took no data for {:.3g} s", peer_, timeout_s));
       }
       continue;
     }
@@ -145,7 +145,7 @@ Expected<std::size_t> TcpStream::readSome(std::span<std::uint8_t> buffer, double
     if (!ready) return std::unexpected(ready.error());
     if (!*ready) {
       return fail(ErrorCode::kUnavailable,
-                  fmt::format("{} sent nothing for {} s", peer_, timeout_s));
+                  fmt::format("{} sent nothing for {:.3g} s", peer_, timeout_s));
     }
   }
 }
