@@ -66,10 +66,13 @@ sim::CellLayout cellLayout(const config::CellConfig& cfg) {
 Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
                                           std::shared_ptr<const robot::RobotModel> robot,
                                           PluginHost& plugins, const CellOverrides& overrides) {
-  if (cfg.hardware == config::HardwareKind::kReal) {
+  const bool real = cfg.hardware == config::HardwareKind::kReal;
+  if (real && !cfg.devices.emulator) {
     return fail(ErrorCode::kFailedPrecondition,
-                fmt::format("{}: cell.hardware is 'real', but this build has no drivers for the "
-                            "UR5e, 2F-85, D415 or the RFID reader; use 'sim'",
+                fmt::format("{}: cell.hardware is 'real': the UR arm and the 2F-85 have drivers, "
+                            "but the D415 camera and the RFID reader have none in this build; "
+                            "use 'sim', or add emulator: {{}} to try the arm and gripper drivers "
+                            "against their emulators",
                             cfg.source_path));
   }
   auto cell = std::make_unique<Cell>();
@@ -99,8 +102,14 @@ Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
     if (!c) return std::unexpected(c.error());
     catalog = std::move(*c);
   }
-  hw::Arm& arm = cell->sim->arm();
-  hw::Gripper& gripper = cell->sim->gripper();
+  if (real) {
+    auto devices = connectDevices(cfg, *robot, cell->sim.get());
+    if (!devices) return std::unexpected(devices.error());
+    cell->devices = std::move(*devices);
+  }
+  hw::Arm& arm = real ? static_cast<hw::Arm&>(*cell->devices.arm) : cell->sim->arm();
+  hw::Gripper& gripper =
+      real ? static_cast<hw::Gripper&>(*cell->devices.gripper) : cell->sim->gripper();
   cell->control = std::make_unique<HardwareControl>(arm, gripper);
   engine::Devices dev{arm, gripper, cell->sim->camera(), cell->sim->rfReader()};
   engine::EngineConfig ec = engineConfig(cfg, &cell->sim->scene());

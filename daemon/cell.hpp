@@ -9,6 +9,7 @@
 #include "core/config/cell_config.hpp"
 #include "core/engine/engine_config.hpp"
 #include "core/engine/mechanical_search.hpp"
+#include "daemon/devices.hpp"
 #include "daemon/plugin_host.hpp"
 #include "daemon/task_service.hpp"
 #include "sim/drivers/sim_cell.hpp"
@@ -20,7 +21,10 @@ namespace rfgrasp::daemon {
 struct Cell {
   config::CellConfig config;
   std::shared_ptr<const robot::RobotModel> robot;
-  std::unique_ptr<sim::SimCell> sim;  ///< the simulated cell (empty with real hardware)
+  /// The simulated cell: all of it, or with emulated devices what their emulators and the
+  /// camera and reader run on.
+  std::unique_ptr<sim::SimCell> sim;
+  Devices devices;  ///< the real arm and gripper drivers (and their emulators), if real
   std::unique_ptr<CellControl> control;
   std::unique_ptr<engine::MechanicalSearch> engine;
 };
@@ -36,8 +40,8 @@ struct CellOverrides {
   std::optional<geometry::Vec3> target_color;
 };
 
-/// Builds the cell. Real hardware is refused with a message: this build ships no drivers for
-/// it (see the README).
+/// Builds the cell. Real hardware needs the `emulator:` section for now: the arm and gripper
+/// have drivers, the camera and the RF reader not yet (see the README).
 Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
                                           std::shared_ptr<const robot::RobotModel> robot,
                                           PluginHost& plugins, const CellOverrides& overrides = {});

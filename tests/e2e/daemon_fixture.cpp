@@ -33,8 +33,8 @@ Daemon::Daemon(fs::path dir, int port, CellOptions options)
     : dir_(std::move(dir)), port_(port), options_(std::move(options)) {
   const std::string src = RFGRASP_SOURCE_DIR;
   std::ofstream cfg(dir_ / "cell.yaml");
-  cfg << "cell: {name: e2e, hardware: sim}\n"
-      << "robot: {urdf: " << src
+  cfg << "cell: {name: e2e, hardware: " << options_.hardware << "}\n"
+      << options_.devices_yaml << "robot: {urdf: " << src
       << "/configs/robots/ur5e_cell.urdf, home_q_rad: [3.14159, -1.2, 1.0, -1.37, -1.57, 0.0]}\n"
       << "rf:\n  reference_tags:\n"
       << "    - {epc: \"E28011700000020000000001\", p_W: [0.30, -0.55, 0.0]}\n"

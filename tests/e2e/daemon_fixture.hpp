@@ -43,6 +43,9 @@ struct CellOptions {
   /// More keys of the config's sim map, as YAML flow text (e.g. "faults: {camera_after_frames:
   /// 0}").
   std::string sim_extra;
+  /// cell.hardware, and the top-level sections a real cell adds (arm:, gripper:, emulator:).
+  std::string hardware = "sim";
+  std::string devices_yaml;
 };
 
 /// A free TCP port on 127.0.0.1 (the kernel's pick).

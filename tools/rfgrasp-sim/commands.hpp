@@ -35,4 +35,18 @@ struct GenerateArgs {
 };
 int runGenerate(const GenerateArgs& args);
 
+/// The protocol emulators of a simulated cell: the UR controller (RTDE, primary/secondary,
+/// dashboard) and the Robotiq gripper (Modbus TCP and RTU on a pseudo-terminal).
+struct ServeArgs {
+  std::string scenario_path;
+  std::string robot_urdf;
+  std::uint64_t seed = 1;
+  std::string host = "127.0.0.1";
+  int rtde_port = 30004, primary_port = 30001, secondary_port = 30002, dashboard_port = 29999;
+  int modbus_port = 5020;  ///< Modbus TCP (502 needs root)
+  double time_scale = 1.0;
+  bool powered_off = false;  ///< start as a controller just booted: power on, brake release
+};
+int runServe(const ServeArgs& args);
+
 }  // namespace rfgrasp::tools

@@ -1,6 +1,8 @@
-// rfgrasp-sim: render a scenario to PNGs, or print a generated scenario.
+// rfgrasp-sim: render a scenario to PNGs, print a generated scenario, or serve the simulated
+// arm and gripper over their real protocols.
 //   rfgrasp-sim render --scenario FILE [--seed S] --out DIR
 //   rfgrasp-sim generate --m M --n N --seed S [--kind occlusion|cover|two-boxes|sort]
+//   rfgrasp-sim serve --scenario FILE [--time-scale X] [--rtde-port P ...]
 
 #include <CLI/CLI.hpp>
 
@@ -51,7 +53,27 @@ int main(int argc, char** argv) {
   g->add_option("--robot", gen.robot_urdf, "URDF for the initial camera pose");
   g->add_option("--out", gen.out_path, "write to this file instead of stdout");
 
+  ServeArgs serve;
+  serve.robot_urdf = default_urdf;
+  auto* sv = app.add_subcommand(
+      "serve", "serve the simulated arm over the UR protocols and the gripper over Modbus");
+  sv->add_option("--scenario", serve.scenario_path, "scenario YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sv->add_option("--robot", serve.robot_urdf, "URDF of the arm");
+  sv->add_option("--seed", serve.seed, "seed of the simulated cell");
+  sv->add_option("--host", serve.host, "address the UR interfaces listen on");
+  sv->add_option("--rtde-port", serve.rtde_port, "RTDE (0: any free port)");
+  sv->add_option("--primary-port", serve.primary_port, "primary interface");
+  sv->add_option("--secondary-port", serve.secondary_port, "secondary interface (URScript)");
+  sv->add_option("--dashboard-port", serve.dashboard_port, "dashboard server");
+  sv->add_option("--modbus-port", serve.modbus_port, "the gripper's Modbus TCP port");
+  sv->add_option("--time-scale", serve.time_scale, "controller seconds per wall second")
+      ->check(CLI::Range(0.1, 50.0));
+  sv->add_flag("--powered-off", serve.powered_off, "start powered off, brakes on");
+
   CLI11_PARSE(app, argc, argv);
+  if (sv->parsed()) return runServe(serve);
   if (r->parsed()) {
     if (!camera.empty())
       render.camera_xyz_rpy = {camera[0], camera[1], camera[2], camera[3], camera[4], camera[5]};

@@ -92,5 +92,13 @@ emulator: {time_scale: 4, gripper_link: rtu}
   EXPECT_EQ(cfg->devices.gripper->tcp->port, 1502);
 }
 
+TEST(DeviceConfigTest, TheEmulatedExampleLoads) {
+  auto cfg = loadCellConfig(kBase + "/emulated-real.yaml");
+  ASSERT_TRUE(cfg) << cfg.error().message;
+  EXPECT_EQ(cfg->hardware, HardwareKind::kReal);
+  ASSERT_TRUE(cfg->devices.arm && cfg->devices.gripper && cfg->devices.emulator);
+  EXPECT_EQ(cfg->devices.gripper->tcp->port, 502);
+}
+
 }  // namespace
 }  // namespace rfgrasp::config

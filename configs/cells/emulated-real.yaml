@@ -1,0 +1,44 @@
+# A real cell's arm and gripper drivers against the protocol emulators of the simulated cell:
+# the daemon starts the UR controller and Robotiq 2F-85 emulators on loopback and drives them
+# over RTDE, URScript, the dashboard and Modbus, as it would drive the robot. The camera and
+# the RF reader are the simulated cell's (they have no drivers yet). Everything this file does
+# not set is sim-default.yaml's default. Paths are relative to this file.
+cell:
+  name: emulated-real
+  hardware: real
+
+arm:
+  driver: ur_rtde
+  host: 127.0.0.1            # the emulator's; on a real cell, the controller's address
+  state_timeout_s: 0.1       # no RTDE package for this long: a communication fault
+  watchdog_cycles: 50        # the control program stops the arm after 100 ms without heartbeat
+  stop_deceleration_rad_s2: 3.0
+
+gripper:
+  driver: robotiq_2f85
+  tcp: {host: 127.0.0.1}     # on a real cell: rtu: {device: /dev/ttyUSB0, baud: 115200}
+
+emulator:
+  time_scale: 1.0            # controller seconds per wall second
+  gripper_link: tcp          # tcp, or rtu (the emulator's pseudo-terminal)
+
+robot:
+  urdf: ../robots/ur5e_cell.urdf
+  acceleration_limits_rad_s2: [8.0, 8.0, 8.0, 8.0, 8.0, 8.0]
+  home_q_rad: [3.14159, -1.2, 1.0, -1.37, -1.57, 0.0]
+
+rf:
+  reference_tags:
+    - {epc: "E28011700000020000000001", p_W: [0.30, -0.55, 0.0]}
+    - {epc: "E28011700000020000000002", p_W: [0.95, 0.45, 0.12]}
+    - {epc: "E28011700000020000000003", p_W: [0.55, 0.15, 0.22]}
+
+plugins:
+  dir: ../../build/plugins
+  data_dir: ../../plugins/grasp_rf_dqn/weights
+  planner: {name: planner_rf_gbsp, params: {horizon: 5}}
+  grasp_policy: {name: grasp_rf_dqn}
+
+sim:
+  scenario: ../scenarios/open-block.yaml
+  seed: 1
