@@ -101,6 +101,7 @@ class Controller {
   [[nodiscard]] double time_s() const;
   [[nodiscard]] std::vector<std::string> receivedScripts() const;
   [[nodiscard]] std::vector<UrTextMessage> messages() const;
+  /// The options it was built with (immutable, so any thread may read them).
   [[nodiscard]] const ControllerOptions& options() const { return options_; }
 
  private:

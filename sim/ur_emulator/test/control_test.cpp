@@ -82,7 +82,7 @@ class StreamingDriver {
   int beat_ = 0;
 };
 
-class ControlTest : public EmulatorTest {
+class UrEmulatorControlTest : public EmulatorTest {
  protected:
   /// Starts the driver program with the arm held where it is.
   void startDriverProgram(StreamingDriver& driver) {
@@ -100,7 +100,7 @@ class ControlTest : public EmulatorTest {
   }
 };
 
-TEST_F(ControlTest, TheDriverProgramServosAlongStreamedSetpoints) {
+TEST_F(UrEmulatorControlTest, TheDriverProgramServosAlongStreamedSetpoints) {
   StreamingDriver driver(emu().rtdePort());
   startDriverProgram(driver);
   const JointVector q0 = testStartQ();
@@ -125,7 +125,7 @@ TEST_F(ControlTest, TheDriverProgramServosAlongStreamedSetpoints) {
   EXPECT_TRUE(hasMessage("rfgrasp control program started"));
 }
 
-TEST_F(ControlTest, TheWatchdogStopsTheArmWhenTheHeartbeatStops) {
+TEST_F(UrEmulatorControlTest, TheWatchdogStopsTheArmWhenTheHeartbeatStops) {
   StreamingDriver driver(emu().rtdePort());
   startDriverProgram(driver);
   const JointVector q0 = testStartQ();
@@ -152,7 +152,7 @@ TEST_F(ControlTest, TheWatchdogStopsTheArmWhenTheHeartbeatStops) {
   EXPECT_FALSE(emu().status().last_error.has_value());  // halt is a clean end
 }
 
-TEST_F(ControlTest, DroppedConnectionsLeaveTheProgramToItsWatchdog) {
+TEST_F(UrEmulatorControlTest, DroppedConnectionsLeaveTheProgramToItsWatchdog) {
   auto driver = std::make_unique<StreamingDriver>(emu().rtdePort());
   startDriverProgram(*driver);
   const JointVector q0 = testStartQ();
@@ -176,7 +176,7 @@ JointVector intoTheTable(const robot::RobotModel& robot) {
   return q ? *q : testStartQ();
 }
 
-TEST_F(ControlTest, AContactIsAProtectiveStopThatUnlocksAfterFiveSeconds) {
+TEST_F(UrEmulatorControlTest, AContactIsAProtectiveStopThatUnlocksAfterFiveSeconds) {
   StreamingDriver driver(emu().rtdePort());
   DashboardClient dash(emu().dashboardPort());
   ASSERT_TRUE(dash.readLine());
@@ -223,7 +223,7 @@ TEST_F(ControlTest, AContactIsAProtectiveStopThatUnlocksAfterFiveSeconds) {
   EXPECT_NEAR((last->q - q0).cwiseAbs().maxCoeff(), 0.0, 2e-3);
 }
 
-TEST_F(ControlTest, AnInjectedProtectiveStopStopsArmAndProgram) {
+TEST_F(UrEmulatorControlTest, AnInjectedProtectiveStopStopsArmAndProgram) {
   StreamingDriver driver(emu().rtdePort());
   startDriverProgram(driver);
   const JointVector q0 = testStartQ();
@@ -241,7 +241,7 @@ TEST_F(ControlTest, AnInjectedProtectiveStopStopsArmAndProgram) {
   EXPECT_TRUE(hasMessage("a test pushed the arm"));
 }
 
-TEST_F(ControlTest, AnEmergencyStopNeedsPowerOnAndBrakeReleaseAfterIt) {
+TEST_F(UrEmulatorControlTest, AnEmergencyStopNeedsPowerOnAndBrakeReleaseAfterIt) {
   StreamingDriver driver(emu().rtdePort());
   DashboardClient dash(emu().dashboardPort());
   ASSERT_TRUE(dash.readLine());
@@ -271,7 +271,7 @@ TEST_F(ControlTest, AnEmergencyStopNeedsPowerOnAndBrakeReleaseAfterIt) {
   startDriverProgram(driver);
 }
 
-TEST_F(ControlTest, ScriptErrorsAreExceptionsNamingTheLine) {
+TEST_F(UrEmulatorControlTest, ScriptErrorsAreExceptionsNamingTheLine) {
   RtdeClient rtde(emu().rtdePort());
   ASSERT_TRUE(rtde.negotiate());
   // Each script in turn (a script sent while another runs replaces it).
@@ -301,7 +301,7 @@ TEST_F(ControlTest, ScriptErrorsAreExceptionsNamingTheLine) {
   EXPECT_TRUE(waitFor([&] { return emu().controllerTime_s() > t + 0.1; }));
 }
 
-TEST_F(ControlTest, ANewScriptReplacesTheRunningProgram) {
+TEST_F(UrEmulatorControlTest, ANewScriptReplacesTheRunningProgram) {
   sendScript("def first():\n  while True:\n    sync()\n  end\nend\n");
   ASSERT_TRUE(waitFor([&] { return emu().status().program_name == "first"; }));
   sendScript(
@@ -312,7 +312,7 @@ TEST_F(ControlTest, ANewScriptReplacesTheRunningProgram) {
   EXPECT_EQ(emu().status().runtime_state, UrRuntimeState::kPlaying);
 }
 
-TEST_F(ControlTest, ThePrimaryInterfaceGreetsAndReportsRuntimeExceptions) {
+TEST_F(UrEmulatorControlTest, ThePrimaryInterfaceGreetsAndReportsRuntimeExceptions) {
   RawClient c(emu().primaryPort());
   ASSERT_TRUE(c.fill(4, 5.0));
   std::uint32_t size = readBe32(c.buffer(), 0);
@@ -339,7 +339,7 @@ TEST_F(ControlTest, ThePrimaryInterfaceGreetsAndReportsRuntimeExceptions) {
   }
 }
 
-TEST_F(ControlTest, AJointLimitIsAProtectiveStop) {
+TEST_F(UrEmulatorControlTest, AJointLimitIsAProtectiveStop) {
   sendScript(
       "def past_the_limit():\n"
       "  q = get_actual_joint_positions()\n"

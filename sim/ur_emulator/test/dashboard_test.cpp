@@ -6,9 +6,9 @@
 namespace rfgrasp::sim::test {
 namespace {
 
-using DashboardTest = EmulatorTest;
+using UrEmulatorDashboardTest = EmulatorTest;
 
-TEST_F(DashboardTest, AnswersQueriesAsTheControllerDoes) {
+TEST_F(UrEmulatorDashboardTest, AnswersQueriesAsTheControllerDoes) {
   DashboardClient d(emu().dashboardPort());
   EXPECT_EQ(d.readLine(), "Connected: Universal Robots Dashboard Server");
   EXPECT_EQ(d.command("robotmode"), "Robotmode: RUNNING");
@@ -28,7 +28,7 @@ TEST_F(DashboardTest, AnswersQueriesAsTheControllerDoes) {
   EXPECT_TRUE(d.raw().waitClosed(5.0));
 }
 
-TEST_F(DashboardTest, ReportsAPlayingProgramAndStopsIt) {
+TEST_F(UrEmulatorDashboardTest, ReportsAPlayingProgramAndStopsIt) {
   DashboardClient d(emu().dashboardPort());
   ASSERT_TRUE(d.readLine());
   sendScript("def spin():\n  while True:\n    sync()\n  end\nend\n");
@@ -38,7 +38,7 @@ TEST_F(DashboardTest, ReportsAPlayingProgramAndStopsIt) {
   ASSERT_TRUE(waitFor([&] { return d.command("programState") == "STOPPED spin"; }));
 }
 
-TEST_F(DashboardTest, PowerCyclesThroughIdleToRunning) {
+TEST_F(UrEmulatorDashboardTest, PowerCyclesThroughIdleToRunning) {
   DashboardClient d(emu().dashboardPort());
   ASSERT_TRUE(d.readLine());
   EXPECT_EQ(d.command("power off"), "Powering off");
@@ -49,7 +49,7 @@ TEST_F(DashboardTest, PowerCyclesThroughIdleToRunning) {
   ASSERT_TRUE(waitFor([&] { return d.command("robotmode") == "Robotmode: RUNNING"; }));
 }
 
-TEST_F(DashboardTest, RefusesActionsInLocalControl) {
+TEST_F(UrEmulatorDashboardTest, RefusesActionsInLocalControl) {
   emu().setRemoteControl(false);
   DashboardClient d(emu().dashboardPort());
   ASSERT_TRUE(d.readLine());
@@ -62,7 +62,7 @@ TEST_F(DashboardTest, RefusesActionsInLocalControl) {
   EXPECT_NE(emu().status().last_error->find("remote control"), std::string::npos);
 }
 
-TEST_F(DashboardTest, SilentAndSlowReplies) {
+TEST_F(UrEmulatorDashboardTest, SilentAndSlowReplies) {
   DashboardClient d(emu().dashboardPort());
   ASSERT_TRUE(d.readLine());
   emu().setSilent(true);
@@ -74,7 +74,7 @@ TEST_F(DashboardTest, SilentAndSlowReplies) {
   EXPECT_GE(emu().controllerTime_s() - asked_s, 2.9);
 }
 
-class PoweredOffDashboardTest : public EmulatorTest {
+class UrEmulatorPoweredOffTest : public EmulatorTest {
  protected:
   UrEmulatorOptions options() const override {
     UrEmulatorOptions o = EmulatorTest::options();
@@ -83,7 +83,7 @@ class PoweredOffDashboardTest : public EmulatorTest {
   }
 };
 
-TEST_F(PoweredOffDashboardTest, StartsPoweredOffAndRefusesScriptsUntilRunning) {
+TEST_F(UrEmulatorPoweredOffTest, StartsPoweredOffAndRefusesScriptsUntilRunning) {
   DashboardClient d(emu().dashboardPort());
   ASSERT_TRUE(d.readLine());
   EXPECT_EQ(d.command("robotmode"), "Robotmode: POWER_OFF");

@@ -10,9 +10,9 @@ namespace {
 std::string types(const RtdePacket& reply) { return reply.payload.substr(1); }
 int recipeId(const RtdePacket& reply) { return static_cast<std::uint8_t>(reply.payload[0]); }
 
-using RtdeTest = EmulatorTest;
+using UrEmulatorRtdeTest = EmulatorTest;
 
-TEST_F(RtdeTest, NegotiatesVersion2AndReportsAnESeriesController) {
+TEST_F(UrEmulatorRtdeTest, NegotiatesVersion2AndReportsAnESeriesController) {
   RtdeClient c(emu().rtdePort());
   ASSERT_TRUE(c.connected());
   auto v1 = c.request('V', be16(1));
@@ -26,7 +26,7 @@ TEST_F(RtdeTest, NegotiatesVersion2AndReportsAnESeriesController) {
   EXPECT_GE(readBe32(version->payload, 4), 0u);
 }
 
-TEST_F(RtdeTest, OutputSetupAnswersTypesAndRefusesUnknownNames) {
+TEST_F(UrEmulatorRtdeTest, OutputSetupAnswersTypesAndRefusesUnknownNames) {
   RtdeClient c(emu().rtdePort());
   ASSERT_TRUE(c.negotiate());
   auto ok = c.setupOutputs(125.0,
@@ -49,7 +49,7 @@ TEST_F(RtdeTest, OutputSetupAnswersTypesAndRefusesUnknownNames) {
   EXPECT_EQ(recipeId(*zero), 0);
 }
 
-TEST_F(RtdeTest, InputSetupRefusesRegistersAnotherClientOwns) {
+TEST_F(UrEmulatorRtdeTest, InputSetupRefusesRegistersAnotherClientOwns) {
   RtdeClient a(emu().rtdePort()), b(emu().rtdePort());
   ASSERT_TRUE(a.negotiate());
   ASSERT_TRUE(b.negotiate());
@@ -70,7 +70,7 @@ TEST_F(RtdeTest, InputSetupRefusesRegistersAnotherClientOwns) {
   EXPECT_EQ(recipeId(*free), 1);
 }
 
-TEST_F(RtdeTest, DataPackagesComeAtTheRequestedRateInControllerTime) {
+TEST_F(UrEmulatorRtdeTest, DataPackagesComeAtTheRequestedRateInControllerTime) {
   RtdeClient c(emu().rtdePort());
   ASSERT_TRUE(c.negotiate());
   ASSERT_TRUE(c.setupOutputs(125.0, "timestamp,actual_q,robot_mode,safety_mode"));
@@ -95,7 +95,7 @@ TEST_F(RtdeTest, DataPackagesComeAtTheRequestedRateInControllerTime) {
   EXPECT_EQ(paused->payload, std::string(1, '\1'));
 }
 
-TEST_F(RtdeTest, InputsReachTheProgramAndItsOutputsComeBack) {
+TEST_F(UrEmulatorRtdeTest, InputsReachTheProgramAndItsOutputsComeBack) {
   RtdeClient c(emu().rtdePort());
   ASSERT_TRUE(c.negotiate());
   ASSERT_TRUE(c.setupOutputs(500.0, "output_int_register_0,output_double_register_0"));
@@ -122,7 +122,7 @@ TEST_F(RtdeTest, InputsReachTheProgramAndItsOutputsComeBack) {
   EXPECT_EQ(emu().controllerState().registers.input_int[0], 41);
 }
 
-TEST_F(RtdeTest, MalformedClientPackagesAreReportedNotFatal) {
+TEST_F(UrEmulatorRtdeTest, MalformedClientPackagesAreReportedNotFatal) {
   RtdeClient c(emu().rtdePort());
   ASSERT_TRUE(c.negotiate());
   ASSERT_TRUE(c.setupOutputs(10.0, "timestamp"));
@@ -156,7 +156,7 @@ TEST_F(RtdeTest, MalformedClientPackagesAreReportedNotFatal) {
   EXPECT_TRUE(after.negotiate());
 }
 
-TEST_F(RtdeTest, InjectedMalformedPackagesReachTheClient) {
+TEST_F(UrEmulatorRtdeTest, InjectedMalformedPackagesReachTheClient) {
   RtdeClient c(emu().rtdePort());
   ASSERT_TRUE(c.negotiate());
   ASSERT_TRUE(c.setupOutputs(10.0, "timestamp,actual_q"));
@@ -186,7 +186,7 @@ TEST_F(RtdeTest, InjectedMalformedPackagesReachTheClient) {
   EXPECT_TRUE(bad);
 }
 
-TEST_F(RtdeTest, SilenceSlownessAndFloods) {
+TEST_F(UrEmulatorRtdeTest, SilenceSlownessAndFloods) {
   RtdeClient c(emu().rtdePort());
   ASSERT_TRUE(c.negotiate());
   ASSERT_TRUE(c.setupOutputs(100.0, "timestamp"));

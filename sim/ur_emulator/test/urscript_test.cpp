@@ -64,7 +64,7 @@ class Harness {
   std::unique_ptr<Interpreter> interpreter_;
 };
 
-TEST(UrScriptTest, ArithmeticHasExactAnswers) {
+TEST(UrEmulatorScriptTest, ArithmeticHasExactAnswers) {
   Harness h;
   auto r = h.run(R"(def p():
   a = 7 + 3 * 2
@@ -102,7 +102,7 @@ end
   EXPECT_DOUBLE_EQ(h.global("o").asNumber(), 5.0);
 }
 
-TEST(UrScriptTest, ControlFlowFunctionsAndScopes) {
+TEST(UrEmulatorScriptTest, ControlFlowFunctionsAndScopes) {
   Harness h;
   auto r = h.run(R"(def p():
   # loops, branches, nested defs with return, recursion, globals
@@ -153,7 +153,7 @@ end
   EXPECT_EQ(h.global("grade").asString(), "mid");
 }
 
-TEST(UrScriptTest, RegistersAndTime) {
+TEST(UrEmulatorScriptTest, RegistersAndTime) {
   Harness h;
   h.inputs_[24] = 7;
   auto r = h.run(R"(def p():
@@ -178,7 +178,7 @@ end
   EXPECT_EQ(h.log_[0], "done 30000");
 }
 
-TEST(UrScriptTest, HaltInANestedFunctionEndsTheProgram) {
+TEST(UrEmulatorScriptTest, HaltInANestedFunctionEndsTheProgram) {
   Harness h;
   auto r = h.run("def p():\n  def stop():\n    halt\n  end\n  x = 1\n  stop()\n  x = 2\nend\n");
   ASSERT_TRUE(r) << r.error().describe();
@@ -186,7 +186,7 @@ TEST(UrScriptTest, HaltInANestedFunctionEndsTheProgram) {
   EXPECT_EQ(h.global("x").asInt(), 1);
 }
 
-TEST(UrScriptTest, BareStatementsAreAnUnnamedProgram) {
+TEST(UrEmulatorScriptTest, BareStatementsAreAnUnnamedProgram) {
   Harness h;
   auto r = h.run("write_output_integer_register(0, 5)\n");
   ASSERT_TRUE(r) << r.error().describe();
@@ -201,9 +201,9 @@ struct ErrorCase {
   const char* says;
 };
 
-class UrScriptErrorTest : public ::testing::TestWithParam<ErrorCase> {};
+class UrEmulatorScriptErrorTest : public ::testing::TestWithParam<ErrorCase> {};
 
-TEST_P(UrScriptErrorTest, NamesTheLine) {
+TEST_P(UrEmulatorScriptErrorTest, NamesTheLine) {
   Harness h;
   auto r = h.run(GetParam().source);
   ASSERT_FALSE(r) << GetParam().source;
@@ -215,7 +215,7 @@ TEST_P(UrScriptErrorTest, NamesTheLine) {
 }
 
 INSTANTIATE_TEST_SUITE_P(
-    Errors, UrScriptErrorTest,
+    Errors, UrEmulatorScriptErrorTest,
     ::testing::Values(
         ErrorCase{"def p():\n  x = 1\n  y = = 2\nend\n", Kind::kCompile, 3, "syntax error"},
         ErrorCase{"def p():\n  x = 1\n\n  movel(x)\nend\n", Kind::kCompile, 4,
@@ -239,7 +239,7 @@ INSTANTIATE_TEST_SUITE_P(
         ErrorCase{"def p():\n  x = 0\n  while True:\n    x = x + 1\n  end\nend\n", Kind::kRuntime,
                   4, "infinite loop detected"}));
 
-TEST(UrScriptTest, AnEmptyLoopWithoutTimeIsAnInfiniteLoopToo) {
+TEST(UrEmulatorScriptTest, AnEmptyLoopWithoutTimeIsAnInfiniteLoopToo) {
   Harness h;
   auto r = h.run("def p():\n  while True:\n  end\nend\n");
   ASSERT_FALSE(r);
@@ -247,7 +247,7 @@ TEST(UrScriptTest, AnEmptyLoopWithoutTimeIsAnInfiniteLoopToo) {
   EXPECT_NE(r.error().message.find("infinite loop"), std::string::npos);
 }
 
-TEST(UrScriptTest, HostileSourceIsRefusedWithoutACrash) {
+TEST(UrEmulatorScriptTest, HostileSourceIsRefusedWithoutACrash) {
   Harness h;
   EXPECT_FALSE(h.run("def p():\n  x = " + std::string(20000, '(') + "1\nend\n"));
   EXPECT_FALSE(h.run(std::string("\x00\xff\x01garbage", 10)));
@@ -258,7 +258,7 @@ TEST(UrScriptTest, HostileSourceIsRefusedWithoutACrash) {
   EXPECT_TRUE(h.run(""));  // an empty script runs, and ends at once
 }
 
-TEST(UrScriptTest, RandomTokenSoupNeverCrashes) {
+TEST(UrEmulatorScriptTest, RandomTokenSoupNeverCrashes) {
   static const std::vector<std::string> kPieces = {
       "def ",   "p",       "(",      ")",     ":", "\n",   "end",   "if ",   "elif ",   "else",
       "while ", "True",    "x",      " = ",   "1", "2.5",  "\"s\"", "[",     "]",       ",",
@@ -274,7 +274,7 @@ TEST(UrScriptTest, RandomTokenSoupNeverCrashes) {
   }
 }
 
-TEST(UrScriptTest, BlockDepthFollowsDefAndEnd) {
+TEST(UrEmulatorScriptTest, BlockDepthFollowsDefAndEnd) {
   EXPECT_EQ(blockDepthChange("def main():"), 1);
   EXPECT_EQ(blockDepthChange("  while True:"), 1);
   EXPECT_EQ(blockDepthChange("  elif mode == 2:"), 0);
