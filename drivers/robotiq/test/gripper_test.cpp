@@ -8,6 +8,7 @@
 
 #include "drivers/robotiq/test/test_support.hpp"
 #include "sim/drivers/sim_cell.hpp"
+#include "sim/drivers/testing/one_box_scene.hpp"
 
 namespace rfgrasp::drivers::robotiq {
 namespace {
@@ -140,17 +141,7 @@ TEST(RobotiqSimCellTest, ClosesOnNothingInTheSimulatedCell) {
   auto robot = robot::RobotModel::loadFile(std::string(RFGRASP_SOURCE_DIR) +
                                            "/configs/robots/ur5e_cell.urdf");
   ASSERT_TRUE(robot) << robot.error().message;
-  sim::Scene scene;
-  sim::Object o;
-  o.name = "target";
-  o.shape = sim::Box{geometry::Vec3(0.05, 0.05, 0.05)};
-  o.T_W_O = geometry::poseFromXyzRpy({0.7, 0.1, 0.025}, {0, 0, 0});
-  o.color = sim::Rgb{0.1, 0.8, 0.1};
-  o.tag = sim::RfidTag{"3034257BF7194E4000000001", geometry::Vec3(0, 0, 0.025)};
-  scene.objects.push_back(o);
-  scene.targets.push_back("target");
-  scene.name = "robotiq-emulator-test";
-  scene.initial_q << geometry::kPi, -1.2, 1.0, -1.37, -1.57, 0.0;
+  const sim::Scene scene = sim::testing::oneBoxScene("robotiq-emulator-test");
   auto cell = sim::SimCell::create(scene, *robot, sim::SimCellOptions{});
   ASSERT_TRUE(cell) << cell.error().message;
   auto emulator = sim::RobotiqEmulator::start((*cell)->gripper(), {});

@@ -14,6 +14,7 @@
 #include "drivers/ur/rtde_client.hpp"
 #include "drivers/ur/tcp_stream.hpp"
 #include "sim/drivers/sim_cell.hpp"
+#include "sim/drivers/testing/one_box_scene.hpp"
 #include "sim/ur_emulator/ur_emulator.hpp"
 
 namespace {
@@ -46,16 +47,7 @@ int main(int argc, char** argv) {
   auto robot = robot::RobotModel::loadFile(std::string(RFGRASP_SOURCE_DIR) +
                                            "/configs/robots/ur5e_cell.urdf");
   if (!robot) return fail(robot.error().message);
-  sim::Scene scene;
-  scene.name = "rtde-bench";
-  scene.initial_q << 3.14159, -1.2, 1.0, -1.37, -1.57, 0.0;
-  sim::Object o;
-  o.name = "block";
-  o.shape = sim::Box{geometry::Vec3(0.05, 0.05, 0.05)};
-  o.T_W_O = geometry::poseFromXyzRpy({0.7, 0.1, 0.025}, {0, 0, 0});
-  o.tag = sim::RfidTag{"3034257BF7194E4000000001", geometry::Vec3(0, 0, 0.025)};
-  scene.objects.push_back(o);
-  scene.targets.push_back("block");
+  const sim::Scene scene = sim::testing::oneBoxScene("rtde-bench");
   auto cell = sim::SimCell::create(scene, *robot, {});
   if (!cell) return fail(cell.error().message);
   sim::UrEmulatorOptions eo;

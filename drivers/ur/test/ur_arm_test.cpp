@@ -10,6 +10,7 @@
 
 #include "core/hw/trajectory.hpp"
 #include "sim/drivers/sim_cell.hpp"
+#include "sim/drivers/testing/one_box_scene.hpp"
 #include "sim/ur_emulator/ur_emulator.hpp"
 
 namespace rfgrasp::drivers::ur {
@@ -35,15 +36,7 @@ class UrArmTest : public ::testing::Test {
                                          "/configs/robots/ur5e_cell.urdf");
     ASSERT_TRUE(m);
     robot_.emplace(std::move(*m));
-    sim::Object o;
-    o.name = "block";
-    o.shape = sim::Box{geometry::Vec3(0.05, 0.05, 0.05)};
-    o.T_W_O = geometry::poseFromXyzRpy({0.7, 0.1, 0.025}, {0, 0, 0});
-    o.tag = sim::RfidTag{"3034257BF7194E4000000001", geometry::Vec3(0, 0, 0.025)};
-    scene_.objects.push_back(o);
-    scene_.targets.push_back("block");
-    scene_.name = "ur-arm-test";
-    scene_.initial_q << kPi, -1.2, 1.0, -1.37, -1.57, 0.0;
+    scene_ = sim::testing::oneBoxScene("ur-arm-test");
     auto cell = sim::SimCell::create(scene_, *robot_, {});
     ASSERT_TRUE(cell) << cell.error().message;
     cell_ = std::move(*cell);
@@ -60,6 +53,9 @@ class UrArmTest : public ::testing::Test {
     options_.dashboard_port = emu_->dashboardPort();
     options_.limits = robot_->limits();
     options_.reset_timeout_s = 10.0;
+    // 0.5 s of wall time at 10x (50 cycles are 0.1 s on a real controller): a loaded test host
+    // must not trip the program's watchdog.
+    options_.program.watchdog_cycles = 2500;
   }
   void TearDown() override {
     arm_.reset();

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "core/hw/trajectory.hpp"
+#include "sim/drivers/testing/one_box_scene.hpp"
 
 namespace rfgrasp::sim {
 namespace {
@@ -18,16 +19,7 @@ class SimCellTest : public ::testing::Test {
                                          "/configs/robots/ur5e_cell.urdf");
     ASSERT_TRUE(m);
     robot_.emplace(std::move(*m));
-    Object o;
-    o.name = "target";
-    o.shape = Box{Vec3(0.05, 0.05, 0.05)};
-    o.T_W_O = geometry::poseFromXyzRpy({0.7, 0.1, 0.025}, {0, 0, 0});
-    o.color = Rgb{0.1, 0.8, 0.1};
-    o.tag = RfidTag{"3034257BF7194E4000000001", Vec3(0, 0, 0.025)};
-    scene_.objects.push_back(o);
-    scene_.targets.push_back("target");
-    scene_.name = "sim-cell-test";
-    scene_.initial_q << kPi, -1.2, 1.0, -1.37, -1.57, 0.0;
+    scene_ = testing::oneBoxScene("sim-cell-test");
     auto cell = SimCell::create(scene_, *robot_, options_);
     ASSERT_TRUE(cell) << cell.error().message;
     cell_ = std::move(*cell);

@@ -11,6 +11,8 @@
 #include <cstring>
 #include <thread>
 
+#include "sim/drivers/testing/one_box_scene.hpp"
+
 namespace rfgrasp::sim::test {
 
 JointVector testStartQ() {
@@ -26,16 +28,7 @@ TestCell makeTestCell() {
   EXPECT_TRUE(m) << (m ? "" : m.error().message);
   if (!m) return t;
   t.robot.emplace(std::move(*m));
-  Object o;
-  o.name = "target";
-  o.shape = Box{Vec3(0.05, 0.05, 0.05)};
-  o.T_W_O = geometry::poseFromXyzRpy({0.7, 0.1, 0.025}, {0, 0, 0});
-  o.color = Rgb{0.1, 0.8, 0.1};
-  o.tag = RfidTag{"3034257BF7194E4000000001", Vec3(0, 0, 0.025)};
-  t.scene.objects.push_back(o);
-  t.scene.targets.push_back("target");
-  t.scene.name = "ur-emulator-test";
-  t.scene.initial_q = testStartQ();
+  t.scene = testing::oneBoxScene("ur-emulator-test");
   auto cell = SimCell::create(t.scene, *t.robot, SimCellOptions{});
   EXPECT_TRUE(cell) << (cell ? "" : cell.error().message);
   if (cell) t.cell = std::move(*cell);
