@@ -58,9 +58,9 @@ set(RFGRASP_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 # CMakeLists.txt, so work on a new library can land folder by folder.
 set(RFGRASP_FOLDERS
     core/common core/geometry core/robot core/hw core/config core/rf core/mapping core/belief
-    core/vision core/engine drivers/ur drivers/robotiq
+    core/vision core/engine drivers/ur drivers/robotiq drivers/llrp drivers/ros_camera
     sim/rf sim/scene sim/render sim/world sim/drivers sim/grasp_cell sim/ur_emulator
-    sim/robotiq_emulator
+    sim/robotiq_emulator sim/llrp_emulator sim/ros_camera_emulator
     plugins/sdk plugins/loader plugins/conformance plugins/testing plugins/gbsp_core plugins/planner_rf_gbsp
     plugins/planner_gbsp plugins/dqn_core plugins/grasp_rf_dqn plugins/grasp_color_dqn
     api api/dds daemon clients
@@ -68,7 +68,7 @@ set(RFGRASP_FOLDERS
     tests)
 if(RFGRASP_FUZZ)
   set(RFGRASP_FOLDERS core/common core/geometry core/hw core/config core/rf core/engine sim/scene
-                      drivers/ur drivers/robotiq api fuzz)
+                      drivers/ur drivers/robotiq drivers/llrp api fuzz)
 endif()
 foreach(folder IN LISTS RFGRASP_FOLDERS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/CMakeLists.txt)

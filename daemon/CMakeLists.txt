@@ -19,8 +19,8 @@ target_link_libraries(rfgrasp_daemon_dds PUBLIC rfgrasp::api rfgrasp::api_dds rf
 add_library(rfgrasp_daemon plugin_host.cpp cell.cpp devices.cpp daemon.cpp)
 target_link_libraries(rfgrasp_daemon
   PUBLIC rfgrasp::daemon_core rfgrasp::engine rfgrasp::plugin_loader rfgrasp::sim_drivers
-         rfgrasp::drivers_ur rfgrasp::drivers_robotiq rfgrasp::sim_ur_emulator
-         rfgrasp::sim_robotiq_emulator
+         rfgrasp::drivers_ur rfgrasp::drivers_robotiq rfgrasp::drivers_ros_camera
+         rfgrasp::sim_ur_emulator rfgrasp::sim_robotiq_emulator rfgrasp::sim_ros_camera_emulator
   PRIVATE rfgrasp::api rfgrasp_daemon_dds PkgConfig::SYSTEMD spdlog::spdlog rfgrasp_build_flags)
 
 add_executable(rfgraspd main.cpp)

@@ -69,10 +69,10 @@ Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
   const bool real = cfg.hardware == config::HardwareKind::kReal;
   if (real && !cfg.devices.emulator) {
     return fail(ErrorCode::kFailedPrecondition,
-                fmt::format("{}: cell.hardware is 'real': the UR arm and the 2F-85 have drivers, "
-                            "but the D415 camera and the RFID reader have none in this build; "
-                            "use 'sim', or add emulator: {{}} to try the arm and gripper drivers "
-                            "against their emulators",
+                fmt::format("{}: cell.hardware is 'real': the UR arm, the 2F-85 and the D415 "
+                            "have drivers, but the RFID reader has none in this build yet; use "
+                            "'sim', or add emulator: {{}} to try the drivers against their "
+                            "emulators",
                             cfg.source_path));
   }
   auto cell = std::make_unique<Cell>();
@@ -111,7 +111,8 @@ Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
   hw::Gripper& gripper =
       real ? static_cast<hw::Gripper&>(*cell->devices.gripper) : cell->sim->gripper();
   cell->control = std::make_unique<HardwareControl>(arm, gripper);
-  engine::Devices dev{arm, gripper, cell->sim->camera(), cell->sim->rfReader()};
+  hw::Camera& camera = real ? static_cast<hw::Camera&>(*cell->devices.camera) : cell->sim->camera();
+  engine::Devices dev{arm, gripper, camera, cell->sim->rfReader()};
   engine::EngineConfig ec = engineConfig(cfg, &cell->sim->scene());
   if (overrides.target_color) ec.target_color = overrides.target_color;
   cell->engine = std::make_unique<engine::MechanicalSearch>(

@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <cmath>
 
 namespace rfgrasp::daemon {
 
@@ -41,16 +44,32 @@ drivers::robotiq::Robotiq2F85Options robotiqOptions(const config::RobotiqGripper
   return o;
 }
 
+drivers::ros_camera::RosCameraOptions rosCameraOptions(const config::RosCameraConfig& c,
+                                                       const config::CameraConfig& camera) {
+  drivers::ros_camera::RosCameraOptions o;
+  o.domain_id = c.domain_id;
+  o.localhost_only = c.localhost_only;
+  o.color_topic = c.color_topic;
+  o.depth_topic = c.depth_topic;
+  o.info_topic = c.info_topic;
+  o.pair_tolerance_s = c.pair_tolerance_s;
+  o.frame_timeout_s = camera.frame_timeout_s;
+  o.intrinsics = camera.intrinsics;
+  return o;
+}
+
 Expected<Devices> connectDevices(const config::CellConfig& cfg, const robot::RobotModel& robot,
                                  sim::SimCell* emulated) {
   const config::DeviceConfig& dc = cfg.devices;
-  if (!dc.arm || !dc.gripper) {
-    return fail(ErrorCode::kInvalidArgument,
-                fmt::format("{}: a real cell needs arm: and gripper: sections", cfg.source_path));
+  if (!dc.arm || !dc.gripper || !dc.camera) {
+    return fail(
+        ErrorCode::kInvalidArgument,
+        fmt::format("{}: a real cell needs arm:, gripper: and camera.driver", cfg.source_path));
   }
   Devices d;
   auto arm_options = urArmOptions(*dc.arm, robot.limits());
   auto gripper_options = robotiqOptions(*dc.gripper);
+  auto camera_options = rosCameraOptions(*dc.camera, cfg.camera);
   if (dc.emulator) {
     if (emulated == nullptr) {
       return fail(ErrorCode::kInternal, "emulated devices need the simulated cell");
@@ -62,6 +81,10 @@ Expected<Devices> connectDevices(const config::CellConfig& cfg, const robot::Rob
     auto ur = sim::UrEmulator::start(*emulated, ue);
     if (!ur) return std::unexpected(ur.error().withContext("UR controller emulator"));
     d.arm_emulator = std::move(*ur);
+    // The watchdog counts controller cycles: as many more as the controller runs faster, so
+    // that it allows the driver the same wall-clock time as on a real controller.
+    arm_options.program.watchdog_cycles =
+        static_cast<int>(std::ceil(dc.arm->watchdog_cycles * std::max(1.0, scale)));
     arm_options.rtde_port = d.arm_emulator->rtdePort();
     arm_options.script_port = d.arm_emulator->secondaryPort();
     arm_options.dashboard_port = d.arm_emulator->dashboardPort();
@@ -81,12 +104,28 @@ Expected<Devices> connectDevices(const config::CellConfig& cfg, const robot::Rob
       gripper_options.transport =
           drivers::robotiq::TcpTransport{"127.0.0.1", d.gripper_emulator->tcpPort()};
     }
+    sim::RosCameraEmulatorOptions ce;
+    const std::string ns = fmt::format("/emulated_{}", ::getpid());
+    ce.color_topic = camera_options.color_topic = ns + "/camera/color/image_raw";
+    ce.depth_topic = camera_options.depth_topic = ns + "/camera/aligned_depth_to_color/image_raw";
+    ce.info_topic = camera_options.info_topic = ns + "/camera/color/camera_info";
+    ce.domain_id = camera_options.domain_id;
+    ce.localhost_only = camera_options.localhost_only = true;
+    // While the simulated world's clock stands, nothing in view moved: the last render serves.
+    ce.scene_time_s = [emulated] {
+      auto js = emulated->arm().jointState();
+      return js ? js->stamp_s : -1.0;
+    };
+    auto camera = sim::RosCameraEmulator::start(emulated->camera(), ce);
+    if (!camera) return std::unexpected(camera.error().withContext("camera node emulator"));
+    d.camera_emulator = std::move(*camera);
     spdlog::info(
         "emulated devices at {}x: UR controller on 127.0.0.1 (RTDE {}, secondary {}, "
         "dashboard {}), Robotiq 2F-85 on {}",
         scale, arm_options.rtde_port, arm_options.script_port, arm_options.dashboard_port,
         rtu ? d.gripper_emulator->rtuDevice()
             : fmt::format("127.0.0.1:{}", d.gripper_emulator->tcpPort()));
+    spdlog::info("emulated camera node on DDS domain {}: {}", ce.domain_id, ce.color_topic);
   }
   auto arm = drivers::ur::UrArm::connect(arm_options);
   if (!arm) return std::unexpected(arm.error().withContext("arm (ur_rtde)"));
@@ -97,6 +136,12 @@ Expected<Devices> connectDevices(const config::CellConfig& cfg, const robot::Rob
   auto gripper = drivers::robotiq::Robotiq2F85::connect(gripper_options);
   if (!gripper) return std::unexpected(gripper.error().withContext("gripper (robotiq_2f85)"));
   d.gripper = std::move(*gripper);
+  auto camera = drivers::ros_camera::RosCamera::connect(camera_options);
+  if (!camera) return std::unexpected(camera.error().withContext("camera (realsense_ros)"));
+  d.camera = std::move(*camera);
+  if (auto ok = d.camera->waitForFrames(5.0); !ok) {
+    spdlog::warn("{}; captures fail until frames arrive", ok.error().message);
+  }
   spdlog::info("arm: UR controller {} at {}; gripper: Robotiq 2F-85 activated",
                d.arm->status().controller_version, arm_options.host);
   return d;

@@ -1,16 +1,18 @@
 #pragma once
-// The real arm and gripper of a cell (drivers/), from its config; with `emulator:`, the same
-// drivers against protocol emulators of the simulated cell, served on loopback. The camera and
-// the RF reader have no drivers yet: a real cell runs only emulated, with the simulated cell's.
+// The real devices of a cell (drivers/), from its config; with `emulator:`, the same drivers
+// against protocol emulators of the simulated cell, served on loopback (the camera node's
+// topics under a namespace of this process's, so that daemons on one host do not mix them).
 
 #include <memory>
 
 #include "core/config/cell_config.hpp"
 #include "core/robot/robot_model.hpp"
 #include "drivers/robotiq/gripper.hpp"
+#include "drivers/ros_camera/ros_camera.hpp"
 #include "drivers/ur/ur_arm.hpp"
 #include "sim/drivers/sim_cell.hpp"
 #include "sim/robotiq_emulator/robotiq_emulator.hpp"
+#include "sim/ros_camera_emulator/ros_camera_emulator.hpp"
 #include "sim/ur_emulator/ur_emulator.hpp"
 
 namespace rfgrasp::daemon {
@@ -19,13 +21,17 @@ struct Devices {
   // Declared before the drivers, so that the drivers close their links first.
   std::unique_ptr<sim::UrEmulator> arm_emulator;
   std::unique_ptr<sim::RobotiqEmulator> gripper_emulator;
+  std::unique_ptr<sim::RosCameraEmulator> camera_emulator;
   std::unique_ptr<drivers::ur::UrArm> arm;
   std::unique_ptr<drivers::robotiq::Robotiq2F85> gripper;
+  std::unique_ptr<drivers::ros_camera::RosCamera> camera;
 };
 
 /// The driver options a config asks for.
 drivers::ur::UrArmOptions urArmOptions(const config::UrArmConfig& c, const JointLimits& limits);
 drivers::robotiq::Robotiq2F85Options robotiqOptions(const config::RobotiqGripperConfig& c);
+drivers::ros_camera::RosCameraOptions rosCameraOptions(const config::RosCameraConfig& c,
+                                                       const config::CameraConfig& camera);
 
 /// Connects the arm and gripper drivers of `cfg` (cell.hardware: real). With cfg's emulator
 /// section, first starts the emulators over `emulated` and points the drivers at them.

@@ -1,8 +1,8 @@
-# A real cell's arm and gripper drivers against the protocol emulators of the simulated cell:
-# the daemon starts the UR controller and Robotiq 2F-85 emulators on loopback and drives them
-# over RTDE, URScript, the dashboard and Modbus, as it would drive the robot. The camera and
-# the RF reader are the simulated cell's (they have no drivers yet). Everything this file does
-# not set is sim-default.yaml's default. Paths are relative to this file.
+# A real cell's drivers against the protocol emulators of the simulated cell: the daemon starts
+# the UR controller, Robotiq 2F-85 and RealSense camera node emulators on loopback and drives
+# them over RTDE, URScript, the dashboard, Modbus and DDS, as it would drive the robot. The RF
+# reader is the simulated cell's (its driver comes next). Everything this file does not set is
+# sim-default.yaml's default. Paths are relative to this file.
 cell:
   name: emulated-real
   hardware: real
@@ -17,6 +17,10 @@ arm:
 gripper:
   driver: robotiq_2f85
   tcp: {host: 127.0.0.1}     # on a real cell: rtu: {device: /dev/ttyUSB0, baud: 115200}
+
+camera:
+  driver: realsense_ros      # the RealSense ROS 2 node's topics over Fast DDS
+  ros: {domain_id: 0}        # the emulator's topics are namespaced per daemon
 
 emulator:
   time_scale: 1.0            # controller seconds per wall second

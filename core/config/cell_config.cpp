@@ -115,6 +115,7 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
                 fmt::format("expected a range above depth_min_m ({} m)", k.depth_min_m));
     }
     in.finish();
+    cfg.devices.camera = readCameraDriver(camera, cfg.hardware == HardwareKind::kReal);
     if (camera.has("hand_eye"))
       c.T_F_C = camera.pose("hand_eye", geometry::Pose::Identity());
     else

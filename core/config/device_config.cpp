@@ -65,6 +65,34 @@ RobotiqGripperConfig readRobotiq(MapReader& g) {
 
 }  // namespace
 
+std::optional<RosCameraConfig> readCameraDriver(MapReader& camera, bool real_hardware) {
+  if (!camera.has("driver")) {
+    if (real_hardware) {
+      camera.report("driver",
+                    "cell.hardware is real: the camera's driver is required, e.g. "
+                    "driver: realsense_ros with ros: {domain_id: 0}");
+    }
+    if (camera.has("ros")) camera.report("ros", "set driver: realsense_ros to use it");
+    return std::nullopt;
+  }
+  const std::string driver = camera.choice("driver", "realsense_ros", {"realsense_ros"});
+  RosCameraConfig c;
+  MapReader r = camera.child("ros");
+  c.domain_id = r.integer("domain_id", c.domain_id, inRange(0, 232));
+  c.localhost_only = r.boolean("localhost_only", c.localhost_only);
+  c.color_topic = r.string("color_topic", c.color_topic);
+  c.depth_topic = r.string("depth_topic", c.depth_topic);
+  c.info_topic = r.string("info_topic", c.info_topic);
+  for (const auto& [key, topic] : {std::pair{"color_topic", c.color_topic},
+                                   {"depth_topic", c.depth_topic},
+                                   {"info_topic", c.info_topic}}) {
+    if (!topic.starts_with("/")) r.report(key, "expected an absolute ROS 2 topic name");
+  }
+  c.pair_tolerance_s = r.number("pair_tolerance_s", c.pair_tolerance_s, inRange(0, 1));
+  r.finish();
+  return driver == "realsense_ros" ? std::optional(c) : std::nullopt;
+}
+
 DeviceConfig readDeviceConfig(MapReader& root, bool real_hardware) {
   DeviceConfig d;
   const bool has_arm = root.has("arm"), has_gripper = root.has("gripper");

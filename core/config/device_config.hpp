@@ -53,6 +53,17 @@ struct RobotiqGripperConfig {
   double motion_timeout_s = 5.0;
 };
 
+/// The RealSense D415 through the ROS 2 camera node's topics (driver `realsense_ros`, in the
+/// `camera:` section as `driver:` and `ros:`).
+struct RosCameraConfig {
+  int domain_id = 0;            ///< the camera node's ROS_DOMAIN_ID
+  bool localhost_only = false;  ///< the node runs on this host (UDP on the loopback only)
+  std::string color_topic = "/camera/camera/color/image_raw";
+  std::string depth_topic = "/camera/camera/aligned_depth_to_color/image_raw";
+  std::string info_topic = "/camera/camera/color/camera_info";
+  double pair_tolerance_s = 0.02;  ///< colour and depth stamps this close make a frame
+};
+
 /// The arm and gripper protocol emulators of the simulated cell, run inside the daemon: the real
 /// drivers reach them over loopback TCP, the camera and the RF reader are the simulated cell's.
 /// For trying the drivers and the daemon without a robot; never on a real cell.
@@ -66,6 +77,7 @@ struct EmulatorConfig {
 struct DeviceConfig {
   std::optional<UrArmConfig> arm;               ///< `arm:`, driver ur_rtde
   std::optional<RobotiqGripperConfig> gripper;  ///< `gripper:`, driver robotiq_2f85
+  std::optional<RosCameraConfig> camera;        ///< `camera: {driver: realsense_ros, ros:}`
   std::optional<EmulatorConfig> emulator;       ///< `emulator:`
 };
 
@@ -73,5 +85,8 @@ struct DeviceConfig {
 /// and the gripper are required (the error names the missing section); an emulator needs real
 /// hardware and loopback hosts.
 DeviceConfig readDeviceConfig(MapReader& root, bool real_hardware);
+
+/// Reads `driver:` and `ros:` of the `camera:` section (the rest is the cell config's).
+std::optional<RosCameraConfig> readCameraDriver(MapReader& camera, bool real_hardware);
 
 }  // namespace rfgrasp::config

@@ -17,9 +17,12 @@ using nlohmann::json;
 CellOptions emulatedCell(const std::string& gripper_link) {
   CellOptions o;
   o.hardware = "real";
+  // A watchdog of 0.5 s of wall time (250 cycles, times the time scale): two end-to-end tests
+  // side by side on two cores must not starve the driver past it.
   o.devices_yaml =
-      "arm: {driver: ur_rtde, host: 127.0.0.1}\n"
+      "arm: {driver: ur_rtde, host: 127.0.0.1, watchdog_cycles: 250}\n"
       "gripper: {driver: robotiq_2f85, tcp: {host: 127.0.0.1}}\n"
+      "camera: {driver: realsense_ros}\n"
       "emulator: {time_scale: 8, gripper_link: " +
       gripper_link + "}\n";
   return o;
@@ -75,7 +78,8 @@ class RealCellWithoutEmulatorE2eTest : public DaemonE2eTest {
     CellOptions o = emulatedCell("tcp");
     o.devices_yaml =
         "arm: {driver: ur_rtde, host: 127.0.0.1}\n"
-        "gripper: {driver: robotiq_2f85, tcp: {host: 127.0.0.1}}\n";
+        "gripper: {driver: robotiq_2f85, tcp: {host: 127.0.0.1}}\n"
+        "camera: {driver: realsense_ros}\n";
     return o;
   }
   void SetUp() override {
@@ -89,7 +93,7 @@ class RealCellWithoutEmulatorE2eTest : public DaemonE2eTest {
 TEST_F(RealCellWithoutEmulatorE2eTest, StartUpSaysWhichDevicesHaveNoDriver) {
   EXPECT_FALSE(daemon_->start());
   EXPECT_NE(daemon_->exitStatus(), 0);
-  EXPECT_NE(daemon_->log().find("the D415 camera and the RFID reader have none in this build"),
+  EXPECT_NE(daemon_->log().find("but the RFID reader has none in this build yet"),
             std::string::npos)
       << daemon_->log();
 }

@@ -21,6 +21,7 @@ std::string errorOf(const std::string& yaml) {
 const char* kRealCell = R"(cell: {hardware: real}
 arm: {driver: ur_rtde, host: 192.168.1.10, state_timeout_s: 0.05}
 gripper: {driver: robotiq_2f85, rtu: {device: /dev/ttyUSB0}}
+camera: {driver: realsense_ros, ros: {domain_id: 3}}
 )";
 
 TEST(DeviceConfigTest, RealCellReadsItsArmAndGripper) {
@@ -39,6 +40,9 @@ TEST(DeviceConfigTest, RealCellReadsItsArmAndGripper) {
   EXPECT_EQ(cfg->devices.gripper->rtu->baud, 115200);
   EXPECT_EQ(cfg->devices.gripper->unit_id, 9);
   EXPECT_FALSE(cfg->devices.emulator);
+  ASSERT_TRUE(cfg->devices.camera);
+  EXPECT_EQ(cfg->devices.camera->domain_id, 3);
+  EXPECT_EQ(cfg->devices.camera->depth_topic, "/camera/camera/aligned_depth_to_color/image_raw");
 }
 
 TEST(DeviceConfigTest, SimulatedCellNeedsNoDevices) {
@@ -49,6 +53,12 @@ TEST(DeviceConfigTest, SimulatedCellNeedsNoDevices) {
 }
 
 TEST(DeviceConfigTest, ErrorsNameTheKeyAndWhatToWrite) {
+  EXPECT_EQ(errorOf("cell: {hardware: real}\narm: {driver: ur_rtde, host: a}\n"
+                    "gripper: {driver: robotiq_2f85, tcp: {host: g}}"),
+            "test.yaml: camera.driver: cell.hardware is real: the camera's driver is required, "
+            "e.g. driver: realsense_ros with ros: {domain_id: 0}");
+  EXPECT_EQ(errorOf("camera: {driver: realsense_ros, ros: {color_topic: color}}"),
+            "test.yaml: camera.ros.color_topic: expected an absolute ROS 2 topic name");
   EXPECT_EQ(errorOf("cell: {hardware: real}\ngripper: {driver: robotiq_2f85, tcp: {host: g}}"),
             "test.yaml: arm: cell.hardware is real: an arm is required, e.g. arm: {driver: "
             "ur_rtde, host: 192.168.1.10}");
@@ -81,6 +91,7 @@ TEST(DeviceConfigTest, ErrorsNameTheKeyAndWhatToWrite) {
 
 TEST(DeviceConfigTest, EmulatedCellOnLoopback) {
   auto cfg = parse(R"(cell: {hardware: real}
+camera: {driver: realsense_ros}
 arm: {driver: ur_rtde, host: 127.0.0.1}
 gripper: {driver: robotiq_2f85, tcp: {host: 127.0.0.1, port: 1502}}
 emulator: {time_scale: 4, gripper_link: rtu}
