@@ -8,7 +8,8 @@ set(_fuzz_targets
     epc=rfgrasp::rf
     event_id_query=rfgrasp::api
     rtde=rfgrasp::drivers_ur
-    robotiq_status=rfgrasp::drivers_robotiq)
+    robotiq_status=rfgrasp::drivers_robotiq
+    llrp=rfgrasp::drivers_llrp)
 foreach(entry IN LISTS _fuzz_targets)
   string(REPLACE "=" ";" parts ${entry})
   list(GET parts 0 name)

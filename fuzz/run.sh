@@ -19,7 +19,7 @@ export ASAN_SYMBOLIZER_PATH=${ASAN_SYMBOLIZER_PATH:-$(command -v llvm-symbolizer
 status=0
 passed=0
 failed=0
-for target in http_request codecs cell_config scenario_yaml epc event_id_query rtde robotiq_status; do
+for target in http_request codecs cell_config scenario_yaml epc event_id_query rtde robotiq_status llrp; do
   work="$build/corpus/$target"
   mkdir -p "$work" "$build/artifacts"
   echo "fuzz: $target for ${seconds} s"
