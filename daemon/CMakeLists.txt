@@ -20,7 +20,8 @@ add_library(rfgrasp_daemon plugin_host.cpp cell.cpp devices.cpp daemon.cpp)
 target_link_libraries(rfgrasp_daemon
   PUBLIC rfgrasp::daemon_core rfgrasp::engine rfgrasp::plugin_loader rfgrasp::sim_drivers
          rfgrasp::drivers_ur rfgrasp::drivers_robotiq rfgrasp::drivers_ros_camera
-         rfgrasp::sim_ur_emulator rfgrasp::sim_robotiq_emulator rfgrasp::sim_ros_camera_emulator
+         rfgrasp::drivers_llrp rfgrasp::sim_ur_emulator rfgrasp::sim_robotiq_emulator
+         rfgrasp::sim_ros_camera_emulator rfgrasp::sim_llrp_emulator
   PRIVATE rfgrasp::api rfgrasp_daemon_dds PkgConfig::SYSTEMD spdlog::spdlog rfgrasp_build_flags)
 
 add_executable(rfgraspd main.cpp)

@@ -67,40 +67,19 @@ Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
                                           std::shared_ptr<const robot::RobotModel> robot,
                                           PluginHost& plugins, const CellOverrides& overrides) {
   const bool real = cfg.hardware == config::HardwareKind::kReal;
-  if (real && !cfg.devices.emulator) {
-    return fail(ErrorCode::kFailedPrecondition,
-                fmt::format("{}: cell.hardware is 'real': the UR arm, the 2F-85 and the D415 "
-                            "have drivers, but the RFID reader has none in this build yet; use "
-                            "'sim', or add emulator: {{}} to try the drivers against their "
-                            "emulators",
-                            cfg.source_path));
-  }
   auto cell = std::make_unique<Cell>();
   cell->config = cfg;
   cell->robot = robot;
-  auto scene = overrides.scene ? Expected<sim::Scene>(*overrides.scene) : simScene(cfg, *robot);
-  if (!scene) return std::unexpected(scene.error());
-  sim::SimCellOptions opts = sim::simCellOptions(cfg);
-  auto sim = sim::SimCell::create(*scene, *robot, opts);
-  if (!sim) return std::unexpected(sim.error());
-  cell->sim = std::move(*sim);
-  spdlog::info("simulated cell: scene '{}' with {} objects, {} occluders, {} covers, {} bins",
-               scene->name, scene->objects.size(), scene->occluders.size(), scene->covers.size(),
-               scene->place_bins.size());
-
-  auto localizer = engine::localizerFor(cfg, cell->sim->rfReader());
-  if (!localizer) return std::unexpected(localizer.error());
-  if (!cfg.rf.reference_tags.empty()) {
-    // Installation: the reference tags were read and the antennas calibrated; the posts go.
-    cell->sim->removeReferenceTags();
-    spdlog::info("RF antennas calibrated from {} reference tags", cfg.rf.reference_tags.size());
-  }
-  cell->sim->startFaultPlan();  // sim.faults count from here: the cell is about to serve
-  rf::ClassCatalog catalog;
-  if (!cfg.rf.catalog_path.empty()) {
-    auto c = rf::loadClassCatalog(cfg.rf.catalog_path);
-    if (!c) return std::unexpected(c.error());
-    catalog = std::move(*c);
+  // A simulated cell, or the one a real cell's emulators stand on.
+  if (!real || cfg.devices.emulator) {
+    auto scene = overrides.scene ? Expected<sim::Scene>(*overrides.scene) : simScene(cfg, *robot);
+    if (!scene) return std::unexpected(scene.error());
+    auto sim = sim::SimCell::create(*scene, *robot, sim::simCellOptions(cfg));
+    if (!sim) return std::unexpected(sim.error());
+    cell->sim = std::move(*sim);
+    spdlog::info("simulated cell: scene '{}' with {} objects, {} occluders, {} covers, {} bins",
+                 scene->name, scene->objects.size(), scene->occluders.size(), scene->covers.size(),
+                 scene->place_bins.size());
   }
   if (real) {
     auto devices = connectDevices(cfg, *robot, cell->sim.get());
@@ -110,10 +89,27 @@ Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
   hw::Arm& arm = real ? static_cast<hw::Arm&>(*cell->devices.arm) : cell->sim->arm();
   hw::Gripper& gripper =
       real ? static_cast<hw::Gripper&>(*cell->devices.gripper) : cell->sim->gripper();
-  cell->control = std::make_unique<HardwareControl>(arm, gripper);
   hw::Camera& camera = real ? static_cast<hw::Camera&>(*cell->devices.camera) : cell->sim->camera();
-  engine::Devices dev{arm, gripper, camera, cell->sim->rfReader()};
-  engine::EngineConfig ec = engineConfig(cfg, &cell->sim->scene());
+  hw::RfReader& reader =
+      real ? static_cast<hw::RfReader&>(*cell->devices.reader) : cell->sim->rfReader();
+
+  auto localizer = engine::localizerFor(cfg, reader);
+  if (!localizer) return std::unexpected(localizer.error());
+  if (!cfg.rf.reference_tags.empty()) {
+    // Installation: the reference tags were read and the antennas calibrated; the posts go.
+    if (cell->sim) cell->sim->removeReferenceTags();
+    spdlog::info("RF antennas calibrated from {} reference tags", cfg.rf.reference_tags.size());
+  }
+  if (cell->sim) cell->sim->startFaultPlan();  // sim.faults count from here: about to serve
+  rf::ClassCatalog catalog;
+  if (!cfg.rf.catalog_path.empty()) {
+    auto c = rf::loadClassCatalog(cfg.rf.catalog_path);
+    if (!c) return std::unexpected(c.error());
+    catalog = std::move(*c);
+  }
+  cell->control = std::make_unique<HardwareControl>(arm, gripper);
+  engine::Devices dev{arm, gripper, camera, reader};
+  engine::EngineConfig ec = engineConfig(cfg, cell->sim ? &cell->sim->scene() : nullptr);
   if (overrides.target_color) ec.target_color = overrides.target_color;
   cell->engine = std::make_unique<engine::MechanicalSearch>(
       dev, robot, std::move(*localizer), std::move(catalog), std::move(ec),

@@ -40,8 +40,8 @@ struct CellOverrides {
   std::optional<geometry::Vec3> target_color;
 };
 
-/// Builds the cell. Real hardware needs the `emulator:` section for now: the arm and gripper
-/// have drivers, the camera and the RF reader not yet (see the README).
+/// Builds the cell: the simulated one, or a real one from its drivers (with `emulator:`, the
+/// drivers against the simulated cell's protocol emulators; see the README).
 Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
                                           std::shared_ptr<const robot::RobotModel> robot,
                                           PluginHost& plugins, const CellOverrides& overrides = {});

@@ -44,6 +44,20 @@ drivers::robotiq::Robotiq2F85Options robotiqOptions(const config::RobotiqGripper
   return o;
 }
 
+drivers::llrp::LlrpReaderOptions llrpOptions(const config::LlrpReaderConfig& c,
+                                             const config::RfConfig& rf) {
+  drivers::llrp::LlrpReaderOptions o;
+  o.host = c.host;
+  o.port = c.port;
+  o.connect_timeout_s = c.connect_timeout_s;
+  o.transmit_power_dbm = c.transmit_power_dbm;
+  o.keepalive_period_s = c.keepalive_period_s;
+  for (const auto& a : rf.antennas) o.antennas.push_back({a.port, a.T_W_A});
+  o.channel_plan =
+      drivers::llrp::ChannelPlan{rf.first_channel_hz, rf.channel_spacing_hz, rf.channel_count};
+  return o;
+}
+
 drivers::ros_camera::RosCameraOptions rosCameraOptions(const config::RosCameraConfig& c,
                                                        const config::CameraConfig& camera) {
   drivers::ros_camera::RosCameraOptions o;
@@ -70,6 +84,7 @@ Expected<Devices> connectDevices(const config::CellConfig& cfg, const robot::Rob
   auto arm_options = urArmOptions(*dc.arm, robot.limits());
   auto gripper_options = robotiqOptions(*dc.gripper);
   auto camera_options = rosCameraOptions(*dc.camera, cfg.camera);
+  auto reader_options = llrpOptions(*dc.reader, cfg.rf);
   if (dc.emulator) {
     if (emulated == nullptr) {
       return fail(ErrorCode::kInternal, "emulated devices need the simulated cell");
@@ -119,13 +134,23 @@ Expected<Devices> connectDevices(const config::CellConfig& cfg, const robot::Rob
     auto camera = sim::RosCameraEmulator::start(emulated->camera(), ce);
     if (!camera) return std::unexpected(camera.error().withContext("camera node emulator"));
     d.camera_emulator = std::move(*camera);
+    sim::LlrpEmulatorOptions le;
+    le.port = 0;
+    le.channel_plan = {cfg.rf.first_channel_hz, cfg.rf.channel_spacing_hz, cfg.rf.channel_count};
+    le.time_scale = scale;
+    auto reader = sim::LlrpEmulator::start(emulated->rfReader(), le);
+    if (!reader) return std::unexpected(reader.error().withContext("LLRP reader emulator"));
+    d.reader_emulator = std::move(*reader);
+    reader_options.host = "127.0.0.1";
+    reader_options.port = d.reader_emulator->port();
     spdlog::info(
         "emulated devices at {}x: UR controller on 127.0.0.1 (RTDE {}, secondary {}, "
         "dashboard {}), Robotiq 2F-85 on {}",
         scale, arm_options.rtde_port, arm_options.script_port, arm_options.dashboard_port,
         rtu ? d.gripper_emulator->rtuDevice()
             : fmt::format("127.0.0.1:{}", d.gripper_emulator->tcpPort()));
-    spdlog::info("emulated camera node on DDS domain {}: {}", ce.domain_id, ce.color_topic);
+    spdlog::info("emulated camera node on DDS domain {}: {}; LLRP reader on 127.0.0.1:{}",
+                 ce.domain_id, ce.color_topic, reader_options.port);
   }
   auto arm = drivers::ur::UrArm::connect(arm_options);
   if (!arm) return std::unexpected(arm.error().withContext("arm (ur_rtde)"));
@@ -142,6 +167,9 @@ Expected<Devices> connectDevices(const config::CellConfig& cfg, const robot::Rob
   if (auto ok = d.camera->waitForFrames(5.0); !ok) {
     spdlog::warn("{}; captures fail until frames arrive", ok.error().message);
   }
+  auto reader = drivers::llrp::LlrpReader::connect(reader_options);
+  if (!reader) return std::unexpected(reader.error().withContext("RFID reader (llrp)"));
+  d.reader = std::move(*reader);
   spdlog::info("arm: UR controller {} at {}; gripper: Robotiq 2F-85 activated",
                d.arm->status().controller_version, arm_options.host);
   return d;

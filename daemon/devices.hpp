@@ -7,10 +7,12 @@
 
 #include "core/config/cell_config.hpp"
 #include "core/robot/robot_model.hpp"
+#include "drivers/llrp/llrp_reader.hpp"
 #include "drivers/robotiq/gripper.hpp"
 #include "drivers/ros_camera/ros_camera.hpp"
 #include "drivers/ur/ur_arm.hpp"
 #include "sim/drivers/sim_cell.hpp"
+#include "sim/llrp_emulator/llrp_emulator.hpp"
 #include "sim/robotiq_emulator/robotiq_emulator.hpp"
 #include "sim/ros_camera_emulator/ros_camera_emulator.hpp"
 #include "sim/ur_emulator/ur_emulator.hpp"
@@ -22,14 +24,18 @@ struct Devices {
   std::unique_ptr<sim::UrEmulator> arm_emulator;
   std::unique_ptr<sim::RobotiqEmulator> gripper_emulator;
   std::unique_ptr<sim::RosCameraEmulator> camera_emulator;
+  std::unique_ptr<sim::LlrpEmulator> reader_emulator;
   std::unique_ptr<drivers::ur::UrArm> arm;
   std::unique_ptr<drivers::robotiq::Robotiq2F85> gripper;
   std::unique_ptr<drivers::ros_camera::RosCamera> camera;
+  std::unique_ptr<drivers::llrp::LlrpReader> reader;
 };
 
 /// The driver options a config asks for.
 drivers::ur::UrArmOptions urArmOptions(const config::UrArmConfig& c, const JointLimits& limits);
 drivers::robotiq::Robotiq2F85Options robotiqOptions(const config::RobotiqGripperConfig& c);
+drivers::llrp::LlrpReaderOptions llrpOptions(const config::LlrpReaderConfig& c,
+                                             const config::RfConfig& rf);
 drivers::ros_camera::RosCameraOptions rosCameraOptions(const config::RosCameraConfig& c,
                                                        const config::CameraConfig& camera);
 

@@ -1,8 +1,8 @@
 # A real cell's drivers against the protocol emulators of the simulated cell: the daemon starts
-# the UR controller, Robotiq 2F-85 and RealSense camera node emulators on loopback and drives
-# them over RTDE, URScript, the dashboard, Modbus and DDS, as it would drive the robot. The RF
-# reader is the simulated cell's (its driver comes next). Everything this file does not set is
-# sim-default.yaml's default. Paths are relative to this file.
+# the UR controller, Robotiq 2F-85, RealSense camera node and LLRP reader emulators on loopback
+# and drives them over RTDE, URScript, the dashboard, Modbus, DDS and LLRP, as it would drive the
+# real cell. Everything this file does not set is sim-default.yaml's default. Paths are relative
+# to this file.
 cell:
   name: emulated-real
   hardware: real
@@ -32,6 +32,7 @@ robot:
   home_q_rad: [3.14159, -1.2, 1.0, -1.37, -1.57, 0.0]
 
 rf:
+  reader: {driver: llrp, host: 127.0.0.1}   # an Impinj reader's address on a real cell
   reference_tags:
     - {epc: "E28011700000020000000001", p_W: [0.30, -0.55, 0.0]}
     - {epc: "E28011700000020000000002", p_W: [0.95, 0.45, 0.12]}

@@ -126,6 +126,7 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
   {
     MapReader rf = root.child("rf");
     RfConfig& r = cfg.rf;
+    cfg.devices.reader = readRfReader(rf, cfg.hardware == HardwareKind::kReal);
     auto antennas = rf.sequence("antennas");
     if (!antennas.empty()) {
       r.antennas.clear();

@@ -65,6 +65,28 @@ RobotiqGripperConfig readRobotiq(MapReader& g) {
 
 }  // namespace
 
+std::optional<LlrpReaderConfig> readRfReader(MapReader& rf, bool real_hardware) {
+  if (!rf.has("reader")) {
+    if (real_hardware) {
+      rf.report("reader",
+                "cell.hardware is real: the RFID reader is required, e.g. reader: "
+                "{driver: llrp, host: 192.168.1.20}");
+    }
+    return std::nullopt;
+  }
+  MapReader r = rf.child("reader");
+  const bool llrp = r.choice("driver", "", {"llrp"}) == "llrp";
+  LlrpReaderConfig c;
+  c.host = r.string("host", "");
+  if (c.host.empty()) r.report("host", "the reader's address is required (e.g. 192.168.1.20)");
+  c.port = r.integer("port", c.port, port());
+  c.transmit_power_dbm = r.number("transmit_power_dbm", c.transmit_power_dbm, inRange(0, 36));
+  c.keepalive_period_s = r.number("keepalive_period_s", c.keepalive_period_s, inRange(0, 60));
+  c.connect_timeout_s = r.number("connect_timeout_s", c.connect_timeout_s, inRange(0.1, 60));
+  r.finish();
+  return llrp ? std::optional(c) : std::nullopt;
+}
+
 std::optional<RosCameraConfig> readCameraDriver(MapReader& camera, bool real_hardware) {
   if (!camera.has("driver")) {
     if (real_hardware) {

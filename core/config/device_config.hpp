@@ -64,8 +64,18 @@ struct RosCameraConfig {
   double pair_tolerance_s = 0.02;  ///< colour and depth stamps this close make a frame
 };
 
-/// The arm and gripper protocol emulators of the simulated cell, run inside the daemon: the real
-/// drivers reach them over loopback TCP, the camera and the RF reader are the simulated cell's.
+/// An RFID reader over LLRP with Impinj's phase reports (driver `llrp`, in the `rf:` section as
+/// `reader:`); the antennas' poses are the `rf.antennas` of the cell config.
+struct LlrpReaderConfig {
+  std::string host;
+  int port = 5084;
+  double transmit_power_dbm = 30.0;
+  double keepalive_period_s = 1.0;
+  double connect_timeout_s = 3.0;
+};
+
+/// The devices' protocol emulators of the simulated cell, run inside the daemon: the real drivers
+/// reach them over loopback (TCP, a pseudo-terminal, DDS).
 /// For trying the drivers and the daemon without a robot; never on a real cell.
 struct EmulatorConfig {
   /// Controller time runs this many times faster than the wall clock.
@@ -78,6 +88,7 @@ struct DeviceConfig {
   std::optional<UrArmConfig> arm;               ///< `arm:`, driver ur_rtde
   std::optional<RobotiqGripperConfig> gripper;  ///< `gripper:`, driver robotiq_2f85
   std::optional<RosCameraConfig> camera;        ///< `camera: {driver: realsense_ros, ros:}`
+  std::optional<LlrpReaderConfig> reader;       ///< `rf: {reader: {driver: llrp, host}}`
   std::optional<EmulatorConfig> emulator;       ///< `emulator:`
 };
 
@@ -85,6 +96,9 @@ struct DeviceConfig {
 /// and the gripper are required (the error names the missing section); an emulator needs real
 /// hardware and loopback hosts.
 DeviceConfig readDeviceConfig(MapReader& root, bool real_hardware);
+
+/// Reads `reader:` of the `rf:` section (required with real hardware).
+std::optional<LlrpReaderConfig> readRfReader(MapReader& rf, bool real_hardware);
 
 /// Reads `driver:` and `ros:` of the `camera:` section (the rest is the cell config's).
 std::optional<RosCameraConfig> readCameraDriver(MapReader& camera, bool real_hardware);

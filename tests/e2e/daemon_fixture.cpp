@@ -36,7 +36,8 @@ Daemon::Daemon(fs::path dir, int port, CellOptions options)
   cfg << "cell: {name: e2e, hardware: " << options_.hardware << "}\n"
       << options_.devices_yaml << "robot: {urdf: " << src
       << "/configs/robots/ur5e_cell.urdf, home_q_rad: [3.14159, -1.2, 1.0, -1.37, -1.57, 0.0]}\n"
-      << "rf:\n  reference_tags:\n"
+      << "rf:\n"
+      << options_.rf_extra << "  reference_tags:\n"
       << "    - {epc: \"E28011700000020000000001\", p_W: [0.30, -0.55, 0.0]}\n"
       << "    - {epc: \"E28011700000020000000002\", p_W: [0.95, 0.45, 0.12]}\n"
       << "    - {epc: \"E28011700000020000000003\", p_W: [0.55, 0.15, 0.22]}\n";

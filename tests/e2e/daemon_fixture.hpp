@@ -46,6 +46,8 @@ struct CellOptions {
   /// cell.hardware, and the top-level sections a real cell adds (arm:, gripper:, emulator:).
   std::string hardware = "sim";
   std::string devices_yaml;
+  /// More keys of the config's rf map, as YAML block lines (e.g. "  reader: {driver: llrp}\n").
+  std::string rf_extra;
 };
 
 /// A free TCP port on 127.0.0.1 (the kernel's pick).

@@ -1,7 +1,7 @@
 // End to end on an emulated real cell: rfgraspd with cell.hardware real, its UR driver talking
-// RTDE, URScript and the dashboard protocol, and its Robotiq driver Modbus, to the protocol
-// emulators of the simulated cell (the camera and the RF reader are still the simulated
-// cell's). The same retrieve as on the simulated cell, and the faults a real arm has.
+// RTDE, URScript and the dashboard protocol, its Robotiq driver Modbus, its camera driver DDS
+// and its reader driver LLRP to the protocol emulators of the simulated cell. The same retrieve
+// as on the simulated cell, and the faults a real arm has.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -25,6 +25,7 @@ CellOptions emulatedCell(const std::string& gripper_link) {
       "camera: {driver: realsense_ros}\n"
       "emulator: {time_scale: 8, gripper_link: " +
       gripper_link + "}\n";
+  o.rf_extra = "  reader: {driver: llrp, host: 127.0.0.1}\n";
   return o;
 }
 
@@ -77,7 +78,7 @@ class RealCellWithoutEmulatorE2eTest : public DaemonE2eTest {
   CellOptions cellOptions() const override {
     CellOptions o = emulatedCell("tcp");
     o.devices_yaml =
-        "arm: {driver: ur_rtde, host: 127.0.0.1}\n"
+        "arm: {driver: ur_rtde, host: 127.0.0.1, rtde_port: 1, connect_timeout_s: 0.5}\n"
         "gripper: {driver: robotiq_2f85, tcp: {host: 127.0.0.1}}\n"
         "camera: {driver: realsense_ros}\n";
     return o;
@@ -90,10 +91,10 @@ class RealCellWithoutEmulatorE2eTest : public DaemonE2eTest {
   }
 };
 
-TEST_F(RealCellWithoutEmulatorE2eTest, StartUpSaysWhichDevicesHaveNoDriver) {
+TEST_F(RealCellWithoutEmulatorE2eTest, AnArmThatDoesNotAnswerIsAStartUpErrorNamingIt) {
   EXPECT_FALSE(daemon_->start());
   EXPECT_NE(daemon_->exitStatus(), 0);
-  EXPECT_NE(daemon_->log().find("but the RFID reader has none in this build yet"),
+  EXPECT_NE(daemon_->log().find("arm (ur_rtde): RTDE: cannot connect to 127.0.0.1:1"),
             std::string::npos)
       << daemon_->log();
 }

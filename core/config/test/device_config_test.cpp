@@ -22,6 +22,7 @@ const char* kRealCell = R"(cell: {hardware: real}
 arm: {driver: ur_rtde, host: 192.168.1.10, state_timeout_s: 0.05}
 gripper: {driver: robotiq_2f85, rtu: {device: /dev/ttyUSB0}}
 camera: {driver: realsense_ros, ros: {domain_id: 3}}
+rf: {reader: {driver: llrp, host: 192.168.1.20}}
 )";
 
 TEST(DeviceConfigTest, RealCellReadsItsArmAndGripper) {
@@ -43,6 +44,9 @@ TEST(DeviceConfigTest, RealCellReadsItsArmAndGripper) {
   ASSERT_TRUE(cfg->devices.camera);
   EXPECT_EQ(cfg->devices.camera->domain_id, 3);
   EXPECT_EQ(cfg->devices.camera->depth_topic, "/camera/camera/aligned_depth_to_color/image_raw");
+  ASSERT_TRUE(cfg->devices.reader);
+  EXPECT_EQ(cfg->devices.reader->host, "192.168.1.20");
+  EXPECT_EQ(cfg->devices.reader->port, 5084);
 }
 
 TEST(DeviceConfigTest, SimulatedCellNeedsNoDevices) {
@@ -54,7 +58,15 @@ TEST(DeviceConfigTest, SimulatedCellNeedsNoDevices) {
 
 TEST(DeviceConfigTest, ErrorsNameTheKeyAndWhatToWrite) {
   EXPECT_EQ(errorOf("cell: {hardware: real}\narm: {driver: ur_rtde, host: a}\n"
-                    "gripper: {driver: robotiq_2f85, tcp: {host: g}}"),
+                    "gripper: {driver: robotiq_2f85, tcp: {host: g}}\n"
+                    "camera: {driver: realsense_ros}"),
+            "test.yaml: rf.reader: cell.hardware is real: the RFID reader is required, e.g. "
+            "reader: {driver: llrp, host: 192.168.1.20}");
+  EXPECT_EQ(errorOf("rf: {reader: {driver: llrp}}"),
+            "test.yaml: rf.reader.host: the reader's address is required (e.g. 192.168.1.20)");
+  EXPECT_EQ(errorOf("cell: {hardware: real}\narm: {driver: ur_rtde, host: a}\n"
+                    "gripper: {driver: robotiq_2f85, tcp: {host: g}}\n"
+                    "rf: {reader: {driver: llrp, host: r}}"),
             "test.yaml: camera.driver: cell.hardware is real: the camera's driver is required, "
             "e.g. driver: realsense_ros with ros: {domain_id: 0}");
   EXPECT_EQ(errorOf("camera: {driver: realsense_ros, ros: {color_topic: color}}"),
@@ -92,6 +104,7 @@ TEST(DeviceConfigTest, ErrorsNameTheKeyAndWhatToWrite) {
 TEST(DeviceConfigTest, EmulatedCellOnLoopback) {
   auto cfg = parse(R"(cell: {hardware: real}
 camera: {driver: realsense_ros}
+rf: {reader: {driver: llrp, host: 127.0.0.1}}
 arm: {driver: ur_rtde, host: 127.0.0.1}
 gripper: {driver: robotiq_2f85, tcp: {host: 127.0.0.1, port: 1502}}
 emulator: {time_scale: 4, gripper_link: rtu}
