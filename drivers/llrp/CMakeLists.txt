@@ -13,5 +13,6 @@ add_library(rfgrasp::drivers_llrp ALIAS rfgrasp_drivers_llrp)
 # The codec on hand-built bytes, and the driver against a scripted fake reader in the test.
 rfgrasp_test(drivers_llrp_test
   SOURCES test/llrp_codec_test.cpp test/llrp_reader_test.cpp test/fake_reader.cpp
-  LIBS rfgrasp::drivers_llrp Threads::Threads
+          test/llrp_emulator_test.cpp
+  LIBS rfgrasp::drivers_llrp rfgrasp::sim_llrp_emulator rfgrasp::hw_testing Threads::Threads
   TIMEOUT 60)

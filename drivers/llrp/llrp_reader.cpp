@@ -163,17 +163,22 @@ Expected<std::optional<Message>> LlrpReader::pump(double deadline_s,
   const double keepalive_s = options_.keepalive_period_s;
   while (true) {
     const double now = options_.clock();
-    if (keepalive_s > 0 && now - last_rx_s_ > 3 * keepalive_s) {
-      return fail(ErrorCode::kUnavailable,
-                  fmt::format("no message from the reader for {:.1f} s (3 keepalive periods of "
-                              "{} s): the connection is considered dead",
-                              now - last_rx_s_, keepalive_s));
-    }
     double wait_s = std::max(0.0, deadline_s - now);
-    if (keepalive_s > 0) wait_s = std::min(wait_s, last_rx_s_ + 3 * keepalive_s - now + 1e-3);
-    auto received = connection_.receive(std::max(0.0, wait_s));
+    if (keepalive_s > 0) {
+      wait_s = std::min(wait_s, std::max(0.0, last_rx_s_ + 3 * keepalive_s - now) + 1e-3);
+    }
+    auto received = connection_.receive(wait_s);
     if (!received) return std::unexpected(received.error());
     if (!*received) {
+      // Judged only once nothing is waiting: between cycles nobody reads, and the keepalives
+      // the reader sent meanwhile are in the socket, not missing.
+      const double idle_s = options_.clock() - last_rx_s_;
+      if (keepalive_s > 0 && idle_s > 3 * keepalive_s) {
+        return fail(ErrorCode::kUnavailable,
+                    fmt::format("no message from the reader for {:.1f} s (3 keepalive periods "
+                                "of {} s): the connection is considered dead",
+                                idle_s, keepalive_s));
+      }
       if (options_.clock() >= deadline_s) return std::optional<Message>{};
       continue;
     }
