@@ -124,5 +124,23 @@ TEST(DeviceConfigTest, TheEmulatedExampleLoads) {
   EXPECT_EQ(cfg->devices.gripper->tcp->port, 502);
 }
 
+TEST(DeviceConfigTest, TheRealCellExampleLoadsWithEveryDevice) {
+  auto cfg = loadCellConfig(kBase + "/real-example.yaml");
+  ASSERT_TRUE(cfg) << cfg.error().message;
+  EXPECT_EQ(cfg->hardware, HardwareKind::kReal);
+  ASSERT_TRUE(cfg->devices.arm && cfg->devices.gripper && cfg->devices.camera &&
+              cfg->devices.reader);
+  EXPECT_FALSE(cfg->devices.emulator);
+  EXPECT_EQ(cfg->devices.reader->host, "192.168.1.20");
+  ASSERT_EQ(cfg->rf.antennas.size(), 4u);
+  // Each antenna's boresight points at the table's centre, as the default layout's does.
+  for (const auto& a : cfg->rf.antennas) {
+    const geometry::Vec3 to_centre =
+        (geometry::Vec3(0.65, 0.0, 0.05) - a.T_W_A.translation()).normalized();
+    EXPECT_GT(a.T_W_A.linear().col(2).dot(to_centre), 0.999) << "port " << a.port;
+  }
+  ASSERT_TRUE(cfg->camera.T_F_C.has_value());
+}
+
 }  // namespace
 }  // namespace rfgrasp::config
