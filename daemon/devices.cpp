@@ -75,10 +75,10 @@ drivers::ros_camera::RosCameraOptions rosCameraOptions(const config::RosCameraCo
 Expected<Devices> connectDevices(const config::CellConfig& cfg, const robot::RobotModel& robot,
                                  sim::SimCell* emulated) {
   const config::DeviceConfig& dc = cfg.devices;
-  if (!dc.arm || !dc.gripper || !dc.camera) {
-    return fail(
-        ErrorCode::kInvalidArgument,
-        fmt::format("{}: a real cell needs arm:, gripper: and camera.driver", cfg.source_path));
+  if (!dc.arm || !dc.gripper || !dc.camera || !dc.reader) {
+    return fail(ErrorCode::kInvalidArgument,
+                fmt::format("{}: a real cell needs arm:, gripper:, camera.driver and rf.reader",
+                            cfg.source_path));
   }
   Devices d;
   auto arm_options = urArmOptions(*dc.arm, robot.limits());

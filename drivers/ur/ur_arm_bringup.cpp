@@ -90,7 +90,17 @@ Expected<void> UrArm::Impl::clearSafetyStop(Clock::time_point deadline) {
     auto a = dash("unlock protective stop");
     if (!a) return std::unexpected(a.error());
     last = *a;
-    if (last.starts_with("Protective stop releasing")) return {};
+    if (last.starts_with("Protective stop releasing")) {
+      // Released once the controller says so: a program sent before that is refused.
+      while (Clock::now() < deadline) {
+        auto now = dash("safetystatus");
+        if (!now) return std::unexpected(now.error());
+        if (valueOf(*now) == "NORMAL") return {};
+        last = *now;
+        std::this_thread::sleep_for(20ms);
+      }
+      return timedOut("waiting for the protective stop's release", last);
+    }
     if (last.find("5s") == std::string::npos && last.find("5 s") == std::string::npos) {
       return fail(ErrorCode::kFailedPrecondition,
                   fmt::format("UR reset: 'unlock protective stop' was refused: '{}'", last));
@@ -129,38 +139,48 @@ Expected<void> UrArm::Impl::powerUp(Clock::time_point deadline) {
 }
 
 Expected<void> UrArm::Impl::startProgram(Clock::time_point deadline) {
-  std::int32_t sent_at = 0;
   {
     std::lock_guard lock(mutex);
     program_expected = false;
     fault = {};
     last_message.clear();
-    sent_at = beat;
   }
-  auto script = TcpStream::connect(options.host, options.script_port, options.connect_timeout_s);
-  if (!script) return std::unexpected(script.error().withContext("UR secondary interface"));
-  if (auto ok = script->writeAll(controlProgram(options.program), options.connect_timeout_s); !ok) {
-    return std::unexpected(ok.error().withContext("sending the control program"));
+  // A controller still settling from a reset (a protective stop being released, brakes going
+  // off) refuses a program for a moment: send it again, every second, until the deadline.
+  bool started = false;
+  while (!started) {
+    std::int32_t sent_at = 0;
+    {
+      std::lock_guard lock(mutex);
+      sent_at = beat;
+    }
+    auto script = TcpStream::connect(options.host, options.script_port, options.connect_timeout_s);
+    if (!script) return std::unexpected(script.error().withContext("UR secondary interface"));
+    if (auto ok = script->writeAll(controlProgram(options.program), options.connect_timeout_s);
+        !ok) {
+      return std::unexpected(ok.error().withContext("sending the control program"));
+    }
+    script->shutdown();
+    std::unique_lock lock(mutex);
+    const auto attempt_end = std::min(deadline, Clock::now() + std::chrono::seconds(1));
+    // Running: the controller plays it, and it has echoed a heartbeat sent after it was sent.
+    started = changed.wait_until(lock, attempt_end, [&] {
+      const std::int64_t since = static_cast<std::int64_t>(echo) - sent_at;
+      return fault.active() || !connected ||
+             (status.runtime_state == runtime_state::kPlaying && since > 0 && since < (1 << 29));
+    });
+    if (fault.active()) {
+      return fail(ErrorCode::kFailedPrecondition,
+                  fmt::format("UR: the control program did not start: {}", fault.message));
+    }
+    if (!connected || (!started && Clock::now() >= deadline)) {
+      return fail(
+          ErrorCode::kUnavailable,
+          fmt::format("UR: the control program did not start{}",
+                      last_message.empty() ? "" : ": the controller said '" + last_message + "'"));
+    }
+    if (started) program_expected = true;
   }
-  script->shutdown();
-  std::unique_lock lock(mutex);
-  // Running: the controller plays it, and it has echoed a heartbeat sent after it was sent.
-  const bool started = changed.wait_until(lock, deadline, [&] {
-    const std::int64_t since = static_cast<std::int64_t>(echo) - sent_at;
-    return fault.active() || !connected ||
-           (status.runtime_state == runtime_state::kPlaying && since > 0 && since < (1 << 29));
-  });
-  if (fault.active()) {
-    return fail(ErrorCode::kFailedPrecondition,
-                fmt::format("UR: the control program did not start: {}", fault.message));
-  }
-  if (!started || !connected) {
-    return fail(
-        ErrorCode::kUnavailable,
-        fmt::format("UR: the control program did not start{}",
-                    last_message.empty() ? "" : ": the controller said '" + last_message + "'"));
-  }
-  program_expected = true;
   return {};
 }
 

@@ -87,9 +87,15 @@ class UrEmulatorControlTest : public EmulatorTest {
   /// Starts the driver program with the arm held where it is.
   void startDriverProgram(StreamingDriver& driver) {
     ASSERT_TRUE(driver.write(0, testStartQ()));
-    sendScript(driverProgram());
-    ASSERT_TRUE(waitFor([&] { return emu().status().runtime_state == UrRuntimeState::kPlaying; }))
-        << emu().status().last_error.value_or("");
+    // As a client does: a controller still settling (brakes going off) refuses a program for a
+    // moment, so it is sent again until it plays.
+    bool playing = false;
+    for (int attempt = 0; attempt < 10 && !playing; ++attempt) {
+      sendScript(driverProgram());
+      playing =
+          waitFor([&] { return emu().status().runtime_state == UrRuntimeState::kPlaying; }, 1.0);
+    }
+    ASSERT_TRUE(playing) << emu().status().last_error.value_or("");
     EXPECT_EQ(emu().status().program_name, "rfgrasp_control");
   }
   bool hasMessage(const std::string& text) {
