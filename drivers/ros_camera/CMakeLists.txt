@@ -33,11 +33,17 @@ target_compile_options(rfgrasp_ros_msgs PRIVATE -w)  # generated code: its warni
 target_link_libraries(rfgrasp_ros_msgs PUBLIC fastrtps fastcdr)
 add_library(rfgrasp::ros_msgs ALIAS rfgrasp_ros_msgs)
 
+# The participant both the driver and the node's emulator join.
+add_library(rfgrasp_ros_dds STATIC dds_participant.cpp)
+target_link_libraries(rfgrasp_ros_dds PUBLIC rfgrasp::common fastrtps
+                      PRIVATE fmt::fmt rfgrasp_build_flags)
+add_library(rfgrasp::ros_dds ALIAS rfgrasp_ros_dds)
+
 find_package(spdlog REQUIRED)
 add_library(rfgrasp_drivers_ros_camera image_codec.cpp ros_camera.cpp)
 target_link_libraries(rfgrasp_drivers_ros_camera
   PUBLIC rfgrasp::hw
-  PRIVATE rfgrasp_ros_msgs fmt::fmt spdlog::spdlog Threads::Threads rfgrasp_build_flags)
+  PRIVATE rfgrasp_ros_msgs rfgrasp_ros_dds fmt::fmt spdlog::spdlog Threads::Threads rfgrasp_build_flags)
 add_library(rfgrasp::drivers_ros_camera ALIAS rfgrasp_drivers_ros_camera)
 
 rfgrasp_test(drivers_ros_camera_test SOURCES test/image_codec_test.cpp test/ros_camera_test.cpp

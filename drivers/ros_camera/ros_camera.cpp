@@ -1,7 +1,5 @@
 #include "drivers/ros_camera/ros_camera.hpp"
 
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -9,7 +7,6 @@
 #include <condition_variable>
 #include <deque>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
@@ -20,6 +17,7 @@
 #include <mutex>
 #include <optional>
 
+#include "drivers/ros_camera/dds_participant.hpp"
 #include "drivers/ros_camera/image_codec.hpp"
 #include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
@@ -27,7 +25,6 @@
 namespace rfgrasp::drivers::ros_camera {
 
 namespace fdds = eprosima::fastdds::dds;
-namespace rtps = eprosima::fastrtps::rtps;
 using Clock = std::chrono::steady_clock;
 using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
 
@@ -43,14 +40,6 @@ struct Received {
   sensor_msgs::msg::Image msg;
   Clock::time_point at;
   double stamp_s = 0.0;
-};
-
-struct ParticipantDeleter {
-  void operator()(fdds::DomainParticipant* p) const {
-    if (p == nullptr) return;
-    p->delete_contained_entities();
-    fdds::DomainParticipantFactory::get_instance()->delete_participant(p);
-  }
 };
 
 ImageView viewOf(const sensor_msgs::msg::Image& m) {
@@ -77,7 +66,7 @@ Expected<std::string> ddsTopicName(const std::string& ros_topic) {
 
 struct RosCamera::Impl : public fdds::DataReaderListener {
   RosCameraOptions options;
-  std::unique_ptr<fdds::DomainParticipant, ParticipantDeleter> participant;
+  ParticipantPtr participant;
   fdds::DataReader* color = nullptr;
   fdds::DataReader* depth = nullptr;
   fdds::DataReader* info = nullptr;
@@ -136,28 +125,10 @@ struct RosCamera::Impl : public fdds::DataReaderListener {
   }
 
   Expected<void> subscribe() {
-    auto* factory = fdds::DomainParticipantFactory::get_instance();
-    fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
-    qos.name("rfgraspd_camera");
-    if (options.localhost_only) {
-      // Loopback only, the loopback as initial peer: discovery needs no multicast.
-      qos.transport().use_builtin_transports = false;
-      auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-      udp->interfaceWhiteList.emplace_back("127.0.0.1");
-      udp->maxInitialPeersRange = 32;
-      udp->receiveBufferSize = 8 << 20;
-      qos.transport().user_transports.push_back(udp);
-      rtps::Locator_t peer;
-      peer.kind = LOCATOR_KIND_UDPv4;
-      rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
-      qos.wire_protocol().builtin.initialPeersList.push_back(peer);
-    }
-    participant.reset(
-        factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id), qos));
-    if (!participant) {
-      return fail(ErrorCode::kUnavailable,
-                  fmt::format("camera: could not join DDS domain {}", options.domain_id));
-    }
+    auto p =
+        createParticipant(options.domain_id, options.localhost_only, "rfgraspd_camera", "camera");
+    if (!p) return std::unexpected(p.error());
+    participant = std::move(*p);
     fdds::Subscriber* sub = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     if (sub == nullptr) return fail(ErrorCode::kInternal, "camera: no DDS subscriber");
     const auto makeReader = [&](const std::string& ros_topic, fdds::TopicDataType* type,

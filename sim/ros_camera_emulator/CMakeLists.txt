@@ -4,5 +4,5 @@
 add_library(rfgrasp_sim_ros_camera_emulator ros_camera_emulator.cpp)
 target_link_libraries(rfgrasp_sim_ros_camera_emulator
   PUBLIC rfgrasp::hw
-  PRIVATE rfgrasp::ros_msgs fmt::fmt Threads::Threads rfgrasp_build_flags)
+  PRIVATE rfgrasp::ros_msgs rfgrasp::ros_dds fmt::fmt Threads::Threads rfgrasp_build_flags)
 add_library(rfgrasp::sim_ros_camera_emulator ALIAS rfgrasp_sim_ros_camera_emulator)

@@ -1,7 +1,5 @@
 #include "sim/ros_camera_emulator/ros_camera_emulator.hpp"
 
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
 #include <fmt/format.h>
 
 #include <atomic>
@@ -9,7 +7,6 @@
 #include <cmath>
 #include <condition_variable>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -19,23 +16,15 @@
 #include <optional>
 #include <thread>
 
+#include "drivers/ros_camera/dds_participant.hpp"
 #include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
 
 namespace rfgrasp::sim {
 
 namespace fdds = eprosima::fastdds::dds;
-namespace rtps = eprosima::fastrtps::rtps;
 
 namespace {
-
-struct ParticipantDeleter {
-  void operator()(fdds::DomainParticipant* p) const {
-    if (p == nullptr) return;
-    p->delete_contained_entities();
-    fdds::DomainParticipantFactory::get_instance()->delete_participant(p);
-  }
-};
 
 std_msgs::msg::Header header(double stamp_s, const std::string& frame_id) {
   std_msgs::msg::Header h;
@@ -51,7 +40,7 @@ std_msgs::msg::Header header(double stamp_s, const std::string& frame_id) {
 struct RosCameraEmulator::Impl {
   hw::Camera* camera = nullptr;
   RosCameraEmulatorOptions options;
-  std::unique_ptr<fdds::DomainParticipant, ParticipantDeleter> participant;
+  drivers::ros_camera::ParticipantPtr participant;
   fdds::DataWriter* color = nullptr;
   fdds::DataWriter* depth = nullptr;
   fdds::DataWriter* info = nullptr;
@@ -67,27 +56,10 @@ struct RosCameraEmulator::Impl {
   double last_scene_s = -1.0;
 
   Expected<void> open() {
-    auto* factory = fdds::DomainParticipantFactory::get_instance();
-    fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
-    qos.name("realsense2_camera_emulator");
-    if (options.localhost_only) {
-      qos.transport().use_builtin_transports = false;
-      auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-      udp->interfaceWhiteList.emplace_back("127.0.0.1");
-      udp->maxInitialPeersRange = 32;
-      udp->sendBufferSize = 8 << 20;
-      qos.transport().user_transports.push_back(udp);
-      rtps::Locator_t peer;
-      peer.kind = LOCATOR_KIND_UDPv4;
-      rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
-      qos.wire_protocol().builtin.initialPeersList.push_back(peer);
-    }
-    participant.reset(
-        factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id), qos));
-    if (!participant) {
-      return fail(ErrorCode::kUnavailable,
-                  fmt::format("camera emulator: could not join DDS domain {}", options.domain_id));
-    }
+    auto p = drivers::ros_camera::createParticipant(
+        options.domain_id, options.localhost_only, "realsense2_camera_emulator", "camera emulator");
+    if (!p) return std::unexpected(p.error());
+    participant = std::move(*p);
     fdds::Publisher* pub = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     if (pub == nullptr) return fail(ErrorCode::kInternal, "camera emulator: no DDS publisher");
     const auto makeWriter = [&](const std::string& ros_topic, fdds::TopicDataType* type,
