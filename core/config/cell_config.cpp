@@ -339,8 +339,25 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
     }
     sim.finish();
   }
+  cfg.calibration_path = resolvePath(base_dir, root.string("calibration", ""));
   root.finish();
   if (sink.error) return std::unexpected(*sink.error);
+  if (!cfg.calibration_path.empty()) {
+    auto cal = loadCalibrationFile(cfg.calibration_path);
+    if (!cal) return std::unexpected(cal.error().withContext(source_name + ": calibration"));
+    if (cal->hand_eye) cfg.camera.T_F_C = cal->hand_eye->T_F_C;
+    cfg.rf.calibration = cal->rf;
+    if (cal->rf) {
+      for (const auto& a : cfg.rf.antennas) {
+        if (!cal->rf->phase_offset_rad.contains(a.port)) {
+          return fail(ErrorCode::kInvalidArgument,
+                      fmt::format("{}: rf.phase_offsets_rad: no offset for antenna port {} of the "
+                                  "cell config; calibrate again (rfgrasp-calibrate rf)",
+                                  cfg.calibration_path, a.port));
+        }
+      }
+    }
+  }
   return cfg;
 }
 

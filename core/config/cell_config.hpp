@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/common/error.hpp"
+#include "core/config/calibration_file.hpp"
 #include "core/config/device_config.hpp"
 #include "core/geometry/joints.hpp"
 #include "core/geometry/pose.hpp"
@@ -62,6 +63,9 @@ struct RfConfig {
     geometry::Vec3 p_W = geometry::Vec3::Zero();
   };
   std::vector<ReferenceTag> reference_tags;
+  /// The antennas' offsets as `rfgrasp-calibrate rf` measured them (the calibration file's `rf`);
+  /// set, start-up uses them and reads no reference tag.
+  std::optional<RfCalibration> calibration;
   /// EPC/GTIN class catalog file (resolved against the config's folder); empty = none.
   std::string catalog_path;
 };
@@ -179,6 +183,9 @@ struct CellConfig {
   PluginsConfig plugins;
   ApiConfig api;
   DdsConfig dds;
+  /// The calibration file (`calibration:`, resolved against the config's folder; empty: none).
+  /// Its hand_eye replaces camera.hand_eye, its rf fills rf.calibration.
+  std::string calibration_path;
   std::string scenario_path;  ///< simulated cell only: the scene to load (empty = generated)
   int sim_occluders = 2;      ///< generated scene: M large occluders (0..5)
   std::uint64_t sim_seed = 1;

@@ -57,13 +57,7 @@ Expected<std::shared_ptr<const robot::RobotModel>> loadRobot(const config::CellC
   return std::make_shared<const robot::RobotModel>(std::move(*model));
 }
 
-Expected<rf::Localizer> localizerFor(const config::CellConfig& cfg, hw::RfReader& reader) {
-  rf::LocalizerConfig lc;
-  lc.offset_model = cfg.rf.reference_tags.empty() ? rf::OffsetModel::kPerTagAntenna
-                                                  : rf::OffsetModel::kCalibratedAntennas;
-  auto localizer = rf::Localizer::create(reader.antennas(), lc);
-  if (!localizer) return std::unexpected(localizer.error().withContext("RF localizer"));
-  if (cfg.rf.reference_tags.empty()) return localizer;
+Expected<std::vector<rf::ReferenceTag>> referenceTags(const config::CellConfig& cfg) {
   std::vector<rf::ReferenceTag> refs;
   for (const auto& r : cfg.rf.reference_tags) {
     auto epc = rf::parseEpcHex(r.epc_hex);
@@ -71,7 +65,28 @@ Expected<rf::Localizer> localizerFor(const config::CellConfig& cfg, hw::RfReader
       return std::unexpected(epc.error().withContext(cfg.source_path + ": rf.reference_tags"));
     refs.push_back({*epc, r.p_W});
   }
-  if (auto ok = calibrateRf(reader, refs, *localizer); !ok) return std::unexpected(ok.error());
+  return refs;
+}
+
+Expected<rf::Localizer> localizerFor(const config::CellConfig& cfg, hw::RfReader& reader) {
+  const auto& stored = cfg.rf.calibration;
+  rf::LocalizerConfig lc;
+  lc.offset_model = stored || !cfg.rf.reference_tags.empty() ? rf::OffsetModel::kCalibratedAntennas
+                                                             : rf::OffsetModel::kPerTagAntenna;
+  auto localizer = rf::Localizer::create(reader.antennas(), lc);
+  if (!localizer) return std::unexpected(localizer.error().withContext("RF localizer"));
+  if (stored) {
+    // Measured at installation (rfgrasp-calibrate rf); the reference posts may be gone.
+    rf::AntennaCalibration cal{stored->phase_offset_rad, stored->reflection_coefficient};
+    if (auto ok = localizer->setCalibration(std::move(cal)); !ok) {
+      return std::unexpected(ok.error().withContext(cfg.calibration_path + ": rf"));
+    }
+    return localizer;
+  }
+  if (cfg.rf.reference_tags.empty()) return localizer;
+  auto refs = referenceTags(cfg);
+  if (!refs) return std::unexpected(refs.error());
+  if (auto ok = calibrateRf(reader, *refs, *localizer); !ok) return std::unexpected(ok.error());
   return localizer;
 }
 

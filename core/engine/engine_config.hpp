@@ -22,9 +22,13 @@ geometry::Vec3 setAsidePlace(const config::CellConfig& cfg);
 /// home checked against the joint limits (an error names robot.home_q_rad).
 Expected<std::shared_ptr<const robot::RobotModel>> loadRobot(const config::CellConfig& cfg);
 
-/// The localizer for `reader`'s antennas. Where the config lists reference tags, it is
-/// calibrated from them (an installation step: the caller takes the tags away after); else it
-/// fits per-tag offsets. An EPC that does not parse names rf.reference_tags.
+/// The config's reference tags; an EPC that does not parse names rf.reference_tags.
+Expected<std::vector<rf::ReferenceTag>> referenceTags(const config::CellConfig& cfg);
+
+/// The localizer for `reader`'s antennas. With a stored calibration (the calibration file's rf)
+/// it uses those offsets; else, where the config lists reference tags, it is calibrated from
+/// them (an installation step: the caller takes the tags away after); else it fits per-tag
+/// offsets.
 Expected<rf::Localizer> localizerFor(const config::CellConfig& cfg, hw::RfReader& reader);
 
 }  // namespace rfgrasp::engine

@@ -32,13 +32,22 @@ mapping::ElevationMemory memoryFor(const EngineConfig& config) {
 }
 }  // namespace
 
-Expected<void> calibrateRf(hw::RfReader& reader, std::span<const rf::ReferenceTag> references,
-                           rf::Localizer& localizer, double read_s) {
+Expected<rf::AntennaCalibration> measureRfCalibration(hw::RfReader& reader,
+                                                      std::span<const rf::ReferenceTag> references,
+                                                      const rf::LocalizerConfig& model,
+                                                      double read_s) {
   auto reads = reader.readCycle(read_s);
   if (!reads) return std::unexpected(reads.error().withContext("RF calibration"));
   const auto antennas = reader.antennas();
-  auto cal = rf::calibrateAntennas(*reads, references, antennas, localizer.config());
+  auto cal = rf::calibrateAntennas(*reads, references, antennas, model);
   if (!cal) return std::unexpected(cal.error().withContext("RF calibration"));
+  return cal;
+}
+
+Expected<void> calibrateRf(hw::RfReader& reader, std::span<const rf::ReferenceTag> references,
+                           rf::Localizer& localizer, double read_s) {
+  auto cal = measureRfCalibration(reader, references, localizer.config(), read_s);
+  if (!cal) return std::unexpected(cal.error());
   return localizer.setCalibration(*cal);
 }
 

@@ -108,8 +108,14 @@ struct EngineConfig {
 using PlannerProvider = std::function<std::shared_ptr<plugin::Planner>()>;
 using GraspPolicyProvider = std::function<std::shared_ptr<plugin::GraspPolicy>()>;
 
-/// Calibrates the localizer's antennas from reference tags at known places (an installation
-/// step: read for `read_s`, fit the offsets and the reflection). Errors name what failed.
+/// Measures the antennas' offsets and the reflection from reference tags at known places (an
+/// installation step: read for `read_s`, fit them with `model`). Errors name what failed.
+Expected<rf::AntennaCalibration> measureRfCalibration(hw::RfReader& reader,
+                                                      std::span<const rf::ReferenceTag> references,
+                                                      const rf::LocalizerConfig& model,
+                                                      double read_s = 6.0);
+
+/// measureRfCalibration, then the localizer takes it.
 Expected<void> calibrateRf(hw::RfReader& reader, std::span<const rf::ReferenceTag> references,
                            rf::Localizer& localizer, double read_s = 6.0);
 
