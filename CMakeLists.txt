@@ -58,7 +58,8 @@ set(RFGRASP_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 # CMakeLists.txt, so work on a new library can land folder by folder.
 set(RFGRASP_FOLDERS
     core/common core/geometry core/robot core/hw core/config core/rf core/mapping core/belief
-    core/vision core/engine drivers/ur drivers/robotiq drivers/llrp drivers/ros_camera
+    core/vision core/calibration core/engine
+    drivers/ur drivers/robotiq drivers/llrp drivers/ros_camera
     sim/rf sim/scene sim/render sim/world sim/drivers sim/grasp_cell sim/ur_emulator
     sim/robotiq_emulator sim/llrp_emulator sim/ros_camera_emulator
     plugins/sdk plugins/loader plugins/conformance plugins/testing plugins/gbsp_core plugins/planner_rf_gbsp
