@@ -151,6 +151,10 @@ struct LlrpEmulator::Impl {
         ::close(fd);
         continue;
       }
+      if (!powered) {  // off the network: the attempt goes nowhere
+        ::close(fd);
+        continue;
+      }
       client_fd = fd;
       connected = true;
       std::vector<Outgoing> out;
@@ -191,6 +195,18 @@ struct LlrpEmulator::Impl {
       }
       if (rest.size() < h.length) break;
       received.push_back(h.type);
+      if (h.type == llrp::msg::kStartRoSpec && fault_after_starts >= 0 &&
+          ++rospec_starts > fault_after_starts) {
+        // The fault plan: this cycle never runs.
+        fault_after_starts = -1;
+        if (fault_silent) {
+          silent = true;
+          outbox.clear();
+        } else {
+          powered = false;
+        }
+        if (!powered) return false;
+      }
       const auto body = rest.subspan(llrp::kHeaderBytes, h.length - llrp::kHeaderBytes);
       if (h.version != llrp::kVersion) {
         out.push_back(
@@ -277,6 +293,9 @@ struct LlrpEmulator::Impl {
   Bytes inbuf;
   int client_fd = -1;  // written by the serve thread only
   bool silent = false;
+  bool powered = true;
+  int rospec_starts = 0, fault_after_starts = -1;
+  bool fault_silent = false;
   bool drop_requested = false;
   double report_delay_s = 0.0;
 };
@@ -344,6 +363,22 @@ void LlrpEmulator::dropConnection() {
     impl_->drop_requested = true;
   }
   impl_->wake();
+}
+
+void LlrpEmulator::setPowered(bool powered) {
+  {
+    std::lock_guard lock(impl_->mu);
+    impl_->powered = powered;
+    if (!powered) impl_->drop_requested = true;
+  }
+  impl_->wake();
+}
+
+void LlrpEmulator::planFault(int after_rospec_starts, bool silent) {
+  std::lock_guard lock(impl_->mu);
+  impl_->rospec_starts = 0;
+  impl_->fault_after_starts = after_rospec_starts;
+  impl_->fault_silent = silent;
 }
 
 void LlrpEmulator::setReportDelay(double delay_s) {

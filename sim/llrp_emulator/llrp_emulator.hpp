@@ -82,6 +82,13 @@ class LlrpEmulator {
   Expected<void> setAntennaConnected(int antenna_port, bool connected);
   /// Closes the client's connection now, without a word (a cut cable); the next is accepted.
   void dropConnection();
+  /// Switches the reader off (false) or on: off, the connection closes without a word and each
+  /// connection attempt is closed at once, as by a reader that lost power or its cable.
+  void setPowered(bool powered);
+  /// A fault plan: after `after_rospec_starts` more START_ROSPECs (-1: none) the next one goes
+  /// unanswered and the reader is off the network (setPowered(false)) or, when `silent`, stays
+  /// connected and sends nothing more (setSilent(true)).
+  void planFault(int after_rospec_starts, bool silent);
   /// Holds each RO_ACCESS_REPORT this long before sending it (other messages are not held).
   void setReportDelay(double delay_s);
   /// Sends nothing at all (no responses, reports, events or keepalives) while set; requests
