@@ -15,7 +15,8 @@ namespace {
 // CellControl over the hardware interfaces.
 class HardwareControl final : public CellControl {
  public:
-  HardwareControl(hw::Arm& arm, hw::Gripper& gripper) : arm_(arm), gripper_(gripper) {}
+  HardwareControl(hw::Arm& arm, hw::Gripper& gripper, Devices* devices, double camera_stale_s)
+      : arm_(arm), gripper_(gripper), devices_(devices), camera_stale_s_(camera_stale_s) {}
   api::CellStatus status() override {
     api::CellStatus s;
     if (auto js = arm_.jointState()) s.q_rad.assign(js->q.data(), js->q.data() + kArmDof);
@@ -27,10 +28,20 @@ class HardwareControl final : public CellControl {
   }
   void emergencyStop() override { arm_.stop(); }
   Expected<void> reset() override { return arm_.resetFault(); }
+  Expected<void> ready() override {
+    if (devices_ != nullptr) return devicesReady(*devices_, camera_stale_s_);
+    if (const hw::Fault f = arm_.fault(); f.active()) {
+      return fail(ErrorCode::kUnavailable, fmt::format("arm: {}: {} (POST /v1/cell/reset)",
+                                                       hw::toString(f.kind), f.message));
+    }
+    return {};
+  }
 
  private:
   hw::Arm& arm_;
   hw::Gripper& gripper_;
+  Devices* devices_;  // the real cell's drivers; null on the simulated cell
+  double camera_stale_s_;
 };
 
 }  // namespace
@@ -63,9 +74,14 @@ sim::CellLayout cellLayout(const config::CellConfig& cfg) {
                          engine::engineConfig(cfg).approach_height_m + 0.05};
 }
 
-Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
-                                          std::shared_ptr<const robot::RobotModel> robot,
-                                          PluginHost& plugins, const CellOverrides& overrides) {
+hw::Arm& Cell::arm() { return devices.arm ? *devices.arm : sim->arm(); }
+hw::Gripper& Cell::gripper() { return devices.gripper ? *devices.gripper : sim->gripper(); }
+hw::Camera& Cell::camera() { return devices.camera ? *devices.camera : sim->camera(); }
+hw::RfReader& Cell::reader() { return devices.reader ? *devices.reader : sim->rfReader(); }
+
+Expected<std::unique_ptr<Cell>> openDevices(const config::CellConfig& cfg,
+                                            std::shared_ptr<const robot::RobotModel> robot,
+                                            const CellOverrides& overrides) {
   const bool real = cfg.hardware == config::HardwareKind::kReal;
   auto cell = std::make_unique<Cell>();
   cell->config = cfg;
@@ -74,7 +90,10 @@ Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
   if (!real || cfg.devices.emulator) {
     auto scene = overrides.scene ? Expected<sim::Scene>(*overrides.scene) : simScene(cfg, *robot);
     if (!scene) return std::unexpected(scene.error());
-    auto sim = sim::SimCell::create(*scene, *robot, sim::simCellOptions(cfg));
+    sim::SimCellOptions so = sim::simCellOptions(cfg);
+    // Behind an emulator a reader's fault is the emulated reader's, on its protocol.
+    if (real) so.faults.reader_after_cycles = -1;
+    auto sim = sim::SimCell::create(*scene, *robot, so);
     if (!sim) return std::unexpected(sim.error());
     cell->sim = std::move(*sim);
     spdlog::info("simulated cell: scene '{}' with {} objects, {} occluders, {} covers, {} bins",
@@ -86,28 +105,47 @@ Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
     if (!devices) return std::unexpected(devices.error());
     cell->devices = std::move(*devices);
   }
-  hw::Arm& arm = real ? static_cast<hw::Arm&>(*cell->devices.arm) : cell->sim->arm();
-  hw::Gripper& gripper =
-      real ? static_cast<hw::Gripper&>(*cell->devices.gripper) : cell->sim->gripper();
-  hw::Camera& camera = real ? static_cast<hw::Camera&>(*cell->devices.camera) : cell->sim->camera();
-  hw::RfReader& reader =
-      real ? static_cast<hw::RfReader&>(*cell->devices.reader) : cell->sim->rfReader();
+  return cell;
+}
+
+Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
+                                          std::shared_ptr<const robot::RobotModel> robot,
+                                          PluginHost& plugins, const CellOverrides& overrides) {
+  const bool real = cfg.hardware == config::HardwareKind::kReal;
+  auto opened = openDevices(cfg, robot, overrides);
+  if (!opened) return std::unexpected(opened.error());
+  std::unique_ptr<Cell> cell = std::move(*opened);
+  hw::Arm& arm = cell->arm();
+  hw::Gripper& gripper = cell->gripper();
+  hw::Camera& camera = cell->camera();
+  hw::RfReader& reader = cell->reader();
 
   auto localizer = engine::localizerFor(cfg, reader);
   if (!localizer) return std::unexpected(localizer.error());
-  if (!cfg.rf.reference_tags.empty()) {
-    // Installation: the reference tags were read and the antennas calibrated; the posts go.
-    if (cell->sim) cell->sim->removeReferenceTags();
+  if (cfg.rf.calibration) {
+    spdlog::info("RF antennas calibrated from {} ({} reference tags, measured {})",
+                 cfg.calibration_path, cfg.rf.calibration->reference_tags,
+                 cfg.rf.calibration->measured);
+  } else if (!cfg.rf.reference_tags.empty()) {
     spdlog::info("RF antennas calibrated from {} reference tags", cfg.rf.reference_tags.size());
   }
+  // Installation: the reference tags were read and the antennas calibrated; the posts go.
+  if (cell->sim && !cfg.rf.reference_tags.empty()) cell->sim->removeReferenceTags();
   if (cell->sim) cell->sim->startFaultPlan();  // sim.faults count from here: about to serve
+  if (cell->devices.reader_emulator) {
+    cell->devices.reader_emulator->planFault(cfg.sim_faults.reader_after_cycles,
+                                             cfg.sim_faults.reader_silent);
+  }
   rf::ClassCatalog catalog;
   if (!cfg.rf.catalog_path.empty()) {
     auto c = rf::loadClassCatalog(cfg.rf.catalog_path);
     if (!c) return std::unexpected(c.error());
     catalog = std::move(*c);
   }
-  cell->control = std::make_unique<HardwareControl>(arm, gripper);
+  // A camera silent for longer than a capture waits is not ready.
+  cell->control =
+      std::make_unique<HardwareControl>(arm, gripper, real ? &cell->devices : nullptr,
+                                        std::max(1.0, 2.0 * cfg.camera.frame_timeout_s));
   engine::Devices dev{arm, gripper, camera, reader};
   engine::EngineConfig ec = engineConfig(cfg, cell->sim ? &cell->sim->scene() : nullptr);
   if (overrides.target_color) ec.target_color = overrides.target_color;

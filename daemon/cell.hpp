@@ -27,6 +27,13 @@ struct Cell {
   Devices devices;  ///< the real arm and gripper drivers (and their emulators), if real
   std::unique_ptr<CellControl> control;
   std::unique_ptr<engine::MechanicalSearch> engine;
+
+  /// The devices the engine drives: the real drivers on a real cell, else the simulated ones
+  /// (after openDevices).
+  [[nodiscard]] hw::Arm& arm();
+  [[nodiscard]] hw::Gripper& gripper();
+  [[nodiscard]] hw::Camera& camera();
+  [[nodiscard]] hw::RfReader& reader();
 };
 
 /// The scene of a simulated cell: the config's scenario file, or a generated one (seeded).
@@ -39,6 +46,13 @@ struct CellOverrides {
   /// attends to it); see engine::EngineConfig::target_color.
   std::optional<geometry::Vec3> target_color;
 };
+
+/// The devices of a cell without its engine (what buildCell starts from, and what the
+/// calibration tools drive): the simulated cell, or the real drivers (with `emulator:`, against
+/// the simulated cell's protocol emulators). Errors name the device and what failed.
+Expected<std::unique_ptr<Cell>> openDevices(const config::CellConfig& cfg,
+                                            std::shared_ptr<const robot::RobotModel> robot,
+                                            const CellOverrides& overrides = {});
 
 /// Builds the cell: the simulated one, or a real one from its drivers (with `emulator:`, the
 /// drivers against the simulated cell's protocol emulators; see the README).

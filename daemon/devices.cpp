@@ -1,6 +1,7 @@
 #include "daemon/devices.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -173,6 +174,48 @@ Expected<Devices> connectDevices(const config::CellConfig& cfg, const robot::Rob
   spdlog::info("arm: UR controller {} at {}; gripper: Robotiq 2F-85 activated",
                d.arm->status().controller_version, arm_options.host);
   return d;
+}
+
+Expected<void> devicesReady(Devices& d, double camera_stale_s) {
+  if (d.arm) {
+    if (const hw::Fault f = d.arm->fault(); f.active()) {
+      return fail(ErrorCode::kUnavailable,
+                  fmt::format("arm: {}: {} (clear its cause, then POST /v1/cell/reset)",
+                              hw::toString(f.kind), f.message));
+    }
+  }
+  if (d.gripper) {
+    auto g = d.gripper->state();
+    if (!g) return fail(ErrorCode::kUnavailable, "gripper: " + g.error().message);
+    if (g->fault.active()) {
+      return fail(ErrorCode::kUnavailable,
+                  fmt::format("gripper: {}: {}", hw::toString(g->fault.kind), g->fault.message));
+    }
+  }
+  if (d.reader) {
+    if (!d.reader->connected()) {
+      return fail(ErrorCode::kUnavailable,
+                  "RF reader: not connected (the next read cycle reconnects; check the reader's "
+                  "power and network)");
+    }
+    if (auto lost = d.reader->disconnectedAntennas(); !lost.empty()) {
+      return fail(ErrorCode::kUnavailable,
+                  fmt::format("RF reader: antenna port {} reported disconnected; check its cable",
+                              fmt::join(lost, ", ")));
+    }
+  }
+  if (d.camera) {
+    const double age_s = d.camera->secondsSinceLastFrame();
+    if (!(age_s <= camera_stale_s)) {
+      return fail(
+          ErrorCode::kUnavailable,
+          std::isinf(age_s)
+              ? std::string("camera: no frame has arrived; is the camera node running "
+                            "and on the configured ROS domain and topics?")
+              : fmt::format("camera: no frame for {:.1f} s; is the camera node running?", age_s));
+    }
+  }
+  return {};
 }
 
 }  // namespace rfgrasp::daemon

@@ -45,4 +45,10 @@ drivers::ros_camera::RosCameraOptions rosCameraOptions(const config::RosCameraCo
 Expected<Devices> connectDevices(const config::CellConfig& cfg, const robot::RobotModel& robot,
                                  sim::SimCell* emulated);
 
+/// Whether every device can serve a task now: the arm without a fault (powered, running the
+/// control program, in remote control), the gripper answering and activated, the reader
+/// connected with every antenna, the camera's frames arriving within `camera_stale_s`. Else
+/// kUnavailable naming the first device that is not, what it reported and what to do.
+Expected<void> devicesReady(Devices& devices, double camera_stale_s);
+
 }  // namespace rfgrasp::daemon

@@ -28,6 +28,8 @@ class CellControl {
   virtual void emergencyStop() = 0;
   /// Clears device faults; fails when a cause persists.
   virtual Expected<void> reset() = 0;
+  /// Whether every device can serve a task now; else kUnavailable naming the one that cannot.
+  virtual Expected<void> ready() = 0;
 };
 
 /// The plugin slots as the service sees them.

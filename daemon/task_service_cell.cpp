@@ -128,12 +128,28 @@ bool TaskService::live() {
 }
 
 Expected<void> TaskService::ready() {
-  std::lock_guard lock(mutex_);
-  if (stopping_) return fail(ErrorCode::kUnavailable, "the daemon is shutting down");
-  if (!started_) return fail(ErrorCode::kUnavailable, "the task service has not started");
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_) return fail(ErrorCode::kUnavailable, "the daemon is shutting down");
+    if (!started_) return fail(ErrorCode::kUnavailable, "the task service has not started");
+  }
   if (!plugins_.ready()) {
     return fail(ErrorCode::kUnavailable,
                 "a plugin slot is empty or unhealthy; see GET /v1/plugins");
+  }
+  // The devices first (outside the lock: a check may talk to a device, e.g. a gripper status
+  // read); a fault whose device is fine again only waits for a reset.
+  if (auto devices = cell_.ready(); !devices) return devices;
+  std::lock_guard lock(mutex_);
+  if (estop_) {
+    return fail(
+        ErrorCode::kUnavailable,
+        fmt::format("cell: emergency stop: {}; release it, then POST /v1/cell/reset", fault_));
+  }
+  if (!fault_.empty()) {
+    return fail(
+        ErrorCode::kUnavailable,
+        fmt::format("cell: fault: {}; POST /v1/cell/reset once its cause is cleared", fault_));
   }
   return {};
 }

@@ -87,8 +87,13 @@ class FakeCell final : public CellControl {
     if (latched) return fail(ErrorCode::kFailedPrecondition, "e-stop button still pressed");
     return {};
   }
+  Expected<void> ready() override {
+    if (!not_ready.empty()) return fail(ErrorCode::kUnavailable, not_ready);
+    return {};
+  }
   int estops = 0;
   bool latched = false;
+  std::string not_ready;  ///< set: ready() fails with it
 };
 
 class FakePlugins final : public PluginControl {

@@ -157,6 +157,22 @@ TEST_F(TaskServiceTest, HardwareFaultPutsTheCellInFault) {
   EXPECT_EQ(waitFinal(queued->task.id).state, TaskState::kSucceeded);
 }
 
+TEST_F(TaskServiceTest, ReadinessNamesTheCellsFaultAndTheDeviceThatIsNotReady) {
+  ASSERT_TRUE(service_->ready());
+  cell_.not_ready = "RF reader: not connected";
+  auto r = service_->ready();
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().message, "RF reader: not connected");
+  cell_.not_ready.clear();
+  ASSERT_TRUE(service_->emergencyStop("operator pressed e-stop"));
+  r = service_->ready();
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().message,
+            "cell: emergency stop: operator pressed e-stop; release it, then POST /v1/cell/reset");
+  ASSERT_TRUE(service_->reset());
+  EXPECT_TRUE(service_->ready());
+}
+
 TEST_F(TaskServiceTest, SubscribersGetEveryEventInOrder) {
   std::mutex m;
   std::condition_variable cv;

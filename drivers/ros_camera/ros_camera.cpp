@@ -14,6 +14,7 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <limits>
 #include <mutex>
 #include <optional>
 
@@ -197,6 +198,12 @@ hw::CameraIntrinsics RosCamera::intrinsics() const {
 RosCameraCounts RosCamera::counts() const {
   std::lock_guard lock(impl_->mutex);
   return impl_->counts;
+}
+
+double RosCamera::secondsSinceLastFrame() const {
+  std::lock_guard lock(impl_->mutex);
+  if (impl_->colors.empty()) return std::numeric_limits<double>::infinity();
+  return std::chrono::duration<double>(Clock::now() - impl_->colors.back().at).count();
 }
 
 Expected<void> RosCamera::waitForFrames(double timeout_s) {

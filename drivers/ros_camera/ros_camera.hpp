@@ -55,6 +55,8 @@ class RosCamera final : public hw::Camera {
   /// silent topics otherwise.
   Expected<void> waitForFrames(double timeout_s);
   [[nodiscard]] RosCameraCounts counts() const;
+  /// Seconds since the last colour frame arrived (infinity before the first).
+  [[nodiscard]] double secondsSinceLastFrame() const;
 
   struct Impl;
 
