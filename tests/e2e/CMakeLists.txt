@@ -4,8 +4,8 @@
 find_package(Boost 1.74 REQUIRED COMPONENTS system)
 find_package(nlohmann_json REQUIRED)
 rfgrasp_test(daemon_e2e_test
-             SOURCES daemon_fixture.cpp raw_http.cpp task_checks.cpp daemon_e2e_test.cpp
-                     task_e2e_test.cpp emulated_cell_e2e_test.cpp
+             SOURCES daemon_fixture.cpp raw_http.cpp task_checks.cpp task_suite.cpp daemon_e2e_test.cpp
+                     task_e2e_test.cpp emulated_cell_e2e_test.cpp emulated_suite_e2e_test.cpp
                      plugin_reload_e2e_test.cpp api_guard_e2e_test.cpp hostile_e2e_test.cpp
                      limits_e2e_test.cpp faults_e2e_test.cpp
              LIBS rfgrasp::http_client rfgrasp::sim_scene Boost::system

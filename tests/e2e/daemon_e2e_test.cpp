@@ -9,6 +9,7 @@
 
 #include "plugins/sdk/plugin_abi.hpp"
 #include "tests/e2e/daemon_fixture.hpp"
+#include "tests/e2e/task_suite.hpp"
 
 namespace rfgrasp::e2e {
 namespace {
@@ -20,28 +21,7 @@ TEST_F(DaemonE2eTest, InventoryLocatesTheTagsOfTheScene) {
   ASSERT_TRUE(cell);
   EXPECT_EQ(json::parse(cell->body)["mode"], "idle");
   EXPECT_EQ(json::parse(cell->body)["hardware"], "sim");
-  auto created = daemon_->post("/v1/tasks", R"({"kind": "inventory"})");
-  ASSERT_TRUE(created);
-  ASSERT_EQ(created->status, 201) << created->body;
-  const std::string id = json::parse(created->body)["id"];
-  const json t = daemon_->waitTask(id, 60, finished);
-  ASSERT_EQ(t["state"], "succeeded") << t.dump(2);
-  auto tags = daemon_->get("/v1/tags");
-  ASSERT_TRUE(tags);
-  ASSERT_EQ(tags->status, 200);
-  // open-block.yaml: the target's tag at (0.66, 0, 0.0501), the can's at (0.75, -0.1, 0.1001).
-  std::map<std::string, Eigen::Vector3d> truth = {{kTargetEpc, {0.66, 0.0, 0.0501}},
-                                                  {kCanEpc, {0.75, -0.1, 0.1001}}};
-  int found = 0;
-  const json listed = json::parse(tags->body);
-  for (const auto& tag : listed["tags"]) {
-    auto it = truth.find(tag["epc"].get<std::string>());
-    if (it == truth.end()) continue;
-    const Eigen::Vector3d p(tag["position"][0], tag["position"][1], tag["position"][2]);
-    EXPECT_LT((p - it->second).norm(), 0.03) << tag.dump();
-    ++found;
-  }
-  EXPECT_EQ(found, 2);
+  expectInventoryOfOpenBlock(*daemon_);
 }
 
 TEST_F(DaemonE2eTest, BadRequestsAndFinishedTasksGetProblems) {

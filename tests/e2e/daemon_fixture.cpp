@@ -188,4 +188,19 @@ std::vector<client::Event> EventRecorder::finish() {
   return std::move(events_);
 }
 
+CellOptions emulatedRealCell(const std::string& gripper_link) {
+  CellOptions o;
+  o.hardware = "real";
+  // A watchdog of 0.5 s of wall time (250 cycles, times the time scale): two end-to-end tests
+  // side by side on two cores must not starve the driver past it.
+  o.devices_yaml =
+      "arm: {driver: ur_rtde, host: 127.0.0.1, watchdog_cycles: 250}\n"
+      "gripper: {driver: robotiq_2f85, tcp: {host: 127.0.0.1}}\n"
+      "camera: {driver: realsense_ros}\n"
+      "emulator: {time_scale: 8, gripper_link: " +
+      gripper_link + "}\n";
+  o.rf_extra = "  reader: {driver: llrp, host: 127.0.0.1}\n";
+  return o;
+}
+
 }  // namespace rfgrasp::e2e

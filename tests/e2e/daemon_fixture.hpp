@@ -53,6 +53,10 @@ struct CellOptions {
 /// A free TCP port on 127.0.0.1 (the kernel's pick).
 int freePort();
 
+/// cell.hardware real with every device behind its driver and the drivers pointed at the
+/// simulated cell's protocol emulators (the gripper over Modbus `tcp` or `rtu`), at 8x time.
+CellOptions emulatedRealCell(const std::string& gripper_link = "tcp");
+
 /// Whether a task JSON is in a final state.
 bool finished(const nlohmann::json& task);
 

@@ -14,29 +14,14 @@ namespace {
 
 using nlohmann::json;
 
-CellOptions emulatedCell(const std::string& gripper_link) {
-  CellOptions o;
-  o.hardware = "real";
-  // A watchdog of 0.5 s of wall time (250 cycles, times the time scale): two end-to-end tests
-  // side by side on two cores must not starve the driver past it.
-  o.devices_yaml =
-      "arm: {driver: ur_rtde, host: 127.0.0.1, watchdog_cycles: 250}\n"
-      "gripper: {driver: robotiq_2f85, tcp: {host: 127.0.0.1}}\n"
-      "camera: {driver: realsense_ros}\n"
-      "emulator: {time_scale: 8, gripper_link: " +
-      gripper_link + "}\n";
-  o.rf_extra = "  reader: {driver: llrp, host: 127.0.0.1}\n";
-  return o;
-}
-
 class EmulatedCellE2eTest : public DaemonE2eTest {
  protected:
-  CellOptions cellOptions() const override { return emulatedCell("tcp"); }
+  CellOptions cellOptions() const override { return emulatedRealCell("tcp"); }
 };
 
 class EmulatedRtuCellE2eTest : public DaemonE2eTest {
  protected:
-  CellOptions cellOptions() const override { return emulatedCell("rtu"); }
+  CellOptions cellOptions() const override { return emulatedRealCell("rtu"); }
 };
 
 TEST_F(EmulatedCellE2eTest, RetrievePutsTheTargetIntoTheBinThroughTheRealDrivers) {
@@ -76,7 +61,7 @@ TEST_F(EmulatedCellE2eTest, EmergencyStopHaltsTheArmAndAResetBringsTheProgramBac
 class RealCellWithoutEmulatorE2eTest : public DaemonE2eTest {
  protected:
   CellOptions cellOptions() const override {
-    CellOptions o = emulatedCell("tcp");
+    CellOptions o = emulatedRealCell("tcp");
     o.devices_yaml =
         "arm: {driver: ur_rtde, host: 127.0.0.1, rtde_port: 1, connect_timeout_s: 0.5}\n"
         "gripper: {driver: robotiq_2f85, tcp: {host: 127.0.0.1}}\n"
