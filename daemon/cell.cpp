@@ -93,6 +93,7 @@ Expected<std::unique_ptr<Cell>> openDevices(const config::CellConfig& cfg,
     sim::SimCellOptions so = sim::simCellOptions(cfg);
     // Behind an emulator a reader's fault is the emulated reader's, on its protocol.
     if (real) so.faults.reader_after_cycles = -1;
+    so.decals = overrides.decals;
     auto sim = sim::SimCell::create(*scene, *robot, so);
     if (!sim) return std::unexpected(sim.error());
     cell->sim = std::move(*sim);

@@ -45,6 +45,8 @@ struct CellOverrides {
   /// Colour-attention baselines: the target's colour (the planner stops on it, the policy
   /// attends to it); see engine::EngineConfig::target_color.
   std::optional<geometry::Vec3> target_color;
+  /// Prints on the simulated table (sim::SimCellOptions::decals), e.g. a calibration board.
+  std::vector<sim::RenderPrimitive> decals;
 };
 
 /// The devices of a cell without its engine (what buildCell starts from, and what the

@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <opencv2/aruco/charuco.hpp>
 
 #include "core/calibration/opencv_board.hpp"
@@ -118,6 +119,59 @@ Expected<BoardImage> drawBoard(const CharucoBoardSpec& spec, int px_per_square) 
                 img.ptr<std::uint8_t>(r), static_cast<std::size_t>(img.cols));
   }
   return out;
+}
+
+namespace {
+
+// Black rectangles [c0, c1) x [r0, r1) in pixels.
+struct PixelRect {
+  int c0, c1, r0, r1;
+};
+
+// Runs of black pixels per row, merged downwards while a run of the same columns continues:
+// a few hundred rectangles for a board instead of one box per pixel.
+std::vector<PixelRect> blackRectangles(const BoardImage& img) {
+  std::vector<PixelRect> done;
+  std::map<std::pair<int, int>, int> open;  // (c0, c1) -> first row
+  for (int r = 0; r <= img.height_px; ++r) {
+    std::map<std::pair<int, int>, int> next;
+    if (r < img.height_px) {
+      const std::uint8_t* row = &img.gray[static_cast<std::size_t>(r) * img.width_px];
+      for (int c = 0; c < img.width_px;) {
+        if (row[c] >= 128) {
+          ++c;
+          continue;
+        }
+        const int c0 = c;
+        while (c < img.width_px && row[c] < 128) ++c;
+        const auto key = std::make_pair(c0, c);
+        const auto it = open.find(key);
+        next[key] = it == open.end() ? r : it->second;
+      }
+    }
+    for (const auto& [key, r0] : open) {
+      if (!next.contains(key)) done.push_back({key.first, key.second, r0, r});
+    }
+    open = std::move(next);
+  }
+  return done;
+}
+
+}  // namespace
+
+Expected<std::vector<BoardInk>> boardInk(const CharucoBoardSpec& spec) {
+  auto dict = parseDictionary(spec.dictionary);
+  if (!dict) return std::unexpected(dict.error());
+  const int px_per_square =
+      static_cast<int>(std::lround(20.0 * (dict->marker_bits + 2) * spec.square_m / spec.marker_m));
+  auto img = drawBoard(spec, px_per_square);
+  if (!img) return std::unexpected(img.error());
+  const double mpp = img->metres_per_px;
+  std::vector<BoardInk> inks;
+  for (const PixelRect& r : blackRectangles(*img)) {
+    inks.push_back({r.c0 * mpp, r.c1 * mpp, r.r0 * mpp, r.r1 * mpp});
+  }
+  return inks;
 }
 
 namespace detail {

@@ -67,4 +67,14 @@ struct BoardImage {
 /// printing or rendering. kInvalidArgument for an invalid spec or fewer than 10 px per square.
 Expected<BoardImage> drawBoard(const CharucoBoardSpec& spec, int px_per_square);
 
+/// A black rectangle of the board, in the board frame (on its z = 0 plane).
+struct BoardInk {
+  double x0_m = 0, x1_m = 0, y0_m = 0, y1_m = 0;
+};
+
+/// The board's black areas as a few hundred rectangles (runs of black pixels of the drawn board
+/// merged along rows and down columns), for rendering it as geometry; drawn at about 20 px per
+/// marker bit so that the marker cells are whole pixels.
+Expected<std::vector<BoardInk>> boardInk(const CharucoBoardSpec& spec);
+
 }  // namespace rfgrasp::calibration

@@ -272,7 +272,8 @@ class SimCell::SimCamera final : public hw::Camera {
     if (s_.camera_failed) {
       return fail(ErrorCode::kUnavailable, "camera delivered no frame (stream stopped)");
     }
-    const auto prims = worldPrimitives(*s_.world);
+    auto prims = worldPrimitives(*s_.world);
+    prims.insert(prims.end(), s_.options.decals.begin(), s_.options.decals.end());
     s_.renderer->setScene(prims);
     const Pose T_W_C = s_.world->robot().cameraPose(s_.world->armState().q);
     hw::RgbdFrame frame =

@@ -40,6 +40,9 @@ struct SimCellOptions {
   double gripper_min_speed_m_s = 0.02, gripper_max_speed_m_s = 0.15;
   /// Device faults after so many uses once startFaultPlan() is called (-1: never).
   config::CellConfig::SimFaults faults;
+  /// Prints lying on the table that the camera sees (a calibration board): render geometry
+  /// only, with no mass and no effect on the RF channel.
+  std::vector<RenderPrimitive> decals;
 };
 
 /// The cell's options from its config: camera intrinsics, RF antenna poses and channel plan.

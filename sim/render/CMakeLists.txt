@@ -1,8 +1,8 @@
 # RGB-D rendering of the simulated cell by ray casting (Embree 3, threads through TBB).
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
-add_library(rfgrasp_sim_render renderer.cpp)
-target_link_libraries(rfgrasp_sim_render PUBLIC rfgrasp::sim_scene
+add_library(rfgrasp_sim_render renderer.cpp charuco_print.cpp)
+target_link_libraries(rfgrasp_sim_render PUBLIC rfgrasp::sim_scene rfgrasp::calibration
                                          PRIVATE embree TBB::tbb rfgrasp_build_flags)
 add_library(rfgrasp::sim_render ALIAS rfgrasp_sim_render)
 

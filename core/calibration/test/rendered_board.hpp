@@ -13,13 +13,6 @@
 
 namespace rfgrasp::calibration::testing {
 
-/// The board at T_W_T: a white plate (with a white margin around the squares, as on a print)
-/// and one thin black box per black rectangle of the drawn board image, whose faces lie on the
-/// board's z = 0 plane. Labels count up from `first_label`.
-Expected<std::vector<sim::RenderPrimitive>> boardPrimitives(const CharucoBoardSpec& spec,
-                                                            const geometry::Pose& T_W_T,
-                                                            std::int32_t first_label = 0);
-
 /// A grey table top (z <= 0 in W) and the board on it at T_W_T, in one renderer.
 class RenderedBoard {
  public:
