@@ -66,6 +66,7 @@ set(RFGRASP_FOLDERS
     plugins/planner_gbsp plugins/dqn_core plugins/grasp_rf_dqn plugins/grasp_color_dqn
     api api/dds daemon clients
     tools/rfgrasp-robot tools/rfgrasp-sim tools/rfgrasp-bench tools/rfgrasp-train
+    tools/rfgrasp-calibrate
     tests)
 if(RFGRASP_FUZZ)
   set(RFGRASP_FOLDERS core/common core/geometry core/hw core/config core/rf core/engine sim/scene
