@@ -85,10 +85,17 @@ TEST_P(EmulatedFaultE2eTest, TheTaskFailsSayingWhyTheArmStopsAndReadyzNamesTheDe
     EXPECT_NEAR(a["q_rad"][i].get<double>(), b["q_rad"][i].get<double>(), 1e-6)
         << "joint " << i << " still moves after the fault";
   }
-  auto ready = daemon_->get("/readyz");
-  ASSERT_TRUE(ready);
-  EXPECT_EQ(ready->status, 503) << ready->body;
-  EXPECT_NE(ready->body.find(GetParam().not_ready), std::string::npos) << ready->body;
+  // Not ready, and (once the camera has been silent past its staleness limit) naming the
+  // device rather than the cell's fault.
+  std::string detail;
+  for (int i = 0; i < 50 && detail.find(GetParam().not_ready) == std::string::npos; ++i) {
+    auto ready = daemon_->get("/readyz");
+    ASSERT_TRUE(ready);
+    ASSERT_EQ(ready->status, 503) << ready->body;
+    detail = ready->body;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_NE(detail.find(GetParam().not_ready), std::string::npos) << detail;
   EXPECT_EQ(daemon_->get("/healthz")->status, 200);  // alive: the daemon serves on
 }
 

@@ -85,6 +85,40 @@ TEST_F(LlrpFaultTest, DroppedConnectionClosesAndTheNextIsAccepted) {
   EXPECT_EQ(statusCode(request(*again, 1, Bytes{0}, 11)), 0);
 }
 
+TEST_F(LlrpFaultTest, AReaderOffTheNetworkClosesAndTurnsEveryConnectionAway) {
+  start();
+  auto c = connect();
+  ASSERT_TRUE(eventually([&] { return emu_->connected(); }));
+  emu_->setPowered(false);
+  EXPECT_TRUE(c->closedByPeer());
+  auto refused = TestClient::connect(emu_->port());
+  ASSERT_TRUE(refused);  // the port accepts, then closes at once, with not a byte sent
+  EXPECT_TRUE(refused->closedByPeer());
+  EXPECT_FALSE(emu_->connected());
+  emu_->setPowered(true);
+  auto again = connect();
+  ASSERT_TRUE(again);
+  EXPECT_EQ(statusCode(request(*again, 1, Bytes{0}, 11)), 0);
+}
+
+TEST_F(LlrpFaultTest, TheFaultPlanLetsNCyclesRunThenTheNextStartGoesUnanswered) {
+  start();
+  auto c = connect();
+  RoSpecShape shape;
+  shape.report = reportSpec(1, 1, kSelectAntennaChannelRssiFirstSeen, false);
+  addAndEnable(*c, shape);
+  emu_->planFault(2, false);
+  for (int cycle = 0; cycle < 2; ++cycle) {
+    EXPECT_EQ(statusCode(request(*c, 22, roSpecId(1), 32)), 0) << "cycle " << cycle;  // START
+    EXPECT_EQ(statusCode(request(*c, 23, roSpecId(1), 33)), 0) << "cycle " << cycle;  // STOP
+  }
+  ASSERT_TRUE(c->send(22, 99, roSpecId(1)));
+  EXPECT_TRUE(c->closedByPeer());
+  auto refused = TestClient::connect(emu_->port());
+  ASSERT_TRUE(refused);
+  EXPECT_TRUE(refused->closedByPeer());
+}
+
 TEST_F(LlrpFaultTest, SilentReaderReadsRequestsAndSendsNothing) {
   start();
   auto c = connect();
