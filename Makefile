@@ -1,10 +1,10 @@
-# Thin wrapper over CMake: `make run` (set up, build, run the main job), `make test`, `make bench`,
-# `make fuzz`, `make format`, `make format-check`.
+# Thin wrapper over CMake: `make run` (set up, build, run the main job), `make run-emulated`,
+# `make test`, `make bench`, `make fuzz`, `make format`, `make format-check`.
 BUILD_DIR ?= build
 JOBS ?= 2
 CMAKE_FLAGS ?=
 
-.PHONY: deps configure build run test bench fuzz format format-check clean
+.PHONY: deps configure build run run-emulated test bench fuzz format format-check clean
 
 deps:
 	bash deploy/install-deps.sh
@@ -20,6 +20,11 @@ DATA_DIR ?= $(BUILD_DIR)/rfgraspd-data
 run: build
 	$(BUILD_DIR)/tools/rfgrasp-robot/rfgrasp-robot --config configs/cells/sim-default.yaml
 	$(BUILD_DIR)/daemon/rfgraspd --config configs/cells/sim-default.yaml --data-dir $(DATA_DIR)
+
+# The real cell's path without a robot: every real driver against the simulated cell's protocol
+# emulators (configs/cells/emulated-real.yaml; README "Running on a real cell").
+run-emulated: build
+	$(BUILD_DIR)/daemon/rfgraspd --config configs/cells/emulated-real.yaml --data-dir $(DATA_DIR)-emulated
 
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j$(JOBS)

@@ -39,7 +39,7 @@ camera:                            # RealSense D415 through realsense2_camera (R
   intrinsics: {width_px: 640, height_px: 480, fx_px: 615.0, fy_px: 615.0, cx_px: 320.0,
                cy_px: 240.0, depth_min_m: 0.16, depth_max_m: 3.0}
   frame_timeout_s: 1.0
-  hand_eye: {xyz: [0.0, -0.08, 0.03], rpy: [0.0, 0.0, 0.0]}   # flange -> optical, calibrated
+  hand_eye: {xyz: [0.0, -0.08, 0.03], rpy: [0.0, 0.0, 0.0]}   # flange -> optical, nominal
 
 rf:
   reader: {driver: llrp, host: 192.168.1.20, port: 5084, transmit_power_dbm: 30.0}
@@ -71,3 +71,8 @@ plugins:
 
 api:
   listen: 127.0.0.1:8080
+
+# What `rfgrasp-calibrate hand-eye` and `rfgrasp-calibrate rf` measured at installation (README,
+# "Calibrating the cell"); its hand_eye replaces camera.hand_eye, its antenna offsets replace the
+# start-up reading of the reference tags.
+# calibration: cell-1.calibration.yaml
