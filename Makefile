@@ -1,10 +1,10 @@
 # Thin wrapper over CMake: `make run` (set up, build, run the main job), `make run-emulated`,
-# `make test`, `make bench`, `make fuzz`, `make format`, `make format-check`.
+# `make test`, `make bench`, `make lint-api`, `make fuzz`, `make format`, `make format-check`.
 BUILD_DIR ?= build
 JOBS ?= 2
 CMAKE_FLAGS ?=
 
-.PHONY: deps configure build run run-emulated test bench fuzz format format-check clean
+.PHONY: deps configure build run run-emulated test bench lint-api fuzz format format-check clean
 
 deps:
 	bash deploy/install-deps.sh
@@ -34,6 +34,10 @@ bench: build
 	$(BUILD_DIR)/drivers/ur/rtde_bench 5
 	$(BUILD_DIR)/tools/rfgrasp-bench/rfgrasp-bench rf --trials 100 --seed 1
 	$(BUILD_DIR)/tools/rfgrasp-bench/rfgrasp-bench grasp --trials 20 --seed 9000
+
+# The contract under Redocly's strict rules (api/lint.sh; the CLI from npm, pinned).
+lint-api:
+	BUILD_DIR=$(BUILD_DIR) bash api/lint.sh
 
 # libFuzzer targets (fuzz/): a clang build of their own in build-fuzz, each run FUZZ_S seconds.
 FUZZ_S ?= 20

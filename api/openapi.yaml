@@ -2,6 +2,9 @@ openapi: 3.0.3
 info:
   title: rfgraspd API
   version: 1.0.0
+  license:
+    name: Proprietary
+    url: https://rfgrasp.invalid/license
   description: >
     One robot cell (UR5e, 2F-85, wrist D415, fixed RFID reader) that finds and retrieves
     RFID-tagged items, also when they are hidden. Tasks are queued by priority and run one at a
@@ -20,16 +23,33 @@ servers:
   - url: http://127.0.0.1:8080
 security:
   - bearer: []
+tags:
+  - name: tasks
+    description: Queue, follow, cancel and requeue tasks
+  - name: events
+    description: The server-sent event stream
+  - name: cell
+    description: The cell's state, e-stop and reset, the tags it located
+  - name: plugins
+    description: The planner and grasp policy slots
+  - name: operations
+    description: Liveness, readiness, metrics and this contract
 paths:
   /v1/tasks:
     post:
+      operationId: submitTask
+      tags: [tasks]
       summary: Queue a task
+      description: >
+        A retrieve names the tag's EPC, a sort the item class; an inventory needs neither.
+        Answers 201 with the queued task and its Location.
       parameters:
         - in: header
           name: Idempotency-Key
-          schema: {type: string, maxLength: 200}
-          description: Repeating a request with the same key returns the first task (200);
-            the same key with a different request is refused (409).
+          schema: {type: string, minLength: 1, maxLength: 200}
+          description: >
+            Repeating a request with the same key returns the first task (200); the same key
+            with a different request is refused (409).
       requestBody:
         required: true
         content:
@@ -40,10 +60,24 @@ paths:
               sort: {value: {kind: sort, class: soap, bin: bin-0}}
               inventory: {value: {kind: inventory}}
       responses:
-        '201': {description: Queued, content: {application/json: {schema: {$ref: '#/components/schemas/Task'}}}}
-        '200': {description: The task of an earlier request with this Idempotency-Key}
+        '201':
+          description: Queued
+          headers:
+            Location: {description: The task's URL, schema: {type: string}}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Task'}
+        '200':
+          description: The task of an earlier request with this Idempotency-Key
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Task'}
         '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
         '409': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
         '429':
@@ -53,6 +87,8 @@ paths:
               schema: {$ref: '#/components/schemas/Problem'}
         '503': {$ref: '#/components/responses/Problem'}
     get:
+      operationId: listTasks
+      tags: [tasks]
       summary: List tasks, newest first
       parameters:
         - {in: query, name: state, schema: {$ref: '#/components/schemas/TaskState'}}
@@ -62,102 +98,219 @@ paths:
           description: Tasks
           content:
             application/json:
-              schema: {type: object, properties: {tasks: {type: array, items: {$ref: '#/components/schemas/Task'}}}}
+              schema:
+                type: object
+                required: [tasks]
+                properties:
+                  tasks: {type: array, items: {$ref: '#/components/schemas/Task'}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
   /v1/tasks/{id}:
     get:
+      operationId: getTask
+      tags: [tasks]
       summary: One task with its report
       parameters: [{$ref: '#/components/parameters/TaskId'}]
       responses:
-        '200': {description: The task, content: {application/json: {schema: {$ref: '#/components/schemas/Task'}}}}
+        '200':
+          description: The task
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Task'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
         '404': {$ref: '#/components/responses/Problem'}
   /v1/tasks/{id}/cancel:
     post:
+      operationId: cancelTask
+      tags: [tasks]
       summary: Cancel a queued or running task
-      description: A queued task is canceled at once; a running one stops the arm safely and ends
-        as canceled. A finished task answers 409 naming its state.
+      description: >
+        A queued task is canceled at once; a running one stops the arm safely and ends as
+        canceled (the answer is the task, still running, with cancel_requested). A finished
+        task answers 409 naming its state.
       parameters: [{$ref: '#/components/parameters/TaskId'}]
       responses:
-        '200': {description: Canceled or cancel requested}
+        '200':
+          description: Canceled, or cancel requested
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Task'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
         '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
   /v1/tasks/{id}/requeue:
     post:
+      operationId: requeueTask
+      tags: [tasks]
       summary: Queue an interrupted, failed or canceled task again (as a new task)
       description: >
-        Idempotent - a second requeue of the same task answers the task the first one made
+        Idempotent: a second requeue of the same task answers the task the first one made
         (200); the new task names the old one in requeued_from.
       parameters: [{$ref: '#/components/parameters/TaskId'}]
       responses:
-        '201': {description: The new task}
-        '200': {description: The task an earlier requeue of this task made}
+        '201':
+          description: The new task
+          headers:
+            Location: {description: The new task's URL, schema: {type: string}}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Task'}
+        '200':
+          description: The task an earlier requeue of this task made
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Task'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
+        '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
         '429': {$ref: '#/components/responses/Problem'}
   /v1/events:
     get:
+      operationId: streamEvents
+      tags: [events]
       summary: Server-sent events
       description: >
-        text/event-stream. Every (re)subscription first gets an `event: snapshot` (cell state and
-        unfinished tasks, and the newest event id), then the events after Last-Event-ID when that
-        header is sent, then live events. Events carry monotonic `id:` lines. Types:
-        task.created, task.started, task.phase, task.finished; the engine's events while a task
-        runs, each `task.<type>` with the data its schema of that name describes
-        (components/schemas: task.tag_located, task.planner_step, task.grasp_attempt, ...);
-        cell.estop, cell.fault, cell.reset, plugin.swapped, plugin.reload_failed.
-        The snapshot carries last_event_id and first_event_id (the oldest event still kept;
-        older ones were pruned by api.retention). After a Last-Event-ID every later event is
-        replayed, however many, before live events. A stream that falls
-        api.limits.subscriber_queue_events behind is closed; resume it by Last-Event-ID.
+        text/event-stream. Every (re)subscription first gets an `event: snapshot` (cell state
+        and unfinished tasks, and the newest event id), then the events after Last-Event-ID
+        when that header is sent, then live events. Each event is `id:`, `event:` and one
+        `data:` line whose JSON is an Event (below); ids are monotonic. Types: task.created,
+        task.started, task.phase, task.finished; the engine's events while a task runs, each
+        `task.<type>` whose data the schema of that name describes (EngineEventData lists
+        them); cell.estop, cell.fault, cell.reset, plugin.swapped, plugin.reload_failed. The
+        snapshot carries last_event_id and first_event_id (the oldest event still kept; older
+        ones were pruned by api.retention). After a Last-Event-ID every later event is
+        replayed, however many, before live events (Last-Event-ID 0: every event still
+        kept). A stream that falls
+        api.limits.subscriber_queue_events behind is closed; resume it by Last-Event-ID. A
+        closed stream is noticed at the server's next write (an event, or a comment every
+        15 s) and counts against api.limits.max_event_subscribers until then. A method
+        other than GET answers 405.
       parameters:
         - {in: header, name: Last-Event-ID, schema: {type: integer, minimum: 0}}
       responses:
-        '200': {description: The stream, content: {text/event-stream: {}}}
+        '200':
+          description: The stream; each message's data is an Event (the snapshot's a Snapshot)
+          content:
+            text/event-stream:
+              schema: {$ref: '#/components/schemas/Event'}
         '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
         '503': {$ref: '#/components/responses/Problem'}
   /v1/tags:
     get:
+      operationId: listTags
+      tags: [cell]
       summary: The tags of the latest inventory task
       responses:
-        '200': {description: Tags with position and covariance}
+        '200':
+          description: Tags with position and covariance
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [tags]
+                properties:
+                  tags: {type: array, items: {$ref: '#/components/schemas/Tag'}}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
         '404': {$ref: '#/components/responses/Problem'}
   /v1/cell:
     get:
+      operationId: getCell
+      tags: [cell]
       summary: The cell's state
       responses:
-        '200': {description: Cell, content: {application/json: {schema: {$ref: '#/components/schemas/Cell'}}}}
+        '200':
+          description: Cell
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Cell'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
   /v1/cell/estop:
     post:
+      operationId: emergencyStop
+      tags: [cell]
       summary: Emergency stop (motion stops at once; the cell stays stopped until reset)
       description: >
-        Stops the cell whatever the body (a JSON object's reason is recorded when there is one).
-        Latched in the journal before the answer - a daemon restarted after a crash comes up
-        stopped, its queue held, until POST /v1/cell/reset. Answered on a path of its own,
-        never queued behind other requests.
+        Stops the cell whatever the body (a JSON object's reason is recorded when there is
+        one). Latched in the journal before the answer: a daemon restarted after a crash
+        comes up stopped, its queue held, until POST /v1/cell/reset. Answered on a path of
+        its own, never queued behind other requests.
       requestBody:
         content:
           application/json:
-            schema: {type: object, properties: {reason: {type: string}}}
+            schema:
+              type: object
+              properties:
+                reason: {type: string}
       responses:
-        '200': {description: Cell}
+        '200':
+          description: Cell
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Cell'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
   /v1/cell/reset:
     post:
+      operationId: resetCell
+      tags: [cell]
       summary: Clear a fault or e-stop (fails while its cause persists)
       responses:
-        '200': {description: Cell}
+        '200':
+          description: Cell
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Cell'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
         '409': {$ref: '#/components/responses/Problem'}
   /v1/plugins:
     get:
+      operationId: listPlugins
+      tags: [plugins]
       summary: Loaded plugins per slot and the record of every swap
       description: >
         Each slot says whether it is healthy; an unhealthy one (a call ran past
         plugins.call_budget_s) gives the problem, fails every call at once and makes /readyz
         answer 503 until a reload replaces it.
       responses:
-        '200': {description: Plugins and swaps}
+        '200':
+          description: Plugins and swaps
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [plugins, swaps]
+                properties:
+                  plugins: {type: array, items: {$ref: '#/components/schemas/PluginSlot'}}
+                  swaps: {type: array, items: {$ref: '#/components/schemas/PluginSwap'}}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
   /v1/plugins/{slot}/reload:
     post:
-      summary: Hot-reload a slot (planner | grasp_policy)
-      description: ABI check, configure, self-test, atomic swap, drain, unload. A failure keeps the
-        old plugin and says at which stage and why.
+      operationId: reloadPlugin
+      tags: [plugins]
+      summary: Hot-reload a slot (planner or grasp_policy)
+      description: >
+        ABI check, configure, self-test, atomic swap, drain, unload. A failure keeps the old
+        plugin and says at which stage and why.
       parameters:
         - {in: path, name: slot, required: true, schema: {type: string, enum: [planner, grasp_policy]}}
       requestBody:
@@ -171,27 +324,84 @@ paths:
                   description: >
                     a file name in the plugin folder (--plugin-dir), or a path that lies in it
                     once symlinks are followed; anything else is 400 and the file is not
-                    touched. Default - the configured file.
+                    touched. Default: the configured file.
       responses:
-        '200': {description: The loaded plugin}
+        '200':
+          description: The loaded plugin
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/PluginSlot'}
         '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
         '404': {$ref: '#/components/responses/Problem'}
+        '415': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
   /healthz:
     get:
+      operationId: getHealth
+      tags: [operations]
       summary: Liveness, with the listener's state
       description: >
-        200 with listener {accepting, accept_errors, connections, event_streams, last_error};
-        503 while the daemon shuts down or while the listener cannot accept connections
-        (out of file descriptors - it retries by itself).
+        503 while the daemon shuts down or while the listener cannot accept connections (out
+        of file descriptors; it retries by itself).
       security: []
       responses:
-        '200': {description: Live}
-        '503': {description: Shutting down or not accepting}
+        '200':
+          description: Live
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Health'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
+        '503': {$ref: '#/components/responses/Problem'}
   /readyz:
-    get: {summary: Readiness (cell up, both plugin slots loaded), security: [], responses: {'200': {description: Ready}, '503': {description: Not ready, with the reason}}}
+    get:
+      operationId: getReadiness
+      tags: [operations]
+      summary: Readiness (the devices serve, both plugin slots are loaded, no fault)
+      description: >
+        503 names what is missing, device first (arm, gripper, RF reader, camera), then a
+        plugin slot, then a cell fault or e-stop that waits for POST /v1/cell/reset.
+      security: []
+      responses:
+        '200':
+          description: Ready
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [status]
+                properties:
+                  status: {type: string, enum: [ready]}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
+        '503': {$ref: '#/components/responses/Problem'}
   /metrics:
-    get: {summary: Prometheus metrics, security: [], responses: {'200': {description: Text exposition format 0.0.4}}}
+    get:
+      operationId: getMetrics
+      tags: [operations]
+      summary: Prometheus metrics
+      security: []
+      responses:
+        '200':
+          description: Text exposition format 0.0.4
+          content:
+            text/plain:
+              schema: {type: string}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
+  /v1/openapi.yaml:
+    get:
+      operationId: getContract
+      tags: [operations]
+      summary: This contract
+      security: []
+      responses:
+        '200':
+          description: The OpenAPI document
+          content:
+            application/yaml:
+              schema: {type: string}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
 components:
   securitySchemes:
     bearer: {type: http, scheme: bearer}
@@ -203,22 +413,39 @@ components:
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
+    Unauthorized:
+      description: No valid bearer token (only with an auth file)
+      headers:
+        WWW-Authenticate: {description: Bearer realm, schema: {type: string}}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    Forbidden:
+      description: The token's role is below what the route needs, or a browser's cross-site request
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    MethodNotAllowed:
+      description: The route exists; its Allow header lists the methods it takes
+      headers:
+        Allow: {description: The methods the route takes, schema: {type: string}}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
   schemas:
     Problem:
       type: object
-      properties: {type: {type: string}, title: {type: string}, status: {type: integer}, detail: {type: string}}
+      required: [type, title, status, detail]
+      properties:
+        type: {type: string}
+        title: {type: string}
+        status: {type: integer}
+        detail: {type: string}
     TaskState: {type: string, enum: [queued, running, succeeded, failed, canceled, interrupted]}
     Phase: {type: string, enum: [queued, localizing, exploring, grasping, verifying, placing, done]}
-    TaskRequest:
+    TaskOptions:
       type: object
-      required: [kind]
-      additionalProperties: false
       properties:
-        kind: {type: string, enum: [retrieve, sort, inventory]}
-        epc: {type: string, pattern: '^[0-9A-Fa-f]{24}$', description: retrieve - the tag's 96-bit EPC}
-        class: {type: string, description: sort - the item class from the EPC catalog}
-        bin: {type: string, description: retrieve/sort - the place bin; default the cell's}
-        place_position: {type: array, items: {type: number}, minItems: 3, maxItems: 3, description: retrieve - place here (m, world) instead of a bin}
         priority: {type: integer, default: 0, minimum: -1000, maximum: 1000, description: higher runs first}
         max_grasp_attempts:
           type: integer
@@ -227,11 +454,55 @@ components:
           maximum: 100
           description: grasps executed plus the grasp policy's refusals
         max_exploration_m: {type: number, default: 5.0}
+    Epc: {type: string, pattern: '^[0-9A-Fa-f]{24}$', description: a 96-bit EPC in hexadecimal}
+    RetrieveRequest:
+      allOf:
+        - {$ref: '#/components/schemas/TaskOptions'}
+        - type: object
+          required: [kind, epc]
+          properties:
+            kind: {type: string, enum: [retrieve]}
+            epc: {$ref: '#/components/schemas/Epc'}
+            bin: {type: string, description: the place bin; default the cell's}
+            place_position:
+              description: place here (m, world) instead of into a bin
+              allOf: [{$ref: '#/components/schemas/Point_W'}]
+    SortRequest:
+      allOf:
+        - {$ref: '#/components/schemas/TaskOptions'}
+        - type: object
+          required: [kind, class]
+          properties:
+            kind: {type: string, enum: [sort]}
+            class: {type: string, description: the item class from the EPC catalog}
+            bin: {type: string, description: the place bin; default the cell's}
+    InventoryRequest:
+      allOf:
+        - {$ref: '#/components/schemas/TaskOptions'}
+        - type: object
+          required: [kind]
+          properties:
+            kind: {type: string, enum: [inventory]}
+    TaskRequest:
+      description: >
+        One of the task kinds, told apart by `kind`: a retrieve needs `epc`, a sort `class`.
+        An unknown field is refused (422).
+      oneOf:
+        - {$ref: '#/components/schemas/RetrieveRequest'}
+        - {$ref: '#/components/schemas/SortRequest'}
+        - {$ref: '#/components/schemas/InventoryRequest'}
+      discriminator:
+        propertyName: kind
+        mapping:
+          retrieve: '#/components/schemas/RetrieveRequest'
+          sort: '#/components/schemas/SortRequest'
+          inventory: '#/components/schemas/InventoryRequest'
     Task:
       type: object
+      required: [id, kind, state, phase, spec, created_at, cancel_requested, report]
       properties:
         id: {type: string}
-        kind: {type: string}
+        kind: {type: string, enum: [retrieve, sort, inventory]}
         state: {$ref: '#/components/schemas/TaskState'}
         phase: {$ref: '#/components/schemas/Phase'}
         spec: {$ref: '#/components/schemas/TaskRequest'}
@@ -242,39 +513,160 @@ components:
         cancel_requested: {type: boolean}
         requeued_from: {type: string, description: the task this one requeues}
         idempotency_key: {type: string}
-        report:
+        report: {$ref: '#/components/schemas/TaskReport'}
+    TaskReport:
+      type: object
+      properties:
+        traveled_m: {type: number}
+        traveled_until_grasp_m: {type: number}
+        until_grasp:
           type: object
+          description: traveled_until_grasp_m by what the arm was doing; the parts sum to it
           properties:
-            traveled_m: {type: number}
-            traveled_until_grasp_m: {type: number}
-            until_grasp:
-              type: object
-              description: traveled_until_grasp_m by what the arm was doing; the parts sum to it
-              properties:
-                exploring_m: {type: number, description: RF-visual servoing}
-                grasp_view_m: {type: number, description: to a view above the target before a grasp, and back to it after one}
-                grasping_m: {type: number, description: 'approach, descent, lift and retreat'}
-                set_aside_m: {type: number, description: what came up that was not the target, aside or back}
-                placing_m: {type: number, description: another item of a sort into its bin}
-                home_m: {type: number, description: to the home pose}
-            exploration_m: {type: number}
-            grasp_attempts: {type: integer}
-            grasp_successes: {type: integer, description: grasps verified by RF to hold an item the task wants}
-            grasps_lifted: {type: integer, description: 'grasps that held something: a wanted item, another one set aside, a box or cover lifted off'}
-            phases: {type: array, items: {type: object}}
-            items: {type: array, items: {type: object}}
-            inventory: {type: array, items: {type: object}}
+            exploring_m: {type: number, description: RF-visual servoing}
+            grasp_view_m:
+              type: number
+              description: to a view above the target before a grasp, and back to it after one
+            grasping_m: {type: number, description: 'approach, descent, lift and retreat'}
+            set_aside_m:
+              type: number
+              description: what came up that was not the target, set aside or put back
+            placing_m: {type: number, description: another item of a sort into its bin}
+            home_m: {type: number, description: to the home pose}
+        exploration_m: {type: number}
+        grasp_attempts: {type: integer}
+        grasp_successes:
+          type: integer
+          description: grasps verified by RF to hold an item the task wants
+        grasps_lifted:
+          type: integer
+          description: 'grasps that held something: a wanted item, another one set aside, a box or cover lifted off'
+        failure_reason: {type: string}
+        phases:
+          type: array
+          items:
+            type: object
+            required: [phase, start_s, end_s]
+            properties:
+              phase: {$ref: '#/components/schemas/Phase'}
+              start_s: {type: number}
+              end_s: {type: number}
+        items:
+          type: array
+          items:
+            type: object
+            required: [epc, placed, grasp_attempts]
+            properties:
+              epc: {type: string}
+              placed: {type: boolean}
+              grasp_attempts: {type: integer}
+        inventory: {type: array, items: {$ref: '#/components/schemas/Tag'}}
+    Tag:
+      type: object
+      required: [epc, position, covariance, read_count, last_seen_s]
+      properties:
+        epc: {type: string}
+        class: {type: string, description: the catalog's class; empty when it has none}
+        position: {$ref: '#/components/schemas/Point_W'}
+        covariance:
+          type: array
+          description: the position's 3 x 3 covariance by rows (m^2)
+          minItems: 3
+          maxItems: 3
+          items: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
+        read_count: {type: integer}
+        last_seen_s: {type: number}
     Cell:
       type: object
+      required: [name, hardware, mode, q_rad, gripper, queued_tasks]
       properties:
         name: {type: string}
         hardware: {type: string, enum: [sim, real]}
         mode: {type: string, enum: [idle, busy, fault, estop]}
         fault: {type: string}
         q_rad: {type: array, items: {type: number}}
-        gripper: {type: object}
+        gripper:
+          type: object
+          properties:
+            width_m: {type: number}
+            object_detected: {type: boolean}
         running_task: {type: string}
         queued_tasks: {type: integer}
+    PluginSlot:
+      type: object
+      required: [slot, loaded, name, version, build_id, path, healthy]
+      properties:
+        slot: {type: string, enum: [planner, grasp_policy]}
+        loaded: {type: boolean}
+        name: {type: string}
+        version: {type: string}
+        build_id: {type: string}
+        path: {type: string}
+        healthy: {type: boolean}
+        problem: {type: string, description: why the slot is unhealthy}
+    PluginSwap:
+      type: object
+      required: [slot, path, from_version, to_version, ok, stage, message, at]
+      properties:
+        slot: {type: string}
+        path: {type: string}
+        from_version: {type: string}
+        to_version: {type: string}
+        ok: {type: boolean}
+        stage: {type: string}
+        message: {type: string}
+        at: {type: string, format: date-time}
+    Health:
+      type: object
+      required: [status, listener]
+      properties:
+        status: {type: string}
+        listener:
+          type: object
+          properties:
+            accepting: {type: boolean}
+            accept_errors: {type: integer}
+            connections: {type: integer}
+            event_streams: {type: integer}
+            last_error: {type: string}
+    Event:
+      type: object
+      description: >
+        One message of the event stream (its `data:` line). `type` is also the message's
+        `event:` line; `data` is the type's own: for the engine's task.<type> events the
+        schema of that name (EngineEventData).
+      required: [id, type, at, data]
+      properties:
+        id: {type: integer, description: monotonic; send it back as Last-Event-ID to resume}
+        type: {type: string, example: task.phase}
+        at: {type: string, format: date-time}
+        task_id: {type: string}
+        data:
+          anyOf:
+            - {$ref: '#/components/schemas/EngineEventData'}
+            - {type: object, description: 'the data of the lifecycle, cell and plugin events'}
+    EngineEventData:
+      description: The data of an engine event; the envelope's type says which schema
+      anyOf:
+        - {$ref: '#/components/schemas/task.tag_located'}
+        - {$ref: '#/components/schemas/task.planner_step'}
+        - {$ref: '#/components/schemas/task.planner_path_cut'}
+        - {$ref: '#/components/schemas/task.grasp_view'}
+        - {$ref: '#/components/schemas/task.grasp_site_view'}
+        - {$ref: '#/components/schemas/task.grasp_view_unreachable'}
+        - {$ref: '#/components/schemas/task.grasp_refused'}
+        - {$ref: '#/components/schemas/task.grasp_attempt'}
+        - {$ref: '#/components/schemas/task.grasp_success'}
+        - {$ref: '#/components/schemas/task.grasp_failed'}
+        - {$ref: '#/components/schemas/task.grasped_other'}
+        - {$ref: '#/components/schemas/task.lifted_with_other'}
+        - {$ref: '#/components/schemas/task.set_aside'}
+        - {$ref: '#/components/schemas/task.set_aside_failed'}
+        - {$ref: '#/components/schemas/task.place_missed'}
+        - {$ref: '#/components/schemas/task.carry_look'}
+        - {$ref: '#/components/schemas/task.contact'}
+        - {$ref: '#/components/schemas/task.sort_targets'}
+        - {$ref: '#/components/schemas/task.inventory'}
     Point_W:
       type: array
       description: a point in the world frame (m)

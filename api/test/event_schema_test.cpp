@@ -108,6 +108,22 @@ TEST(EventSchemaTest, EveryTaskEventSchemaIsAnEventTheEngineReports) {
   }
 }
 
+// The event envelope's data names every engine event's schema, so that a client generated from
+// the contract knows each of them.
+TEST(EventSchemaTest, TheEnvelopeListsEveryTaskEventSchema) {
+  std::set<std::string> listed;
+  for (const auto& ref : schemas()["EngineEventData"]["anyOf"]) {
+    const auto target = ref["$ref"].as<std::string>();
+    listed.insert(target.substr(target.rfind('/') + 1));
+  }
+  std::set<std::string> defined;
+  for (const auto& entry : schemas()) {
+    const auto name = entry.first.as<std::string>();
+    if (name.starts_with("task.")) defined.insert(name);
+  }
+  EXPECT_EQ(listed, defined);
+}
+
 // A key twice in one mapping: YAML readers keep one of the two (which one depends on the
 // reader), so half of what was written is lost to some clients.
 void expectNoKeyTwice(const YAML::Node& node, const std::string& path) {
