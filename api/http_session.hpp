@@ -8,6 +8,7 @@
 
 #include <deque>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "api/codecs.hpp"
 #include "api/http_wire.hpp"
@@ -174,7 +175,7 @@ class Session : public Closable, public std::enable_shared_from_this<Session<Soc
   // --- server-sent events -------------------------------------------------------------------
   void startEventStream(const HttpRequest& r) {
     if (auto denied = router_.authorizeEvents(r)) return writeResponse(*denied, false, false);
-    std::int64_t after = 0;
+    std::optional<std::int64_t> after;  // set: replay what came after it (0: every event kept)
     if (r.has("last-event-id")) {
       const auto id = parseEventId(r.header("last-event-id"));
       if (!id) {
@@ -218,9 +219,9 @@ class Session : public Closable, public std::enable_shared_from_this<Session<Soc
     snapshot["first_event_id"] = svc.firstEventId().value_or(0);
     head += fmt::format("event: snapshot\ndata: {}\n\n", dumpJson(snapshot));
     queue_.push_back(std::move(head));
-    if (after > 0) {
+    if (after) {
       replaying_ = true;
-      sent_id_ = after;
+      sent_id_ = *after;
       replayPage();
     } else {
       sent_id_ = newest;  // a fresh subscriber starts from now

@@ -2,3 +2,4 @@
 add_subdirectory(plugins)
 add_subdirectory(e2e)
 add_subdirectory(dds)
+add_subdirectory(contract)
