@@ -7,7 +7,11 @@ cd "$(dirname "$0")/.."
 REDOCLY_VERSION=1.34.3
 dir="${BUILD_DIR:-build}/redocly-${REDOCLY_VERSION}"
 if ! command -v npm >/dev/null; then
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends npm >/dev/null
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get install -y -q --no-install-recommends npm >/dev/null ||
+    { $SUDO apt-get update -q >/dev/null && $SUDO apt-get install -y -q --no-install-recommends npm >/dev/null; }
 fi
 if [ ! -x "$dir/node_modules/.bin/redocly" ]; then
   mkdir -p "$dir"
