@@ -328,6 +328,35 @@ json toJson(const PluginStatus& p) {
   return j;
 }
 
+json toJson(const Capabilities& c) {
+  json bins = json::array();
+  for (const auto& b : c.bins) bins.push_back({{"name", b.name}, {"drop_p_W", b.drop_p_W}});
+  json plugins = json::array();
+  for (const auto& p : c.plugins) plugins.push_back(toJson(p));
+  return json{{"daemon", {{"name", "rfgraspd"}, {"version", c.daemon_version}}},
+              {"cell", {{"name", c.cell_name}, {"hardware", c.hardware}}},
+              {"task_kinds", c.task_kinds},
+              {"bins", bins},
+              {"default_bin", c.default_bin},
+              {"classes", c.classes},
+              {"workspace",
+               {{"min_W", c.workspace_min_W},
+                {"max_W", c.workspace_max_W},
+                {"table_height_m", c.table_height_m}}},
+              {"task_limits",
+               {{"priority", {{"min", c.min_priority}, {"max", c.max_priority}}},
+                {"max_grasp_attempts",
+                 {{"min", c.min_grasp_attempts},
+                  {"max", c.max_grasp_attempts},
+                  {"default", c.default_grasp_attempts}}},
+                {"max_exploration_m", {{"default", c.default_exploration_m}}}}},
+              {"api_limits",
+               {{"max_body_bytes", c.max_body_bytes},
+                {"max_queued_tasks", c.max_queued_tasks},
+                {"max_event_subscribers", c.max_event_subscribers}}},
+              {"plugins", plugins}};
+}
+
 json toJson(const SwapView& s) {
   return json{{"slot", s.slot},
               {"path", s.path},

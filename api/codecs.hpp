@@ -25,6 +25,7 @@ Expected<engine::TaskReport> taskReportFromJson(const nlohmann::json& j);
 nlohmann::json toJson(const TaskRecord& task);
 nlohmann::json toJson(const EventRecord& event);
 nlohmann::json toJson(const CellStatus& cell);
+nlohmann::json toJson(const Capabilities& c);
 nlohmann::json toJson(const PluginStatus& plugin);
 nlohmann::json toJson(const SwapView& swap);
 nlohmann::json toJson(const engine::InventoryEntry& tag);

@@ -2,6 +2,7 @@
 // The API's resources as plain structs (what openapi.yaml describes); codecs.hpp turns them into
 // JSON. The daemon's journal stores these, the HTTP layer serves them.
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -58,6 +59,30 @@ struct PluginStatus {
 struct SwapView {
   std::string slot, path, from_version, to_version, stage, message, at;
   bool ok = false;
+};
+
+/// What the cell offers a client (GET /v1/capabilities): fixed at start-up but for the plugins.
+struct Capabilities {
+  std::string daemon_version;
+  std::string cell_name;
+  std::string hardware;  ///< "sim" or "real"
+  std::vector<std::string> task_kinds;
+  struct Bin {
+    std::string name;
+    std::array<double, 3> drop_p_W{};
+  };
+  std::vector<Bin> bins;
+  std::string default_bin;
+  std::vector<std::string> classes;  ///< the class catalog's, each once, in catalog order
+  std::array<double, 3> workspace_min_W{}, workspace_max_W{};
+  double table_height_m = 0.0;
+  // What a task request may ask for.
+  int min_priority = 0, max_priority = 0;
+  int min_grasp_attempts = 0, max_grasp_attempts = 0, default_grasp_attempts = 0;
+  double default_exploration_m = 0.0;
+  // The API's limits.
+  int max_body_bytes = 0, max_queued_tasks = 0, max_event_subscribers = 0;
+  std::vector<PluginStatus> plugins;  ///< filled per request
 };
 
 }  // namespace rfgrasp::api

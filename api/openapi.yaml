@@ -280,6 +280,24 @@ paths:
         '403': {$ref: '#/components/responses/Forbidden'}
         '405': {$ref: '#/components/responses/MethodNotAllowed'}
         '409': {$ref: '#/components/responses/Problem'}
+  /v1/capabilities:
+    get:
+      operationId: getCapabilities
+      tags: [cell]
+      summary: What the cell offers a client
+      description: >
+        In the spirit of VDA 5050's factsheet: the daemon's and plugins' versions, the task
+        kinds, the bins and the catalog's classes a task may name, the workspace, and the
+        limits of a task request and of the API.
+      responses:
+        '200':
+          description: Capabilities
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Capabilities'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
   /v1/plugins:
     get:
       operationId: listPlugins
@@ -592,6 +610,70 @@ components:
             object_detected: {type: boolean}
         running_task: {type: string}
         queued_tasks: {type: integer}
+    Range:
+      type: object
+      required: [min, max]
+      properties:
+        min: {type: number}
+        max: {type: number}
+        default: {type: number}
+    Capabilities:
+      type: object
+      required: [daemon, cell, task_kinds, bins, default_bin, classes, workspace, task_limits,
+                 api_limits, plugins]
+      properties:
+        daemon:
+          type: object
+          required: [name, version]
+          properties:
+            name: {type: string}
+            version: {type: string, description: 'the release, then +g and the commit'}
+        cell:
+          type: object
+          required: [name, hardware]
+          properties:
+            name: {type: string}
+            hardware: {type: string, enum: [sim, real]}
+        task_kinds: {type: array, items: {type: string, enum: [retrieve, sort, inventory]}}
+        bins:
+          type: array
+          items:
+            type: object
+            required: [name, drop_p_W]
+            properties:
+              name: {type: string}
+              drop_p_W: {$ref: '#/components/schemas/Point_W'}
+        default_bin: {type: string}
+        classes:
+          type: array
+          description: the classes a sort may name (the cell's EPC catalog)
+          items: {type: string}
+        workspace:
+          type: object
+          required: [min_W, max_W, table_height_m]
+          properties:
+            min_W: {$ref: '#/components/schemas/Point_W'}
+            max_W: {$ref: '#/components/schemas/Point_W'}
+            table_height_m: {type: number}
+        task_limits:
+          type: object
+          required: [priority, max_grasp_attempts, max_exploration_m]
+          properties:
+            priority: {$ref: '#/components/schemas/Range'}
+            max_grasp_attempts: {$ref: '#/components/schemas/Range'}
+            max_exploration_m:
+              type: object
+              required: [default]
+              properties:
+                default: {type: number}
+        api_limits:
+          type: object
+          required: [max_body_bytes, max_queued_tasks, max_event_subscribers]
+          properties:
+            max_body_bytes: {type: integer}
+            max_queued_tasks: {type: integer}
+            max_event_subscribers: {type: integer}
+        plugins: {type: array, items: {$ref: '#/components/schemas/PluginSlot'}}
     PluginSlot:
       type: object
       required: [slot, loaded, name, version, build_id, path, healthy]

@@ -347,6 +347,13 @@ HttpResponse Router::route(const HttpRequest& req) {
     if (!r) return problemFrom(r.error());
     return ok(toJson(*r));
   }
+  if (path == "/v1/capabilities") {
+    if (m != "GET") return methodNotAllowed("GET");
+    if (auto denied = authorize(req, Role::kViewer)) return *denied;
+    auto r = service_.capabilities();
+    if (!r) return problemFrom(r.error());
+    return ok(toJson(*r));
+  }
   if (path == "/v1/plugins") {
     if (m != "GET") return methodNotAllowed("GET");
     if (auto denied = authorize(req, Role::kViewer)) return *denied;

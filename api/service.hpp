@@ -64,6 +64,8 @@ class Service {
   virtual std::unique_ptr<Subscription> subscribe(
       std::function<void(const EventRecord&)> on_event) = 0;
 
+  /// What the cell offers: task kinds, bins, classes, workspace, limits, plugin versions.
+  virtual Expected<Capabilities> capabilities() = 0;
   /// Liveness and readiness (ready: the cell is up and plugins are loaded), with a reason.
   virtual bool live() = 0;
   virtual Expected<void> ready() = 0;

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <vector>
 
 #include "sim/scene/generator.hpp"
@@ -150,6 +151,12 @@ Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
   engine::Devices dev{arm, gripper, camera, reader};
   engine::EngineConfig ec = engineConfig(cfg, cell->sim ? &cell->sim->scene() : nullptr);
   if (overrides.target_color) ec.target_color = overrides.target_color;
+  cell->engine_config = ec;
+  for (const auto& rule : catalog.rules()) {
+    if (std::ranges::find(cell->classes, rule.class_name) == cell->classes.end()) {
+      cell->classes.push_back(rule.class_name);
+    }
+  }
   cell->engine = std::make_unique<engine::MechanicalSearch>(
       dev, robot, std::move(*localizer), std::move(catalog), std::move(ec),
       [&plugins] { return plugins.planner(); }, [&plugins] { return plugins.graspPolicy(); });

@@ -27,6 +27,8 @@ struct Cell {
   Devices devices;  ///< the real arm and gripper drivers (and their emulators), if real
   std::unique_ptr<CellControl> control;
   std::unique_ptr<engine::MechanicalSearch> engine;
+  engine::EngineConfig engine_config;  ///< the engine's settings (its bins among them)
+  std::vector<std::string> classes;    ///< the class catalog's classes, each once
 
   /// The devices the engine drives: the real drivers on a real cell, else the simulated ones
   /// (after openDevices).

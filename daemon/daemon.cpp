@@ -20,17 +20,41 @@
 #include "daemon/dds_bridge.hpp"
 #include "daemon/journal.hpp"
 #include "daemon/task_service.hpp"
+#include "daemon/version.hpp"
 
 namespace rfgrasp::daemon {
 
 namespace {
 
-TaskServiceOptions taskServiceOptions(const config::CellConfig& cfg) {
+std::array<double, 3> arrayOf(const geometry::Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+TaskServiceOptions taskServiceOptions(const config::CellConfig& cfg, const Cell& cell) {
   TaskServiceOptions t;
   t.cell_name = cfg.name;
   t.hardware = config::toString(cfg.hardware);
   t.max_queued_tasks = cfg.api.limits.max_queued_tasks;
   t.retention = cfg.api.retention;
+  api::Capabilities& c = t.capabilities;
+  c.daemon_version = version();
+  c.cell_name = cfg.name;
+  c.hardware = t.hardware;
+  c.task_kinds = {"retrieve", "sort", "inventory"};
+  for (const auto& [name, drop] : cell.engine_config.bins) c.bins.push_back({name, arrayOf(drop)});
+  c.default_bin = cell.engine_config.default_bin;
+  c.classes = cell.classes;
+  c.workspace_min_W = arrayOf(cfg.workspace.bounds_W.min);
+  c.workspace_max_W = arrayOf(cfg.workspace.bounds_W.max);
+  c.table_height_m = cfg.workspace.table_height_m;
+  const engine::TaskSpec defaults;
+  c.min_priority = engine::kMinPriority;
+  c.max_priority = engine::kMaxPriority;
+  c.min_grasp_attempts = engine::kMinGraspAttempts;
+  c.max_grasp_attempts = engine::kMaxGraspAttempts;
+  c.default_grasp_attempts = defaults.max_grasp_attempts;
+  c.default_exploration_m = defaults.max_exploration_m;
+  c.max_body_bytes = cfg.api.limits.max_body_bytes;
+  c.max_queued_tasks = cfg.api.limits.max_queued_tasks;
+  c.max_event_subscribers = cfg.api.limits.max_event_subscribers;
   return t;
 }
 
@@ -126,7 +150,8 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
     spdlog::critical("{}", cell.error().message);
     return 2;
   }
-  TaskService service(j, *(*cell)->engine, *(*cell)->control, plugins, taskServiceOptions(*cfg));
+  TaskService service(j, *(*cell)->engine, *(*cell)->control, plugins,
+                      taskServiceOptions(*cfg, **cell));
   if (auto ok = service.start(); !ok) {
     spdlog::critical("{}", ok.error().message);
     return 1;

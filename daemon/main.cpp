@@ -7,9 +7,11 @@
 #include <sstream>
 
 #include "daemon/daemon.hpp"
+#include "daemon/version.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"rfgraspd: RF-visual mechanical search on one robot cell, over a REST/SSE API"};
+  app.set_version_flag("--version", std::string("rfgraspd ") + rfgrasp::daemon::version());
   rfgrasp::daemon::DaemonOptions o;
   o.config_path = std::string(RFGRASP_SOURCE_DIR) + "/configs/cells/sim-default.yaml";
   app.add_option("--config", o.config_path, "cell config YAML")->capture_default_str();

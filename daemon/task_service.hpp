@@ -47,6 +47,8 @@ struct TaskServiceOptions {
   /// Past it, submit() is kResourceExhausted (429).
   int max_queued_tasks = config::ApiLimits{}.max_queued_tasks;
   config::RetentionConfig retention;  ///< what prune() keeps, and how often the worker prunes
+  /// What GET /v1/capabilities answers (its plugins are filled per request).
+  api::Capabilities capabilities;
 };
 
 class TaskService final : public api::Service {
@@ -74,6 +76,7 @@ class TaskService final : public api::Service {
   Expected<api::CellStatus> emergencyStop(const std::string& reason) override;
   Expected<api::CellStatus> reset() override;
   Expected<std::vector<api::PluginStatus>> plugins() override;
+  Expected<api::Capabilities> capabilities() override;
   Expected<std::vector<api::SwapView>> swaps() override;
   Expected<api::PluginStatus> reloadPlugin(const std::string& slot,
                                            const std::string& path) override;

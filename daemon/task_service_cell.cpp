@@ -87,6 +87,12 @@ Expected<api::CellStatus> TaskService::reset() {
 Expected<std::vector<api::PluginStatus>> TaskService::plugins() { return plugins_.status(); }
 Expected<std::vector<api::SwapView>> TaskService::swaps() { return journal_.swaps(); }
 
+Expected<api::Capabilities> TaskService::capabilities() {
+  api::Capabilities c = options_.capabilities;
+  c.plugins = plugins_.status();
+  return c;
+}
+
 Expected<api::PluginStatus> TaskService::reloadPlugin(const std::string& slot,
                                                       const std::string& path) {
   auto r = plugins_.reload(slot, path);

@@ -50,6 +50,13 @@ class MemoryService final : public Service {
     return std::vector<engine::InventoryEntry>{};
   }
   Expected<CellStatus> cell() override { return CellStatus{}; }
+  Expected<Capabilities> capabilities() override {
+    Capabilities c;
+    c.task_kinds = {"retrieve", "sort", "inventory"};
+    c.bins = {{"bin-a", {0.35, 0.45, 0.3}}};
+    c.default_bin = "bin-a";
+    return c;
+  }
   Expected<CellStatus> emergencyStop(const std::string& reason) override {
     last_estop = reason;
     return CellStatus{};

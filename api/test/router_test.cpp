@@ -176,6 +176,7 @@ class ThrowingService final : public Service {
   Expected<SubmitResult> requeue(const std::string&) override { boom(); }
   Expected<std::vector<engine::InventoryEntry>> tags() override { boom(); }
   Expected<CellStatus> cell() override { boom(); }
+  Expected<Capabilities> capabilities() override { boom(); }
   Expected<CellStatus> emergencyStop(const std::string&) override { boom(); }
   Expected<CellStatus> reset() override { boom(); }
   Expected<std::vector<PluginStatus>> plugins() override { boom(); }

@@ -260,12 +260,18 @@ def exercise(c, client, args, port):
       "cross-site")
     for template, target in [("/v1/tasks/{id}", f"/v1/tasks/{first['id']}"),
                              ("/v1/tags", "/v1/tags"), ("/v1/cell", "/v1/cell"),
-                             ("/v1/plugins", "/v1/plugins")]:
+                             ("/v1/plugins", "/v1/plugins"),
+                             ("/v1/capabilities", "/v1/capabilities")]:
         C("GET", template, *client.call("GET", target, token=VIEWER))
         C("GET", template, *client.call("GET", target), "no token")
         C("GET", template, *client.call("GET", target, token=VIEWER,
                                         headers={"Origin": "http://evil.example"}), "cross-site")
     C("GET", "/v1/tasks/{id}", *client.call("GET", "/v1/tasks/t-999", token=VIEWER), "unknown")
+    caps = json.loads(client.call("GET", "/v1/capabilities", token=VIEWER)[2])
+    if ([b["name"] for b in caps["bins"]] != [caps["default_bin"]] or
+            caps["api_limits"]["max_queued_tasks"] != 3 or caps["cell"]["hardware"] != "sim" or
+            len(caps["plugins"]) != 2):
+        c.failures.append(f"GET /v1/capabilities: not this cell's: {caps}")
     for template in ["/healthz", "/readyz", "/metrics", "/v1/openapi.yaml"]:
         C("GET", template, *client.call("GET", template))
 
@@ -276,7 +282,7 @@ def exercise(c, client, args, port):
             ("/v1/tasks/{id}/requeue", f"/v1/tasks/{first['id']}/requeue"),
             ("/v1/events", "/v1/events"), ("/v1/tags", "/v1/tags"), ("/v1/cell", "/v1/cell"),
             ("/v1/cell/estop", "/v1/cell/estop"), ("/v1/cell/reset", "/v1/cell/reset"),
-            ("/v1/plugins", "/v1/plugins"),
+            ("/v1/plugins", "/v1/plugins"), ("/v1/capabilities", "/v1/capabilities"),
             ("/v1/plugins/{slot}/reload", "/v1/plugins/planner/reload"),
             ("/healthz", "/healthz"), ("/readyz", "/readyz"), ("/metrics", "/metrics"),
             ("/v1/openapi.yaml", "/v1/openapi.yaml")]:
