@@ -1,8 +1,12 @@
 // rfgraspctl: the operator's command line for rfgraspd.
-//   rfgraspctl retrieve --epc 3034257BF7194E4000000001 [--bin bin-0] [--wait]
-//   rfgraspctl sort --class soap [--bin bin-0] | inventory | list | show t-3 | cancel t-3
-//   rfgraspctl requeue t-3 | cell | estop [--reason ...] | reset | plugins
-//   rfgraspctl reload planner [--path lib.so] | events [--last-event-id N]
+//   rfgraspctl retrieve --epc 3034257BF7194E4000000001 [--bin bin-0] [--wait [--timeout S]]
+//   rfgraspctl sort --class soap [--bin bin-0] | inventory | list [--state S] [--limit N]
+//   rfgraspctl show t-3 | cancel t-3 | requeue t-3 | cell | capabilities | tags
+//   rfgraspctl estop [--reason ...] | reset | plugins | reload planner [--path lib.so]
+//   rfgraspctl events [--last-event-id N]
+// Exit status (kExit* below): 0 done (a waited-for task succeeded), 1 the daemon refused the
+// request or the task did not succeed, 2 bad usage, 3 the daemon could not be reached, 4 the
+// wait timed out (the task goes on; `rfgraspctl show ID` follows it).
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <iostream>
@@ -16,22 +20,27 @@ namespace {
 using nlohmann::json;
 using rfgrasp::client::Endpoint;
 
+constexpr int kExitOk = 0, kExitRefused = 1, kExitUsage = 2, kExitUnreachable = 3,
+              kExitTimedOut = 4;
+
 int show(const rfgrasp::Expected<rfgrasp::client::Response>& r) {
   if (!r) {
     std::cerr << "rfgraspctl: " << r.error().message << "\n";
-    return 3;
+    return kExitUnreachable;
   }
   json j = json::parse(r->body, nullptr, false);
   if (r->status >= 400) {
     std::cerr << "rfgraspctl: " << r->status << " "
               << (j.is_object() ? j.value("detail", r->body) : r->body) << "\n";
-    return 1;
+    return kExitRefused;
   }
   std::cout << (j.is_discarded() ? r->body : j.dump(2)) << "\n";
-  return 0;
+  return kExitOk;
 }
 
-int submit(const Endpoint& ep, const json& body, const std::string& key, bool wait) {
+// Queues the task; with `wait`, follows it until it ends or `timeout_s` passes (0: no limit).
+int submit(const Endpoint& ep, const json& body, const std::string& key, bool wait,
+           double timeout_s) {
   std::map<std::string, std::string> headers;
   if (!key.empty()) headers["Idempotency-Key"] = key;
   auto r = rfgrasp::client::request(ep, "POST", "/v1/tasks", body.dump(), headers);
@@ -39,6 +48,7 @@ int submit(const Endpoint& ep, const json& body, const std::string& key, bool wa
   const std::string id = json::parse(r->body)["id"];
   std::cerr << "queued " << id << "; waiting\n";
   std::string last_phase;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (true) {
     auto t = rfgrasp::client::request(ep, "GET", "/v1/tasks/" + id);
     if (!t || t->status != 200) return show(t);
@@ -50,7 +60,12 @@ int submit(const Endpoint& ep, const json& body, const std::string& key, bool wa
     }
     if (state != "queued" && state != "running") {
       std::cout << j.dump(2) << "\n";
-      return state == "succeeded" ? 0 : 1;
+      return state == "succeeded" ? kExitOk : kExitRefused;
+    }
+    if (timeout_s > 0 && std::chrono::steady_clock::now() >= deadline) {
+      std::cerr << "rfgraspctl: " << id << " still " << state << " after " << timeout_s
+                << " s; it goes on (rfgraspctl show " << id << ")\n";
+      return kExitTimedOut;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
@@ -65,9 +80,10 @@ int main(int argc, char** argv) {
   app.add_option("--token", token, "bearer token")->envname("RFGRASP_TOKEN");
   app.require_subcommand(1);
 
-  std::string epc, bin, cls, key, id, reason, path, slot;
+  std::string epc, bin, cls, key, id, reason, path, slot, state;
   bool wait = false;
-  int priority = 0;
+  double timeout_s = 0.0;
+  int priority = 0, limit = 0;
   long long last_event_id = 0;
   auto* retrieve = app.add_subcommand("retrieve", "retrieve one tagged item into a bin");
   retrieve->add_option("--epc", epc, "the tag's EPC (24 hex digits)")->required();
@@ -78,9 +94,14 @@ int main(int argc, char** argv) {
     s->add_option("--priority", priority, "higher runs first");
     s->add_option("--idempotency-key", key, "retry-safe key");
     s->add_flag("--wait", wait, "follow the task until it ends");
+    s->add_option("--timeout", timeout_s, "with --wait: give up after this many seconds (exit 4)")
+        ->check(CLI::NonNegativeNumber);
   }
   for (auto* s : {retrieve, sort}) s->add_option("--bin", bin, "place bin");
-  app.add_subcommand("list", "list tasks");
+  auto* list = app.add_subcommand("list", "list tasks, newest first");
+  list->add_option("--state", state, "only tasks in this state (queued, running, ...)");
+  list->add_option("--limit", limit, "at most this many (1..1000)")->check(CLI::Range(1, 1000));
+  app.add_subcommand("capabilities", "what the cell offers: task kinds, bins, classes, limits");
   auto* showc = app.add_subcommand("show", "show a task");
   auto* cancel = app.add_subcommand("cancel", "cancel a task");
   auto* requeue = app.add_subcommand("requeue", "queue an interrupted or failed task again");
@@ -96,12 +117,16 @@ int main(int argc, char** argv) {
   reload->add_option("--path", path, "plugin file (default: the configured one)");
   auto* events = app.add_subcommand("events", "follow the event stream");
   events->add_option("--last-event-id", last_event_id, "resume after this event id");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;  // --help is a success
+  }
 
   auto ep = rfgrasp::client::parseUrl(url);
   if (!ep) {
     std::cerr << "rfgraspctl: " << ep.error().message << "\n";
-    return 2;
+    return kExitUsage;
   }
   ep->token = token;
   using rfgrasp::client::request;
@@ -111,11 +136,23 @@ int main(int argc, char** argv) {
     if (priority != 0) j["priority"] = priority;
     return j;
   };
-  if (cmd == "retrieve")
-    return submit(*ep, withCommon({{"kind", "retrieve"}, {"epc", epc}}), key, wait);
-  if (cmd == "sort") return submit(*ep, withCommon({{"kind", "sort"}, {"class", cls}}), key, wait);
-  if (cmd == "inventory") return submit(*ep, withCommon({{"kind", "inventory"}}), key, wait);
-  if (cmd == "list") return show(request(*ep, "GET", "/v1/tasks"));
+  if (cmd == "retrieve") {
+    return submit(*ep, withCommon({{"kind", "retrieve"}, {"epc", epc}}), key, wait, timeout_s);
+  }
+  if (cmd == "sort") {
+    return submit(*ep, withCommon({{"kind", "sort"}, {"class", cls}}), key, wait, timeout_s);
+  }
+  if (cmd == "inventory") {
+    return submit(*ep, withCommon({{"kind", "inventory"}}), key, wait, timeout_s);
+  }
+  if (cmd == "list") {
+    std::string query;
+    if (!state.empty()) query += "state=" + state;
+    if (limit > 0)
+      query += (query.empty() ? "" : "&") + std::string("limit=") + std::to_string(limit);
+    return show(request(*ep, "GET", "/v1/tasks" + (query.empty() ? "" : "?" + query)));
+  }
+  if (cmd == "capabilities") return show(request(*ep, "GET", "/v1/capabilities"));
   if (cmd == "show") return show(request(*ep, "GET", "/v1/tasks/" + id));
   if (cmd == "cancel") return show(request(*ep, "POST", "/v1/tasks/" + id + "/cancel"));
   if (cmd == "requeue") return show(request(*ep, "POST", "/v1/tasks/" + id + "/requeue"));
@@ -139,9 +176,9 @@ int main(int argc, char** argv) {
     });
     if (!r) {
       std::cerr << "rfgraspctl: " << r.error().message << "\n";
-      return 3;
+      return kExitUnreachable;
     }
-    return 0;
+    return kExitOk;
   }
-  return 2;
+  return kExitUsage;
 }
