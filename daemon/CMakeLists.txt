@@ -2,9 +2,12 @@
 find_package(SQLite3 REQUIRED)
 find_package(spdlog REQUIRED)
 
-add_library(rfgrasp_daemon_core journal.cpp task_service.cpp task_service_cell.cpp data_dir_lock.cpp)
+find_package(prometheus-cpp REQUIRED)
+add_library(rfgrasp_daemon_core journal.cpp task_service.cpp task_service_cell.cpp data_dir_lock.cpp
+                                metrics.cpp)
 target_link_libraries(rfgrasp_daemon_core PUBLIC rfgrasp::api_codecs rfgrasp::api
-                                          PRIVATE SQLite::SQLite3 spdlog::spdlog rfgrasp_build_flags)
+                                          PRIVATE SQLite::SQLite3 spdlog::spdlog prometheus-cpp::core
+                                                  rfgrasp_build_flags)
 add_library(rfgrasp::daemon_core ALIAS rfgrasp_daemon_core)
 
 find_package(PkgConfig REQUIRED)

@@ -29,8 +29,11 @@ class TaskService::Observer final : public engine::TaskObserver {
     svc_.publish("task.phase", task_.id, api::dumpJson(json{{"phase", engine::toString(phase)}}));
   }
   void onEvent(const engine::Event& event) override {
-    if (std::holds_alternative<engine::events::GraspAttempt>(event)) ++svc_.grasp_attempts_;
-    if (std::holds_alternative<engine::events::GraspSuccess>(event)) ++svc_.grasp_successes_;
+    if (std::holds_alternative<engine::events::GraspAttempt>(event)) svc_.metrics_.graspAttempted();
+    if (std::holds_alternative<engine::events::GraspSuccess>(event)) svc_.metrics_.graspSucceeded();
+    if (const auto* step = std::get_if<engine::events::PlannerStep>(&event)) {
+      svc_.metrics_.planStep(step->solve_s);
+    }
     svc_.publish(std::string("task.") + engine::eventType(event), task_.id,
                  api::dumpJson(api::toJson(event)));
   }
@@ -46,7 +49,10 @@ TaskService::TaskService(Journal& journal, engine::TaskRunner& runner, CellContr
       runner_(runner),
       cell_(cell),
       plugins_(plugins),
-      options_(std::move(options)) {}
+      options_(std::move(options)),
+      metrics_(options_.capabilities.daemon_version.empty()
+                   ? "unknown"
+                   : options_.capabilities.daemon_version) {}
 
 TaskService::~TaskService() { shutdown("daemon stopped"); }
 
@@ -191,7 +197,7 @@ Expected<api::SubmitResult> TaskService::enqueue(const engine::TaskSpec& spec,
     }
     return api::SubmitResult{inserted->task, false};
   }
-  ++submitted_;
+  metrics_.taskSubmitted();
   publish("task.created", inserted->task.id, api::dumpJson(api::toJson(inserted->task)));
   signalWork();
   return api::SubmitResult{inserted->task, true};
@@ -365,9 +371,10 @@ void TaskService::runTask(api::TaskRecord t) {
       last_inventory_ = report.inventory;
       have_inventory_ = true;
     }
-    finished_by_state_[engine::toString(report.state)]++;
-    traveled_m_total_ += report.traveled_m;
   }
+  metrics_.taskFinished(
+      t.spec.kind, report,
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   t.report = report;
   t.state = report.state;
   t.phase = engine::Phase::kDone;

@@ -15,6 +15,7 @@
 #include "core/config/cell_config.hpp"
 #include "core/engine/task.hpp"
 #include "daemon/journal.hpp"
+#include "daemon/metrics.hpp"
 
 namespace rfgrasp::daemon {
 
@@ -143,9 +144,7 @@ class TaskService final : public api::Service {
   int next_subscriber_ = 0;
 
   // Counters for /metrics.
-  std::atomic<long> submitted_{0}, grasp_attempts_{0}, grasp_successes_{0};
-  std::map<std::string, long> finished_by_state_;
-  double traveled_m_total_ = 0.0;
+  Metrics metrics_;
 };
 
 }  // namespace rfgrasp::daemon

@@ -161,31 +161,11 @@ Expected<void> TaskService::ready() {
 }
 
 std::string TaskService::metrics() {
-  std::string out;
-  out += "# HELP rfgrasp_tasks_submitted_total Tasks accepted since start.\n";
-  out += "# TYPE rfgrasp_tasks_submitted_total counter\n";
-  out += fmt::format("rfgrasp_tasks_submitted_total {}\n", submitted_.load());
-  std::lock_guard lock(mutex_);
-  out += "# HELP rfgrasp_tasks_finished_total Tasks finished since start, by final state.\n";
-  out += "# TYPE rfgrasp_tasks_finished_total counter\n";
-  for (const char* s : {"succeeded", "failed", "canceled", "interrupted"}) {
-    auto it = finished_by_state_.find(s);
-    out += fmt::format("rfgrasp_tasks_finished_total{{state=\"{}\"}} {}\n", s,
-                       it == finished_by_state_.end() ? 0 : it->second);
+  {
+    std::lock_guard lock(mutex_);
+    metrics_.cellMode(static_cast<int>(modeLocked()));
   }
-  out += "# HELP rfgrasp_grasp_attempts_total Grasps attempted.\n";
-  out += "# TYPE rfgrasp_grasp_attempts_total counter\n";
-  out += fmt::format("rfgrasp_grasp_attempts_total {}\n", grasp_attempts_.load());
-  out += "# HELP rfgrasp_grasp_successes_total Grasps that held the wanted item.\n";
-  out += "# TYPE rfgrasp_grasp_successes_total counter\n";
-  out += fmt::format("rfgrasp_grasp_successes_total {}\n", grasp_successes_.load());
-  out += "# HELP rfgrasp_traveled_meters_total End-effector path length.\n";
-  out += "# TYPE rfgrasp_traveled_meters_total counter\n";
-  out += fmt::format("rfgrasp_traveled_meters_total {:.4f}\n", traveled_m_total_);
-  out += "# HELP rfgrasp_cell_mode Cell mode (0 idle, 1 busy, 2 fault, 3 e-stop).\n";
-  out += "# TYPE rfgrasp_cell_mode gauge\n";
-  out += fmt::format("rfgrasp_cell_mode {}\n", static_cast<int>(modeLocked()));
-  return out;
+  return metrics_.render();
 }
 
 }  // namespace rfgrasp::daemon

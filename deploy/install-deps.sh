@@ -11,7 +11,7 @@ PACKAGES=(
   libbullet-dev libembree-dev libtorch-dev
   libboost-dev libboost-system-dev libssl-dev libmodbus-dev
   nlohmann-json3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev libcli11-dev
-  libsqlite3-dev libsystemd-dev python3-jsonschema python3-yaml
+  libsqlite3-dev libsystemd-dev prometheus-cpp-dev python3-jsonschema python3-yaml
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-19 libclang-rt-19-dev clang-format
 )
