@@ -49,6 +49,7 @@ endforeach()
 
 rfgrasp_test(daemon_test SOURCES test/journal_test.cpp test/task_service_test.cpp
                                  test/task_service_hardening_test.cpp test/data_dir_lock_test.cpp
+                                 test/metrics_test.cpp
              LIBS rfgrasp::daemon_core)
 rfgrasp_test(daemon_dds_test SOURCES test/dds_bridge_test.cpp
              LIBS rfgrasp_daemon_dds rfgrasp::daemon_core)
