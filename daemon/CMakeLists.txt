@@ -19,7 +19,7 @@ add_library(rfgrasp_daemon_dds dds_bridge.cpp)
 target_link_libraries(rfgrasp_daemon_dds PUBLIC rfgrasp::api rfgrasp::api_dds rfgrasp::config
                                          PRIVATE spdlog::spdlog rfgrasp_build_flags)
 
-add_library(rfgrasp_daemon plugin_host.cpp cell.cpp devices.cpp daemon.cpp)
+add_library(rfgrasp_daemon plugin_host.cpp cell.cpp devices.cpp daemon.cpp log_format.cpp)
 target_link_libraries(rfgrasp_daemon
   PUBLIC rfgrasp::daemon_core rfgrasp::engine rfgrasp::plugin_loader rfgrasp::sim_drivers
          rfgrasp::drivers_ur rfgrasp::drivers_robotiq rfgrasp::drivers_ros_camera

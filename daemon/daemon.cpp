@@ -19,6 +19,7 @@
 #include "daemon/data_dir_lock.hpp"
 #include "daemon/dds_bridge.hpp"
 #include "daemon/journal.hpp"
+#include "daemon/log_format.hpp"
 #include "daemon/task_service.hpp"
 #include "daemon/version.hpp"
 
@@ -69,7 +70,10 @@ api::ServerOptions serverOptions(const config::ApiConfig& a) {
 }  // namespace
 
 int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
-  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
+  if (auto ok = configureLogging(o.log_format, o.log_level); !ok) {
+    spdlog::critical("{}", ok.error().message);
+    return 2;
+  }
   auto cfg = config::loadCellConfig(o.config_path);
   if (!cfg) {
     spdlog::critical("{}", cfg.error().message);

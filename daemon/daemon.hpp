@@ -16,6 +16,8 @@ struct DaemonOptions {
   std::string data_dir = "/var/lib/rfgrasp";
   std::string plugin_dir;  ///< overrides plugins.dir when set
   std::string auth_file;
+  std::string log_format = "text";  ///< text | json (daemon/log_format.hpp)
+  std::string log_level = "info";
 };
 
 /// Runs until one of the signals in `signals` (blocked by the caller) arrives. Returns the

@@ -20,6 +20,10 @@ int main(int argc, char** argv) {
   app.add_option("--data-dir", o.data_dir, "journal and state folder")->capture_default_str();
   app.add_option("--plugin-dir", o.plugin_dir, "plugin folder (overrides the config)");
   app.add_option("--auth", o.auth_file, "bearer token file (YAML); without it the API is open");
+  app.add_option("--log-format", o.log_format, "text, or json: one object per line")
+      ->capture_default_str();
+  app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error, critical, off")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   // SIGTERM / SIGINT are handled by a dedicated thread inside the daemon (sigwait), so block

@@ -65,6 +65,7 @@ bool Daemon::start() {
     args.push_back("--auth");
     args.push_back(options_.auth_file);
   }
+  args.insert(args.end(), options_.daemon_args.begin(), options_.daemon_args.end());
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

@@ -48,6 +48,8 @@ struct CellOptions {
   std::string devices_yaml;
   /// More keys of the config's rf map, as YAML block lines (e.g. "  reader: {driver: llrp}\n").
   std::string rf_extra;
+  /// More command-line arguments of rfgraspd (e.g. {"--log-format", "json"}).
+  std::vector<std::string> daemon_args;
 };
 
 /// A free TCP port on 127.0.0.1 (the kernel's pick).

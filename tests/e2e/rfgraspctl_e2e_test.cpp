@@ -1,6 +1,6 @@
 // End to end: rfgraspctl against a live daemon, as an operator's script runs it: what it prints
 // and its documented exit status (0 done, 1 refused or failed, 2 usage, 3 unreachable, 4 the
-// wait timed out).
+// wait timed out); and the daemon's log as a log pipeline reads it (--log-format json).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -64,6 +64,35 @@ TEST_F(RfgraspctlE2eTest, ExitStatusesSayWhatHappened) {
   EXPECT_NE(refused.err.find("400 state: expected queued"), std::string::npos) << refused.err;
   EXPECT_EQ(ctl("retrieve").status, 2);  // --epc is required
   EXPECT_EQ(ctl("cell", "http://127.0.0.1:1").status, 3);
+}
+
+class JsonLogE2eTest : public DaemonE2eTest {
+ protected:
+  CellOptions cellOptions() const override {
+    CellOptions o;
+    o.daemon_args = {"--log-format", "json", "--log-level", "info"};
+    return o;
+  }
+};
+
+// A log pipeline reads one JSON object per line, whatever the messages hold.
+TEST_F(JsonLogE2eTest, EveryLogLineIsAJsonRecord) {
+  const std::string id = daemon_->submit({{"kind", "inventory"}});
+  ASSERT_FALSE(id.empty());
+  daemon_->waitTask(id, 60, finished);
+  std::istringstream lines(daemon_->log());
+  std::string line;
+  int records = 0;
+  bool started = false;
+  while (std::getline(lines, line)) {
+    const auto j = nlohmann::json::parse(line, nullptr, false);
+    ASSERT_TRUE(j.is_object()) << "not JSON: " << line;
+    EXPECT_TRUE(j.contains("ts") && j.contains("level") && j.contains("msg")) << line;
+    started |= j.value("msg", "").find("task " + id + " (inventory) started") != std::string::npos;
+    ++records;
+  }
+  EXPECT_GT(records, 3);
+  EXPECT_TRUE(started) << daemon_->log();
 }
 
 }  // namespace
