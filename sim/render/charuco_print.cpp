@@ -17,27 +17,22 @@ Expected<std::vector<RenderPrimitive>> charucoBoardPrimitives(
   auto inks = calibration::boardInk(spec);
   if (!inks) return std::unexpected(inks.error());
 
-  // The black boxes span z in [0, 0.1 mm] (their visible face is the board plane z = 0); the
-  // plate's face is 0.15 mm behind, at +z. Less than the renderer's 0.2 mm shadow-ray offset,
-  // so the boxes cast no shadow fringe on the plate that would shift the corners.
-  constexpr double kInkThickness_m = 1e-4;
-  constexpr double kPlateGap_m = 1.5e-4;
-  constexpr double kPlateThickness_m = 0.003;
   const double margin_m = 0.5 * spec.square_m;
   std::vector<RenderPrimitive> prims;
   RenderPrimitive plate;
   const Vec3 size_T(spec.squares_x * spec.square_m, spec.squares_y * spec.square_m, 0.0);
-  plate.shape = Box{Vec3(size_T.x() + 2 * margin_m, size_T.y() + 2 * margin_m, kPlateThickness_m)};
-  plate.T_W_P = placed(
-      T_W_T, Vec3(0.5 * size_T.x(), 0.5 * size_T.y(), kPlateGap_m + 0.5 * kPlateThickness_m));
+  plate.shape =
+      Box{Vec3(size_T.x() + 2 * margin_m, size_T.y() + 2 * margin_m, kCharucoPlateThickness_m)};
+  plate.T_W_P = placed(T_W_T, Vec3(0.5 * size_T.x(), 0.5 * size_T.y(),
+                                   kCharucoPlateGap_m + 0.5 * kCharucoPlateThickness_m));
   plate.color = {0.85, 0.85, 0.85};
   plate.label = first_label;
   prims.push_back(plate);
   for (const calibration::BoardInk& r : *inks) {
     RenderPrimitive ink;
-    ink.shape = Box{Vec3(r.x1_m - r.x0_m, r.y1_m - r.y0_m, kInkThickness_m)};
-    ink.T_W_P = placed(
-        T_W_T, Vec3(0.5 * (r.x0_m + r.x1_m), 0.5 * (r.y0_m + r.y1_m), 0.5 * kInkThickness_m));
+    ink.shape = Box{Vec3(r.x1_m - r.x0_m, r.y1_m - r.y0_m, kCharucoInkThickness_m)};
+    ink.T_W_P = placed(T_W_T, Vec3(0.5 * (r.x0_m + r.x1_m), 0.5 * (r.y0_m + r.y1_m),
+                                   0.5 * kCharucoInkThickness_m));
     ink.color = {0.03, 0.03, 0.03};
     ink.label = first_label + static_cast<std::int32_t>(prims.size());
     prims.push_back(ink);

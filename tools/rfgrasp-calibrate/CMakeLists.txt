@@ -1,7 +1,8 @@
 # rfgrasp-calibrate: the cell's installation measurements (RF antenna offsets, hand-eye) through
 # the cell's own devices, written to its calibration file (core/config/calibration_file.hpp).
 find_package(CLI11 REQUIRED)
-add_library(rfgrasp_calibrate_commands rf_calibration.cpp hand_eye_command.cpp)
+add_library(rfgrasp_calibrate_commands calibration_target.cpp rf_calibration.cpp
+                                       hand_eye_command.cpp)
 target_link_libraries(rfgrasp_calibrate_commands
   PUBLIC rfgrasp::config rfgrasp::engine rfgrasp::calibration rfgrasp::hw CLI11::CLI11
   PRIVATE rfgrasp_daemon rfgrasp_build_flags)

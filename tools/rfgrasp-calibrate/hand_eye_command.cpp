@@ -2,15 +2,13 @@
 
 #include <fmt/format.h>
 
-#include <atomic>
-#include <iostream>
-
 #include "core/calibration/board_detection.hpp"
 #include "core/config/calibration_file.hpp"
 #include "core/engine/engine_config.hpp"
 #include "core/hw/trajectory.hpp"
 #include "daemon/cell.hpp"
 #include "sim/render/charuco_print.hpp"
+#include "tools/rfgrasp-calibrate/calibration_target.hpp"
 
 namespace rfgrasp::tools {
 
@@ -18,8 +16,6 @@ namespace {
 
 using geometry::Pose;
 using geometry::Vec3;
-
-constexpr double kPlateThickness_m = 0.003;
 
 Expected<void> moveTo(hw::Arm& arm, const robot::RobotModel& model, const JointVector& q,
                       double velocity_fraction) {
@@ -69,7 +65,7 @@ Pose boardPose(const config::CellConfig& cfg, const HandEyeOptions& o) {
   T_W_T.linear().col(1) = Vec3(s, -c, 0.0);
   T_W_T.linear().col(2) = Vec3(0.0, 0.0, -1.0);
   const Vec3 centre_W(o.board_center_W[0], o.board_center_W[1],
-                      cfg.workspace.table_height_m + kPlateThickness_m + 1.5e-4);
+                      cfg.workspace.table_height_m + sim::kCharucoPrintDepth_m);
   T_W_T.translation() = centre_W - T_W_T.linear() * calibration::boardCenter_T(o.board);
   return T_W_T;
 }
@@ -132,42 +128,33 @@ void addHandEyeOptions(CLI::App& cmd, HandEyeOptions& o) {
   cmd.add_option("--out", o.out_path, "calibration file (default: the config's)");
 }
 
-int runHandEye(const config::CellConfig& cfg, std::shared_ptr<const robot::RobotModel> robot,
-               const HandEyeOptions& options, std::ostream& out) {
-  auto report = [&](const Error& e) {
-    out.flush();
-    std::cerr << "rfgrasp-calibrate: " << e.message << "\n";
-    return e.code == ErrorCode::kInvalidArgument ? 2 : 1;
-  };
-  if (auto ok = calibration::validateBoardSpec(options.board); !ok) return report(ok.error());
-  const std::string path = options.out_path.empty() ? cfg.calibration_path : options.out_path;
-  if (path.empty()) {
-    return report({ErrorCode::kInvalidArgument,
-                   fmt::format("{} names no calibration file; give --out FILE (and add "
-                               "`calibration: FILE` to the config)",
-                               cfg.source_path)});
-  }
+Expected<void> runHandEye(const config::CellConfig& cfg,
+                          std::shared_ptr<const robot::RobotModel> robot,
+                          const HandEyeOptions& options, std::ostream& out) {
+  if (auto ok = calibration::validateBoardSpec(options.board); !ok) return ok;
+  auto path = calibrationTarget(cfg, options.out_path);
+  if (!path) return std::unexpected(path.error());
   const Pose T_W_T = boardPose(cfg, options);
   daemon::CellOverrides overrides;
   if (cfg.hardware == config::HardwareKind::kSimulated || cfg.devices.emulator) {
     auto scene = calibrationTable(cfg, *robot);
-    if (!scene) return report(scene.error());
+    if (!scene) return std::unexpected(scene.error());
     overrides.scene = std::move(*scene);
     auto board = handEyeBoard(cfg, options);
-    if (!board) return report(board.error());
+    if (!board) return std::unexpected(board.error());
     overrides.decals = std::move(*board);
   }
   auto cell = daemon::openDevices(cfg, robot, overrides);
-  if (!cell) return report(cell.error());
+  if (!cell) return std::unexpected(cell.error());
   auto run = collectAndSolveHandEye(*robot, (*cell)->arm(), (*cell)->camera(), T_W_T, options);
-  if (!run) return report(run.error());
+  if (!run) return std::unexpected(run.error());
   for (const auto& s : run->skipped) out << "skipped " << s << "\n";
   const auto& r = run->result;
   config::HandEyeCalibration he{r.T_F_C, r.residual_m, r.residual_rad, run->views_seen,
                                 config::utcNowIso8601()};
   config::CalibrationFile update;
   update.hand_eye = he;
-  if (auto ok = config::updateCalibrationFile(path, update); !ok) return report(ok.error());
+  if (auto ok = config::updateCalibrationFile(*path, update); !ok) return ok;
   const Vec3 t = r.T_F_C.translation();
   const Vec3 rpy = geometry::rpyFromRotation(r.T_F_C.rotation());
   out << fmt::format(
@@ -176,12 +163,9 @@ int runHandEye(const config::CellConfig& cfg, std::shared_ptr<const robot::Robot
       run->views_seen, run->views_planned, t.x(), t.y(), t.z(), rpy.x(), rpy.y(), rpy.z(),
       1e3 * r.residual_m, geometry::radToDeg(r.residual_rad));
   const Vec3 moved = r.T_F_C.translation() - robot->flangeToCamera().translation();
-  out << fmt::format("{:.1f} mm from the mount the cell used so far\nwritten to {}\n",
-                     1e3 * moved.norm(), path);
-  if (cfg.calibration_path.empty()) {
-    out << "add to " << cfg.source_path << ":  calibration: " << path << "\n";
-  }
-  return 0;
+  out << fmt::format("{:.1f} mm from the mount the cell used so far\n", 1e3 * moved.norm());
+  printWrittenTo(cfg, *path, out);
+  return {};
 }
 
 }  // namespace rfgrasp::tools

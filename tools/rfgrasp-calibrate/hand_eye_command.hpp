@@ -60,8 +60,9 @@ Expected<HandEyeRun> collectAndSolveHandEye(const robot::RobotModel& planning_mo
 void addHandEyeOptions(CLI::App& cmd, HandEyeOptions& options);
 
 /// The whole command: opens the cell's devices (a simulated cell gets the board on an empty
-/// table), runs collectAndSolveHandEye and writes the hand_eye section. Returns the exit code.
-int runHandEye(const config::CellConfig& cfg, std::shared_ptr<const robot::RobotModel> robot,
-               const HandEyeOptions& options, std::ostream& out);
+/// table), runs collectAndSolveHandEye, writes the hand_eye section and prints the result.
+Expected<void> runHandEye(const config::CellConfig& cfg,
+                          std::shared_ptr<const robot::RobotModel> robot,
+                          const HandEyeOptions& options, std::ostream& out);
 
 }  // namespace rfgrasp::tools

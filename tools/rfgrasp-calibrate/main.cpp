@@ -13,6 +13,7 @@
 namespace {
 
 int failWith(const rfgrasp::Error& e) {
+  std::cout.flush();  // what the command printed before it failed comes first
   std::cerr << "rfgrasp-calibrate: " << e.message << "\n";
   return e.code == rfgrasp::ErrorCode::kInvalidArgument ? 2 : 1;
 }
@@ -42,7 +43,10 @@ int main(int argc, char** argv) {
   if (!cfg) return failWith(cfg.error());
   auto robot = engine::loadRobot(*cfg);
   if (!robot) return failWith(robot.error());
-  if (*he_cmd) return tools::runHandEye(*cfg, *robot, he, std::cout);
+  if (*he_cmd) {
+    auto ok = tools::runHandEye(*cfg, *robot, he, std::cout);
+    return ok ? 0 : failWith(ok.error());
+  }
 
   auto cell = daemon::openDevices(*cfg, *robot);
   if (!cell) return failWith(cell.error());

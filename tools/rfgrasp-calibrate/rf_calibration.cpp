@@ -3,11 +3,11 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <filesystem>
 #include <numbers>
 
 #include "core/engine/engine_config.hpp"
 #include "core/rf/epc.hpp"
+#include "tools/rfgrasp-calibrate/calibration_target.hpp"
 
 namespace rfgrasp::tools {
 
@@ -20,13 +20,9 @@ Expected<RfCalibrationResult> calibrateRf(const config::CellConfig& cfg, hw::RfR
                             cfg.source_path));
   }
   RfCalibrationResult result;
-  result.written_to = options.out_path.empty() ? cfg.calibration_path : options.out_path;
-  if (result.written_to.empty()) {
-    return fail(ErrorCode::kInvalidArgument,
-                fmt::format("{} names no calibration file; give --out FILE (and add "
-                            "`calibration: FILE` to the config)",
-                            cfg.source_path));
-  }
+  auto target = calibrationTarget(cfg, options.out_path);
+  if (!target) return std::unexpected(target.error());
+  result.written_to = std::move(*target);
   auto refs = engine::referenceTags(cfg);
   if (!refs) return std::unexpected(refs.error());
   rf::LocalizerConfig model;
@@ -79,12 +75,7 @@ void printRfCalibration(const RfCalibrationResult& r, const config::CellConfig& 
   for (const auto& c : r.checks) {
     out << fmt::format("{}  {:>10.1f}  {:>10.1f}\n", c.epc_hex, 1e3 * c.error_m, 1e3 * c.sigma_m);
   }
-  out << "written to " << r.written_to << "\n";
-  namespace fs = std::filesystem;
-  if (cfg.calibration_path.empty() ||
-      fs::weakly_canonical(cfg.calibration_path) != fs::weakly_canonical(r.written_to)) {
-    out << "add to " << cfg.source_path << ":  calibration: " << r.written_to << "\n";
-  }
+  printWrittenTo(cfg, r.written_to, out);
 }
 
 }  // namespace rfgrasp::tools
