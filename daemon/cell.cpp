@@ -30,12 +30,7 @@ class HardwareControl final : public CellControl {
   void emergencyStop() override { arm_.stop(); }
   Expected<void> reset() override { return arm_.resetFault(); }
   Expected<void> ready() override {
-    if (devices_ != nullptr) return devicesReady(*devices_, camera_stale_s_);
-    if (const hw::Fault f = arm_.fault(); f.active()) {
-      return fail(ErrorCode::kUnavailable, fmt::format("arm: {}: {} (POST /v1/cell/reset)",
-                                                       hw::toString(f.kind), f.message));
-    }
-    return {};
+    return devices_ != nullptr ? devicesReady(*devices_, camera_stale_s_) : armReady(arm_);
   }
 
  private:

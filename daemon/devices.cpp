@@ -176,13 +176,18 @@ Expected<Devices> connectDevices(const config::CellConfig& cfg, const robot::Rob
   return d;
 }
 
+Expected<void> armReady(const hw::Arm& arm) {
+  if (const hw::Fault f = arm.fault(); f.active()) {
+    return fail(ErrorCode::kUnavailable,
+                fmt::format("arm: {}: {} (clear its cause, then POST /v1/cell/reset)",
+                            hw::toString(f.kind), f.message));
+  }
+  return {};
+}
+
 Expected<void> devicesReady(Devices& d, double camera_stale_s) {
   if (d.arm) {
-    if (const hw::Fault f = d.arm->fault(); f.active()) {
-      return fail(ErrorCode::kUnavailable,
-                  fmt::format("arm: {}: {} (clear its cause, then POST /v1/cell/reset)",
-                              hw::toString(f.kind), f.message));
-    }
+    if (auto ok = armReady(*d.arm); !ok) return ok;
   }
   if (d.gripper) {
     auto g = d.gripper->state();

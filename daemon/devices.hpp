@@ -45,6 +45,9 @@ drivers::ros_camera::RosCameraOptions rosCameraOptions(const config::RosCameraCo
 Expected<Devices> connectDevices(const config::CellConfig& cfg, const robot::RobotModel& robot,
                                  sim::SimCell* emulated);
 
+/// Whether the arm can move now (no fault); else kUnavailable naming its fault.
+Expected<void> armReady(const hw::Arm& arm);
+
 /// Whether every device can serve a task now: the arm without a fault (powered, running the
 /// control program, in remote control), the gripper answering and activated, the reader
 /// connected with every antenna, the camera's frames arriving within `camera_stale_s`. Else

@@ -6,8 +6,7 @@
 #include <prometheus/registry.h>
 #include <prometheus/text_serializer.h>
 
-#include <map>
-#include <mutex>
+#include <algorithm>
 
 namespace rfgrasp::daemon {
 
