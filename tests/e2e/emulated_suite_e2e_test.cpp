@@ -78,13 +78,7 @@ TEST_P(EmulatedFaultE2eTest, TheTaskFailsSayingWhyTheArmStopsAndReadyzNamesTheDe
       << t.value("failure_reason", "");
   const json a = json::parse(daemon_->get("/v1/cell")->body);
   EXPECT_FALSE(a.contains("running_task")) << a.dump();
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  const json b = json::parse(daemon_->get("/v1/cell")->body);
-  ASSERT_EQ(a["q_rad"].size(), 6u) << a.dump();
-  for (std::size_t i = 0; i < 6; ++i) {
-    EXPECT_NEAR(a["q_rad"][i].get<double>(), b["q_rad"][i].get<double>(), 1e-6)
-        << "joint " << i << " still moves after the fault";
-  }
+  expectArmStill(*daemon_, a, "the fault");
   // Not ready, and (once the camera has been silent past its staleness limit) naming the
   // device rather than the cell's fault.
   std::string detail;

@@ -38,6 +38,17 @@ bool inMotion(const json& t) {
                          (phase == "exploring" || phase == "grasping" || phase == "placing"));
 }
 
+void expectArmStill(const Daemon& d, const json& cell, const std::string& after) {
+  ASSERT_EQ(cell["q_rad"].size(), 6u) << cell.dump();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // time for a drift to show
+  const json later = json::parse(d.get("/v1/cell")->body);
+  ASSERT_EQ(later["q_rad"].size(), 6u) << later.dump();
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_NEAR(cell["q_rad"][i].get<double>(), later["q_rad"][i].get<double>(), 1e-6)
+        << "joint " << i << " still moves after " << after;
+  }
+}
+
 void expectInventoryOfOpenBlock(const Daemon& d) {
   auto created = d.post("/v1/tasks", R"({"kind": "inventory"})");
   ASSERT_TRUE(created);
@@ -129,14 +140,7 @@ void expectCancelStopsTheArm(const Daemon& d) {
   EXPECT_EQ(a["mode"], "idle") << a.dump();
   EXPECT_FALSE(a.contains("running_task") && !a["running_task"].get<std::string>().empty())
       << a.dump();
-  ASSERT_EQ(a["q_rad"].size(), 6u) << a.dump();
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // time for a drift to show
-  const json b = json::parse(d.get("/v1/cell")->body);
-  ASSERT_EQ(b["q_rad"].size(), 6u) << b.dump();
-  for (std::size_t i = 0; i < 6; ++i) {
-    EXPECT_NEAR(a["q_rad"][i].get<double>(), b["q_rad"][i].get<double>(), 1e-6)
-        << "joint " << i << " still moves after the cancel";
-  }
+  expectArmStill(d, a, "the cancel");
   // The cell takes the next task.
   const std::string next = d.submit({{"kind", "inventory"}});
   ASSERT_FALSE(next.empty());

@@ -18,6 +18,8 @@ TaskRun retrieveWithPolicy(const Daemon& d, const std::string& library, int max_
                            const std::string& epc = kTargetEpc);
 /// The cell is idle and not in a fault: it takes the next task without a reset.
 void expectIdleWithoutFault(const Daemon& d);
+/// The arm's joints in `cell` (a GET /v1/cell) are where they are 0.5 s later, to 1e-6 rad.
+void expectArmStill(const Daemon& d, const nlohmann::json& cell, const std::string& after);
 /// Whether a task is finished or running a phase that moves the arm.
 bool inMotion(const nlohmann::json& t);
 
