@@ -146,6 +146,7 @@ Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
   engine::Devices dev{arm, gripper, camera, reader};
   engine::EngineConfig ec = engineConfig(cfg, cell->sim ? &cell->sim->scene() : nullptr);
   if (overrides.target_color) ec.target_color = overrides.target_color;
+  if (overrides.color_guided) ec.guidance = engine::EngineConfig::Guidance::kColor;
   cell->engine_config = ec;
   for (const auto& rule : catalog.rules()) {
     if (std::ranges::find(cell->classes, rule.class_name) == cell->classes.end()) {

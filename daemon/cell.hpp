@@ -47,6 +47,8 @@ struct CellOverrides {
   /// Colour-attention baselines: the target's colour (the planner stops on it, the policy
   /// attends to it); see engine::EngineConfig::target_color.
   std::optional<geometry::Vec3> target_color;
+  /// The paper's baseline: engine::EngineConfig::Guidance::kColor, no RF in its run.
+  bool color_guided = false;
   /// Prints on the simulated table (sim::SimCellOptions::decals), e.g. a calibration board.
   std::vector<sim::RenderPrimitive> decals;
 };

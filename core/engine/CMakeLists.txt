@@ -25,5 +25,6 @@ rfgrasp_test(engine_test SOURCES test/arm_sweep_test.cpp test/crossing_test.cpp 
 
 # The engine in-process on the simulated cell with the scripted plugins (seconds, no daemon).
 rfgrasp_test(engine_search_test SOURCES test/engine_fixture.cpp test/mechanical_search_test.cpp
+                                    test/color_baseline_test.cpp
              LIBS rfgrasp::engine rfgrasp::sim_drivers rfgrasp::sim_scene rfgrasp::plugin_testing)
 

@@ -29,7 +29,7 @@ std::optional<Halt> Run::explore(Search& s) {
     }
     s.frames.push_back(*frame);
     if (s.frames.size() > 4) s.frames.erase(s.frames.begin());
-    if (step > 0 && step % 4 == 0) relocalize(s.target, s.est);
+    if (rfGuided() && step > 0 && step % 4 == 0) relocalize(s.target, s.est);
     mapping::SnapshotInputs in;
     in.q = q;
     in.T_W_C = T_W_C;

@@ -24,7 +24,10 @@ constexpr double kViewMargin_m = 0.02;
 
 Run::Decision Run::decideGrasp(Search& s, plugin::GraspPolicy& policy) {
   Decision d;
-  const bool views = e.config_.grasp_view_height_m > 0.0;
+  // The colour baseline decides its first grasp from where exploration stopped (the paper's
+  // mechanical search), and takes a grasp view only after a refusal or an empty lift, where the
+  // same view would give the same answer.
+  const bool views = e.config_.grasp_view_height_m > 0.0 && (rfGuided() || s.view_turn > 0);
   // A view that cannot be had is no halt: the decision uses the current one.
   const auto view = [&](const Vec3& p, int turn, const char* motion) -> std::optional<Halt> {
     auto h = moveToGraspView(p, turn);
@@ -34,14 +37,10 @@ Run::Decision Run::decideGrasp(Search& s, plugin::GraspPolicy& policy) {
     return h;
   };
   if (views) {
-    // The RF policy looks where the tag is; the colour baseline where it sees the colour
-    // (no RF), and from where exploration ended when it sees none.
-    std::optional<Vec3> look_at = s.est.p_W;
-    if (e.config_.target_color) {
-      look_at = s.frames.empty() ? std::nullopt
-                                 : vision::colorCentroid(s.frames.back(), *e.config_.target_color,
-                                                         e.config_.target_color_match);
-    }
+    // The RF policy looks where the tag is; the colour baseline where it saw the colour
+    // (no RF), and from where it stands when it saw none.
+    const std::optional<Vec3> look_at =
+        rfGuided() ? std::optional<Vec3>(s.est.p_W) : s.color_seen_W;
     if (look_at) {
       if (auto h = view(*look_at, s.view_turn, "the move to the grasp view"); h && fatal(*h)) {
         d.halt = h;
@@ -63,6 +62,15 @@ Run::Decision Run::decideGrasp(Search& s, plugin::GraspPolicy& policy) {
     auto built = vision::buildHeightmaps(s.frames, vision::HeightmapSpec::tableWorkspace());
     if (!built) return failure("heightmaps: " + built.error().message);
     d.maps = *std::move(built);
+    if (e.config_.target_color) {
+      for (auto f = s.frames.rbegin(); f != s.frames.rend(); ++f) {
+        if (auto c =
+                vision::colorCentroid(*f, *e.config_.target_color, e.config_.target_color_match)) {
+          s.color_seen_W = c;
+          break;
+        }
+      }
+    }
     return std::nullopt;
   };
   if ((d.halt = frameHere())) return d;

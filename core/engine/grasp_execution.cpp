@@ -132,6 +132,7 @@ Run::GraspResult Run::graspAt(const Vec3& p, double yaw, const geometry::Lean& l
     if (k > 0) {
       if (auto end = liftTo(z0 + e.config_.verification_step_m * k, 4)) return *end;
     }
+    if (!rfGuided()) continue;  // the colour baseline looks after the lift instead
     auto reads = read(e.config_.verification_cycle_s);
     if (!reads) {
       g.halt = faultHalt("RF reader without reads", reads.error());

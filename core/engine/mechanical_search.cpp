@@ -85,17 +85,19 @@ void Run::enter(Phase p) {
 // Localizes the target, takes the planner for this target and starts from where the camera
 // looks at the workspace, with an empty map.
 std::optional<Halt> Run::startSearch(Search& s) {
-  enter(Phase::kLocalizing);
-  auto fix = localize(s.target);
-  if (!fix) {
-    if (fix.error().code == ErrorCode::kUnavailable) {
-      return faultHalt("RF reader without reads", fix.error());
+  if (rfGuided()) {
+    enter(Phase::kLocalizing);
+    auto fix = localize(s.target);
+    if (!fix) {
+      if (fix.error().code == ErrorCode::kUnavailable) {
+        return faultHalt("RF reader without reads", fix.error());
+      }
+      return failure(fmt::format("tag {} is not seen by the reader ({}); is it in the cell?",
+                                 rf::toHex(s.target), fix.error().message));
     }
-    return failure(fmt::format("tag {} is not seen by the reader ({}); is it in the cell?",
-                               rf::toHex(s.target), fix.error().message));
+    located(s.target, *fix);
+    s.est = fix->estimate;
   }
-  located(s.target, *fix);
-  s.est = fix->estimate;
   // Each slot is taken once per target (a hot swap applies from the next one on).
   s.planner = e.planner_ ? e.planner_() : nullptr;
   if (!s.planner) return failure("the planner slot is empty: no planner plugin is loaded");
@@ -142,9 +144,7 @@ Run::Attempt Run::retrieveOne(const hw::Epc& target, const std::vector<hw::Epc>&
       s.last_refusal = *d.refusal;
       event(events::GraspRefused{out.attempts, s.last_refusal, d.decide_s});
       if (out.attempts >= spec.max_grasp_attempts) break;
-      s.map->reset();
-      enter(Phase::kLocalizing);
-      relocalize(target, s.est);
+      searchAgain(s);
       continue;
     }
     const plugin::GraspDecision& grasp = d.grasp;
@@ -159,7 +159,8 @@ Run::Attempt Run::retrieveOne(const hw::Epc& target, const std::vector<hw::Epc>&
     auto result = graspAt(p, grasp.yaw_rad, lean, reach);
     if (result.halt) return halted(*result.halt);
     if (result.note.empty()) {
-      AfterLift after = dealWithLift(s, result, grasp, p, lean);
+      AfterLift after = rfGuided() ? dealWithLift(s, result, grasp, p, lean)
+                                   : dealWithLiftByColor(s, grasp, p, lean);
       if (after.halt) return halted(*after.halt);
       if (after.done) return out;
       if (after.again) continue;
@@ -169,14 +170,19 @@ Run::Attempt Run::retrieveOne(const hw::Epc& target, const std::vector<hw::Epc>&
     }
     if (auto h = backToView(s.last_view); h && !h->contact) return halted(*h);
     // The scene changed: map afresh and re-localize (the target may have moved).
-    s.map->reset();
-    enter(Phase::kLocalizing);
-    relocalize(target, s.est);
+    searchAgain(s);
   }
   out.reason = fmt::format("grasp limit reached: {} attempts without a verified grasp of {}",
                            out.attempts, rf::toHex(target));
   if (!s.last_refusal.empty()) out.reason += "; the grasp policy last said: " + s.last_refusal;
   return out;
+}
+
+void Run::searchAgain(Search& s) {
+  s.map->reset();
+  if (!rfGuided()) return;
+  enter(Phase::kLocalizing);
+  relocalize(s.target, s.est);
 }
 
 std::optional<Halt> Run::retrieve() {
@@ -277,12 +283,18 @@ TaskReport MechanicalSearch::run(const TaskSpec& spec, TaskObserver& observer,
   std::optional<Halt> halt;
   if (auto ok = validate(spec); !ok) {
     halt = failure(ok.error().message);
+  } else if (config_.guidance == EngineConfig::Guidance::kColor &&
+             (!config_.target_color || spec.kind != TaskKind::kRetrieve)) {
+    halt = failure(config_.target_color
+                       ? "the colour-guided engine (the paper's baseline) runs retrieve tasks only"
+                       : "the colour-guided engine (the paper's baseline) needs the target's "
+                         "colour (engine target_color)");
   } else if (dev_.arm.fault().active()) {
     halt =
         Halt{TaskState::kFailed,
              "the arm is in fault (" + dev_.arm.fault().message + "); reset the cell first", true};
   } else {
-    r.enter(Phase::kLocalizing);
+    r.enter(r.rfGuided() ? Phase::kLocalizing : Phase::kExploring);
     switch (spec.kind) {
       case TaskKind::kRetrieve:
         halt = r.retrieve();

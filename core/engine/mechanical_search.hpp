@@ -102,6 +102,23 @@ struct EngineConfig {
   /// such pixels, the grasp view looks where they are.
   std::optional<geometry::Vec3> target_color;
   vision::ColorMatchOptions target_color_match;
+
+  /// What finds the target and tells it was lifted.
+  /// - kRf: RF-Grasp. The tag's fix guides the planner, the grasp and the set-aside spot, RF
+  ///   read during the lift tells what rose, a placed tag is located where it was put.
+  /// - kColor: the paper's baseline (§VI), with nothing from RF in its run (needs target_color;
+  ///   retrieve tasks only, the EPC naming the item for the record). No fix: the planner
+  ///   explores the occluded regions alone, and its stop test counts the colour's pixels. The
+  ///   first grasp is decided where exploration stopped; only after a refusal or an empty lift
+  ///   does the grasp view look down on where the colour was seen. A lift holds the target when
+  ///   color_held_pixels of its colour show in what the fingers hold. Set-aside spots keep away
+  ///   from where the colour was seen. A drop into the bin is not checked.
+  enum class Guidance { kRf, kColor };
+  Guidance guidance = Guidance::kRf;
+  /// kColor: pixels of the target's colour in the held volume that tell it is held. Held under
+  /// the wrist camera an item 3 cm across fills thousands of pixels; a neighbour's edge at the
+  /// fingers' side of a lifted other item, tens.
+  int color_held_pixels = 300;
 };
 
 /// Instances for one call each; the plugin slots' acquire() (so a hot swap drains).

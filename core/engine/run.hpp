@@ -96,6 +96,8 @@ struct MechanicalSearch::Run {
   Run(MechanicalSearch& engine, const TaskSpec& s, TaskObserver& o, const std::atomic<bool>& c);
 
   double elapsed() const { return e.clock_() - t0_s; }
+  // RF-Grasp (EngineConfig::Guidance::kRf), or the colour baseline with no RF in its run.
+  bool rfGuided() const { return e.config_.guidance == EngineConfig::Guidance::kRf; }
   void enter(Phase p);
   void event(Event ev) { obs.onEvent(ev); }
   std::optional<Halt> checkCancel() const {
@@ -180,6 +182,8 @@ struct MechanicalSearch::Run {
     int view_turn = 0;
     std::optional<geometry::Pose> last_view;  ///< the tcp where the decision's frame was taken
     std::vector<hw::RgbdFrame> frames;        ///< the latest frames, for the decision
+    /// The colour baseline: where the latest frame that showed the target's colour saw it.
+    std::optional<geometry::Vec3> color_seen_W;
     Attempt out;
 
     // A grasp that got nothing out goes on the record, and the next view turns.
@@ -192,6 +196,8 @@ struct MechanicalSearch::Run {
   Attempt retrieveOne(const hw::Epc& target, const std::vector<hw::Epc>& also, const PlaceFn& place,
                       const PlaceGoal& goal, std::set<std::string>& placed_epcs);
   std::optional<Halt> startSearch(Search& s);
+  // After a refusal or a grasp: the map afresh, and the tag located again (RF-Grasp).
+  void searchAgain(Search& s);
 
   // --- explore.cpp --------------------------------------------------------------------------
   // Servoes the camera with the planner until its stop test fires, it is stuck, a motion meets
@@ -237,6 +243,16 @@ struct MechanicalSearch::Run {
   AfterLift dealWithLift(Search& s, const GraspResult& result,
                          const plugin::GraspDecision& decision, const geometry::Vec3& p,
                          const geometry::Lean& lean);
+  // The colour baseline's: the target is held where its colour shows in what the fingers hold
+  // (a frame after the lift); it is placed, anything else set aside.
+  AfterLift dealWithLiftByColor(Search& s, const plugin::GraspDecision& decision,
+                                const geometry::Vec3& p, const geometry::Lean& lean);
+  std::expected<int, Halt> colorInHand();
+  // Whatever was lifted that is not wanted goes aside, away from `target_W`, or back where it
+  // was where it cannot be carried anywhere.
+  std::optional<Halt> setAsideOrPutBack(Search& s, const geometry::Vec3& target_W,
+                                        const plugin::GraspDecision& decision,
+                                        const geometry::Vec3& p, const geometry::Lean& lean);
 
   // --- carry.cpp ----------------------------------------------------------------------------
   std::optional<Halt> carryTo(const geometry::Vec3& p, double yaw = 0.0);

@@ -61,7 +61,9 @@ Expected<rf::Fix> Run::localize(const hw::Epc& epc) {
       &cancel);
 }
 
+// What the planner and the policy are told of the tag: nothing in the colour baseline.
 belief::TagBelief Run::belief(const rf::TagEstimate& t) const {
+  if (!rfGuided()) return {};
   return belief::TagBelief{true, t.p_W, t.Sigma_p};
 }
 

@@ -4,6 +4,7 @@
 // wanted tag elsewhere goes back where it was; anything else is set aside.
 #include "core/engine/run.hpp"
 #include "core/rf/epc.hpp"
+#include "core/vision/color_match.hpp"
 
 namespace rfgrasp::engine {
 
@@ -123,16 +124,70 @@ Run::AfterLift Run::dealWithLift(Search& s, const GraspResult& result,
   // Something else came up: put it aside, never into the target bin.
   event(events::GraspedOther{attempt});
   enter(Phase::kPlacing);
-  if (auto h = setAside(s.est.p_W)) {
-    if (fatal(*h)) {
-      after.halt = h;
-      return after;
-    }
-    // Nowhere it can be carried: back where it was lifted from, and another grasp.
-    event(events::SetAsideFailed{attempt, h->reason});
-    if ((after.halt = putBack(p, yaw, lean))) return after;
-    s.gotNothing({decision.p_W, yaw});
+  after.halt = setAsideOrPutBack(s, s.est.p_W, decision, p, lean);
+  return after;
+}
+
+std::optional<Halt> Run::setAsideOrPutBack(Search& s, const Vec3& target_W,
+                                           const plugin::GraspDecision& decision, const Vec3& p,
+                                           const geometry::Lean& lean) {
+  auto h = setAside(target_W);
+  if (!h) return std::nullopt;
+  if (fatal(*h)) return h;
+  // Nowhere it can be carried: back where it was lifted from, and another grasp.
+  event(events::SetAsideFailed{s.out.attempts, h->reason});
+  if (auto back = putBack(p, decision.yaw_rad, lean)) return back;
+  s.gotNothing({decision.p_W, decision.yaw_rad});
+  return std::nullopt;
+}
+
+// A frame from the lift's height: the pixels of the target's colour in the held volume (what
+// hangs between and under the fingers, no lower than the table under the grasp was).
+std::expected<int, Halt> Run::colorInHand() {
+  JointVector q;
+  auto frame = capture(q);
+  if (!frame) return std::unexpected(frame.error());
+  const Pose tcp = e.robot_->tcpPose(q);
+  geometry::Aabb box = heldVolume_E();
+  // As wide as what is held reaches, not the whole box a rim grasp may lift.
+  const double r = std::min(held_radius_m, kHeldRadiusMin_m + kHeldRadiusMargin_m);
+  box.min.head<2>() = -Eigen::Vector2d::Constant(r);
+  box.max.head<2>() = Eigen::Vector2d::Constant(r);
+  box.max.z() = std::min(box.max.z(), held_hang_m);
+  return vision::countColorPixelsIn(*frame, *e.config_.target_color,
+                                    topDownPose(tcp.translation(), yawOf(tcp)), box,
+                                    e.config_.target_color_match);
+}
+
+Run::AfterLift Run::dealWithLiftByColor(Search& s, const plugin::GraspDecision& decision,
+                                        const Vec3& p, const geometry::Lean& lean) {
+  AfterLift after;
+  const int attempt = s.out.attempts;
+  ++report.grasps_lifted;
+  std::erase_if(s.failed_grasps, [](const plugin::TriedGrasp& t) { return !t.immovable; });
+  enter(Phase::kVerifying);
+  auto pixels = colorInHand();
+  if (!pixels) {
+    after.halt = pixels.error();
+    return after;
   }
+  if (*pixels >= e.config_.color_held_pixels) {
+    // Taken for the target: into the bin, and the task is done (nothing checks the drop).
+    ++report.grasp_successes;
+    target_grasped = true;
+    report.traveled_until_grasp_m = report.traveled_m;
+    event(events::GraspSuccess{rf::toHex(s.target), attempt});
+    enter(Phase::kPlacing);
+    if ((after.halt = s.place(s.target))) return after;
+    s.placed_epcs.insert(rf::toHex(s.target));
+    s.out.placed = true;
+    after.done = true;
+    return after;
+  }
+  event(events::GraspedOther{attempt});
+  enter(Phase::kPlacing);
+  // Away from where the colour was seen, or from the grasp where it never was.
+  after.halt = setAsideOrPutBack(s, s.color_seen_W.value_or(decision.p_W), decision, p, lean);
   return after;
 }
 

@@ -50,4 +50,13 @@ std::optional<geometry::Vec3> colorCentroid(const hw::RgbdFrame& frame,
                                             const geometry::Vec3& linear_rgb,
                                             const ColorMatchOptions& options = {});
 
+/// Pixels of the target's colour that show something inside `box_B` (a box in the frame
+/// T_W_B): with depth, where the back-projected point lies in the box; without depth, where the
+/// pixel's ray meets the box nearer than the camera measures (a surface too close to range: what
+/// the gripper holds, right under the wrist camera). What a pixel shows beyond the box (the table
+/// under what is held) does not count.
+int countColorPixelsIn(const hw::RgbdFrame& frame, const geometry::Vec3& linear_rgb,
+                       const geometry::Pose& T_W_B, const geometry::Aabb& box_B,
+                       const ColorMatchOptions& options = {});
+
 }  // namespace rfgrasp::vision

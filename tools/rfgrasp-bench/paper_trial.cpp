@@ -208,6 +208,7 @@ TrialResult runTrial(const TrialSpec& spec, const TrialEnvironment& env) {
   daemon::CellOverrides overrides;
   overrides.scene = *scene;
   overrides.target_color = target_color;
+  overrides.color_guided = spec.system == System::kBaseline;
   auto cell = daemon::buildCell(cfg, env.robot, plugins, overrides);
   if (!cell) return finish("error", cell.error().message);
 

@@ -75,8 +75,10 @@ void EngineTest::build(const std::string& scenario, std::shared_ptr<plugin::Plan
   sim_->removeReferenceTags();
 
   Devices dev{sim_->arm(), sim_->gripper(), sim_->camera(), *reader_};
+  EngineConfig ec = engineConfigOfCell();
+  if (configure) configure(ec);
   engine_ = std::make_unique<MechanicalSearch>(
-      dev, robot_, std::move(*localizer), rf::ClassCatalog{}, engineConfigOfCell(),
+      dev, robot_, std::move(*localizer), rf::ClassCatalog{}, std::move(ec),
       [planner] { return planner; }, [policy] { return policy; }, clock_.clock());
 }
 

@@ -73,6 +73,8 @@ class EngineTest : public ::testing::Test {
   FakeClock clock_;
   /// Between the engine and the simulated reader: a test may rewrite what it reads.
   std::function<void(std::vector<hw::TagRead>&)> rewrite_reads;
+  /// Set before build(): changes the engine's settings from the cell's.
+  std::function<void(EngineConfig&)> configure;
 
  private:
   class Reader;

@@ -52,6 +52,27 @@ TEST(ColorMatchTest, CountAndCentroidTakeExactlyTheMatchingPixels) {
   EXPECT_FALSE(colorCentroid(frameOf({red, red, red, red, red, red, red, red}), kGreen));
 }
 
+TEST(ColorMatchTest, InABoxCountsWhatLiesInItAndWhatIsTooCloseToRangeInIt) {
+  const auto g = encodeLinearRgb(kGreen);
+  const std::array<std::uint8_t, 3> red{200, 30, 25};
+  // Green everywhere but (2, 0); depths: (0, 0) at 0.3 m, (1, 0) at 1 m, (3, 0) none (too close),
+  // the lower row at 0.3 m except (3, 1) at 1 m.
+  hw::RgbdFrame f = frameOf({g, g, red, g, g, g, g, g});
+  f.intrinsics.depth_min_m = 0.2;
+  f.depth_m = {0.3f, 1.0f, 0.3f, 0.0f, 0.3f, 0.3f, 0.3f, 1.0f};
+  // The box: 0.1..0.5 m ahead of the camera, wide enough for every ray there (the camera's
+  // frame is the world's, the box's frame 0.1 m along z).
+  geometry::Pose T_W_B = geometry::Pose::Identity();
+  T_W_B.translation() = Vec3(0.0, 0.0, 0.1);
+  const geometry::Aabb box{{-1.0, -1.0, 0.0}, {1.0, 1.0, 0.4}};
+  // In it: (0, 0) and the lower row's three at 0.3 m, and (3, 0), whose ray meets the box
+  // within the 0.2 m the camera cannot range. Not: (1, 0) and (3, 1) beyond it, (2, 0) red.
+  EXPECT_EQ(countColorPixelsIn(f, kGreen, T_W_B, box), 5);
+  // A box beyond what is too close to range: the pixel without depth is not in it.
+  const geometry::Aabb far{{-1.0, -1.0, 0.15}, {1.0, 1.0, 0.4}};
+  EXPECT_EQ(countColorPixelsIn(f, kGreen, T_W_B, far), 4);
+}
+
 TEST(ColorMatchTest, TheAttentionMaskIsTheSameMatch) {
   Heightmaps m;
   m.width_px = 16;
