@@ -558,8 +558,11 @@ Within decideWithin(QNetwork& net, const plugin::GraspRequest& request, const Fo
                      excluded),
             true};
   }
-  return {fail(ErrorCode::kInvalidArgument,
-               "no pixel of the heightmaps lies inside the attention mask")};
+  // The attention mask lies outside what the camera has seen (an RF fix off the table's views):
+  // a refusal, so that the engine looks again and locates the tag again, not the end of the task.
+  return {fail(ErrorCode::kUnreachable,
+               "no pixel of the heightmaps lies inside the attention mask: the target's region "
+               "is outside what the camera has seen")};
 }
 
 }  // namespace

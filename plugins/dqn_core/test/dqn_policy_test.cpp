@@ -155,6 +155,20 @@ TEST(DqnPolicyTest, DecideWithFreshWeightsLandsInTheMask) {
   EXPECT_LE(std::abs(d->p_W.y() - 0.0), 0.056);
 }
 
+TEST(DqnPolicyTest, ATagOutsideWhatTheCameraSawIsARefusalNotAnError) {
+  // An RF fix 2 m off the heightmaps: the engine is to look again, so the policy refuses.
+  DqnGraspPolicy policy(AttentionKind::kRf, "unused.pt");
+  ASSERT_TRUE(configureFresh(policy, "rfgrasp_fresh_off.pt"));
+  const auto maps = cannedBlockMaps(Vec3(0.6, 0.0, 0.02), Vec3(0.04, 0.04, 0.04));
+  plugin::GraspRequest req = blockRequest(maps);
+  req.tag.p_W = Vec3(2.6, 2.0, 0.02);
+  auto d = policy.decide(req);
+  ASSERT_FALSE(d);
+  EXPECT_EQ(d.error().code, ErrorCode::kUnreachable) << d.error().message;
+  EXPECT_NE(d.error().message.find("outside what the camera has seen"), std::string::npos)
+      << d.error().message;
+}
+
 TEST(DqnPolicyTest, WhereNothingNearTheTargetClearsANeighbourInTheWayIsGrasped) {
   // cannedBlockMaps' 4 cm block between four movable walls 20 cm tall, 3 cm thick and 10 cm
   // long whose inner faces stand 6 cm from its centre: outside the 11 cm attention square, and
