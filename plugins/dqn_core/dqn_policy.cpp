@@ -451,6 +451,7 @@ Expected<void> DqnGraspPolicy::configure(const plugin::GraspContext& context,
       r.number("declutter_mask_side_m", p.declutter_mask_side_m, config::inRange(0.0, 0.5));
   p.sigma_floor_m = r.number("sigma_floor_m", p.sigma_floor_m, config::inRange(0.001, 0.5));
   p.mask_inputs = r.boolean("mask_inputs", p.mask_inputs);
+  p.attention = r.boolean("attention", p.attention);
   p.grasp_depth_m = r.number("grasp_depth_m", p.grasp_depth_m, config::inRange(0.0, 0.1));
   p.min_tcp_z_m = r.number("min_tcp_z_m", p.min_tcp_z_m, config::inRange(0.0, 0.2));
   p.collision_check = r.boolean("collision_check", p.collision_check);
@@ -571,6 +572,7 @@ Expected<plugin::GraspDecision> DqnGraspPolicy::decide(const plugin::GraspReques
   if (!net_) return fail(ErrorCode::kFailedPrecondition, "the grasp policy is not configured");
   auto focus = focusFor(kind_, request, params_);
   if (!focus) return std::unexpected(focus.error());
+  if (!params_.attention) focus->attend = false;
   if (request.cancel != nullptr && request.cancel->load()) {
     return fail(ErrorCode::kFailedPrecondition, "grasp decision canceled");
   }

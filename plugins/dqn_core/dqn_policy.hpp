@@ -33,6 +33,9 @@ struct PolicyParams {
   double declutter_mask_side_m = 0.22;
   double sigma_floor_m = 0.01;  ///< smallest kernel spread
   bool mask_inputs = true;      ///< zero the input outside the mask (the paper's crop)
+  /// false: the crop is still centred on the target, but the network gets no mask or kernel and
+  /// chooses anywhere in it (the attention ablation; Focus::attend).
+  bool attention = true;
   /// tcp this far below the surface at the chosen pixel, and never lower (the cell's GraspSet)
   double grasp_depth_m = plugin::GraspSet{}.depth_m;
   double min_tcp_z_m = plugin::GraspSet{}.min_tcp_z_m;
@@ -161,7 +164,7 @@ vision::Heightmaps cannedBlockMaps(const geometry::Vec3& block_center_W,
 /// Parameters (YAML mapping, all optional): weights (path; relative paths resolve in
 /// GraspContext::data_dir; default "<plugin name>.pt"), crop_px, mask_side_m,
 /// declutter_mask_side_m, sigma_floor_m,
-/// mask_inputs, grasp_depth_m, min_tcp_z_m, collision_check, collision_clearance_m,
+/// mask_inputs, attention, grasp_depth_m, min_tcp_z_m, collision_check, collision_clearance_m,
 /// min_grip_width_m, leans_rad, lean_approach_m, container_check, arm_check, arm_clearance_m,
 /// arm_seed_q (the cell's home, 6 numbers), arm_column_m, arm_check_pixels, tried_radius_m,
 /// tried_change_m, threads, color_min_pixels, color_max_chroma_distance.

@@ -5,10 +5,11 @@ find_package(nlohmann_json REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
 # The paper's evaluation: trials through the daemon's composition (rfgrasp_daemon), the report.
-add_library(rfgrasp_paper_bench paper_trial.cpp paper_report.cpp paper_bench.cpp)
+add_library(rfgrasp_paper_bench paper_trial.cpp paper_report.cpp paper_bench.cpp ablation.cpp)
 target_link_libraries(rfgrasp_paper_bench PUBLIC rfgrasp_daemon CLI11::CLI11
                                           nlohmann_json::nlohmann_json
-                                          PRIVATE ${OpenCV_LIBS} rfgrasp_build_flags)
+                                          PRIVATE rfgrasp::dqn_core ${OpenCV_LIBS}
+                                                  rfgrasp_build_flags)
 target_include_directories(rfgrasp_paper_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(rfgrasp_paper_bench PRIVATE RFGRASP_SOURCE_DIR="${RFGRASP_SOURCE_DIR}")
 
@@ -28,6 +29,7 @@ foreach(p planner_rf_gbsp grasp_rf_dqn planner_gbsp grasp_color_dqn)
 endforeach()
 
 rfgrasp_test(paper_report_test SOURCES test/paper_report_test.cpp LIBS rfgrasp_paper_bench)
+rfgrasp_test(ablation_test SOURCES test/ablation_test.cpp LIBS rfgrasp_paper_bench rfgrasp::dqn_core)
 # The reduced run of the paper's evaluation (2-4 minutes on two cores, more under load).
 rfgrasp_test(paper_smoke_test SOURCES test/paper_smoke_test.cpp LIBS nlohmann_json::nlohmann_json
              TIMEOUT 1500)

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "daemon/cell.hpp"
+#include "tools/rfgrasp-bench/ablation.hpp"
 #include "tools/rfgrasp-bench/bench_cell_config.hpp"
 #include "tools/rfgrasp-bench/command_output.hpp"
 #include "tools/rfgrasp-bench/paper_report.hpp"
@@ -42,6 +43,7 @@ Expected<std::vector<TrialSpec>> planTrials(const PaperBenchOptions& o) {
   if (o.trials < 1) return fail(ErrorCode::kInvalidArgument, "--trials must be at least 1");
   std::vector<TrialSpec> out;
   const auto add = [&](TrialSpec s, bool baseline) {
+    baseline = baseline && o.ablation == "none";
     s.index = static_cast<int>(out.size());
     s.system = System::kRfGrasp;
     out.push_back(s);
@@ -251,6 +253,9 @@ Expected<std::string> runPaperBench(const PaperBenchOptions& o) {
   std::error_code ec;
   for (const char* sub : {"trials", "logs", "work"}) fs::create_directories(out_dir / sub, ec);
   if (ec) return fail(ErrorCode::kIo, fmt::format("cannot create {}: {}", o.out_dir, ec.message()));
+  if (auto ok = applyAblation(o.ablation, *cfg, (out_dir / "work").string()); !ok) {
+    return std::unexpected(ok.error());
+  }
 
   TrialEnvironment base{*cfg, *robot, ""};
   std::vector<TrialResult> results(trials->size());
@@ -358,6 +363,7 @@ Expected<std::string> runPaperBench(const PaperBenchOptions& o) {
                       {"target_region", o.target_region},
                       {"scenarios", o.scenarios_dir},
                       {"trial_timeout_s", o.trial_timeout_s},
+                      {"ablation", o.ablation},
                       {"config", cfg->source_path}}},
                     {"summary", toJson(summary)},
                     {"trials", trials_json}};
@@ -366,7 +372,12 @@ Expected<std::string> runPaperBench(const PaperBenchOptions& o) {
     out << doc.dump(2) << "\n";
     if (!out) return fail(ErrorCode::kIo, "cannot write " + (out_dir / "results.json").string());
   }
-  const std::string md = table1Markdown(summary);
+  std::string md = table1Markdown(summary);
+  if (o.ablation != "none") {
+    md.insert(md.find('\n') + 1, fmt::format("\nAblation: RF-Grasp with `{}` alone (ablation.hpp); "
+                                             "the baseline's rows are empty.\n",
+                                             o.ablation));
+  }
   {
     std::ofstream out(out_dir / "table1.md");
     out << md;
@@ -406,6 +417,11 @@ void addPaperCommand(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--trial-timeout", opts->trial_timeout_s,
                   "seconds a trial may take before it counts as failed")
+      ->capture_default_str();
+  cmd->add_option("--ablation", opts->ablation,
+                  "RF-Grasp taken apart, run alone: none, untrained (a fresh Q-network under the "
+                  "same filters), fixed_view (no exploration), no_attention (no RF mask or "
+                  "kernel)")
       ->capture_default_str();
   cmd->add_flag("--json", opts->json, "print the summary as JSON");
   cmd->callback([opts, &exit_code] { printReport("paper", runPaperBench(*opts), exit_code); });

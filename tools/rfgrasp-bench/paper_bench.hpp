@@ -25,6 +25,8 @@ struct PaperBenchOptions {
   std::string occlusion = "partial";  ///< table1 targets: partial | full | both
   std::string target_region = "any";  ///< table1 targets: any (occluded region) | in-view
   double trial_timeout_s = 600.0;
+  /// RF-Grasp taken apart (ablation.hpp); other than "none", RF-Grasp runs alone.
+  std::string ablation = "none";
   bool json = false;  ///< print the summary as JSON on stdout
 };
 
