@@ -116,6 +116,7 @@ sim:
   world: ideal
   # rf: ideal | independent      # each of the two apart (default: world's)
   # grip: weld | friction
+  # sensors: ideal | independent # depth noise and holes, hand-eye/encoder/antenna pose errors
   # Device faults on cue, counted once the cell serves (-1: never), to try fault handling:
   # faults: {camera_after_frames: -1, reader_after_cycles: -1, reader: disconnect,
   #          gripper_after_closes: -1}

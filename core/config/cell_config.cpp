@@ -337,6 +337,8 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
                                         {"ideal", "independent"}) == "independent";
     cfg.sim_friction_grip =
         sim.choice("grip", independent ? "friction" : "weld", {"weld", "friction"}) == "friction";
+    cfg.sim_independent_sensors = sim.choice("sensors", independent ? "independent" : "ideal",
+                                             {"ideal", "independent"}) == "independent";
     {
       MapReader f = sim.child("faults");
       CellConfig::SimFaults& sf = cfg.sim_faults;

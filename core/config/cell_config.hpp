@@ -193,12 +193,17 @@ struct CellConfig {
   /// localizer's own model and a grasp holds what both fingers touch (tests with exact
   /// answers); independent: RF from published propagation physics (sim/rf's
   /// IndependentRfChannel) and grasps held by friction, for evaluation.
-  /// sim.rf and sim.grip take one of the two apart (both default to sim.world's), to tell
-  /// which of them a result owes to.
+  /// sim.rf, sim.grip and sim.sensors take the independent world apart (each defaults to
+  /// sim.world's), to tell which of them a result owes to.
   enum class SimWorld { kIdeal, kIndependent };
   SimWorld sim_world = SimWorld::kIdeal;
   bool sim_independent_rf = false;  ///< sim.rf: ideal | independent
   bool sim_friction_grip = false;   ///< sim.grip: weld | friction
+  /// sim.sensors: ideal | independent. ideal: the camera, arm and antennas are exactly where
+  /// the config and the URDF say and depth is the renderer's ideal model; independent: stereo
+  /// depth noise and holes (sim/render's depth_artifacts.hpp), and a hand-eye, joint-encoder
+  /// and antenna-pose error drawn once from sim.seed (sim/drivers' calibration_errors.hpp).
+  bool sim_independent_sensors = false;
   /// Simulated cell only: device faults injected after so many uses (-1: never), counted from
   /// when the cell starts serving, so that a client's handling of a hardware fault can be tried
   /// on the simulated cell (sim.faults).

@@ -62,6 +62,13 @@ SimCellOptions simCellOptions(const config::CellConfig& cell) {
       ind.antennas.push_back(ia);
     }
   }
+  if (cell.sim_independent_sensors) {
+    o.render.stereo_noise.enabled = true;
+    o.render.depth_holes.enabled = true;
+    std::vector<int> ports;
+    for (const auto& a : cell.rf.antennas) ports.push_back(a.port);
+    o.calibration_errors = drawCalibrationErrors(cell.sim_seed, ports);
+  }
   return o;
 }
 
@@ -116,7 +123,7 @@ std::vector<RenderPrimitive> worldPrimitives(const World& world) {
         label = it == labels_by_group.end() ? labels::kNothing : it->second;
       }
     }
-    out.push_back({b.shape, b.T_W_B, b.color, label});
+    out.push_back({b.shape, b.T_W_B, b.color, label, b.material});
   }
   return out;
 }
@@ -222,6 +229,20 @@ struct SimCell::State {
   std::unique_ptr<hw::Gripper> gripper;
   std::unique_ptr<hw::Camera> camera;
   std::unique_ptr<hw::RfReader> reader;
+  // With calibration errors: the antennas as configured, which the reader reports while the
+  // channel has them at their true poses. Empty: the channel's own.
+  std::vector<hw::AntennaInfo> reported_antennas;
+
+  // The joint state the encoders report for the arm's true one.
+  [[nodiscard]] hw::JointState reported(hw::JointState st) const {
+    if (options.calibration_errors) st.q += options.calibration_errors->encoder_offset_rad;
+    return st;
+  }
+  // Where the arm stands when commanded to q.
+  [[nodiscard]] JointVector standing(const JointVector& q_commanded) const {
+    if (!options.calibration_errors) return q_commanded;
+    return q_commanded - options.calibration_errors->encoder_offset_rad;
+  }
 
   // Moves the channel's tags to where the world has them and refreshes the occluders.
   Expected<void> syncRf() {
@@ -244,13 +265,17 @@ class SimCell::SimArm final : public hw::Arm {
   explicit SimArm(State& s) : s_(s) {}
   Expected<hw::JointState> jointState() override {
     std::lock_guard lock(s_.mutex);
-    return s_.world->armState();
+    return s_.reported(s_.world->armState());
   }
   Expected<hw::ExecutionResult> execute(const hw::JointTrajectory& trajectory,
                                         const std::atomic<bool>* cancel) override {
     std::lock_guard lock(s_.mutex);
     s_.halt = false;
-    return s_.world->followTrajectory(trajectory, cancel, &s_.halt);
+    hw::JointTrajectory standing = trajectory;
+    for (auto& p : standing.points) p.q = s_.standing(p.q);
+    auto result = s_.world->followTrajectory(standing, cancel, &s_.halt);
+    if (result) result->final_state = s_.reported(result->final_state);
+    return result;
   }
   void stop() override { s_.halt = true; }
   [[nodiscard]] hw::Fault fault() const override {
@@ -327,10 +352,15 @@ class SimCell::SimCamera final : public hw::Camera {
     auto prims = worldPrimitives(*s_.world);
     prims.insert(prims.end(), s_.options.decals.begin(), s_.options.decals.end());
     s_.renderer->setScene(prims);
-    const Pose T_W_C = s_.world->robot().cameraPose(s_.world->armState().q);
-    hw::RgbdFrame frame =
-        s_.renderer->render(T_W_C, s_.options.intrinsics, s_.options.render, s_.rng);
-    frame.T_W_C = T_W_C;
+    const hw::JointState js = s_.world->armState();
+    const Pose T_W_C = s_.world->robot().cameraPose(js.q);
+    // With calibration errors: rendered from where the camera is, stamped with where the
+    // configured model at the reported joint state says it is (as a driver that knows its pose
+    // would).
+    const auto& errors = s_.options.calibration_errors;
+    hw::RgbdFrame frame = s_.renderer->render(errors ? T_W_C * errors->T_Cc_Ct : T_W_C,
+                                              s_.options.intrinsics, s_.options.render, s_.rng);
+    frame.T_W_C = errors ? s_.world->robot().cameraPose(s_.reported(js).q) : T_W_C;
     frame.stamp_s = s_.world->time_s();
     return frame;
   }
@@ -344,6 +374,7 @@ class SimCell::SimRfReader final : public hw::RfReader {
   explicit SimRfReader(State& s) : s_(s) {}
   [[nodiscard]] std::vector<hw::AntennaInfo> antennas() const override {
     std::lock_guard lock(s_.mutex);
+    if (!s_.reported_antennas.empty()) return s_.reported_antennas;
     return s_.rf->antennas();
   }
   Expected<std::vector<hw::TagRead>> readCycle(double duration_s) override {
@@ -376,12 +407,19 @@ Expected<std::unique_ptr<SimCell>> SimCell::create(const Scene& scene,
   auto renderer = Renderer::create();
   if (!renderer) return std::unexpected(renderer.error());
   state->renderer.emplace(std::move(*renderer));
+  if (const auto& errors = options.calibration_errors) {
+    // The antennas stand off their configured poses; the reader reports the configured ones.
+    state->reported_antennas =
+        options.independent_rf_world
+            ? moveToTruePoses(*errors, state->options.independent_rf.antennas)
+            : moveToTruePoses(*errors, state->options.rf.antennas);
+  }
   if (options.independent_rf_world) {
-    auto channel = IndependentRfChannel::create(options.independent_rf);
+    auto channel = IndependentRfChannel::create(state->options.independent_rf);
     if (!channel) return std::unexpected(channel.error().withContext("independent RF world"));
     state->rf = std::make_unique<IndependentRfChannel>(std::move(*channel));
   } else {
-    auto channel = RfChannel::create(options.rf);
+    auto channel = RfChannel::create(state->options.rf);
     if (!channel) return std::unexpected(channel.error());
     state->rf = std::make_unique<RfChannel>(std::move(*channel));
   }
@@ -408,7 +446,9 @@ hw::RfReader& SimCell::rfReader() { return *state_->reader; }
 
 Expected<hw::JointState> SimCell::servoArm(const JointVector& q_target, double period_s) {
   std::lock_guard lock(state_->mutex);
-  return state_->world->servoArm(q_target, period_s);
+  auto st = state_->world->servoArm(state_->standing(q_target), period_s);
+  if (!st) return st;
+  return state_->reported(*st);
 }
 void SimCell::emergencyStop(const std::string& reason) {
   std::lock_guard lock(state_->mutex);
@@ -439,6 +479,10 @@ void SimCell::removeReferenceTags() {
   for (const auto& [hex, p_W] : state_->options.reference_tags) {
     if (auto epc = rf::parseEpcHex(hex)) (void)state_->rf->removeTag(*epc);
   }
+}
+
+const std::optional<CalibrationErrors>& SimCell::calibrationErrors() const {
+  return state_->options.calibration_errors;
 }
 
 GroundTruth SimCell::groundTruth() const {

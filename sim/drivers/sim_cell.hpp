@@ -18,6 +18,7 @@
 #include "core/config/cell_config.hpp"
 #include "core/hw/interfaces.hpp"
 #include "core/robot/robot_model.hpp"
+#include "sim/drivers/calibration_errors.hpp"
 #include "sim/render/renderer.hpp"
 #include "sim/rf/channel_config.hpp"
 #include "sim/rf/independent_channel.hpp"
@@ -48,11 +49,18 @@ struct SimCellOptions {
   /// Prints lying on the table that the camera sees (a calibration board): render geometry
   /// only, with no mass and no effect on the RF channel.
   std::vector<RenderPrimitive> decals;
+  /// How the installation differs from what the robot model and the antennas above say
+  /// (config::CellConfig::sim_independent_sensors); empty: exactly as they say. Set, the
+  /// camera renders from its true mount, the arm stands at q - encoder offset while it reports
+  /// q, the RF channel has its antennas at their true poses, and the reader reports the
+  /// configured ones.
+  std::optional<CalibrationErrors> calibration_errors;
 };
 
 /// The cell's options from its config: camera intrinsics, RF antenna poses and channel plan,
 /// and the world it runs (sim.world: the independent one reads through IndependentRfChannel,
-/// with the config's antennas on cables of 2 to 6 m, and grasps by friction).
+/// with the config's antennas on cables of 2 to 6 m, and grasps by friction; its sensors render
+/// depth with stereo noise and holes, and carry calibration errors drawn from sim.seed).
 SimCellOptions simCellOptions(const config::CellConfig& cell);
 
 /// `cell` with the scene's place bins where it lists none (config::WorkspaceConfig::bins): each
@@ -97,6 +105,10 @@ class SimCell {
 
   /// The installer takes the calibration posts away.
   void removeReferenceTags();
+
+  /// The errors the cell was built with (SimCellOptions::calibration_errors), for tests and
+  /// benchmarks; empty for an exactly calibrated cell. describe() gives a log line.
+  [[nodiscard]] const std::optional<CalibrationErrors>& calibrationErrors() const;
 
   [[nodiscard]] GroundTruth groundTruth() const;
   /// A view of the whole table from above (for operators and the sim tool), without noise.

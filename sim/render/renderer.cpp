@@ -10,8 +10,11 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <thread>
 #include <type_traits>
+
+#include "sim/render/pixel_random.hpp"
 
 namespace rfgrasp::sim {
 
@@ -75,46 +78,9 @@ void userOccluded(const RTCOccludedFunctionNArguments* args) {
 
 // --- per-pixel random numbers, independent of the thread schedule ---------------------------
 
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
-// The standard normal's inverse CDF at 4097 evenly spaced probabilities in [0.5/4096,
-// 1 - 0.5/4096], so that a lookup with linear interpolation draws a normal sample from a hash
-// in a few nanoseconds (Box-Muller cost a third of the frame). Tails are cut at +-3.5 sigma,
-// which lowers the variance by 0.2%.
-class NormalTable {
- public:
-  NormalTable() {
-    for (std::size_t i = 0; i < kSize + 1; ++i) {
-      const double p = (static_cast<double>(i) + 0.5) / (kSize + 1);
-      double lo = -10.0, hi = 10.0;  // bisection on Phi(x) = p
-      for (int it = 0; it < 80; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
-      }
-      table_[i] = static_cast<float>(0.5 * (lo + hi));
-    }
-  }
-  // Uses the low 32 bits of h: 12 for the cell, 20 for the position within it.
-  [[nodiscard]] float sample(std::uint64_t h) const {
-    const auto cell = static_cast<std::size_t>((h >> 20) & (kSize - 1));
-    const float frac = static_cast<float>(h & 0xFFFFF) * (1.0f / 1048576.0f);
-    return table_[cell] + frac * (table_[cell + 1] - table_[cell]);
-  }
-
- private:
-  static constexpr std::size_t kSize = 4096;
-  std::array<float, kSize + 1> table_{};
-};
-
-const NormalTable& normalTable() {
-  static const NormalTable table;
-  return table;
-}
+using detail::normalTable;
+using detail::NormalTable;
+using detail::splitmix64;
 
 // Unit-variance triangular noise for channel k (0..2) from one hash (two 10-bit uniforms each).
 float triangular(std::uint64_t h, int k) {
@@ -153,6 +119,7 @@ struct InstInfo {
   std::array<float, 3> albedo{};
   std::int32_t label = labels::kNothing;
   std::array<float, 9> R{};  // R_W_P, row-major
+  bool specular = false;     // metal, for the depth holes
 };
 
 }  // namespace
@@ -185,6 +152,7 @@ struct Renderer::Impl {
   // Scratch buffers reused across frames.
   std::vector<float> z_true;
   std::vector<std::int32_t> label_buf;
+  std::vector<SurfaceSample> surface;  // only while depth holes are on
 
   ~Impl() {
     for (auto& layer : layers) {
@@ -275,6 +243,7 @@ struct Renderer::Impl {
     in.albedo = {static_cast<float>(p.color.r), static_cast<float>(p.color.g),
                  static_cast<float>(p.color.b)};
     in.label = p.label;
+    in.specular = p.material == Material::kMetal;
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c)
         in.R[static_cast<std::size_t>(3 * r + c)] = static_cast<float>(p.T_W_P.linear()(r, c));
@@ -412,6 +381,13 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
   // Every pixel is written by the trace pass.
   im.z_true.resize(N);
   im.label_buf.resize(N);
+  // The independent world's stereo artefacts, from the frame's seed alone.
+  std::optional<DepthArtifacts> artifacts;
+  if (options.stereo_noise.enabled || options.depth_holes.enabled) {
+    artifacts.emplace(options.stereo_noise, options.depth_holes, K, frame_seed);
+  }
+  const bool want_surface = artifacts && artifacts->holesOn();
+  if (want_surface) im.surface.resize(N);
 
   const Eigen::Matrix3f R_WC = T_W_C.linear().cast<float>();
   const Eigen::Vector3f o_W = T_W_C.translation().cast<float>();
@@ -524,6 +500,10 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
           n.normalize();
           const Eigen::Vector3f d(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
           if (n.dot(d) > 0.0f) n = -n;  // thin walls are seen from both sides
+          if (want_surface) {
+            im.surface[px] = {(in.albedo[0] + in.albedo[1] + in.albedo[2]) / 3.0f,
+                              -n.dot(d) / d.norm(), in.specular};
+          }
           const float lambert = std::max(0.0f, n.dot(L));
           for (int c = 0; c < 3; ++c) {
             lin[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)] =
@@ -600,10 +580,14 @@ hw::RgbdFrame Renderer::render(const Pose& T_W_C, const hw::CameraIntrinsics& K,
           }
           if (edge) continue;
         }
+        if (want_surface && artifacts->hole(u, v, im.surface[px])) continue;
         float zn = z;
-        if (options.depth_noise && noise_c > 0.0f)
+        if (artifacts && artifacts->noiseOn()) {
+          zn = artifacts->noisy(u, v, z);
+        } else if (options.depth_noise && noise_c > 0.0f) {
           zn += noise_c * z * z *
                 normal.sample(splitmix64(~frame_seed ^ (px * 0x9E3779B97F4A7C15ull)));
+        }
         frame.depth_m[px] = zn > 0.0f ? zn : 0.0f;
       }
     }
@@ -651,7 +635,7 @@ std::vector<RenderPrimitive> scenePrimitives(const Scene& scene) {
   }
   auto addParts = [&](const Occluder& occ, std::int32_t label) {
     for (const BoxPart& p : occluderParts(occ))
-      out.push_back({Box{p.size_m}, occ.T_W_O * p.T_O_P, occ.color, label});
+      out.push_back({Box{p.size_m}, occ.T_W_O * p.T_O_P, occ.color, label, occ.material});
   };
   for (std::size_t j = 0; j < scene.occluders.size(); ++j) {
     addParts(scene.occluders[j], labels::kOccluderBase + static_cast<std::int32_t>(j));
@@ -662,7 +646,7 @@ std::vector<RenderPrimitive> scenePrimitives(const Scene& scene) {
   for (std::size_t c = 0; c < scene.covers.size(); ++c) {
     for (const CoverCell& cell : coverCells(scene.covers[c])) {
       out.push_back({Box{cell.size_m}, cell.T_W_P, scene.covers[c].color,
-                     labels::kCoverBase + static_cast<std::int32_t>(c)});
+                     labels::kCoverBase + static_cast<std::int32_t>(c), scene.covers[c].material});
     }
   }
   return out;

@@ -3,7 +3,9 @@
 // with its depth artefacts: z-depth noise that grows with the square of the distance (stereo),
 // invalid (0) pixels at depth discontinuities and outside [depth_min, depth_max]; colour with
 // Lambert shading, optional cast shadows and per-frame lighting variation (so colour-based
-// detection suffers as in the paper's baseline).
+// detection suffers as in the paper's baseline). The independent world's stereo artefacts
+// (correlated noise, holes on dark and metal surfaces) are in depth_artifacts.hpp, switched
+// on by RenderOptions::stereo_noise and depth_holes.
 //
 // The renderer keeps one Embree scene. Each primitive is an instance of a small geometry
 // (boxes as triangles, spheres, cylinders and capsules as exact analytic surfaces); identical
@@ -19,6 +21,7 @@
 
 #include "core/common/error.hpp"
 #include "core/hw/types.hpp"
+#include "sim/render/depth_artifacts.hpp"
 #include "sim/scene/scene.hpp"
 
 namespace rfgrasp::sim {
@@ -42,11 +45,13 @@ struct RenderPrimitive {
   Pose T_W_P = Pose::Identity();
   Rgb color;
   std::int32_t label = 0;
+  /// Only metal matters to the renderer: it is specular for RenderOptions::depth_holes.
+  Material material = Material::kPlastic;
 };
 
 /// The floor, the table top, every object, occluder wall, place-bin wall and draped cover cell
-/// of the scene, labelled as in `labels`. Covers must be draped (parseScenario and the
-/// generator do it).
+/// of the scene, labelled as in `labels`, occluders, bins and covers with their material. Covers
+/// must be draped (parseScenario and the generator do it).
 std::vector<RenderPrimitive> scenePrimitives(const Scene& scene);
 
 /// The floor, the table top and scene.objects[object_index] alone (for "seen alone" counts).
@@ -64,6 +69,11 @@ struct RenderOptions {
   bool lighting_variation = true;
   bool shadows = true;              ///< cast shadows from the (directional) light
   double color_noise_levels = 2.0;  ///< sensor noise std-dev in 8-bit levels; 0 = off
+  /// Stereo depth noise, correlated between neighbours (depth_artifacts.hpp); when enabled it
+  /// replaces the white noise of depth_noise / depth_noise_c_per_m.
+  StereoNoiseOptions stereo_noise;
+  /// Holes on dark surfaces and on metal at mirror or grazing angles (depth_artifacts.hpp).
+  DepthHoleOptions depth_holes;
 };
 
 /// The lighting a frame was rendered with (drawn per frame when lighting_variation is on).

@@ -233,7 +233,8 @@ Expected<std::string> runPaperBench(const PaperBenchOptions& o) {
   if (o.world == "independent" || o.world == "ideal") {
     cfg->sim_world = o.world == "independent" ? config::CellConfig::SimWorld::kIndependent
                                               : config::CellConfig::SimWorld::kIdeal;
-    cfg->sim_independent_rf = cfg->sim_friction_grip = o.world == "independent";
+    cfg->sim_independent_rf = cfg->sim_friction_grip = cfg->sim_independent_sensors =
+        o.world == "independent";
   } else if (!o.world.empty()) {
     return fail(ErrorCode::kInvalidArgument, "--world: expected ideal or independent");
   }

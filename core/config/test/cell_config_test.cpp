@@ -214,6 +214,29 @@ TEST(CellConfigTest, TheSimulatedWorldIsIdealUnlessToldAndEachHalfCanBeTakenApar
   EXPECT_NE(errorOf("sim: {grip: glue}").find("sim.grip"), std::string::npos);
 }
 
+TEST(CellConfigTest, TheSimulatedSensorsFollowTheWorldUnlessTold) {
+  auto ideal = parse("");
+  ASSERT_TRUE(ideal) << ideal.error().message;
+  EXPECT_FALSE(ideal->sim_independent_sensors);
+  auto independent = parse("sim: {world: independent}");
+  ASSERT_TRUE(independent) << independent.error().message;
+  EXPECT_TRUE(independent->sim_independent_sensors);
+  auto exact_sensors = parse("sim: {world: independent, sensors: ideal}");
+  ASSERT_TRUE(exact_sensors) << exact_sensors.error().message;
+  EXPECT_FALSE(exact_sensors->sim_independent_sensors);
+  EXPECT_TRUE(exact_sensors->sim_independent_rf);
+  EXPECT_TRUE(exact_sensors->sim_friction_grip);
+  auto sensors_only = parse("sim: {sensors: independent}");
+  ASSERT_TRUE(sensors_only) << sensors_only.error().message;
+  EXPECT_TRUE(sensors_only->sim_independent_sensors);
+  EXPECT_FALSE(sensors_only->sim_independent_rf);
+  EXPECT_FALSE(sensors_only->sim_friction_grip);
+  EXPECT_EQ(sensors_only->sim_world, CellConfig::SimWorld::kIdeal);
+  const std::string e = errorOf("sim: {sensors: noisy}");
+  EXPECT_NE(e.find("test.yaml: sim.sensors"), std::string::npos) << e;
+  EXPECT_NE(e.find("independent"), std::string::npos) << e;  // says what it accepts
+}
+
 TEST(CellConfigTest, UnknownKeyIsAnError) {
   const std::string e = errorOf("camera: {intrinsic: {fx_px: 600}}");
   EXPECT_NE(e.find("test.yaml: camera.intrinsic: unknown key"), std::string::npos) << e;

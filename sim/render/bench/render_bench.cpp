@@ -1,7 +1,8 @@
 // Frame time of a 640x480 RGB-D render of a generated M = 5, N = 15 scene from the initial
 // camera: all threads, 16-ray packets, every sensor effect on (the target is <= 30 ms on the
 // 2-core machine), against baselines measured in the same run: one thread, 8-ray packets, no
-// sensor effects (noise, edges, shadows, lighting), and moving every object before each frame.
+// sensor effects (noise, edges, shadows, lighting), the independent world's stereo artefacts
+// (correlated noise and holes, depth_artifacts.hpp), and moving every object before each frame.
 
 #include <benchmark/benchmark.h>
 
@@ -61,6 +62,13 @@ void BM_RenderNoEffects(benchmark::State& state) {
   renderLoop(state, 0, opt);
 }
 
+void BM_RenderStereoArtifacts(benchmark::State& state) {
+  RenderOptions opt;
+  opt.stereo_noise.enabled = true;
+  opt.depth_holes.enabled = true;
+  renderLoop(state, 0, opt);
+}
+
 // Moving every object and re-rendering (what the physics loop does each frame).
 void BM_MoveAndRender(benchmark::State& state) {
   auto r = Renderer::create();
@@ -86,6 +94,7 @@ BENCHMARK(BM_RenderFull)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_RenderSingleThread)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_RenderPackets8)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_RenderNoEffects)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_RenderStereoArtifacts)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_MoveAndRender)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 // Prints the ratios of the runs above against the full render, measured in this process.
