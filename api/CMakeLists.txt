@@ -15,6 +15,7 @@ configure_file(openapi_text.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/openapi_text.cpp 
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS openapi.yaml)
 
 add_library(rfgrasp_api router.cpp request_guard.cpp auth.cpp http_server.cpp http_wire.cpp
+                        static_assets.cpp
                         ${CMAKE_CURRENT_BINARY_DIR}/openapi_text.cpp)
 target_link_libraries(rfgrasp_api PUBLIC rfgrasp::api_codecs rfgrasp::config
                                   PRIVATE Boost::system Threads::Threads spdlog::spdlog
@@ -23,4 +24,5 @@ add_library(rfgrasp::api ALIAS rfgrasp_api)
 
 rfgrasp_test(api_test SOURCES test/codecs_test.cpp test/router_test.cpp test/auth_test.cpp
                               test/request_guard_test.cpp test/event_schema_test.cpp
+                              test/static_assets_test.cpp
              LIBS rfgrasp::api yaml-cpp)

@@ -144,7 +144,7 @@ class Session : public Closable, public std::enable_shared_from_this<Session<Soc
   template <typename Body>
   void fill(http::response<Body>& res, const HttpResponse& resp, bool keep_alive) {
     res.set(http::field::server, "rfgraspd");
-    res.set(http::field::content_type, resp.content_type);
+    if (!resp.content_type.empty()) res.set(http::field::content_type, resp.content_type);
     for (const auto& [k, v] : resp.headers) res.set(k, v);
     res.keep_alive(keep_alive);
   }
@@ -160,7 +160,7 @@ class Session : public Closable, public std::enable_shared_from_this<Session<Soc
       auto res = std::make_shared<http::response<http::empty_body>>(
           static_cast<http::status>(resp.status), 11);
       fill(*res, resp, keep_alive);
-      res->content_length(resp.body.size());
+      if (resp.status != 304) res->content_length(resp.body.size());
       http::async_write(socket_, *res, asio::bind_executor(strand_, [res, done](auto ec, auto n) {
                           done(ec, n);
                         }));
@@ -170,7 +170,8 @@ class Session : public Closable, public std::enable_shared_from_this<Session<Soc
         static_cast<http::status>(resp.status), 11);
     fill(*res, resp, keep_alive);
     res->body() = resp.body;
-    res->prepare_payload();
+    // A 304 has no body and no length of its own (RFC 9110 15.4.5).
+    if (resp.status != 304) res->prepare_payload();
     http::async_write(socket_, *res,
                       asio::bind_executor(strand_, [res, done](auto ec, auto n) { done(ec, n); }));
   }

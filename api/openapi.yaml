@@ -34,6 +34,8 @@ tags:
     description: The planner and grasp policy slots
   - name: operations
     description: Liveness, readiness, metrics and this contract
+  - name: dashboard
+    description: The live web dashboard's static files (public; the API calls it makes are not)
 paths:
   /v1/tasks:
     post:
@@ -280,6 +282,37 @@ paths:
         '403': {$ref: '#/components/responses/Forbidden'}
         '405': {$ref: '#/components/responses/MethodNotAllowed'}
         '409': {$ref: '#/components/responses/Problem'}
+  /v1/camera/latest.jpg:
+    get:
+      operationId: getLatestCameraFrame
+      tags: [cell]
+      summary: The newest colour frame any capture produced, as JPEG
+      description: >
+        The daemon keeps the last colour frame the engine's camera captured (exploration views,
+        grasp views); 404 until the first capture after start-up. Frames are numbered: the
+        ETag names the frame, so a poller that sends it back as If-None-Match gets 304 until a
+        new frame comes.
+      parameters:
+        - in: header
+          name: If-None-Match
+          schema: {type: string}
+          description: an ETag of an earlier answer; 304 while it still names the newest frame
+      responses:
+        '200':
+          description: The frame, at the camera's size
+          headers:
+            ETag: {description: 'the frame, e.g. "frame-12"', schema: {type: string}}
+          content:
+            image/jpeg:
+              schema: {type: string, format: binary}
+        '304':
+          description: The frame If-None-Match names is still the newest
+          headers:
+            ETag: {description: the newest frame, schema: {type: string}}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '404': {$ref: '#/components/responses/Problem'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
   /v1/capabilities:
     get:
       operationId: getCapabilities
@@ -420,12 +453,70 @@ paths:
             application/yaml:
               schema: {type: string}
         '405': {$ref: '#/components/responses/MethodNotAllowed'}
+  /:
+    get:
+      operationId: getDashboard
+      tags: [dashboard]
+      summary: The live dashboard (its index.html)
+      description: >
+        The page shows the cell, the queue and the running task's phases, the tags, the plugins,
+        the camera's newest frame and a top view of the workspace, with the operator's controls.
+        It asks for a token when an API call answers 401 and keeps it for the browser tab. Its
+        files are read from the daemon's dashboard folder (share/rfgrasp/dashboard, or
+        --dashboard-dir).
+      security: []
+      parameters: [{$ref: '#/components/parameters/IfNoneMatch'}]
+      responses:
+        '200': {$ref: '#/components/responses/Asset'}
+        '304': {$ref: '#/components/responses/NotModified'}
+        '404': {$ref: '#/components/responses/Problem'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
+  /dashboard/{file}:
+    get:
+      operationId: getDashboardFile
+      tags: [dashboard]
+      summary: One of the dashboard's files (scripts, style, icon)
+      description: >
+        Only a plain file directly in the dashboard folder, of a type the dashboard uses (html,
+        js, mjs, css, svg, png, ico), is served; any other name is 404.
+      security: []
+      parameters:
+        - in: path
+          name: file
+          required: true
+          schema: {type: string, pattern: '^[A-Za-z0-9_-][A-Za-z0-9._-]{0,63}$', example: app.js}
+        - {$ref: '#/components/parameters/IfNoneMatch'}
+      responses:
+        '200': {$ref: '#/components/responses/Asset'}
+        '304': {$ref: '#/components/responses/NotModified'}
+        '404': {$ref: '#/components/responses/Problem'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
 components:
   securitySchemes:
     bearer: {type: http, scheme: bearer}
   parameters:
     TaskId: {in: path, name: id, required: true, schema: {type: string, example: t-1}}
+    IfNoneMatch:
+      in: header
+      name: If-None-Match
+      schema: {type: string}
+      description: the ETag of an earlier answer; 304 while the file is unchanged
   responses:
+    Asset:
+      description: The file (Cache-Control no-cache; revalidate with its ETag)
+      headers:
+        ETag: {description: a hash of the file's bytes, schema: {type: string}}
+      content:
+        text/html: {schema: {type: string}}
+        text/javascript: {schema: {type: string}}
+        text/css: {schema: {type: string}}
+        image/svg+xml: {schema: {type: string}}
+        image/png: {schema: {type: string, format: binary}}
+        image/x-icon: {schema: {type: string, format: binary}}
+    NotModified:
+      description: The file If-None-Match names is unchanged
+      headers:
+        ETag: {description: the file's, schema: {type: string}}
     Problem:
       description: An RFC 7807 problem
       content:

@@ -192,6 +192,28 @@ HttpResponse Router::handle(const HttpRequest& request) {
                  "unless a later GET shows it");
 }
 
+HttpResponse Router::latestCameraImage(const HttpRequest& req) {
+  std::optional<EncodedImage> image = images_ != nullptr ? images_->latestJpeg() : std::nullopt;
+  if (!image) {
+    return problem(404, "Not Found",
+                   "no camera frame yet: the camera has not captured since the daemon started "
+                   "(a retrieve or sort captures)");
+  }
+  // Frames are told apart by their sequence: an unchanged frame answers 304 to a poll.
+  HttpResponse r{200, image->content_type, {}, {}};
+  const std::string etag = fmt::format("\"frame-{}\"", image->sequence);
+  r.headers["ETag"] = etag;
+  r.headers["Cache-Control"] = "no-cache";
+  r.headers["X-Content-Type-Options"] = "nosniff";
+  if (req.has("if-none-match") && etagMatches(req.header("if-none-match"), etag)) {
+    r.status = 304;
+    r.content_type.clear();
+    return r;
+  }
+  r.body = std::move(image->bytes);
+  return r;
+}
+
 HttpResponse Router::route(const HttpRequest& req) {
   const auto [path, params] = splitTarget(req.target);
   // HEAD is GET without the body; the server drops the body and keeps its length.
@@ -206,6 +228,9 @@ HttpResponse Router::route(const HttpRequest& req) {
     return r;
   };
   const std::vector<std::string> seg = segments(path);
+  if (assets_ != nullptr) {
+    if (auto asset = assets_->answer(req, path)) return *asset;
+  }
 
   if (path == "/healthz") {
     if (m != "GET") return methodNotAllowed("GET");
@@ -349,6 +374,11 @@ HttpResponse Router::route(const HttpRequest& req) {
     auto r = service_.reset();
     if (!r) return problemFrom(r.error());
     return ok(toJson(*r));
+  }
+  if (path == "/v1/camera/latest.jpg") {
+    if (m != "GET") return methodNotAllowed("GET");
+    if (auto denied = authorize(req, Role::kViewer)) return *denied;
+    return latestCameraImage(req);
   }
   if (path == "/v1/capabilities") {
     if (m != "GET") return methodNotAllowed("GET");

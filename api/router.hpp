@@ -11,9 +11,11 @@
 #include <string>
 
 #include "api/auth.hpp"
+#include "api/camera_image.hpp"
 #include "api/http_types.hpp"
 #include "api/request_guard.hpp"
 #include "api/service.hpp"
+#include "api/static_assets.hpp"
 
 namespace rfgrasp::api {
 
@@ -47,16 +49,26 @@ class Router {
   /// What /healthz says of the listener (set by the server; none: not reported).
   void setListenerProbe(std::function<ListenerHealth()> probe) { probe_ = std::move(probe); }
 
+  /// The dashboard's files at / and /dashboard/<file>; none (the default): those paths are 404.
+  /// Not owned; it outlives the router.
+  void setDashboard(const StaticAssets* assets) { assets_ = assets; }
+  /// The camera's newest frame for GET /v1/camera/latest.jpg; none (the default): 404 as before
+  /// any frame. Not owned; it outlives the router.
+  void setCameraImages(CameraImages* images) { images_ = images; }
+
   [[nodiscard]] Service& service() { return service_; }
 
  private:
   HttpResponse route(const HttpRequest& request);
   std::optional<HttpResponse> authorize(const HttpRequest& request, Role needed);
+  HttpResponse latestCameraImage(const HttpRequest& request);
   Service& service_;
   Authorizer auth_;
   std::string openapi_;
   RequestGuard guard_;
   std::function<ListenerHealth()> probe_;
+  const StaticAssets* assets_ = nullptr;
+  CameraImages* images_ = nullptr;
 };
 
 HttpResponse problem(int status, const std::string& title, const std::string& detail);

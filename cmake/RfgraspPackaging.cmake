@@ -30,12 +30,16 @@ foreach(plugin planner_rf_gbsp planner_gbsp grasp_rf_dqn grasp_color_dqn)
 endforeach()
 
 # Data: the robot, the scenarios and example cells as configs/ has them (their relative paths
-# keep working), the trained weights, the API contract and the README.
+# keep working), the trained weights, the API contract, the dashboard and the README.
 set(_src ${PROJECT_SOURCE_DIR})
 install(DIRECTORY ${_src}/configs/robots ${_src}/configs/scenarios ${_src}/configs/cells
         DESTINATION ${RFGRASP_INSTALL_SHAREDIR} COMPONENT runtime)
 install(FILES ${_src}/configs/auth.example.yaml ${_src}/api/openapi.yaml ${_src}/README.md
         DESTINATION ${RFGRASP_INSTALL_SHAREDIR} COMPONENT runtime)
+# The web dashboard rfgraspd serves at / (its static files; README.md stays in the source).
+install(DIRECTORY ${_src}/dashboard/ DESTINATION ${RFGRASP_INSTALL_SHAREDIR}/dashboard
+        COMPONENT runtime FILES_MATCHING PATTERN "*.html" PATTERN "*.js" PATTERN "*.css"
+        PATTERN "*.svg")
 install(DIRECTORY ${_src}/plugins/grasp_rf_dqn/weights/ DESTINATION ${RFGRASP_INSTALL_SHAREDIR}/weights
         COMPONENT runtime FILES_MATCHING PATTERN "*.pt" PATTERN "README.md")
 

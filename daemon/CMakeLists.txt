@@ -19,9 +19,20 @@ add_library(rfgrasp_daemon_dds dds_bridge.cpp)
 target_link_libraries(rfgrasp_daemon_dds PUBLIC rfgrasp::api rfgrasp::api_dds rfgrasp::config
                                          PRIVATE spdlog::spdlog rfgrasp_build_flags)
 
+# The camera decorator that keeps the newest frame for GET /v1/camera/latest.jpg (OpenCV's
+# JPEG encoder inside latest_frame.cpp only).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+add_library(rfgrasp_daemon_frames latest_frame.cpp)
+target_link_libraries(rfgrasp_daemon_frames
+  PUBLIC rfgrasp::hw
+  PRIVATE ${OpenCV_LIBS} spdlog::spdlog rfgrasp_build_flags)
+# SYSTEM: OpenCV 4.6's headers warn under C++23 (enum arithmetic).
+target_include_directories(rfgrasp_daemon_frames SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
 add_library(rfgrasp_daemon plugin_host.cpp cell.cpp devices.cpp daemon.cpp log_format.cpp)
 target_link_libraries(rfgrasp_daemon
-  PUBLIC rfgrasp::daemon_core rfgrasp::engine rfgrasp::plugin_loader rfgrasp::sim_drivers
+  PUBLIC rfgrasp::daemon_core rfgrasp_daemon_frames
+         rfgrasp::engine rfgrasp::plugin_loader rfgrasp::sim_drivers
          rfgrasp::drivers_ur rfgrasp::drivers_robotiq rfgrasp::drivers_ros_camera
          rfgrasp::drivers_llrp rfgrasp::sim_ur_emulator rfgrasp::sim_robotiq_emulator
          rfgrasp::sim_ros_camera_emulator rfgrasp::sim_llrp_emulator
@@ -43,3 +54,8 @@ rfgrasp_test(daemon_test SOURCES test/journal_test.cpp test/task_service_test.cp
              LIBS rfgrasp::daemon_core)
 rfgrasp_test(daemon_dds_test SOURCES test/dds_bridge_test.cpp
              LIBS rfgrasp_daemon_dds rfgrasp::daemon_core)
+rfgrasp_test(daemon_frames_test SOURCES test/latest_frame_test.cpp
+             LIBS rfgrasp_daemon_frames rfgrasp::api rfgrasp::hw_testing ${OpenCV_LIBS})
+if(TARGET daemon_frames_test)
+  target_include_directories(daemon_frames_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+endif()

@@ -143,7 +143,9 @@ Expected<std::unique_ptr<Cell>> buildCell(const config::CellConfig& cfg,
   cell->control =
       std::make_unique<HardwareControl>(arm, gripper, real ? &cell->devices : nullptr,
                                         std::max(1.0, 2.0 * cfg.camera.frame_timeout_s));
-  engine::Devices dev{arm, gripper, camera, reader};
+  // The engine's captures go through the latest-frame keeper: the API serves the newest one.
+  cell->frames = std::make_unique<LatestFrameCamera>(camera);
+  engine::Devices dev{arm, gripper, *cell->frames, reader};
   engine::EngineConfig ec = engineConfig(cfg, cell->sim ? &cell->sim->scene() : nullptr);
   if (overrides.target_color) ec.target_color = overrides.target_color;
   if (overrides.color_guided) ec.guidance = engine::EngineConfig::Guidance::kColor;

@@ -10,6 +10,7 @@
 #include "core/engine/engine_config.hpp"
 #include "core/engine/mechanical_search.hpp"
 #include "daemon/devices.hpp"
+#include "daemon/latest_frame.hpp"
 #include "daemon/plugin_host.hpp"
 #include "daemon/task_service.hpp"
 #include "sim/drivers/sim_cell.hpp"
@@ -26,6 +27,8 @@ struct Cell {
   std::unique_ptr<sim::SimCell> sim;
   Devices devices;  ///< the real arm and gripper drivers (and their emulators), if real
   std::unique_ptr<CellControl> control;
+  /// The camera the engine captures with: camera() keeping its newest frame (buildCell).
+  std::unique_ptr<LatestFrameCamera> frames;
   std::unique_ptr<engine::MechanicalSearch> engine;
   engine::EngineConfig engine_config;  ///< the engine's settings (its bins among them)
   std::vector<std::string> classes;    ///< the class catalog's classes, each once

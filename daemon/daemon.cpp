@@ -15,6 +15,7 @@
 #include "api/http_server.hpp"
 #include "api/openapi_text.hpp"
 #include "api/request_guard.hpp"
+#include "api/static_assets.hpp"
 #include "core/common/version.hpp"
 #include "daemon/cell.hpp"
 #include "daemon/data_dir_lock.hpp"
@@ -194,6 +195,17 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
         cfg->api.listen, guard.listen_host);
   }
   api::Router router(service, *auth, std::string(api::kOpenApiYaml), guard);
+  router.setCameraImages((*cell)->frames.get());
+  std::optional<api::StaticAssets> dashboard;
+  if (!o.dashboard_dir.empty()) {
+    dashboard.emplace(o.dashboard_dir);
+    router.setDashboard(&*dashboard);
+    if (!std::filesystem::is_directory(o.dashboard_dir, ec)) {
+      spdlog::warn("the dashboard's folder '{}' does not exist: / answers 404", o.dashboard_dir);
+    } else {
+      spdlog::info("dashboard: serving {} at /", o.dashboard_dir);
+    }
+  }
   auto server = api::HttpServer::start(router, serverOptions(cfg->api));
   if (!server) {
     spdlog::critical("{}", server.error().message);

@@ -16,6 +16,8 @@ struct DaemonOptions {
   std::string data_dir = "/var/lib/rfgrasp";
   std::string plugin_dir;  ///< overrides plugins.dir when set
   std::string auth_file;
+  /// The dashboard's static files (served at /); empty: no dashboard.
+  std::string dashboard_dir;
   std::string log_format = "text";  ///< text | json (daemon/log_format.hpp)
   std::string log_level = "info";
 };

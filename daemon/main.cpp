@@ -18,12 +18,19 @@ int main(int argc, char** argv) {
   const rfgrasp::config::InstallLayout& layout = rfgrasp::config::installLayout();
   o.config_path = layout.cell_config.string();
   o.data_dir = layout.state_dir.string();
+  // The dashboard: installed in share/rfgrasp/dashboard; from a build folder, the source tree's.
+  o.dashboard_dir = (layout.installed ? layout.share_dir / "dashboard"
+                                      : std::filesystem::path(RFGRASP_SOURCE_DIR) / "dashboard")
+                        .string();
   app.add_option("--config", o.config_path, "cell config YAML")->capture_default_str();
   app.add_option("--listen", o.listen, "HOST:PORT to serve on (overrides the config)");
   app.add_option("--unix", o.unix_socket, "also serve on this Unix socket");
   app.add_option("--data-dir", o.data_dir, "journal and state folder")->capture_default_str();
   app.add_option("--plugin-dir", o.plugin_dir, "plugin folder (overrides the config)");
   app.add_option("--auth", o.auth_file, "bearer token file (YAML); without it the API is open");
+  app.add_option("--dashboard-dir", o.dashboard_dir,
+                 "the dashboard's files, served at / (empty: no dashboard)")
+      ->capture_default_str();
   app.add_option("--log-format", o.log_format, "text, or json: one object per line")
       ->capture_default_str();
   app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error, critical, off")

@@ -14,6 +14,7 @@ PACKAGES=(
   libsqlite3-dev libsystemd-dev prometheus-cpp-dev python3-jsonschema python3-yaml
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-19 libclang-rt-19-dev clang-format
+  chromium
 )
 
 missing=()

@@ -33,6 +33,7 @@ UNREACHABLE = {
     ("POST", "/v1/tasks", "503"): "the journal failing or the daemon shutting down",
     ("GET", "/healthz", "503"): "a daemon shutting down or out of file descriptors",
     ("POST", "/v1/cell/reset", "409"): "a cause that persists (the simulated cell's clear)",
+    ("GET", "/", "404"): "a daemon whose dashboard folder is missing (api/test covers it)",
 }
 
 
@@ -46,7 +47,7 @@ EXPECTED = {
     "form body": 415, "text body": 415, "bad EPC": 422, "wrong ABI": 422,
     "body too large": 413, "queue full": 429, "stream cap": 503, "e-stop": 503,
     "queued": 201, "held": 201, "filling": 201, "refilling": 201, "retrieve": 201,
-    "canceled": 201,
+    "canceled": 201, "no frame yet": 404, "no such file": 404, "unchanged": 304,
 }
 
 
@@ -100,6 +101,8 @@ class Contract:
             except ValueError as e:
                 self.failures.append(f"{where}: not JSON ({e}): {body[:200]!r}")
                 return None
+        elif media.startswith("image/"):
+            value = body  # binary: its type and status are what the contract gives
         else:
             value = body.decode() if isinstance(body, bytes) else body
         if schema is not None and media.endswith("json"):
@@ -251,9 +254,43 @@ def read_events(port, token, last_event_id=None, count=2):
     return s, status, ctype, messages
 
 
+def exercise_dashboard(c, client):
+    """The dashboard's files: public, typed, revalidated by ETag, nothing else served."""
+    C = c.check
+    for template, target in [("/", "/"), ("/dashboard/{file}", "/dashboard/app.js")]:
+        st, ct, body = client.call("GET", target)
+        C("GET", template, st, ct, body)
+        etag = client.last_headers.get("etag", "")
+        C("GET", template, *client.call("GET", target, headers={"If-None-Match": etag}),
+          "unchanged")
+    C("GET", "/dashboard/{file}", *client.call("GET", "/dashboard/missing.js"), "no such file")
+    C("GET", "/dashboard/{file}", *client.call("GET", "/dashboard/..%2Fapi%2Fopenapi.yaml"),
+      "no such file")
+
+
+def exercise_camera(c, client, after_retrieve):
+    """GET /v1/camera/latest.jpg: 404 until a capture, then the frame and 304 for the same."""
+    M, C = "/v1/camera/latest.jpg", c.check
+    if not after_retrieve:
+        C("GET", M, *client.call("GET", M, token=VIEWER), "no frame yet")
+        C("GET", M, *client.call("GET", M), "no token")
+        C("GET", M, *client.call("GET", M, token=VIEWER, headers={"Origin": "http://evil.example"}),
+          "cross-site")
+        return
+    st, ct, body = client.call("GET", M, token=VIEWER)
+    C("GET", M, st, ct, body)
+    if st == 200 and not body.startswith(b"\xff\xd8"):
+        c.failures.append(f"GET {M}: the body is not a JPEG: {body[:16]!r}")
+    etag = client.last_headers.get("etag", "")
+    C("GET", M, *client.call("GET", M, token=VIEWER, headers={"If-None-Match": etag}),
+      "unchanged")
+
+
 def exercise(c, client, args, port):
     T, C = "/v1/tasks", c.check
     inv = {"kind": "inventory"}
+    exercise_dashboard(c, client)
+    exercise_camera(c, client, after_retrieve=False)
     # Before any inventory: no tags.
     C("GET", "/v1/tags", *client.call("GET", "/v1/tags", token=VIEWER), "no inventory yet")
     st, ct, body = client.call("POST", T, inv, token=OPERATOR, headers={"Idempotency-Key": "inv-1"})
@@ -309,7 +346,9 @@ def exercise(c, client, args, port):
             ("/v1/plugins", "/v1/plugins"), ("/v1/capabilities", "/v1/capabilities"),
             ("/v1/plugins/{slot}/reload", "/v1/plugins/planner/reload"),
             ("/healthz", "/healthz"), ("/readyz", "/readyz"), ("/metrics", "/metrics"),
-            ("/v1/openapi.yaml", "/v1/openapi.yaml")]:
+            ("/v1/openapi.yaml", "/v1/openapi.yaml"), ("/", "/"),
+            ("/dashboard/{file}", "/dashboard/app.js"),
+            ("/v1/camera/latest.jpg", "/v1/camera/latest.jpg")]:
         answer = client.call("DELETE", target, token=ADMIN)
         if answer[0] == 405 and not answer[1].startswith("application/problem+json"):
             c.failures.append(f"DELETE {target}: 405 without a problem")
@@ -399,6 +438,7 @@ def exercise(c, client, args, port):
         c.failures.append(f"the retrieve {done['state']}: {done.get('failure_reason')}")
     C("GET", "/v1/tasks/{id}", *client.call("GET", f"/v1/tasks/{retrieve['id']}", token=VIEWER),
       "the retrieve " + done["state"])
+    exercise_camera(c, client, after_retrieve=True)
     for _ in range(200):  # until the server has let go of the streams above (the cap is 1)
         s, st, ct, msgs = read_events(port, VIEWER, last_event_id=0, count=5000)
         s.close()
@@ -436,6 +476,7 @@ def main():
         log = open(os.path.join(d, "daemon.log"), "w")
         daemon = subprocess.Popen([args.daemon, "--config", os.path.join(d, "cell.yaml"),
                                    "--data-dir", os.path.join(d, "data"),
+                                   "--dashboard-dir", os.path.join(args.source, "dashboard"),
                                    "--auth", os.path.join(d, "auth.yaml")],
                                   stdout=log, stderr=subprocess.STDOUT)
         client = Client(port)

@@ -8,6 +8,7 @@ rfgrasp_test(daemon_e2e_test
                      daemon_e2e_test.cpp task_e2e_test.cpp emulated_cell_e2e_test.cpp emulated_suite_e2e_test.cpp
                      plugin_reload_e2e_test.cpp api_guard_e2e_test.cpp hostile_e2e_test.cpp
                      limits_e2e_test.cpp faults_e2e_test.cpp rfgraspctl_e2e_test.cpp
+                     dashboard_e2e_test.cpp
              LIBS rfgrasp::http_client rfgrasp::sim_scene Boost::system
                   nlohmann_json::nlohmann_json Eigen3::Eigen)
 if(TARGET daemon_e2e_test)

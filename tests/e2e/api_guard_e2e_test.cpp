@@ -103,6 +103,9 @@ TEST_F(AuthE2eTest, EveryRouteByEveryRole) {
       {"GET", "/readyz", "", -1, 200},
       {"GET", "/metrics", "", -1, 200},
       {"GET", "/v1/openapi.yaml", "", -1, 200},
+      {"GET", "/", "", -1, 200},  // the dashboard's page and files are public
+      {"GET", "/dashboard/app.js", "", -1, 200},
+      {"GET", "/v1/camera/latest.jpg", "", 0, 404},  // what the page calls is not
       {"GET", "/v1/tasks", "", 0, 200},
       {"GET", "/v1/tasks/t-404", "", 0, 404},
       {"GET", "/v1/tags", "", 0, 404},
@@ -140,7 +143,7 @@ TEST_F(AuthE2eTest, EveryRouteByEveryRole) {
       ++cases;
     }
   }
-  EXPECT_EQ(cases, 85);
+  EXPECT_EQ(cases, 100);
   // Nothing refused had an effect: no task was made, no plugin swapped.
   daemon_->setToken(kViewerToken);
   EXPECT_TRUE(json::parse(daemon_->get("/v1/tasks")->body)["tasks"].empty());

@@ -3,8 +3,9 @@
 
   --what tree  `cmake --install` (runtime and sdk, stripped) into a staging folder (DESTDIR);
                rfgraspd started from it with no --config and no --data-dir finds the installed
-               cell config, robot, plugins and weights and its state folder, and runs an
-               inventory and a retrieve, submitted with the installed rfgraspctl.
+               cell config, robot, plugins and weights and its state folder, serves the
+               installed dashboard, and runs an inventory and a retrieve, submitted with the
+               installed rfgraspctl.
   --what sdk   the same staged install; plugins/examples/planner_tag_view is configured and
                built out of the tree against the staged SDK (find_package(rfgrasp_sdk)), copied
                into the running daemon's plugin folder, hot-reloaded into the planner slot, and
@@ -105,6 +106,22 @@ def retrieve_with(ctl, port):
     check("succeeded" in out, f"the retrieve of {epc} succeeded")
 
 
+def check_dashboard(prefix, port):
+    """The installed daemon serves the installed dashboard's files (not the source tree's)."""
+    folder = os.path.join(prefix, "share", "rfgrasp", "dashboard")
+    for name in ("index.html", "app.js", "style.css"):
+        check(os.path.isfile(os.path.join(folder, name)), f"the dashboard's {name} is installed")
+    check(not os.path.exists(os.path.join(folder, "README.md")), "its README stays in the source")
+    with open(os.path.join(folder, "app.js"), "rb") as f:
+        installed = f.read()
+    with urllib.request.urlopen(f"http://127.0.0.1:{port}/dashboard/app.js", timeout=30) as r:
+        check(r.status == 200 and r.read() == installed and
+              r.headers["Content-Type"].startswith("text/javascript"),
+              "the installed daemon serves the installed dashboard")
+    with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=30) as r:
+        check(r.headers["Content-Type"].startswith("text/html"), "/ is the dashboard's page")
+
+
 def stage_install(build, stage):
     env = dict(os.environ, DESTDIR=stage)
     for component in ("runtime", "sdk"):
@@ -140,6 +157,7 @@ def test_tree(args, tmp):
         for slot in plugins["plugins"]:
             check(slot["path"].startswith(plugin_dir),
                   f"the {slot['slot']} slot loaded the installed {slot['path']}")
+        check_dashboard(prefix, port)
         retrieve_with(os.path.join(prefix, "bin", "rfgraspctl"), port)
     finally:
         d.stop()
@@ -210,6 +228,8 @@ def test_deb(args, tmp):
                  "./usr/share/rfgrasp/robots/ur5e_cell.urdf",
                  "./usr/share/rfgrasp/weights/grasp_rf_dqn.pt",
                  "./usr/share/rfgrasp/cells/real-example.yaml", "./etc/rfgrasp/cell.yaml",
+                 "./usr/share/rfgrasp/dashboard/index.html",
+                 "./usr/share/rfgrasp/dashboard/app.js",
                  "./usr/lib/systemd/system/rfgraspd.service",
                  "./usr/lib/sysusers.d/rfgrasp.conf"):
         check(path in files, f"rfgrasp ships {path}")
