@@ -53,8 +53,8 @@ Expected<std::string> runGraspBench(const GraspBenchOptions& o) {
     }
     auto policy = (*lib)->createGraspPolicy();
     if (!policy) return std::unexpected(policy.error());
-    // The configured parameters for the configured plugin; the colour baseline reads the RF
-    // weights while no colour-trained ones ship (plugins/grasp_rf_dqn/weights/README.md).
+    // The configured parameters for the configured plugin; where the weights folder lacks a
+    // plugin's own weights (the colour baseline's, in an older folder), it reads the RF ones.
     std::string params = name == cfg->plugins.grasp_policy.name
                              ? cfg->plugins.grasp_policy.params_yaml
                              : std::string("{}");

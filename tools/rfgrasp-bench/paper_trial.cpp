@@ -162,8 +162,8 @@ TrialResult runTrial(const TrialSpec& spec, const TrialEnvironment& env) {
     // target's (unique) colour, not its tag.
     cfg.plugins.planner.name = "planner_gbsp";
     cfg.plugins.grasp_policy.name = "grasp_color_dqn";
-    // No colour-trained weights ship (plugins/grasp_rf_dqn/weights/README.md): the same network
-    // shape trained with RF attention stands in until they do.
+    // Its own colour-trained weights (plugins/grasp_rf_dqn/weights/README.md); where a weights
+    // folder lacks them, the same network shape trained with RF attention stands in.
     std::error_code exists_ec;
     if (!fs::exists(fs::path(cfg.plugins.data_dir) / "grasp_color_dqn.pt", exists_ec)) {
       cfg.plugins.grasp_policy.params_yaml = "{weights: grasp_rf_dqn.pt}";

@@ -35,10 +35,8 @@ class GraspPluginTest : public ::testing::TestWithParam<std::string> {
     c.data_dir = RFGRASP_WEIGHTS_DIR;
     return c;
   }
-  // The colour baseline has no weights of its own yet: it reads the RF policy's (same shape).
-  std::string params() const {
-    return GetParam() == "grasp_color_dqn" ? "weights: grasp_rf_dqn.pt\n" : "";
-  }
+  // Each plugin reads its own shipped weights (grasp_rf_dqn.pt, grasp_color_dqn.pt).
+  std::string params() const { return ""; }
 };
 
 TEST_P(GraspPluginTest, MissingWeightsAreAClearError) {
