@@ -96,6 +96,10 @@ Expected<std::unique_ptr<Cell>> openDevices(const config::CellConfig& cfg,
     spdlog::info("simulated cell: scene '{}' with {} objects, {} occluders, {} covers, {} bins",
                  scene->name, scene->objects.size(), scene->occluders.size(), scene->covers.size(),
                  scene->place_bins.size());
+    if (const auto& errors = cell->sim->calibrationErrors()) {
+      spdlog::info("simulated installation off its config (sim.sensors): {}",
+                   sim::describe(*errors));
+    }
   }
   if (real) {
     auto devices = connectDevices(cfg, *robot, cell->sim.get());

@@ -10,7 +10,8 @@
 //   explore.cpp            the RF-visual servo loop until the planner's stop test (Eq. 2)
 //   grasp_decision.cpp     the grasp view, the site view and the policy's decision
 //   grasp_execution.cpp    approach, lean, descent, close and the lift with RF read cycles
-//   verify.cpp             which tag rose with the gripper, and what becomes of what rose
+//   verify.cpp             which tag rose with the gripper (or, for the colour baseline, whether
+//                          the target's colour did), and what becomes of what rose
 //   carry.cpp              over-the-top carries with what is held, looks along the way, home
 //   place.cpp              bins, place positions, setting aside and putting back
 //
