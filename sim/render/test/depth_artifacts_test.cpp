@@ -7,21 +7,15 @@
 #include <optional>
 
 #include "sim/render/renderer.hpp"
+#include "sim/render/test/render_test_scene.hpp"
 
 namespace rfgrasp::sim {
 namespace {
 
-using geometry::degToRad;
+using testing::box;
+using testing::downwardCamera;
 
-// A camera at (x, y, h) looking straight down; image right = -y_W, image down = -x_W.
-Pose downwardCamera(double x, double y, double h) {
-  Pose T = Pose::Identity();
-  T.linear().col(0) = -Vec3::UnitY();
-  T.linear().col(1) = -Vec3::UnitX();
-  T.linear().col(2) = -Vec3::UnitZ();
-  T.translation() = Vec3(x, y, h);
-  return T;
-}
+using geometry::degToRad;
 
 // A 3 x 3 m plate whose top face passes through the origin with normal R * z.
 RenderPrimitive plate(const Eigen::Matrix3d& R, Rgb color, Material material,
@@ -33,15 +27,6 @@ RenderPrimitive plate(const Eigen::Matrix3d& R, Rgb color, Material material,
   p.color = color;
   p.label = label;
   p.material = material;
-  return p;
-}
-
-RenderPrimitive box(const Vec3& size, const Vec3& center, std::int32_t label, Rgb color) {
-  RenderPrimitive p;
-  p.shape = Box{size};
-  p.T_W_P.translation() = center;
-  p.color = color;
-  p.label = label;
   return p;
 }
 

@@ -5,28 +5,13 @@
 #include <cmath>
 #include <numeric>
 
+#include "sim/render/test/render_test_scene.hpp"
+
 namespace rfgrasp::sim {
 namespace {
 
-// A camera at (x, y, h) looking straight down; image right = -y_W, image down = -x_W.
-Pose downwardCamera(double x, double y, double h) {
-  Pose T = Pose::Identity();
-  T.linear().col(0) = -Vec3::UnitY();
-  T.linear().col(1) = -Vec3::UnitX();
-  T.linear().col(2) = -Vec3::UnitZ();
-  T.translation() = Vec3(x, y, h);
-  return T;
-}
-
-RenderPrimitive box(const Vec3& size, const Vec3& center, std::int32_t label,
-                    Rgb color = {0.8, 0.2, 0.2}) {
-  RenderPrimitive p;
-  p.shape = Box{size};
-  p.T_W_P.translation() = center;
-  p.color = color;
-  p.label = label;
-  return p;
-}
+using testing::box;
+using testing::downwardCamera;
 
 // Table top (z = 0) as a large slab plus a 20 x 20 x 10 cm box at (0.6, 0, 0.05).
 std::vector<RenderPrimitive> boxOnTable() {
