@@ -216,4 +216,34 @@ Expected<void> validate(const IndependentRfConfig& c) {
   return {};
 }
 
+Expected<void> switchOff(IndependentRfConfig& c, const std::vector<std::string>& effects) {
+  for (const auto& e : effects) {
+    if (e == "multipath") {
+      c.max_bounces = 0;
+    } else if (e == "cable") {
+      c.dispersion.cable_group_delay = false;
+    } else if (e == "phase_centre") {
+      c.dispersion.phase_centre_shift = false;
+    } else if (e == "tag_circuit") {
+      c.dispersion.tag_impedance = false;
+    } else if (e == "drift") {
+      c.dispersion.drift = false;
+    } else if (e == "coupling") {
+      c.coupling_range_m = 0.0;
+    } else if (e == "surfaces") {
+      c.fixed_surfaces.clear();
+    } else if (e == "noise") {
+      c.phase_jitter_rad = 0.0;
+      c.noise_floor_dbm = -200.0;
+      c.phase_steps = 1 << 24;
+    } else {
+      return fail(ErrorCode::kInvalidArgument,
+                  fmt::format("unknown effect '{}'; expected multipath, cable, "
+                              "phase_centre, tag_circuit, drift, coupling, surfaces or noise",
+                              e));
+    }
+  }
+  return {};
+}
+
 }  // namespace rfgrasp::sim

@@ -207,4 +207,11 @@ std::vector<RfSurface> defaultFixedSurfaces();
 /// Checks ranges and consistency; the message names the field.
 Expected<void> validate(const IndependentRfConfig& config);
 
+/// Switches off the named effects, to measure what each one costs a localizer (not a world to
+/// localize in): multipath (reflections), cable (coax delay and ripple), phase_centre, tag_circuit
+/// (chip impedance), drift, coupling (tag to tag), surfaces (the table top and floor: their
+/// reflections and transmission), noise (phase jitter, SNR, quantisation). kInvalidArgument
+/// names an unknown one.
+Expected<void> switchOff(IndependentRfConfig& config, const std::vector<std::string>& effects);
+
 }  // namespace rfgrasp::sim

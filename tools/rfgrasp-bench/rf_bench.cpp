@@ -192,9 +192,15 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
     // on cables of 3 to 6 m, with multipath, polarisation, dispersion and Gen2 read sharing.
     sim::IndependentRfConfig ind = sim::IndependentRfConfig::defaults();
     ind.seed = opt.seed;
+    if (auto off = sim::switchOff(ind, opt.without); !off) {
+      return std::unexpected(off.error().withContext("--without"));
+    }
     auto made = sim::IndependentRfChannel::create(ind);
     if (!made) return std::unexpected(made.error());
     channel = std::make_unique<sim::IndependentRfChannel>(std::move(*made));
+  } else if (!opt.without.empty()) {
+    return fail(ErrorCode::kInvalidArgument,
+                "--without switches off effects of --world independent only");
   } else if (opt.world == "ideal") {
     auto made = sim::RfChannel::create(cfg);
     if (!made) return std::unexpected(made.error());
@@ -352,6 +358,7 @@ Expected<std::string> runRfBench(const RfBenchOptions& opt) {
   j["seed"] = opt.seed;
   j["channel"] = opt.channel_file.empty() ? "default" : opt.channel_file;
   j["world"] = opt.world;
+  if (!opt.without.empty()) j["without"] = opt.without;
   j["median_window_s"] = number(percentile(windows, 0.5));
   j["p90_window_s"] = number(percentile(windows, 0.9));
   j["calibrated_reflection_coefficient"] = cal->reflection_coefficient;
@@ -425,6 +432,10 @@ void addRfCommand(CLI::App& app, int& exit_code) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--world", opt->world, "ideal (the localizer's own model) or independent")
       ->capture_default_str();
+  cmd->add_option("--without", opt->without,
+                  "independent world: effects to switch off (multipath, cable, phase_centre, "
+                  "tag_circuit, drift, coupling, surfaces, noise)")
+      ->delimiter(',');
   cmd->add_option("--cycle", opt->cycle_s, "read cycle while accumulating a tag's reads, s");
   cmd->add_option("--min-reads", opt->min_reads, "reads of the target to collect before locating");
   cmd->add_option("--max-window", opt->max_window_s, "longest read window per localization, s");

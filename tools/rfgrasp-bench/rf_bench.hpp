@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/common/error.hpp"
 
@@ -17,6 +18,9 @@ struct RfBenchOptions {
   bool json = false;
   std::string channel_file;     ///< empty: the default simulated channel (ideal world)
   std::string world = "ideal";  ///< ideal (sim/rf's RfChannel) or independent
+  /// Effects of the independent world switched off, to see what each costs the localizer:
+  /// multipath, cable, phase_centre, tag_circuit, drift, coupling, surfaces, noise.
+  std::vector<std::string> without;
   /// Reads accumulate in cycles of `cycle_s` until the target has `min_reads` reads or
   /// `max_window_s` have passed (a reader keeps inventorying until it has enough data).
   double cycle_s = 1.0;

@@ -280,6 +280,35 @@ TEST(IndependentChannelTest, PhaseVersusChannelIsNotTheFreeSpaceLine) {
       (full.slope_rad_per_hz - no_tag.slope_rad_per_hz) * 1e6, full.rms_residual_rad);
 }
 
+TEST(IndependentChannelTest, SwitchingEveryEffectOffLeavesTheFreeSpaceLine) {
+  // The cell's own installation (table, floor, four antennas on 3-6 m cables), a tag lying on the
+  // table with its dipole across antenna 1's line of sight.
+  IndependentRfConfig c = IndependentRfConfig::defaults();
+  const Vec3 p(0.6, 0.0, 0.02);
+  const Vec3 A = c.antennas[0].T_W_A.translation();
+  const Vec3 across = (p - A).cross(Vec3::UnitZ()).normalized();
+  const SimTag tag = tagAt(1, p, across);
+  const double free_slope = 4.0 * kPi * (p - A).norm() / kC;
+  const auto full = phaseLine(make(c), tag);
+  EXPECT_GT(std::abs(full.slope_rad_per_hz / free_slope - 1.0), 0.5);  // 3 m of coax, at least
+  ASSERT_TRUE(switchOff(c, {"multipath", "cable", "phase_centre", "tag_circuit", "drift",
+                            "coupling", "surfaces", "noise"}));
+  EXPECT_EQ(c.max_bounces, 0);
+  EXPECT_TRUE(c.fixed_surfaces.empty());
+  // What is left: the patch's pattern moving a little with frequency (a tenth of a millimetre).
+  const auto bare = phaseLine(make(c), tag);
+  EXPECT_NEAR(bare.slope_rad_per_hz / free_slope, 1.0, 1e-3);
+  EXPECT_LT(bare.rms_residual_rad, 1e-5);
+  // Reflections alone bend the line: the table top and the floor stay, the rest is off.
+  IndependentRfConfig mp = IndependentRfConfig::defaults();
+  ASSERT_TRUE(switchOff(mp, {"cable", "phase_centre", "tag_circuit", "drift", "coupling"}));
+  EXPECT_GT(phaseLine(make(mp), tag).rms_residual_rad, 1e-4);
+  auto bad = switchOff(c, {"surfaces", "weather"});
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(bad.error().message.find("'weather'"), std::string::npos) << bad.error().message;
+}
+
 TEST(IndependentChannelTest, CloseTagsDetuneEachOther) {
   auto ch = make(benchConfig());
   const SimTag a = tagAt(1, {1.5, 0.0, 0.0}, Vec3::UnitY());
