@@ -60,7 +60,7 @@ set(RFGRASP_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(RFGRASP_FOLDERS
     core/common core/geometry core/robot core/hw core/config core/rf core/mapping core/belief
     core/vision core/calibration core/engine
-    drivers/ur drivers/robotiq drivers/llrp drivers/ros_camera
+    drivers/ur drivers/robotiq drivers/llrp drivers/ros_msgs drivers/ros_camera
     sim/rf sim/scene sim/render sim/world sim/drivers sim/grasp_cell sim/ur_emulator
     sim/robotiq_emulator sim/llrp_emulator sim/ros_camera_emulator
     plugins/sdk plugins/loader plugins/conformance plugins/testing plugins/gbsp_core plugins/planner_rf_gbsp

@@ -15,8 +15,9 @@ pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 find_package(CLI11 REQUIRED)
 
 # The DDS relay (api/dds behind it): its own small library so its test needs no cell.
-add_library(rfgrasp_daemon_dds dds_bridge.cpp)
+add_library(rfgrasp_daemon_dds dds_bridge.cpp robot_state_topics.cpp)
 target_link_libraries(rfgrasp_daemon_dds PUBLIC rfgrasp::api rfgrasp::api_dds rfgrasp::config
+                                                rfgrasp::robot
                                          PRIVATE spdlog::spdlog rfgrasp_build_flags)
 
 # The camera decorator that keeps the newest frame for GET /v1/camera/latest.jpg (OpenCV's

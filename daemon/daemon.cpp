@@ -166,12 +166,12 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
   // a bad domain) is a warning and the cell serves; `dds.required: true` makes it fatal.
   std::unique_ptr<DdsBridge> dds;
   if (cfg->dds.enabled) {
-    auto bridge = DdsBridge::start(service, cfg->dds);
+    auto bridge = DdsBridge::start(service, cfg->dds, (*cell)->robot);
     if (bridge) {
       dds = std::move(*bridge);
       spdlog::info(
           "DDS: publishing cell '{}' on domain {} ({}): rt/rfgrasp/task_events, "
-          "rt/rfgrasp/cell_state, rt/rfgrasp/tags",
+          "rt/rfgrasp/cell_state, rt/rfgrasp/tags, rt/joint_states, rt/tf, rt/tf_static",
           cfg->dds.cell_id, cfg->dds.domain_id,
           cfg->dds.localhost_only ? "loopback only" : "all interfaces");
     } else if (cfg->dds.required) {

@@ -6,6 +6,8 @@
 
 #include "api/codecs.hpp"
 #include "api/dds/bus.hpp"
+#include "api/dds/robot_state.hpp"
+#include "daemon/robot_state_topics.hpp"
 
 namespace rfgrasp::daemon {
 
@@ -19,23 +21,37 @@ constexpr std::size_t kMaxQueued = 10000;
 constexpr auto kSettle = std::chrono::milliseconds(100);
 }  // namespace
 
-Expected<std::unique_ptr<DdsBridge>> DdsBridge::start(api::Service& service,
-                                                      const config::DdsConfig& config) {
+Expected<std::unique_ptr<DdsBridge>> DdsBridge::start(
+    api::Service& service, const config::DdsConfig& config,
+    std::shared_ptr<const robot::RobotModel> robot) {
   api::dds::BusOptions o;
   o.domain_id = config.domain_id;
   o.localhost_only = config.localhost_only;
   o.participant_name = "rfgraspd/" + config.cell_id;
   auto publisher = api::dds::Publisher::create(o);
   if (!publisher) return std::unexpected(publisher.error());
-  return std::unique_ptr<DdsBridge>(new DdsBridge(service, config, std::move(*publisher)));
+  std::unique_ptr<api::dds::RobotStatePublisher> robot_publisher;
+  if (robot) {
+    o.participant_name = "rfgraspd/" + config.cell_id + "/robot_state";
+    auto made = api::dds::RobotStatePublisher::create(o);
+    if (!made) return std::unexpected(made.error());
+    robot_publisher = std::move(*made);
+  }
+  return std::unique_ptr<DdsBridge>(new DdsBridge(service, config, std::move(*publisher),
+                                                  std::move(robot), std::move(robot_publisher)));
 }
 
 DdsBridge::DdsBridge(api::Service& service, const config::DdsConfig& config,
-                     std::unique_ptr<api::dds::Publisher> publisher)
+                     std::unique_ptr<api::dds::Publisher> publisher,
+                     std::shared_ptr<const robot::RobotModel> robot,
+                     std::unique_ptr<api::dds::RobotStatePublisher> robot_publisher)
     : service_(service),
       cell_id_(config.cell_id),
       period_s_(config.cell_state_period_s),
-      publisher_(std::move(publisher)) {
+      publisher_(std::move(publisher)),
+      joint_period_s_(config.joint_state_period_s),
+      robot_(std::move(robot)),
+      robot_publisher_(std::move(robot_publisher)) {
   subscription_ = service_.subscribe([this](const api::EventRecord& e) {
     {
       std::lock_guard lock(mutex_);
@@ -85,14 +101,17 @@ void DdsBridge::loop() {
   const auto period =
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s_));
   auto next_periodic = Clock::now() + period;
+  const auto joint_period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(joint_period_s_));
   constexpr auto kNever = Clock::time_point::max();
+  auto next_joints = robot_publisher_ ? Clock::now() : kNever;
   auto recheck = kNever;  // when to sample the state again after events
   while (true) {
     std::deque<api::EventRecord> events;
     bool stopping = false;
     {
       std::unique_lock lock(mutex_);
-      wake_.wait_until(lock, std::min(recheck, next_periodic),
+      wake_.wait_until(lock, std::min({recheck, next_periodic, next_joints}),
                        [this] { return stopping_ || !queue_.empty(); });
       events.swap(queue_);
       stopping = stopping_;
@@ -112,6 +131,10 @@ void DdsBridge::loop() {
       published_ += static_cast<long>(events.size());
     }
     const auto now = Clock::now();
+    if (now >= next_joints) {
+      publishRobotState();
+      next_joints = now + joint_period;
+    }
     if (now >= next_periodic || stopping) {
       publishCellState(false);
       next_periodic = now + period;
@@ -137,6 +160,7 @@ void DdsBridge::publishCellState(bool only_if_changed) {
   auto msg =
       api::dds::toMessage(*cell, plugins ? *plugins : std::vector<api::PluginStatus>{}, cell_id_);
   msg.at = api::nowRfc3339();
+  msg.stamp = api::dds::RosTime::fromRfc3339(msg.at);
   if (only_if_changed && last_state_ && msg.sameStateAs(*last_state_)) return;
   if (auto ok = publisher_->publish(msg); !ok) {
     spdlog::warn("DDS: cell state: {}", ok.error().message);
@@ -145,11 +169,35 @@ void DdsBridge::publishCellState(bool only_if_changed) {
   last_state_ = std::move(msg);
 }
 
+void DdsBridge::publishRobotState() {
+  auto cell = service_.cell();
+  if (!cell) return;  // said by publishCellState
+  const auto stamp = api::dds::RosTime::fromSeconds(
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
+  if (!static_published_) {
+    // Transient local: written once, a late joiner still gets them.
+    if (auto ok = robot_publisher_->publishTransforms(staticTransforms(*robot_, stamp), true);
+        !ok) {
+      spdlog::warn("DDS: tf_static: {}", ok.error().message);
+    }
+    static_published_ = true;
+  }
+  const auto sample = robotState(*robot_, cell->q_rad, stamp);
+  if (auto ok = robot_publisher_->publishJoints(sample.joints); !ok) {
+    spdlog::warn("DDS: joint_states: {}", ok.error().message);
+  }
+  if (sample.transforms.empty()) return;
+  if (auto ok = robot_publisher_->publishTransforms(sample.transforms, false); !ok) {
+    spdlog::warn("DDS: tf: {}", ok.error().message);
+  }
+}
+
 void DdsBridge::publishInventory(const std::string& task_id) {
   auto tags = service_.tags();
   if (!tags) return;  // no inventory yet
   auto msg = api::dds::toMessage(*tags, task_id, cell_id_);
   msg.at = api::nowRfc3339();
+  msg.stamp = api::dds::RosTime::fromRfc3339(msg.at);
   if (auto ok = publisher_->publish(msg); !ok) spdlog::warn("DDS: tags: {}", ok.error().message);
 }
 

@@ -1,8 +1,10 @@
 #pragma once
 // Relays the daemon onto DDS (api/dds): every event of the task service's stream goes to
 // rt/rfgrasp/task_events, the cell's state to rt/rfgrasp/cell_state when it changes and every
-// period, and the last successful inventory to rt/rfgrasp/tags. The bridge writes from a thread
-// of its own, so a task's progress never waits on DDS.
+// period, and the last successful inventory to rt/rfgrasp/tags. With the robot model, the arm
+// goes to ROS 2's rt/joint_states, rt/tf and rt/tf_static as well (robot_state_topics.hpp),
+// every joint_state_period_s. The bridge writes from a thread of its own, so a task's progress
+// never waits on DDS.
 
 #include <condition_variable>
 #include <deque>
@@ -16,19 +18,23 @@
 #include "api/service.hpp"
 #include "core/common/error.hpp"
 #include "core/config/cell_config.hpp"
+#include "core/robot/robot_model.hpp"
 
 namespace rfgrasp::api::dds {
 class Publisher;
-}
+class RobotStatePublisher;
+}  // namespace rfgrasp::api::dds
 
 namespace rfgrasp::daemon {
 
 class DdsBridge {
  public:
   /// Starts DDS as `config` says (domain, cell id, loopback only) and subscribes to the
-  /// service's events. Fails, saying why, when the publisher cannot be created.
-  static Expected<std::unique_ptr<DdsBridge>> start(api::Service& service,
-                                                    const config::DdsConfig& config);
+  /// service's events; with `robot`, publishes the arm on the ROS 2 topics too. Fails, saying
+  /// why, when a publisher cannot be created.
+  static Expected<std::unique_ptr<DdsBridge>> start(
+      api::Service& service, const config::DdsConfig& config,
+      std::shared_ptr<const robot::RobotModel> robot = nullptr);
   /// Stops: publishes what is still queued and a last cell state, waits (bounded) for
   /// reliable readers to acknowledge, then leaves the domain.
   ~DdsBridge();
@@ -40,21 +46,28 @@ class DdsBridge {
 
  private:
   DdsBridge(api::Service& service, const config::DdsConfig& config,
-            std::unique_ptr<api::dds::Publisher> publisher);
+            std::unique_ptr<api::dds::Publisher> publisher,
+            std::shared_ptr<const robot::RobotModel> robot,
+            std::unique_ptr<api::dds::RobotStatePublisher> robot_publisher);
   void loop();
   void publishCellState(bool only_if_changed);
+  void publishRobotState();
   void publishInventory(const std::string& task_id);
 
   api::Service& service_;
   const std::string cell_id_;
   const double period_s_;
   std::unique_ptr<api::dds::Publisher> publisher_;
+  const double joint_period_s_;
+  std::shared_ptr<const robot::RobotModel> robot_;
+  std::unique_ptr<api::dds::RobotStatePublisher> robot_publisher_;
   std::unique_ptr<api::Subscription> subscription_;
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<api::EventRecord> queue_;
   bool stopping_ = false;
+  bool static_published_ = false;  // the bridge thread's only
   long dropped_ = 0;
   long published_ = 0;
   std::thread thread_;

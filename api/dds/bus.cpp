@@ -22,9 +22,10 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
-#include "CellStatePubSubTypes.h"
-#include "TagInventoryPubSubTypes.h"
-#include "TaskEventPubSubTypes.h"
+#include "api/dds/participant.hpp"
+#include "rfgrasp_msgs/msg/CellStatePubSubTypes.h"
+#include "rfgrasp_msgs/msg/TagInventoryPubSubTypes.h"
+#include "rfgrasp_msgs/msg/TaskEventPubSubTypes.h"
 
 namespace rfgrasp::api::dds {
 
@@ -36,6 +37,15 @@ using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
 namespace {
 
 // ---- conversions between the plain structs and the generated types ----
+
+builtin_interfaces::msg::Time toIdl(const RosTime& t) {
+  builtin_interfaces::msg::Time s;
+  s.sec(t.sec);
+  s.nanosec(t.nanosec);
+  return s;
+}
+
+RosTime fromIdl(const builtin_interfaces::msg::Time& s) { return {s.sec(), s.nanosec()}; }
 
 gen::TaskEvent toIdl(const TaskEventMsg& m) {
   gen::TaskEvent s;
@@ -49,12 +59,13 @@ gen::TaskEvent toIdl(const TaskEventMsg& m) {
   s.message(m.message);
   s.data_json(m.data_json);
   s.at(m.at);
+  s.stamp(toIdl(m.stamp));
   return s;
 }
 
 TaskEventMsg fromIdl(const gen::TaskEvent& s) {
-  return {s.cell_id(), s.seq(),   s.type(),    s.task_id(),   s.task_kind(),
-          s.state(),   s.phase(), s.message(), s.data_json(), s.at()};
+  return {s.cell_id(), s.seq(),     s.type(),      s.task_id(), s.task_kind(),     s.state(),
+          s.phase(),   s.message(), s.data_json(), s.at(),      fromIdl(s.stamp())};
 }
 
 gen::CellState toIdl(const CellStateMsg& m) {
@@ -81,6 +92,7 @@ gen::CellState toIdl(const CellStateMsg& m) {
   }
   s.plugins(std::move(plugins));
   s.at(m.at);
+  s.stamp(toIdl(m.stamp));
   return s;
 }
 
@@ -100,6 +112,7 @@ CellStateMsg fromIdl(const gen::CellState& s) {
     m.plugins.push_back({p.slot(), p.name(), p.version(), p.build_id(), p.loaded()});
   }
   m.at = s.at();
+  m.stamp = fromIdl(s.stamp());
   return m;
 }
 
@@ -119,6 +132,7 @@ gen::TagInventory toIdl(const TagInventoryMsg& m) {
   }
   s.tags(std::move(tags));
   s.at(m.at);
+  s.stamp(toIdl(m.stamp));
   return s;
 }
 
@@ -130,58 +144,8 @@ TagInventoryMsg fromIdl(const gen::TagInventory& s) {
     m.tags.push_back({p.epc(), p.class_name(), p.p_w_m(), p.sigma_m(), p.read_count()});
   }
   m.at = s.at();
+  m.stamp = fromIdl(s.stamp());
   return m;
-}
-
-// ---- participant and QoS ----
-
-/// Deletes the participant with everything it created.
-struct ParticipantDeleter {
-  void operator()(fdds::DomainParticipant* p) const {
-    if (p == nullptr) return;
-    p->delete_contained_entities();
-    fdds::DomainParticipantFactory::get_instance()->delete_participant(p);
-  }
-};
-using ParticipantPtr = std::unique_ptr<fdds::DomainParticipant, ParticipantDeleter>;
-
-/// How many participants of one domain on this host a loopback-only participant reaches by
-/// its initial announcements (each costs a datagram per announcement period).
-constexpr std::uint32_t kLoopbackParticipants = 32;
-
-Expected<ParticipantPtr> createParticipant(const BusOptions& o) {
-  // The DDS spec allows 0..232 with the default port mapping (7400 + 250 * domain).
-  if (o.domain_id < 0 || o.domain_id > 232) {
-    return fail(ErrorCode::kInvalidArgument,
-                fmt::format("DDS domain id {} is out of range; expected 0..232", o.domain_id));
-  }
-  auto* factory = fdds::DomainParticipantFactory::get_instance();
-  fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
-  qos.name(o.participant_name);
-  if (o.localhost_only) {
-    // UDP on the loopback only, and the loopback as the initial peer: a locator without a
-    // port stands for the well-known discovery ports of the first participants of the domain
-    // on that host, so discovery needs no multicast (which the loopback may not carry).
-    qos.transport().use_builtin_transports = false;
-    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-    udp->interfaceWhiteList.emplace_back("127.0.0.1");
-    // Fast DDS numbers a process's participants 0, 1, 2, ... and a host's processes take the
-    // next free numbers: announce to the first kLoopbackParticipants of them, not only 4.
-    udp->maxInitialPeersRange = kLoopbackParticipants;
-    qos.transport().user_transports.push_back(udp);
-    rtps::Locator_t peer;
-    peer.kind = LOCATOR_KIND_UDPv4;
-    rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
-    qos.wire_protocol().builtin.initialPeersList.push_back(peer);
-  }
-  ParticipantPtr p(factory->create_participant(static_cast<fdds::DomainId_t>(o.domain_id), qos));
-  if (!p) {
-    return fail(ErrorCode::kUnavailable,
-                fmt::format("could not create a DDS participant on domain {} ({}); see Fast DDS's "
-                            "log above for the transport that failed",
-                            o.domain_id, o.localhost_only ? "localhost only" : "all interfaces"));
-  }
-  return p;
 }
 
 struct TopicQos {
@@ -198,20 +162,6 @@ void applyQos(Q& q, const std::string& topic) {
   q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
   q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = topicQos(topic).depth;
-}
-
-Expected<fdds::Topic*> createTopic(fdds::DomainParticipant& p, const char* name,
-                                   fdds::TopicDataType* type) {
-  fdds::TypeSupport ts(type);
-  if (ts.register_type(&p) != ReturnCode::RETCODE_OK) {
-    return fail(ErrorCode::kInternal,
-                fmt::format("could not register the DDS type {}", ts.get_type_name()));
-  }
-  fdds::Topic* topic = p.create_topic(name, ts.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-  if (topic == nullptr) {
-    return fail(ErrorCode::kInternal, fmt::format("could not create the DDS topic {}", name));
-  }
-  return topic;
 }
 
 }  // namespace

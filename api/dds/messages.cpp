@@ -2,7 +2,10 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
+#include <ctime>
 #include <nlohmann/json.hpp>
 
 namespace rfgrasp::api::dds {
@@ -16,9 +19,45 @@ std::string stringField(const nlohmann::json& data, const char* key) {
 
 }  // namespace
 
+RosTime RosTime::fromSeconds(double seconds) {
+  const double whole = std::floor(seconds);
+  RosTime t;
+  t.sec = static_cast<std::int32_t>(whole);
+  t.nanosec =
+      static_cast<std::uint32_t>(std::min(999999999.0, std::round((seconds - whole) * 1e9)));
+  return t;
+}
+
+RosTime RosTime::fromRfc3339(const std::string& text) {
+  std::tm tm{};
+  int consumed = 0;
+  if (std::sscanf(text.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%n", &tm.tm_year, &tm.tm_mon, &tm.tm_mday,
+                  &tm.tm_hour, &tm.tm_min, &tm.tm_sec, &consumed) != 6) {
+    return {};
+  }
+  tm.tm_year -= 1900;
+  tm.tm_mon -= 1;
+  double fraction = 0.0;
+  std::size_t i = static_cast<std::size_t>(consumed);
+  if (i < text.size() && text[i] == '.') {
+    double scale = 0.1;
+    for (++i; i < text.size() && std::isdigit(static_cast<unsigned char>(text[i])); ++i) {
+      fraction += scale * (text[i] - '0');
+      scale *= 0.1;
+    }
+  }
+  if (i >= text.size() || (text[i] != 'Z' && text[i] != 'z')) return {};  // UTC only
+  const std::time_t secs = timegm(&tm);
+  RosTime t;
+  t.sec = static_cast<std::int32_t>(secs);
+  t.nanosec = static_cast<std::uint32_t>(std::min(999999999.0, std::round(fraction * 1e9)));
+  return t;
+}
+
 bool CellStateMsg::sameStateAs(const CellStateMsg& other) const {
   CellStateMsg a = *this;
   a.at = other.at;
+  a.stamp = other.stamp;
   return a == other;
 }
 
@@ -30,6 +69,7 @@ TaskEventMsg toMessage(const EventRecord& e, const std::string& cell_id) {
   m.task_id = e.task_id;
   m.data_json = e.data_json.empty() ? "{}" : e.data_json;
   m.at = e.at;
+  m.stamp = RosTime::fromRfc3339(e.at);
   const auto data = nlohmann::json::parse(m.data_json, nullptr, /*allow_exceptions=*/false);
   if (data.is_object()) {
     m.task_kind = stringField(data, "kind");

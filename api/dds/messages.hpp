@@ -12,6 +12,18 @@
 
 namespace rfgrasp::api::dds {
 
+/// builtin_interfaces/msg/Time: seconds and nanoseconds since the Unix epoch (UTC).
+struct RosTime {
+  std::int32_t sec = 0;
+  std::uint32_t nanosec = 0;
+  /// From seconds since the epoch (what the cell's clock gives).
+  static RosTime fromSeconds(double seconds);
+  /// From the API's RFC 3339 UTC times ("2024-05-01T10:00:00.250Z"); zero for text that is not
+  /// one.
+  static RosTime fromRfc3339(const std::string& text);
+  bool operator==(const RosTime&) const = default;
+};
+
 /// rfgrasp_msgs/msg/TaskEvent: one event of the daemon's event stream.
 struct TaskEventMsg {
   std::string cell_id;
@@ -24,6 +36,7 @@ struct TaskEventMsg {
   std::string message;    ///< the data's "reason" (or "failure_reason") when it has one
   std::string data_json;  ///< the whole data object, as REST serves it
   std::string at;         ///< RFC 3339 UTC, when journaled
+  RosTime stamp;          ///< the same instant as builtin_interfaces/Time
   bool operator==(const TaskEventMsg&) const = default;
 };
 
@@ -47,6 +60,7 @@ struct CellStateMsg {
   bool gripper_object_detected = false;
   std::vector<PluginVersionMsg> plugins;
   std::string at;  ///< RFC 3339 UTC, when sampled
+  RosTime stamp;   ///< the same instant as builtin_interfaces/Time
   /// Equal in everything but the sample time (what "the state changed" means).
   [[nodiscard]] bool sameStateAs(const CellStateMsg& other) const;
   bool operator==(const CellStateMsg&) const = default;
@@ -68,6 +82,7 @@ struct TagInventoryMsg {
   std::string task_id;
   std::vector<TagPositionMsg> tags;
   std::string at;
+  RosTime stamp;  ///< the same instant as builtin_interfaces/Time
   bool operator==(const TagInventoryMsg&) const = default;
 };
 

@@ -104,6 +104,7 @@ dds:                         # task events, cell state and tags on DDS (README: 
   cell_id: sim-default       # names this cell in a fleet; default: cell.name
   localhost_only: true       # loopback only (no network needed); false: every interface
   cell_state_period_s: 1.0   # cell_state also goes out on every change
+  joint_state_period_s: 0.1  # rt/joint_states and rt/tf (ROS 2's names and types)
   required: false            # false: if DDS cannot start, log it and serve anyway
 
 sim:

@@ -321,6 +321,8 @@ Expected<CellConfig> parseCellConfig(const std::string& yaml_text, const std::st
     d.localhost_only = dds.boolean("localhost_only", d.localhost_only);
     d.cell_state_period_s =
         dds.number("cell_state_period_s", d.cell_state_period_s, inRange(0.05, 3600.0));
+    d.joint_state_period_s =
+        dds.number("joint_state_period_s", d.joint_state_period_s, inRange(0.01, 60.0));
     d.required = dds.boolean("required", d.required);
     dds.finish();
   }

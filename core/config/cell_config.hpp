@@ -166,6 +166,8 @@ struct DdsConfig {
   std::string cell_id;               ///< names this cell among a fleet's; defaults to cell.name
   bool localhost_only = true;        ///< false: every interface, multicast discovery
   double cell_state_period_s = 1.0;  ///< cell_state is also published on every change
+  /// rt/joint_states and rt/tf (the arm, as ROS 2 tools read it) are sampled this often.
+  double joint_state_period_s = 0.1;
   /// false: when DDS cannot start the daemon logs why and serves without it; true: it exits.
   bool required = false;
 };

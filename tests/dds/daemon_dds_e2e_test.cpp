@@ -1,5 +1,6 @@
 // rfgraspd in its own process, DDS on, loopback only: a subscriber in this process sees the
-// cell's state, the events of an inventory task submitted over REST, and the tags it found.
+// cell's state, the events of an inventory task submitted over REST, and the tags it found;
+// another reads the arm on ROS 2's rt/joint_states, rt/tf and rt/tf_static.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -7,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <Eigen/Geometry>
 #include <boost/asio.hpp>
 #include <chrono>
 #include <cmath>
@@ -18,8 +20,10 @@
 #include <thread>
 
 #include "api/dds/bus.hpp"
+#include "api/dds/robot_state.hpp"
 #include "api/dds/test/inbox.hpp"
 #include "clients/http_client.hpp"
+#include "core/robot/robot_model.hpp"
 
 extern char** environ;
 
@@ -174,6 +178,8 @@ TEST_F(DaemonDdsE2eTest, AnInventoryTaskIsFollowedOnDds) {
       events.waitFor([&](const TaskEventMsg& e) { return mine(e) && e.task_id == id; }, 1.0);
   ASSERT_TRUE(first);
   EXPECT_EQ(first->type, "task.created");
+  EXPECT_GT(first->stamp.sec, 0);  // builtin_interfaces/Time, the same instant as `at`
+  EXPECT_EQ(first->stamp, api::dds::RosTime::fromRfc3339(first->at));
   EXPECT_EQ(first->task_kind, "inventory");
   EXPECT_LT(first->seq, finished->seq);
   const auto busy = states.waitFor(
@@ -200,6 +206,87 @@ TEST_F(DaemonDdsE2eTest, AnInventoryTaskIsFollowedOnDds) {
   EXPECT_EQ(found, 2);
 
   EXPECT_EQ(stopDaemon(), 0);
+}
+
+TEST_F(DaemonDdsE2eTest, TheArmIsOnTheRos2TopicsAsRobotStatePublisherPutsIt) {
+  using api::dds::JointStateMsg;
+  using api::dds::TransformMsg;
+  struct Tf {
+    std::vector<TransformMsg> transforms;
+    bool fixed = false;
+  };
+  Inbox<JointStateMsg> joints;
+  Inbox<Tf> tfs;
+  api::dds::BusOptions bus;
+  bus.domain_id = domain_;
+  bus.participant_name = "dds-e2e-rviz";
+  api::dds::RobotStateCallbacks cb;
+  cb.on_joints = joints.sink();
+  cb.on_transforms = [sink = tfs.sink()](const std::vector<TransformMsg>& t, bool fixed) {
+    sink(Tf{t, fixed});
+  };
+  auto sub = api::dds::RobotStateSubscriber::create(bus, cb);
+  ASSERT_TRUE(sub) << sub.error().message;
+  ASSERT_TRUE(startDaemon());
+
+  // The idle cell's joints as REST reports them; the URDF gives the frames they put the arm in.
+  ASSERT_TRUE(waitHttp(120.0)) << "the daemon's HTTP API did not come up";
+  client::Endpoint ep;
+  ep.port = port_;
+  auto cell = client::request(ep, "GET", "/v1/cell", "");
+  ASSERT_TRUE(cell && cell->status == 200);
+  const auto q_rad = nlohmann::json::parse(cell->body)["q_rad"].get<std::vector<double>>();
+  ASSERT_EQ(q_rad.size(), 6u);
+  JointVector q;
+  for (int i = 0; i < 6; ++i) q[i] = q_rad[static_cast<std::size_t>(i)];
+  const std::string urdf = std::string(RFGRASP_SOURCE_DIR) + "/configs/robots/ur5e_cell.urdf";
+  auto model = robot::RobotModel::loadFile(urdf);
+  ASSERT_TRUE(model) << model.error().message;
+  const auto js = joints.waitFor([](const JointStateMsg& j) { return !j.name.empty(); }, 30.0);
+  ASSERT_TRUE(js) << "no joint state on rt/joint_states";
+  EXPECT_EQ(js->name, model->jointNames());
+  ASSERT_EQ(js->position.size(), 6u);
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(js->position[static_cast<std::size_t>(i)], q[i], 1e-9);
+  const double now_s =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  EXPECT_NEAR(js->stamp.sec + js->stamp.nanosec * 1e-9, now_s, 60.0);  // builtin_interfaces/Time
+
+  const auto fixed = tfs.waitFor([](const Tf& t) { return t.fixed; }, 30.0);
+  ASSERT_TRUE(fixed) << "no rt/tf_static";
+  const auto moving =
+      tfs.waitFor([](const Tf& t) { return !t.fixed && !t.transforms.empty(); }, 30.0);
+  ASSERT_TRUE(moving) << "no rt/tf";
+  // Walk the tree from the camera's optical frame up to world, as tf2 would.
+  std::map<std::string, TransformMsg> parent_of;
+  for (const auto* set : {&fixed->transforms, &moving->transforms}) {
+    for (const auto& t : *set) parent_of[t.child_frame] = t;
+  }
+  auto pose = [](const TransformMsg& t) {
+    geometry::Pose T = geometry::Pose::Identity();
+    T.linear() = Eigen::Quaterniond(t.rotation_xyzw[3], t.rotation_xyzw[0], t.rotation_xyzw[1],
+                                    t.rotation_xyzw[2])
+                     .toRotationMatrix();
+    T.translation() = geometry::Vec3(t.translation_m[0], t.translation_m[1], t.translation_m[2]);
+    return T;
+  };
+  auto chain = [&](std::string frame) {
+    geometry::Pose T = geometry::Pose::Identity();
+    int hops = 0;
+    while (frame != "world" && hops++ < 20) {
+      auto it = parent_of.find(frame);
+      if (it == parent_of.end()) break;
+      T = pose(it->second) * T;
+      frame = it->second.parent_frame;
+    }
+    EXPECT_EQ(frame, "world");
+    return T;
+  };
+  const geometry::Pose camera = chain("camera_color_optical_frame");
+  const geometry::Pose expected = model->cameraPose(q);
+  EXPECT_LT((camera.translation() - expected.translation()).norm(), 1e-3);
+  EXPECT_LT((camera.linear() - expected.linear()).norm(), 1e-3);
+  EXPECT_LT((chain("tcp").translation() - model->tcpPose(q).translation()).norm(), 1e-3);
+  EXPECT_EQ(stopDaemon(), 0) << log();
 }
 
 }  // namespace

@@ -37,6 +37,7 @@ TaskEventMsg event(const std::string& cell, std::int64_t seq, const std::string&
   e.message = "näive ütf-8 and \"quotes\"";
   e.data_json = R"({"phase": "exploring"})";
   e.at = "2024-05-01T10:00:00.000Z";
+  e.stamp = {1714557600, 0};
   return e;
 }
 
@@ -55,6 +56,7 @@ CellStateMsg cellState(const std::string& cell, const std::string& mode, int que
   s.plugins = {{"planner", "planner_rf_gbsp", "1.0.0", "planner_rf_gbsp@abc/2024", true},
                {"grasp_policy", "", "", "", false}};
   s.at = "2024-05-01T10:00:01.000Z";
+  s.stamp = {1714557601, 0};
   return s;
 }
 
@@ -99,6 +101,7 @@ TEST(DdsBusTest, ALateJoinerGetsTheLastCellStateAndInventoryOnly) {
   inv.tags = {{"3034257BF400B7800000002A", "block", {0.66, 0.0, 0.0501}, 0.004, 31},
               {"3034257BF400C3400000002B", "", {0.75, -0.1, 0.1001}, 0.006, 12}};
   inv.at = "2024-05-01T10:00:02.000Z";
+  inv.stamp = {1714557602, 500};
   ASSERT_TRUE((*pub)->publish(inv));
 
   // The subscriber joins after everything was written.

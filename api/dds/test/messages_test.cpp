@@ -28,6 +28,7 @@ TEST(DdsMessagesTest, LiftsTheWellKnownFieldsOutOfTheEventData) {
   EXPECT_EQ(m.phase, "");
   EXPECT_EQ(m.task_kind, "");
   EXPECT_EQ(m.at, "2024-05-01T10:00:00.000Z");
+  EXPECT_EQ(m.stamp, (RosTime{1714557600, 0}));  // builtin_interfaces/Time of the same instant
   EXPECT_NE(m.data_json.find("wall_s"), std::string::npos);
 
   const auto created =
@@ -38,6 +39,15 @@ TEST(DdsMessagesTest, LiftsTheWellKnownFieldsOutOfTheEventData) {
   EXPECT_EQ(created.state, "queued");
   EXPECT_EQ(created.phase, "queued");
   EXPECT_EQ(created.message, "x");
+}
+
+TEST(DdsMessagesTest, Rfc3339TimesBecomeRosTimes) {
+  EXPECT_EQ(RosTime::fromRfc3339("2024-05-01T10:00:00.250Z"), (RosTime{1714557600, 250000000}));
+  EXPECT_EQ(RosTime::fromRfc3339("1970-01-01T00:00:01Z"), (RosTime{1, 0}));
+  EXPECT_EQ(RosTime::fromRfc3339("2024-05-01T10:00:00+02:00"), RosTime{});  // UTC only
+  EXPECT_EQ(RosTime::fromRfc3339("yesterday"), RosTime{});
+  EXPECT_EQ(RosTime::fromSeconds(1714557600.25), (RosTime{1714557600, 250000000}));
+  EXPECT_EQ(RosTime::fromSeconds(0.9999999999).nanosec, 999999999u);
 }
 
 TEST(DdsMessagesTest, DataThatIsNotAnObjectLeavesTheFieldsEmpty) {
