@@ -169,9 +169,15 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
     auto bridge = DdsBridge::start(service, cfg->dds, (*cell)->robot);
     if (bridge) {
       dds = std::move(*bridge);
+      if ((*cell)->frames) {
+        (*cell)->frames->setListener(
+            [bridge = dds.get()](const hw::RgbdFrame& f) { bridge->onFrame(f); });
+      }
       spdlog::info(
           "DDS: publishing cell '{}' on domain {} ({}): rt/rfgrasp/task_events, "
-          "rt/rfgrasp/cell_state, rt/rfgrasp/tags, rt/joint_states, rt/tf, rt/tf_static",
+          "rt/rfgrasp/cell_state, rt/rfgrasp/tags, rt/joint_states, rt/tf, rt/tf_static, "
+          "rt/camera/color/image_raw, rt/camera/color/camera_info, "
+          "rt/camera/aligned_depth_to_color/image_raw",
           cfg->dds.cell_id, cfg->dds.domain_id,
           cfg->dds.localhost_only ? "loopback only" : "all interfaces");
     } else if (cfg->dds.required) {
@@ -260,6 +266,7 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
                                sig == SIGTERM ? "SIGTERM" : "SIGINT"));
   (*server)->stop();
   plugins.stopWatching();
+  if ((*cell)->frames) (*cell)->frames->setListener(nullptr);
   dds.reset();  // last: it relays the drain's events, and nothing publishes after this
   running = false;
   if (watchdog.joinable()) watchdog.join();

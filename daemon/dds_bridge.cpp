@@ -3,9 +3,11 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cstring>
 
 #include "api/codecs.hpp"
 #include "api/dds/bus.hpp"
+#include "api/dds/camera_topics.hpp"
 #include "api/dds/robot_state.hpp"
 #include "daemon/robot_state_topics.hpp"
 
@@ -37,21 +39,27 @@ Expected<std::unique_ptr<DdsBridge>> DdsBridge::start(
     if (!made) return std::unexpected(made.error());
     robot_publisher = std::move(*made);
   }
+  o.participant_name = "rfgraspd/" + config.cell_id + "/camera";
+  auto camera_publisher = api::dds::CameraPublisher::create(o);
+  if (!camera_publisher) return std::unexpected(camera_publisher.error());
   return std::unique_ptr<DdsBridge>(new DdsBridge(service, config, std::move(*publisher),
-                                                  std::move(robot), std::move(robot_publisher)));
+                                                  std::move(robot), std::move(robot_publisher),
+                                                  std::move(*camera_publisher)));
 }
 
 DdsBridge::DdsBridge(api::Service& service, const config::DdsConfig& config,
                      std::unique_ptr<api::dds::Publisher> publisher,
                      std::shared_ptr<const robot::RobotModel> robot,
-                     std::unique_ptr<api::dds::RobotStatePublisher> robot_publisher)
+                     std::unique_ptr<api::dds::RobotStatePublisher> robot_publisher,
+                     std::unique_ptr<api::dds::CameraPublisher> camera_publisher)
     : service_(service),
       cell_id_(config.cell_id),
       period_s_(config.cell_state_period_s),
       publisher_(std::move(publisher)),
       joint_period_s_(config.joint_state_period_s),
       robot_(std::move(robot)),
-      robot_publisher_(std::move(robot_publisher)) {
+      robot_publisher_(std::move(robot_publisher)),
+      camera_publisher_(std::move(camera_publisher)) {
   subscription_ = service_.subscribe([this](const api::EventRecord& e) {
     {
       std::lock_guard lock(mutex_);
@@ -108,14 +116,17 @@ void DdsBridge::loop() {
   auto recheck = kNever;  // when to sample the state again after events
   while (true) {
     std::deque<api::EventRecord> events;
+    std::optional<hw::RgbdFrame> frame;
     bool stopping = false;
     {
       std::unique_lock lock(mutex_);
       wake_.wait_until(lock, std::min({recheck, next_periodic, next_joints}),
-                       [this] { return stopping_ || !queue_.empty(); });
+                       [this] { return stopping_ || !queue_.empty() || frame_.has_value(); });
       events.swap(queue_);
+      frame.swap(frame_);
       stopping = stopping_;
     }
+    if (frame) publishFrame(*frame);
     for (const auto& e : events) {
       const auto msg = api::dds::toMessage(e, cell_id_);
       if (auto ok = publisher_->publish(msg); !ok) {
@@ -167,6 +178,41 @@ void DdsBridge::publishCellState(bool only_if_changed) {
     return;
   }
   last_state_ = std::move(msg);
+}
+
+void DdsBridge::onFrame(const hw::RgbdFrame& frame) {
+  {
+    std::lock_guard lock(mutex_);
+    frame_ = frame;
+  }
+  wake_.notify_one();
+}
+
+void DdsBridge::publishFrame(const hw::RgbdFrame& f) {
+  const auto& in = f.intrinsics;
+  const auto w = static_cast<std::uint32_t>(in.width_px);
+  const auto h = static_cast<std::uint32_t>(in.height_px);
+  const auto stamp = api::dds::RosTime::fromSeconds(f.stamp_s);
+  const std::string frame_id = "camera_color_optical_frame";
+  api::dds::ImageMsg color{stamp, frame_id, h, w, "rgb8", 0, 3 * w, f.rgb};
+  api::dds::CameraInfoMsg info;
+  info.stamp = stamp;
+  info.frame_id = frame_id;
+  info.height = h;
+  info.width = w;
+  info.d = {0.0, 0.0, 0.0, 0.0, 0.0};
+  info.k = {in.fx_px, 0.0, in.cx_px, 0.0, in.fy_px, in.cy_px, 0.0, 0.0, 1.0};
+  info.r = {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
+  info.p = {in.fx_px, 0.0, in.cx_px, 0.0, 0.0, in.fy_px, in.cy_px, 0.0, 0.0, 0.0, 1.0, 0.0};
+  api::dds::ImageMsg depth{stamp, frame_id, h, w, "32FC1", 0, 4 * w, {}};
+  if (f.depth_m.size() == static_cast<std::size_t>(w) * h) {
+    depth.data.resize(f.depth_m.size() * sizeof(float));
+    std::memcpy(depth.data.data(), f.depth_m.data(), depth.data.size());  // little-endian host
+  }
+  if (f.rgb.size() != static_cast<std::size_t>(w) * h * 3) return;  // no colour: nothing to show
+  if (auto ok = camera_publisher_->publish(color, info, depth); !ok) {
+    spdlog::warn("DDS: camera: {}", ok.error().message);
+  }
 }
 
 void DdsBridge::publishRobotState() {

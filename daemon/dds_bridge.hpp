@@ -18,9 +18,11 @@
 #include "api/service.hpp"
 #include "core/common/error.hpp"
 #include "core/config/cell_config.hpp"
+#include "core/hw/types.hpp"
 #include "core/robot/robot_model.hpp"
 
 namespace rfgrasp::api::dds {
+class CameraPublisher;
 class Publisher;
 class RobotStatePublisher;
 }  // namespace rfgrasp::api::dds
@@ -44,12 +46,18 @@ class DdsBridge {
   /// Events handed to DDS since start (for logs and tests).
   [[nodiscard]] long published() const;
 
+  /// A frame the engine captured: the newest is published on the camera topics
+  /// (api/dds/camera_topics.hpp) from the bridge's thread; older unpublished ones are dropped.
+  void onFrame(const hw::RgbdFrame& frame);
+
  private:
   DdsBridge(api::Service& service, const config::DdsConfig& config,
             std::unique_ptr<api::dds::Publisher> publisher,
             std::shared_ptr<const robot::RobotModel> robot,
-            std::unique_ptr<api::dds::RobotStatePublisher> robot_publisher);
+            std::unique_ptr<api::dds::RobotStatePublisher> robot_publisher,
+            std::unique_ptr<api::dds::CameraPublisher> camera_publisher);
   void loop();
+  void publishFrame(const hw::RgbdFrame& frame);
   void publishCellState(bool only_if_changed);
   void publishRobotState();
   void publishInventory(const std::string& task_id);
@@ -61,13 +69,15 @@ class DdsBridge {
   const double joint_period_s_;
   std::shared_ptr<const robot::RobotModel> robot_;
   std::unique_ptr<api::dds::RobotStatePublisher> robot_publisher_;
+  std::unique_ptr<api::dds::CameraPublisher> camera_publisher_;
   std::unique_ptr<api::Subscription> subscription_;
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<api::EventRecord> queue_;
   bool stopping_ = false;
-  bool static_published_ = false;  // the bridge thread's only
+  bool static_published_ = false;       // the bridge thread's only
+  std::optional<hw::RgbdFrame> frame_;  // the newest captured frame not yet published
   long dropped_ = 0;
   long published_ = 0;
   std::thread thread_;

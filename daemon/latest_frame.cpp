@@ -8,9 +8,18 @@
 
 namespace rfgrasp::daemon {
 
+void LatestFrameCamera::setListener(std::function<void(const hw::RgbdFrame&)> listener) {
+  std::lock_guard lock(listener_mutex_);
+  listener_ = std::move(listener);
+}
+
 Expected<hw::RgbdFrame> LatestFrameCamera::capture() {
   auto frame = camera_.capture();
   if (!frame) return frame;
+  {
+    std::lock_guard lock(listener_mutex_);
+    if (listener_) listener_(*frame);
+  }
   const int w = frame->intrinsics.width_px;
   const int h = frame->intrinsics.height_px;
   // A frame whose colour does not fill its size (a depth-only driver) is passed on, not kept.

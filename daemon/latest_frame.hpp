@@ -8,6 +8,7 @@
 // Thread-safe: the engine captures on its thread while the HTTP handlers read.
 
 #include <cstdint>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <vector>
@@ -32,6 +33,10 @@ class LatestFrameCamera final : public hw::Camera, public api::CameraImages {
   /// Frames kept so far (0: none yet).
   [[nodiscard]] std::int64_t frames() const;
 
+  /// Called with every captured frame on the capturing thread (keep it short: copy and hand
+  /// on); empty to stop. The DDS bridge publishes the frames on the camera topics this way.
+  void setListener(std::function<void(const hw::RgbdFrame&)> listener);
+
  private:
   struct Rgb {
     std::vector<std::uint8_t> bytes;  // width*height*3, R G B
@@ -45,6 +50,8 @@ class LatestFrameCamera final : public hw::Camera, public api::CameraImages {
   std::int64_t sequence_ = 0;  // of the newest frame in rgb_
   Rgb rgb_;
   std::optional<api::EncodedImage> encoded_;  // of some frame, maybe an older one
+  std::mutex listener_mutex_;
+  std::function<void(const hw::RgbdFrame&)> listener_;
 };
 
 }  // namespace rfgrasp::daemon

@@ -176,26 +176,6 @@ int RobotStatePublisher::matchedReaders(const char* topic) const {
   return s.current_count;
 }
 
-namespace {
-
-template <typename Idl, typename Fn>
-class Listener final : public fdds::DataReaderListener {
- public:
-  explicit Listener(Fn fn) : fn_(std::move(fn)) {}
-  void on_data_available(fdds::DataReader* reader) override {
-    Idl sample;
-    fdds::SampleInfo info;
-    while (reader->take_next_sample(&sample, &info) == ReturnCode::RETCODE_OK) {
-      if (info.valid_data) fn_(sample);
-    }
-  }
-
- private:
-  Fn fn_;
-};
-
-}  // namespace
-
 class RobotStateSubscriber::Impl {
  public:
   ~Impl() { participant.reset(); }  // the readers go before their listeners
@@ -232,9 +212,8 @@ Expected<std::unique_ptr<RobotStateSubscriber>> RobotStateSubscriber::create(
   };
   if (cb.on_joints) {
     auto fn = [f = cb.on_joints](const sensor_msgs::msg::JointState& s) { f(fromIdl(s)); };
-    auto ok =
-        makeReader(kJointStatesTopic, new sensor_msgs::msg::JointStatePubSubType(),
-                   std::make_unique<Listener<sensor_msgs::msg::JointState, decltype(fn)>>(fn));
+    auto ok = makeReader(kJointStatesTopic, new sensor_msgs::msg::JointStatePubSubType(),
+                         takeListener<sensor_msgs::msg::JointState>(fn));
     if (!ok) return std::unexpected(ok.error());
   }
   if (cb.on_transforms) {
@@ -244,7 +223,7 @@ Expected<std::unique_ptr<RobotStateSubscriber>> RobotStateSubscriber::create(
       };
       auto ok =
           makeReader(fixed ? kTfStaticTopic : kTfTopic, new tf2_msgs::msg::TFMessagePubSubType(),
-                     std::make_unique<Listener<tf2_msgs::msg::TFMessage, decltype(fn)>>(fn));
+                     takeListener<tf2_msgs::msg::TFMessage>(fn));
       if (!ok) return std::unexpected(ok.error());
     }
   }

@@ -6,8 +6,10 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <thread>
 
 #include "api/dds/bus.hpp"
+#include "api/dds/camera_topics.hpp"
 #include "api/dds/test/inbox.hpp"
 #include "daemon/task_service.hpp"
 #include "daemon/test/fakes.hpp"
@@ -193,6 +195,53 @@ TEST_F(DdsBridgeTest, ASucceededInventoryIsPublishedAsTags) {
   ASSERT_TRUE(again);
   EXPECT_EQ(again->task_id, r->task.id);
   EXPECT_EQ(again->tags.size(), 1u);
+}
+
+TEST_F(DdsBridgeTest, ACapturedFrameGoesOutOnTheCameraTopics) {
+  api::dds::BusOptions bus;
+  bus.domain_id = config_.domain_id;
+  bus.participant_name = "rviz";
+  Inbox<api::dds::ImageMsg> colors, depths;
+  Inbox<api::dds::CameraInfoMsg> infos;
+  api::dds::CameraCallbacks cb;
+  cb.on_color = colors.sink();
+  cb.on_info = infos.sink();
+  cb.on_depth = depths.sink();
+  auto sub = api::dds::CameraSubscriber::create(bus, cb);
+  ASSERT_TRUE(sub) << sub.error().message;
+  startBridge();
+  for (int i = 0; i < 250 && (*sub)->matchedWriters(api::dds::kDepthImageTopic) < 1; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  hw::RgbdFrame f;
+  f.intrinsics.width_px = 8;
+  f.intrinsics.height_px = 6;
+  f.intrinsics.fx_px = 7.5;
+  f.intrinsics.cx_px = 4.0;
+  f.rgb.assign(8 * 6 * 3, 200);
+  f.depth_m.assign(8 * 6, 0.5f);
+  f.stamp_s = 1714557600.5;
+  // Best effort: hand frames on until one of each arrived (the engine captures many).
+  for (int i = 0;
+       i < 50 && (colors.items().empty() || infos.items().empty() || depths.items().empty()); ++i) {
+    bridge_->onFrame(f);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  const auto c = colors.waitFor([](const auto&) { return true; }, 5.0);
+  const auto k = infos.waitFor([](const auto&) { return true; }, 5.0);
+  const auto d = depths.waitFor([](const auto&) { return true; }, 5.0);
+  ASSERT_TRUE(c && k && d);
+  EXPECT_EQ(c->encoding, "rgb8");
+  EXPECT_EQ(c->frame_id, "camera_color_optical_frame");  // the tf frame of the hand-eye
+  EXPECT_EQ(c->width, 8u);
+  EXPECT_EQ(c->step, 24u);
+  EXPECT_EQ(c->data, f.rgb);
+  EXPECT_EQ(c->stamp, (api::dds::RosTime{1714557600, 500000000}));
+  EXPECT_EQ(k->k[0], 7.5);
+  EXPECT_EQ(k->k[2], 4.0);
+  EXPECT_EQ(k->p[3], 0.0);
+  EXPECT_EQ(d->encoding, "32FC1");
+  EXPECT_EQ(d->data.size(), 8u * 6u * 4u);
 }
 
 TEST_F(DdsBridgeTest, ABadDomainFailsToStartWithTheReason) {
