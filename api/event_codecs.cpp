@@ -17,8 +17,23 @@ json fields(const ev::TagLocated& e) {
           {"solve_s", e.solve_s}};
 }
 json fields(const ev::PlannerStep& e) {
-  return {{"step", e.step}, {"outcome", e.outcome}, {"termination", e.termination},
-          {"cost", e.cost}, {"solve_s", e.solve_s}, {"visible_fraction", e.visible_fraction}};
+  json regions = json::array();
+  for (const auto& r : e.regions) {
+    const auto& S = r.Sigma_m2;
+    regions.push_back({{"mean_W", toJson(r.mean_W)},
+                       {"Sigma_m2", {S(0, 0), S(0, 1), S(0, 2), S(1, 1), S(1, 2), S(2, 2)}},
+                       {"contains_tag", r.contains_tag}});
+  }
+  json path = json::array();
+  for (const auto& p : e.camera_path_W) path.push_back(toJson(p));
+  return {{"step", e.step},
+          {"outcome", e.outcome},
+          {"termination", e.termination},
+          {"cost", e.cost},
+          {"solve_s", e.solve_s},
+          {"visible_fraction", e.visible_fraction},
+          {"regions", std::move(regions)},
+          {"camera_path_W", std::move(path)}};
 }
 json fields(const ev::PlannerPathCut& e) {
   return {{"step", e.step}, {"waypoints", e.waypoints}, {"kept", e.kept}, {"link", e.link}};

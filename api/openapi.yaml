@@ -978,7 +978,7 @@ components:
     task.planner_step:
       type: object
       description: One replan of the exploration (RF-visual servoing).
-      required: [step, outcome, termination, cost, solve_s, visible_fraction]
+      required: [step, outcome, termination, cost, solve_s, visible_fraction, regions, camera_path_W]
       properties:
         step: {type: integer}
         outcome: {type: string, enum: [step, terminated, infeasible, no_progress, time_budget_exceeded, canceled, failed]}
@@ -986,6 +986,25 @@ components:
         cost: {type: number, nullable: true}
         solve_s: {type: number}
         visible_fraction: {type: number, description: of the tag's region the camera sees}
+        regions:
+          type: array
+          description: The map's occluded regions as Gaussians, as the planner saw them (paper §IV-A).
+          items:
+            type: object
+            required: [mean_W, Sigma_m2, contains_tag]
+            properties:
+              mean_W: {$ref: '#/components/schemas/Point_W'}
+              Sigma_m2:
+                type: array
+                description: Covariance (m²), upper triangle row by row - xx, xy, xz, yy, yz, zz.
+                items: {type: number}
+                minItems: 6
+                maxItems: 6
+              contains_tag: {type: boolean, description: the RFID location lies in it}
+        camera_path_W:
+          type: array
+          description: The camera's position (world frame, m) at each waypoint of the plan.
+          items: {$ref: '#/components/schemas/Point_W'}
     task.planner_path_cut:
       type: object
       description: >

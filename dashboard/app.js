@@ -20,6 +20,7 @@ const model = {
   startedAt: new Map(),   // task id -> ms of its task.started event
   fixes: new Map(),    // epc -> the newest task.tag_located of the shown task
   grasps: [],          // the shown task's attempts: {attempt, p_W, yaw_rad, outcome}
+  plan: null,          // the shown task's newest task.planner_step: {regions, camera_path_W}
   tags: [],
   tagsProblem: "",
   plugins: { plugins: [], swaps: [] },
@@ -59,7 +60,7 @@ function reportError(e) {
 function drawTopView() {
   const shown = model.tasks.get(model.shownTask);
   topview.draw({
-    tags: model.tags, fixes: [...model.fixes.values()], grasps: model.grasps,
+    tags: model.tags, fixes: [...model.fixes.values()], grasps: model.grasps, plan: model.plan,
     targetEpc: shown && shown.kind === "retrieve" ? shown.spec.epc : null,
   });
 }
@@ -89,6 +90,7 @@ function showTask(id) {
     model.shownTask = id;
     model.fixes.clear();
     model.grasps = [];
+    model.plan = null;
     drawTopView();
   }
   drawTask();
@@ -243,6 +245,9 @@ function onEvent(type, e) {
   } else if (id === model.shownTask) {
     if (type === "task.tag_located") {
       model.fixes.set(d.epc, { epc: d.epc, p_W: d.p_W, sigma_m: d.sigma_m });
+      drawTopView();
+    } else if (type === "task.planner_step") {
+      model.plan = { regions: d.regions || [], camera_path_W: d.camera_path_W || [] };
       drawTopView();
     } else if (type === "task.grasp_attempt") {
       model.grasps.push({ attempt: d.attempt, p_W: d.p_W, yaw_rad: d.yaw_rad });

@@ -1,7 +1,9 @@
 // A top view of the workspace (SVG, world frame W seen from above: +x away from the robot, up
 // the page; +y to the left): the table's bounds, the robot's base, the bins, the inventory's
-// tags with the 3-sigma ellipse of their xy covariance, the running task's tag fixes and its
-// grasp attempts. Drawn in pixels computed here, so text and strokes keep their size.
+// tags with the 3-sigma ellipse of their xy covariance, the running task's tag fixes, the
+// occluded regions its planner last planned against (2-sigma ellipses; the tag's in red) with
+// the camera's planned path, and its grasp attempts. Drawn in pixels computed here, so text and
+// strokes keep their size.
 
 const SVG = "http://www.w3.org/2000/svg";
 const WIDTH_PX = 460;
@@ -58,7 +60,7 @@ export class TopView {
     };
   }
 
-  /** Redraws everything from `model`: {tags, fixes, grasps, targetEpc}. */
+  /** Redraws everything from `model`: {tags, fixes, grasps, plan, targetEpc}. */
   draw(model) {
     const f = this.frame();
     const svg = this.svg;
@@ -117,6 +119,25 @@ export class TopView {
       }));
       g.appendChild(node("circle", { cx, cy, r: 2.5, class: "dot" }));
       g.appendChild(node("text", { x: cx + 7, y: cy - 5 }, `…${t.epc.slice(-4)}`));
+    }
+
+    const regions = layer("regions");
+    const plan = model.plan || { regions: [], camera_path_W: [] };
+    for (const r of plan.regions) {
+      const s = r.Sigma_m2;  // xx, xy, xz, yy, yz, zz
+      const e = ellipseOf(s[0], s[1], s[3]);
+      const [cx, cy] = f.px(r.mean_W[0], r.mean_W[1]);
+      const deg = -(e.angle * 180) / Math.PI - 90;
+      regions.appendChild(node("ellipse", {
+        cx, cy, rx: Math.max(2 * e.major * f.scale, 1.5), ry: Math.max(2 * e.minor * f.scale, 1.5),
+        transform: `rotate(${deg} ${cx} ${cy})`, class: r.contains_tag ? "region tag" : "region",
+      }));
+    }
+    if (plan.camera_path_W.length > 0) {
+      const points = plan.camera_path_W.map((p) => f.px(p[0], p[1]).join(",")).join(" ");
+      regions.appendChild(node("polyline", { points, class: "camera-path" }));
+      const [ex, ey] = f.px(...plan.camera_path_W[plan.camera_path_W.length - 1]);
+      regions.appendChild(node("circle", { cx: ex, cy: ey, r: 3, class: "camera-path-end" }));
     }
 
     const fixes = layer("fixes");

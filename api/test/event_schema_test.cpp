@@ -40,6 +40,34 @@ YAML::Node schemas() { return YAML::Load(std::string(kOpenApiYaml))["components"
   if (value.is_null() && property["nullable"] && property["nullable"].as<bool>()) {
     return ::testing::AssertionSuccess();
   }
+  if (type == "array") {
+    if (!value.is_array()) return ::testing::AssertionFailure() << value.dump() << " is no array";
+    const auto n = value.size();
+    if ((property["minItems"] && n < property["minItems"].as<std::size_t>()) ||
+        (property["maxItems"] && n > property["maxItems"].as<std::size_t>())) {
+      return ::testing::AssertionFailure() << value.dump() << " has the wrong length";
+    }
+    for (const auto& item : value) {
+      if (auto ok = fits(property["items"], item); !ok) return ok;
+    }
+    return ::testing::AssertionSuccess();
+  }
+  if (type == "object") {
+    if (!value.is_object()) return ::testing::AssertionFailure() << value.dump() << " is no object";
+    std::set<std::string> required, written;
+    for (const auto& r : property["required"]) required.insert(r.as<std::string>());
+    for (const auto& [key, v] : value.items()) {
+      written.insert(key);
+      if (!property["properties"][key]) {
+        return ::testing::AssertionFailure() << "field " << key << " is not in the schema";
+      }
+      if (auto ok = fits(property["properties"][key], v); !ok) return ok;
+    }
+    if (written != required) {
+      return ::testing::AssertionFailure() << value.dump() << " lacks a required field";
+    }
+    return ::testing::AssertionSuccess();
+  }
   const bool ok =
       (type == "integer" && value.is_number_integer()) || (type == "number" && value.is_number()) ||
       (type == "string" && value.is_string()) || (type == "boolean" && value.is_boolean());
@@ -62,6 +90,8 @@ engine::Event sample() {
   if constexpr (std::is_same_v<T, engine::events::PlannerStep>) {
     e.outcome = "terminated";
     e.termination = "tag_visible";
+    e.regions = {{geometry::Vec3(0.6, 0.0, 0.05), geometry::Mat3::Identity() * 1e-4, true}};
+    e.camera_path_W = {geometry::Vec3(0.5, 0.1, 0.5), geometry::Vec3(0.55, 0.05, 0.45)};
   }
   return e;
 }

@@ -5,6 +5,7 @@
 
 #include <string>
 #include <variant>
+#include <vector>
 
 #include "core/geometry/pose.hpp"
 
@@ -24,6 +25,13 @@ struct TagLocated {
   double solve_s = 0.0;  ///< wall time the localizer took
 };
 
+/// One occluded region of the map as the planner saw it: a Gaussian (paper §IV-A).
+struct OccludedRegion {
+  Vec3 mean_W = Vec3::Zero();
+  geometry::Mat3 Sigma_m2 = geometry::Mat3::Identity();
+  bool contains_tag = false;  ///< the RFID location lies in it (region 1 of the paper)
+};
+
 /// One replan of the exploration (RF-visual servoing).
 struct PlannerStep {
   static constexpr const char* kType = "planner_step";
@@ -32,7 +40,9 @@ struct PlannerStep {
   std::string termination;  ///< plugin::toString(Termination)
   double cost = 0.0;
   double solve_s = 0.0;
-  double visible_fraction = 0.0;  ///< of the tag's region the camera sees
+  double visible_fraction = 0.0;        ///< of the tag's region the camera sees
+  std::vector<OccludedRegion> regions;  ///< what the plan was made against
+  std::vector<Vec3> camera_path_W;      ///< the camera's position at each waypoint of the plan
 };
 
 /// A link of the arm would meet what the map holds on the way to a waypoint of the planner's

@@ -47,9 +47,20 @@ std::optional<Halt> Run::explore(Search& s) {
           vision::countColorPixels(*frame, *e.config_.target_color, e.config_.target_color_match);
     }
     const plugin::PlanResult plan = s.planner->plan(req);
-    event(events::PlannerStep{step, plugin::toString(plan.outcome),
-                              plugin::toString(plan.termination), plan.cost, plan.solve_time_s,
-                              snap->tag_visible_fraction});
+    events::PlannerStep reported{step,
+                                 plugin::toString(plan.outcome),
+                                 plugin::toString(plan.termination),
+                                 plan.cost,
+                                 plan.solve_time_s,
+                                 snap->tag_visible_fraction,
+                                 {},
+                                 {}};
+    for (const auto& r : snap->regions)
+      reported.regions.push_back({r.mean_W, r.Sigma, r.contains_tag});
+    for (const auto& w : plan.waypoints) {
+      reported.camera_path_W.push_back(e.robot_->cameraPose(w).translation());
+    }
+    event(std::move(reported));
     if (plan.outcome == plugin::PlanOutcome::kTerminated) break;
     if (plan.outcome == plugin::PlanOutcome::kCanceled) {
       return Halt{TaskState::kCanceled, "canceled by request", false};

@@ -218,6 +218,15 @@ def run(args: argparse.Namespace) -> int:
             assert fixes == 1, f"{fixes} fixes of {epc} on the top view"
             assert grasps == task["report"]["grasp_attempts"], (grasps, task["report"])
             assert b.evaluate("document.querySelector('#topview .grasp.success') !== null")
+            # An exploration planned against the tag's region (RF guidance always has one: a
+            # cluster holding the tag or the fix's own Gaussian): the top view draws it.
+            regions = b.evaluate("document.querySelectorAll('#topview .region').length")
+            tag_regions = b.evaluate("document.querySelectorAll('#topview .region.tag').length")
+            path = b.evaluate("document.querySelectorAll('#topview .camera-path').length")
+            print(f"top view: {regions} occluded regions ({tag_regions} with the tag), "
+                  f"{path} planned camera path")
+            if "exploring" in timeline:
+                assert tag_regions >= 1, "no tag region on the top view after an exploration"
             # The camera panel shows the newest frame at the camera's size.
             size = b.wait_for("(() => { const i = document.getElementById('camera-img');"
                               " return !i.hidden && i.naturalWidth ? [i.naturalWidth,"
