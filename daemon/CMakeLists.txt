@@ -13,12 +13,14 @@ add_library(rfgrasp::daemon_core ALIAS rfgrasp_daemon_core)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
 
 # The DDS relay (api/dds behind it): its own small library so its test needs no cell.
-add_library(rfgrasp_daemon_dds dds_bridge.cpp robot_state_topics.cpp)
+add_library(rfgrasp_daemon_dds dds_bridge.cpp robot_state_topics.cpp scene_markers.cpp)
 target_link_libraries(rfgrasp_daemon_dds PUBLIC rfgrasp::api rfgrasp::api_dds rfgrasp::config
                                                 rfgrasp::robot
-                                         PRIVATE spdlog::spdlog rfgrasp_build_flags)
+                                         PRIVATE spdlog::spdlog nlohmann_json::nlohmann_json
+                                                 rfgrasp_build_flags)
 
 # The camera decorator that keeps the newest frame for GET /v1/camera/latest.jpg (OpenCV's
 # JPEG encoder inside latest_frame.cpp only).
@@ -53,7 +55,7 @@ rfgrasp_test(daemon_test SOURCES test/journal_test.cpp test/task_service_test.cp
                                  test/task_service_hardening_test.cpp test/data_dir_lock_test.cpp
                                  test/metrics_test.cpp
              LIBS rfgrasp::daemon_core)
-rfgrasp_test(daemon_dds_test SOURCES test/dds_bridge_test.cpp
+rfgrasp_test(daemon_dds_test SOURCES test/dds_bridge_test.cpp test/scene_markers_test.cpp
              LIBS rfgrasp_daemon_dds rfgrasp::daemon_core)
 rfgrasp_test(daemon_frames_test SOURCES test/latest_frame_test.cpp
              LIBS rfgrasp_daemon_frames rfgrasp::api rfgrasp::hw_testing ${OpenCV_LIBS})

@@ -8,6 +8,7 @@
 #include "api/codecs.hpp"
 #include "api/dds/bus.hpp"
 #include "api/dds/camera_topics.hpp"
+#include "api/dds/markers.hpp"
 #include "api/dds/robot_state.hpp"
 #include "daemon/robot_state_topics.hpp"
 
@@ -42,16 +43,20 @@ Expected<std::unique_ptr<DdsBridge>> DdsBridge::start(
   o.participant_name = "rfgraspd/" + config.cell_id + "/camera";
   auto camera_publisher = api::dds::CameraPublisher::create(o);
   if (!camera_publisher) return std::unexpected(camera_publisher.error());
-  return std::unique_ptr<DdsBridge>(new DdsBridge(service, config, std::move(*publisher),
-                                                  std::move(robot), std::move(robot_publisher),
-                                                  std::move(*camera_publisher)));
+  o.participant_name = "rfgraspd/" + config.cell_id + "/markers";
+  auto marker_publisher = api::dds::MarkerPublisher::create(o);
+  if (!marker_publisher) return std::unexpected(marker_publisher.error());
+  return std::unique_ptr<DdsBridge>(new DdsBridge(
+      service, config, std::move(*publisher), std::move(robot), std::move(robot_publisher),
+      std::move(*camera_publisher), std::move(*marker_publisher)));
 }
 
 DdsBridge::DdsBridge(api::Service& service, const config::DdsConfig& config,
                      std::unique_ptr<api::dds::Publisher> publisher,
                      std::shared_ptr<const robot::RobotModel> robot,
                      std::unique_ptr<api::dds::RobotStatePublisher> robot_publisher,
-                     std::unique_ptr<api::dds::CameraPublisher> camera_publisher)
+                     std::unique_ptr<api::dds::CameraPublisher> camera_publisher,
+                     std::unique_ptr<api::dds::MarkerPublisher> marker_publisher)
     : service_(service),
       cell_id_(config.cell_id),
       period_s_(config.cell_state_period_s),
@@ -59,7 +64,8 @@ DdsBridge::DdsBridge(api::Service& service, const config::DdsConfig& config,
       joint_period_s_(config.joint_state_period_s),
       robot_(std::move(robot)),
       robot_publisher_(std::move(robot_publisher)),
-      camera_publisher_(std::move(camera_publisher)) {
+      camera_publisher_(std::move(camera_publisher)),
+      marker_publisher_(std::move(marker_publisher)) {
   subscription_ = service_.subscribe([this](const api::EventRecord& e) {
     {
       std::lock_guard lock(mutex_);
@@ -98,6 +104,8 @@ long DdsBridge::published() const {
 void DdsBridge::loop() {
   // What a restarted daemon already knows: its state and the last inventory (journaled).
   publishCellState(false);
+  if (auto tags = service_.tags()) scene_.setTags(*tags);
+  publishMarkers();
   if (auto done = service_.tasks(engine::TaskState::kSucceeded, 200)) {
     for (const auto& t : *done) {
       if (t.spec.kind == engine::TaskKind::kInventory) {
@@ -127,16 +135,22 @@ void DdsBridge::loop() {
       stopping = stopping_;
     }
     if (frame) publishFrame(*frame);
+    bool scene_changed = false;
     for (const auto& e : events) {
+      scene_changed = scene_.update(e) || scene_changed;
       const auto msg = api::dds::toMessage(e, cell_id_);
       if (auto ok = publisher_->publish(msg); !ok) {
         spdlog::warn("DDS: event {}: {}", e.id, ok.error().message);
       }
       if (msg.type == "task.finished" && msg.state == "succeeded" && !msg.task_id.empty()) {
         auto t = service_.task(msg.task_id);
-        if (t && t->spec.kind == engine::TaskKind::kInventory) publishInventory(msg.task_id);
+        if (t && t->spec.kind == engine::TaskKind::kInventory) {
+          publishInventory(msg.task_id);
+          scene_changed = true;
+        }
       }
     }
+    if (scene_changed) publishMarkers();
     if (!events.empty()) {
       std::lock_guard lock(mutex_);
       published_ += static_cast<long>(events.size());
@@ -215,6 +229,14 @@ void DdsBridge::publishFrame(const hw::RgbdFrame& f) {
   }
 }
 
+void DdsBridge::publishMarkers() {
+  const auto stamp = api::dds::RosTime::fromSeconds(
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
+  if (auto ok = marker_publisher_->publish(scene_.markers(stamp)); !ok) {
+    spdlog::warn("DDS: markers: {}", ok.error().message);
+  }
+}
+
 void DdsBridge::publishRobotState() {
   auto cell = service_.cell();
   if (!cell) return;  // said by publishCellState
@@ -241,6 +263,7 @@ void DdsBridge::publishRobotState() {
 void DdsBridge::publishInventory(const std::string& task_id) {
   auto tags = service_.tags();
   if (!tags) return;  // no inventory yet
+  scene_.setTags(*tags);
   auto msg = api::dds::toMessage(*tags, task_id, cell_id_);
   msg.at = api::nowRfc3339();
   msg.stamp = api::dds::RosTime::fromRfc3339(msg.at);

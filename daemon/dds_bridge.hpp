@@ -3,8 +3,10 @@
 // rt/rfgrasp/task_events, the cell's state to rt/rfgrasp/cell_state when it changes and every
 // period, and the last successful inventory to rt/rfgrasp/tags. With the robot model, the arm
 // goes to ROS 2's rt/joint_states, rt/tf and rt/tf_static as well (robot_state_topics.hpp),
-// every joint_state_period_s. The bridge writes from a thread of its own, so a task's progress
-// never waits on DDS.
+// every joint_state_period_s; the camera's frames to its image topics; and what the engine
+// knows (tags, fixes, occluded regions, the planned path) as RViz markers on rt/rfgrasp/markers
+// (scene_markers.hpp). The bridge writes from a thread of its own, so a task's progress never
+// waits on DDS.
 
 #include <condition_variable>
 #include <deque>
@@ -20,9 +22,11 @@
 #include "core/config/cell_config.hpp"
 #include "core/hw/types.hpp"
 #include "core/robot/robot_model.hpp"
+#include "daemon/scene_markers.hpp"
 
 namespace rfgrasp::api::dds {
 class CameraPublisher;
+class MarkerPublisher;
 class Publisher;
 class RobotStatePublisher;
 }  // namespace rfgrasp::api::dds
@@ -55,9 +59,11 @@ class DdsBridge {
             std::unique_ptr<api::dds::Publisher> publisher,
             std::shared_ptr<const robot::RobotModel> robot,
             std::unique_ptr<api::dds::RobotStatePublisher> robot_publisher,
-            std::unique_ptr<api::dds::CameraPublisher> camera_publisher);
+            std::unique_ptr<api::dds::CameraPublisher> camera_publisher,
+            std::unique_ptr<api::dds::MarkerPublisher> marker_publisher);
   void loop();
   void publishFrame(const hw::RgbdFrame& frame);
+  void publishMarkers();
   void publishCellState(bool only_if_changed);
   void publishRobotState();
   void publishInventory(const std::string& task_id);
@@ -70,6 +76,8 @@ class DdsBridge {
   std::shared_ptr<const robot::RobotModel> robot_;
   std::unique_ptr<api::dds::RobotStatePublisher> robot_publisher_;
   std::unique_ptr<api::dds::CameraPublisher> camera_publisher_;
+  std::unique_ptr<api::dds::MarkerPublisher> marker_publisher_;
+  SceneMarkers scene_;  // the bridge thread's only
   std::unique_ptr<api::Subscription> subscription_;
 
   mutable std::mutex mutex_;

@@ -36,7 +36,8 @@ target_include_directories(rfgrasp_dds_msgs SYSTEM PUBLIC ${_gen_dir})
 target_compile_options(rfgrasp_dds_msgs PRIVATE -w)
 target_link_libraries(rfgrasp_dds_msgs PUBLIC rfgrasp::ros_msgs fastrtps fastcdr)
 
-add_library(rfgrasp_api_dds messages.cpp participant.cpp bus.cpp robot_state.cpp camera_topics.cpp)
+add_library(rfgrasp_api_dds messages.cpp participant.cpp bus.cpp robot_state.cpp camera_topics.cpp
+                            markers.cpp)
 target_link_libraries(rfgrasp_api_dds PUBLIC rfgrasp::api_codecs rfgrasp::common
                                       PRIVATE rfgrasp_dds_msgs rfgrasp::ros_msgs fmt::fmt
                                               nlohmann_json::nlohmann_json rfgrasp_build_flags)

@@ -1,5 +1,5 @@
 # The ROS 2 standard message types rfgrasp speaks (the camera node's Image and CameraInfo, the
-# daemon's /joint_states and /tf), generated from msg/<package>/msg/<Name>.idl by fastddsgen at
+# daemon's /joint_states, /tf and its MarkerArray), generated from msg/<package>/msg/<Name>.idl by fastddsgen at
 # build time into the build tree (never committed). The IDL follows the published ROS 2
 # definitions field for field; -typeros2 names the types <pkg>::msg::dds_::<Name>_, as ROS 2's
 # rmw does, so ROS 2 nodes and tools match them without a ROS 2 install here.
@@ -11,7 +11,11 @@ set(_ros_msgs
     builtin_interfaces/msg/Time std_msgs/msg/Header sensor_msgs/msg/RegionOfInterest
     sensor_msgs/msg/Image sensor_msgs/msg/CameraInfo sensor_msgs/msg/JointState
     geometry_msgs/msg/Vector3 geometry_msgs/msg/Quaternion geometry_msgs/msg/Transform
-    geometry_msgs/msg/TransformStamped tf2_msgs/msg/TFMessage)
+    geometry_msgs/msg/TransformStamped tf2_msgs/msg/TFMessage builtin_interfaces/msg/Duration
+    std_msgs/msg/ColorRGBA geometry_msgs/msg/Point geometry_msgs/msg/Pose
+    sensor_msgs/msg/CompressedImage visualization_msgs/msg/UVCoordinate
+    visualization_msgs/msg/MeshFile visualization_msgs/msg/Marker
+    visualization_msgs/msg/MarkerArray)
 set(_idl_root ${CMAKE_CURRENT_SOURCE_DIR}/msg)
 set(_gen_root ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(_gen_files "")

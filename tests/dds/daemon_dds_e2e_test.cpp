@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <boost/asio.hpp>
 #include <chrono>
 #include <cmath>
@@ -20,6 +21,7 @@
 #include <thread>
 
 #include "api/dds/bus.hpp"
+#include "api/dds/markers.hpp"
 #include "api/dds/robot_state.hpp"
 #include "api/dds/test/inbox.hpp"
 #include "clients/http_client.hpp"
@@ -142,6 +144,9 @@ TEST_F(DaemonDdsE2eTest, AnInventoryTaskIsFollowedOnDds) {
   cb.on_tags = tags.sink();
   auto sub = api::dds::Subscriber::create(bus, cb);
   ASSERT_TRUE(sub) << sub.error().message;
+  Inbox<std::vector<api::dds::MarkerMsg>> markers;
+  auto marker_sub = api::dds::MarkerSubscriber::create(bus, markers.sink());
+  ASSERT_TRUE(marker_sub) << marker_sub.error().message;
   ASSERT_TRUE(startDaemon());
 
   auto mine = [&](const auto& m) { return m.cell_id == cell_id_; };
@@ -204,6 +209,17 @@ TEST_F(DaemonDdsE2eTest, AnInventoryTaskIsFollowedOnDds) {
     ++found;
   }
   EXPECT_EQ(found, 2);
+  // RViz's picture: a DELETEALL, then one 3-sigma ellipsoid per inventoried tag.
+  const auto inventoryMarkers = [](const std::vector<api::dds::MarkerMsg>& a) {
+    return std::count_if(a.begin(), a.end(), [](const auto& m) { return m.ns == "inventory"; });
+  };
+  const auto picture = markers.waitFor(
+      [&](const auto& a) {
+        return inventoryMarkers(a) == static_cast<std::ptrdiff_t>(inv->tags.size());
+      },
+      10.0);
+  ASSERT_TRUE(picture) << "no marker array with the inventory on rt/rfgrasp/markers";
+  EXPECT_EQ(picture->front().action, api::dds::MarkerMsg::kDeleteAll);
 
   EXPECT_EQ(stopDaemon(), 0);
 }

@@ -8,6 +8,7 @@
 
 #include <thread>
 
+#include "api/dds/markers.hpp"
 #include "api/dds/test/inbox.hpp"
 
 namespace rfgrasp::api::dds {
@@ -79,6 +80,36 @@ TEST(RobotStateTest, JointStatesAndTransformsArriveWithEveryField) {
   ASSERT_TRUE(tf);
   EXPECT_EQ(tf->transforms, moving);
   EXPECT_EQ((*sub)->matchedWriters(kTfStaticTopic), 1);
+}
+
+TEST(RobotStateTest, ALateJoinerGetsTheLastMarkerArray) {
+  BusOptions bus = uniqueBus();
+  auto pub = MarkerPublisher::create(bus);
+  ASSERT_TRUE(pub) << pub.error().message;
+  MarkerMsg clear;
+  clear.action = MarkerMsg::kDeleteAll;
+  MarkerMsg region;
+  region.stamp = {100, 1};
+  region.ns = "occluded_regions";
+  region.id = 3;
+  region.position = {0.6, 0.0, 0.05};
+  region.orientation_xyzw = {0.0, 0.0, 0.7071067811865476, 0.7071067811865476};
+  region.scale = {0.04, 0.08, 0.12};
+  region.color_rgba = {0.86f, 0.15f, 0.15f, 0.35f};
+  MarkerMsg path;
+  path.ns = "camera_path";
+  path.type = MarkerMsg::kLineStrip;
+  path.points = {{0.5, 0.1, 0.5}, {0.6, 0.0, 0.4}};
+  path.text = "plan";
+  ASSERT_TRUE((*pub)->publish({clear}));
+  const std::vector<MarkerMsg> last{clear, region, path};
+  ASSERT_TRUE((*pub)->publish(last));
+  Inbox<std::vector<MarkerMsg>> arrays;
+  auto sub = MarkerSubscriber::create(bus, arrays.sink());
+  ASSERT_TRUE(sub) << sub.error().message;
+  const auto got = arrays.waitFor([](const auto&) { return true; });
+  ASSERT_TRUE(got);
+  EXPECT_EQ(*got, last);  // keep last 1, transient local: only the newest array
 }
 
 }  // namespace
