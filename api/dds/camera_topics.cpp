@@ -3,13 +3,6 @@
 
 #include <fmt/format.h>
 
-#include <cstring>
-#include <fastdds/dds/publisher/DataWriter.hpp>
-#include <fastdds/dds/publisher/Publisher.hpp>
-#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
-#include <fastdds/dds/subscriber/Subscriber.hpp>
-#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
-
 #include "api/dds/participant.hpp"
 #include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
@@ -17,19 +10,17 @@
 namespace rfgrasp::api::dds {
 
 namespace fdds = eprosima::fastdds::dds;
-using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
 
 namespace {
 
 std_msgs::msg::Header header(const RosTime& t, const std::string& frame) {
   std_msgs::msg::Header h;
-  h.stamp().sec(t.sec);
-  h.stamp().nanosec(t.nanosec);
+  h.stamp(timeToIdl(t));
   h.frame_id(frame);
   return h;
 }
 
-RosTime stampOf(const std_msgs::msg::Header& h) { return {h.stamp().sec(), h.stamp().nanosec()}; }
+RosTime stampOf(const std_msgs::msg::Header& h) { return timeFromIdl(h.stamp()); }
 
 sensor_msgs::msg::Image toIdl(const ImageMsg& m) {
   sensor_msgs::msg::Image s;
@@ -88,7 +79,7 @@ void applySensorQos(Q& q) {
 
 class CameraPublisher::Impl {
  public:
-  ParticipantPtr participant;
+  std::unique_ptr<WriterSet> set;
   fdds::DataWriter* color = nullptr;
   fdds::DataWriter* info = nullptr;
   fdds::DataWriter* depth = nullptr;
@@ -98,37 +89,20 @@ CameraPublisher::CameraPublisher(std::unique_ptr<Impl> impl) : impl_(std::move(i
 CameraPublisher::~CameraPublisher() = default;
 
 Expected<std::unique_ptr<CameraPublisher>> CameraPublisher::create(const BusOptions& o) {
-  auto participant = createParticipant(o);
-  if (!participant) return std::unexpected(participant.error());
+  auto set = WriterSet::create(o);
+  if (!set) return std::unexpected(set.error());
   auto impl = std::make_unique<Impl>();
-  impl->participant = std::move(*participant);
-  fdds::DomainParticipant& p = *impl->participant;
-  fdds::Publisher* pub = p.create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  if (pub == nullptr) return fail(ErrorCode::kInternal, "could not create a DDS publisher");
-  const auto makeWriter = [&](const char* name, fdds::TopicDataType* type,
-                              fdds::DataWriter*& out) -> Expected<void> {
-    auto topic = createTopic(p, name, type);
-    if (!topic) return std::unexpected(topic.error());
-    fdds::DataWriterQos q = pub->get_default_datawriter_qos();
-    applySensorQos(q);
-    out = pub->create_datawriter(*topic, q);
-    if (out == nullptr) {
-      return fail(ErrorCode::kInternal, fmt::format("could not create a DDS writer on {}", name));
-    }
-    return {};
-  };
-  for (auto [name, type, out] :
-       {std::tuple{kColorImageTopic,
-                   static_cast<fdds::TopicDataType*>(new sensor_msgs::msg::ImagePubSubType()),
-                   &impl->color},
-        std::tuple{kColorInfoTopic,
-                   static_cast<fdds::TopicDataType*>(new sensor_msgs::msg::CameraInfoPubSubType()),
-                   &impl->info},
-        std::tuple{kDepthImageTopic,
-                   static_cast<fdds::TopicDataType*>(new sensor_msgs::msg::ImagePubSubType()),
-                   &impl->depth}}) {
-    if (auto ok = makeWriter(name, type, *out); !ok) return std::unexpected(ok.error());
-  }
+  impl->set = std::move(*set);
+  const auto qos = [](fdds::DataWriterQos& q) { applySensorQos(q); };
+  auto color = impl->set->add(kColorImageTopic, new sensor_msgs::msg::ImagePubSubType(), qos);
+  if (!color) return std::unexpected(color.error());
+  auto info = impl->set->add(kColorInfoTopic, new sensor_msgs::msg::CameraInfoPubSubType(), qos);
+  if (!info) return std::unexpected(info.error());
+  auto depth = impl->set->add(kDepthImageTopic, new sensor_msgs::msg::ImagePubSubType(), qos);
+  if (!depth) return std::unexpected(depth.error());
+  impl->color = *color;
+  impl->info = *info;
+  impl->depth = *depth;
   return std::unique_ptr<CameraPublisher>(new CameraPublisher(std::move(impl)));
 }
 
@@ -147,22 +121,11 @@ Expected<void> CameraPublisher::publish(const ImageMsg& color, const CameraInfoM
   return {};
 }
 
-int CameraPublisher::matchedReaders(const char* topic) const {
-  fdds::DataWriter* w = std::strcmp(topic, kColorImageTopic) == 0   ? impl_->color
-                        : std::strcmp(topic, kColorInfoTopic) == 0  ? impl_->info
-                        : std::strcmp(topic, kDepthImageTopic) == 0 ? impl_->depth
-                                                                    : nullptr;
-  fdds::PublicationMatchedStatus s;
-  if (w == nullptr || w->get_publication_matched_status(s) != ReturnCode::RETCODE_OK) return 0;
-  return s.current_count;
-}
+int CameraPublisher::matchedReaders(const char* topic) const { return impl_->set->matched(topic); }
 
 class CameraSubscriber::Impl {
  public:
-  ~Impl() { participant.reset(); }  // the readers go before their listeners
-  ParticipantPtr participant;
-  std::vector<std::unique_ptr<fdds::DataReaderListener>> listeners;
-  std::vector<std::pair<std::string, fdds::DataReader*>> readers;
+  std::unique_ptr<ReaderSet> set;
 };
 
 CameraSubscriber::CameraSubscriber(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -170,57 +133,32 @@ CameraSubscriber::~CameraSubscriber() = default;
 
 Expected<std::unique_ptr<CameraSubscriber>> CameraSubscriber::create(const BusOptions& o,
                                                                      CameraCallbacks cb) {
-  auto participant = createParticipant(o);
-  if (!participant) return std::unexpected(participant.error());
+  auto set = ReaderSet::create(o);
+  if (!set) return std::unexpected(set.error());
   auto impl = std::make_unique<Impl>();
-  impl->participant = std::move(*participant);
-  fdds::DomainParticipant& p = *impl->participant;
-  fdds::Subscriber* sub = p.create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-  if (sub == nullptr) return fail(ErrorCode::kInternal, "could not create a DDS subscriber");
-  const auto makeReader =
-      [&](const char* name, fdds::TopicDataType* type,
-          std::unique_ptr<fdds::DataReaderListener> listener) -> Expected<void> {
-    auto topic = createTopic(p, name, type);
-    if (!topic) return std::unexpected(topic.error());
-    fdds::DataReaderQos q = sub->get_default_datareader_qos();
-    applySensorQos(q);
-    fdds::DataReader* r = sub->create_datareader(*topic, q, listener.get());
-    if (r == nullptr) {
-      return fail(ErrorCode::kInternal, fmt::format("could not create a DDS reader on {}", name));
-    }
-    impl->listeners.push_back(std::move(listener));
-    impl->readers.emplace_back(name, r);
-    return {};
+  impl->set = std::move(*set);
+  const auto qos = [](fdds::DataReaderQos& q) { applySensorQos(q); };
+  const auto images = [&](const char* topic, std::function<void(const ImageMsg&)> fn) {
+    return impl->set->add(topic, new sensor_msgs::msg::ImagePubSubType(), qos,
+                          takeListener<sensor_msgs::msg::Image>(
+                              [fn](const sensor_msgs::msg::Image& s) { fn(fromIdl(s)); }));
   };
   if (cb.on_color) {
-    auto fn = [f = cb.on_color](const sensor_msgs::msg::Image& s) { f(fromIdl(s)); };
-    auto ok = makeReader(kColorImageTopic, new sensor_msgs::msg::ImagePubSubType(),
-                         takeListener<sensor_msgs::msg::Image>(fn));
-    if (!ok) return std::unexpected(ok.error());
-  }
-  if (cb.on_info) {
-    auto fn = [f = cb.on_info](const sensor_msgs::msg::CameraInfo& s) { f(fromIdl(s)); };
-    auto ok = makeReader(kColorInfoTopic, new sensor_msgs::msg::CameraInfoPubSubType(),
-                         takeListener<sensor_msgs::msg::CameraInfo>(fn));
-    if (!ok) return std::unexpected(ok.error());
+    if (auto ok = images(kColorImageTopic, cb.on_color); !ok) return std::unexpected(ok.error());
   }
   if (cb.on_depth) {
-    auto fn = [f = cb.on_depth](const sensor_msgs::msg::Image& s) { f(fromIdl(s)); };
-    auto ok = makeReader(kDepthImageTopic, new sensor_msgs::msg::ImagePubSubType(),
-                         takeListener<sensor_msgs::msg::Image>(fn));
+    if (auto ok = images(kDepthImageTopic, cb.on_depth); !ok) return std::unexpected(ok.error());
+  }
+  if (cb.on_info) {
+    auto ok = impl->set->add(
+        kColorInfoTopic, new sensor_msgs::msg::CameraInfoPubSubType(), qos,
+        takeListener<sensor_msgs::msg::CameraInfo>(
+            [f = cb.on_info](const sensor_msgs::msg::CameraInfo& s) { f(fromIdl(s)); }));
     if (!ok) return std::unexpected(ok.error());
   }
   return std::unique_ptr<CameraSubscriber>(new CameraSubscriber(std::move(impl)));
 }
 
-int CameraSubscriber::matchedWriters(const char* topic) const {
-  for (const auto& [name, r] : impl_->readers) {
-    if (name != topic) continue;
-    fdds::SubscriptionMatchedStatus s;
-    if (r->get_subscription_matched_status(s) != ReturnCode::RETCODE_OK) return 0;
-    return s.current_count;
-  }
-  return 0;
-}
+int CameraSubscriber::matchedWriters(const char* topic) const { return impl_->set->matched(topic); }
 
 }  // namespace rfgrasp::api::dds

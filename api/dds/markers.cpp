@@ -3,19 +3,12 @@
 
 #include <fmt/format.h>
 
-#include <fastdds/dds/publisher/DataWriter.hpp>
-#include <fastdds/dds/publisher/Publisher.hpp>
-#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
-#include <fastdds/dds/subscriber/Subscriber.hpp>
-#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
-
 #include "api/dds/participant.hpp"
 #include "visualization_msgs/msg/MarkerArrayPubSubTypes.h"
 
 namespace rfgrasp::api::dds {
 
 namespace fdds = eprosima::fastdds::dds;
-using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
 namespace vis = visualization_msgs::msg;
 
 namespace {
@@ -93,7 +86,7 @@ void applyQos(Q& q) {
 
 class MarkerPublisher::Impl {
  public:
-  ParticipantPtr participant;
+  std::unique_ptr<WriterSet> set;
   fdds::DataWriter* writer = nullptr;
 };
 
@@ -101,22 +94,14 @@ MarkerPublisher::MarkerPublisher(std::unique_ptr<Impl> impl) : impl_(std::move(i
 MarkerPublisher::~MarkerPublisher() = default;
 
 Expected<std::unique_ptr<MarkerPublisher>> MarkerPublisher::create(const BusOptions& o) {
-  auto participant = createParticipant(o);
-  if (!participant) return std::unexpected(participant.error());
+  auto set = WriterSet::create(o);
+  if (!set) return std::unexpected(set.error());
   auto impl = std::make_unique<Impl>();
-  impl->participant = std::move(*participant);
-  fdds::DomainParticipant& p = *impl->participant;
-  fdds::Publisher* pub = p.create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  if (pub == nullptr) return fail(ErrorCode::kInternal, "could not create a DDS publisher");
-  auto topic = createTopic(p, kMarkersTopic, new vis::MarkerArrayPubSubType());
-  if (!topic) return std::unexpected(topic.error());
-  fdds::DataWriterQos q = pub->get_default_datawriter_qos();
-  applyQos(q);
-  impl->writer = pub->create_datawriter(*topic, q);
-  if (impl->writer == nullptr) {
-    return fail(ErrorCode::kInternal,
-                fmt::format("could not create a DDS writer on {}", kMarkersTopic));
-  }
+  impl->set = std::move(*set);
+  auto w = impl->set->add(kMarkersTopic, new vis::MarkerArrayPubSubType(),
+                          [](fdds::DataWriterQos& q) { applyQos(q); });
+  if (!w) return std::unexpected(w.error());
+  impl->writer = *w;
   return std::unique_ptr<MarkerPublisher>(new MarkerPublisher(std::move(impl)));
 }
 
@@ -128,17 +113,11 @@ Expected<void> MarkerPublisher::publish(const std::vector<MarkerMsg>& markers) {
   return {};
 }
 
-int MarkerPublisher::matchedReaders() const {
-  fdds::PublicationMatchedStatus s;
-  if (impl_->writer->get_publication_matched_status(s) != ReturnCode::RETCODE_OK) return 0;
-  return s.current_count;
-}
+int MarkerPublisher::matchedReaders() const { return impl_->set->matched(kMarkersTopic); }
 
 class MarkerSubscriber::Impl {
  public:
-  ~Impl() { participant.reset(); }  // the reader goes before its listener
-  ParticipantPtr participant;
-  std::unique_ptr<fdds::DataReaderListener> listener;
+  std::unique_ptr<ReaderSet> set;
 };
 
 MarkerSubscriber::MarkerSubscriber(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -146,23 +125,15 @@ MarkerSubscriber::~MarkerSubscriber() = default;
 
 Expected<std::unique_ptr<MarkerSubscriber>> MarkerSubscriber::create(
     const BusOptions& o, std::function<void(const std::vector<MarkerMsg>&)> on_markers) {
-  auto participant = createParticipant(o);
-  if (!participant) return std::unexpected(participant.error());
+  auto set = ReaderSet::create(o);
+  if (!set) return std::unexpected(set.error());
   auto impl = std::make_unique<Impl>();
-  impl->participant = std::move(*participant);
-  fdds::DomainParticipant& p = *impl->participant;
-  fdds::Subscriber* sub = p.create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-  if (sub == nullptr) return fail(ErrorCode::kInternal, "could not create a DDS subscriber");
-  auto topic = createTopic(p, kMarkersTopic, new vis::MarkerArrayPubSubType());
-  if (!topic) return std::unexpected(topic.error());
-  fdds::DataReaderQos q = sub->get_default_datareader_qos();
-  applyQos(q);
-  impl->listener = takeListener<vis::MarkerArray>(
-      [f = std::move(on_markers)](const vis::MarkerArray& a) { f(fromIdl(a)); });
-  if (sub->create_datareader(*topic, q, impl->listener.get()) == nullptr) {
-    return fail(ErrorCode::kInternal,
-                fmt::format("could not create a DDS reader on {}", kMarkersTopic));
-  }
+  impl->set = std::move(*set);
+  auto ok = impl->set->add(
+      kMarkersTopic, new vis::MarkerArrayPubSubType(), [](fdds::DataReaderQos& q) { applyQos(q); },
+      takeListener<vis::MarkerArray>(
+          [f = std::move(on_markers)](const vis::MarkerArray& a) { f(fromIdl(a)); }));
+  if (!ok) return std::unexpected(ok.error());
   return std::unique_ptr<MarkerSubscriber>(new MarkerSubscriber(std::move(impl)));
 }
 

@@ -4,6 +4,8 @@
 #include <fastrtps/utils/IPLocator.h>
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <chrono>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
@@ -75,6 +77,95 @@ Expected<fdds::Topic*> createTopic(fdds::DomainParticipant& p, const char* name,
     return fail(ErrorCode::kInternal, fmt::format("could not create the DDS topic {}", name));
   }
   return topic;
+}
+
+Expected<std::unique_ptr<WriterSet>> WriterSet::create(const BusOptions& options) {
+  auto participant = createParticipant(options);
+  if (!participant) return std::unexpected(participant.error());
+  auto set = std::make_unique<WriterSet>();
+  set->participant_ = std::move(*participant);
+  set->publisher_ = set->participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  if (set->publisher_ == nullptr) {
+    return fail(ErrorCode::kInternal, "could not create a DDS publisher");
+  }
+  return set;
+}
+
+Expected<fdds::DataWriter*> WriterSet::add(const char* name, fdds::TopicDataType* type,
+                                           const std::function<void(fdds::DataWriterQos&)>& qos) {
+  auto topic = createTopic(*participant_, name, type);
+  if (!topic) return std::unexpected(topic.error());
+  fdds::DataWriterQos q = publisher_->get_default_datawriter_qos();
+  qos(q);
+  fdds::DataWriter* w = publisher_->create_datawriter(*topic, q);
+  if (w == nullptr) {
+    return fail(ErrorCode::kInternal, fmt::format("could not create a DDS writer on {}", name));
+  }
+  writers_.emplace_back(name, w);
+  return w;
+}
+
+int WriterSet::matched(const char* topic) const {
+  for (const auto& [name, w] : writers_) {
+    if (name != topic) continue;
+    fdds::PublicationMatchedStatus s;
+    return w->get_publication_matched_status(s) == ReturnCode::RETCODE_OK ? s.current_count : 0;
+  }
+  return 0;
+}
+
+bool WriterSet::flush(double timeout_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  bool all = true;
+  for (const auto& [name, w] : writers_) {
+    const double left_s = std::max(
+        0.0, std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count());
+    const auto whole = static_cast<std::int32_t>(left_s);
+    const auto nanos = static_cast<std::uint32_t>((left_s - whole) * 1e9);
+    all = w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(whole, nanos)) ==
+              ReturnCode::RETCODE_OK &&
+          all;
+  }
+  return all;
+}
+
+Expected<std::unique_ptr<ReaderSet>> ReaderSet::create(const BusOptions& options) {
+  auto participant = createParticipant(options);
+  if (!participant) return std::unexpected(participant.error());
+  auto set = std::make_unique<ReaderSet>();
+  set->participant_ = std::move(*participant);
+  set->subscriber_ = set->participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (set->subscriber_ == nullptr) {
+    return fail(ErrorCode::kInternal, "could not create a DDS subscriber");
+  }
+  return set;
+}
+
+ReaderSet::~ReaderSet() { participant_.reset(); }  // the readers go before their listeners
+
+Expected<void> ReaderSet::add(const char* name, fdds::TopicDataType* type,
+                              const std::function<void(fdds::DataReaderQos&)>& qos,
+                              std::unique_ptr<fdds::DataReaderListener> listener) {
+  auto topic = createTopic(*participant_, name, type);
+  if (!topic) return std::unexpected(topic.error());
+  fdds::DataReaderQos q = subscriber_->get_default_datareader_qos();
+  qos(q);
+  fdds::DataReader* r = subscriber_->create_datareader(*topic, q, listener.get());
+  if (r == nullptr) {
+    return fail(ErrorCode::kInternal, fmt::format("could not create a DDS reader on {}", name));
+  }
+  listeners_.push_back(std::move(listener));
+  readers_.emplace_back(name, r);
+  return {};
+}
+
+int ReaderSet::matched(const char* topic) const {
+  for (const auto& [name, r] : readers_) {
+    if (name != topic) continue;
+    fdds::SubscriptionMatchedStatus s;
+    return r->get_subscription_matched_status(s) == ReturnCode::RETCODE_OK ? s.current_count : 0;
+  }
+  return 0;
 }
 
 }  // namespace rfgrasp::api::dds

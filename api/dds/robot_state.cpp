@@ -5,14 +5,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <fastdds/dds/publisher/DataWriter.hpp>
-#include <fastdds/dds/publisher/Publisher.hpp>
-#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
-#include <fastdds/dds/subscriber/DataReader.hpp>
-#include <fastdds/dds/subscriber/DataReaderListener.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <fastdds/dds/subscriber/Subscriber.hpp>
-#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
 #include "api/dds/participant.hpp"
 #include "sensor_msgs/msg/JointStatePubSubTypes.h"
@@ -21,22 +13,12 @@
 namespace rfgrasp::api::dds {
 
 namespace fdds = eprosima::fastdds::dds;
-using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
 
 namespace {
 
-builtin_interfaces::msg::Time toIdl(const RosTime& t) {
-  builtin_interfaces::msg::Time s;
-  s.sec(t.sec);
-  s.nanosec(t.nanosec);
-  return s;
-}
-
-RosTime fromIdl(const builtin_interfaces::msg::Time& s) { return {s.sec(), s.nanosec()}; }
-
 sensor_msgs::msg::JointState toIdl(const JointStateMsg& m) {
   sensor_msgs::msg::JointState s;
-  s.header().stamp(toIdl(m.stamp));
+  s.header().stamp(timeToIdl(m.stamp));
   s.header().frame_id(m.frame_id);
   s.name(m.name);
   s.position(m.position);
@@ -46,7 +28,7 @@ sensor_msgs::msg::JointState toIdl(const JointStateMsg& m) {
 }
 
 JointStateMsg fromIdl(const sensor_msgs::msg::JointState& s) {
-  return {fromIdl(s.header().stamp()),
+  return {timeFromIdl(s.header().stamp()),
           s.header().frame_id(),
           s.name(),
           s.position(),
@@ -58,7 +40,7 @@ tf2_msgs::msg::TFMessage toIdl(const std::vector<TransformMsg>& ts) {
   tf2_msgs::msg::TFMessage s;
   for (const auto& t : ts) {
     geometry_msgs::msg::TransformStamped x;
-    x.header().stamp(toIdl(t.stamp));
+    x.header().stamp(timeToIdl(t.stamp));
     x.header().frame_id(t.parent_frame);
     x.child_frame_id(t.child_frame);
     x.transform().translation().x(t.translation_m[0]);
@@ -78,7 +60,7 @@ std::vector<TransformMsg> fromIdl(const tf2_msgs::msg::TFMessage& s) {
   for (const auto& x : s.transforms()) {
     const auto& tr = x.transform().translation();
     const auto& q = x.transform().rotation();
-    out.push_back({fromIdl(x.header().stamp()),
+    out.push_back({timeFromIdl(x.header().stamp()),
                    x.header().frame_id(),
                    x.child_frame_id(),
                    {tr.x(), tr.y(), tr.z()},
@@ -102,7 +84,7 @@ void applyRosQos(Q& q, const char* topic) {
 
 class RobotStatePublisher::Impl {
  public:
-  ParticipantPtr participant;
+  std::unique_ptr<WriterSet> set;
   fdds::DataWriter* joints = nullptr;
   fdds::DataWriter* tf = nullptr;
   fdds::DataWriter* tf_static = nullptr;
@@ -112,39 +94,22 @@ RobotStatePublisher::RobotStatePublisher(std::unique_ptr<Impl> impl) : impl_(std
 RobotStatePublisher::~RobotStatePublisher() = default;
 
 Expected<std::unique_ptr<RobotStatePublisher>> RobotStatePublisher::create(const BusOptions& o) {
-  auto participant = createParticipant(o);
-  if (!participant) return std::unexpected(participant.error());
+  auto set = WriterSet::create(o);
+  if (!set) return std::unexpected(set.error());
   auto impl = std::make_unique<Impl>();
-  impl->participant = std::move(*participant);
-  fdds::DomainParticipant& p = *impl->participant;
-  fdds::Publisher* pub = p.create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  if (pub == nullptr) return fail(ErrorCode::kInternal, "could not create a DDS publisher");
-  auto makeWriter = [&](const char* name, fdds::TopicDataType* type,
-                        fdds::DataWriter*& out) -> Expected<void> {
-    auto topic = createTopic(p, name, type);
-    if (!topic) return std::unexpected(topic.error());
-    fdds::DataWriterQos q = pub->get_default_datawriter_qos();
-    applyRosQos(q, name);
-    out = pub->create_datawriter(*topic, q);
-    if (out == nullptr) {
-      return fail(ErrorCode::kInternal, fmt::format("could not create a DDS writer on {}", name));
-    }
-    return {};
+  impl->set = std::move(*set);
+  const auto add = [&](const char* topic, fdds::TopicDataType* type) {
+    return impl->set->add(topic, type, [topic](fdds::DataWriterQos& q) { applyRosQos(q, topic); });
   };
-  if (auto ok =
-          makeWriter(kJointStatesTopic, new sensor_msgs::msg::JointStatePubSubType(), impl->joints);
-      !ok) {
-    return std::unexpected(ok.error());
-  }
-  // Both tf topics carry one type, registered once.
-  if (auto ok = makeWriter(kTfTopic, new tf2_msgs::msg::TFMessagePubSubType(), impl->tf); !ok) {
-    return std::unexpected(ok.error());
-  }
-  if (auto ok =
-          makeWriter(kTfStaticTopic, new tf2_msgs::msg::TFMessagePubSubType(), impl->tf_static);
-      !ok) {
-    return std::unexpected(ok.error());
-  }
+  auto joints = add(kJointStatesTopic, new sensor_msgs::msg::JointStatePubSubType());
+  if (!joints) return std::unexpected(joints.error());
+  auto tf = add(kTfTopic, new tf2_msgs::msg::TFMessagePubSubType());
+  if (!tf) return std::unexpected(tf.error());
+  auto tf_static = add(kTfStaticTopic, new tf2_msgs::msg::TFMessagePubSubType());
+  if (!tf_static) return std::unexpected(tf_static.error());
+  impl->joints = *joints;
+  impl->tf = *tf;
+  impl->tf_static = *tf_static;
   return std::unique_ptr<RobotStatePublisher>(new RobotStatePublisher(std::move(impl)));
 }
 
@@ -167,21 +132,12 @@ Expected<void> RobotStatePublisher::publishTransforms(const std::vector<Transfor
 }
 
 int RobotStatePublisher::matchedReaders(const char* topic) const {
-  fdds::DataWriter* w = std::strcmp(topic, kJointStatesTopic) == 0 ? impl_->joints
-                        : std::strcmp(topic, kTfTopic) == 0        ? impl_->tf
-                        : std::strcmp(topic, kTfStaticTopic) == 0  ? impl_->tf_static
-                                                                   : nullptr;
-  fdds::PublicationMatchedStatus s;
-  if (w == nullptr || w->get_publication_matched_status(s) != ReturnCode::RETCODE_OK) return 0;
-  return s.current_count;
+  return impl_->set->matched(topic);
 }
 
 class RobotStateSubscriber::Impl {
  public:
-  ~Impl() { participant.reset(); }  // the readers go before their listeners
-  ParticipantPtr participant;
-  std::vector<std::unique_ptr<fdds::DataReaderListener>> listeners;
-  std::vector<std::pair<std::string, fdds::DataReader*>> readers;
+  std::unique_ptr<ReaderSet> set;
 };
 
 RobotStateSubscriber::RobotStateSubscriber(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -189,31 +145,18 @@ RobotStateSubscriber::~RobotStateSubscriber() = default;
 
 Expected<std::unique_ptr<RobotStateSubscriber>> RobotStateSubscriber::create(
     const BusOptions& o, RobotStateCallbacks cb) {
-  auto participant = createParticipant(o);
-  if (!participant) return std::unexpected(participant.error());
+  auto set = ReaderSet::create(o);
+  if (!set) return std::unexpected(set.error());
   auto impl = std::make_unique<Impl>();
-  impl->participant = std::move(*participant);
-  fdds::DomainParticipant& p = *impl->participant;
-  fdds::Subscriber* sub = p.create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-  if (sub == nullptr) return fail(ErrorCode::kInternal, "could not create a DDS subscriber");
-  auto makeReader = [&](const char* name, fdds::TopicDataType* type,
-                        std::unique_ptr<fdds::DataReaderListener> listener) -> Expected<void> {
-    auto topic = createTopic(p, name, type);
-    if (!topic) return std::unexpected(topic.error());
-    fdds::DataReaderQos q = sub->get_default_datareader_qos();
-    applyRosQos(q, name);
-    fdds::DataReader* r = sub->create_datareader(*topic, q, listener.get());
-    if (r == nullptr) {
-      return fail(ErrorCode::kInternal, fmt::format("could not create a DDS reader on {}", name));
-    }
-    impl->listeners.push_back(std::move(listener));
-    impl->readers.emplace_back(name, r);
-    return {};
+  impl->set = std::move(*set);
+  const auto qos = [](const char* topic) {
+    return [topic](fdds::DataReaderQos& q) { applyRosQos(q, topic); };
   };
   if (cb.on_joints) {
     auto fn = [f = cb.on_joints](const sensor_msgs::msg::JointState& s) { f(fromIdl(s)); };
-    auto ok = makeReader(kJointStatesTopic, new sensor_msgs::msg::JointStatePubSubType(),
-                         takeListener<sensor_msgs::msg::JointState>(fn));
+    auto ok =
+        impl->set->add(kJointStatesTopic, new sensor_msgs::msg::JointStatePubSubType(),
+                       qos(kJointStatesTopic), takeListener<sensor_msgs::msg::JointState>(fn));
     if (!ok) return std::unexpected(ok.error());
   }
   if (cb.on_transforms) {
@@ -221,9 +164,9 @@ Expected<std::unique_ptr<RobotStateSubscriber>> RobotStateSubscriber::create(
       auto fn = [f = cb.on_transforms, fixed](const tf2_msgs::msg::TFMessage& s) {
         f(fromIdl(s), fixed);
       };
-      auto ok =
-          makeReader(fixed ? kTfStaticTopic : kTfTopic, new tf2_msgs::msg::TFMessagePubSubType(),
-                     takeListener<tf2_msgs::msg::TFMessage>(fn));
+      const char* topic = fixed ? kTfStaticTopic : kTfTopic;
+      auto ok = impl->set->add(topic, new tf2_msgs::msg::TFMessagePubSubType(), qos(topic),
+                               takeListener<tf2_msgs::msg::TFMessage>(fn));
       if (!ok) return std::unexpected(ok.error());
     }
   }
@@ -231,13 +174,7 @@ Expected<std::unique_ptr<RobotStateSubscriber>> RobotStateSubscriber::create(
 }
 
 int RobotStateSubscriber::matchedWriters(const char* topic) const {
-  for (const auto& [name, r] : impl_->readers) {
-    if (name != topic) continue;
-    fdds::SubscriptionMatchedStatus s;
-    if (r->get_subscription_matched_status(s) != ReturnCode::RETCODE_OK) return 0;
-    return s.current_count;
-  }
-  return 0;
+  return impl_->set->matched(topic);
 }
 
 }  // namespace rfgrasp::api::dds
