@@ -176,8 +176,7 @@ int runDaemon(const DaemonOptions& o, const sigset_t& signals) {
       spdlog::info(
           "DDS: publishing cell '{}' on domain {} ({}): rt/rfgrasp/task_events, "
           "rt/rfgrasp/cell_state, rt/rfgrasp/tags, rt/joint_states, rt/tf, rt/tf_static, "
-          "rt/camera/color/image_raw, rt/camera/color/camera_info, "
-          "rt/camera/aligned_depth_to_color/image_raw",
+          "rt/rfgrasp/camera/* (colour, camera info, depth), rt/rfgrasp/markers",
           cfg->dds.cell_id, cfg->dds.domain_id,
           cfg->dds.localhost_only ? "loopback only" : "all interfaces");
     } else if (cfg->dds.required) {

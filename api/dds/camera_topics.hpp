@@ -1,9 +1,10 @@
 #pragma once
-// The camera as the daemon sees it, on the topics and types of ROS 2's realsense2_camera node,
-// so that RViz or Foxglove show what the engine decided from:
-//   rt/camera/color/image_raw                 sensor_msgs/Image (rgb8)
-//   rt/camera/color/camera_info               sensor_msgs/CameraInfo (plumb_bob, no distortion)
-//   rt/camera/aligned_depth_to_color/image_raw sensor_msgs/Image (32FC1, metres, 0 = no depth)
+// The camera as the daemon sees it, with the types and topic layout of ROS 2's realsense2_camera
+// node under rfgrasp's namespace (a real cell's camera node keeps its own topics), so that RViz
+// or Foxglove show what the engine decided from:
+//   rt/rfgrasp/camera/color/image_raw         sensor_msgs/Image (rgb8)
+//   rt/rfgrasp/camera/color/camera_info       sensor_msgs/CameraInfo (plumb_bob, no distortion)
+//   rt/rfgrasp/camera/aligned_depth_to_color/image_raw  sensor_msgs/Image (32FC1, m, 0 = none)
 // all best effort, volatile, keep last 1 (the sensor data QoS of ROS 2: a slow reader drops
 // frames, it never holds the writer back). Plain structs here; Fast DDS in camera_topics.cpp.
 
@@ -20,9 +21,10 @@
 
 namespace rfgrasp::api::dds {
 
-inline constexpr const char* kColorImageTopic = "rt/camera/color/image_raw";
-inline constexpr const char* kColorInfoTopic = "rt/camera/color/camera_info";
-inline constexpr const char* kDepthImageTopic = "rt/camera/aligned_depth_to_color/image_raw";
+inline constexpr const char* kColorImageTopic = "rt/rfgrasp/camera/color/image_raw";
+inline constexpr const char* kColorInfoTopic = "rt/rfgrasp/camera/color/camera_info";
+inline constexpr const char* kDepthImageTopic =
+    "rt/rfgrasp/camera/aligned_depth_to_color/image_raw";
 
 /// sensor_msgs/msg/Image.
 struct ImageMsg {
