@@ -9,6 +9,7 @@
 #include <boost/asio.hpp>
 #include <chrono>
 #include <fstream>
+#include <iostream>
 #include <thread>
 
 extern char** environ;
@@ -159,8 +160,20 @@ void DaemonE2eTest::SetUp() {
   fs::create_directories(dir_);
   prepare();
   if (HasFatalFailure()) return;
-  daemon_ = std::make_unique<Daemon>(dir_, freePort(), cellOptions());
-  ASSERT_TRUE(daemon_->start()) << daemon_->log();
+  // freePort() finds a port free only for now: an emulated device of the daemon's own, binding
+  // an ephemeral port before the daemon's HTTP listener opens, can take it first. The daemon then
+  // exits saying so, and starting again on another port is the remedy (bounded).
+  for (int attempt = 1;; ++attempt) {
+    daemon_ = std::make_unique<Daemon>(dir_, freePort(), cellOptions());
+    if (daemon_->start()) break;
+    const std::string log = daemon_->log();
+    const bool port_taken = log.find("cannot listen on") != std::string::npos &&
+                            log.find("Address already in use") != std::string::npos;
+    ASSERT_TRUE(port_taken && attempt < 3) << log;
+    std::cerr << "the API's port was taken before the daemon could listen on it; again\n";
+    daemon_.reset();
+    fs::remove(dir_ / "daemon.log");
+  }
 }
 
 void DaemonE2eTest::TearDown() {
