@@ -195,6 +195,13 @@ void DdsBridge::publishCellState(bool only_if_changed) {
 }
 
 void DdsBridge::onFrame(const hw::RgbdFrame& frame) {
+  // Best effort and volatile: a frame nobody reads now is delivered to no one, so the engine's
+  // thread does not copy it.
+  if (camera_publisher_->matchedReaders(api::dds::kColorImageTopic) == 0 &&
+      camera_publisher_->matchedReaders(api::dds::kColorInfoTopic) == 0 &&
+      camera_publisher_->matchedReaders(api::dds::kDepthImageTopic) == 0) {
+    return;
+  }
   {
     std::lock_guard lock(mutex_);
     frame_ = frame;
@@ -206,8 +213,9 @@ void DdsBridge::publishFrame(const hw::RgbdFrame& f) {
   const auto& in = f.intrinsics;
   const auto w = static_cast<std::uint32_t>(in.width_px);
   const auto h = static_cast<std::uint32_t>(in.height_px);
+  if (f.rgb.size() != static_cast<std::size_t>(w) * h * 3) return;  // no colour: nothing to show
   const auto stamp = api::dds::RosTime::fromSeconds(f.stamp_s);
-  const std::string frame_id = "camera_color_optical_frame";
+  const std::string frame_id = kCameraFrame;
   api::dds::ImageMsg color{stamp, frame_id, h, w, "rgb8", 0, 3 * w, f.rgb};
   api::dds::CameraInfoMsg info;
   info.stamp = stamp;
@@ -223,7 +231,6 @@ void DdsBridge::publishFrame(const hw::RgbdFrame& f) {
     depth.data.resize(f.depth_m.size() * sizeof(float));
     std::memcpy(depth.data.data(), f.depth_m.data(), depth.data.size());  // little-endian host
   }
-  if (f.rgb.size() != static_cast<std::size_t>(w) * h * 3) return;  // no colour: nothing to show
   if (auto ok = camera_publisher_->publish(color, info, depth); !ok) {
     spdlog::warn("DDS: camera: {}", ok.error().message);
   }

@@ -27,7 +27,7 @@ TransformMsg transform(RosTime stamp, const std::string& parent, const std::stri
 std::vector<TransformMsg> staticTransforms(const robot::RobotModel& robot, RosTime stamp) {
   return {transform(stamp, kWorldFrame, "base_link", robot.basePose()),
           transform(stamp, "tool0", "tcp", robot.flangeToTcp()),
-          transform(stamp, "tool0", "camera_color_optical_frame", robot.flangeToCamera())};
+          transform(stamp, "tool0", kCameraFrame, robot.flangeToCamera())};
 }
 
 RobotStateSample robotState(const robot::RobotModel& robot, const std::vector<double>& q_rad,

@@ -13,6 +13,8 @@ namespace rfgrasp::daemon {
 
 /// The world frame's name on tf (the cell's frame W).
 inline constexpr const char* kWorldFrame = "world";
+/// The camera's optical frame on tf (z forward, x right, y down), which its images are in.
+inline constexpr const char* kCameraFrame = "camera_color_optical_frame";
 
 /// world -> base_link, tool0 -> tcp, tool0 -> camera_color_optical_frame.
 std::vector<api::dds::TransformMsg> staticTransforms(const robot::RobotModel& robot,
