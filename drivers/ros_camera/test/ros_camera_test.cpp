@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <thread>
+
 #include "core/hw/testing/fakes.hpp"
 #include "sim/ros_camera_emulator/ros_camera_emulator.hpp"
 
@@ -87,6 +90,9 @@ TEST_F(RosCameraTest, ACaptureIsAPairThatArrivedAfterTheCallWithTheInfosIntrinsi
 
 TEST_F(RosCameraTest, ACameraThatStopsPublishingIsUnavailableNamingItsTopics) {
   emu_->setPublishing(false);
+  // A pair the node wrote just before it stopped may still be on its way (best effort, keep
+  // last 5): let it land first, so that what capture() waits for is the silence.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   auto f = camera_->capture();
   ASSERT_FALSE(f);
   EXPECT_EQ(f.error().code, ErrorCode::kUnavailable);
